@@ -1,2 +1,31 @@
 //! Hair geometry for nalu-rs: the head and skull-cap meshes, guide-hair growth, Bezier
 //! tessellation of guides and the seed's 3-guide interpolation into render hairs.
+//!
+//! Pipeline: [`head_model`] (procedural head, committed as `assets/*.obj`) -> [`obj::load_obj`] ->
+//! [`collider`] (inscribed spheres) -> [`guides`] (762 x 7 guides) -> [`scalp_triangulation`]
+//! (root triangles, 4,095 render hairs) -> [`tessellate`] (6 Bezier segments per guide) ->
+//! [`interpolate`] (3 smooth guides per render hair). [`gpu_layout`] holds the structs shared with
+//! `shaders/geom/`; [`scene`] builds the default scene in one call.
+
+pub mod collider;
+pub mod error;
+pub mod gpu_layout;
+pub mod guides;
+pub mod head_model;
+pub mod interpolate;
+pub mod mesh;
+pub mod obj;
+pub mod scalp_triangulation;
+pub mod scene;
+pub mod tessellate;
+
+pub use error::GeomError;
+pub use guides::{GroomParams, GuideHairs};
+pub use mesh::TriMesh;
+pub use obj::{load_obj, write_obj};
+pub use scalp_triangulation::{RenderHairLayout, ScalpTriangulation};
+
+/// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.
+pub mod shaders {
+    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+}

@@ -1,2 +1,10 @@
 //! Hair rendering for nalu-rs: Marschner et al. 2003 shading through factored lookup tables and
 //! Kim & Neumann opacity shadow maps.
+
+pub mod marschner;
+pub mod shadow;
+
+/// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.
+pub mod shaders {
+    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+}

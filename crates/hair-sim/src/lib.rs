@@ -1,3 +1,42 @@
-//! Guide-hair dynamics for nalu-rs: time-corrected Verlet integration, iterated distance
-//! constraints, head collision and head-motion transfer, as GPU compute passes with an f64 CPU
-//! reference of the same algorithm.
+//! Guide-hair dynamics for nalu-rs: Verlet integration with a fixed internal step, iterated
+//! distance constraints (Gauss-Seidel PBD, XPBD or dynamic follow-the-leader), sphere collision
+//! with friction and head-motion transfer, as a GPU compute pass (`shaders/sim/step.comp`, one
+//! invocation per strand) with an f64 CPU reference of exactly the same algorithm
+//! ([`Simulator64`], per-strand kernel in [`kernel`]).
+//!
+//! Guides arrive as plain guide-major position arrays ([`StrandSet::from_positions`]); this crate
+//! depends on no other hair crate. Time policy, scenes B0..B6, metrics and the solver sweep live in
+//! [`clock`], [`scenes`], [`metrics`] and [`bench`].
+
+mod error;
+mod gpu_buffers;
+mod params;
+mod pose;
+mod simulator;
+mod strands;
+mod synthetic;
+
+pub mod bench;
+pub mod clock;
+pub mod kernel;
+pub mod layout;
+pub mod metrics;
+pub mod scenes;
+pub mod wind;
+
+pub use clock::{FrameClock, FramePlan, StepCoefficients};
+pub use error::SimError;
+pub use gpu_buffers::gpu_colliders;
+pub use layout::{
+    dispatch_group_count, GpuCollider, GpuRootRest, SimStepUniforms, FLAG_TELEPORT, SIM_WORKGROUP_SIZE,
+};
+pub use params::{SimParams, SolverKind, TimePolicy, WindParams};
+pub use pose::{Collider, HeadPose};
+pub use simulator::{FrameReport, Simulator64};
+pub use strands::{StrandSet, DEGENERATE_LENGTH_M};
+pub use synthetic::SyntheticGuides;
+
+/// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.
+pub mod shaders {
+    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+}

@@ -1,0 +1,6 @@
+//! Compiles `shaders/geom` to SPIR-V (see the shader-build crate).
+
+fn main() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
+    shader_build::compile_shaders(&root, &["geom"], &[]);
+}

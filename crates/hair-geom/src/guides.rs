@@ -1,0 +1,459 @@
+//! Guide ("control") hairs grown from the scalp.
+//!
+//! Roots: blue-noise points on the scalp with exactly the requested count, by weighted sample
+//! elimination (Yuksel 2015) from `candidate_factor x count` area-uniform candidates.
+//! Shape: each guide leaves along the root normal and turns, non-linearly along its length, toward
+//! its final direction `e` in the plane of the normal and `e`: segment `k` points at angle
+//! `Theta * (1 - (1 - s_k)^bend_exponent)` from the normal, `s_k = (k + 1/2)/(n - 1)`, where
+//! `Theta` is the angle from the normal to `e`. `e` blends the combing direction (a parting on top,
+//! hair combed to either side and back) with straight down by `droop`. Optional collision spheres
+//! push vertices out of the head so that guides drape over it instead of through it.
+
+use glam::Vec3;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+use crate::collider::CollisionSphere;
+use crate::mesh::{positive, positive_f64};
+use crate::{GeomError, TriMesh};
+
+/// Parameters of [`grow_guides`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroomParams {
+    /// Number of guides (the seed: 762).
+    pub guide_count: usize,
+    /// Vertices per guide, root included (the seed: 7; at least 2).
+    pub vertices_per_guide: usize,
+    /// Mean guide length, metres (shoulder length by default).
+    pub length_m: f32,
+    /// Relative length jitter: each length is `length_m * (1 + length_jitter * u)`, u in [-1, 1].
+    pub length_jitter: f32,
+    /// RNG seed of root sampling and length jitter.
+    pub seed: u64,
+    /// Blend of the final direction from the comb direction (0) to straight down (1).
+    pub droop: f32,
+    /// Exponent of the bend profile (> 0; larger bends sooner after the root).
+    pub bend_exponent: f32,
+    /// X of the parting line on top of the head, metres (0 = centre parting).
+    pub parting_x_m: f32,
+    /// How strongly hair is combed back (-Z) relative to sideways away from the parting.
+    pub comb_back: f32,
+    /// Root candidates per final root for sample elimination (>= 2; Yuksel uses 5).
+    pub candidate_factor: usize,
+    /// Clearance kept above collision spheres by non-root vertices, metres.
+    pub collider_clearance_m: f32,
+}
+
+impl Default for GroomParams {
+    fn default() -> Self {
+        Self {
+            guide_count: 762,
+            vertices_per_guide: 7,
+            length_m: 0.35,
+            length_jitter: 0.12,
+            seed: 0x6e61_6c75,
+            droop: 0.6,
+            bend_exponent: 5.0,
+            parting_x_m: 0.015,
+            comb_back: 1.2,
+            candidate_factor: 6,
+            collider_clearance_m: 0.004,
+        }
+    }
+}
+
+/// Guide hairs, guide-major: vertex `v` of guide `g` is `positions[g * vertices_per_guide + v]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GuideHairs {
+    /// Vertices per guide, root included.
+    pub vertices_per_guide: usize,
+    /// Vertex positions, metres, head frame.
+    pub positions: Vec<Vec3>,
+    /// Unit scalp normal at each root.
+    pub root_normals: Vec<Vec3>,
+}
+
+impl GuideHairs {
+    /// Number of guides.
+    pub fn guide_count(&self) -> usize {
+        self.root_normals.len()
+    }
+
+    /// The vertices of guide `g`.
+    pub fn guide(&self, g: usize) -> &[Vec3] {
+        &self.positions[g * self.vertices_per_guide..(g + 1) * self.vertices_per_guide]
+    }
+
+    /// Root position of guide `g`.
+    pub fn root(&self, g: usize) -> Vec3 {
+        self.positions[g * self.vertices_per_guide]
+    }
+}
+
+/// A point on the scalp with its interpolated unit normal.
+#[derive(Clone, Copy, Debug)]
+struct SurfacePoint {
+    position: Vec3,
+    normal: Vec3,
+}
+
+fn sample_candidates(scalp: &TriMesh, count: usize, rng: &mut Pcg64) -> Vec<SurfacePoint> {
+    let mut cdf = Vec::with_capacity(scalp.triangle_count());
+    let mut total = 0.0f64;
+    for t in 0..scalp.triangle_count() {
+        total += f64::from(scalp.triangle_area(t));
+        cdf.push(total);
+    }
+    (0..count)
+        .map(|_| {
+            let x = rng.gen::<f64>() * total;
+            let t = cdf.partition_point(|&c| c < x).min(cdf.len() - 1);
+            let (r1, r2) = (rng.gen::<f32>().sqrt(), rng.gen::<f32>());
+            let w = [1.0 - r1, r1 * (1.0 - r2), r1 * r2];
+            let idx = &scalp.indices[3 * t..3 * t + 3];
+            let mut p = Vec3::ZERO;
+            let mut n = Vec3::ZERO;
+            for k in 0..3 {
+                p += scalp.positions[idx[k] as usize] * w[k];
+                n += scalp.normals[idx[k] as usize] * w[k];
+            }
+            let face = scalp.triangle(t);
+            let face_n = (face[1] - face[0]).cross(face[2] - face[0]);
+            SurfacePoint {
+                position: p,
+                normal: n.try_normalize().unwrap_or(face_n.normalize_or(Vec3::Y)),
+            }
+        })
+        .collect()
+}
+
+/// Weighted sample elimination (Yuksel 2015, 2D weights, alpha = 8) of `pts` down to `keep`.
+fn eliminate(pts: &[SurfacePoint], keep: usize, area_m2: f64) -> Vec<SurfacePoint> {
+    use std::collections::{BinaryHeap, HashMap};
+    let n = pts.len();
+    // Maximum Poisson radius of `keep` points on the area (hexagonal packing), 2D formula.
+    let r_max = (area_m2 / (2.0 * 3f64.sqrt() * keep as f64)).sqrt() as f32;
+    let reach = 2.0 * r_max;
+    let cell = |p: Vec3| (p / reach).floor().as_ivec3();
+    let mut grid: HashMap<glam::IVec3, Vec<u32>> = HashMap::new();
+    for (i, p) in pts.iter().enumerate() {
+        grid.entry(cell(p.position)).or_default().push(i as u32);
+    }
+    let neighbours = |i: usize| -> Vec<(u32, f32)> {
+        let c = cell(pts[i].position);
+        let mut out = Vec::new();
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = grid.get(&(c + glam::IVec3::new(dx, dy, dz))) {
+                        for &j in list {
+                            let d = pts[i].position.distance(pts[j as usize].position);
+                            if j as usize != i && d < reach {
+                                out.push((j, (1.0 - d / reach).powi(8)));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    };
+    let nbrs: Vec<Vec<(u32, f32)>> = (0..n).map(neighbours).collect();
+    let mut weight: Vec<f32> = nbrs.iter().map(|l| l.iter().map(|x| x.1).sum()).collect();
+    let mut alive = vec![true; n];
+    // Max-heap on (weight bits, index): positive f32 bits order like the floats; ties go to the
+    // larger index, deterministically. Stale entries are skipped lazily.
+    let mut heap: BinaryHeap<(u32, u32)> = (0..n).map(|i| (weight[i].to_bits(), i as u32)).collect();
+    let mut remaining = n;
+    while remaining > keep {
+        let Some((w, i)) = heap.pop() else { break };
+        let i = i as usize;
+        if !alive[i] || w != weight[i].to_bits() {
+            continue;
+        }
+        alive[i] = false;
+        remaining -= 1;
+        for &(j, wj) in &nbrs[i] {
+            let j = j as usize;
+            if alive[j] {
+                weight[j] = (weight[j] - wj).max(0.0);
+                heap.push((weight[j].to_bits(), j as u32));
+            }
+        }
+    }
+    pts.iter()
+        .zip(&alive)
+        .filter(|(_, a)| **a)
+        .map(|(p, _)| *p)
+        .collect()
+}
+
+/// Combing direction at a root: away from the parting and back, projected into the tangent plane.
+pub fn comb_direction(root: Vec3, normal: Vec3, params: &GroomParams) -> Vec3 {
+    let side = if root.x >= params.parting_x_m { 1.0 } else { -1.0 };
+    let c = Vec3::new(0.6 * side, -0.5, -params.comb_back);
+    let t = c - normal * c.dot(normal);
+    t.try_normalize()
+        .unwrap_or_else(|| normal.any_orthonormal_vector())
+}
+
+/// Final (tip) direction: the comb direction blended toward straight down by `droop`.
+fn tip_direction(comb: Vec3, normal: Vec3, droop: f32) -> Vec3 {
+    let e = comb.lerp(-Vec3::Y, droop.clamp(0.0, 1.0));
+    // Keep a definite turn away from the normal so the bend plane is defined.
+    if e.normalize_or_zero().dot(normal) > 0.999 || e.length_squared() < 1e-12 {
+        comb
+    } else {
+        e.normalize()
+    }
+}
+
+/// Unit direction of segment `k` of `segments`: rotation from `normal` toward `tip_dir`.
+fn segment_direction(normal: Vec3, tip_dir: Vec3, k: usize, segments: usize, bend_exponent: f32) -> Vec3 {
+    let theta = normal.dot(tip_dir).clamp(-1.0, 1.0).acos();
+    let axis_in_plane =
+        (tip_dir - normal * normal.dot(tip_dir)).normalize_or(normal.any_orthonormal_vector());
+    let s = (k as f32 + 0.5) / segments as f32;
+    let a = theta * (1.0 - (1.0 - s).powf(bend_exponent));
+    normal * a.cos() + axis_in_plane * a.sin()
+}
+
+/// Grows guides on `scalp` without collision (see [`grow_guides_with_colliders`]).
+pub fn grow_guides(scalp: &TriMesh, params: &GroomParams) -> Result<GuideHairs, GeomError> {
+    grow_guides_with_colliders(scalp, params, &[])
+}
+
+/// Grows `params.guide_count` guides on `scalp`; non-root vertices are kept at least
+/// `collider_clearance_m` outside `colliders`, segment lengths preserved.
+pub fn grow_guides_with_colliders(
+    scalp: &TriMesh,
+    params: &GroomParams,
+    colliders: &[CollisionSphere],
+) -> Result<GuideHairs, GeomError> {
+    scalp.validate("scalp")?;
+    let bad = |what: String| Err(GeomError::InvalidParams { what });
+    if params.guide_count == 0 {
+        return bad("guide_count must be > 0".into());
+    }
+    if params.vertices_per_guide < 2 {
+        return bad(format!("vertices_per_guide {} < 2", params.vertices_per_guide));
+    }
+    if !positive(params.length_m) || !(0.0..1.0).contains(&params.length_jitter) {
+        return bad(format!(
+            "length_m {} must be > 0 and length_jitter {} in [0, 1)",
+            params.length_m, params.length_jitter
+        ));
+    }
+    if params.candidate_factor < 2 || !positive(params.bend_exponent) {
+        return bad(format!(
+            "candidate_factor {} must be >= 2 and bend_exponent {} > 0",
+            params.candidate_factor, params.bend_exponent
+        ));
+    }
+    let area = f64::from(scalp.area());
+    if !positive_f64(area) {
+        return Err(GeomError::EmptyMesh {
+            what: "scalp (zero area)".into(),
+        });
+    }
+    let mut rng = Pcg64::seed_from_u64(params.seed);
+    let candidates = sample_candidates(scalp, params.guide_count * params.candidate_factor, &mut rng);
+    let roots = eliminate(&candidates, params.guide_count, area);
+    if roots.len() != params.guide_count {
+        return Err(GeomError::InvalidInput {
+            what: format!("sampled {} roots, wanted {}", roots.len(), params.guide_count),
+        });
+    }
+    let segs = params.vertices_per_guide - 1;
+    let mut positions = Vec::with_capacity(params.guide_count * params.vertices_per_guide);
+    let mut root_normals = Vec::with_capacity(params.guide_count);
+    for root in &roots {
+        let len = params.length_m * (1.0 + params.length_jitter * rng.gen_range(-1.0f32..=1.0));
+        let seg_len = len / segs as f32;
+        let comb = comb_direction(root.position, root.normal, params);
+        let tip = tip_direction(comb, root.normal, params.droop);
+        let mut p = root.position;
+        positions.push(p);
+        for k in 0..segs {
+            let d = segment_direction(root.normal, tip, k, segs, params.bend_exponent);
+            // Turn the segment away from any sphere it would enter, keeping its length.
+            let mut dir = d;
+            let mut q = p + dir * seg_len;
+            for _ in 0..24 {
+                let hit = colliders.iter().find(|s| {
+                    q.distance_squared(s.centre) < (s.radius_m + params.collider_clearance_m).powi(2)
+                });
+                let Some(s) = hit else { break };
+                let out = (q - s.centre).normalize_or(root.normal);
+                dir = (dir + out * 0.35).normalize_or(out);
+                q = p + dir * seg_len;
+            }
+            positions.push(q);
+            p = q;
+        }
+        root_normals.push(root.normal);
+    }
+    Ok(GuideHairs {
+        vertices_per_guide: params.vertices_per_guide,
+        positions,
+        root_normals,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::head_model::{generate_head, scalp_from_head};
+    use crate::mesh::distance_to_mesh;
+
+    fn scalp() -> TriMesh {
+        scalp_from_head(&generate_head(48, 72).unwrap())
+    }
+
+    fn nearest_neighbour_distances(g: &GuideHairs) -> Vec<f32> {
+        (0..g.guide_count())
+            .map(|i| {
+                (0..g.guide_count())
+                    .filter(|&j| j != i)
+                    .map(|j| g.root(i).distance(g.root(j)))
+                    .fold(f32::INFINITY, f32::min)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn exact_count_blue_noise_roots_on_scalp() {
+        let s = scalp();
+        let p = GroomParams::default();
+        let g = grow_guides(&s, &p).unwrap();
+        assert_eq!(g.guide_count(), 762);
+        assert_eq!(g.positions.len(), 762 * 7);
+        let nn = nearest_neighbour_distances(&g);
+        let min = nn.iter().copied().fold(f32::INFINITY, f32::min);
+        let mean = nn.iter().sum::<f32>() / nn.len() as f32;
+        // Hexagonal packing spacing of 762 points on the scalp area: the blue-noise ideal.
+        let hex = (2.0 * s.area() / (3f32.sqrt() * 762.0)).sqrt();
+        println!(
+            "root NN spacing: min {:.2} mm, mean {:.2} mm, hex ideal {:.2} mm (min/hex {:.2}, mean/hex {:.2})",
+            min * 1e3,
+            mean * 1e3,
+            hex * 1e3,
+            min / hex,
+            mean / hex
+        );
+        // Uniform random points would give min/hex near 0.05 and mean/hex near 0.5.
+        assert!(min / hex > 0.45, "min spacing {min}");
+        assert!(mean / hex > 0.75, "mean spacing {mean}");
+        let worst = (0..g.guide_count())
+            .map(|i| distance_to_mesh(&s, g.root(i)))
+            .fold(0.0, f32::max);
+        println!("max root distance to scalp: {:.2e} m", worst);
+        assert!(worst < 1e-5);
+    }
+
+    #[test]
+    fn guides_leave_outward_and_bend_monotonically() {
+        let s = scalp();
+        let p = GroomParams {
+            guide_count: 200,
+            ..Default::default()
+        };
+        let g = grow_guides(&s, &p).unwrap();
+        let mut min_first_cos = 1.0f32;
+        for i in 0..g.guide_count() {
+            let v = g.guide(i);
+            let n = g.root_normals[i];
+            let dirs: Vec<Vec3> = v.windows(2).map(|w| (w[1] - w[0]).normalize()).collect();
+            min_first_cos = min_first_cos.min(dirs[0].dot(n));
+            // Angle from the normal grows along the hair, and the turn per segment shrinks
+            // toward the tip (the profile 1 - (1 - s)^5 is concave).
+            let ang: Vec<f32> = dirs.iter().map(|d| d.dot(n).clamp(-1.0, 1.0).acos()).collect();
+            for k in 1..ang.len() {
+                assert!(ang[k] >= ang[k - 1] - 1e-4, "guide {i}: angles {ang:?}");
+            }
+            let turns: Vec<f32> = ang.windows(2).map(|w| w[1] - w[0]).collect();
+            for k in 1..turns.len() {
+                assert!(turns[k] <= turns[k - 1] + 1e-4, "guide {i}: turns {turns:?}");
+            }
+            // Not a straight line: non-linear growth.
+            assert!(ang[ang.len() - 1] - ang[0] > 0.3, "guide {i} barely bends");
+            let len: f32 = v.windows(2).map(|w| w[0].distance(w[1])).sum();
+            assert!((len - 0.35).abs() <= 0.35 * 0.12 + 1e-4, "length {len}");
+        }
+        println!("min cos(first segment, root normal) = {min_first_cos:.3}");
+        assert!(min_first_cos > 0.5);
+    }
+
+    #[test]
+    fn colliders_keep_vertices_outside() {
+        let s = scalp();
+        let p = GroomParams {
+            guide_count: 100,
+            ..Default::default()
+        };
+        let free = grow_guides(&s, &p).unwrap();
+        // A sphere sitting on guide 0's middle vertex: the free guide certainly enters it.
+        let sphere = CollisionSphere {
+            centre: free.guide(0)[3],
+            radius_m: 0.03,
+        };
+        let g = grow_guides_with_colliders(&s, &p, &[sphere]).unwrap();
+        let mut worst = f32::INFINITY;
+        for i in 0..g.guide_count() {
+            assert!(sphere.centre.distance(g.root(i)) > sphere.radius_m + p.collider_clearance_m);
+            for q in &g.guide(i)[1..] {
+                worst = worst.min(q.distance(sphere.centre) - sphere.radius_m);
+            }
+            // Segment lengths are those of the free guide.
+            for (w, f) in g.guide(i).windows(2).zip(free.guide(i).windows(2)) {
+                assert!((w[0].distance(w[1]) - f[0].distance(f[1])).abs() < 1e-5);
+            }
+        }
+        println!(
+            "min clearance above the sphere: {:.2} mm (wanted {:.1})",
+            worst * 1e3,
+            p.collider_clearance_m * 1e3
+        );
+        assert!(worst > p.collider_clearance_m - 1e-4);
+        assert_ne!(g.guide(0), free.guide(0));
+    }
+
+    #[test]
+    fn deterministic_and_seed_dependent() {
+        let s = scalp();
+        let p = GroomParams {
+            guide_count: 150,
+            ..Default::default()
+        };
+        let a = grow_guides(&s, &p).unwrap();
+        let b = grow_guides(&s, &p).unwrap();
+        assert_eq!(a, b);
+        let c = grow_guides(&s, &GroomParams { seed: 1, ..p }).unwrap();
+        assert_ne!(a.positions, c.positions);
+    }
+
+    #[test]
+    fn bad_params_are_errors() {
+        let s = scalp();
+        for p in [
+            GroomParams {
+                guide_count: 0,
+                ..Default::default()
+            },
+            GroomParams {
+                vertices_per_guide: 1,
+                ..Default::default()
+            },
+            GroomParams {
+                length_m: -1.0,
+                ..Default::default()
+            },
+            GroomParams {
+                length_jitter: f32::NAN,
+                ..Default::default()
+            },
+        ] {
+            assert!(grow_guides(&s, &p).is_err());
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! The default scene's geometry in one call: head and scalp from the committed assets, collision
+//! spheres, guides, root triangulation and render-hair layout.
+
+use std::path::{Path, PathBuf};
+
+use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams, CollisionSphere};
+use crate::guides::grow_guides_with_colliders;
+use crate::scalp_triangulation::{layout_render_hairs, triangulate_roots, LayoutParams, TriangulationParams};
+use crate::{load_obj, GeomError, GroomParams, GuideHairs, RenderHairLayout, ScalpTriangulation, TriMesh};
+
+/// All parameters of [`default_scene_geometry`].
+#[derive(Clone, Debug, Default)]
+pub struct SceneParams {
+    /// Guide growth.
+    pub groom: GroomParams,
+    /// Collider fit.
+    pub colliders: ColliderFitParams,
+    /// Root triangulation.
+    pub triangulation: TriangulationParams,
+    /// Render-hair layout.
+    pub layout: LayoutParams,
+    /// Tessellation samples per Bezier segment; 0 means the seed's 5.
+    pub points_per_segment: usize,
+}
+
+/// Everything the app needs to build the hair.
+#[derive(Clone, Debug)]
+pub struct SceneGeometry {
+    /// The head mesh.
+    pub head: TriMesh,
+    /// The scalp mesh.
+    pub scalp: TriMesh,
+    /// Collision spheres fitted inside the head.
+    pub colliders: Vec<CollisionSphere>,
+    /// Guide hairs (rest pose).
+    pub guides: GuideHairs,
+    /// Root triangles.
+    pub triangulation: ScalpTriangulation,
+    /// Render hairs.
+    pub layout: RenderHairLayout,
+    /// The parameters used (with `points_per_segment` resolved).
+    pub params: SceneParams,
+}
+
+impl SceneGeometry {
+    /// Samples per tessellated guide and per render hair.
+    pub fn points_per_hair(&self) -> usize {
+        (self.guides.vertices_per_guide - 1) * self.params.points_per_segment
+    }
+}
+
+/// The repository's `assets/` folder (compile-time path).
+pub fn default_assets_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
+}
+
+/// Loads `head.obj` and `scalp.obj` from `assets_dir` and builds the default groom.
+pub fn default_scene_geometry(assets_dir: &Path, params: &SceneParams) -> Result<SceneGeometry, GeomError> {
+    let head = load_obj(&assets_dir.join("head.obj"))?;
+    let scalp = load_obj(&assets_dir.join("scalp.obj"))?;
+    let mut params = params.clone();
+    if params.points_per_segment == 0 {
+        params.points_per_segment = 5;
+    }
+    let colliders = fit_collision_spheres(&head, &params.colliders, default_collider_weight)?;
+    let guides = grow_guides_with_colliders(&scalp, &params.groom, &colliders)?;
+    let triangulation = triangulate_roots(&guides, &params.triangulation)?;
+    let layout = layout_render_hairs(&guides, &triangulation, &params.layout)?;
+    Ok(SceneGeometry {
+        head,
+        scalp,
+        colliders,
+        guides,
+        triangulation,
+        layout,
+        params,
+    })
+}
+
+/// Benchmark rows `(name, milliseconds)`: the default scene build and the f64 references for the
+/// full default groom (for `nalu bench`).
+pub fn bench_default_geometry() -> Result<Vec<(String, f64)>, GeomError> {
+    use std::time::Instant;
+    let t0 = Instant::now();
+    let scene = default_scene_geometry(&default_assets_dir(), &SceneParams::default())?;
+    let t1 = Instant::now();
+    let smooth = crate::tessellate::tessellate_ref(
+        &crate::tessellate::guides_f64(&scene.guides),
+        scene.guides.vertices_per_guide,
+        scene.params.points_per_segment,
+    )?;
+    let t2 = Instant::now();
+    let verts = crate::interpolate::interpolate_ref(
+        &smooth,
+        scene.guides.guide_count(),
+        scene.points_per_hair(),
+        &scene.layout,
+    )?;
+    let t3 = Instant::now();
+    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    Ok(vec![
+        (
+            "scene build (load, colliders, guides, triangulation, layout)".into(),
+            ms(t0, t1),
+        ),
+        (format!("tessellate_ref ({} samples)", smooth.len()), ms(t1, t2)),
+        (format!("interpolate_ref ({} vertices)", verts.len()), ms(t2, t3)),
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scene_matches_the_seed_counts() {
+        let t = std::time::Instant::now();
+        let s = default_scene_geometry(&default_assets_dir(), &SceneParams::default()).unwrap();
+        println!("default scene built in {:.0} ms", t.elapsed().as_secs_f64() * 1e3);
+        assert_eq!(s.guides.guide_count() * s.guides.vertices_per_guide, 5334);
+        assert_eq!(s.layout.hairs.len(), 4095);
+        assert_eq!(s.points_per_hair(), 30);
+        let smooth =
+            crate::tessellate::tessellate_ref(&crate::tessellate::guides_f64(&s.guides), 7, 5).unwrap();
+        let v = crate::interpolate::interpolate_ref(&smooth, 762, 30, &s.layout).unwrap();
+        assert_eq!(v.len(), 122_850);
+        assert!(v
+            .iter()
+            .all(|x| x.position.is_finite() && (x.tangent.length() - 1.0).abs() < 1e-9));
+        // Guides kept clear of the colliders beyond the root.
+        let worst = (0..s.guides.guide_count())
+            .flat_map(|g| s.guides.guide(g)[1..].to_vec())
+            .map(|p| {
+                s.colliders
+                    .iter()
+                    .map(|c| p.distance(c.centre) - c.radius_m)
+                    .fold(f32::INFINITY, f32::min)
+            })
+            .fold(f32::INFINITY, f32::min);
+        println!(
+            "{} colliders; min guide-vertex clearance {:.2} mm",
+            s.colliders.len(),
+            worst * 1e3
+        );
+        assert!(worst > 0.0);
+    }
+
+    #[test]
+    fn missing_assets_name_the_file() {
+        let e = default_scene_geometry(Path::new("/nonexistent-dir"), &SceneParams::default()).unwrap_err();
+        println!("{e}");
+        assert!(e.to_string().contains("head.obj"));
+    }
+}

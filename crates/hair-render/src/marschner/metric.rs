@@ -1,0 +1,279 @@
+//! SPEC section 2's LUT accuracy metric.
+//!
+//! For a view θ_r, the error is the cosine-weighted L1 distance between the LUT-evaluated S and
+//! the unfactored f64 reference over the incident sphere, relative to the reference's integral:
+//!
+//! e(θ_r) = ∫ Σ_c |S_lut,c − S_ref,c| cos θ_i dω_i / ∫ Σ_c S_ref,c cos θ_i dω_i,
+//!
+//! with dω_i = cos θ_i dθ_i dφ, summed over RGB. Both integrals use the midpoint rule on
+//! `n_theta_i` × `n_phi` cells over θ_i ∈ [−π/2, π/2], φ ∈ [0, π] (S is even in φ). The LUT is
+//! fed exactly what a shader has: sin θ_i, sin θ_r, cos φ as f32. The result is the mean of
+//! e over the views and the worst view.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use super::lut::{build_tables, eval_lut, LutError, LutVariant, MarschnerTables};
+use super::params::MarschnerParams;
+use super::reference::scattering;
+
+/// Integration resolution and the views the metric averages over.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricConfig {
+    /// Midpoint cells over θ_i ∈ [−π/2, π/2].
+    pub n_theta_i: usize,
+    /// Midpoint cells over φ ∈ [0, π].
+    pub n_phi: usize,
+    /// View angles θ_r, radians.
+    pub views_theta_r_rad: Vec<f64>,
+}
+
+impl MetricConfig {
+    /// Views θ_r = 0°, 5°, ..., 80° at the given resolution. SPEC's table reports positive θ_r
+    /// with its worst view at 80°, so its views stop there; an 85° view would dominate every
+    /// worst-view figure (sine layout, n = 128: 39 % at 85° against 14 % at 80°).
+    pub fn with_resolution(n_theta_i: usize, n_phi: usize) -> Self {
+        Self {
+            n_theta_i,
+            n_phi,
+            views_theta_r_rad: (0..=16).map(|k| (5 * k) as f64 * PI / 180.0).collect(),
+        }
+    }
+
+    /// Quick resolution for tests (120 × 180, views every 10° from 0° to 80°).
+    pub fn coarse() -> Self {
+        Self {
+            n_theta_i: 120,
+            n_phi: 180,
+            views_theta_r_rad: (0..=8).map(|k| (10 * k) as f64 * PI / 180.0).collect(),
+        }
+    }
+
+    /// Benchmark resolution (720 × 720, views every 5° from 0° to 80°).
+    pub fn fine() -> Self {
+        Self::with_resolution(720, 720)
+    }
+}
+
+/// The metric for one set of tables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LutAccuracy {
+    /// (θ_r in radians, relative L1 error) per view.
+    pub per_view: Vec<(f64, f64)>,
+    /// Mean relative error over the views.
+    pub mean: f64,
+    /// Worst view's relative error.
+    pub worst: f64,
+    /// θ_r of the worst view, radians.
+    pub worst_theta_r_rad: f64,
+}
+
+/// One row of the benchmark: table size n (M and N both n × n), errors in percent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LutAccuracyRow {
+    /// Table size n.
+    pub size: usize,
+    /// Mean over views, percent.
+    pub mean_percent: f64,
+    /// Worst view, percent.
+    pub worst_percent: f64,
+    /// θ_r of the worst view, degrees.
+    pub worst_theta_r_deg: f64,
+}
+
+/// SPEC section 2's measured ideal bilinear LUT of the Nalu (sine) layout, f32, β_R = 5°,
+/// σ_a = 0.2: (size, mean %, worst view %).
+pub const SPEC_IDEAL_SINE_LAYOUT: [(usize, f64, f64); 5] = [
+    (32, 13.9, 61.0),
+    (64, 4.4, 16.0),
+    (128, 1.4, 8.8),
+    (256, 0.47, 2.3),
+    (512, 0.18, 0.63),
+];
+
+/// The reference S over the integration grid of one view, with the cos θ_i dω_i weights.
+struct ViewSamples {
+    /// (sin θ_i, cos φ, weight, S_ref) per cell.
+    cells: Vec<(f32, f32, f64, [f64; 3])>,
+    total: f64,
+}
+
+fn view_samples(params: &MarschnerParams, theta_r: f64, config: &MetricConfig) -> ViewSamples {
+    let dt = PI / config.n_theta_i as f64;
+    let dp = PI / config.n_phi as f64;
+    let mut cells = Vec::with_capacity(config.n_theta_i * config.n_phi);
+    let mut total = 0.0;
+    for i in 0..config.n_theta_i {
+        let ti = -FRAC_PI_2 + (i as f64 + 0.5) * dt;
+        let w = ti.cos() * ti.cos() * dt * dp;
+        for j in 0..config.n_phi {
+            let phi = (j as f64 + 0.5) * dp;
+            let s = scattering(params, ti, theta_r, phi);
+            total += w * (s[0] + s[1] + s[2]);
+            cells.push((ti.sin() as f32, phi.cos() as f32, w, s));
+        }
+    }
+    ViewSamples { cells, total }
+}
+
+fn view_error(samples: &ViewSamples, tables: &MarschnerTables, sin_tr: f32) -> f64 {
+    let mut err = 0.0;
+    for &(sin_ti, cos_phi, w, s) in &samples.cells {
+        let l = eval_lut(tables, sin_ti, sin_tr, cos_phi);
+        err += w * (0..3).map(|c| (l[c] as f64 - s[c]).abs()).sum::<f64>();
+    }
+    err / samples.total
+}
+
+fn summarise(per_view: Vec<(f64, f64)>) -> LutAccuracy {
+    let mean = per_view.iter().map(|v| v.1).sum::<f64>() / per_view.len().max(1) as f64;
+    let (worst_theta_r_rad, worst) =
+        per_view
+            .iter()
+            .copied()
+            .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    LutAccuracy {
+        per_view,
+        mean,
+        worst: worst.max(0.0),
+        worst_theta_r_rad,
+    }
+}
+
+/// The metric for `tables` against the reference with `params` (which must be the parameters the
+/// tables were built from).
+pub fn lut_accuracy(
+    params: &MarschnerParams,
+    tables: &MarschnerTables,
+    config: &MetricConfig,
+) -> LutAccuracy {
+    lut_accuracy_many(params, std::slice::from_ref(tables), config).remove(0)
+}
+
+/// The metric for several tables at once, evaluating the reference only once per view.
+pub fn lut_accuracy_many(
+    params: &MarschnerParams,
+    tables: &[MarschnerTables],
+    config: &MetricConfig,
+) -> Vec<LutAccuracy> {
+    let mut per_view: Vec<Vec<(f64, f64)>> = vec![Vec::new(); tables.len()];
+    for &theta_r in &config.views_theta_r_rad {
+        let samples = view_samples(params, theta_r, config);
+        for (t, out) in tables.iter().zip(per_view.iter_mut()) {
+            out.push((theta_r, view_error(&samples, t, theta_r.sin() as f32)));
+        }
+    }
+    per_view.into_iter().map(summarise).collect()
+}
+
+/// Benchmark: the metric for square tables of each size (M and N both n × n) in one variant.
+pub fn lut_accuracy_rows(
+    params: &MarschnerParams,
+    sizes: &[usize],
+    variant: LutVariant,
+    config: &MetricConfig,
+) -> Result<Vec<LutAccuracyRow>, LutError> {
+    let tables = sizes
+        .iter()
+        .map(|&n| build_tables(params, n, n, variant))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(lut_accuracy_many(params, &tables, config)
+        .into_iter()
+        .zip(sizes)
+        .map(|(a, &size)| LutAccuracyRow {
+            size,
+            mean_percent: 100.0 * a.mean,
+            worst_percent: 100.0 * a.worst,
+            worst_theta_r_deg: a.worst_theta_r_rad.to_degrees(),
+        })
+        .collect())
+}
+
+/// The parameters of SPEC's ideal-LUT table: the defaults with β_R = 5° (other widths and shifts
+/// by the paper's relations, α_R = −7.5°) and σ_a = 0.2 per radius in every channel.
+pub fn spec_metric_params() -> MarschnerParams {
+    MarschnerParams::from_r_lobe(-7.5f64.to_radians(), 5.0f64.to_radians(), [0.2; 3])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_tables_score_zero_and_a_perturbed_table_does_not() {
+        // Scaling every M texel by 1.1 scales S_lut by 1.1, so by the triangle inequality the
+        // new error lies within 0.1·(1 ± e) ± 1.1·e of the old one's.
+        let p = spec_metric_params();
+        let config = MetricConfig {
+            n_theta_i: 60,
+            n_phi: 60,
+            views_theta_r_rad: vec![0.3],
+        };
+        let t = build_tables(&p, 64, 64, LutVariant::Angle).unwrap();
+        let mut scaled = t.clone();
+        for m in &mut scaled.m {
+            for v in m.iter_mut().take(3) {
+                *v *= 1.1;
+            }
+        }
+        let e = lut_accuracy(&p, &t, &config).mean;
+        let e_scaled = lut_accuracy(&p, &scaled, &config).mean;
+        println!(
+            "metric: e = {:.3} %, with M scaled by 1.1: {:.3} %",
+            100.0 * e,
+            100.0 * e_scaled
+        );
+        // Triangle inequality: |1.1 L − S| lies within 0.1·|L| ± |L − S|, and ∫|L| ≈ ∫S (1 ± e).
+        assert!(e_scaled <= 0.1 * (1.0 + e) + 1.1 * e + 1e-9);
+        assert!(e_scaled >= 0.1 * (1.0 - e) - 1.1 * e - 1e-9);
+    }
+
+    #[test]
+    fn metric_at_small_sizes_next_to_spec() {
+        let p = spec_metric_params();
+        let config = MetricConfig::coarse();
+        let sine = lut_accuracy_rows(&p, &[32, 64], LutVariant::Sine, &config).unwrap();
+        let angle = lut_accuracy_rows(&p, &[32, 64], LutVariant::Angle, &config).unwrap();
+        for (r, spec) in sine.iter().zip(SPEC_IDEAL_SINE_LAYOUT) {
+            println!(
+                "sine  n={:3}: mean {:6.2} % worst {:6.2} % at θ_r={:4.0}°   (SPEC ideal: {} % / {} %)",
+                r.size, r.mean_percent, r.worst_percent, r.worst_theta_r_deg, spec.1, spec.2
+            );
+        }
+        for r in &angle {
+            println!(
+                "angle n={:3}: mean {:6.2} % worst {:6.2} % at θ_r={:4.0}°",
+                r.size, r.mean_percent, r.worst_percent, r.worst_theta_r_deg
+            );
+        }
+        // Bilinear error falls roughly as 1/n²: doubling the size must cut the mean at least 2x.
+        assert!(sine[1].mean_percent < 0.5 * sine[0].mean_percent);
+        assert!(angle[1].mean_percent < 0.5 * angle[0].mean_percent);
+        // Same order as SPEC's independent prototype (its exact choices are unknown; see the
+        // report for the 1.4..1.8x gap).
+        for (r, spec) in sine.iter().zip(SPEC_IDEAL_SINE_LAYOUT) {
+            assert!(r.mean_percent > 0.5 * spec.1 && r.mean_percent < 2.0 * spec.1);
+        }
+        // Angle indexing has no grazing blow-up: its worst view stays near its mean.
+        assert!(angle[1].worst_percent < 2.0 * angle[1].mean_percent);
+        assert!(angle[1].worst_percent < 0.5 * sine[1].worst_percent);
+    }
+
+    /// The benchmark table at full resolution (slow: run with `--release -- --ignored`).
+    #[test]
+    #[ignore]
+    fn bench_lut_accuracy_table() {
+        let p = spec_metric_params();
+        let config = MetricConfig::fine();
+        let sizes = [32, 64, 128, 256, 512];
+        for variant in [LutVariant::Sine, LutVariant::Angle] {
+            let rows = lut_accuracy_rows(&p, &sizes, variant, &config).unwrap();
+            for r in &rows {
+                println!(
+                    "{variant:?} n={:3}: mean {:6.3} % worst {:7.3} % at θ_r={:3.0}°",
+                    r.size, r.mean_percent, r.worst_percent, r.worst_theta_r_deg
+                );
+            }
+            assert!(rows.windows(2).all(|w| w[1].mean_percent < w[0].mean_percent));
+        }
+    }
+}

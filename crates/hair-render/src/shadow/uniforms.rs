@@ -1,0 +1,275 @@
+//! The numbers the opacity-shadow-map shaders and the CPU model share, and their std140 block.
+
+use std::f32::consts::PI;
+
+use bytemuck::{Pod, Zeroable};
+
+use super::{BoundingSphere, Light, LightFrame, LightProjection, ShadowError, SlicePlanes};
+
+/// Slices one GPU build pass writes: 4 RGBA32F colour targets x 4 channels.
+pub const GPU_SLICES_PER_PASS: usize = 16;
+
+/// Largest opacity map side the code accepts, texels.
+pub const MAX_MAP_SIZE: usize = 8192;
+
+/// `depth01` given to plane slots beyond the slice count: far behind everything, so their hat
+/// weight is always 0 (every fragment still adds to them; nothing reads them).
+pub const UNUSED_PLANE01: f32 = 1.0e30;
+
+/// Floor on a segment's screen-space slope, in texels of major-axis travel per texel of length:
+/// a segment pointing at the light rasterises into ~`L * slope / texel` fragments, so the
+/// per-fragment opacity is divided by the slope; the floor keeps it finite. Only segments within
+/// ~7 degrees of the light axis (about 1 % of random directions) reach it, and they lose mass.
+pub const MIN_TANGENT_TEXELS: f32 = 0.125;
+
+/// What the caller chooses for one set of opacity maps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OsmSettings {
+    /// Slicing planes (4, 8, 16 on the GPU; up to [`super::light_space::MAX_SLICES`] on the CPU).
+    pub slices: usize,
+    /// Map side, texels (R x R).
+    pub map_size: usize,
+    /// Extinction per metre of hair chord: `tau = exp(-kappa * optical depth)`.
+    pub kappa_per_m: f32,
+    /// Look-up depth shift towards the light, metres (the shadow-map z-bias).
+    pub z_bias_m: f32,
+    /// Strand radius, metres: the cylinder whose cross-section `pi r^2` each fragment spreads.
+    pub strand_radius_m: f32,
+}
+
+/// Every number the build and look-up use, in f32 exactly as the shaders see them. The CPU model
+/// ([`super::osm_cpu`]) reads these; [`OsmUniforms`] packs the same values for the GPU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OsmParams {
+    /// Light frame fitted to the groom's bounding sphere.
+    pub frame: LightFrame,
+    /// Slicing planes.
+    pub planes: SlicePlanes,
+    /// Map side, texels.
+    pub map_size: usize,
+    /// Extinction per metre.
+    pub kappa_per_m: f32,
+    /// z-bias in `depth01` units (`z_bias_m / (far_m - near_m)`).
+    pub z_bias01: f32,
+    /// `pi r^2`, m^2: chord-area per metre of strand.
+    pub fragment_mass_m2: f32,
+    /// Texel side at light depth 0, metres (orthographic: the texel side).
+    pub texel_m_at_zero_depth: f32,
+    /// Texel side growth per metre of light depth (perspective).
+    pub texel_m_per_m_depth: f32,
+}
+
+impl OsmParams {
+    /// Fits the maps to `sphere` for `light`.
+    pub fn new(light: &Light, sphere: &BoundingSphere, settings: &OsmSettings) -> Result<Self, ShadowError> {
+        if settings.map_size == 0 || settings.map_size > MAX_MAP_SIZE {
+            return Err(ShadowError::BadMapSize {
+                size: settings.map_size,
+                max: MAX_MAP_SIZE,
+            });
+        }
+        check("kappa_per_m", settings.kappa_per_m, settings.kappa_per_m >= 0.0)?;
+        check("z_bias_m", settings.z_bias_m, true)?;
+        check(
+            "strand_radius_m",
+            settings.strand_radius_m,
+            settings.strand_radius_m > 0.0,
+        )?;
+        let frame = LightFrame::new(light, sphere)?;
+        let planes = frame.slice_planes(settings.slices)?;
+        let (a, b) = frame.texel_size_coefficients(settings.map_size);
+        Ok(Self {
+            frame,
+            planes,
+            map_size: settings.map_size,
+            kappa_per_m: settings.kappa_per_m,
+            z_bias01: settings.z_bias_m / (frame.far_m - frame.near_m),
+            fragment_mass_m2: PI * settings.strand_radius_m * settings.strand_radius_m,
+            texel_m_at_zero_depth: a,
+            texel_m_per_m_depth: b,
+        })
+    }
+}
+
+fn check(name: &'static str, value: f32, sign_ok: bool) -> Result<(), ShadowError> {
+    if value.is_finite() && sign_ok {
+        Ok(())
+    } else {
+        Err(ShadowError::BadParameter {
+            name,
+            value: f64::from(value),
+            reason: "must be finite (and non-negative / positive as documented)",
+        })
+    }
+}
+
+/// Uniform block `OsmUniforms` of `shaders/render/osm_common.glsl` (std140; every member is a
+/// mat4, a vec4 array or a 4-byte scalar, so std140 and std430 agree). 256 bytes:
+///
+/// | offset | GLSL | field |
+/// |---|---|---|
+/// | 0 | `mat4 light_view_proj` | world -> Vulkan clip of the light |
+/// | 64 | `mat4 light_view` | world -> light view (light depth `D = -z`) |
+/// | 128 | `vec4 planes01[4]` | `depth01` of plane `k` at `planes01[k / 4][k % 4]`; unused = 1e30 |
+/// | 192 | `float near_m` | light depth of `depth01 = 0` |
+/// | 196 | `float inv_depth_range_per_m` | `1 / (far_m - near_m)` |
+/// | 200 | `float z_bias01` | look-up shift towards the light, `depth01` units |
+/// | 204 | `float kappa_per_m` | extinction |
+/// | 208 | `float inv_plane_spacing01` | `N`, i.e. `1 / spacing` |
+/// | 212 | `float last_plane01` | `depth01` of plane `N - 1` (1.0) |
+/// | 216 | `float fragment_mass_m2` | `pi r^2` |
+/// | 220 | `float min_tangent_texels` | [`MIN_TANGENT_TEXELS`] |
+/// | 224 | `float texel_m_at_zero_depth` | texel side `a` in `a + b D` |
+/// | 228 | `float texel_m_per_m_depth` | texel side `b` in `a + b D` |
+/// | 232 | `uint slice_count` | `N` (<= 16) |
+/// | 236 | `uint map_size` | `R` |
+/// | 240 | `uint is_perspective` | 1 for a point light |
+/// | 244 | `uint pad0..pad2` | zero |
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct OsmUniforms {
+    /// World to light clip (column-major).
+    pub light_view_proj: [[f32; 4]; 4],
+    /// World to light view (column-major).
+    pub light_view: [[f32; 4]; 4],
+    /// Plane depths, 4 per vec4.
+    pub planes01: [[f32; 4]; 4],
+    /// Light depth of `depth01 = 0`, metres.
+    pub near_m: f32,
+    /// `1 / (far_m - near_m)`, per metre.
+    pub inv_depth_range_per_m: f32,
+    /// z-bias, `depth01` units.
+    pub z_bias01: f32,
+    /// Extinction per metre.
+    pub kappa_per_m: f32,
+    /// `1 / plane spacing` in `depth01`.
+    pub inv_plane_spacing01: f32,
+    /// `depth01` of the last plane.
+    pub last_plane01: f32,
+    /// `pi r^2`, m^2.
+    pub fragment_mass_m2: f32,
+    /// Floor on the screen slope, see [`MIN_TANGENT_TEXELS`].
+    pub min_tangent_texels: f32,
+    /// Texel side at light depth 0, metres.
+    pub texel_m_at_zero_depth: f32,
+    /// Texel side growth per metre of light depth.
+    pub texel_m_per_m_depth: f32,
+    /// Number of slicing planes in use.
+    pub slice_count: u32,
+    /// Map side, texels.
+    pub map_size: u32,
+    /// 1 for a perspective (point-light) frame, 0 otherwise.
+    pub is_perspective: u32,
+    /// std140 tail padding to 256 bytes.
+    pub pad: [u32; 3],
+}
+
+impl OsmUniforms {
+    /// Packs `params`; refuses more slices than one GPU pass writes.
+    pub fn from_params(params: &OsmParams) -> Result<Self, ShadowError> {
+        let n = params.planes.count();
+        if n > GPU_SLICES_PER_PASS {
+            return Err(ShadowError::BadSliceCount {
+                count: n,
+                max: GPU_SLICES_PER_PASS,
+            });
+        }
+        let mut planes01 = [[UNUSED_PLANE01; 4]; 4];
+        for (k, &d) in params.planes.depths01.iter().enumerate() {
+            planes01[k / 4][k % 4] = d;
+        }
+        let frame = &params.frame;
+        Ok(Self {
+            light_view_proj: frame.view_proj.to_cols_array_2d(),
+            light_view: frame.view.to_cols_array_2d(),
+            planes01,
+            near_m: frame.near_m,
+            inv_depth_range_per_m: 1.0 / (frame.far_m - frame.near_m),
+            z_bias01: params.z_bias01,
+            kappa_per_m: params.kappa_per_m,
+            inv_plane_spacing01: 1.0 / params.planes.spacing01,
+            last_plane01: *params.planes.depths01.last().unwrap_or(&1.0),
+            fragment_mass_m2: params.fragment_mass_m2,
+            min_tangent_texels: MIN_TANGENT_TEXELS,
+            texel_m_at_zero_depth: params.texel_m_at_zero_depth,
+            texel_m_per_m_depth: params.texel_m_per_m_depth,
+            slice_count: n as u32,
+            map_size: params.map_size as u32,
+            is_perspective: u32::from(frame.projection == LightProjection::Perspective),
+            pad: [0; 3],
+        })
+    }
+}
+
+/// The uniform block for `light` and the groom's bounding `sphere`.
+pub fn osm_uniforms(
+    light: &Light,
+    sphere: &BoundingSphere,
+    settings: &OsmSettings,
+) -> Result<OsmUniforms, ShadowError> {
+    OsmUniforms::from_params(&OsmParams::new(light, sphere, settings)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn std140_layout_matches_the_glsl_block() {
+        assert_eq!(size_of::<OsmUniforms>(), 256);
+        assert_eq!(offset_of!(OsmUniforms, light_view_proj), 0);
+        assert_eq!(offset_of!(OsmUniforms, light_view), 64);
+        assert_eq!(offset_of!(OsmUniforms, planes01), 128);
+        assert_eq!(offset_of!(OsmUniforms, near_m), 192);
+        assert_eq!(offset_of!(OsmUniforms, inv_depth_range_per_m), 196);
+        assert_eq!(offset_of!(OsmUniforms, z_bias01), 200);
+        assert_eq!(offset_of!(OsmUniforms, kappa_per_m), 204);
+        assert_eq!(offset_of!(OsmUniforms, inv_plane_spacing01), 208);
+        assert_eq!(offset_of!(OsmUniforms, last_plane01), 212);
+        assert_eq!(offset_of!(OsmUniforms, fragment_mass_m2), 216);
+        assert_eq!(offset_of!(OsmUniforms, min_tangent_texels), 220);
+        assert_eq!(offset_of!(OsmUniforms, texel_m_at_zero_depth), 224);
+        assert_eq!(offset_of!(OsmUniforms, texel_m_per_m_depth), 228);
+        assert_eq!(offset_of!(OsmUniforms, slice_count), 232);
+        assert_eq!(offset_of!(OsmUniforms, map_size), 236);
+        assert_eq!(offset_of!(OsmUniforms, is_perspective), 240);
+        assert_eq!(offset_of!(OsmUniforms, pad), 244);
+    }
+
+    #[test]
+    fn builder_packs_planes_and_refuses_too_many() {
+        let sphere = BoundingSphere {
+            center: Vec3::ZERO,
+            radius_m: 0.2,
+        };
+        let light = Light::Directional {
+            toward_light: Vec3::Y,
+        };
+        let mut s = OsmSettings {
+            slices: 8,
+            map_size: 512,
+            kappa_per_m: 100.0,
+            z_bias_m: 0.004,
+            strand_radius_m: 5e-5,
+        };
+        let u = osm_uniforms(&light, &sphere, &s).unwrap();
+        assert_eq!(u.planes01[0], [0.125, 0.25, 0.375, 0.5]);
+        assert_eq!(u.planes01[1], [0.625, 0.75, 0.875, 1.0]);
+        assert_eq!(u.planes01[2], [UNUSED_PLANE01; 4]);
+        assert_eq!(u.inv_plane_spacing01, 8.0);
+        // Orthographic depth range is the diameter: 0.004 m of bias is 0.01 of it.
+        assert!((u.z_bias01 - 0.01).abs() < 1e-6);
+        assert!((u.texel_m_at_zero_depth - 0.4 / 512.0).abs() < 1e-9);
+        assert_eq!((u.slice_count, u.map_size, u.is_perspective), (8, 512, 0));
+        s.slices = 32;
+        assert!(matches!(
+            osm_uniforms(&light, &sphere, &s),
+            Err(ShadowError::BadSliceCount { max: 16, .. })
+        ));
+        s.slices = 16;
+        s.kappa_per_m = f32::NAN;
+        assert!(osm_uniforms(&light, &sphere, &s).is_err());
+    }
+}

@@ -1,0 +1,245 @@
+//! Benchmarks (pub fns returning rows; `nalu bench sim` calls them).
+
+use crate::metrics::{rms_distance, WindowStats};
+use crate::scenes::{SceneId, SceneRunner};
+use crate::{SimParams, SyntheticGuides};
+
+/// Result of [`long_run`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LongRunReport {
+    /// Whether every frame was finite.
+    pub finite: bool,
+    /// RMS distance between the final state and a plain B0 settle of the same length of rest, m.
+    pub settled_rms_m: f64,
+    /// Worst strain over the whole run.
+    pub strain_max: f64,
+}
+
+/// T12: `duration_s` at 60 Hz of cycling head motion (shake, nod, dash out and back, spin,
+/// 6 s each), then 10 s with the head still; compares with 10 s of B0 settle (same `params`).
+pub fn long_run(params: SimParams, duration_s: f64, strands: usize) -> LongRunReport {
+    let guides = SyntheticGuides::with_strands(strands);
+    let dt = 1.0 / 60.0;
+    let mut reference = SceneRunner::new(SceneId::Settle, params, &guides).expect("valid");
+    reference.run_until(10.0, dt).expect("valid");
+
+    let cycle = [SceneId::Shake, SceneId::Nod, SceneId::Dash, SceneId::Spin];
+    let mut r = SceneRunner::new(SceneId::Settle, params, &guides).expect("valid");
+    let mut t = 0.0;
+    let mut w = WindowStats {
+        finite: true,
+        ..Default::default()
+    };
+    let mut frame = 0u64;
+    let motion_s = (duration_s - 10.0).max(0.0);
+    while t < duration_s - 1e-9 {
+        frame += 1;
+        t = frame as f64 * dt;
+        let pose = if t < motion_s {
+            let k = (t / 6.0).floor();
+            let scene = cycle[(k as usize) % cycle.len()];
+            // Each 6 s slot replays its scene from 1.5 s before its motion starts.
+            let local = t - k * 6.0 + crate::scenes::MOTION_START_S - 1.5;
+            let mut p = scene.head_pose(local);
+            if scene == SceneId::Dash && local > crate::scenes::MOTION_START_S + 2.0 {
+                // Dash back to the start so the head ends where it began.
+                p = SceneId::Dash.head_pose(crate::scenes::MOTION_START_S + 4.1 - local + 2.0);
+            }
+            p
+        } else {
+            crate::HeadPose::IDENTITY
+        };
+        r.sim.advance(dt, pose).expect("valid pose");
+        let s = crate::metrics::measure(&r.sim, t);
+        w.finite &= s.finite;
+        w.strain_max = w.strain_max.max(s.strain_max);
+    }
+    LongRunReport {
+        finite: w.finite,
+        settled_rms_m: rms_distance(r.sim.positions(), reference.sim.positions()),
+        strain_max: w.strain_max,
+    }
+}
+
+/// One configuration of the solver sweep on one scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepRow {
+    /// Scene.
+    pub scene: SceneId,
+    /// Solver.
+    pub solver: crate::SolverKind,
+    /// Constraint sweeps per internal step.
+    pub iterations: u32,
+    /// Internal steps per 1/60 s.
+    pub substeps: u32,
+    /// Head-motion transfer fraction.
+    pub head_motion_transfer: f64,
+    /// CPU time of the f64 reference per 1/60 s frame, ms (wall clock, single thread).
+    pub cpu_ms_per_frame: f64,
+    /// Largest strain from the motion start to the end of the run.
+    pub strain_max: f64,
+    /// Mean strain over the same window.
+    pub strain_mean: f64,
+    /// Largest per-frame 99th percentile strain.
+    pub strain_p99: f64,
+    /// Largest penetration, m.
+    pub penetration_max_m: f64,
+    /// Fraction of vertex-frames inside a collider.
+    pub inside_fraction: f64,
+    /// Not dominated by another row of the same scene in (CPU time, max strain, mean strain).
+    pub pareto: bool,
+}
+
+/// What [`sweep`] runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepConfig {
+    /// Scenes (the SPEC asks for shake and dash).
+    pub scenes: Vec<SceneId>,
+    /// Solvers (DFTL runs once per substep count: it ignores iterations).
+    pub solvers: Vec<crate::SolverKind>,
+    /// Iteration counts.
+    pub iterations: Vec<u32>,
+    /// Substep counts.
+    pub substeps: Vec<u32>,
+    /// Strands in the synthetic cap.
+    pub strands: usize,
+    /// Seconds simulated after the motion starts.
+    pub motion_s: f64,
+    /// Parameters the sweep starts from.
+    pub base: SimParams,
+}
+
+impl Default for SweepConfig {
+    fn default() -> Self {
+        Self {
+            scenes: vec![SceneId::Shake, SceneId::Dash],
+            solvers: crate::SolverKind::ALL.to_vec(),
+            iterations: vec![1, 2, 4, 8, 16],
+            substeps: vec![1, 2, 3, 4],
+            strands: 762,
+            motion_s: 1.5,
+            base: SimParams::default(),
+        }
+    }
+}
+
+/// Runs one scene with `params` and returns its row (pareto unset).
+pub fn measure_config(scene: SceneId, params: SimParams, strands: usize, motion_s: f64) -> SweepRow {
+    let guides = SyntheticGuides::with_strands(strands);
+    let mut r = SceneRunner::new(scene, params, &guides).expect("sweep parameters are valid");
+    let until = crate::scenes::MOTION_START_S + motion_s;
+    let start = std::time::Instant::now();
+    let samples = r.run_until(until, 1.0 / 60.0).expect("valid");
+    let ms = start.elapsed().as_secs_f64() * 1e3 / samples.len().max(1) as f64;
+    let w = WindowStats::over(&samples, crate::scenes::MOTION_START_S, until);
+    SweepRow {
+        scene,
+        solver: params.solver,
+        iterations: params.iterations,
+        substeps: params.substeps,
+        head_motion_transfer: params.head_motion_transfer,
+        cpu_ms_per_frame: ms,
+        strain_max: w.strain_max,
+        strain_mean: w.strain_mean,
+        strain_p99: w.strain_p99_max,
+        penetration_max_m: w.penetration_max_m,
+        inside_fraction: w.inside_fraction,
+        pareto: false,
+    }
+}
+
+/// The solver x iterations x substeps x scene sweep, with Pareto marks.
+pub fn sweep(config: &SweepConfig) -> Vec<SweepRow> {
+    let mut rows = Vec::new();
+    for &scene in &config.scenes {
+        for &solver in &config.solvers {
+            for &substeps in &config.substeps {
+                let iters: &[u32] = if solver == crate::SolverKind::FollowTheLeader {
+                    &[1]
+                } else {
+                    &config.iterations
+                };
+                for &iterations in iters {
+                    let params = SimParams {
+                        solver,
+                        iterations,
+                        substeps,
+                        ..config.base
+                    };
+                    rows.push(measure_config(scene, params, config.strands, config.motion_s));
+                }
+            }
+        }
+    }
+    mark_pareto(&mut rows);
+    rows
+}
+
+/// Marks rows not dominated, within their scene, in (CPU time, max strain, mean strain): a row
+/// is dominated when another is no worse in all three and better in one.
+pub fn mark_pareto(rows: &mut [SweepRow]) {
+    let key = |r: &SweepRow| [r.cpu_ms_per_frame, r.strain_max, r.strain_mean];
+    let flags: Vec<bool> = rows
+        .iter()
+        .map(|a| {
+            !rows.iter().any(|b| {
+                let (ka, kb) = (key(a), key(b));
+                b.scene == a.scene
+                    && kb.iter().zip(&ka).all(|(x, y)| x <= y)
+                    && kb.iter().zip(&ka).any(|(x, y)| x < y)
+            })
+        })
+        .collect();
+    for (r, f) in rows.iter_mut().zip(flags) {
+        r.pareto = f;
+    }
+}
+
+/// Dash strain against head-motion transfer (0 = no mitigation), default solver.
+pub fn transfer_sweep(strands: usize, fractions: &[f64]) -> Vec<SweepRow> {
+    fractions
+        .iter()
+        .map(|&s| {
+            let params = SimParams {
+                head_motion_transfer: s,
+                ..SimParams::default()
+            };
+            measure_config(SceneId::Dash, params, strands, 1.5)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(ms: f64, max: f64, mean: f64) -> SweepRow {
+        SweepRow {
+            scene: SceneId::Shake,
+            solver: crate::SolverKind::GaussSeidel,
+            iterations: 1,
+            substeps: 1,
+            head_motion_transfer: 0.0,
+            cpu_ms_per_frame: ms,
+            strain_max: max,
+            strain_mean: mean,
+            strain_p99: 0.0,
+            penetration_max_m: 0.0,
+            inside_fraction: 0.0,
+            pareto: false,
+        }
+    }
+
+    #[test]
+    fn pareto_marks_by_hand() {
+        let mut rows = vec![
+            row(1.0, 0.10, 0.01), // fast: front
+            row(2.0, 0.05, 0.01), // better max: front
+            row(2.0, 0.06, 0.02), // dominated by the second
+            row(3.0, 0.05, 0.01), // dominated by the second (slower, same strain)
+        ];
+        mark_pareto(&mut rows);
+        let marks: Vec<bool> = rows.iter().map(|r| r.pareto).collect();
+        assert_eq!(marks, vec![true, true, false, false]);
+    }
+}

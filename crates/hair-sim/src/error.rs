@@ -1,0 +1,62 @@
+//! Errors raised when building or configuring a simulation from bad input.
+
+use thiserror::Error;
+
+/// Why a guide set, a parameter block or a collider list was rejected.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    /// Fewer than two vertices per strand leave nothing to simulate.
+    #[error("vertices_per_strand must be at least 2, got {0}")]
+    TooFewVertices(usize),
+    /// The flat position array is not a whole number of strands.
+    #[error("{positions} guide positions is not a multiple of {vertices_per_strand} vertices per strand")]
+    RaggedStrands {
+        /// Length of the flat position array.
+        positions: usize,
+        /// Requested vertices per strand.
+        vertices_per_strand: usize,
+    },
+    /// No strands at all.
+    #[error("the guide set holds no strands")]
+    NoStrands,
+    /// A guide coordinate is NaN or infinite.
+    #[error("guide strand {strand}, vertex {vertex} has a non-finite coordinate {value:?}")]
+    NonFinitePosition {
+        /// Strand index.
+        strand: usize,
+        /// Vertex index within the strand.
+        vertex: usize,
+        /// The offending position.
+        value: [f64; 3],
+    },
+    /// A simulation parameter is out of its documented range.
+    #[error("parameter {name} = {value} is invalid: {reason}")]
+    BadParameter {
+        /// Field name in `SimParams`.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The documented range it violates.
+        reason: &'static str,
+    },
+    /// A collider has a non-finite centre or a non-positive radius.
+    #[error("collider {index} is invalid: centre {centre_m:?}, radius {radius_m} m")]
+    BadCollider {
+        /// Index in the collider list.
+        index: usize,
+        /// Centre in head space, metres.
+        centre_m: [f64; 3],
+        /// Radius in metres.
+        radius_m: f64,
+    },
+    /// A head pose holds a non-finite or zero-length rotation or translation.
+    #[error(
+        "head pose is not a finite rigid transform: rotation {rotation:?}, translation {translation_m:?}"
+    )]
+    BadPose {
+        /// Rotation quaternion (x, y, z, w).
+        rotation: [f64; 4],
+        /// Translation in metres.
+        translation_m: [f64; 3],
+    },
+}

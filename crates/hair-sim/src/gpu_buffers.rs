@@ -1,0 +1,87 @@
+//! Packing of the reference state into the GPU buffers of `step.comp` (see [`crate::layout`]).
+
+use crate::{Collider, GpuCollider, GpuRootRest, Simulator64, StrandSet};
+
+impl StrandSet {
+    /// Binding 2: rest length to the previous vertex, m, per vertex (0 at roots).
+    pub fn gpu_rest_lengths(&self) -> Vec<f32> {
+        self.rest_lengths_m().iter().map(|&l| l as f32).collect()
+    }
+
+    /// Binding 3: root rest position and direction in head space, per strand.
+    pub fn gpu_root_rest(&self) -> Vec<GpuRootRest> {
+        let vps = self.vertices_per_strand();
+        (0..self.strand_count())
+            .map(|s| {
+                let p = self.rest_positions_head_m()[s * vps];
+                let d = self.root_directions_head()[s];
+                GpuRootRest {
+                    position_head: [p.x as f32, p.y as f32, p.z as f32, 1.0],
+                    direction_head: [d.x as f32, d.y as f32, d.z as f32, 0.0],
+                }
+            })
+            .collect()
+    }
+}
+
+/// Binding 4: colliders as (centre xyz in head space, radius), m.
+pub fn gpu_colliders(colliders: &[Collider]) -> Vec<GpuCollider> {
+    colliders
+        .iter()
+        .map(|c| GpuCollider {
+            centre_radius: [
+                c.centre_head_m.x as f32,
+                c.centre_head_m.y as f32,
+                c.centre_head_m.z as f32,
+                c.radius_m as f32,
+            ],
+        })
+        .collect()
+}
+
+impl Simulator64 {
+    /// Binding 0: positions (xyz m, w inverse mass: 0 at roots).
+    pub fn gpu_positions(&self) -> Vec<[f32; 4]> {
+        let vps = self.strands().vertices_per_strand();
+        self.positions()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let w = self.strands().inverse_mass(i % vps);
+                [p.x as f32, p.y as f32, p.z as f32, w as f32]
+            })
+            .collect()
+    }
+
+    /// Binding 1: previous positions (xyz m, w 0).
+    pub fn gpu_previous_positions(&self) -> Vec<[f32; 4]> {
+        self.previous_positions()
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0])
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{HeadPose, SimParams, Simulator64, SyntheticGuides};
+
+    #[test]
+    fn packed_buffers_have_one_entry_per_vertex_or_strand() {
+        let g = SyntheticGuides::with_strands(10);
+        let sim = Simulator64::new(
+            g.strand_set(),
+            SimParams::default(),
+            g.colliders(),
+            HeadPose::IDENTITY,
+        )
+        .unwrap();
+        let pos = sim.gpu_positions();
+        assert_eq!(pos.len(), 70);
+        assert_eq!(pos[0][3], 0.0);
+        assert_eq!(pos[1][3], 1.0);
+        assert_eq!(sim.strands().gpu_root_rest().len(), 10);
+        assert_eq!(sim.strands().gpu_rest_lengths()[7], 0.0);
+        assert!((sim.strands().gpu_rest_lengths()[8] - 0.05).abs() < 1e-7);
+    }
+}

@@ -1,0 +1,256 @@
+//! GPU data layout of `shaders/sim/step.comp` (std430 storage buffers, a std140 uniform block laid
+//! out so that std140, std430 and `#[repr(C)]` agree).
+//!
+//! | binding | kind | GLSL | Rust element |
+//! |---|---|---|---|
+//! | 0 | SSBO rw | `vec4 positions[]` (xyz m, w inverse mass, 0 at roots) | `[f32; 4]` |
+//! | 1 | SSBO rw | `vec4 prev_positions[]` (xyz m, w 0) | `[f32; 4]` |
+//! | 2 | SSBO r | `float rest_lengths[]` (m, to the previous vertex; 0 at roots) | `f32` |
+//! | 3 | SSBO r | `RootRest roots[]` (one per strand) | [`GpuRootRest`] |
+//! | 4 | SSBO r | `vec4 colliders[]` (xyz centre in head space m, w radius m) | [`GpuCollider`] |
+//! | 5 | SSBO rw | `float xpbd_lambda[]` (scratch, one per vertex; XPBD only) | `f32` |
+//! | 6 | UBO | `SimStepUniforms u` | [`SimStepUniforms`] |
+//!
+//! Vertex `v` of strand `s` is element `s * vertices_per_strand + v` (guide-major). One
+//! invocation per strand, workgroup size [`SIM_WORKGROUP_SIZE`]; dispatch
+//! `dispatch_group_count(strand_count, 64)` groups (rounded up) and the shader bounds-checks.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{DAffine3, DMat4};
+
+use crate::{HeadPose, SimParams, SolverKind, StepCoefficients};
+
+/// Local size X of `step.comp`.
+pub const SIM_WORKGROUP_SIZE: u32 = 64;
+
+/// `SimStepUniforms::flags` bit: this step is a teleport (rigid move of every vertex only).
+pub const FLAG_TELEPORT: u32 = 1;
+
+/// Workgroups needed for `count` invocations in groups of `group_size`, rounded up (228 strands in
+/// groups of 64 need 4 groups, not 3). A zero group size yields 0 rather than dividing by zero.
+pub fn dispatch_group_count(count: u32, group_size: u32) -> u32 {
+    if group_size == 0 {
+        return 0;
+    }
+    count.div_ceil(group_size)
+}
+
+/// Per-strand root data, binding 3. GLSL: `struct RootRest { vec4 position_head; vec4
+/// direction_head; };` (32 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuRootRest {
+    /// Root rest position in head space, m (w = 1).
+    pub position_head: [f32; 4],
+    /// Unit rest direction of the first segment in head space (w = 0).
+    pub direction_head: [f32; 4],
+}
+
+/// One collider sphere, binding 4. GLSL: `vec4` (16 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuCollider {
+    /// xyz: centre in head space, m; w: radius, m.
+    pub centre_radius: [f32; 4],
+}
+
+/// Uniform block of one internal step, binding 6 (`layout(std140) uniform SimStep`), 368 bytes.
+/// Every member sits at an offset that std140 and std430 give alike.
+///
+/// ```glsl
+/// mat4  head_start;              //   0 world-from-head at step start
+/// mat4  head_end;                //  64 world-from-head at step end (roots pin to it)
+/// mat4  transfer;                // 128 rigid motion applied to free vertices (all on teleport)
+/// mat4  collider_prev_from_end;  // 192 end-of-step surface point -> start, prev-position frame
+/// vec4  gravity_mps2;            // 256 xyz world gravity, w 0
+/// vec4  wind_mps;                // 272 xyz mean air velocity, w gust amplitude (m/s)
+/// uint  strand_count;            // 288
+/// uint  vertices_per_strand;     // 292
+/// uint  collider_count;          // 296
+/// uint  solver_kind;             // 300 0 Gauss-Seidel, 1 XPBD, 2 DFTL
+/// uint  iterations;              // 304
+/// uint  flags;                   // 308 bit 0 teleport
+/// uint  gust_key;                // 312
+/// float gust_fraction;           // 316
+/// float step_s;                  // 320
+/// float inv_prev_step_per_s;     // 324
+/// float velocity_scale;          // 328
+/// float accel_scale_s2;          // 332
+/// float wind_drag_per_s;         // 336
+/// float friction;                // 340
+/// float collision_margin_m;      // 344
+/// float xpbd_alpha_tilde;        // 348
+/// float ftl_velocity_correction; // 352
+/// float max_step_displacement_m; // 356
+/// float pad0, pad1;              // 360, 364
+/// ```
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct SimStepUniforms {
+    /// World-from-head at step start, column-major.
+    pub head_start: [[f32; 4]; 4],
+    /// World-from-head at step end, column-major.
+    pub head_end: [[f32; 4]; 4],
+    /// Head-motion transfer (or teleport) rigid motion, column-major.
+    pub transfer: [[f32; 4]; 4],
+    /// See [`StepCoefficients::collider_prev_from_end`], column-major.
+    pub collider_prev_from_end: [[f32; 4]; 4],
+    /// Gravity, m/s^2 (w 0).
+    pub gravity_mps2: [f32; 4],
+    /// Mean wind m/s (xyz) and gust amplitude m/s (w).
+    pub wind_mps: [f32; 4],
+    /// Number of strands N (invocations past it return at once).
+    pub strand_count: u32,
+    /// Vertices per strand V.
+    pub vertices_per_strand: u32,
+    /// Entries used in the collider buffer.
+    pub collider_count: u32,
+    /// [`SolverKind`] as u32.
+    pub solver_kind: u32,
+    /// Constraint sweeps per step.
+    pub iterations: u32,
+    /// Bit set of `FLAG_*`.
+    pub flags: u32,
+    /// Gust noise key.
+    pub gust_key: u32,
+    /// Gust noise fraction in [0, 1).
+    pub gust_fraction: f32,
+    /// Step length h, s.
+    pub step_s: f32,
+    /// 1 / previous step length, 1/s.
+    pub inv_prev_step_per_s: f32,
+    /// Verlet velocity factor.
+    pub velocity_scale: f32,
+    /// Verlet acceleration factor, s^2.
+    pub accel_scale_s2: f32,
+    /// Wind drag rate, 1/s.
+    pub wind_drag_per_s: f32,
+    /// Friction coefficient.
+    pub friction: f32,
+    /// Collision margin, m.
+    pub collision_margin_m: f32,
+    /// XPBD compliance / h^2 (0 unless XPBD).
+    pub xpbd_alpha_tilde: f32,
+    /// DFTL velocity correction factor.
+    pub ftl_velocity_correction: f32,
+    /// Velocity clamp as a displacement per step, m.
+    pub max_step_displacement_m: f32,
+    /// Padding to a 16-byte multiple.
+    pub pad: [f32; 2],
+}
+
+fn mat4_f32(m: DMat4) -> [[f32; 4]; 4] {
+    let c = m.to_cols_array_2d();
+    c.map(|col| col.map(|v| v as f32))
+}
+
+fn affine_f32(a: &DAffine3) -> [[f32; 4]; 4] {
+    mat4_f32(DMat4::from(*a))
+}
+
+fn pose_f32(p: &HeadPose) -> [[f32; 4]; 4] {
+    mat4_f32(DMat4::from_rotation_translation(p.rotation, p.translation_m))
+}
+
+impl SimStepUniforms {
+    /// The uniform block for one planned step (f64 coefficients rounded to f32).
+    pub fn from_step(
+        params: &SimParams,
+        step: &StepCoefficients,
+        strand_count: u32,
+        vertices_per_strand: u32,
+        collider_count: u32,
+    ) -> Self {
+        let g = params.gravity_mps2;
+        let w = params.wind.velocity_mps;
+        Self {
+            head_start: pose_f32(&step.head_start),
+            head_end: pose_f32(&step.head_end),
+            transfer: affine_f32(&step.transfer),
+            collider_prev_from_end: affine_f32(&step.collider_prev_from_end),
+            gravity_mps2: [g.x as f32, g.y as f32, g.z as f32, 0.0],
+            wind_mps: [
+                w.x as f32,
+                w.y as f32,
+                w.z as f32,
+                params.wind.turbulence_mps as f32,
+            ],
+            strand_count,
+            vertices_per_strand,
+            collider_count,
+            solver_kind: params.solver as u32,
+            iterations: params.iterations,
+            flags: if step.teleport { FLAG_TELEPORT } else { 0 },
+            gust_key: step.gust.key,
+            gust_fraction: step.gust.fraction as f32,
+            step_s: step.step_s as f32,
+            inv_prev_step_per_s: step.inv_prev_step_per_s as f32,
+            velocity_scale: step.velocity_scale as f32,
+            accel_scale_s2: step.accel_scale_s2 as f32,
+            wind_drag_per_s: params.wind.drag_per_s as f32,
+            friction: params.friction as f32,
+            collision_margin_m: params.collision_margin_m as f32,
+            xpbd_alpha_tilde: if params.solver == SolverKind::Xpbd {
+                step.xpbd_alpha_tilde as f32
+            } else {
+                0.0
+            },
+            ftl_velocity_correction: params.ftl_velocity_correction as f32,
+            max_step_displacement_m: step.max_step_displacement_m as f32,
+            pad: [0.0; 2],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn dispatch_rounds_up() {
+        assert_eq!(dispatch_group_count(762, 64), 12);
+        assert_eq!(dispatch_group_count(228, 64), 4);
+        assert_eq!(dispatch_group_count(768, 64), 12);
+        assert_eq!(dispatch_group_count(769, 64), 13);
+        assert_eq!(dispatch_group_count(0, 64), 0);
+        assert_eq!(dispatch_group_count(1, 64), 1);
+        assert_eq!(dispatch_group_count(5, 0), 0);
+    }
+
+    #[test]
+    fn root_and_collider_layout() {
+        assert_eq!(size_of::<GpuRootRest>(), 32);
+        assert_eq!(offset_of!(GpuRootRest, direction_head), 16);
+        assert_eq!(size_of::<GpuCollider>(), 16);
+    }
+
+    #[test]
+    fn uniform_layout_matches_glsl_offsets() {
+        assert_eq!(size_of::<SimStepUniforms>(), 368);
+        assert_eq!(offset_of!(SimStepUniforms, head_end), 64);
+        assert_eq!(offset_of!(SimStepUniforms, transfer), 128);
+        assert_eq!(offset_of!(SimStepUniforms, collider_prev_from_end), 192);
+        assert_eq!(offset_of!(SimStepUniforms, gravity_mps2), 256);
+        assert_eq!(offset_of!(SimStepUniforms, wind_mps), 272);
+        assert_eq!(offset_of!(SimStepUniforms, strand_count), 288);
+        assert_eq!(offset_of!(SimStepUniforms, vertices_per_strand), 292);
+        assert_eq!(offset_of!(SimStepUniforms, collider_count), 296);
+        assert_eq!(offset_of!(SimStepUniforms, solver_kind), 300);
+        assert_eq!(offset_of!(SimStepUniforms, iterations), 304);
+        assert_eq!(offset_of!(SimStepUniforms, flags), 308);
+        assert_eq!(offset_of!(SimStepUniforms, gust_key), 312);
+        assert_eq!(offset_of!(SimStepUniforms, gust_fraction), 316);
+        assert_eq!(offset_of!(SimStepUniforms, step_s), 320);
+        assert_eq!(offset_of!(SimStepUniforms, inv_prev_step_per_s), 324);
+        assert_eq!(offset_of!(SimStepUniforms, velocity_scale), 328);
+        assert_eq!(offset_of!(SimStepUniforms, accel_scale_s2), 332);
+        assert_eq!(offset_of!(SimStepUniforms, wind_drag_per_s), 336);
+        assert_eq!(offset_of!(SimStepUniforms, friction), 340);
+        assert_eq!(offset_of!(SimStepUniforms, collision_margin_m), 344);
+        assert_eq!(offset_of!(SimStepUniforms, xpbd_alpha_tilde), 348);
+        assert_eq!(offset_of!(SimStepUniforms, ftl_velocity_correction), 352);
+        assert_eq!(offset_of!(SimStepUniforms, max_step_displacement_m), 356);
+        assert_eq!(offset_of!(SimStepUniforms, pad), 360);
+    }
+}

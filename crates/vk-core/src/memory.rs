@@ -1,0 +1,482 @@
+//! GPU memory: [`Buffer`] and [`Image`] own a named gpu-allocator allocation and free it in
+//! `Drop`, plus staging upload and readback helpers.
+
+use crate::access::{self, AccessType};
+use crate::error::{Result, VkError, VkResultExt};
+use crate::Context;
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+pub use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+fn allocate(
+    ctx: &Context,
+    name: &str,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+) -> Result<Allocation> {
+    ctx.allocator()
+        .allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })
+        .map_err(|source| VkError::Allocation {
+            name: name.to_string(),
+            source,
+        })
+}
+
+fn free(ctx: &Context, allocation: Option<Allocation>) {
+    if let Some(a) = allocation {
+        // Freeing only fails for an allocation of another allocator, which cannot happen here.
+        let _ = ctx.allocator().free(a);
+    }
+}
+
+/// A buffer and its memory.
+pub struct Buffer {
+    ctx: Arc<Context>,
+    raw: vk::Buffer,
+    allocation: Option<Allocation>,
+    size: u64,
+    name: String,
+}
+
+impl Buffer {
+    /// Creates a buffer of `size` bytes. `name` labels the allocation and the Vulkan object.
+    pub fn new(
+        ctx: &Arc<Context>,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self> {
+        if size == 0 {
+            return Err(VkError::Usage(format!("buffer {name}: size 0")));
+        }
+        let info = vk::BufferCreateInfo::default()
+            .size(size)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let device = ctx.device();
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { device.create_buffer(&info, None) }.ctx("vkCreateBuffer")?;
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
+        let allocation = match allocate(ctx, name, requirements, location, true) {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: the buffer is unused.
+                unsafe { device.destroy_buffer(raw, None) };
+                return Err(e);
+            }
+        };
+        // SAFETY: memory comes from the allocator for these requirements; offset is aligned.
+        let bound = unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
+        let buffer = Self {
+            ctx: Arc::clone(ctx),
+            raw,
+            allocation: Some(allocation),
+            size,
+            name: name.to_string(),
+        };
+        bound.ctx("vkBindBufferMemory")?;
+        ctx.set_name(raw, name);
+        Ok(buffer)
+    }
+
+    /// A device-local buffer filled with `data` through a staging buffer. `usage` gets
+    /// TRANSFER_DST and TRANSFER_SRC added (so it can also be read back).
+    pub fn from_slice<T: bytemuck::Pod>(
+        ctx: &Arc<Context>,
+        name: &str,
+        usage: vk::BufferUsageFlags,
+        data: &[T],
+    ) -> Result<Self> {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let buffer = Self::new(
+            ctx,
+            name,
+            bytes.len().max(4) as u64,
+            usage | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        )?;
+        buffer.upload(bytes)?;
+        Ok(buffer)
+    }
+
+    /// Copies `bytes` to the start of the buffer through a staging buffer and waits. Ends with a
+    /// barrier from the transfer write to every later access, so the caller needs none.
+    pub fn upload(&self, bytes: &[u8]) -> Result<()> {
+        if bytes.len() as u64 > self.size {
+            return Err(VkError::Usage(format!(
+                "upload of {} bytes into {} ({} bytes)",
+                bytes.len(),
+                self.name,
+                self.size
+            )));
+        }
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        let mut staging = Self::new(
+            &self.ctx,
+            &format!("{} staging", self.name),
+            bytes.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        staging.write_bytes(bytes)?;
+        self.ctx.submit_and_wait(|cmd| {
+            access::cmd_buffer_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                &[AccessType::General],
+                &[AccessType::TransferWrite],
+            );
+            let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
+            // SAFETY: both buffers are live and large enough; cmd is recording.
+            unsafe {
+                self.ctx
+                    .device()
+                    .cmd_copy_buffer(cmd, staging.raw, self.raw, &region)
+            };
+            access::cmd_buffer_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                &[AccessType::TransferWrite],
+                &[AccessType::General],
+            );
+            Ok(())
+        })
+    }
+
+    /// Reads the whole buffer back through a staging buffer (the buffer needs TRANSFER_SRC).
+    /// Orders after every earlier access on the queue.
+    pub fn download<T: bytemuck::Pod>(&self) -> Result<Vec<T>> {
+        let staging = Self::new(
+            &self.ctx,
+            &format!("{} readback", self.name),
+            self.size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        self.ctx.submit_and_wait(|cmd| {
+            access::cmd_buffer_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                &[AccessType::General],
+                &[AccessType::TransferRead],
+            );
+            let region = [vk::BufferCopy::default().size(self.size)];
+            // SAFETY: both buffers are live and `size` bytes long; cmd is recording.
+            unsafe {
+                self.ctx
+                    .device()
+                    .cmd_copy_buffer(cmd, self.raw, staging.raw, &region)
+            };
+            access::cmd_buffer_barrier(
+                &self.ctx,
+                cmd,
+                staging.raw,
+                &[AccessType::TransferWrite],
+                &[AccessType::HostRead],
+            );
+            access::cmd_buffer_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                &[AccessType::TransferRead],
+                &[AccessType::General],
+            );
+            Ok(())
+        })?;
+        staging.read_pod()
+    }
+
+    /// Writes into a host-visible buffer.
+    pub fn write_bytes(&mut self, bytes: &[u8]) -> Result<()> {
+        let name = self.name.clone();
+        let slice = self
+            .mapped_mut()
+            .ok_or_else(|| VkError::Usage(format!("{name} is not host-visible")))?;
+        if bytes.len() > slice.len() {
+            return Err(VkError::Usage(format!("{} bytes do not fit {name}", bytes.len())));
+        }
+        slice[..bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
+    /// Writes plain data into a host-visible buffer.
+    pub fn write_pod<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
+        self.write_bytes(bytemuck::cast_slice(data))
+    }
+
+    /// Reads a host-visible buffer as `T`s (the size must be a multiple of `size_of::<T>()`).
+    pub fn read_pod<T: bytemuck::Pod>(&self) -> Result<Vec<T>> {
+        let slice = self
+            .allocation
+            .as_ref()
+            .and_then(|a| a.mapped_slice())
+            .ok_or_else(|| VkError::Usage(format!("{} is not host-visible", self.name)))?;
+        let slice = &slice[..self.size as usize];
+        let n = std::mem::size_of::<T>();
+        if n == 0 || slice.len() % n != 0 {
+            return Err(VkError::Usage(format!(
+                "{}: {} bytes is not a whole number of {n}-byte items",
+                self.name,
+                slice.len()
+            )));
+        }
+        // Mapped memory may be unaligned for T, so copy through pod_collect.
+        Ok(bytemuck::pod_collect_to_vec(slice))
+    }
+
+    fn mapped_mut(&mut self) -> Option<&mut [u8]> {
+        let size = self.size as usize;
+        self.allocation
+            .as_mut()?
+            .mapped_slice_mut()
+            .map(|s| &mut s[..size])
+    }
+
+    /// The Vulkan handle.
+    pub fn raw(&self) -> vk::Buffer {
+        self.raw
+    }
+    /// Size in bytes.
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+    /// The debug name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: callers keep buffers alive until the GPU is done with them (submissions here
+        // wait for completion; frame resources are dropped after a fence/idle wait).
+        unsafe { self.ctx.device().destroy_buffer(self.raw, None) };
+        free(&self.ctx, self.allocation.take());
+    }
+}
+
+/// A 2D image (optionally layered) with one mip level, its default view and memory.
+pub struct Image {
+    ctx: Arc<Context>,
+    raw: vk::Image,
+    view: vk::ImageView,
+    allocation: Option<Allocation>,
+    format: vk::Format,
+    extent: vk::Extent2D,
+    layers: u32,
+    name: String,
+}
+
+/// The aspect of a format: depth for depth formats, colour otherwise.
+pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
+    match format {
+        vk::Format::D16_UNORM | vk::Format::D32_SFLOAT | vk::Format::X8_D24_UNORM_PACK32 => {
+            vk::ImageAspectFlags::DEPTH
+        }
+        vk::Format::D24_UNORM_S8_UINT | vk::Format::D32_SFLOAT_S8_UINT | vk::Format::D16_UNORM_S8_UINT => {
+            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+        }
+        _ => vk::ImageAspectFlags::COLOR,
+    }
+}
+
+impl Image {
+    /// Creates a `width` x `height` image with `layers` array layers (a 2D-array view when > 1).
+    pub fn new_2d(
+        ctx: &Arc<Context>,
+        name: &str,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        layers: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        if width == 0 || height == 0 || layers == 0 {
+            return Err(VkError::Usage(format!(
+                "image {name}: zero extent {width}x{height}x{layers}"
+            )));
+        }
+        let device = ctx.device();
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D {
+                width,
+                height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(layers)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create info.
+        let raw = unsafe { device.create_image(&info, None) }.ctx("vkCreateImage")?;
+        // SAFETY: `raw` was just created.
+        let requirements = unsafe { device.get_image_memory_requirements(raw) };
+        let allocation = match allocate(ctx, name, requirements, MemoryLocation::GpuOnly, false) {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: the image is unused.
+                unsafe { device.destroy_image(raw, None) };
+                return Err(e);
+            }
+        };
+        let mut image = Self {
+            ctx: Arc::clone(ctx),
+            raw,
+            view: vk::ImageView::null(),
+            allocation: None,
+            format,
+            extent: vk::Extent2D { width, height },
+            layers,
+            name: name.to_string(),
+        };
+        // SAFETY: memory from the allocator for these requirements.
+        unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
+            .ctx("vkBindImageMemory")?;
+        image.allocation = Some(allocation);
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(if layers > 1 {
+                vk::ImageViewType::TYPE_2D_ARRAY
+            } else {
+                vk::ImageViewType::TYPE_2D
+            })
+            .format(format)
+            .subresource_range(image.full_range());
+        // SAFETY: the image is bound to memory; the range is within it.
+        image.view = unsafe { device.create_image_view(&view_info, None) }.ctx("vkCreateImageView")?;
+        ctx.set_name(raw, name);
+        ctx.set_name(image.view, &format!("{name} view"));
+        Ok(image)
+    }
+
+    /// The whole subresource range (all layers, the one mip).
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange::default()
+            .aspect_mask(aspect_of(self.format))
+            .base_mip_level(0)
+            .level_count(1)
+            .base_array_layer(0)
+            .layer_count(self.layers)
+    }
+
+    /// Copies layer `layer` into host memory as tightly packed texels, assuming the image was
+    /// last accessed as `last` (it is left in `last`'s layout). Needs TRANSFER_SRC usage.
+    pub fn download_layer(&self, layer: u32, last: AccessType, texel_bytes: u64) -> Result<Vec<u8>> {
+        let size = self.extent.width as u64 * self.extent.height as u64 * texel_bytes;
+        let staging = Buffer::new(
+            &self.ctx,
+            &format!("{} readback", self.name),
+            size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        self.ctx.submit_and_wait(|cmd| {
+            let range = self.full_range();
+            access::cmd_image_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                range,
+                &[last],
+                &[AccessType::TransferRead],
+                false,
+            );
+            let region = [vk::BufferImageCopy::default()
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(aspect_of(self.format))
+                        .mip_level(0)
+                        .base_array_layer(layer)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: self.extent.width,
+                    height: self.extent.height,
+                    depth: 1,
+                })];
+            // SAFETY: image in TRANSFER_SRC_OPTIMAL after the barrier; staging is large enough.
+            unsafe {
+                self.ctx.device().cmd_copy_image_to_buffer(
+                    cmd,
+                    self.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    staging.raw(),
+                    &region,
+                )
+            };
+            access::cmd_buffer_barrier(
+                &self.ctx,
+                cmd,
+                staging.raw(),
+                &[AccessType::TransferWrite],
+                &[AccessType::HostRead],
+            );
+            access::cmd_image_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                range,
+                &[AccessType::TransferRead],
+                &[last],
+                false,
+            );
+            Ok(())
+        })?;
+        staging.read_pod::<u8>()
+    }
+
+    /// The Vulkan handle.
+    pub fn raw(&self) -> vk::Image {
+        self.raw
+    }
+    /// The default view (2D, or 2D array when layered).
+    pub fn view(&self) -> vk::ImageView {
+        self.view
+    }
+    /// The format.
+    pub fn format(&self) -> vk::Format {
+        self.format
+    }
+    /// Width and height in texels.
+    pub fn extent(&self) -> vk::Extent2D {
+        self.extent
+    }
+    /// Array layers.
+    pub fn layers(&self) -> u32 {
+        self.layers
+    }
+    /// The debug name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: as for Buffer: the owner guarantees the GPU no longer uses the image.
+        unsafe {
+            self.ctx.device().destroy_image_view(self.view, None);
+            self.ctx.device().destroy_image(self.raw, None);
+        }
+        free(&self.ctx, self.allocation.take());
+    }
+}

@@ -1,0 +1,216 @@
+#version 450
+// nalu-rs hair dynamics: one internal step, one invocation per strand (f32 mirror of
+// crates/hair-sim/src/kernel.rs::step_strand; keep the two in lockstep).
+//
+// Dispatch: dispatch_group_count(strand_count, 64) groups (rounded UP: 762 -> 12); invocations
+// at or past u.strand_count return at once. One dispatch per internal step; the host records a
+// buffer barrier (compute write -> compute read/write) between consecutive steps.
+//
+// Bindings (set 0), guide-major: vertex v of strand s is element s * vertices_per_strand + v.
+//   0 SSBO rw  vec4 positions[]       xyz m (world), w inverse mass (0 at the pinned root)
+//   1 SSBO rw  vec4 prev_positions[]  xyz m, one step earlier; w 0
+//   2 SSBO r   float rest_lengths[]   m, to the previous vertex; 0 at roots
+//   3 SSBO r   RootRest roots[]       per strand: vec4 position_head (w 1), vec4 direction_head (w 0)
+//   4 SSBO r   vec4 colliders[]       xyz sphere centre in head space m, w radius m
+//   5 SSBO rw  float xpbd_lambda[]    scratch per vertex (XPBD only)
+//   6 UBO      SimStep                std140; every member at the offset std430 and
+//                                     #[repr(C)] SimStepUniforms give (368 bytes), see below.
+#extension GL_GOOGLE_include_directive : require
+
+layout(local_size_x = 64) in;
+
+struct RootRest {
+    vec4 position_head;
+    vec4 direction_head;
+};
+
+layout(std430, set = 0, binding = 0) buffer Positions { vec4 positions[]; };
+layout(std430, set = 0, binding = 1) buffer PrevPositions { vec4 prev_positions[]; };
+layout(std430, set = 0, binding = 2) readonly buffer RestLengths { float rest_lengths[]; };
+layout(std430, set = 0, binding = 3) readonly buffer Roots { RootRest roots[]; };
+layout(std430, set = 0, binding = 4) readonly buffer Colliders { vec4 colliders[]; };
+layout(std430, set = 0, binding = 5) buffer XpbdLambda { float xpbd_lambda[]; };
+
+layout(std140, set = 0, binding = 6) uniform SimStep {
+    mat4 head_start;              //   0 world-from-head at step start
+    mat4 head_end;                //  64 world-from-head at step end (roots pin to it)
+    mat4 transfer;                // 128 rigid head-motion transfer (whole jump on teleport)
+    mat4 collider_prev_from_end;  // 192 surface point at end -> start, prev-position frame
+    vec4 gravity_mps2;            // 256
+    vec4 wind_mps;                // 272 xyz mean air velocity, w gust amplitude
+    uint strand_count;            // 288
+    uint vertices_per_strand;     // 292
+    uint collider_count;          // 296
+    uint solver_kind;             // 300 0 Gauss-Seidel, 1 XPBD, 2 DFTL
+    uint iterations;              // 304
+    uint flags;                   // 308 bit 0: teleport
+    uint gust_key;                // 312
+    float gust_fraction;          // 316
+    float step_s;                 // 320
+    float inv_prev_step_per_s;    // 324
+    float velocity_scale;         // 328 exp(-damping h) (* h / h_prev when time-corrected)
+    float accel_scale_s2;         // 332 h (h + h_prev) / 2
+    float wind_drag_per_s;        // 336
+    float friction;               // 340
+    float collision_margin_m;     // 344
+    float xpbd_alpha_tilde;       // 348 compliance / h^2
+    float ftl_velocity_correction;// 352
+    float max_step_displacement_m;// 356
+    float pad0;                   // 360
+    float pad1;                   // 364
+} u;
+
+const uint SOLVER_GAUSS_SEIDEL = 0u;
+const uint SOLVER_XPBD = 1u;
+const uint SOLVER_DFTL = 2u;
+const uint FLAG_TELEPORT = 1u;
+const uint COLLISION_PASSES = 2u;
+// Same threshold as DEGENERATE_LENGTH_M in f64; in f32 it only catches exact coincidences.
+const float DEGENERATE_LENGTH_M = 1e-9;
+
+uint pcg_hash(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+float hash_unit(uint strand, uint key, uint axis) {
+    uint h = pcg_hash(strand ^ pcg_hash(key ^ pcg_hash(axis)));
+    return float(h) * (2.0 / 4294967295.0) - 1.0;
+}
+
+vec3 air_velocity(uint strand) {
+    if (u.wind_mps.w == 0.0) {
+        return u.wind_mps.xyz;
+    }
+    float t = u.gust_fraction;
+    float smooth_t = t * t * (3.0 - 2.0 * t);
+    vec3 n;
+    for (uint a = 0u; a < 3u; ++a) {
+        float n0 = hash_unit(strand, u.gust_key, a);
+        float n1 = hash_unit(strand, u.gust_key + 1u, a);
+        n[a] = n0 + (n1 - n0) * smooth_t;
+    }
+    return u.wind_mps.xyz + n * u.wind_mps.w;
+}
+
+vec3 xform_point(mat4 m, vec3 p) {
+    return (m * vec4(p, 1.0)).xyz;
+}
+
+void main() {
+    uint s = gl_GlobalInvocationID.x;
+    if (s >= u.strand_count) {
+        return;
+    }
+    uint vcount = u.vertices_per_strand;
+    uint base = s * vcount;
+    vec3 root_world = xform_point(u.head_end, roots[s].position_head.xyz);
+    vec3 fallback_dir = mat3(u.head_end) * roots[s].direction_head.xyz;
+
+    if ((u.flags & FLAG_TELEPORT) != 0u) {
+        for (uint i = 0u; i < vcount; ++i) {
+            positions[base + i].xyz = xform_point(u.transfer, positions[base + i].xyz);
+            prev_positions[base + i].xyz = xform_point(u.transfer, prev_positions[base + i].xyz);
+        }
+        positions[base].xyz = root_world;
+        return;
+    }
+
+    // Root: kinematic, its previous position is where it was.
+    prev_positions[base].xyz = positions[base].xyz;
+    positions[base].xyz = root_world;
+
+    vec3 air = air_velocity(s);
+    for (uint i = 1u; i < vcount; ++i) {
+        vec3 x = xform_point(u.transfer, positions[base + i].xyz);
+        vec3 p = xform_point(u.transfer, prev_positions[base + i].xyz);
+        vec3 disp = x - p;
+        vec3 accel = u.gravity_mps2.xyz;
+        if (u.wind_drag_per_s > 0.0) {
+            accel += (air - disp * u.inv_prev_step_per_s) * u.wind_drag_per_s;
+        }
+        positions[base + i].xyz = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
+        prev_positions[base + i].xyz = x;
+    }
+
+    if (u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD) {
+        float alpha = (u.solver_kind == SOLVER_XPBD) ? u.xpbd_alpha_tilde : 0.0;
+        for (uint i = 0u; i < vcount; ++i) {
+            xpbd_lambda[base + i] = 0.0;
+        }
+        for (uint it = 0u; it < u.iterations; ++it) {
+            for (uint i = 1u; i < vcount; ++i) {
+                float w0 = positions[base + i - 1u].w;
+                float w1 = positions[base + i].w;
+                vec3 d = positions[base + i].xyz - positions[base + i - 1u].xyz;
+                float len = length(d);
+                vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
+                float c = len - rest_lengths[base + i];
+                float dl = (-c - alpha * xpbd_lambda[base + i]) / (w0 + w1 + alpha);
+                xpbd_lambda[base + i] += dl;
+                positions[base + i - 1u].xyz -= n * (w0 * dl);
+                positions[base + i].xyz += n * (w1 * dl);
+            }
+        }
+    } else {
+        for (uint i = 1u; i < vcount; ++i) {
+            vec3 d = positions[base + i].xyz - positions[base + i - 1u].xyz;
+            float len = length(d);
+            vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
+            vec3 target_pos = positions[base + i - 1u].xyz + n * rest_lengths[base + i];
+            vec3 correction = target_pos - positions[base + i].xyz;
+            positions[base + i].xyz = target_pos;
+            if (i >= 2u) {
+                prev_positions[base + i - 1u].xyz += correction * u.ftl_velocity_correction;
+            }
+        }
+    }
+
+    for (uint i = 1u; i < vcount; ++i) {
+        vec3 x = positions[base + i].xyz;
+        vec3 p = prev_positions[base + i].xyz;
+        for (uint pass = 0u; pass < COLLISION_PASSES; ++pass) {
+            for (uint k = 0u; k < u.collider_count; ++k) {
+                vec3 centre = xform_point(u.head_end, colliders[k].xyz);
+                float r = colliders[k].w + u.collision_margin_m;
+                vec3 d = x - centre;
+                float dist = length(d);
+                if (dist >= r) {
+                    continue;
+                }
+                vec3 n;
+                if (dist > DEGENERATE_LENGTH_M) {
+                    n = d / dist;
+                } else {
+                    vec3 to_root = root_world - centre;
+                    float l = length(to_root);
+                    n = (l > DEGENERATE_LENGTH_M) ? to_root / l : fallback_dir;
+                }
+                float depth = r - dist;
+                vec3 pushed = centre + n * r;
+                vec3 surface_disp = pushed - xform_point(u.collider_prev_from_end, pushed);
+                float approach_n = dot(x - p - surface_disp, n);
+                vec3 rel = pushed - p - surface_disp;
+                vec3 tangential = rel - n * dot(rel, n);
+                float t_len = length(tangential);
+                vec3 outp = pushed;
+                if (t_len > DEGENERATE_LENGTH_M) {
+                    float removed = min(u.friction * depth, t_len);
+                    outp -= tangential * (removed / t_len);
+                }
+                float rel_out_n = dot(outp - p - surface_disp, n);
+                p += n * (rel_out_n - max(approach_n, 0.0));
+                x = outp;
+            }
+        }
+        // Linear velocity clamp: keep the direction, cap the length.
+        vec3 v = x - p;
+        float vlen = length(v);
+        if (vlen > u.max_step_displacement_m) {
+            p = x - v * (u.max_step_displacement_m / vlen);
+        }
+        positions[base + i].xyz = x;
+        prev_positions[base + i].xyz = p;
+    }
+}
