@@ -11,10 +11,11 @@
 
 #define GEOM_WORKGROUP_SIZE 64
 
-// Squared-length thresholds of the tangent / frame fallbacks (same as the f64 reference:
-// tessellate::TANGENT_EPS_M2 and interpolate::FRAME_EPS_M2).
+// Thresholds of the tangent / frame fallbacks (same as the f64 reference:
+// tessellate::TANGENT_EPS_M2, interpolate::FRAME_EPS_M2 and interpolate::TRANSPORT_EPS).
 #define GEOM_TANGENT_EPS_M2 1e-12
 #define GEOM_FRAME_EPS_M2 1e-12
+#define GEOM_TRANSPORT_EPS 1e-12
 
 struct SmoothVertex {
     vec4 position_u;

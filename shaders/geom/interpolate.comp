@@ -3,26 +3,29 @@
 // Render-hair interpolation: mirrors hair_geom::interpolate::interpolate_ref in f32.
 //
 // Bindings (set 0):
-//   0: readonly  SmoothGuides   { SmoothVertex smooth[]; }        from tessellate.comp.
-//   1: readonly  HairParams     { HairInterpParams hair[]; }      one per render hair.
-//   2: writeonly RenderVertices { RenderVertex vert[]; }          hair-major, points_per_hair each.
+//   0: readonly  SmoothGuides   { SmoothVertex data[]; } smooth_guides;     from tessellate.comp.
+//   1: readonly  HairParams     { HairInterpParams data[]; } hair_params;   one per render hair.
+//   2: writeonly RenderVertices { RenderVertex data[]; } render_vertices;   hair-major,
+//      points_per_hair per hair (also the hair pass's vertex buffer).
 // Push constants (InterpolatePush, 16 B): uint hair_count @0, uint guide_count @4,
 //   uint points_per_hair @8 (>= 2), uint pad @12.
-// One invocation per render vertex (id = hair * points_per_hair + j); local_size_x = 64;
-// dispatch ceil(hair_count * points_per_hair / 64) groups; out-of-range ids return, and a hair
-// naming a guide >= guide_count writes a zero vertex instead of reading out of bounds.
+// One invocation per render hair, looping root to tip (the across-strand frame is carried along
+// the hair); local_size_x = 64; dispatch ceil(hair_count / 64) groups; out-of-range ids return,
+// and a hair naming a guide >= guide_count writes zero vertices instead of reading out of bounds.
 //
-// s = j / (P - 1); X_k = smooth[g_k * P + j]; position = sum w_k X_k.pos;
+// Sample j: s = j / (P - 1); X_k = smooth[g_k * P + j]; position = sum w_k X_k.pos;
 // T = normalize(sum w_k X_k.tangent) (fallback X_0.tangent);
-// e1 = normalize(a - (a.T) T), a = X_1.pos - X_0.pos (fallback X_2.pos - X_0.pos, then the
-// Duff et al. basis of T); e2 = cross(T, e1); position += s (offset.x e1 + offset.y e2).
+// e1 at j = 0: normalize(a - (a.T) T), a = X_1.pos - X_0.pos (fallback X_2.pos - X_0.pos, then
+// the Duff et al. basis of T); at j > 0: normalize(e1_prev - (e1_prev.T) T) (projection
+// transport; fallback the Duff et al. basis); e2 = cross(T, e1);
+// position += s (offset.x e1 + offset.y e2).
 #include "geom_types.glsl"
 
 layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer SmoothGuides { SmoothVertex smooth_in[]; };
-layout(std430, set = 0, binding = 1) readonly buffer HairParams { HairInterpParams hair[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer RenderVertices { RenderVertex vert[]; };
+layout(std430, set = 0, binding = 0) readonly buffer SmoothGuides { SmoothVertex data[]; } smooth_guides;
+layout(std430, set = 0, binding = 1) readonly buffer HairParams { HairInterpParams data[]; } hair_params;
+layout(std430, set = 0, binding = 2) writeonly buffer RenderVertices { RenderVertex data[]; } render_vertices;
 
 layout(push_constant) uniform InterpolatePush {
     uint hair_count;
@@ -40,39 +43,46 @@ vec3 orthonormal_to(vec3 t) {
 }
 
 void main() {
-    uint id = gl_GlobalInvocationID.x;
+    uint h = gl_GlobalInvocationID.x;
     uint P = pc.points_per_hair;
-    if (P < 2u || id >= pc.hair_count * P) {
+    if (P < 2u || h >= pc.hair_count) {
         return;
     }
-    uint h = id / P;
-    uint j = id % P;
-    HairInterpParams hp = hair[h];
+    HairInterpParams hp = hair_params.data[h];
     if (any(greaterThanEqual(hp.guides.xyz, uvec3(pc.guide_count)))) {
-        vert[id] = RenderVertex(vec3(0.0), 0.0, vec3(0.0, -1.0, 0.0), h);
+        for (uint j = 0u; j < P; ++j) {
+            render_vertices.data[h * P + j] = RenderVertex(vec3(0.0), 0.0, vec3(0.0, -1.0, 0.0), h);
+        }
         return;
     }
-    SmoothVertex x0 = smooth_in[hp.guides.x * P + j];
-    SmoothVertex x1 = smooth_in[hp.guides.y * P + j];
-    SmoothVertex x2 = smooth_in[hp.guides.z * P + j];
     vec3 w = hp.weights.xyz;
-    vec3 pos = x0.position_u.xyz * w.x + x1.position_u.xyz * w.y + x2.position_u.xyz * w.z;
-    vec3 tsum = x0.tangent.xyz * w.x + x1.tangent.xyz * w.y + x2.tangent.xyz * w.z;
-    vec3 T = dot(tsum, tsum) > GEOM_FRAME_EPS_M2 ? normalize(tsum) : x0.tangent.xyz;
-    vec3 a = x1.position_u.xyz - x0.position_u.xyz;
-    vec3 b = x2.position_u.xyz - x0.position_u.xyz;
-    vec3 ea = a - T * dot(a, T);
-    vec3 eb = b - T * dot(b, T);
-    vec3 e1;
-    if (dot(ea, ea) > GEOM_FRAME_EPS_M2) {
-        e1 = normalize(ea);
-    } else if (dot(eb, eb) > GEOM_FRAME_EPS_M2) {
-        e1 = normalize(eb);
-    } else {
-        e1 = orthonormal_to(T);
+    vec3 e1 = vec3(0.0);
+    for (uint j = 0u; j < P; ++j) {
+        SmoothVertex x0 = smooth_guides.data[hp.guides.x * P + j];
+        SmoothVertex x1 = smooth_guides.data[hp.guides.y * P + j];
+        SmoothVertex x2 = smooth_guides.data[hp.guides.z * P + j];
+        vec3 pos = x0.position_u.xyz * w.x + x1.position_u.xyz * w.y + x2.position_u.xyz * w.z;
+        vec3 tsum = x0.tangent.xyz * w.x + x1.tangent.xyz * w.y + x2.tangent.xyz * w.z;
+        vec3 T = dot(tsum, tsum) > GEOM_FRAME_EPS_M2 ? normalize(tsum) : x0.tangent.xyz;
+        if (j > 0u) {
+            vec3 q = e1 - T * dot(e1, T);
+            e1 = dot(q, q) > GEOM_TRANSPORT_EPS ? normalize(q) : orthonormal_to(T);
+        } else {
+            vec3 a = x1.position_u.xyz - x0.position_u.xyz;
+            vec3 b = x2.position_u.xyz - x0.position_u.xyz;
+            vec3 ea = a - T * dot(a, T);
+            vec3 eb = b - T * dot(b, T);
+            if (dot(ea, ea) > GEOM_FRAME_EPS_M2) {
+                e1 = normalize(ea);
+            } else if (dot(eb, eb) > GEOM_FRAME_EPS_M2) {
+                e1 = normalize(eb);
+            } else {
+                e1 = orthonormal_to(T);
+            }
+        }
+        vec3 e2 = cross(T, e1);
+        float s = float(j) / float(P - 1u);
+        pos += (e1 * hp.offset.x + e2 * hp.offset.y) * s;
+        render_vertices.data[h * P + j] = RenderVertex(pos, s, T, h);
     }
-    vec3 e2 = cross(T, e1);
-    float s = float(j) / float(P - 1u);
-    pos += (e1 * hp.offset.x + e2 * hp.offset.y) * s;
-    vert[id] = RenderVertex(pos, s, T, h);
 }

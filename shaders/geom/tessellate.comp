@@ -3,8 +3,10 @@
 // Guide tessellation: mirrors hair_geom::tessellate::tessellate_ref in f32.
 //
 // Bindings (set 0):
-//   0: readonly  GuidePositions { vec4 guide_pos[]; }  guide-major, xyz metres, w ignored.
-//   1: writeonly SmoothGuides   { SmoothVertex smooth[]; } guide-major, points_per_hair per guide.
+//   0: readonly  GuidePositions { vec4 data[]; } guide_positions;   guide-major, xyz metres,
+//      w ignored (the simulation's position buffer has exactly this layout).
+//   1: writeonly SmoothGuides { SmoothVertex data[]; } smooth_guides; guide-major,
+//      points_per_hair per guide.
 // Push constants (TessellatePush, 16 B): uint guide_count @0, uint vertices_per_guide @4 (>= 2),
 //   uint points_per_segment @8 (>= 1), uint points_per_hair @12 (= (n - 1) * points_per_segment).
 // One invocation per output sample (id = guide * points_per_hair + j); local_size_x = 64;
@@ -18,8 +20,8 @@
 
 layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer GuidePositions { vec4 guide_pos[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer SmoothGuides { SmoothVertex smooth_out[]; };
+layout(std430, set = 0, binding = 0) readonly buffer GuidePositions { vec4 data[]; } guide_positions;
+layout(std430, set = 0, binding = 1) writeonly buffer SmoothGuides { SmoothVertex data[]; } smooth_guides;
 
 layout(push_constant) uniform TessellatePush {
     uint guide_count;
@@ -29,7 +31,7 @@ layout(push_constant) uniform TessellatePush {
 } pc;
 
 vec3 guide_vertex(uint g, uint k) {
-    return guide_pos[g * pc.vertices_per_guide + k].xyz;
+    return guide_positions.data[g * pc.vertices_per_guide + k].xyz;
 }
 
 vec3 guide_tangent(uint g, uint k) {
@@ -75,6 +77,5 @@ void main() {
     } else {
         tangent = vec3(0.0, -1.0, 0.0);
     }
-    smooth_out[id].position_u = vec4(pos, u);
-    smooth_out[id].tangent = vec4(tangent, 0.0);
+    smooth_guides.data[id] = SmoothVertex(vec4(pos, u), vec4(tangent, 0.0));
 }

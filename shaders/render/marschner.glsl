@@ -15,11 +15,16 @@
 // (3) Bravais indices and theta_t from theta_D (reciprocal); (4) M = ENERGY_SCALE * g(beta; theta_H - alpha);
 // (5) ENERGY_SCALE = 1/2 (M is a unit-area density over theta_i).
 //
+// Inverse trigonometry goes through marschner_math.glsl (atan-based; GLSL asin/acos are too
+// loose on some drivers, see there).
+//
 // Angles: sin_ti = dot(T, L), sin_tr = dot(T, E); phi is the azimuth between the projections of
 // L and E onto the normal plane (phi = 0: backscatter, phi = pi: forward).
 
 #ifndef MARSCHNER_GLSL
 #define MARSCHNER_GLSL
+
+#include "marschner_math.glsl"
 
 struct MarschnerGpuParams {
     vec4 sigma_a_eta;
@@ -84,7 +89,7 @@ float marschner_fresnel_mix(float eta_perp, float eta_par, float gamma) {
 
 // psi_p(h) = 2p asin(h/eta') - 2 asin(h).
 float marschner_exit_azimuth(float p, float eta_perp, float h) {
-    return 2.0 * p * asin(clamp(h / eta_perp, -1.0, 1.0)) - 2.0 * asin(clamp(h, -1.0, 1.0));
+    return 2.0 * p * marschner_asin(h / eta_perp) - 2.0 * marschner_asin(h);
 }
 
 float marschner_exit_azimuth_dh(float p, float eta_perp, float h) {
@@ -130,8 +135,8 @@ bool marschner_solve(float p, float eta_perp, float target, float lo, float hi, 
 
 // A(p, h) per channel for p = 1, 2; sigma_path = sigma_a / cos(theta_t).
 vec3 marschner_attenuation(float p, float h, float eta_perp, float eta_par, vec3 sigma_path) {
-    float gamma_i = asin(clamp(h, -1.0, 1.0));
-    float gamma_t = asin(clamp(h / eta_perp, -1.0, 1.0));
+    float gamma_i = marschner_asin(h);
+    float gamma_t = marschner_asin(h / eta_perp);
     float f_ext = marschner_fresnel_mix(eta_perp, eta_par, gamma_i);
     float f_int = marschner_fresnel_mix(1.0 / eta_perp, 1.0 / eta_par, gamma_t);
     float surface = (1.0 - f_ext) * (1.0 - f_ext) * (p > 1.5 ? f_int : 1.0);
@@ -216,9 +221,9 @@ vec3 marschner_longitudinal(MarschnerGpuParams prm, float theta_h) {
 
 // S = sum_p M_p N_p / cos^2(theta_D), RGB, from the shader's dot products.
 vec3 marschner_analytic(MarschnerGpuParams prm, float sin_ti, float sin_tr, float cos_phi) {
-    float theta_i = asin(clamp(sin_ti, -1.0, 1.0));
-    float theta_r = asin(clamp(sin_tr, -1.0, 1.0));
-    float phi = acos(clamp(cos_phi, -1.0, 1.0));
+    float theta_i = marschner_asin(sin_ti);
+    float theta_r = marschner_asin(sin_tr);
+    float phi = marschner_acos(cos_phi);
     float theta_h = 0.5 * (theta_i + theta_r);
     float theta_d = 0.5 * (theta_r - theta_i);
     float cos_d = cos(theta_d);

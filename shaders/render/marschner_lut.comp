@@ -18,8 +18,10 @@
 //              N: cos(phi) = 2u - 1, cos(theta_D) = v
 //   angle (1): M: theta_i = (u - 1/2) pi, theta_r = (v - 1/2) pi, d = |theta_D| / (pi/2);
 //              N: phi = u pi, |theta_D| = v pi/2
-// Images are written with imageStore; the caller transitions them to SHADER_READ_ONLY_OPTIMAL
-// (with a compute-write -> fragment-read barrier) before the hair pass samples them.
+// Images are written with imageStore in GENERAL layout. Rust side:
+// hair_render::marschner::gpu_pass::{MarschnerLutPass, LUT_BINDINGS, MarschnerLuts}; its record()
+// puts the barriers around the dispatch (previous access -> compute write, then compute write ->
+// fragment sampled read in SHADER_READ_ONLY_OPTIMAL) so the hair pass can sample the tables.
 #extension GL_GOOGLE_include_directive : require
 
 #include "marschner.glsl"
@@ -42,7 +44,7 @@ float m_axis_theta(uint variant, float t) {
     if (variant == MARSCHNER_LUT_ANGLE) {
         return (t - 0.5) * MARSCHNER_PI;
     }
-    return asin(clamp(2.0 * t - 1.0, -1.0, 1.0));
+    return marschner_asin(2.0 * t - 1.0);
 }
 
 void main() {
@@ -71,8 +73,8 @@ void main() {
             phi = u * MARSCHNER_PI;
             theta_d = v * 0.5 * MARSCHNER_PI;
         } else {
-            phi = acos(clamp(2.0 * u - 1.0, -1.0, 1.0));
-            theta_d = acos(clamp(v, 0.0, 1.0));
+            phi = marschner_acos(2.0 * u - 1.0);
+            theta_d = marschner_acos(clamp(v, 0.0, 1.0));
         }
         MarschnerN n = marschner_azimuthal(pc.params, sin(theta_d), cos(theta_d), phi);
         imageStore(n0_table, ivec2(id), vec4(n.tt, n.r));

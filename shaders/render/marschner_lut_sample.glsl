@@ -6,9 +6,12 @@
 // min and mag, mipmap mode NEAREST with a single level, ADDRESS_MODE_CLAMP_TO_EDGE on u and v,
 // normalised coordinates, no anisotropy, no compare. Float (rgba32f or rgba16f) storage: unorm
 // formats cannot hold the 1/cos^2(theta_D) folded into M.
+// The angle variant's asin/acos go through marschner_math.glsl (atan-based, see there).
 // variant: 0 = sine (Nalu) axes, 1 = angle axes (MarschnerGpuParams.lut.z).
 #ifndef MARSCHNER_LUT_SAMPLE_GLSL
 #define MARSCHNER_LUT_SAMPLE_GLSL
+
+#include "marschner_math.glsl"
 
 const float MARSCHNER_LUT_INV_PI = 0.318309886183791;
 
@@ -21,8 +24,8 @@ vec3 marschner_lut_sample(sampler2D m_table, sampler2D n0_table, sampler2D n1_ta
     vec2 m_uv;
     float n_u;
     if (variant == 1u) {
-        m_uv = vec2(asin(si), asin(sr)) * MARSCHNER_LUT_INV_PI + 0.5;
-        n_u = acos(c) * MARSCHNER_LUT_INV_PI;
+        m_uv = vec2(marschner_asin(si), marschner_asin(sr)) * MARSCHNER_LUT_INV_PI + 0.5;
+        n_u = marschner_acos(c) * MARSCHNER_LUT_INV_PI;
     } else {
         m_uv = vec2(si, sr) * 0.5 + 0.5;
         n_u = c * 0.5 + 0.5;

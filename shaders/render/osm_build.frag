@@ -5,12 +5,12 @@
 // accumulation, SPEC section 3), cleared to 0, blend ONE + ONE, op ADD for colour and alpha.
 // Attachment t channel c holds plane 4 t + c: the sum of opacity over fragments with
 // depth01 <= plane (step(depth, plane) = 1 when plane >= depth). Mirrors osm_cpu.rs.
-// Descriptors: set 0, binding 0: OsmUniforms (as osm_build.vert).
+// Descriptors: set 0, binding 0: OsmBlock { OsmUniforms u; } osm (as osm_build.vert).
 #include "osm_common.glsl"
 
 layout(std140, set = 0, binding = 0) uniform OsmBlock {
-    OsmUniforms osm;
-};
+    OsmUniforms u;
+} osm;
 
 layout(location = 0) in float v_depth01;
 layout(location = 1) in float v_opacity_m;
@@ -22,8 +22,8 @@ layout(location = 3) out vec4 out_planes3;
 
 void main() {
     vec4 z = vec4(v_depth01);
-    out_planes0 = step(z, osm.planes01[0]) * v_opacity_m;
-    out_planes1 = step(z, osm.planes01[1]) * v_opacity_m;
-    out_planes2 = step(z, osm.planes01[2]) * v_opacity_m;
-    out_planes3 = step(z, osm.planes01[3]) * v_opacity_m;
+    out_planes0 = step(z, osm.u.planes01[0]) * v_opacity_m;
+    out_planes1 = step(z, osm.u.planes01[1]) * v_opacity_m;
+    out_planes2 = step(z, osm.u.planes01[2]) * v_opacity_m;
+    out_planes3 = step(z, osm.u.planes01[3]) * v_opacity_m;
 }

@@ -31,10 +31,16 @@ struct OsmUniforms {
     uint slice_count;            // offset 232
     uint map_size;               // offset 236: R
     uint is_perspective;         // offset 240: 1 for a point light
-    uint pad0;                   // offset 244
-    uint pad1;                   // offset 248
-    uint pad2;                   // offset 252
+    uint line_rule;              // offset 244: OSM_LINE_MAJOR_AXIS or OSM_LINE_RECTANGULAR
+    uint pad0;                   // offset 248
+    uint pad1;                   // offset 252
 };
+
+// How the device rasterises a 1-pixel line, which sets how many fragments a segment makes:
+// one per major-axis pixel (Bresenham, or non-strictLines parallelograms), or the pixel centres
+// inside a 1-pixel-wide rectangle (strictLines; lavapipe), about one per pixel of projected length.
+const uint OSM_LINE_MAJOR_AXIS = 0u;
+const uint OSM_LINE_RECTANGULAR = 1u;
 
 float osm_light_depth_m(OsmUniforms u, vec3 world) {
     return -(u.light_view * vec4(world, 1.0)).z;
@@ -45,9 +51,11 @@ float osm_depth01(OsmUniforms u, vec3 world) {
 }
 
 // Opacity one fragment of a hair line adds at this vertex, metres of chord: the chord-area pi r^2
-// per metre of strand, times the strand length one fragment stands for (texel / slope: one
-// fragment per major-axis pixel), over the texel's cross-section perpendicular to the ray
-// (texel^2 * cos). 0 at or behind a point light (the line is clipped there).
+// per metre of strand, times the strand length one fragment stands for (texel / slope, where
+// slope is the screen travel per texel of strand: along the major axis for
+// OSM_LINE_MAJOR_AXIS, the projected length for OSM_LINE_RECTANGULAR), over the texel's
+// cross-section perpendicular to the ray (texel^2 * cos). 0 at or behind a point light (the line
+// is clipped there).
 float osm_fragment_opacity(OsmUniforms u, vec3 world, vec3 tangent, vec4 clip) {
     if (!(clip.w > 0.0)) {
         return 0.0;
@@ -56,7 +64,9 @@ float osm_fragment_opacity(OsmUniforms u, vec3 world, vec3 tangent, vec4 clip) {
     vec3 t = len > 0.0 ? tangent / len : vec3(0.0);
     vec4 d_clip = u.light_view_proj * vec4(t, 0.0);
     vec2 d_ndc = (d_clip.xy * clip.w - clip.xy * d_clip.w) / (clip.w * clip.w);
-    float texels_per_m = max(abs(d_ndc.x), abs(d_ndc.y)) * 0.5 * float(u.map_size);
+    float ndc_per_m = u.line_rule == OSM_LINE_RECTANGULAR ? length(d_ndc)
+                                                          : max(abs(d_ndc.x), abs(d_ndc.y));
+    float texels_per_m = ndc_per_m * 0.5 * float(u.map_size);
     vec3 view = (u.light_view * vec4(world, 1.0)).xyz;
     float depth_m = -view.z;
     float texel_m = u.texel_m_at_zero_depth + u.texel_m_per_m_depth * depth_m;

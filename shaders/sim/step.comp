@@ -2,36 +2,31 @@
 // nalu-rs hair dynamics: one internal step, one invocation per strand (f32 mirror of
 // crates/hair-sim/src/kernel.rs::step_strand; keep the two in lockstep).
 //
-// Dispatch: dispatch_group_count(strand_count, 64) groups (rounded UP: 762 -> 12); invocations
-// at or past u.strand_count return at once. One dispatch per internal step; the host records a
-// buffer barrier (compute write -> compute read/write) between consecutive steps.
+// Dispatch: vk_core::group_count(strand_count, 64) groups (rounded UP: 762 -> 12); invocations
+// at or past strand_count return at once. One dispatch per internal step of a frame; every step's
+// SimStep sits in binding 6 and the push constant selects it. The host records a buffer barrier
+// (ComputeShaderWrite -> ComputeShaderWrite) on bindings 0, 1 and 5 between consecutive steps.
 //
-// Bindings (set 0), guide-major: vertex v of strand s is element s * vertices_per_strand + v.
-//   0 SSBO rw  vec4 positions[]       xyz m (world), w inverse mass (0 at the pinned root)
-//   1 SSBO rw  vec4 prev_positions[]  xyz m, one step earlier; w 0
-//   2 SSBO r   float rest_lengths[]   m, to the previous vertex; 0 at roots
-//   3 SSBO r   RootRest roots[]       per strand: vec4 position_head (w 1), vec4 direction_head (w 0)
-//   4 SSBO r   vec4 colliders[]       xyz sphere centre in head space m, w radius m
-//   5 SSBO rw  float xpbd_lambda[]    scratch per vertex (XPBD only)
-//   6 UBO      SimStep                std140; every member at the offset std430 and
-//                                     #[repr(C)] SimStepUniforms give (368 bytes), see below.
-#extension GL_GOOGLE_include_directive : require
+// Bindings (set 0, std430, instance names as in hair_sim::SIM_BINDINGS), guide-major: vertex v of
+// strand s is element s * vertices_per_strand + v.
+//   0 SSBO rw  positions.data[]       vec4: xyz m (world), w inverse mass (0 at the pinned root)
+//   1 SSBO rw  prev_positions.data[]  vec4: xyz m, one step earlier; w 0
+//   2 SSBO r   rest_lengths.data[]    float: m, to the previous vertex; 0 at roots
+//   3 SSBO r   roots.data[]           RootRest per strand (32 bytes, = hair_sim::GpuRootRest)
+//   4 SSBO r   colliders.data[]       vec4: xyz sphere centre in head space m, w radius m
+//   5 SSBO rw  xpbd_lambda.data[]     float: scratch per vertex (Gauss-Seidel / XPBD only)
+//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (368 bytes,
+//                                     = hair_sim::SimStepUniforms, member offsets below)
+// Push constants: SimPush { uint step_index; } (4 bytes, = hair_sim::SimPush).
 
 layout(local_size_x = 64) in;
 
 struct RootRest {
-    vec4 position_head;
-    vec4 direction_head;
+    vec4 position_head;  //  0 root rest position in head space, m (w 1)
+    vec4 direction_head; // 16 unit rest direction of the first segment (w 0)
 };
 
-layout(std430, set = 0, binding = 0) buffer Positions { vec4 positions[]; };
-layout(std430, set = 0, binding = 1) buffer PrevPositions { vec4 prev_positions[]; };
-layout(std430, set = 0, binding = 2) readonly buffer RestLengths { float rest_lengths[]; };
-layout(std430, set = 0, binding = 3) readonly buffer Roots { RootRest roots[]; };
-layout(std430, set = 0, binding = 4) readonly buffer Colliders { vec4 colliders[]; };
-layout(std430, set = 0, binding = 5) buffer XpbdLambda { float xpbd_lambda[]; };
-
-layout(std140, set = 0, binding = 6) uniform SimStep {
+struct SimStep {
     mat4 head_start;              //   0 world-from-head at step start
     mat4 head_end;                //  64 world-from-head at step end (roots pin to it)
     mat4 transfer;                // 128 rigid head-motion transfer (whole jump on teleport)
@@ -56,9 +51,20 @@ layout(std140, set = 0, binding = 6) uniform SimStep {
     float xpbd_alpha_tilde;       // 348 compliance / h^2
     float ftl_velocity_correction;// 352
     float max_step_displacement_m;// 356
-    float pad0;                   // 360
-    float pad1;                   // 364
-} u;
+    vec2 pad;                     // 360 (size 368, a multiple of 16: the std430 array stride)
+};
+
+layout(std430, set = 0, binding = 0) buffer Positions { vec4 data[]; } positions;
+layout(std430, set = 0, binding = 1) buffer PrevPositions { vec4 data[]; } prev_positions;
+layout(std430, set = 0, binding = 2) readonly buffer RestLengths { float data[]; } rest_lengths;
+layout(std430, set = 0, binding = 3) readonly buffer Roots { RootRest data[]; } roots;
+layout(std430, set = 0, binding = 4) readonly buffer Colliders { vec4 data[]; } colliders;
+layout(std430, set = 0, binding = 5) buffer XpbdLambda { float data[]; } xpbd_lambda;
+layout(std430, set = 0, binding = 6) readonly buffer Steps { SimStep data[]; } steps;
+
+layout(push_constant) uniform SimPush {
+    uint step_index;
+} pc;
 
 const uint SOLVER_GAUSS_SEIDEL = 0u;
 const uint SOLVER_XPBD = 1u;
@@ -79,7 +85,7 @@ float hash_unit(uint strand, uint key, uint axis) {
     return float(h) * (2.0 / 4294967295.0) - 1.0;
 }
 
-vec3 air_velocity(uint strand) {
+vec3 air_velocity(SimStep u, uint strand) {
     if (u.wind_mps.w == 0.0) {
         return u.wind_mps.xyz;
     }
@@ -99,81 +105,84 @@ vec3 xform_point(mat4 m, vec3 p) {
 }
 
 void main() {
+    // One copy of this step's data; the compiler keeps only the members it uses.
+    SimStep u = steps.data[pc.step_index];
     uint s = gl_GlobalInvocationID.x;
     if (s >= u.strand_count) {
         return;
     }
     uint vcount = u.vertices_per_strand;
     uint base = s * vcount;
-    vec3 root_world = xform_point(u.head_end, roots[s].position_head.xyz);
-    vec3 fallback_dir = mat3(u.head_end) * roots[s].direction_head.xyz;
+    vec3 root_world = xform_point(u.head_end, roots.data[s].position_head.xyz);
+    vec3 fallback_dir = mat3(u.head_end) * roots.data[s].direction_head.xyz;
 
     if ((u.flags & FLAG_TELEPORT) != 0u) {
         for (uint i = 0u; i < vcount; ++i) {
-            positions[base + i].xyz = xform_point(u.transfer, positions[base + i].xyz);
-            prev_positions[base + i].xyz = xform_point(u.transfer, prev_positions[base + i].xyz);
+            positions.data[base + i].xyz = xform_point(u.transfer, positions.data[base + i].xyz);
+            prev_positions.data[base + i].xyz =
+                xform_point(u.transfer, prev_positions.data[base + i].xyz);
         }
-        positions[base].xyz = root_world;
+        positions.data[base].xyz = root_world;
         return;
     }
 
     // Root: kinematic, its previous position is where it was.
-    prev_positions[base].xyz = positions[base].xyz;
-    positions[base].xyz = root_world;
+    prev_positions.data[base].xyz = positions.data[base].xyz;
+    positions.data[base].xyz = root_world;
 
-    vec3 air = air_velocity(s);
+    vec3 air = air_velocity(u, s);
     for (uint i = 1u; i < vcount; ++i) {
-        vec3 x = xform_point(u.transfer, positions[base + i].xyz);
-        vec3 p = xform_point(u.transfer, prev_positions[base + i].xyz);
+        vec3 x = xform_point(u.transfer, positions.data[base + i].xyz);
+        vec3 p = xform_point(u.transfer, prev_positions.data[base + i].xyz);
         vec3 disp = x - p;
         vec3 accel = u.gravity_mps2.xyz;
         if (u.wind_drag_per_s > 0.0) {
             accel += (air - disp * u.inv_prev_step_per_s) * u.wind_drag_per_s;
         }
-        positions[base + i].xyz = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
-        prev_positions[base + i].xyz = x;
+        positions.data[base + i].xyz = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
+        prev_positions.data[base + i].xyz = x;
     }
 
     if (u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD) {
         float alpha = (u.solver_kind == SOLVER_XPBD) ? u.xpbd_alpha_tilde : 0.0;
         for (uint i = 0u; i < vcount; ++i) {
-            xpbd_lambda[base + i] = 0.0;
+            xpbd_lambda.data[base + i] = 0.0;
         }
         for (uint it = 0u; it < u.iterations; ++it) {
             for (uint i = 1u; i < vcount; ++i) {
-                float w0 = positions[base + i - 1u].w;
-                float w1 = positions[base + i].w;
-                vec3 d = positions[base + i].xyz - positions[base + i - 1u].xyz;
+                float w0 = positions.data[base + i - 1u].w;
+                float w1 = positions.data[base + i].w;
+                vec3 d = positions.data[base + i].xyz - positions.data[base + i - 1u].xyz;
                 float len = length(d);
                 vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
-                float c = len - rest_lengths[base + i];
-                float dl = (-c - alpha * xpbd_lambda[base + i]) / (w0 + w1 + alpha);
-                xpbd_lambda[base + i] += dl;
-                positions[base + i - 1u].xyz -= n * (w0 * dl);
-                positions[base + i].xyz += n * (w1 * dl);
+                float c = len - rest_lengths.data[base + i];
+                float dl = (-c - alpha * xpbd_lambda.data[base + i]) / (w0 + w1 + alpha);
+                xpbd_lambda.data[base + i] += dl;
+                positions.data[base + i - 1u].xyz -= n * (w0 * dl);
+                positions.data[base + i].xyz += n * (w1 * dl);
             }
         }
     } else {
         for (uint i = 1u; i < vcount; ++i) {
-            vec3 d = positions[base + i].xyz - positions[base + i - 1u].xyz;
+            vec3 d = positions.data[base + i].xyz - positions.data[base + i - 1u].xyz;
             float len = length(d);
             vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
-            vec3 target_pos = positions[base + i - 1u].xyz + n * rest_lengths[base + i];
-            vec3 correction = target_pos - positions[base + i].xyz;
-            positions[base + i].xyz = target_pos;
+            vec3 target_pos = positions.data[base + i - 1u].xyz + n * rest_lengths.data[base + i];
+            vec3 correction = target_pos - positions.data[base + i].xyz;
+            positions.data[base + i].xyz = target_pos;
             if (i >= 2u) {
-                prev_positions[base + i - 1u].xyz += correction * u.ftl_velocity_correction;
+                prev_positions.data[base + i - 1u].xyz += correction * u.ftl_velocity_correction;
             }
         }
     }
 
     for (uint i = 1u; i < vcount; ++i) {
-        vec3 x = positions[base + i].xyz;
-        vec3 p = prev_positions[base + i].xyz;
+        vec3 x = positions.data[base + i].xyz;
+        vec3 p = prev_positions.data[base + i].xyz;
         for (uint pass = 0u; pass < COLLISION_PASSES; ++pass) {
             for (uint k = 0u; k < u.collider_count; ++k) {
-                vec3 centre = xform_point(u.head_end, colliders[k].xyz);
-                float r = colliders[k].w + u.collision_margin_m;
+                vec3 centre = xform_point(u.head_end, colliders.data[k].xyz);
+                float r = colliders.data[k].w + u.collision_margin_m;
                 vec3 d = x - centre;
                 float dist = length(d);
                 if (dist >= r) {
@@ -204,13 +213,14 @@ void main() {
                 x = outp;
             }
         }
-        // Linear velocity clamp: keep the direction, cap the length.
+        // Linear velocity clamp: keep the direction, cap the length. Vertex i's contacts touch
+        // only vertex i, so clamping here equals the reference's separate pass after all contacts.
         vec3 v = x - p;
         float vlen = length(v);
         if (vlen > u.max_step_displacement_m) {
             p = x - v * (u.max_step_displacement_m / vlen);
         }
-        positions[base + i].xyz = x;
-        prev_positions[base + i].xyz = p;
+        positions.data[base + i].xyz = x;
+        prev_positions.data[base + i].xyz = p;
     }
 }

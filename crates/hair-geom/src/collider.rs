@@ -10,6 +10,7 @@
 
 use glam::Vec3;
 
+use crate::kd_tree::{KdTree, KdVisitor};
 use crate::mesh::{distance_to_mesh, positive};
 use crate::{GeomError, TriMesh};
 
@@ -82,6 +83,7 @@ pub fn fit_collision_spheres(
         what: "collider mesh".into(),
     })?;
     let n = ((hi - lo) / params.grid_step_m).ceil().as_uvec3();
+    let search = FitSearch::new(mesh);
     let mut candidates = Vec::new();
     for i in 0..=n.x {
         for j in 0..=n.y {
@@ -91,20 +93,10 @@ pub fn fit_collision_spheres(
                 // the vertex whose direction is closest to this point's. The nearest vertex
                 // distance upper-bounds the surface distance; the exact one is computed for the
                 // chosen spheres below.
-                let (mut r2, mut best_cos, mut surface_r) = (f32::INFINITY, -2.0f32, 0.0f32);
-                let dir = c.normalize_or(Vec3::Y);
-                for p in &mesh.positions {
-                    r2 = r2.min(p.distance_squared(c));
-                    let len = p.length();
-                    let cos = p.dot(dir) / len.max(1e-9);
-                    if cos > best_cos {
-                        (best_cos, surface_r) = (cos, len);
-                    }
-                }
-                if c.length() >= surface_r {
+                if c.length() >= search.surface_radius_towards(c.normalize_or(Vec3::Y)) {
                     continue;
                 }
-                let r = r2.sqrt();
+                let r = search.nearest_vertex_distance_squared(c).sqrt();
                 if r >= params.min_radius_m {
                     candidates.push((c, r));
                 }
@@ -120,12 +112,7 @@ pub fn fit_collision_spheres(
     // Which vertices each candidate covers, computed once so the greedy steps are cheap.
     let cover_lists: Vec<Vec<u32>> = candidates
         .iter()
-        .map(|&(c, r)| {
-            let reach = (r + params.cover_tolerance_m).powi(2);
-            (0..mesh.positions.len() as u32)
-                .filter(|&i| mesh.positions[i as usize].distance_squared(c) <= reach)
-                .collect()
-        })
+        .map(|&(c, r)| search.vertices_within(c, r + params.cover_tolerance_m))
         .collect();
     let mut covered = vec![false; mesh.positions.len()];
     let mut spheres = Vec::new();
@@ -157,6 +144,150 @@ pub fn fit_collision_spheres(
         });
     }
     Ok(spheres)
+}
+
+/// Slack added to the position searches' pruning radius, metres: four orders of magnitude above
+/// f32 rounding of head-sized coordinates (~1e-8 m), so the k-d tree never prunes a vertex the
+/// brute-force loops would pick.
+const SEARCH_MARGIN_M: f32 = 1e-4;
+
+/// Slack added to the direction search's pruning radius (a chord on the unit sphere). A vertex
+/// whose rounded cosine ties the best one lies within `sqrt(chord^2 + ~5e-7)` of the query
+/// direction, at most 7.1e-4 beyond the best chord; 1e-2 leaves a 14x margin.
+const DIRECTION_MARGIN: f32 = 1e-2;
+
+/// The three brute-force loops of the fit over all mesh vertices (nearest vertex, vertex whose
+/// direction is closest, vertices within a radius), answered through k-d trees with exactly the
+/// brute-force arithmetic and tie rules, so the fit is bit-identical to the plain loops (checked
+/// by a test against them) and about 100x faster.
+struct FitSearch<'a> {
+    positions: &'a [Vec3],
+    /// `|p|` floored at 1e-9, the direction search's denominator.
+    lengths: Vec<f32>,
+    by_position: KdTree,
+    /// Tree over `p / |p|`, of the vertices with `|p| >= 1e-6`.
+    by_direction: KdTree,
+    direction_index: Vec<u32>,
+    /// Vertices at the origin (no direction); always examined.
+    at_origin: Vec<u32>,
+}
+
+impl<'a> FitSearch<'a> {
+    fn new(mesh: &'a TriMesh) -> Self {
+        let positions = &mesh.positions[..];
+        let lengths: Vec<f32> = positions.iter().map(|p| p.length().max(1e-9)).collect();
+        let (mut dirs, mut direction_index, mut at_origin) = (Vec::new(), Vec::new(), Vec::new());
+        for (i, p) in positions.iter().enumerate() {
+            if lengths[i] >= 1e-6 {
+                dirs.push(*p / lengths[i]);
+                direction_index.push(i as u32);
+            } else {
+                at_origin.push(i as u32);
+            }
+        }
+        Self {
+            positions,
+            lengths,
+            by_position: KdTree::new(positions),
+            by_direction: KdTree::new(&dirs),
+            direction_index,
+            at_origin,
+        }
+    }
+
+    /// `|p|` of the first vertex (lowest index) maximising `p . dir / max(|p|, 1e-9)` (unit
+    /// `dir`).
+    fn surface_radius_towards(&self, dir: Vec3) -> f32 {
+        struct Best<'s, 'a> {
+            s: &'s FitSearch<'a>,
+            dir: Vec3,
+            cos: f32,
+            index: u32,
+        }
+        impl Best<'_, '_> {
+            fn offer(&mut self, i: u32) {
+                let cos = self.s.positions[i as usize].dot(self.dir) / self.s.lengths[i as usize];
+                if cos > self.cos || (cos == self.cos && i < self.index) {
+                    (self.cos, self.index) = (cos, i);
+                }
+            }
+        }
+        impl KdVisitor for Best<'_, '_> {
+            fn radius(&self) -> f32 {
+                // Chord between unit vectors at this cosine.
+                (2.0 - 2.0 * self.cos).max(0.0).sqrt() + DIRECTION_MARGIN
+            }
+            fn visit(&mut self, k: u32) {
+                self.offer(self.s.direction_index[k as usize]);
+            }
+        }
+        let mut best = Best {
+            s: self,
+            dir,
+            cos: -2.0,
+            index: u32::MAX,
+        };
+        for &i in &self.at_origin {
+            best.offer(i);
+        }
+        self.by_direction.search(dir, &mut best);
+        self.positions[best.index as usize].length()
+    }
+
+    /// `min |p - c|^2` over the vertices.
+    fn nearest_vertex_distance_squared(&self, c: Vec3) -> f32 {
+        struct Nearest<'a> {
+            positions: &'a [Vec3],
+            c: Vec3,
+            d2: f32,
+        }
+        impl KdVisitor for Nearest<'_> {
+            fn radius(&self) -> f32 {
+                self.d2.sqrt() + SEARCH_MARGIN_M
+            }
+            fn visit(&mut self, i: u32) {
+                self.d2 = self.d2.min(self.positions[i as usize].distance_squared(self.c));
+            }
+        }
+        let mut n = Nearest {
+            positions: self.positions,
+            c,
+            d2: f32::INFINITY,
+        };
+        self.by_position.search(c, &mut n);
+        n.d2
+    }
+
+    /// Indices (ascending) of the vertices with `|p - c|^2 <= radius^2`.
+    fn vertices_within(&self, c: Vec3, radius: f32) -> Vec<u32> {
+        struct Within<'a> {
+            positions: &'a [Vec3],
+            c: Vec3,
+            reach2: f32,
+            radius: f32,
+            found: Vec<u32>,
+        }
+        impl KdVisitor for Within<'_> {
+            fn radius(&self) -> f32 {
+                self.radius
+            }
+            fn visit(&mut self, i: u32) {
+                if self.positions[i as usize].distance_squared(self.c) <= self.reach2 {
+                    self.found.push(i);
+                }
+            }
+        }
+        let mut w = Within {
+            positions: self.positions,
+            c,
+            reach2: radius.powi(2),
+            radius: radius + SEARCH_MARGIN_M,
+            found: Vec::new(),
+        };
+        self.by_position.search(c, &mut w);
+        w.found.sort_unstable();
+        w.found
+    }
 }
 
 /// Measures how well `spheres` fit `mesh` over the vertices selected by `select` (all distances
@@ -248,6 +379,49 @@ mod tests {
             scalp.max_vertex_outside_m
         );
         assert!(spheres.iter().all(|s| s.centre.length() < 0.25));
+    }
+
+    #[test]
+    fn fit_searches_equal_the_brute_force_loops_bit_for_bit() {
+        let head = generate_head(40, 64).unwrap();
+        let search = FitSearch::new(&head);
+        let (lo, hi) = head.bounds().unwrap();
+        let mut checked = 0;
+        for i in 0..=12 {
+            for j in 0..=16 {
+                for k in 0..=12 {
+                    let c = lo + (hi - lo) * Vec3::new(i as f32 / 12.0, j as f32 / 16.0, k as f32 / 12.0);
+                    let dir = c.normalize_or(Vec3::Y);
+                    // The plain loops of the original fit.
+                    let (mut r2, mut best_cos, mut surface_r) = (f32::INFINITY, -2.0f32, 0.0f32);
+                    for p in &head.positions {
+                        r2 = r2.min(p.distance_squared(c));
+                        let len = p.length();
+                        let cos = p.dot(dir) / len.max(1e-9);
+                        if cos > best_cos {
+                            (best_cos, surface_r) = (cos, len);
+                        }
+                    }
+                    let reach = (r2.sqrt() + 0.003).powi(2);
+                    let within: Vec<u32> = (0..head.positions.len() as u32)
+                        .filter(|&v| head.positions[v as usize].distance_squared(c) <= reach)
+                        .collect();
+                    assert_eq!(
+                        search.surface_radius_towards(dir).to_bits(),
+                        surface_r.to_bits(),
+                        "{c}"
+                    );
+                    assert_eq!(
+                        search.nearest_vertex_distance_squared(c).to_bits(),
+                        r2.to_bits(),
+                        "{c}"
+                    );
+                    assert_eq!(search.vertices_within(c, r2.sqrt() + 0.003), within, "{c}");
+                    checked += 1;
+                }
+            }
+        }
+        println!("{checked} query points: k-d tree answers identical to the brute-force loops");
     }
 
     #[test]

@@ -49,4 +49,7 @@ pub enum GeomError {
         /// What is inconsistent.
         what: String,
     },
+    /// A Vulkan operation of the GPU geometry stage failed.
+    #[error("GPU geometry: {0}")]
+    Gpu(#[from] vk_core::VkError),
 }

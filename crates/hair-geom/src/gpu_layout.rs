@@ -1,17 +1,20 @@
 //! `#[repr(C)]` structs shared with `shaders/geom/*.comp` (std430) and builders of the GPU input
 //! arrays. Every struct here is declared identically in `shaders/geom/geom_types.glsl`.
 //!
-//! Bindings (descriptor set 0):
-//! - `tessellate.comp`: binding 0 `GuidePositions { vec4 guide_pos[]; }` (readonly, guide-major,
-//!   xyz metres, w ignored), binding 1 `SmoothGuides { SmoothVertex smooth[]; }` (writeonly,
-//!   guide-major, [`TessellatePush::points_per_hair`] per guide). Push constants [`TessellatePush`].
-//!   One invocation per output sample, `local_size_x = 64`; dispatch
-//!   `ceil(guide_count * points_per_hair / 64)` groups.
-//! - `interpolate.comp`: binding 0 `SmoothGuides` (readonly, as written above), binding 1
-//!   `HairParams { HairInterpParams hair[]; }` (readonly), binding 2
-//!   `RenderVertices { RenderVertex vert[]; }` (writeonly, hair-major). Push constants
-//!   [`InterpolatePush`]. One invocation per render vertex, `local_size_x = 64`; dispatch
-//!   `ceil(hair_count * points_per_hair / 64)` groups.
+//! Bindings (descriptor set 0; declared once in Rust as
+//! [`crate::gpu::TESSELLATE_BINDINGS`] and [`crate::gpu::INTERPOLATE_BINDINGS`], checked against
+//! the SPIR-V by reflection tests):
+//! - `tessellate.comp`: binding 0 `GuidePositions { vec4 data[]; } guide_positions` (readonly,
+//!   guide-major, xyz metres, w ignored), binding 1 `SmoothGuides { SmoothVertex data[]; }
+//!   smooth_guides` (writeonly, guide-major, [`TessellatePush::points_per_hair`] per guide). Push
+//!   constants [`TessellatePush`]. One invocation per output sample, `local_size_x = 64`;
+//!   dispatch `ceil(guide_count * points_per_hair / 64)` groups.
+//! - `interpolate.comp`: binding 0 `SmoothGuides { SmoothVertex data[]; } smooth_guides`
+//!   (readonly, as written above), binding 1 `HairParams { HairInterpParams data[]; }
+//!   hair_params` (readonly), binding 2 `RenderVertices { RenderVertex data[]; }
+//!   render_vertices` (writeonly, hair-major). Push constants [`InterpolatePush`]. One
+//!   invocation per render hair (it carries the across-strand frame from root to tip),
+//!   `local_size_x = 64`; dispatch `ceil(hair_count / 64)` groups.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -107,14 +110,17 @@ impl TessellatePush {
 
     /// Workgroups to dispatch (rounded up).
     pub fn group_count(&self) -> u32 {
-        (self.guide_count * self.points_per_hair).div_ceil(GEOM_WORKGROUP_SIZE)
+        vk_core::group_count(
+            self.guide_count.saturating_mul(self.points_per_hair),
+            GEOM_WORKGROUP_SIZE,
+        )
     }
 }
 
 impl InterpolatePush {
-    /// Workgroups to dispatch (rounded up).
+    /// Workgroups to dispatch (rounded up): one invocation per render hair.
     pub fn group_count(&self) -> u32 {
-        (self.hair_count * self.points_per_hair).div_ceil(GEOM_WORKGROUP_SIZE)
+        vk_core::group_count(self.hair_count, GEOM_WORKGROUP_SIZE)
     }
 }
 
@@ -214,14 +220,14 @@ mod tests {
             points_per_hair: 30,
         };
         assert_eq!(p.group_count(), 358);
-        // 4,095 x 30 = 122,850 vertices: 1,919.5 -> 1,920.
+        // 4,095 hairs (one invocation each): 63.98 -> 64.
         let q = InterpolatePush {
             hair_count: 4095,
             guide_count: 762,
             points_per_hair: 30,
             pad: 0,
         };
-        assert_eq!(q.group_count(), 1920);
+        assert_eq!(q.group_count(), 64);
     }
 
     #[test]

@@ -5,14 +5,18 @@
 //! [`collider`] (inscribed spheres) -> [`guides`] (762 x 7 guides) -> [`scalp_triangulation`]
 //! (root triangles, 4,095 render hairs) -> [`tessellate`] (6 Bezier segments per guide) ->
 //! [`interpolate`] (3 smooth guides per render hair). [`gpu_layout`] holds the structs shared with
-//! `shaders/geom/`; [`scene`] builds the default scene in one call.
+//! `shaders/geom/`; [`gpu`] runs tessellation and interpolation on the device; [`scene`] builds
+//! the default scene in one call; [`mod@bench`] times the stage for `nalu bench geom`.
 
+pub mod bench;
 pub mod collider;
 pub mod error;
+pub mod gpu;
 pub mod gpu_layout;
 pub mod guides;
 pub mod head_model;
 pub mod interpolate;
+mod kd_tree;
 pub mod mesh;
 pub mod obj;
 pub mod scalp_triangulation;

@@ -127,6 +127,31 @@ mod tests {
         assert!(v
             .iter()
             .all(|x| x.position.is_finite() && (x.tangent.length() - 1.0).abs() < 1e-9));
+        // The across-strand offset turns no faster than the hair does: between consecutive
+        // samples the offset direction (measured from the output: position minus the weighted
+        // guide position) moves by at most twice the tangent's chord (a rotation taking T_j to
+        // T_j+1 moves any unit vector by at most its angle, plus the transport's second-order
+        // twist).
+        let (mut worst_ratio, mut worst_step) = (0.0f64, 0.0f64);
+        for (h, hair) in s.layout.hairs.iter().enumerate() {
+            let dir = |j: usize| {
+                let base: glam::DVec3 = (0..3)
+                    .map(|k| smooth[hair.guides[k] as usize * 30 + j].position * f64::from(hair.weights[k]))
+                    .sum();
+                (v[h * 30 + j].position - base).normalize()
+            };
+            for j in 1..29 {
+                let step = dir(j).distance(dir(j + 1));
+                let t_step = v[h * 30 + j].tangent.distance(v[h * 30 + j + 1].tangent);
+                worst_step = worst_step.max(step);
+                worst_ratio = worst_ratio.max(step / (t_step + 1e-12));
+            }
+        }
+        println!(
+            "offset direction: max chord step {worst_step:.3} ({:.1} deg), max step / tangent step {worst_ratio:.2}",
+            2.0 * (worst_step / 2.0).asin().to_degrees()
+        );
+        assert!(worst_ratio <= 2.0);
         // Guides kept clear of the colliders beyond the root.
         let worst = (0..s.guides.guide_count())
             .flat_map(|g| s.guides.guide(g)[1..].to_vec())

@@ -1,6 +1,10 @@
 //! Hair rendering for nalu-rs: Marschner et al. 2003 shading through factored lookup tables and
 //! Kim & Neumann opacity shadow maps.
 
+pub mod camera;
+pub mod frame_uniforms;
+pub mod hair_pass;
+pub mod head_pass;
 pub mod marschner;
 pub mod shadow;
 

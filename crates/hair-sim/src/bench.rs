@@ -1,8 +1,15 @@
-//! Benchmarks (pub fns returning rows; `nalu bench sim` calls them).
+//! Benchmarks (pub fns returning rows; `nalu bench sim` calls them). [`sweep`] runs the f64
+//! reference; [`gpu_sweep`] adds the GPU's time per frame for the same configurations.
 
+use std::sync::Arc;
+
+use vk_core::profiler::GpuProfiler;
+use vk_core::Context;
+
+use crate::gpu::xyz_m;
 use crate::metrics::{rms_distance, WindowStats};
 use crate::scenes::{SceneId, SceneRunner};
-use crate::{SimParams, SyntheticGuides};
+use crate::{SimError, SimGpu, SimParams, SyntheticGuides};
 
 /// Result of [`long_run`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,6 +132,16 @@ impl Default for SweepConfig {
 
 /// Runs one scene with `params` and returns its row (pareto unset).
 pub fn measure_config(scene: SceneId, params: SimParams, strands: usize, motion_s: f64) -> SweepRow {
+    measure_config_cpu(scene, params, strands, motion_s).0
+}
+
+/// [`measure_config`], also returning the runner in its final state.
+fn measure_config_cpu(
+    scene: SceneId,
+    params: SimParams,
+    strands: usize,
+    motion_s: f64,
+) -> (SweepRow, SceneRunner) {
     let guides = SyntheticGuides::with_strands(strands);
     let mut r = SceneRunner::new(scene, params, &guides).expect("sweep parameters are valid");
     let until = crate::scenes::MOTION_START_S + motion_s;
@@ -132,7 +149,7 @@ pub fn measure_config(scene: SceneId, params: SimParams, strands: usize, motion_
     let samples = r.run_until(until, 1.0 / 60.0).expect("valid");
     let ms = start.elapsed().as_secs_f64() * 1e3 / samples.len().max(1) as f64;
     let w = WindowStats::over(&samples, crate::scenes::MOTION_START_S, until);
-    SweepRow {
+    let row = SweepRow {
         scene,
         solver: params.solver,
         iterations: params.iterations,
@@ -145,12 +162,14 @@ pub fn measure_config(scene: SceneId, params: SimParams, strands: usize, motion_
         penetration_max_m: w.penetration_max_m,
         inside_fraction: w.inside_fraction,
         pareto: false,
-    }
+    };
+    (row, r)
 }
 
-/// The solver x iterations x substeps x scene sweep, with Pareto marks.
-pub fn sweep(config: &SweepConfig) -> Vec<SweepRow> {
-    let mut rows = Vec::new();
+/// The (scene, parameters) pairs a sweep runs, in row order: scenes x solvers x substeps x
+/// iterations (DFTL once per substep count: it ignores iterations).
+pub fn configurations(config: &SweepConfig) -> Vec<(SceneId, SimParams)> {
+    let mut out = Vec::new();
     for &scene in &config.scenes {
         for &solver in &config.solvers {
             for &substeps in &config.substeps {
@@ -166,13 +185,125 @@ pub fn sweep(config: &SweepConfig) -> Vec<SweepRow> {
                         substeps,
                         ..config.base
                     };
-                    rows.push(measure_config(scene, params, config.strands, config.motion_s));
+                    out.push((scene, params));
                 }
             }
         }
     }
+    out
+}
+
+/// The solver x iterations x substeps x scene sweep, with Pareto marks.
+pub fn sweep(config: &SweepConfig) -> Vec<SweepRow> {
+    let mut rows: Vec<SweepRow> = configurations(config)
+        .into_iter()
+        .map(|(scene, params)| measure_config(scene, params, config.strands, config.motion_s))
+        .collect();
     mark_pareto(&mut rows);
     rows
+}
+
+/// One configuration measured on the f64 reference and timed on the GPU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GpuSweepRow {
+    /// The reference's row: strain, penetration and CPU time (its `pareto` is over CPU time).
+    pub cpu: SweepRow,
+    /// Mean GPU time of the `"sim"` profiler scope per 1/60 s frame, ms.
+    pub gpu_ms_per_frame: f64,
+    /// Median over frames of the same, ms (robust to a busy host on software renderers, where
+    /// the GPU timeline runs on CPU threads).
+    pub gpu_ms_median: f64,
+    /// Slowest frame's GPU time, ms.
+    pub gpu_ms_max: f64,
+    /// RMS distance between the GPU's and the reference's final positions, m (a sanity check
+    /// that the timed GPU run did the same work).
+    pub gpu_cpu_rms_m: f64,
+    /// Not dominated, within its scene, in (GPU time, max strain, mean strain).
+    pub pareto_gpu: bool,
+}
+
+/// Runs one scene on the reference ([`measure_config`]) and on the GPU from the same initial
+/// state, the GPU one submission per frame with a `"sim"` [`GpuProfiler`] scope around
+/// [`SimGpu::record_frame`].
+pub fn measure_config_gpu(
+    ctx: &Arc<Context>,
+    scene: SceneId,
+    params: SimParams,
+    strands: usize,
+    motion_s: f64,
+) -> Result<GpuSweepRow, SimError> {
+    let (cpu, reference) = measure_config_cpu(scene, params, strands, motion_s);
+    let guides = SyntheticGuides::with_strands(strands);
+    let mut r = SceneRunner::new(scene, params, &guides)?;
+    let mut gpu = SimGpu::new(
+        ctx,
+        r.sim.strands(),
+        r.sim.params(),
+        r.sim.colliders(),
+        scene.head_pose(0.0),
+    )?;
+    gpu.set_state(r.sim.positions(), r.sim.previous_positions())?;
+    let mut profiler = GpuProfiler::new(ctx, 1, 1)?;
+    let until = crate::scenes::MOTION_START_S + motion_s;
+    let dt = 1.0 / 60.0;
+    let mut frame_ms = Vec::new();
+    // Same time sequence as SceneRunner::run_until.
+    while r.time_s < until - 1e-9 {
+        r.time_s += dt;
+        let pose = scene.head_pose(r.time_s);
+        let mut recorded = Ok(());
+        ctx.submit_and_wait(|cmd| {
+            profiler.begin_frame(cmd, 0);
+            recorded = profiler.scope(cmd, "sim", || gpu.record_frame(cmd, dt, pose).map(|_| ()));
+            Ok(())
+        })?;
+        recorded?;
+        let ms: f64 = profiler
+            .resolve(0)?
+            .iter()
+            .filter(|t| t.name == "sim")
+            .map(|t| t.ms)
+            .sum();
+        frame_ms.push(ms);
+    }
+    let final_gpu = xyz_m(&gpu.download_positions()?);
+    let mean = frame_ms.iter().sum::<f64>() / frame_ms.len().max(1) as f64;
+    let max = frame_ms.iter().cloned().fold(0.0, f64::max);
+    frame_ms.sort_by(f64::total_cmp);
+    let median = frame_ms.get(frame_ms.len() / 2).copied().unwrap_or(0.0);
+    Ok(GpuSweepRow {
+        cpu,
+        gpu_ms_per_frame: mean,
+        gpu_ms_median: median,
+        gpu_ms_max: max,
+        gpu_cpu_rms_m: rms_distance(&final_gpu, reference.sim.positions()),
+        pareto_gpu: false,
+    })
+}
+
+/// [`sweep`] with GPU timing: every configuration of `config` on the reference and on the GPU,
+/// with Pareto marks over CPU time (`cpu.pareto`) and over GPU time (`pareto_gpu`).
+pub fn gpu_sweep(ctx: &Arc<Context>, config: &SweepConfig) -> Result<Vec<GpuSweepRow>, SimError> {
+    let mut rows = configurations(config)
+        .into_iter()
+        .map(|(scene, params)| measure_config_gpu(ctx, scene, params, config.strands, config.motion_s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut cpu: Vec<SweepRow> = rows.iter().map(|r| r.cpu).collect();
+    mark_pareto(&mut cpu);
+    // The same dominance test with the GPU time in the time slot.
+    let mut by_gpu: Vec<SweepRow> = rows
+        .iter()
+        .map(|r| SweepRow {
+            cpu_ms_per_frame: r.gpu_ms_per_frame,
+            ..r.cpu
+        })
+        .collect();
+    mark_pareto(&mut by_gpu);
+    for ((row, c), g) in rows.iter_mut().zip(cpu).zip(by_gpu) {
+        row.cpu.pareto = c.pareto;
+        row.pareto_gpu = g.pareto;
+    }
+    Ok(rows)
 }
 
 /// Marks rows not dominated, within their scene, in (CPU time, max strain, mean strain): a row
@@ -228,6 +359,17 @@ mod tests {
             inside_fraction: 0.0,
             pareto: false,
         }
+    }
+
+    #[test]
+    fn default_sweep_has_88_configurations() {
+        // 2 scenes x (Gauss-Seidel and XPBD: 4 substeps x 5 iteration counts + DFTL: 4 substeps).
+        let c = configurations(&SweepConfig::default());
+        assert_eq!(c.len(), 2 * (2 * 4 * 5 + 4));
+        assert!(c
+            .iter()
+            .filter(|(_, p)| p.solver == crate::SolverKind::FollowTheLeader)
+            .all(|(_, p)| p.iterations == 1));
     }
 
     #[test]

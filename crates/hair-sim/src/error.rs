@@ -1,9 +1,10 @@
-//! Errors raised when building or configuring a simulation from bad input.
+//! Errors raised when building or configuring a simulation from bad input, or by the GPU.
 
 use thiserror::Error;
 
-/// Why a guide set, a parameter block or a collider list was rejected.
-#[derive(Debug, Error, Clone, PartialEq)]
+/// Why a guide set, a parameter block or a collider list was rejected, or what failed on the GPU.
+/// (Not `Clone`/`PartialEq`: the wrapped [`vk_core::VkError`] is neither.)
+#[derive(Debug, Error)]
 pub enum SimError {
     /// Fewer than two vertices per strand leave nothing to simulate.
     #[error("vertices_per_strand must be at least 2, got {0}")]
@@ -58,5 +59,25 @@ pub enum SimError {
         rotation: [f64; 4],
         /// Translation in metres.
         translation_m: [f64; 3],
+    },
+    /// A Vulkan call, allocation or transfer of the GPU simulation failed.
+    #[error("GPU simulation: {0}")]
+    Gpu(#[from] vk_core::VkError),
+    /// The guide set is too large for the GPU's 32-bit indices.
+    #[error("{what} = {count} does not fit the GPU's 32-bit indices")]
+    TooLarge {
+        /// What was counted.
+        what: &'static str,
+        /// The count.
+        count: usize,
+    },
+    /// A frame planned more internal steps than the GPU step buffer holds (a clock bug: the
+    /// capacity is derived from the same parameters).
+    #[error("frame planned {steps} internal steps; the GPU step buffer holds {capacity}")]
+    StepCapacity {
+        /// Steps planned.
+        steps: usize,
+        /// Steps the buffer holds.
+        capacity: usize,
     },
 }

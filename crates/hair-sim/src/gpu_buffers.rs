@@ -1,6 +1,8 @@
 //! Packing of the reference state into the GPU buffers of `step.comp` (see [`crate::layout`]).
 
-use crate::{Collider, GpuCollider, GpuRootRest, Simulator64, StrandSet};
+use glam::DVec3;
+
+use crate::{Collider, GpuCollider, GpuRootRest, HeadPose, Simulator64, StrandSet};
 
 impl StrandSet {
     /// Binding 2: rest length to the previous vertex, m, per vertex (0 at roots).
@@ -24,6 +26,36 @@ impl StrandSet {
     }
 }
 
+impl StrandSet {
+    /// Bindings 0 and 1 for a state given in world space (m): positions with w = inverse mass,
+    /// previous positions with w = 0. The slices must hold one entry per vertex.
+    pub fn gpu_state(&self, positions: &[DVec3], previous: &[DVec3]) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
+        let vps = self.vertices_per_strand();
+        let pos = positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let w = self.inverse_mass(i % vps);
+                [p.x as f32, p.y as f32, p.z as f32, w as f32]
+            })
+            .collect();
+        let prev = previous
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0])
+            .collect();
+        (pos, prev)
+    }
+
+    /// The rest shape carried by the head at `pose`, world space, m (what a reset starts from:
+    /// the same f64 transform as [`Simulator64::reset`], so both start from the same state).
+    pub fn rest_state_world_m(&self, pose: &HeadPose) -> Vec<DVec3> {
+        self.rest_positions_head_m()
+            .iter()
+            .map(|r| pose.transform_point(*r))
+            .collect()
+    }
+}
+
 /// Binding 4: colliders as (centre xyz in head space, radius), m.
 pub fn gpu_colliders(colliders: &[Collider]) -> Vec<GpuCollider> {
     colliders
@@ -42,23 +74,16 @@ pub fn gpu_colliders(colliders: &[Collider]) -> Vec<GpuCollider> {
 impl Simulator64 {
     /// Binding 0: positions (xyz m, w inverse mass: 0 at roots).
     pub fn gpu_positions(&self) -> Vec<[f32; 4]> {
-        let vps = self.strands().vertices_per_strand();
-        self.positions()
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let w = self.strands().inverse_mass(i % vps);
-                [p.x as f32, p.y as f32, p.z as f32, w as f32]
-            })
-            .collect()
+        self.strands()
+            .gpu_state(self.positions(), self.previous_positions())
+            .0
     }
 
     /// Binding 1: previous positions (xyz m, w 0).
     pub fn gpu_previous_positions(&self) -> Vec<[f32; 4]> {
-        self.previous_positions()
-            .iter()
-            .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0])
-            .collect()
+        self.strands()
+            .gpu_state(self.positions(), self.previous_positions())
+            .1
     }
 }
 

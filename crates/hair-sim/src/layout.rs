@@ -1,22 +1,28 @@
-//! GPU data layout of `shaders/sim/step.comp` (std430 storage buffers, a std140 uniform block laid
-//! out so that std140, std430 and `#[repr(C)]` agree).
+//! GPU data layout of `shaders/sim/step.comp`: std430 storage buffers and a 4-byte push
+//! constant. Every struct shared with GLSL is checked against the SPIR-V by reflection tests
+//! (`vk_core::reflect::check_struct`), and the bindings by `check_bindings` against
+//! [`SIM_BINDINGS`].
 //!
 //! | binding | kind | GLSL | Rust element |
 //! |---|---|---|---|
-//! | 0 | SSBO rw | `vec4 positions[]` (xyz m, w inverse mass, 0 at roots) | `[f32; 4]` |
-//! | 1 | SSBO rw | `vec4 prev_positions[]` (xyz m, w 0) | `[f32; 4]` |
-//! | 2 | SSBO r | `float rest_lengths[]` (m, to the previous vertex; 0 at roots) | `f32` |
-//! | 3 | SSBO r | `RootRest roots[]` (one per strand) | [`GpuRootRest`] |
-//! | 4 | SSBO r | `vec4 colliders[]` (xyz centre in head space m, w radius m) | [`GpuCollider`] |
-//! | 5 | SSBO rw | `float xpbd_lambda[]` (scratch, one per vertex; XPBD only) | `f32` |
-//! | 6 | UBO | `SimStepUniforms u` | [`SimStepUniforms`] |
+//! | 0 | SSBO rw | `positions.data[]`: vec4 (xyz m, w inverse mass, 0 at roots) | `[f32; 4]` |
+//! | 1 | SSBO rw | `prev_positions.data[]`: vec4 (xyz m, w 0) | `[f32; 4]` |
+//! | 2 | SSBO r | `rest_lengths.data[]`: float (m, to the previous vertex; 0 at roots) | `f32` |
+//! | 3 | SSBO r | `roots.data[]`: `RootRest` (one per strand) | [`GpuRootRest`] |
+//! | 4 | SSBO r | `colliders.data[]`: vec4 (xyz centre in head space m, w radius m) | [`GpuCollider`] |
+//! | 5 | SSBO rw | `xpbd_lambda.data[]`: float (scratch per vertex; Gauss-Seidel/XPBD) | `f32` |
+//! | 6 | SSBO r | `steps.data[]`: `SimStep` (one per internal step of the frame) | [`SimStepUniforms`] |
+//! | push | 4 bytes | `SimPush { uint step_index; }` | [`SimPush`] |
 //!
 //! Vertex `v` of strand `s` is element `s * vertices_per_strand + v` (guide-major). One
 //! invocation per strand, workgroup size [`SIM_WORKGROUP_SIZE`]; dispatch
-//! `dispatch_group_count(strand_count, 64)` groups (rounded up) and the shader bounds-checks.
+//! `vk_core::group_count(strand_count, 64)` groups (rounded up) and the shader bounds-checks.
+//! A frame of K internal steps writes K `SimStep`s once and records K dispatches with
+//! `step_index` 0..K.
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DAffine3, DMat4};
+use vk_core::pipeline::{BindingDesc, DescriptorKind};
 
 use crate::{HeadPose, SimParams, SolverKind, StepCoefficients};
 
@@ -26,13 +32,63 @@ pub const SIM_WORKGROUP_SIZE: u32 = 64;
 /// `SimStepUniforms::flags` bit: this step is a teleport (rigid move of every vertex only).
 pub const FLAG_TELEPORT: u32 = 1;
 
+/// The descriptor bindings of `step.comp` (set 0, push descriptors), in binding order; the
+/// names are the GLSL instance names.
+pub const SIM_BINDINGS: &[BindingDesc] = &[
+    BindingDesc {
+        binding: 0,
+        kind: DescriptorKind::StorageBuffer,
+        name: "positions",
+    },
+    BindingDesc {
+        binding: 1,
+        kind: DescriptorKind::StorageBuffer,
+        name: "prev_positions",
+    },
+    BindingDesc {
+        binding: 2,
+        kind: DescriptorKind::StorageBuffer,
+        name: "rest_lengths",
+    },
+    BindingDesc {
+        binding: 3,
+        kind: DescriptorKind::StorageBuffer,
+        name: "roots",
+    },
+    BindingDesc {
+        binding: 4,
+        kind: DescriptorKind::StorageBuffer,
+        name: "colliders",
+    },
+    BindingDesc {
+        binding: 5,
+        kind: DescriptorKind::StorageBuffer,
+        name: "xpbd_lambda",
+    },
+    BindingDesc {
+        binding: 6,
+        kind: DescriptorKind::StorageBuffer,
+        name: "steps",
+    },
+];
+
 /// Workgroups needed for `count` invocations in groups of `group_size`, rounded up (228 strands in
-/// groups of 64 need 4 groups, not 3). A zero group size yields 0 rather than dividing by zero.
+/// groups of 64 need 4 groups, not 3): `vk_core::group_count`, except that a zero group size
+/// yields 0 rather than dividing by zero.
 pub fn dispatch_group_count(count: u32, group_size: u32) -> u32 {
     if group_size == 0 {
         return 0;
     }
-    count.div_ceil(group_size)
+    vk_core::group_count(count, group_size)
+}
+
+/// Push constants of `step.comp`. GLSL: `layout(push_constant) uniform SimPush { uint
+/// step_index; }` (4 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct SimPush {
+    /// Element of binding 6 (`steps.data[]`) this dispatch runs.
+    pub step_index: u32,
 }
 
 /// Per-strand root data, binding 3. GLSL: `struct RootRest { vec4 position_head; vec4
@@ -54,8 +110,10 @@ pub struct GpuCollider {
     pub centre_radius: [f32; 4],
 }
 
-/// Uniform block of one internal step, binding 6 (`layout(std140) uniform SimStep`), 368 bytes.
-/// Every member sits at an offset that std140 and std430 give alike.
+/// One internal step's data: an element of binding 6 (`struct SimStep` in a std430
+/// `readonly buffer Steps { SimStep data[]; } steps`), 368 bytes, which is also the std430 array
+/// stride (a multiple of the struct's 16-byte alignment). The name predates the move from a
+/// uniform block to a storage buffer; every member sits at an offset std140 would give too.
 ///
 /// ```glsl
 /// mat4  head_start;              //   0 world-from-head at step start
@@ -82,7 +140,7 @@ pub struct GpuCollider {
 /// float xpbd_alpha_tilde;        // 348
 /// float ftl_velocity_correction; // 352
 /// float max_step_displacement_m; // 356
-/// float pad0, pad1;              // 360, 364
+/// vec2  pad;                     // 360
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -153,7 +211,7 @@ fn pose_f32(p: &HeadPose) -> [[f32; 4]; 4] {
 }
 
 impl SimStepUniforms {
-    /// The uniform block for one planned step (f64 coefficients rounded to f32).
+    /// The step data for one planned step (f64 coefficients rounded to f32).
     pub fn from_step(
         params: &SimParams,
         step: &StepCoefficients,
@@ -223,6 +281,7 @@ mod tests {
         assert_eq!(size_of::<GpuRootRest>(), 32);
         assert_eq!(offset_of!(GpuRootRest, direction_head), 16);
         assert_eq!(size_of::<GpuCollider>(), 16);
+        assert_eq!(size_of::<SimPush>(), 4);
     }
 
     #[test]
@@ -252,5 +311,56 @@ mod tests {
         assert_eq!(offset_of!(SimStepUniforms, ftl_velocity_correction), 352);
         assert_eq!(offset_of!(SimStepUniforms, max_step_displacement_m), 356);
         assert_eq!(offset_of!(SimStepUniforms, pad), 360);
+    }
+
+    /// Every member of a struct as (name, offset) for `check_struct`, from `offset_of!`.
+    macro_rules! members {
+        ($ty:ty: $($field:ident),* $(,)?) => {
+            &[$((stringify!($field), offset_of!($ty, $field))),*]
+        };
+    }
+
+    #[test]
+    fn bindings_match_the_spirv() {
+        let r = vk_core::reflect::check_bindings(crate::shaders::STEP_COMP, SIM_BINDINGS);
+        println!("step.comp bindings vs SIM_BINDINGS: {r:?}");
+        r.unwrap();
+    }
+
+    #[test]
+    fn shared_structs_match_the_spirv() {
+        let spirv = crate::shaders::STEP_COMP;
+        let step: &[(&str, usize)] = members!(SimStepUniforms:
+            head_start, head_end, transfer, collider_prev_from_end, gravity_mps2, wind_mps,
+            strand_count, vertices_per_strand, collider_count, solver_kind, iterations, flags,
+            gust_key, gust_fraction, step_s, inv_prev_step_per_s, velocity_scale, accel_scale_s2,
+            wind_drag_per_s, friction, collision_margin_m, xpbd_alpha_tilde,
+            ftl_velocity_correction, max_step_displacement_m, pad,
+        );
+        let root: &[(&str, usize)] = members!(GpuRootRest: position_head, direction_head);
+        let push: &[(&str, usize)] = members!(SimPush: step_index);
+        for (name, expected, size) in [
+            ("SimStep", step, size_of::<SimStepUniforms>()),
+            ("RootRest", root, size_of::<GpuRootRest>()),
+            ("SimPush", push, size_of::<SimPush>()),
+        ] {
+            let r = vk_core::reflect::check_struct(spirv, name, expected, size);
+            println!("{name}: {} members, {size} bytes: {r:?}", expected.len());
+            r.unwrap();
+        }
+    }
+
+    #[test]
+    fn a_wrong_offset_is_caught() {
+        // The check itself must be able to fail: shift one member by 4 bytes.
+        let wrong = [("position_head", 0), ("direction_head", 20)];
+        let r = vk_core::reflect::check_struct(
+            crate::shaders::STEP_COMP,
+            "RootRest",
+            &wrong,
+            size_of::<GpuRootRest>(),
+        );
+        println!("deliberately wrong RootRest layout: {r:?}");
+        assert!(r.is_err());
     }
 }

@@ -2,7 +2,8 @@
 //! distance constraints (Gauss-Seidel PBD, XPBD or dynamic follow-the-leader), sphere collision
 //! with friction and head-motion transfer, as a GPU compute pass (`shaders/sim/step.comp`, one
 //! invocation per strand) with an f64 CPU reference of exactly the same algorithm
-//! ([`Simulator64`], per-strand kernel in [`kernel`]).
+//! ([`Simulator64`], per-strand kernel in [`kernel`]). [`SimGpu`] owns the GPU buffers and
+//! pipeline and records a frame's steps, planned by the same [`FrameClock`] as the reference.
 //!
 //! Guides arrive as plain guide-major position arrays ([`StrandSet::from_positions`]); this crate
 //! depends on no other hair crate. Time policy, scenes B0..B6, metrics and the solver sweep live in
@@ -18,6 +19,7 @@ mod synthetic;
 
 pub mod bench;
 pub mod clock;
+pub mod gpu;
 pub mod kernel;
 pub mod layout;
 pub mod metrics;
@@ -26,9 +28,11 @@ pub mod wind;
 
 pub use clock::{FrameClock, FramePlan, StepCoefficients};
 pub use error::SimError;
+pub use gpu::{SimGpu, STEP_BUFFER_SLOTS};
 pub use gpu_buffers::gpu_colliders;
 pub use layout::{
-    dispatch_group_count, GpuCollider, GpuRootRest, SimStepUniforms, FLAG_TELEPORT, SIM_WORKGROUP_SIZE,
+    dispatch_group_count, GpuCollider, GpuRootRest, SimPush, SimStepUniforms, FLAG_TELEPORT, SIM_BINDINGS,
+    SIM_WORKGROUP_SIZE,
 };
 pub use params::{SimParams, SolverKind, TimePolicy, WindParams};
 pub use pose::{Collider, HeadPose};

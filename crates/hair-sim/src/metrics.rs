@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 
-use crate::Simulator64;
+use crate::{Simulator64, StrandSet};
 
 /// Segments with a rest length below this (m) are left out of strain statistics (their strain is
 /// undefined).
@@ -46,9 +46,13 @@ impl FrameSample {
 
 /// Strain of every measured segment, in vertex order.
 pub fn strains(sim: &Simulator64) -> Vec<f64> {
-    let s = sim.strands();
+    segment_strains(sim.strands(), sim.positions())
+}
+
+/// Strain of every measured segment of a state `pos` (world m, guide-major) of `s`, in vertex
+/// order (for states that do not live in a [`Simulator64`], e.g. read back from the GPU).
+pub fn segment_strains(s: &StrandSet, pos: &[DVec3]) -> Vec<f64> {
     let vps = s.vertices_per_strand();
-    let pos = sim.positions();
     let rest = s.rest_lengths_m();
     let mut out = Vec::with_capacity(s.vertex_count());
     for i in 0..pos.len() {
@@ -139,6 +143,14 @@ pub fn rms_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
     (sum / a.len() as f64).sqrt()
 }
 
+/// Largest distance between corresponding points of two states, m.
+pub fn max_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max)
+}
+
 /// Statistics over a window of frames.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WindowStats {
@@ -208,5 +220,7 @@ mod tests {
         // 0 - 2 + 3 = 1
         assert!((max_second_difference(&a, &b, &c) - 1.0).abs() < 1e-15);
         assert!((rms_distance(&a, &c) - 3.0).abs() < 1e-15);
+        let two = [DVec3::ZERO, DVec3::new(0.0, 4.0, 3.0)];
+        assert!((max_distance(&two, &[DVec3::ZERO; 2]) - 5.0).abs() < 1e-15);
     }
 }

@@ -5,6 +5,32 @@ use glam::DVec3;
 use crate::kernel::{step_strand, StrandState, WorldSphere};
 use crate::{Collider, FrameClock, FramePlan, HeadPose, SimError, SimParams, StrandSet};
 
+/// Checks that a replacement state has one finite position and previous position per vertex.
+pub(crate) fn check_state(
+    strands: &StrandSet,
+    positions: &[DVec3],
+    previous: &[DVec3],
+) -> Result<(), SimError> {
+    let n = strands.vertex_count();
+    let vps = strands.vertices_per_strand();
+    for which in [positions, previous] {
+        if which.len() != n {
+            return Err(SimError::RaggedStrands {
+                positions: which.len(),
+                vertices_per_strand: vps,
+            });
+        }
+        if let Some(i) = which.iter().position(|p| !p.is_finite()) {
+            return Err(SimError::NonFinitePosition {
+                strand: i / vps,
+                vertex: i % vps,
+                value: which[i].to_array(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// What one call to [`Simulator64::advance`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameReport {
@@ -68,23 +94,7 @@ impl Simulator64 {
     /// Replaces the state (positions and previous positions, world space, metres), e.g. to start a
     /// scene from a non-rest shape. Roots are re-pinned on the next step.
     pub fn set_state(&mut self, positions: &[DVec3], previous: &[DVec3]) -> Result<(), SimError> {
-        let n = self.positions.len();
-        for which in [positions, previous] {
-            if which.len() != n {
-                return Err(SimError::RaggedStrands {
-                    positions: which.len(),
-                    vertices_per_strand: self.strands.vertices_per_strand(),
-                });
-            }
-            if let Some(i) = which.iter().position(|p| !p.is_finite()) {
-                let vps = self.strands.vertices_per_strand();
-                return Err(SimError::NonFinitePosition {
-                    strand: i / vps,
-                    vertex: i % vps,
-                    value: which[i].to_array(),
-                });
-            }
-        }
+        check_state(&self.strands, positions, previous)?;
         self.positions.copy_from_slice(positions);
         self.previous.copy_from_slice(previous);
         Ok(())

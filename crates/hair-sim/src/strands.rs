@@ -161,14 +161,17 @@ mod tests {
     #[test]
     fn bad_shapes_are_errors() {
         let p = [[0.0; 3]; 5];
-        assert_eq!(
+        assert!(matches!(
             StrandSet::from_positions(&p, 2),
             Err(SimError::RaggedStrands {
                 positions: 5,
                 vertices_per_strand: 2
             })
-        );
-        assert_eq!(StrandSet::from_positions(&p, 1), Err(SimError::TooFewVertices(1)));
+        ));
+        assert!(matches!(
+            StrandSet::from_positions(&p, 1),
+            Err(SimError::TooFewVertices(1))
+        ));
         let q = [[0.0, f64::NAN, 0.0], [0.0; 3]];
         assert!(matches!(
             StrandSet::from_positions(&q, 2),

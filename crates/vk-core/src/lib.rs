@@ -15,6 +15,7 @@ pub mod access;
 mod context;
 pub mod device_select;
 mod error;
+pub mod graph;
 pub mod memory;
 pub mod pipeline;
 pub mod profiler;

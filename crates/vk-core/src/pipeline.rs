@@ -537,6 +537,28 @@ impl Sampler {
         })
     }
 
+    /// Bilinear, clamp-to-border with transparent black (0 outside the image), no anisotropy,
+    /// normalised coordinates: the opacity maps, where "outside the map" means "no hair".
+    pub fn linear_border(ctx: &Arc<Context>, name: &str) -> Result<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_BORDER)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_BORDER)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_BORDER)
+            .border_color(vk::BorderColor::FLOAT_TRANSPARENT_BLACK)
+            .anisotropy_enable(false)
+            .max_lod(0.0);
+        // SAFETY: valid create info.
+        let raw = unsafe { ctx.device().create_sampler(&info, None) }.ctx("vkCreateSampler")?;
+        ctx.set_name(raw, name);
+        Ok(Self {
+            ctx: Arc::clone(ctx),
+            raw,
+        })
+    }
+
     /// The raw handle.
     pub fn raw(&self) -> vk::Sampler {
         self.raw

@@ -2,7 +2,10 @@
 
 mod cli;
 mod info;
+mod profile;
 mod render;
+mod renderer;
+mod scene;
 
 use clap::Parser;
 
@@ -11,6 +14,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         cli::Command::Info => info::run(),
         cli::Command::Render(args) => render::run(&args),
+        cli::Command::Profile(args) => profile::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
-//! `nalu render`: one headless frame to PNG.
+//! `nalu render`: headless, deterministic frames to PNG.
 
 use crate::cli::RenderArgs;
+use crate::renderer::Renderer;
+use crate::scene::Scene;
 use anyhow::{bail, Context as _};
 use vk_core::{Context, ContextOptions};
 
@@ -13,9 +15,31 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             args.height
         );
     }
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let scene = match &args.scene {
+        Some(path) => Scene::load(path)?,
+        None => Scene::default(),
+    };
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
-    let pixels =
-        vk_core::demo::render_triangle(&ctx, args.width, args.height).context("rendering the frame")?;
+    let pixels = if args.triangle {
+        vk_core::demo::render_triangle(&ctx, args.width, args.height)
+            .context("rendering the test triangle")?
+    } else {
+        let dt = scene.motion.dt_s;
+        let settle = scene.sim.settle_s;
+        let mut renderer = Renderer::new(&ctx, scene, args.width, args.height)?;
+        if renderer.scene.sim.enabled {
+            renderer.settle(settle)?;
+        }
+        let mut timings = Vec::new();
+        for _ in 0..args.frames {
+            timings = renderer.frame(dt)?;
+        }
+        print_timings(&timings);
+        renderer.read_pixels()?
+    };
     let image =
         image::RgbaImage::from_raw(args.width, args.height, pixels).context("readback has the wrong size")?;
     image
@@ -29,4 +53,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         ctx.info().name
     );
     Ok(())
+}
+
+/// Prints one line per pass and the total.
+pub fn print_timings(timings: &[vk_core::profiler::PassTiming]) {
+    let mut total = 0.0;
+    for t in timings {
+        println!("  {:<16} {:>9.3} ms", t.name, t.ms);
+        total += t.ms;
+    }
+    println!("  {:<16} {:>9.3} ms", "total", total);
 }

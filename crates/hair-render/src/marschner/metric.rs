@@ -12,6 +12,8 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
+use thiserror::Error;
+
 use super::lut::{build_tables, eval_lut, LutError, LutVariant, MarschnerTables};
 use super::params::MarschnerParams;
 use super::reference::scattering;
@@ -70,6 +72,8 @@ pub struct LutAccuracy {
 /// One row of the benchmark: table size n (M and N both n × n), errors in percent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LutAccuracyRow {
+    /// Indexing variant.
+    pub variant: LutVariant,
     /// Table size n.
     pub size: usize,
     /// Mean over views, percent.
@@ -90,52 +94,131 @@ pub const SPEC_IDEAL_SINE_LAYOUT: [(usize, f64, f64); 5] = [
     (512, 0.18, 0.63),
 ];
 
-/// The reference S over the integration grid of one view, with the cos θ_i dω_i weights.
-struct ViewSamples {
-    /// (sin θ_i, cos φ, weight, S_ref) per cell.
-    cells: Vec<(f32, f32, f64, [f64; 3])>,
+/// Why the metric could not be computed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MetricError {
+    /// An evaluator returned a different number of S values than there are grid points.
+    #[error("metric view θ_r = {theta_r_deg:.1}°: {got} S values for {expected} grid points")]
+    Length {
+        /// View angle, degrees.
+        theta_r_deg: f64,
+        /// Values received.
+        got: usize,
+        /// Grid points of the view.
+        expected: usize,
+    },
+}
+
+/// One grid cell: (sin θ_i as f32, cos φ as f32, weight cos θ_i dω_i, S_ref).
+type Cell = (f32, f32, f64, [f64; 3]);
+
+/// The reference side of the metric for one view θ_r: the f64 S over the integration grid with
+/// the cos θ_i dω_i weights. Evaluate the reference once, then score any number of LUTs or GPU
+/// results against it with [`Self::error_of_tables`] or [`Self::error_of_values`].
+#[derive(Debug, Clone)]
+pub struct ViewReference {
+    theta_r_rad: f64,
+    cells: Vec<Cell>,
     total: f64,
 }
 
-fn view_samples(params: &MarschnerParams, theta_r: f64, config: &MetricConfig) -> ViewSamples {
-    let dt = PI / config.n_theta_i as f64;
-    let dp = PI / config.n_phi as f64;
-    let mut cells = Vec::with_capacity(config.n_theta_i * config.n_phi);
-    let mut total = 0.0;
-    for i in 0..config.n_theta_i {
-        let ti = -FRAC_PI_2 + (i as f64 + 0.5) * dt;
-        let w = ti.cos() * ti.cos() * dt * dp;
-        for j in 0..config.n_phi {
-            let phi = (j as f64 + 0.5) * dp;
-            let s = scattering(params, ti, theta_r, phi);
-            total += w * (s[0] + s[1] + s[2]);
-            cells.push((ti.sin() as f32, phi.cos() as f32, w, s));
+impl ViewReference {
+    /// Evaluates the reference for view `theta_r_rad` on `config`'s grid.
+    pub fn new(params: &MarschnerParams, theta_r_rad: f64, config: &MetricConfig) -> Self {
+        let dt = PI / config.n_theta_i as f64;
+        let dp = PI / config.n_phi as f64;
+        let mut cells = Vec::with_capacity(config.n_theta_i * config.n_phi);
+        let mut total = 0.0;
+        for i in 0..config.n_theta_i {
+            let ti = -FRAC_PI_2 + (i as f64 + 0.5) * dt;
+            let w = ti.cos() * ti.cos() * dt * dp;
+            for j in 0..config.n_phi {
+                let phi = (j as f64 + 0.5) * dp;
+                let s = scattering(params, ti, theta_r_rad, phi);
+                total += w * (s[0] + s[1] + s[2]);
+                cells.push((ti.sin() as f32, phi.cos() as f32, w, s));
+            }
+        }
+        Self {
+            theta_r_rad,
+            cells,
+            total,
         }
     }
-    ViewSamples { cells, total }
-}
 
-fn view_error(samples: &ViewSamples, tables: &MarschnerTables, sin_tr: f32) -> f64 {
-    let mut err = 0.0;
-    for &(sin_ti, cos_phi, w, s) in &samples.cells {
-        let l = eval_lut(tables, sin_ti, sin_tr, cos_phi);
-        err += w * (0..3).map(|c| (l[c] as f64 - s[c]).abs()).sum::<f64>();
+    /// The view angle θ_r, radians.
+    pub fn theta_r_rad(&self) -> f64 {
+        self.theta_r_rad
     }
-    err / samples.total
+
+    /// sin θ_r as the shader gets it (f32).
+    pub fn sin_tr(&self) -> f32 {
+        self.theta_r_rad.sin() as f32
+    }
+
+    /// Number of grid cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether the grid is empty.
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// The shader inputs `[sin θ_i, sin θ_r, cos φ]` (f32) of every cell, in cell order.
+    pub fn points(&self) -> Vec<[f32; 3]> {
+        let sin_tr = self.sin_tr();
+        self.cells
+            .iter()
+            .map(|&(sin_ti, cos_phi, _, _)| [sin_ti, sin_tr, cos_phi])
+            .collect()
+    }
+
+    fn error_with(&self, mut s_at: impl FnMut(usize, f32, f32) -> [f32; 3]) -> f64 {
+        let mut err = 0.0;
+        for (k, &(sin_ti, cos_phi, w, s)) in self.cells.iter().enumerate() {
+            let l = s_at(k, sin_ti, cos_phi);
+            err += w * (0..3).map(|c| (l[c] as f64 - s[c]).abs()).sum::<f64>();
+        }
+        err / self.total
+    }
+
+    /// The view's relative error of `tables` read through the CPU bilinear sampler.
+    pub fn error_of_tables(&self, tables: &MarschnerTables) -> f64 {
+        let sin_tr = self.sin_tr();
+        self.error_with(|_, sin_ti, cos_phi| eval_lut(tables, sin_ti, sin_tr, cos_phi))
+    }
+
+    /// The view's relative error of S values given per cell in [`Self::points`] order (e.g.
+    /// sampled on the GPU).
+    pub fn error_of_values(&self, values: &[[f32; 3]]) -> Result<f64, MetricError> {
+        if values.len() != self.cells.len() {
+            return Err(MetricError::Length {
+                theta_r_deg: self.theta_r_rad.to_degrees(),
+                got: values.len(),
+                expected: self.cells.len(),
+            });
+        }
+        Ok(self.error_with(|k, _, _| values[k]))
+    }
 }
 
-fn summarise(per_view: Vec<(f64, f64)>) -> LutAccuracy {
-    let mean = per_view.iter().map(|v| v.1).sum::<f64>() / per_view.len().max(1) as f64;
-    let (worst_theta_r_rad, worst) =
-        per_view
-            .iter()
-            .copied()
-            .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
-    LutAccuracy {
-        per_view,
-        mean,
-        worst: worst.max(0.0),
-        worst_theta_r_rad,
+impl LutAccuracy {
+    /// Mean and worst view from (θ_r in radians, relative error) per view.
+    pub fn from_views(per_view: Vec<(f64, f64)>) -> Self {
+        let mean = per_view.iter().map(|v| v.1).sum::<f64>() / per_view.len().max(1) as f64;
+        let (worst_theta_r_rad, worst) =
+            per_view
+                .iter()
+                .copied()
+                .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        LutAccuracy {
+            per_view,
+            mean,
+            worst: worst.max(0.0),
+            worst_theta_r_rad,
+        }
     }
 }
 
@@ -157,12 +240,12 @@ pub fn lut_accuracy_many(
 ) -> Vec<LutAccuracy> {
     let mut per_view: Vec<Vec<(f64, f64)>> = vec![Vec::new(); tables.len()];
     for &theta_r in &config.views_theta_r_rad {
-        let samples = view_samples(params, theta_r, config);
+        let reference = ViewReference::new(params, theta_r, config);
         for (t, out) in tables.iter().zip(per_view.iter_mut()) {
-            out.push((theta_r, view_error(&samples, t, theta_r.sin() as f32)));
+            out.push((theta_r, reference.error_of_tables(t)));
         }
     }
-    per_view.into_iter().map(summarise).collect()
+    per_view.into_iter().map(LutAccuracy::from_views).collect()
 }
 
 /// Benchmark: the metric for square tables of each size (M and N both n × n) in one variant.
@@ -180,6 +263,39 @@ pub fn lut_accuracy_rows(
         .into_iter()
         .zip(sizes)
         .map(|(a, &size)| LutAccuracyRow {
+            variant,
+            size,
+            mean_percent: 100.0 * a.mean,
+            worst_percent: 100.0 * a.worst,
+            worst_theta_r_deg: a.worst_theta_r_rad.to_degrees(),
+        })
+        .collect())
+}
+
+/// Table sizes of the accuracy and build benchmarks (SPEC section 2's table).
+pub const LUT_BENCH_SIZES: [usize; 5] = [32, 64, 128, 256, 512];
+
+/// Benchmark for `nalu bench shading`: the metric of CPU-built (ideal bilinear, f64-evaluated,
+/// f32-stored) square tables of each size, sine variant rows first, then angle, with
+/// [`spec_metric_params`]. The reference is evaluated once per view for all tables. With
+/// [`LUT_BENCH_SIZES`] and [`MetricConfig::fine`] this is the SPEC table (minutes; run it in
+/// release).
+pub fn lut_accuracy_bench(sizes: &[usize], config: &MetricConfig) -> Result<Vec<LutAccuracyRow>, LutError> {
+    let params = spec_metric_params();
+    let variants = [LutVariant::Sine, LutVariant::Angle];
+    let mut keys = Vec::new();
+    let mut tables = Vec::new();
+    for variant in variants {
+        for &n in sizes {
+            tables.push(build_tables(&params, n, n, variant)?);
+            keys.push((variant, n));
+        }
+    }
+    Ok(lut_accuracy_many(&params, &tables, config)
+        .into_iter()
+        .zip(keys)
+        .map(|(a, (variant, size))| LutAccuracyRow {
+            variant,
             size,
             mean_percent: 100.0 * a.mean,
             worst_percent: 100.0 * a.worst,
@@ -258,22 +374,77 @@ mod tests {
         assert!(angle[1].worst_percent < 0.5 * sine[1].worst_percent);
     }
 
-    /// The benchmark table at full resolution (slow: run with `--release -- --ignored`).
     #[test]
-    #[ignore]
-    fn bench_lut_accuracy_table() {
-        let p = spec_metric_params();
-        let config = MetricConfig::fine();
-        let sizes = [32, 64, 128, 256, 512];
-        for variant in [LutVariant::Sine, LutVariant::Angle] {
-            let rows = lut_accuracy_rows(&p, &sizes, variant, &config).unwrap();
-            for r in &rows {
-                println!(
-                    "{variant:?} n={:3}: mean {:6.3} % worst {:7.3} % at θ_r={:3.0}°",
-                    r.size, r.mean_percent, r.worst_percent, r.worst_theta_r_deg
-                );
-            }
-            assert!(rows.windows(2).all(|w| w[1].mean_percent < w[0].mean_percent));
+    fn accuracy_bench_rows_fall_with_size() {
+        // The benchmark on a small grid: one row per (variant, size) in order, and bilinear
+        // error falls with table size in both variants.
+        let config = MetricConfig {
+            n_theta_i: 40,
+            n_phi: 60,
+            views_theta_r_rad: vec![0.2, 0.9],
+        };
+        let rows = lut_accuracy_bench(&[16, 32, 64], &config).unwrap();
+        for r in &rows {
+            println!(
+                "{:?} n={:3}: mean {:6.2} % worst {:6.2} % at θ_r={:3.0}°",
+                r.variant, r.size, r.mean_percent, r.worst_percent, r.worst_theta_r_deg
+            );
         }
+        let keys: Vec<_> = rows.iter().map(|r| (r.variant, r.size)).collect();
+        assert_eq!(
+            keys,
+            [
+                (LutVariant::Sine, 16),
+                (LutVariant::Sine, 32),
+                (LutVariant::Sine, 64),
+                (LutVariant::Angle, 16),
+                (LutVariant::Angle, 32),
+                (LutVariant::Angle, 64),
+            ]
+        );
+        for w in rows.chunks(3) {
+            assert!(w[1].mean_percent < w[0].mean_percent && w[2].mean_percent < w[1].mean_percent);
+        }
+        assert!(lut_accuracy_bench(&[1], &config).is_err());
+    }
+
+    #[test]
+    fn view_reference_scores_values_like_tables() {
+        // Scoring S values that are the CPU LUT's own output gives the tables' error; a wrong
+        // number of values is an error, not a panic.
+        let p = spec_metric_params();
+        let config = MetricConfig {
+            n_theta_i: 30,
+            n_phi: 40,
+            views_theta_r_rad: vec![0.4],
+        };
+        let t = build_tables(&p, 32, 32, LutVariant::Sine).unwrap();
+        let r = ViewReference::new(&p, 0.4, &config);
+        assert_eq!(r.len(), 1200);
+        let values: Vec<[f32; 3]> = r
+            .points()
+            .iter()
+            .map(|q| eval_lut(&t, q[0], q[1], q[2]))
+            .collect();
+        let from_values = r.error_of_values(&values).unwrap();
+        let from_tables = r.error_of_tables(&t);
+        println!(
+            "view 0.4 rad: {:.4} % from values, {:.4} % from tables",
+            100.0 * from_values,
+            100.0 * from_tables
+        );
+        assert_eq!(from_values, from_tables);
+        assert!(from_tables > 0.0);
+        // Zero S everywhere is 100 % wrong by definition of the relative L1 error.
+        let zeros = vec![[0.0f32; 3]; r.len()];
+        assert!((r.error_of_values(&zeros).unwrap() - 1.0).abs() < 1e-12);
+        assert!(matches!(
+            r.error_of_values(&values[1..]),
+            Err(MetricError::Length {
+                expected: 1200,
+                got: 1199,
+                ..
+            })
+        ));
     }
 }

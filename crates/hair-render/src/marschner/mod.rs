@@ -1,8 +1,14 @@
-//! Marschner et al. 2003 hair scattering: f64 reference, factored lookup tables, accuracy metric.
+//! Marschner et al. 2003 hair scattering: f64 reference, factored lookup tables, accuracy metric,
+//! and the GPU build and sampling of the tables.
 
+pub mod bench;
 pub mod gpu;
+pub mod gpu_pass;
 pub mod lut;
 pub mod metric;
 pub mod params;
+pub mod probe;
 pub mod reference;
 pub mod sampler;
+
+pub use lut::LutVariant;

@@ -1,7 +1,8 @@
 //! Errors of the shadowing stage.
 
-/// What is wrong with the input to the shadowing stage.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// What is wrong with the input to the shadowing stage, or what failed on the GPU. (Not `Clone`
+/// or `PartialEq`: [`vk_core::VkError`] is neither; match on the variant.)
+#[derive(Debug, thiserror::Error)]
 pub enum ShadowError {
     /// The position buffer does not split into whole hairs.
     #[error("{vertex_count} hair vertices do not split into hairs of {vertices_per_hair} vertices")]
@@ -73,4 +74,7 @@ pub enum ShadowError {
         /// Entries given.
         got: usize,
     },
+    /// A Vulkan call or allocation of the GPU opacity maps failed.
+    #[error("opacity maps on the GPU: {0}")]
+    Gpu(#[from] vk_core::VkError),
 }

@@ -1,11 +1,12 @@
 //! Opacity shadow maps (Kim & Neumann 2001) as the Nalu seed builds them: the light frame and
 //! slicing planes, an exact f64 transmittance reference, a CPU model of the GPU maps (and of deep
-//! opacity maps, Yuksel & Keyser 2008), error metrics, and the uniform block the shaders in
-//! `shaders/render/osm_*.glsl|vert|frag` read.
+//! opacity maps, Yuksel & Keyser 2008), error metrics, the uniform block the shaders in
+//! `shaders/render/osm_*.glsl|vert|frag|comp` read, and the GPU passes ([`gpu`]).
 
 pub mod bench;
 pub mod error;
 pub mod error_stats;
+pub mod gpu;
 pub mod light_space;
 pub mod osm_cpu;
 pub mod reference;
@@ -22,6 +23,6 @@ pub use light_space::{BoundingSphere, Light, LightFrame, LightProjection, SliceP
 pub use reference::{reference_brute_force, reference_grid, OpaqueSphere, ReferenceSample};
 pub use strands::{line_list_indices, Strands};
 pub use uniforms::{
-    osm_uniforms, OsmParams, OsmSettings, OsmUniforms, GPU_SLICES_PER_PASS, MIN_TANGENT_TEXELS,
+    osm_uniforms, LineRule, OsmParams, OsmSettings, OsmUniforms, GPU_SLICES_PER_PASS, MIN_TANGENT_TEXELS,
     UNUSED_PLANE01,
 };

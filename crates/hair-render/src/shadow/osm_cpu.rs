@@ -8,9 +8,13 @@
 //! `pi r^2` per metre of strand, times the strand length one fragment stands for (`texel_m /
 //! slope`, `slope` = texels of major-axis travel per texel of strand length, floored at
 //! [`super::MIN_TANGENT_TEXELS`]), spread over the texel's cross-section perpendicular to the ray
-//! (`texel_m^2 * cos_ray`). Lines rasterise as Bresenham-style lines (one fragment per major-axis
-//! pixel centre, half-open at the end vertex, row of the line's crossing point; attributes
-//! perspective-correct at the fragment centre's projection onto the line). Each fragment adds
+//! (`texel_m^2 * cos_ray`). Lines rasterise by [`OsmParams::line_rule`]: [`LineRule::MajorAxis`],
+//! one fragment per major-axis pixel centre, half-open at the end vertex, row of the line's
+//! crossing point (Bresenham-style; non-strict parallelograms); or [`LineRule::Rectangular`],
+//! every pixel centre inside the 1-pixel-wide rectangle around the segment (strictLines, as
+//! lavapipe does), with `slope` measured along the projected segment instead of its major axis.
+//! Attributes are perspective-correct at the fragment centre's projection onto the line (for
+//! rectangles, what the two triangles' plane equations give). Each fragment adds
 //! `alpha * step(depth01, plane_k)` to slice `k`: f32 additive blending.
 //!
 //! The model keeps every fragment per texel rather than a dense R x R x N array, so one
@@ -27,7 +31,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::{LightProjection, OpaqueSphere, OsmParams, ShadowError, Strands, MIN_TANGENT_TEXELS};
+use super::{LightProjection, LineRule, OpaqueSphere, OsmParams, ShadowError, Strands, MIN_TANGENT_TEXELS};
 
 /// Output of the vertex stage of `osm_build.vert` for one hair vertex.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,7 +59,11 @@ pub fn build_vertex(params: &OsmParams, position: Vec3, tangent: Vec3) -> BuildV
         let d_clip = frame.view_proj * tangent.extend(0.0);
         let d_ndc_x = (d_clip.x * clip.w - clip.x * d_clip.w) / (clip.w * clip.w);
         let d_ndc_y = (d_clip.y * clip.w - clip.y * d_clip.w) / (clip.w * clip.w);
-        let texels_per_m = d_ndc_x.abs().max(d_ndc_y.abs()) * 0.5 * params.map_size as f32;
+        let ndc_per_m = match params.line_rule {
+            LineRule::MajorAxis => d_ndc_x.abs().max(d_ndc_y.abs()),
+            LineRule::Rectangular => (d_ndc_x * d_ndc_x + d_ndc_y * d_ndc_y).sqrt(),
+        };
+        let texels_per_m = ndc_per_m * 0.5 * params.map_size as f32;
         let texel_m = params.texel_m_at_zero_depth + params.texel_m_per_m_depth * depth_m;
         let cos_ray = match frame.projection {
             LightProjection::Orthographic => 1.0,
@@ -108,9 +116,15 @@ impl OpacityFragments {
         let mut raw: Vec<(u32, f32, f32)> = Vec::new();
         for s in 0..strands.segment_count() {
             let (a, b) = strands.segment_vertices(s);
-            rasterize_line(vertices[a], vertices[b], r, |texel, depth01, opacity_m| {
-                raw.push((texel, depth01, opacity_m));
-            });
+            rasterize_line(
+                vertices[a],
+                vertices[b],
+                r,
+                params.line_rule,
+                |texel, depth01, opacity_m| {
+                    raw.push((texel, depth01, opacity_m));
+                },
+            );
         }
         // Group per texel, keeping rasterisation order inside a texel (stable counting sort).
         let mut offsets = vec![0_u32; r * r + 1];
@@ -202,8 +216,14 @@ impl OpacityFragments {
     }
 }
 
-/// Rasterises one line the way the GPU does; calls `emit(texel, depth01, opacity_m)`.
-fn rasterize_line(a: BuildVertex, b: BuildVertex, map_size: usize, mut emit: impl FnMut(u32, f32, f32)) {
+/// Rasterises one line the way the GPU does under `rule`; calls `emit(texel, depth01, opacity_m)`.
+fn rasterize_line(
+    a: BuildVertex,
+    b: BuildVertex,
+    map_size: usize,
+    rule: LineRule,
+    mut emit: impl FnMut(u32, f32, f32),
+) {
     // Clip to w >= MIN_CLIP_W, interpolating attributes linearly in clip space.
     let (mut a, mut b) = (a, b);
     if a.clip.w < MIN_CLIP_W && b.clip.w < MIN_CLIP_W {
@@ -236,6 +256,42 @@ fn rasterize_line(a: BuildVertex, b: BuildVertex, map_size: usize, mut emit: imp
     if len2.is_nan() || len2 <= 0.0 || !len2.is_finite() {
         return;
     }
+    // Attribute parameter of a fragment centre: its projection onto the line, then
+    // perspective-corrected with the endpoints' w.
+    let attributes = |px: f32, py: f32| {
+        let u = (((px + 0.5 - x0) * dx + (py + 0.5 - y0) * dy) / len2).clamp(0.0, 1.0);
+        let t = (u / b.clip.w) / ((1.0 - u) / a.clip.w + u / b.clip.w);
+        (
+            a.depth01 + (b.depth01 - a.depth01) * t,
+            a.opacity_m + (b.opacity_m - a.opacity_m) * t,
+        )
+    };
+    if rule == LineRule::Rectangular {
+        // Pixel centres inside the rectangle of half-width 0.5 around the segment, no end caps
+        // (Vulkan's strictLines rule); along the line half-open, across it closed.
+        let len = len2.sqrt();
+        let (hx, hy) = (0.5 * dy.abs() / len, 0.5 * dx.abs() / len);
+        let i0 = (x0.min(x1) - hx - 0.5).floor().max(0.0);
+        let i1 = (x0.max(x1) + hx - 0.5).ceil().min(size - 1.0);
+        let j0 = (y0.min(y1) - hy - 0.5).floor().max(0.0);
+        let j1 = (y0.max(y1) + hy - 0.5).ceil().min(size - 1.0);
+        let mut py = j0;
+        while py <= j1 {
+            let mut px = i0;
+            while px <= i1 {
+                let (cx, cy) = (px + 0.5 - x0, py + 0.5 - y0);
+                let along = (cx * dx + cy * dy) / len2;
+                let across = (cx * dy - cy * dx).abs() / len;
+                if (0.0..1.0).contains(&along) && across <= 0.5 {
+                    let (depth01, opacity_m) = attributes(px, py);
+                    emit((py as usize * map_size + px as usize) as u32, depth01, opacity_m);
+                }
+                px += 1.0;
+            }
+            py += 1.0;
+        }
+        return;
+    }
     let x_major = dx.abs() >= dy.abs();
     // Major-axis pixel centres c + 0.5 in [start, end) along the direction of travel.
     let (m0, m1, n0, dn_dm) = if x_major {
@@ -258,12 +314,7 @@ fn rasterize_line(a: BuildVertex, b: BuildVertex, map_size: usize, mut emit: imp
         let n_pixel = n.floor();
         if n_pixel >= 0.0 && n_pixel < size {
             let (px, py) = if x_major { (m, n_pixel) } else { (n_pixel, m) };
-            // Attribute parameter: the fragment centre projected onto the line, then
-            // perspective-corrected with the endpoints' w.
-            let u = (((px + 0.5 - x0) * dx + (py + 0.5 - y0) * dy) / len2).clamp(0.0, 1.0);
-            let t = (u / b.clip.w) / ((1.0 - u) / a.clip.w + u / b.clip.w);
-            let depth01 = a.depth01 + (b.depth01 - a.depth01) * t;
-            let opacity_m = a.opacity_m + (b.opacity_m - a.opacity_m) * t;
+            let (depth01, opacity_m) = attributes(px, py);
             emit((py as usize * map_size + px as usize) as u32, depth01, opacity_m);
         }
         m += 1.0;

@@ -124,6 +124,58 @@ fn single_hair_is_unshadowed_in_the_reference_and_deposits_its_mass() {
 }
 
 #[test]
+fn both_line_rules_deposit_the_mass_in_every_direction() {
+    // Straight hairs perpendicular to the light at 0..90 degrees in the map: each rule makes a
+    // different number of fragments (1 per major-axis pixel vs 1-2 per column of a 1-pixel
+    // rectangle, sqrt(2) more at 45 degrees) and must scale the per-fragment opacity to match,
+    // so the hairs deposit pi r^2 L. One straight hair's count depends on where it sits on the
+    // pixel grid (at 45 degrees a rectangle holds one or two diagonals of pixel centres), so each
+    // angle draws 64 parallel hairs shifted by a low-discrepancy (R2) sequence over one texel.
+    let sphere = BoundingSphere {
+        center: Vec3::ZERO,
+        radius_m: 0.11,
+    };
+    let texel_m = 0.22 / 512.0;
+    let (g1, g2) = (0.754_877_7_f32, 0.569_840_3_f32);
+    for angle_deg in [0.0_f32, 10.0, 27.0, 45.0, 63.0, 90.0] {
+        let dir = Vec3::new(angle_deg.to_radians().cos(), 0.0, angle_deg.to_radians().sin());
+        let mut hairs = Vec::new();
+        for k in 0..64 {
+            let shift =
+                Vec3::new((0.5 + g1 * k as f32).fract(), 0.0, (0.5 + g2 * k as f32).fract()) * texel_m;
+            hairs.extend(straight(dir * -0.1 + shift, dir * 0.1 + shift, 20));
+        }
+        let strands = Strands::new(&hairs, 20, RADIUS).unwrap();
+        let expected = 64.0 * std::f64::consts::PI * f64::from(RADIUS).powi(2) * 0.2;
+        let mut counts = Vec::new();
+        for rule in [LineRule::MajorAxis, LineRule::Rectangular] {
+            let params = OsmParams::new(&from_above(), &sphere, &settings(16, 512, 1.0))
+                .unwrap()
+                .with_line_rule(rule);
+            let maps = OpacityFragments::rasterize(&strands, &strands.polyline_tangents(), &params).unwrap();
+            let r = maps.map_size() as i64;
+            let total: f64 = (0..r)
+                .flat_map(|j| (0..r).map(move |i| (i, j)))
+                .map(|(i, j)| f64::from(maps.total_opacity(i, j)))
+                .sum();
+            let ratio = total * f64::from(params.texel_m_at_zero_depth).powi(2) / expected;
+            let per_hair = maps.fragment_count() as f64 / 64.0;
+            println!("{angle_deg:>4} deg, {rule:?}: {per_hair:.1} fragments per hair, deposited/expected mass {ratio:.5}");
+            assert!((ratio - 1.0).abs() < 0.01, "{angle_deg} deg {rule:?}: {ratio}");
+            counts.push(per_hair);
+        }
+        // 0.2 m over 0.22 m / 512 texels: 465.5 pixels of length; major-axis travel L max(cos, sin).
+        let (c, s) = (angle_deg.to_radians().cos(), angle_deg.to_radians().sin());
+        let major = 465.5 * f64::from(c.abs().max(s.abs()));
+        assert!(
+            (counts[0] / major - 1.0).abs() < 0.01,
+            "{angle_deg}: {counts:?} vs {major}"
+        );
+        assert!((counts[1] / 465.5 - 1.0).abs() < 0.01, "{angle_deg}: {counts:?}");
+    }
+}
+
+#[test]
 fn crossing_hairs_match_the_hand_computed_chord() {
     // Hair A along x, 1 cm above hair B along z; light straight down: B's middle vertex sees A's
     // full diameter, tau = exp(-kappa 2 r).

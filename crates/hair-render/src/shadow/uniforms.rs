@@ -22,6 +22,41 @@ pub const UNUSED_PLANE01: f32 = 1.0e30;
 /// ~7 degrees of the light axis (about 1 % of random directions) reach it, and they lose mass.
 pub const MIN_TANGENT_TEXELS: f32 = 0.125;
 
+/// How the rasteriser turns a 1-pixel-wide line into fragments, which sets how many fragments
+/// (and so how much opacity) a segment deposits. vk-core enables no line-rasterization
+/// extension, so Vulkan's default rule applies: [`LineRule::Rectangular`] where the device
+/// reports `strictLines` (lavapipe), parallelograms ([`LineRule::MajorAxis`]) otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LineRule {
+    /// One fragment per major-axis pixel centre the segment crosses (Bresenham-style lines and
+    /// non-strict parallelograms): `L max(|cos|, |sin|)` fragments for `L` pixels of length.
+    #[default]
+    MajorAxis,
+    /// Every pixel centre inside the 1-pixel-wide rectangle around the segment (no end caps):
+    /// on average `L` fragments for `L` pixels of length, 1 or 2 per major-axis column.
+    Rectangular,
+}
+
+impl LineRule {
+    /// `OsmUniforms::line_rule`: `OSM_LINE_MAJOR_AXIS` (0) or `OSM_LINE_RECTANGULAR` (1) of
+    /// `osm_common.glsl`.
+    pub const fn gpu_code(self) -> u32 {
+        match self {
+            Self::MajorAxis => 0,
+            Self::Rectangular => 1,
+        }
+    }
+
+    /// The rule of a device: rectangular when it reports `strictLines`.
+    pub const fn from_strict_lines(strict_lines: bool) -> Self {
+        if strict_lines {
+            Self::Rectangular
+        } else {
+            Self::MajorAxis
+        }
+    }
+}
+
 /// What the caller chooses for one set of opacity maps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OsmSettings {
@@ -57,6 +92,9 @@ pub struct OsmParams {
     pub texel_m_at_zero_depth: f32,
     /// Texel side growth per metre of light depth (perspective).
     pub texel_m_per_m_depth: f32,
+    /// How the build's lines rasterise ([`LineRule::MajorAxis`] unless set: the GPU side
+    /// replaces it with the device's rule, see `shadow::gpu::OpacityMaps::line_rule`).
+    pub line_rule: LineRule,
 }
 
 impl OsmParams {
@@ -87,7 +125,14 @@ impl OsmParams {
             fragment_mass_m2: PI * settings.strand_radius_m * settings.strand_radius_m,
             texel_m_at_zero_depth: a,
             texel_m_per_m_depth: b,
+            line_rule: LineRule::default(),
         })
+    }
+
+    /// The same parameters for lines rasterised by `rule`.
+    pub fn with_line_rule(mut self, rule: LineRule) -> Self {
+        self.line_rule = rule;
+        self
     }
 }
 
@@ -124,7 +169,8 @@ fn check(name: &'static str, value: f32, sign_ok: bool) -> Result<(), ShadowErro
 /// | 232 | `uint slice_count` | `N` (<= 16) |
 /// | 236 | `uint map_size` | `R` |
 /// | 240 | `uint is_perspective` | 1 for a point light |
-/// | 244 | `uint pad0..pad2` | zero |
+/// | 244 | `uint line_rule` | [`LineRule::gpu_code`] |
+/// | 248 | `uint pad0, pad1` | zero |
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct OsmUniforms {
@@ -160,8 +206,10 @@ pub struct OsmUniforms {
     pub map_size: u32,
     /// 1 for a perspective (point-light) frame, 0 otherwise.
     pub is_perspective: u32,
+    /// [`LineRule::gpu_code`] of the device that builds the maps.
+    pub line_rule: u32,
     /// std140 tail padding to 256 bytes.
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 impl OsmUniforms {
@@ -196,7 +244,8 @@ impl OsmUniforms {
             slice_count: n as u32,
             map_size: params.map_size as u32,
             is_perspective: u32::from(frame.projection == LightProjection::Perspective),
-            pad: [0; 3],
+            line_rule: params.line_rule.gpu_code(),
+            pad: [0; 2],
         })
     }
 }
@@ -235,7 +284,8 @@ mod tests {
         assert_eq!(offset_of!(OsmUniforms, slice_count), 232);
         assert_eq!(offset_of!(OsmUniforms, map_size), 236);
         assert_eq!(offset_of!(OsmUniforms, is_perspective), 240);
-        assert_eq!(offset_of!(OsmUniforms, pad), 244);
+        assert_eq!(offset_of!(OsmUniforms, line_rule), 244);
+        assert_eq!(offset_of!(OsmUniforms, pad), 248);
     }
 
     #[test]

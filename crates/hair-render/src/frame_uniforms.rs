@@ -1,0 +1,95 @@
+//! The per-frame uniform block of the hair and head passes (`FrameUniforms` in
+//! `shaders/render/frame_common.glsl`, std140; the layout is checked against the SPIR-V).
+
+use crate::camera::Camera;
+use glam::{Mat4, Vec3};
+
+/// std140 mirror of `FrameUniforms`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FrameUniforms {
+    /// World to clip (column-major).
+    pub view_proj: [[f32; 4]; 4],
+    /// Head mesh to world.
+    pub head_model: [[f32; 4]; 4],
+    /// Eye position (m), w unused.
+    pub camera_pos: [f32; 4],
+    /// Unit vector toward the light, w unused.
+    pub light_dir: [f32; 4],
+    /// Key-light irradiance (RGB), w unused.
+    pub light_radiance: [f32; 4],
+    /// Ambient radiance (RGB); w = exposure.
+    pub ambient: [f32; 4],
+    /// x strand width (m), y pixel size at 1 m (m), z minimum coverage, w root darkening (0..1).
+    pub hair_style: [f32; 4],
+    /// Hair colour of the ambient term (RGB).
+    pub hair_ambient: [f32; 4],
+    /// Skin albedo (RGB); w specular strength.
+    pub skin: [f32; 4],
+}
+
+/// What the frame uniforms are made from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameLighting {
+    /// Unit vector toward the (directional) key light.
+    pub toward_light: Vec3,
+    /// Key-light irradiance (RGB).
+    pub light_radiance: Vec3,
+    /// Ambient radiance (RGB).
+    pub ambient: Vec3,
+    /// Exposure of the per-fragment film curve `1 - exp(-x * exposure)`.
+    pub exposure: f32,
+    /// Rendered width of a render hair (m). A render hair stands for a wisp of real hairs.
+    pub strand_width_m: f32,
+    /// Smallest alpha a strand gets when it is far thinner than a pixel.
+    pub min_coverage: f32,
+    /// How much darker the ambient term is at the root (0 = none).
+    pub root_darkening: f32,
+    /// Hair colour of the ambient term.
+    pub hair_ambient: Vec3,
+    /// Skin albedo.
+    pub skin_albedo: Vec3,
+    /// Skin specular strength.
+    pub skin_specular: f32,
+}
+
+impl Default for FrameLighting {
+    fn default() -> Self {
+        Self {
+            toward_light: Vec3::new(0.45, 0.75, 0.5).normalize(),
+            light_radiance: Vec3::splat(3.0),
+            ambient: Vec3::splat(0.25),
+            exposure: 1.0,
+            strand_width_m: 0.6e-3,
+            min_coverage: 0.08,
+            root_darkening: 0.6,
+            hair_ambient: Vec3::new(0.75, 0.55, 0.3),
+            skin_albedo: Vec3::new(0.8, 0.58, 0.47),
+            skin_specular: 0.15,
+        }
+    }
+}
+
+impl FrameUniforms {
+    /// Builds the block for `camera` at `width` x `height` with the head at `head_model`.
+    pub fn new(camera: &Camera, width: u32, height: u32, head_model: Mat4, lighting: &FrameLighting) -> Self {
+        let aspect = width as f32 / height.max(1) as f32;
+        let l = lighting;
+        Self {
+            view_proj: camera.view_proj(aspect).to_cols_array_2d(),
+            head_model: head_model.to_cols_array_2d(),
+            camera_pos: camera.eye_m.extend(1.0).to_array(),
+            light_dir: l.toward_light.normalize_or(Vec3::Y).extend(0.0).to_array(),
+            light_radiance: l.light_radiance.extend(0.0).to_array(),
+            ambient: l.ambient.extend(l.exposure).to_array(),
+            hair_style: [
+                l.strand_width_m,
+                camera.pixel_size_m(1.0, height),
+                l.min_coverage,
+                l.root_darkening,
+            ],
+            hair_ambient: l.hair_ambient.extend(0.0).to_array(),
+            skin: l.skin_albedo.extend(l.skin_specular).to_array(),
+        }
+    }
+}

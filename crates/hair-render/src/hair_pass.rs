@@ -1,0 +1,262 @@
+//! The hair pass: render hairs drawn as an indexed line list, shaded with Marschner through
+//! the lookup tables (or analytically), shadowed by the opacity maps, blended by coverage.
+//! Shaders: `shaders/render/hair.vert`, `hair.frag`. CPU reference of the shading:
+//! [`crate::marschner::lut::eval_lut`] / [`crate::marschner::reference`] and
+//! [`crate::shadow`]'s CPU model.
+
+use crate::marschner::LutVariant;
+use std::collections::HashMap;
+use std::sync::Arc;
+use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc};
+use vk_core::{vk, Context};
+
+/// How the hair fragment shader evaluates the scattering function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ShadingMode {
+    /// The seed's factored lookup tables.
+    #[default]
+    Lut,
+    /// The full model per pixel (for error and cost measurements).
+    Analytic,
+}
+
+/// Pipeline variant (specialization constants: a switched-off feature is compiled out).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct HairVariant {
+    /// Opacity-map shadows on.
+    pub shadows: bool,
+    /// Tables or analytic.
+    pub shading: ShadingMode,
+    /// Table axes.
+    pub lut_variant: LutVariant,
+}
+
+/// Binding of the frame uniform block (`frame_common.glsl`).
+pub const FRAME_BINDING: BindingDesc = BindingDesc {
+    binding: 0,
+    kind: DescriptorKind::UniformBuffer,
+    name: "frame",
+};
+
+/// First binding of the opacity-map look-up (`OSM_BINDING_BASE` in hair.frag and head.frag).
+pub const OSM_BINDING_BASE: u32 = 8;
+
+/// Bindings of hair.vert + hair.frag, declared once.
+pub fn hair_bindings() -> Vec<BindingDesc> {
+    let mut b = vec![
+        FRAME_BINDING,
+        BindingDesc {
+            binding: 1,
+            kind: DescriptorKind::UniformBuffer,
+            name: "marschner",
+        },
+        BindingDesc {
+            binding: 2,
+            kind: DescriptorKind::CombinedImageSampler,
+            name: "m_table",
+        },
+        BindingDesc {
+            binding: 3,
+            kind: DescriptorKind::CombinedImageSampler,
+            name: "n0_table",
+        },
+        BindingDesc {
+            binding: 4,
+            kind: DescriptorKind::CombinedImageSampler,
+            name: "n1_table",
+        },
+    ];
+    b.extend(crate::shadow::gpu::lookup_bindings(OSM_BINDING_BASE));
+    b
+}
+
+/// Vertex input of hair_geom::RenderVertex (32 bytes: position, s, tangent, hair_id).
+pub fn render_vertex_input() -> (
+    [vk::VertexInputBindingDescription; 1],
+    [vk::VertexInputAttributeDescription; 4],
+) {
+    (
+        [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: 32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }],
+        [
+            vk::VertexInputAttributeDescription {
+                location: 0,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 0,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 1,
+                binding: 0,
+                format: vk::Format::R32_SFLOAT,
+                offset: 12,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 2,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 16,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 3,
+                binding: 0,
+                format: vk::Format::R32_UINT,
+                offset: 28,
+            },
+        ],
+    )
+}
+
+/// What one hair draw binds.
+pub struct HairDraw<'a> {
+    /// Frame uniforms (UBO).
+    pub frame_ubo: vk::Buffer,
+    /// MarschnerGpuParams (UBO).
+    pub marschner_ubo: vk::Buffer,
+    /// The lookup tables, in SHADER_READ_ONLY_OPTIMAL.
+    pub luts: &'a crate::marschner::gpu_pass::MarschnerLuts,
+    /// The opacity maps, in SHADER_READ_ONLY_OPTIMAL.
+    pub osm: &'a crate::shadow::gpu::OpacityMaps,
+    /// Render-hair vertices.
+    pub vertex_buffer: vk::Buffer,
+    /// u32 line-list indices.
+    pub index_buffer: vk::Buffer,
+    /// Number of indices.
+    pub index_count: u32,
+}
+
+/// The hair pass: one pipeline per variant, made on first use.
+pub struct HairPass {
+    ctx: Arc<Context>,
+    color_format: vk::Format,
+    depth_format: vk::Format,
+    pipelines: HashMap<HairVariant, GraphicsPipeline>,
+}
+
+impl HairPass {
+    /// A pass drawing into `color_format` with a `depth_format` depth attachment (test only).
+    pub fn new(ctx: &Arc<Context>, color_format: vk::Format, depth_format: vk::Format) -> Self {
+        Self {
+            ctx: Arc::clone(ctx),
+            color_format,
+            depth_format,
+            pipelines: HashMap::new(),
+        }
+    }
+
+    fn pipeline(&mut self, variant: HairVariant) -> vk_core::Result<&GraphicsPipeline> {
+        if !self.pipelines.contains_key(&variant) {
+            let (vb, va) = render_vertex_input();
+            let spec = [
+                (0, u32::from(variant.shadows)),
+                (
+                    1,
+                    match variant.shading {
+                        ShadingMode::Lut => 0,
+                        ShadingMode::Analytic => 1,
+                    },
+                ),
+                (
+                    2,
+                    match variant.lut_variant {
+                        LutVariant::Sine => 0,
+                        LutVariant::Angle => 1,
+                    },
+                ),
+            ];
+            let bindings = hair_bindings();
+            let p = GraphicsPipeline::new(
+                &self.ctx,
+                &GraphicsPipelineDesc {
+                    name: "hair",
+                    vertex: crate::shaders::HAIR_VERT,
+                    fragment: crate::shaders::HAIR_FRAG,
+                    bindings: &bindings,
+                    push_size: 0,
+                    vertex_bindings: &vb,
+                    vertex_attributes: &va,
+                    topology: vk::PrimitiveTopology::LINE_LIST,
+                    primitive_restart: false,
+                    color: &[(self.color_format, Blend::PremultipliedOver)],
+                    depth_format: Some(self.depth_format),
+                    depth_test: true,
+                    depth_write: false,
+                    cull: vk::CullModeFlags::NONE,
+                    spec: &spec,
+                },
+            )?;
+            self.pipelines.insert(variant, p);
+        }
+        Ok(&self.pipelines[&variant])
+    }
+
+    /// Records the draw inside an active dynamic-rendering scope. Reads: the vertex buffer
+    /// (VertexBuffer), indices (IndexBuffer), frame/marschner UBOs, tables and opacity maps
+    /// (FragmentShaderReadSampledImage); writes the colour attachment (blend) and tests depth.
+    pub fn record(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        variant: HairVariant,
+        draw: &HairDraw<'_>,
+    ) -> vk_core::Result<()> {
+        if draw.index_count == 0 {
+            return Ok(());
+        }
+        let mut resources = vec![Bound::Buffer(draw.frame_ubo), Bound::Buffer(draw.marschner_ubo)];
+        resources.extend(draw.luts.bound());
+        resources.extend(draw.osm.lookup_bound());
+        let ctx = Arc::clone(&self.ctx);
+        let p = self.pipeline(variant)?;
+        p.bind(cmd, &resources, &[]);
+        // SAFETY: inside dynamic rendering with the pipeline bound; buffers are live.
+        unsafe {
+            ctx.device().cmd_set_line_width(cmd, 1.0);
+            ctx.device()
+                .cmd_bind_vertex_buffers(cmd, 0, &[draw.vertex_buffer], &[0]);
+            ctx.device()
+                .cmd_bind_index_buffer(cmd, draw.index_buffer, 0, vk::IndexType::UINT32);
+            ctx.device().cmd_draw_indexed(cmd, draw.index_count, 1, 0, 0, 0);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hair_bindings_match_the_shaders() {
+        let all = hair_bindings();
+        // Each stage sees a subset; together they use exactly the declared set.
+        let vs: Vec<_> = all.iter().copied().filter(|b| b.binding == 0).collect();
+        vk_core::reflect::check_bindings(crate::shaders::HAIR_VERT, &vs).unwrap();
+        vk_core::reflect::check_bindings(crate::shaders::HAIR_FRAG, &all).unwrap();
+    }
+
+    #[test]
+    fn frame_uniforms_layout_matches_the_shader() {
+        use crate::frame_uniforms::FrameUniforms as F;
+        use std::mem::offset_of;
+        vk_core::reflect::check_struct(
+            crate::shaders::HAIR_FRAG,
+            "FrameUniforms",
+            &[
+                ("view_proj", offset_of!(F, view_proj)),
+                ("head_model", offset_of!(F, head_model)),
+                ("camera_pos", offset_of!(F, camera_pos)),
+                ("light_dir", offset_of!(F, light_dir)),
+                ("light_radiance", offset_of!(F, light_radiance)),
+                ("ambient", offset_of!(F, ambient)),
+                ("hair_style", offset_of!(F, hair_style)),
+                ("hair_ambient", offset_of!(F, hair_ambient)),
+                ("skin", offset_of!(F, skin)),
+            ],
+            std::mem::size_of::<F>(),
+        )
+        .unwrap();
+    }
+}

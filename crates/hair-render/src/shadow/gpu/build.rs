@@ -1,0 +1,354 @@
+//! The build pass: the groom's lines into the 4 slice targets (additive), the opaque occluder
+//! (the head) into the occluder map (nearest depth). Shaders: `shaders/render/osm_build.vert`,
+//! `osm_build.frag`, `osm_occluder.vert`, `osm_occluder.frag`; CPU model:
+//! [`crate::shadow::osm_cpu::OpacityFragments::rasterize`] and
+//! [`crate::shadow::osm_cpu::OccluderMap`].
+
+use std::sync::Arc;
+
+use bytemuck::{Pod, Zeroable};
+use glam::Mat4;
+use vk_core::access::{cmd_image_barrier, AccessType};
+use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc};
+use vk_core::{vk, Context};
+
+use super::maps::{
+    OpacityMaps, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT, SLICE_TARGETS,
+};
+use crate::shadow::ShadowError;
+
+/// The one binding of all four build shaders: set 0, binding 0, the uniform block
+/// `OsmBlock { OsmUniforms u; } osm` (the maps' uniform buffer).
+pub const OSM_UNIFORM_BINDINGS: &[BindingDesc] = &[BindingDesc {
+    binding: 0,
+    kind: DescriptorKind::UniformBuffer,
+    name: "osm",
+}];
+
+/// Stride of the hair vertex buffer, bytes: hair_geom's `RenderVertex` (position vec3 at 0,
+/// `s` f32 at 12, tangent vec3 at 16, `hair_id` u32 at 28).
+pub const HAIR_VERTEX_STRIDE: u32 = 32;
+
+/// Stride of the occluder vertex buffer, bytes: the head pass's `HeadVertex` (position vec3 at
+/// 0, normal vec3 at 12); only the position is read.
+pub const OCCLUDER_VERTEX_STRIDE: u32 = 24;
+
+/// Vertex input of `osm_build.vert`: binding 0, stride [`HAIR_VERTEX_STRIDE`]; location 0 the
+/// position (R32G32B32_SFLOAT at 0), location 1 the unit tangent (R32G32B32_SFLOAT at 16).
+pub fn hair_vertex_input() -> (
+    [vk::VertexInputBindingDescription; 1],
+    [vk::VertexInputAttributeDescription; 2],
+) {
+    (
+        [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: HAIR_VERTEX_STRIDE,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }],
+        [
+            vk::VertexInputAttributeDescription {
+                location: 0,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 0,
+            },
+            vk::VertexInputAttributeDescription {
+                location: 1,
+                binding: 0,
+                format: vk::Format::R32G32B32_SFLOAT,
+                offset: 16,
+            },
+        ],
+    )
+}
+
+/// Vertex input of `osm_occluder.vert`: binding 0, stride [`OCCLUDER_VERTEX_STRIDE`]; location 0
+/// the model-space position (R32G32B32_SFLOAT at 0).
+pub fn occluder_vertex_input() -> (
+    [vk::VertexInputBindingDescription; 1],
+    [vk::VertexInputAttributeDescription; 1],
+) {
+    (
+        [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: OCCLUDER_VERTEX_STRIDE,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }],
+        [vk::VertexInputAttributeDescription {
+            location: 0,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        }],
+    )
+}
+
+/// Push constants of the occluder pass, `OccluderPush` in `osm_occluder.vert` (64 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct OccluderPush {
+    /// Model to world, column-major (`mat4 model_to_world` at offset 0).
+    pub model_to_world: [[f32; 4]; 4],
+}
+
+/// The groom as the build draws it.
+#[derive(Debug, Clone, Copy)]
+pub struct HairDraw {
+    /// Render-hair vertices, stride [`HAIR_VERTEX_STRIDE`] (see [`hair_vertex_input`]), read as
+    /// `AccessType::VertexBuffer`: the caller orders earlier writes before it.
+    pub vertex_buffer: vk::Buffer,
+    /// u32 line-list indices ([`crate::shadow::line_list_indices`]), `AccessType::IndexBuffer`.
+    pub index_buffer: vk::Buffer,
+    /// Number of indices (2 per segment); 0 draws nothing (the maps are still cleared).
+    pub index_count: u32,
+}
+
+/// The opaque occluder (the head) as the build draws it: a triangle list.
+#[derive(Debug, Clone, Copy)]
+pub struct OccluderDraw {
+    /// Vertices with the model-space position at offset 0, stride [`OCCLUDER_VERTEX_STRIDE`].
+    pub vertex_buffer: vk::Buffer,
+    /// u32 triangle-list indices.
+    pub index_buffer: vk::Buffer,
+    /// Number of indices; 0 draws nothing.
+    pub index_count: u32,
+    /// Model to world.
+    pub model_to_world: Mat4,
+}
+
+/// The two pipelines of the build.
+pub struct OsmBuildPass {
+    hair: GraphicsPipeline,
+    occluder: GraphicsPipeline,
+}
+
+impl OsmBuildPass {
+    /// Builds the hair-lines pipeline (4 [`SLICE_FORMAT`] targets, additive) and the occluder
+    /// pipeline ([`OCCLUDER_FORMAT`] target written opaquely under a LESS_OR_EQUAL depth test).
+    pub fn new(ctx: &Arc<Context>) -> Result<Self, ShadowError> {
+        let (hair_bindings, hair_attributes) = hair_vertex_input();
+        let hair = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc {
+                name: "opacity maps: hair",
+                vertex: crate::shaders::OSM_BUILD_VERT,
+                fragment: crate::shaders::OSM_BUILD_FRAG,
+                bindings: OSM_UNIFORM_BINDINGS,
+                push_size: 0,
+                vertex_bindings: &hair_bindings,
+                vertex_attributes: &hair_attributes,
+                topology: vk::PrimitiveTopology::LINE_LIST,
+                primitive_restart: false,
+                color: &[(SLICE_FORMAT, Blend::Additive); SLICE_TARGETS],
+                depth_format: None,
+                depth_test: false,
+                depth_write: false,
+                cull: vk::CullModeFlags::NONE,
+                spec: &[],
+            },
+        )?;
+        let (occ_bindings, occ_attributes) = occluder_vertex_input();
+        let occluder = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc {
+                name: "opacity maps: occluder",
+                vertex: crate::shaders::OSM_OCCLUDER_VERT,
+                fragment: crate::shaders::OSM_OCCLUDER_FRAG,
+                bindings: OSM_UNIFORM_BINDINGS,
+                push_size: std::mem::size_of::<OccluderPush>() as u32,
+                vertex_bindings: &occ_bindings,
+                vertex_attributes: &occ_attributes,
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                primitive_restart: false,
+                color: &[(OCCLUDER_FORMAT, Blend::Opaque)],
+                depth_format: Some(OCCLUDER_DEPTH_FORMAT),
+                depth_test: true,
+                depth_write: true,
+                cull: vk::CullModeFlags::NONE,
+                spec: &[],
+            },
+        )?;
+        Ok(Self { hair, occluder })
+    }
+
+    /// Records the build: transitions the maps from `prev` (their last access; `Nothing` the
+    /// first time) to attachments, discarding the old contents; clears the slices to 0 and the
+    /// occluder to +inf; draws the hair lines (debug label "opacity maps: hair") and the occluder
+    /// ("opacity maps: occluder"); transitions the maps to `next`
+    /// (`FragmentShaderReadSampledImage` for the hair and head passes,
+    /// `ComputeShaderReadSampledImage` for [`super::OsmProbe`]). The uniform block must have been
+    /// written ([`OpacityMaps::write_uniforms`]) before the submission. Record outside a
+    /// rendering scope; wrap in a profiler scope ("opacity maps") to time it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        maps: &OpacityMaps,
+        hair: &HairDraw,
+        occluder: Option<&OccluderDraw>,
+        prev: AccessType,
+        next: AccessType,
+    ) {
+        for image in maps.slice_images() {
+            cmd_image_barrier(
+                ctx,
+                cmd,
+                image.raw(),
+                image.full_range(),
+                &[prev],
+                &[AccessType::ColorAttachmentReadWrite],
+                true,
+            );
+        }
+        let occ = maps.occluder_image();
+        cmd_image_barrier(
+            ctx,
+            cmd,
+            occ.raw(),
+            occ.full_range(),
+            &[prev],
+            &[AccessType::ColorAttachmentWrite],
+            true,
+        );
+        // The depth buffer only ever serves this pass: order after its last use, contents dropped.
+        let depth = maps.occluder_depth_image();
+        cmd_image_barrier(
+            ctx,
+            cmd,
+            depth.raw(),
+            depth.full_range(),
+            &[AccessType::DepthAttachmentWrite],
+            &[AccessType::DepthAttachmentWrite],
+            true,
+        );
+
+        let r = maps.map_size();
+        let area = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: vk::Extent2D { width: r, height: r },
+        };
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: r as f32,
+            height: r as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        let device = ctx.device();
+        let uniforms = [Bound::Buffer(maps.uniform_buffer())];
+
+        ctx.cmd_begin_label(cmd, "opacity maps: hair");
+        let slice_attachments: Vec<_> = maps
+            .slice_images()
+            .iter()
+            .map(|image| {
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(image.view())
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: [0.0; 4] },
+                    })
+            })
+            .collect();
+        let rendering = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&slice_attachments);
+        // SAFETY: cmd is recording outside a rendering scope; the targets are in
+        // COLOR_ATTACHMENT_OPTIMAL after the barriers above.
+        unsafe {
+            device.cmd_begin_rendering(cmd, &rendering);
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(cmd, 0, &[area]);
+        }
+        if hair.index_count > 0 {
+            self.hair.bind(cmd, &uniforms, &[]);
+            // SAFETY: inside the rendering scope with the pipeline bound; the caller's buffers are
+            // live and hold index_count u32 indices into the vertex buffer.
+            unsafe {
+                device.cmd_set_line_width(cmd, 1.0);
+                device.cmd_bind_vertex_buffers(cmd, 0, &[hair.vertex_buffer], &[0]);
+                device.cmd_bind_index_buffer(cmd, hair.index_buffer, 0, vk::IndexType::UINT32);
+                device.cmd_draw_indexed(cmd, hair.index_count, 1, 0, 0, 0);
+            }
+        }
+        // SAFETY: closes the scope begun above.
+        unsafe { device.cmd_end_rendering(cmd) };
+        ctx.cmd_end_label(cmd);
+
+        ctx.cmd_begin_label(cmd, "opacity maps: occluder");
+        let occ_attachment = [vk::RenderingAttachmentInfo::default()
+            .image_view(occ.view())
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: [OCCLUDER_CLEAR, 0.0, 0.0, 0.0],
+                },
+            })];
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(depth.view())
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            });
+        let rendering = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&occ_attachment)
+            .depth_attachment(&depth_attachment);
+        // SAFETY: as for the hair scope; the depth buffer is in DEPTH_ATTACHMENT_OPTIMAL.
+        unsafe {
+            device.cmd_begin_rendering(cmd, &rendering);
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(cmd, 0, &[area]);
+        }
+        if let Some(o) = occluder.filter(|o| o.index_count > 0) {
+            let push = OccluderPush {
+                model_to_world: o.model_to_world.to_cols_array_2d(),
+            };
+            self.occluder.bind(cmd, &uniforms, bytemuck::bytes_of(&push));
+            // SAFETY: inside the rendering scope with the pipeline bound; the caller's buffers
+            // are live and hold index_count u32 indices into the vertex buffer.
+            unsafe {
+                device.cmd_bind_vertex_buffers(cmd, 0, &[o.vertex_buffer], &[0]);
+                device.cmd_bind_index_buffer(cmd, o.index_buffer, 0, vk::IndexType::UINT32);
+                device.cmd_draw_indexed(cmd, o.index_count, 1, 0, 0, 0);
+            }
+        }
+        // SAFETY: closes the scope begun above.
+        unsafe { device.cmd_end_rendering(cmd) };
+        ctx.cmd_end_label(cmd);
+
+        for image in maps.slice_images() {
+            cmd_image_barrier(
+                ctx,
+                cmd,
+                image.raw(),
+                image.full_range(),
+                &[AccessType::ColorAttachmentReadWrite],
+                &[next],
+                false,
+            );
+        }
+        cmd_image_barrier(
+            ctx,
+            cmd,
+            occ.raw(),
+            occ.full_range(),
+            &[AccessType::ColorAttachmentWrite],
+            &[next],
+            false,
+        );
+    }
+}

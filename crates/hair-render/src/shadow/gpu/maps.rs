@@ -1,0 +1,217 @@
+//! The GPU resources of one set of opacity maps: 4 RGBA32F slice targets, the R32F occluder map
+//! (with the depth buffer its pass needs), the uniform block and the look-up sampler.
+
+use std::sync::Arc;
+
+use bytemuck::Zeroable;
+
+use vk_core::access::AccessType;
+use vk_core::pipeline::{Bound, Sampler};
+use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
+
+use super::LOOKUP_BINDING_COUNT;
+use crate::shadow::uniforms::MAX_MAP_SIZE;
+use crate::shadow::{LineRule, OsmUniforms, ShadowError, GPU_SLICES_PER_PASS};
+
+/// Format of the 4 slice targets: f32, since f16 additive blending stalls after ~2048 fragments'
+/// worth of opacity (SPEC section 3).
+pub const SLICE_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+
+/// Number of slice targets (4 planes each).
+pub const SLICE_TARGETS: usize = 4;
+
+/// Format of the occluder map: `depth01` of the nearest opaque surface per texel.
+pub const OCCLUDER_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+
+/// The occluder pass's depth buffer (it keeps the nearest surface; see `osm_occluder.frag`).
+pub const OCCLUDER_DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// Clear value of the occluder map: no occluder (the CPU model's `OccluderMap::empty`).
+pub const OCCLUDER_CLEAR: f32 = f32::INFINITY;
+
+/// The line rule of the device `ctx` drives: [`LineRule::Rectangular`] when it reports
+/// `strictLines` (vk-core enables no line-rasterization extension, so the default mode applies).
+pub fn device_line_rule(ctx: &Context) -> LineRule {
+    // SAFETY: the physical device was enumerated from this live instance.
+    let props = unsafe {
+        ctx.instance()
+            .get_physical_device_properties(ctx.physical_device())
+    };
+    LineRule::from_strict_lines(props.limits.strict_lines == vk::TRUE)
+}
+
+/// The opacity maps of one light: what the build pass writes and the look-up reads.
+///
+/// - `slices[t]`: R x R [`SLICE_FORMAT`], usage COLOR_ATTACHMENT | SAMPLED | TRANSFER_SRC; channel
+///   `c` holds plane `4 t + c`.
+/// - `occluder`: R x R [`OCCLUDER_FORMAT`], same usage, cleared to [`OCCLUDER_CLEAR`].
+/// - `occluder_depth`: R x R [`OCCLUDER_DEPTH_FORMAT`], internal to the build pass.
+/// - `uniforms`: a 256-byte host-visible uniform buffer holding [`OsmUniforms`] (one copy: write
+///   it only while no submission that reads it is in flight).
+/// - `sampler`: linear, clamp-to-border transparent black (zero opacity outside the map).
+pub struct OpacityMaps {
+    slices: [Image; SLICE_TARGETS],
+    occluder: Image,
+    occluder_depth: Image,
+    uniforms: Buffer,
+    sampler: Sampler,
+    map_size: u32,
+    line_rule: LineRule,
+    written: Option<OsmUniforms>,
+}
+
+impl OpacityMaps {
+    /// Allocates the maps for `map_size` x `map_size` texels (1..=8192).
+    pub fn new(ctx: &Arc<Context>, map_size: usize) -> Result<Self, ShadowError> {
+        if map_size == 0 || map_size > MAX_MAP_SIZE {
+            return Err(ShadowError::BadMapSize {
+                size: map_size,
+                max: MAX_MAP_SIZE,
+            });
+        }
+        let r = map_size as u32;
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::TRANSFER_SRC;
+        let slice = |t: usize| Image::new_2d(ctx, &format!("opacity map {t}"), SLICE_FORMAT, r, r, 1, usage);
+        let slices = [slice(0)?, slice(1)?, slice(2)?, slice(3)?];
+        let occluder = Image::new_2d(ctx, "opacity occluder map", OCCLUDER_FORMAT, r, r, 1, usage)?;
+        let occluder_depth = Image::new_2d(
+            ctx,
+            "opacity occluder depth",
+            OCCLUDER_DEPTH_FORMAT,
+            r,
+            r,
+            1,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        )?;
+        let mut uniforms = Buffer::new(
+            ctx,
+            "opacity map uniforms",
+            std::mem::size_of::<OsmUniforms>() as u64,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        // Defined (if useless) contents until the first write_uniforms.
+        let blank = OsmUniforms {
+            map_size: r,
+            ..OsmUniforms::zeroed()
+        };
+        uniforms.write_pod(&[blank])?;
+        Ok(Self {
+            slices,
+            occluder,
+            occluder_depth,
+            uniforms,
+            sampler: Sampler::linear_border(ctx, "opacity map sampler")?,
+            map_size: r,
+            line_rule: device_line_rule(ctx),
+            written: None,
+        })
+    }
+
+    /// Stores the uniform block for the next submission, with `line_rule` set to this device's
+    /// rule (the build's per-fragment opacity depends on it; see [`LineRule`]). Refuses a block
+    /// for another map size or with a slice count outside 1..=16. Call only while no submission
+    /// that reads the maps is in flight (one host-visible copy).
+    pub fn write_uniforms(&mut self, uniforms: &OsmUniforms) -> Result<(), ShadowError> {
+        if uniforms.map_size != self.map_size {
+            return Err(ShadowError::LengthMismatch {
+                what: "OsmUniforms::map_size against the allocated opacity maps (texels per side)",
+                expected: self.map_size as usize,
+                got: uniforms.map_size as usize,
+            });
+        }
+        let slices = uniforms.slice_count as usize;
+        if slices == 0 || slices > GPU_SLICES_PER_PASS {
+            return Err(ShadowError::BadSliceCount {
+                count: slices,
+                max: GPU_SLICES_PER_PASS,
+            });
+        }
+        let block = OsmUniforms {
+            line_rule: self.line_rule.gpu_code(),
+            ..*uniforms
+        };
+        self.uniforms.write_pod(&[block])?;
+        self.written = Some(block);
+        Ok(())
+    }
+
+    /// The block last stored by [`OpacityMaps::write_uniforms`] (with the device's line rule).
+    pub fn uniforms(&self) -> Option<&OsmUniforms> {
+        self.written.as_ref()
+    }
+
+    /// How this device rasterises the build's lines; give the CPU model the same rule
+    /// ([`crate::shadow::OsmParams::with_line_rule`]) to compare against it.
+    pub fn line_rule(&self) -> LineRule {
+        self.line_rule
+    }
+
+    /// Texels per side.
+    pub fn map_size(&self) -> u32 {
+        self.map_size
+    }
+
+    /// Slice target `t` (0..4).
+    pub fn slice_image(&self, t: usize) -> &Image {
+        &self.slices[t]
+    }
+
+    /// All four slice targets.
+    pub fn slice_images(&self) -> &[Image; SLICE_TARGETS] {
+        &self.slices
+    }
+
+    /// The occluder map.
+    pub fn occluder_image(&self) -> &Image {
+        &self.occluder
+    }
+
+    /// The occluder pass's depth buffer.
+    pub fn occluder_depth_image(&self) -> &Image {
+        &self.occluder_depth
+    }
+
+    /// The uniform buffer (256 bytes, [`OsmUniforms`]).
+    pub fn uniform_buffer(&self) -> vk::Buffer {
+        self.uniforms.raw()
+    }
+
+    /// The look-up sampler.
+    pub fn sampler(&self) -> vk::Sampler {
+        self.sampler.raw()
+    }
+
+    /// The resources of [`super::lookup_bindings`], in its order: uniforms, maps 0..3, occluder.
+    /// The images must be in SHADER_READ_ONLY_OPTIMAL (what [`super::OsmBuildPass::record`] leaves).
+    pub fn lookup_bound(&self) -> [Bound; LOOKUP_BINDING_COUNT] {
+        let s = self.sampler.raw();
+        [
+            Bound::Buffer(self.uniforms.raw()),
+            Bound::Sampled(self.slices[0].view(), s),
+            Bound::Sampled(self.slices[1].view(), s),
+            Bound::Sampled(self.slices[2].view(), s),
+            Bound::Sampled(self.slices[3].view(), s),
+            Bound::Sampled(self.occluder.view(), s),
+        ]
+    }
+
+    /// Reads the 4 slice targets back (row-major, row 0 at the top, as
+    /// [`crate::shadow::osm_cpu::OpacityFragments::dense_targets`] lays them out). `last` is the
+    /// maps' last access (the `next` given to the build); they are left in it.
+    pub fn download_slices(&self, last: AccessType) -> Result<[Vec<[f32; 4]>; SLICE_TARGETS], ShadowError> {
+        let read = |t: usize| -> Result<Vec<[f32; 4]>, ShadowError> {
+            let bytes = self.slices[t].download_layer(0, last, 16)?;
+            Ok(bytemuck::pod_collect_to_vec(&bytes))
+        };
+        Ok([read(0)?, read(1)?, read(2)?, read(3)?])
+    }
+
+    /// Reads the occluder map back (row-major, `depth01` or +inf), as [`OpacityMaps::download_slices`].
+    pub fn download_occluder(&self, last: AccessType) -> Result<Vec<f32>, ShadowError> {
+        let bytes = self.occluder.download_layer(0, last, 4)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+}

@@ -1,0 +1,375 @@
+//! A small frame graph: each pass declares the resources it touches with named access types,
+//! and the barriers (and image layout transitions) are derived here, in one place. Resources
+//! are registered once and remember their last access across frames, so persistent buffers
+//! (simulation state, lookup tables, opacity maps) are synchronised correctly even when the
+//! passes that wrote them were skipped this frame. Every pass gets its debug label and
+//! timestamp scope from the graph, and the graph keeps a log (passes, accesses, barriers,
+//! skipped passes and why) for `nalu profile --print-graph`.
+
+use crate::access::{buffer_barrier, image_barrier, is_write, AccessType};
+use crate::profiler::GpuProfiler;
+use crate::Context;
+use ash::vk;
+use std::fmt::Write as _;
+
+/// A registered resource.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ResourceId(usize);
+
+#[derive(Debug, Clone, Copy)]
+enum Handle {
+    Buffer(vk::Buffer),
+    Image(vk::Image, vk::ImageSubresourceRange),
+}
+
+#[derive(Debug, Clone)]
+struct Resource {
+    name: String,
+    handle: Handle,
+    /// Images: the accesses since the last layout change.
+    last: Vec<AccessType>,
+    /// Buffers: the last write (empty before any).
+    last_write: Vec<AccessType>,
+    /// Buffers: reads made visible since the last write.
+    reads: Vec<AccessType>,
+}
+
+impl Resource {
+    fn new(name: &str, handle: Handle, last: AccessType) -> Self {
+        let (last_write, reads) = if is_write(last) {
+            (vec![last], Vec::new())
+        } else if last == AccessType::Nothing {
+            (Vec::new(), Vec::new())
+        } else {
+            (Vec::new(), vec![last])
+        };
+        Self {
+            name: name.into(),
+            handle,
+            last: vec![last],
+            last_write,
+            reads,
+        }
+    }
+}
+
+/// How a pass uses a resource.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Use {
+    /// The resource.
+    pub id: ResourceId,
+    /// The access.
+    pub access: AccessType,
+    /// For images: the old contents are not needed (transition from UNDEFINED).
+    pub discard: bool,
+}
+
+/// A read (or a write that keeps the old contents) of `id` as `access`.
+pub fn access(id: ResourceId, access: AccessType) -> Use {
+    Use {
+        id,
+        access,
+        discard: false,
+    }
+}
+
+/// A write of `id` as `access` that overwrites everything (images skip the old contents).
+pub fn overwrite(id: ResourceId, access: AccessType) -> Use {
+    Use {
+        id,
+        access,
+        discard: true,
+    }
+}
+
+/// What happened to a pass this frame.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PassStatus {
+    /// It was recorded.
+    Ran,
+    /// It was not recorded, and why.
+    Skipped(String),
+}
+
+/// The log entry of one pass.
+#[derive(Debug, Clone)]
+pub struct PassLog {
+    /// Pass name (also its label and timestamp scope).
+    pub name: String,
+    /// Ran or skipped.
+    pub status: PassStatus,
+    /// `resource: access` for each use.
+    pub uses: Vec<String>,
+    /// The barriers recorded before the pass, readable.
+    pub barriers: Vec<String>,
+}
+
+/// The graph. Keep one for the lifetime of the resources; call [`FrameGraph::begin_frame`]
+/// each frame.
+#[derive(Debug, Default)]
+pub struct FrameGraph {
+    resources: Vec<Resource>,
+    log: Vec<PassLog>,
+}
+
+impl FrameGraph {
+    /// An empty graph.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Registers a buffer whose last access so far was `last` (`Nothing` for a new one).
+    pub fn buffer(&mut self, name: &str, buffer: vk::Buffer, last: AccessType) -> ResourceId {
+        self.resources
+            .push(Resource::new(name, Handle::Buffer(buffer), last));
+        ResourceId(self.resources.len() - 1)
+    }
+
+    /// Registers an image (whole subresource range) whose last access was `last`.
+    pub fn image(
+        &mut self,
+        name: &str,
+        image: vk::Image,
+        range: vk::ImageSubresourceRange,
+        last: AccessType,
+    ) -> ResourceId {
+        self.resources
+            .push(Resource::new(name, Handle::Image(image, range), last));
+        ResourceId(self.resources.len() - 1)
+    }
+
+    /// Starts a frame: clears the pass log (resources keep their last access).
+    pub fn begin_frame(&mut self) {
+        self.log.clear();
+    }
+
+    /// Overrides what the graph believes about a resource (after work recorded outside it,
+    /// e.g. a pass that manages its own internal transitions and ends in `last`).
+    pub fn set_last(&mut self, id: ResourceId, last: AccessType) {
+        let r = &mut self.resources[id.0];
+        *r = Resource::new(&r.name.clone(), r.handle, last);
+    }
+
+    /// The barriers `uses` need, as Vulkan structs, and updates each resource's state.
+    fn derive(
+        &mut self,
+        uses: &[Use],
+    ) -> (
+        Vec<vk::BufferMemoryBarrier2<'static>>,
+        Vec<vk::ImageMemoryBarrier2<'static>>,
+        Vec<String>,
+    ) {
+        let mut buffers = Vec::new();
+        let mut images = Vec::new();
+        let mut text = Vec::new();
+        // Group uses of the same resource (a pass may read a buffer in two stages).
+        let mut seen: Vec<ResourceId> = Vec::new();
+        for u in uses {
+            if seen.contains(&u.id) {
+                continue;
+            }
+            seen.push(u.id);
+            let next: Vec<AccessType> = uses.iter().filter(|x| x.id == u.id).map(|x| x.access).collect();
+            let discard = uses.iter().any(|x| x.id == u.id && x.discard);
+            let r = &mut self.resources[u.id.0];
+            let prev = r.last.clone();
+            match r.handle {
+                Handle::Buffer(b) => {
+                    // Buffers keep the last write and the reads made visible since then, so a
+                    // new kind of read still waits for the write, and a write waits for all.
+                    let writes_next = next.iter().any(|&a| is_write(a));
+                    let (from, to): (Vec<AccessType>, Vec<AccessType>) = if writes_next {
+                        let mut from = r.last_write.clone();
+                        from.extend(r.reads.iter().copied());
+                        (from, next.clone())
+                    } else {
+                        let new_reads: Vec<AccessType> =
+                            next.iter().copied().filter(|a| !r.reads.contains(a)).collect();
+                        (
+                            if new_reads.is_empty() {
+                                Vec::new()
+                            } else {
+                                r.last_write.clone()
+                            },
+                            new_reads,
+                        )
+                    };
+                    if !from.is_empty() && !to.is_empty() {
+                        if let Some(bar) = buffer_barrier(b, &from, &to) {
+                            text.push(format!("{}: {:?} -> {:?}", r.name, from, to));
+                            buffers.push(bar);
+                        }
+                    }
+                    if writes_next {
+                        r.last_write = next.iter().copied().filter(|&a| is_write(a)).collect();
+                        r.reads.clear();
+                    } else {
+                        for a in next {
+                            if !r.reads.contains(&a) {
+                                r.reads.push(a);
+                            }
+                        }
+                    }
+                    continue;
+                }
+                Handle::Image(i, range) => {
+                    if let Some(bar) = image_barrier(i, range, &prev, &next, discard) {
+                        text.push(format!(
+                            "{}: {:?} -> {:?} ({:?} -> {:?})",
+                            r.name, prev, next, bar.old_layout, bar.new_layout
+                        ));
+                        images.push(bar);
+                    }
+                }
+            }
+            r.last = next;
+        }
+        (buffers, images, text)
+    }
+
+    /// Records a pass: derives and records the barriers for `uses`, then runs `record` inside
+    /// a debug label and (when given) a timestamp scope named `name`.
+    pub fn pass(
+        &mut self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        profiler: Option<&mut GpuProfiler>,
+        name: &str,
+        uses: &[Use],
+        record: impl FnOnce(vk::CommandBuffer),
+    ) {
+        let (buffers, images, barriers) = self.derive(uses);
+        crate::access::cmd_barriers(ctx, cmd, &buffers, &images);
+        let uses_text = uses
+            .iter()
+            .map(|u| format!("{}: {:?}", self.resources[u.id.0].name, u.access))
+            .collect();
+        self.log.push(PassLog {
+            name: name.into(),
+            status: PassStatus::Ran,
+            uses: uses_text,
+            barriers,
+        });
+        match profiler {
+            Some(p) => p.scope(cmd, name, || record(cmd)),
+            None => {
+                ctx.cmd_begin_label(cmd, name);
+                record(cmd);
+                ctx.cmd_end_label(cmd);
+            }
+        }
+    }
+
+    /// Notes that a pass was skipped this frame, and why.
+    pub fn skip(&mut self, name: &str, reason: &str) {
+        self.log.push(PassLog {
+            name: name.into(),
+            status: PassStatus::Skipped(reason.into()),
+            uses: Vec::new(),
+            barriers: Vec::new(),
+        });
+    }
+
+    /// This frame's log.
+    pub fn log(&self) -> &[PassLog] {
+        &self.log
+    }
+
+    /// Names of the passes that ran this frame.
+    pub fn ran(&self) -> Vec<&str> {
+        self.log
+            .iter()
+            .filter(|p| p.status == PassStatus::Ran)
+            .map(|p| p.name.as_str())
+            .collect()
+    }
+
+    /// The log as text: passes in order, their uses, barriers, and skips with reasons.
+    pub fn describe(&self) -> String {
+        let mut s = String::new();
+        for (i, p) in self.log.iter().enumerate() {
+            match &p.status {
+                PassStatus::Ran => {
+                    let _ = writeln!(s, "{i:2}. {} (ran)", p.name);
+                    for b in &p.barriers {
+                        let _ = writeln!(s, "      barrier  {b}");
+                    }
+                    for u in &p.uses {
+                        let _ = writeln!(s, "      uses     {u}");
+                    }
+                }
+                PassStatus::Skipped(why) => {
+                    let _ = writeln!(s, "{i:2}. {} (skipped: {why})", p.name);
+                }
+            }
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vk::Handle as _;
+
+    fn fake_buffer(n: u64) -> vk::Buffer {
+        vk::Buffer::from_raw(n)
+    }
+
+    #[test]
+    fn barriers_follow_declared_accesses() {
+        let mut g = FrameGraph::new();
+        let pos = g.buffer("positions", fake_buffer(1), AccessType::Nothing);
+        let verts = g.buffer("vertices", fake_buffer(2), AccessType::Nothing);
+        // sim writes positions: first use, nothing to wait for.
+        let (b, _, _) = g.derive(&[access(pos, AccessType::ComputeShaderWrite)]);
+        assert!(b.is_empty());
+        // geometry reads positions, writes vertices.
+        let (b, _, t) = g.derive(&[
+            access(pos, AccessType::ComputeShaderReadOther),
+            access(verts, AccessType::ComputeShaderWrite),
+        ]);
+        assert_eq!(b.len(), 1, "{t:?}");
+        assert_eq!(b[0].src_access_mask, vk::AccessFlags2::SHADER_STORAGE_WRITE);
+        // draw reads vertices as vertex buffer.
+        let (b, _, _) = g.derive(&[access(verts, AccessType::VertexBuffer)]);
+        assert_eq!(
+            b[0].dst_stage_mask,
+            vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
+        );
+        // a second kind of reader still waits for the write (not covered by the first barrier)...
+        let (b, _, _) = g.derive(&[access(verts, AccessType::ComputeShaderReadOther)]);
+        assert_eq!(b.len(), 1);
+        assert_eq!(b[0].src_access_mask, vk::AccessFlags2::SHADER_STORAGE_WRITE);
+        assert_eq!(b[0].dst_stage_mask, vk::PipelineStageFlags2::COMPUTE_SHADER);
+        // ...a repeat of a read already made visible needs nothing...
+        let (b, _, _) = g.derive(&[access(verts, AccessType::VertexBuffer)]);
+        assert!(b.is_empty());
+        // ...but the next frame's write waits for both readers.
+        let (b, _, _) = g.derive(&[access(verts, AccessType::ComputeShaderWrite)]);
+        assert_eq!(
+            b[0].src_stage_mask,
+            vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT | vk::PipelineStageFlags2::COMPUTE_SHADER
+        );
+    }
+
+    #[test]
+    fn state_persists_across_frames_and_skips() {
+        let mut g = FrameGraph::new();
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(1)
+            .layer_count(1);
+        let lut = g.image("lut", vk::Image::from_raw(3), range, AccessType::Nothing);
+        let (_, i, _) = g.derive(&[overwrite(lut, AccessType::ComputeShaderWrite)]);
+        assert_eq!(i[0].new_layout, vk::ImageLayout::GENERAL);
+        let (_, i, _) = g.derive(&[access(lut, AccessType::FragmentShaderReadSampledImage)]);
+        assert_eq!(i[0].old_layout, vk::ImageLayout::GENERAL);
+        g.begin_frame();
+        g.skip("lut build", "parameters unchanged");
+        // Next frame: the table is still in the sampled layout; reading it again needs nothing.
+        let (_, i, _) = g.derive(&[access(lut, AccessType::FragmentShaderReadSampledImage)]);
+        assert!(i.is_empty());
+        assert!(g.describe().contains("skipped: parameters unchanged"));
+    }
+}

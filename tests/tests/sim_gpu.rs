@@ -1,0 +1,463 @@
+//! The GPU hair simulation (`hair_sim::SimGpu`, `shaders/sim/step.comp`) against the f64 CPU
+//! reference (`hair_sim::Simulator64`) and the SPEC section 4 checks that run on the GPU, with
+//! validation and synchronization validation on.
+
+use glam::{DQuat, DVec3};
+use hair_sim::gpu::xyz_m;
+use hair_sim::metrics::{max_distance, measure, rms_distance, segment_strains, WindowStats};
+use hair_sim::scenes::{SceneId, SceneRunner, MOTION_START_S};
+use hair_sim::{FramePlan, HeadPose, SimGpu, SimParams, SolverKind, SyntheticGuides};
+use nalu_tests::gpu;
+use std::sync::Arc;
+use vk_core::Context;
+
+const FRAME_S: f64 = 1.0 / 60.0;
+
+/// Records one frame and waits for it.
+fn gpu_frame(ctx: &Context, sim: &mut SimGpu, dt_s: f64, pose: HeadPose) -> FramePlan {
+    let mut plan = None;
+    ctx.submit_and_wait(|cmd| {
+        plan = Some(sim.record_frame(cmd, dt_s, pose));
+        Ok(())
+    })
+    .unwrap();
+    plan.unwrap().unwrap()
+}
+
+/// A reference scene runner and a GPU simulation continuing from its exact state, both at scene
+/// time `start_s` (every scene holds its t = 0 pose until MOTION_START_S, so a later start only
+/// skips still frames).
+fn pair(
+    ctx: &Arc<Context>,
+    scene: SceneId,
+    strands: usize,
+    params: SimParams,
+    start_s: f64,
+) -> (SceneRunner, SimGpu) {
+    assert!(start_s <= MOTION_START_S);
+    let mut r = SceneRunner::new(scene, params, &SyntheticGuides::with_strands(strands)).unwrap();
+    r.time_s = start_s;
+    let g = SimGpu::from_reference(ctx, &r.sim).unwrap();
+    (r, g)
+}
+
+/// The comparisons settle the hair this long on the reference before the head moves, then hand
+/// the exact state (and clock) to the GPU: a start from the straight rest shape is an inverted
+/// pendulum for the crown strands, where f32 noise alone decides which way they fall.
+const SETTLE_S: f64 = 1.0;
+
+/// One frame of f32 arithmetic from an identical state moves a vertex this far from the f64
+/// result at most, except at a contact flip: positions are within 1.5 m of the origin, where an
+/// f32 ulp is 1.2e-7..2.4e-7 m, and a frame is 4 steps of Verlet, a 6-segment constraint chain
+/// and 2 x 2 sphere tests, a few ulps each (measured: 1.5e-7..1e-6 m). 10 um is 40-80 ulps.
+const LOCAL_VERTEX_TOLERANCE_M: f64 = 1e-5;
+/// Vertices (of all) allowed past [`LOCAL_VERTEX_TOLERANCE_M`] in one frame: a vertex within
+/// rounding of a contact sphere is pushed in one run and not in the other, which keeps or removes
+/// its approach velocity (measured: at most 1 vertex of 5,334 in a frame, by up to 78 um). A
+/// mismatch between the GLSL and the Rust kernel moves every vertex in the affected regime.
+const LOCAL_OUTLIER_FRACTION: f64 = 1e-3;
+/// No vertex, flip or not, may leave one frame more than this apart (a flip changes the position
+/// by at most the approach speed times one step: 1 m/s x 1/240 s = 4 mm).
+const LOCAL_MAX_M: f64 = 5e-3;
+
+/// Over 60 frames of smooth motion (shake, nod, wind) the local errors add up without being
+/// amplified: 60 frames x 1 um bounds the drift by 60 um (measured 6-17 um max, 0.4-3 um RMS).
+const SMOOTH_MAX_M: f64 = 1e-4;
+const SMOOTH_RMS_M: f64 = 1e-5;
+
+/// After the dash (1 m in 0.1 s, 577 m/s^2) the hair whips around the head and contact flips
+/// amplify the first micrometres into millimetres on a few strands: the f64 reference itself,
+/// with its state merely rounded to f32 once per frame, drifts from the unrounded run by ~1 mm
+/// (printed as the sensitivity baseline). Bounds: RMS within 2 mm (measured 0.9 mm), no vertex
+/// further than two segments (100 mm; measured 62 mm), and the physical quality the SPEC tests
+/// (max and mean strain, penetration) within 20 % or 1 mm of the reference's.
+const CHAOTIC_RMS_M: f64 = 2e-3;
+const CHAOTIC_MAX_M: f64 = 0.1;
+
+/// What a GPU-vs-reference run measured, m.
+#[derive(Debug, Default)]
+struct Comparison {
+    /// Largest GPU-CPU distance over all frames and vertices.
+    max_m: f64,
+    /// RMS GPU-CPU distance, worst frame.
+    rms_max_m: f64,
+    /// Largest one-frame difference from an identical start state.
+    local_max_m: f64,
+    /// Largest one-frame RMS difference from an identical start state.
+    local_rms_max_m: f64,
+    /// Most vertices past LOCAL_VERTEX_TOLERANCE_M after one frame.
+    local_outliers: usize,
+    /// The f64 reference with its state rounded to f32 every frame vs the unrounded reference.
+    rounded_max_m: f64,
+    rounded_rms_max_m: f64,
+    /// Largest vertex motion of the reference from the first frame (the hair did move).
+    motion_m: f64,
+    /// Strain max / mean and penetration over the run, reference and GPU.
+    cpu_stats: WindowStats,
+    gpu_stats: WindowStats,
+    vertices: usize,
+}
+
+fn round_f32(v: &[DVec3]) -> Vec<DVec3> {
+    v.iter()
+        .map(|p| DVec3::new(p.x as f32 as f64, p.y as f32 as f64, p.z as f32 as f64))
+        .collect()
+}
+
+/// Settles `scene` on the reference for [`SETTLE_S`], hands the state to the GPU, then runs
+/// `frames` frames on both. Each frame a shadow reference also starts from the GPU's state, so
+/// the one-frame (local) difference is measured apart from the accumulated one.
+fn compare(scene: SceneId, strands: usize, params: SimParams, frames: usize) -> Comparison {
+    let gpu = gpu();
+    let mut r = SceneRunner::new(scene, params, &SyntheticGuides::with_strands(strands)).unwrap();
+    r.time_s = MOTION_START_S - SETTLE_S;
+    r.run_until(MOTION_START_S, FRAME_S).unwrap();
+    let mut g = SimGpu::from_reference(&gpu, &r.sim).unwrap();
+    let mut shadow = r.sim.clone();
+    let mut rounded = r.sim.clone();
+    let start = r.sim.positions().to_vec();
+    let mut c = Comparison {
+        vertices: start.len(),
+        ..Comparison::default()
+    };
+    let (mut cpu_samples, mut gpu_samples) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        r.time_s += FRAME_S;
+        let pose = scene.head_pose(r.time_s);
+        let report = r.sim.advance(FRAME_S, pose).unwrap();
+        rounded.advance(FRAME_S, pose).unwrap();
+        let (a, b) = (
+            round_f32(rounded.positions()),
+            round_f32(rounded.previous_positions()),
+        );
+        rounded.set_state(&a, &b).unwrap();
+        shadow
+            .set_state(
+                &xyz_m(&g.download_positions().unwrap()),
+                &xyz_m(&g.download_previous_positions().unwrap()),
+            )
+            .unwrap();
+        assert_eq!(shadow.clock(), g.clock(), "the GPU's clock left the reference's");
+        shadow.advance(FRAME_S, pose).unwrap();
+        let plan = gpu_frame(&gpu, &mut g, FRAME_S, pose);
+        assert_eq!(
+            plan.steps.len(),
+            report.steps,
+            "CPU and GPU planned different steps"
+        );
+
+        let p = xyz_m(&g.download_positions().unwrap());
+        assert!(p.iter().all(|v| v.is_finite()), "non-finite GPU state");
+        let local: Vec<f64> = p
+            .iter()
+            .zip(shadow.positions())
+            .map(|(a, b)| (*a - *b).length())
+            .collect();
+        c.local_max_m = c.local_max_m.max(local.iter().cloned().fold(0.0, f64::max));
+        c.local_rms_max_m = c.local_rms_max_m.max(rms_distance(&p, shadow.positions()));
+        c.local_outliers = c
+            .local_outliers
+            .max(local.iter().filter(|d| **d > LOCAL_VERTEX_TOLERANCE_M).count());
+        c.max_m = c.max_m.max(max_distance(&p, r.sim.positions()));
+        c.rms_max_m = c.rms_max_m.max(rms_distance(&p, r.sim.positions()));
+        c.rounded_max_m = c
+            .rounded_max_m
+            .max(max_distance(rounded.positions(), r.sim.positions()));
+        c.rounded_rms_max_m = c
+            .rounded_rms_max_m
+            .max(rms_distance(rounded.positions(), r.sim.positions()));
+        c.motion_m = c.motion_m.max(max_distance(r.sim.positions(), &start));
+        cpu_samples.push(measure(&r.sim, r.time_s));
+        // The shadow now holds the GPU's state (and the same clock) for measuring it.
+        shadow
+            .set_state(&p, &xyz_m(&g.download_previous_positions().unwrap()))
+            .unwrap();
+        gpu_samples.push(measure(&shadow, r.time_s));
+    }
+    c.cpu_stats = WindowStats::over(&cpu_samples, 0.0, f64::INFINITY);
+    c.gpu_stats = WindowStats::over(&gpu_samples, 0.0, f64::INFINITY);
+    println!(
+        "{} {} strands, {} x{} iter x {} substeps, {frames} frames after {SETTLE_S} s settle:\n  \
+         GPU-CPU max {:.4} mm, RMS {:.5} mm (worst frame); one frame from the same state: max {:.2e} m, RMS {:.2e} m, \
+         at most {} of {} vertices past {:.0e} m\n  \
+         f32-rounded reference vs reference: max {:.4} mm, RMS {:.5} mm; largest vertex motion {:.0} mm\n  \
+         strain max {:.4} / {:.4}, mean {:.5} / {:.5}, penetration {:.3} / {:.3} mm (CPU / GPU)",
+        scene.name(),
+        strands,
+        params.solver.name(),
+        params.iterations,
+        params.substeps,
+        c.max_m * 1e3,
+        c.rms_max_m * 1e3,
+        c.local_max_m,
+        c.local_rms_max_m,
+        c.local_outliers,
+        c.vertices,
+        LOCAL_VERTEX_TOLERANCE_M,
+        c.rounded_max_m * 1e3,
+        c.rounded_rms_max_m * 1e3,
+        c.motion_m * 1e3,
+        c.cpu_stats.strain_max,
+        c.gpu_stats.strain_max,
+        c.cpu_stats.strain_mean,
+        c.gpu_stats.strain_mean,
+        c.cpu_stats.penetration_max_m * 1e3,
+        c.gpu_stats.penetration_max_m * 1e3,
+    );
+    c
+}
+
+fn assert_local(c: &Comparison) {
+    assert!(c.motion_m > 0.05, "the scene barely moved the hair");
+    assert!(
+        c.local_outliers as f64 <= LOCAL_OUTLIER_FRACTION * c.vertices as f64,
+        "{} vertices past {LOCAL_VERTEX_TOLERANCE_M} m after one frame",
+        c.local_outliers
+    );
+    assert!(c.local_max_m <= LOCAL_MAX_M, "one-frame max {} m", c.local_max_m);
+}
+
+fn assert_smooth(c: &Comparison) {
+    assert_local(c);
+    assert!(c.max_m <= SMOOTH_MAX_M, "max {} m", c.max_m);
+    assert!(c.rms_max_m <= SMOOTH_RMS_M, "rms {} m", c.rms_max_m);
+}
+
+fn within(gpu: f64, cpu: f64, relative: f64, absolute: f64) -> bool {
+    (gpu - cpu).abs() <= relative * cpu.abs() + absolute
+}
+
+#[test]
+fn gpu_matches_reference_shake() {
+    assert_smooth(&compare(SceneId::Shake, 762, SimParams::default(), 60));
+}
+
+#[test]
+fn gpu_matches_reference_dash() {
+    let c = compare(SceneId::Dash, 762, SimParams::default(), 60);
+    assert_local(&c);
+    assert!(c.rms_max_m <= CHAOTIC_RMS_M, "rms {} m", c.rms_max_m);
+    assert!(c.max_m <= CHAOTIC_MAX_M, "max {} m", c.max_m);
+    let (a, b) = (&c.cpu_stats, &c.gpu_stats);
+    assert!(within(b.strain_max, a.strain_max, 0.2, 0.0), "strain max");
+    assert!(within(b.strain_mean, a.strain_mean, 0.2, 0.0), "strain mean");
+    assert!(
+        within(b.penetration_max_m, a.penetration_max_m, 0.2, 1e-3),
+        "penetration"
+    );
+}
+
+#[test]
+fn gpu_matches_reference_nod_and_wind() {
+    // Wind: the gust hash must agree bit for bit, the rest to f32 rounding.
+    for scene in [SceneId::Nod, SceneId::Wind] {
+        assert_smooth(&compare(scene, 256, SimParams::default(), 60));
+    }
+}
+
+#[test]
+fn gpu_matches_reference_gauss_seidel_and_xpbd() {
+    for solver in [SolverKind::GaussSeidel, SolverKind::Xpbd] {
+        let params = SimParams {
+            solver,
+            iterations: 4,
+            ..SimParams::default()
+        };
+        assert_smooth(&compare(SceneId::Shake, 256, params, 60));
+    }
+}
+
+#[test]
+fn all_762_strands_are_simulated() {
+    let gpu = gpu();
+    let (mut r, mut g) = pair(&gpu, SceneId::Settle, 762, SimParams::default(), 0.0);
+    // 762 = 11 * 64 + 58: rounding down would leave the last 58 strands at rest.
+    println!("762 strands -> {} workgroups of 64", g.group_count());
+    assert_eq!(g.group_count(), 12);
+    let rest = r.sim.positions().to_vec();
+    for _ in 0..20 {
+        r.frame(FRAME_S).unwrap();
+        gpu_frame(&gpu, &mut g, FRAME_S, HeadPose::IDENTITY);
+    }
+    let p = xyz_m(&g.download_positions().unwrap());
+    let vps = 7;
+    let moved = |s: usize, state: &[DVec3]| (state[s * vps + vps - 1] - rest[s * vps + vps - 1]).length();
+    let least_gpu = (0..762).map(|s| moved(s, &p)).fold(f64::MAX, f64::min);
+    let last = 761 * vps..762 * vps;
+    let last_diff = max_distance(&p[last.clone()], &r.sim.positions()[last]);
+    println!(
+        "after 20 frames: least tip motion on the GPU {:.1} mm; last strand tip moved {:.1} mm (CPU {:.1} mm), GPU-CPU max on it {:.2e} m",
+        least_gpu * 1e3,
+        moved(761, &p) * 1e3,
+        moved(761, r.sim.positions()) * 1e3,
+        last_diff
+    );
+    // Hanging strands fall by centimetres in 1/3 s; every one of them must have moved.
+    assert!(least_gpu > 0.01);
+    assert!(last_diff <= SMOOTH_MAX_M);
+}
+
+#[test]
+fn t01_t02_finite_and_roots_pinned_on_gpu() {
+    let gpu = gpu();
+    let scene = SceneId::Shake;
+    let (mut r, mut g) = pair(&gpu, scene, 96, SimParams::default(), MOTION_START_S - 0.1);
+    let rest = g.strands().rest_positions_head_m().to_vec();
+    let vps = g.strands().vertices_per_strand();
+    let mut worst_root = 0.0_f64;
+    let mut finite = true;
+    for _ in 0..60 {
+        r.time_s += FRAME_S;
+        let pose = scene.head_pose(r.time_s);
+        gpu_frame(&gpu, &mut g, FRAME_S, pose);
+        let p = g.download_positions().unwrap();
+        let q = g.download_previous_positions().unwrap();
+        finite &= p.iter().chain(&q).all(|v| v.iter().all(|c| c.is_finite()));
+        let p = xyz_m(&p);
+        for s in 0..g.strands().strand_count() {
+            let target = pose.transform_point(rest[s * vps]);
+            worst_root = worst_root.max((p[s * vps] - target).length());
+        }
+    }
+    println!("GPU B2 shake 60 frames: finite {finite}, max root error {worst_root:.3e} m (limit 1e-6)");
+    assert!(finite);
+    assert!(worst_root <= 1e-6);
+}
+
+#[test]
+fn t14_gpu_runs_are_bit_identical() {
+    let gpu = gpu();
+    let run = || {
+        let (mut r, mut g) = pair(&gpu, SceneId::Wind, 96, SimParams::default(), 0.0);
+        for _ in 0..60 {
+            r.time_s += FRAME_S;
+            gpu_frame(&gpu, &mut g, FRAME_S, SceneId::Wind.head_pose(r.time_s));
+        }
+        (
+            g.download_positions().unwrap(),
+            g.download_previous_positions().unwrap(),
+        )
+    };
+    let a = run();
+    let b = run();
+    let bits = |v: &[[f32; 4]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<u32>>();
+    let same = bits(&a.0)
+        .iter()
+        .zip(bits(&b.0))
+        .filter(|(x, y)| **x == *y)
+        .count();
+    println!(
+        "GPU determinism: {same}/{} position words bit-identical",
+        a.0.len() * 4
+    );
+    assert_eq!(bits(&a.0), bits(&b.0));
+    assert_eq!(bits(&a.1), bits(&b.1));
+}
+
+fn peak_speed_mps(sim: &SimGpu) -> f64 {
+    let p = xyz_m(&sim.download_positions().unwrap());
+    let q = xyz_m(&sim.download_previous_positions().unwrap());
+    let inv_h = 1.0 / sim.clock().last_step_s();
+    p.iter()
+        .zip(&q)
+        .map(|(x, y)| (*x - *y).length() * inv_h)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn t06_teleport_on_gpu() {
+    let gpu = gpu();
+    let (_, mut g) = pair(&gpu, SceneId::Settle, 128, SimParams::default(), 0.0);
+    for _ in 0..30 {
+        gpu_frame(&gpu, &mut g, FRAME_S, HeadPose::IDENTITY);
+    }
+    let speed_before = peak_speed_mps(&g);
+    let far = HeadPose::new(DQuat::from_rotation_y(0.5), DVec3::new(100.0, 0.0, 0.0));
+    let plan = gpu_frame(&gpu, &mut g, FRAME_S, far);
+    let p = xyz_m(&g.download_positions().unwrap());
+    let strain_max = segment_strains(g.strands(), &p).into_iter().fold(0.0, f64::max);
+    let speed_after = peak_speed_mps(&g);
+    let vps = g.strands().vertices_per_strand();
+    let root_error = (0..g.strands().strand_count())
+        .map(|s| (p[s * vps] - far.transform_point(g.strands().rest_positions_head_m()[s * vps])).length())
+        .fold(0.0, f64::max);
+    // At 100 m an f32 is good to half an ulp, 3.8e-6 m per axis; the root is one rounded matrix
+    // product away from the rounded translation, so allow a few ulps.
+    let root_limit = 4.0 * f64::from(f32::EPSILON) * 100.0;
+    println!(
+        "GPU teleport 100 m: detected {}, {} steps, next-frame strain max {:.5}, peak speed {:.3} m/s (before {:.3}), root error {:.2e} m (f32 limit {:.2e})",
+        plan.teleported,
+        plan.steps.len(),
+        strain_max,
+        speed_after,
+        speed_before,
+        root_error,
+        root_limit
+    );
+    assert!(plan.teleported);
+    assert!(p.iter().all(|v| v.is_finite()));
+    assert!(strain_max <= 0.02);
+    assert!(speed_after <= 1.25 * speed_before + 0.05);
+    assert!(root_error <= root_limit);
+
+    // The explicit reset: the rest shape at the pose (each coordinate the f32 rounding of the f64
+    // transform) with zero velocity.
+    g.reset(far).unwrap();
+    let p = g.download_positions().unwrap();
+    let q = g.download_previous_positions().unwrap();
+    let mut worst = 0.0_f64;
+    for (i, r) in g.strands().rest_positions_head_m().iter().enumerate() {
+        let w = far.transform_point(*r);
+        let expect = [w.x as f32, w.y as f32, w.z as f32];
+        worst = worst.max((0..3).map(|k| (p[i][k] - expect[k]).abs()).fold(0.0, f32::max) as f64);
+        assert_eq!(p[i][..3], q[i][..3], "reset leaves a velocity at vertex {i}");
+    }
+    println!("GPU reset at 100 m: largest coordinate difference from the rounded rest {worst:e} m");
+    assert_eq!(worst, 0.0);
+}
+
+#[test]
+fn zero_dt_records_nothing_and_keeps_state() {
+    let gpu = gpu();
+    let (_, mut g) = pair(&gpu, SceneId::Settle, 64, SimParams::default(), 0.0);
+    gpu_frame(&gpu, &mut g, FRAME_S, HeadPose::IDENTITY);
+    let before = g.download_positions().unwrap();
+    let plan = gpu_frame(&gpu, &mut g, 0.0, HeadPose::new(DQuat::IDENTITY, DVec3::X));
+    let after = g.download_positions().unwrap();
+    println!("dt = 0: {} steps planned", plan.steps.len());
+    assert!(plan.steps.is_empty());
+    assert_eq!(before, after);
+}
+
+#[test]
+fn two_frames_in_one_command_buffer_match_two_submissions() {
+    // The step-buffer ring holds two frames: both recorded before either runs must each read
+    // their own steps, and the leading barrier orders the second frame after the first.
+    let gpu = gpu();
+    // The dash moves the head 35 mm and then 180 mm more in these two frames: distinct steps.
+    let scene = SceneId::Dash;
+    let start = MOTION_START_S;
+    let poses = [
+        scene.head_pose(start + FRAME_S),
+        scene.head_pose(start + 2.0 * FRAME_S),
+    ];
+    let (_, mut a) = pair(&gpu, scene, 64, SimParams::default(), start);
+    for pose in poses {
+        gpu_frame(&gpu, &mut a, FRAME_S, pose);
+    }
+    let (_, mut b) = pair(&gpu, scene, 64, SimParams::default(), start);
+    gpu.submit_and_wait(|cmd| {
+        for pose in poses {
+            b.record_frame(cmd, FRAME_S, pose).unwrap();
+        }
+        Ok(())
+    })
+    .unwrap();
+    let (pa, pb) = (a.download_positions().unwrap(), b.download_positions().unwrap());
+    let differing = pa.iter().zip(&pb).filter(|(x, y)| x != y).count();
+    println!(
+        "two frames in one submission vs two submissions: {differing}/{} vertices differ",
+        pa.len()
+    );
+    assert_eq!(pa, pb);
+}

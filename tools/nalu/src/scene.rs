@@ -1,0 +1,377 @@
+//! Scene files (TOML): camera, light, material, shadows, groom, simulation and motion. Every
+//! section and key is optional and defaults to the project's own scene; unknown keys are
+//! errors, and a bad file reports its path, line and column.
+
+use anyhow::Context as _;
+use serde::Deserialize;
+use std::path::Path;
+
+/// A whole scene.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scene {
+    /// Where the camera is.
+    pub camera: CameraSettings,
+    /// The key light and ambient.
+    pub light: LightSettings,
+    /// Hair material (Marschner).
+    pub material: MaterialSettings,
+    /// Opacity shadow maps.
+    pub shadows: ShadowSettings,
+    /// The generated groom.
+    pub groom: GroomSettings,
+    /// Dynamics.
+    pub sim: SimSettings,
+    /// Head motion.
+    pub motion: MotionSettings,
+}
+
+/// Orbit camera.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraSettings {
+    /// Point looked at (m).
+    pub target_m: [f32; 3],
+    /// Distance from the target (m).
+    pub distance_m: f32,
+    /// Azimuth (deg, 0 = in front of the face, positive toward the head's left).
+    pub yaw_deg: f32,
+    /// Elevation (deg).
+    pub pitch_deg: f32,
+    /// Vertical field of view (deg).
+    pub fov_y_deg: f32,
+}
+
+impl Default for CameraSettings {
+    fn default() -> Self {
+        Self {
+            target_m: [0.0, -0.03, 0.0],
+            distance_m: 0.95,
+            yaw_deg: 32.0,
+            pitch_deg: 8.0,
+            fov_y_deg: 30.0,
+        }
+    }
+}
+
+/// Directional key light.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct LightSettings {
+    /// Direction toward the light (normalised on use).
+    pub toward: [f32; 3],
+    /// Irradiance (RGB).
+    pub radiance: [f32; 3],
+    /// Ambient radiance (RGB).
+    pub ambient: [f32; 3],
+    /// Exposure of the film curve.
+    pub exposure: f32,
+}
+
+impl Default for LightSettings {
+    fn default() -> Self {
+        Self {
+            toward: [0.45, 0.75, 0.5],
+            radiance: [3.0, 3.0, 3.0],
+            ambient: [0.25, 0.25, 0.25],
+            exposure: 1.0,
+        }
+    }
+}
+
+/// Hair material.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialSettings {
+    /// Index of refraction.
+    pub eta: f64,
+    /// Absorption coefficient per fibre radius (RGB).
+    pub absorption: [f64; 3],
+    /// R lobe shift (deg; TT and TRT follow the paper's relations).
+    pub shift_r_deg: f64,
+    /// R lobe width (deg).
+    pub width_r_deg: f64,
+    /// Strengths of R, TT, TRT.
+    pub strength: [f64; 3],
+    /// Lookup table size (texels per side).
+    pub lut_size: u32,
+    /// "sine" (the seed's axes) or "angle".
+    pub lut_axes: String,
+    /// "lut" or "analytic".
+    pub shading: String,
+    /// Rendered width of a render hair (m).
+    pub strand_width_m: f32,
+}
+
+impl Default for MaterialSettings {
+    fn default() -> Self {
+        Self {
+            eta: 1.55,
+            absorption: [0.12, 0.22, 0.40],
+            shift_r_deg: -7.5,
+            width_r_deg: 7.5,
+            strength: [1.0, 1.0, 1.0],
+            lut_size: 128,
+            lut_axes: "sine".into(),
+            shading: "lut".into(),
+            strand_width_m: 0.6e-3,
+        }
+    }
+}
+
+/// Opacity shadow maps.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShadowSettings {
+    /// Shadows on.
+    pub enabled: bool,
+    /// Slicing planes (4, 8 or 16).
+    pub slices: u32,
+    /// Map side (texels).
+    pub map_size: u32,
+    /// Extinction per metre of hair chord.
+    pub kappa_per_m: f32,
+    /// Look-up z-bias toward the light (m).
+    pub z_bias_m: f32,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            slices: 16,
+            map_size: 512,
+            kappa_per_m: 150.0,
+            z_bias_m: 0.01,
+        }
+    }
+}
+
+/// The generated groom.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct GroomSettings {
+    /// Guide hairs.
+    pub guide_count: usize,
+    /// Render hairs.
+    pub hair_count: usize,
+    /// Mean guide length (m).
+    pub length_m: f64,
+    /// Random seed.
+    pub seed: u64,
+}
+
+impl Default for GroomSettings {
+    fn default() -> Self {
+        Self {
+            guide_count: 762,
+            hair_count: 4095,
+            length_m: 0.35,
+            seed: 1,
+        }
+    }
+}
+
+/// Dynamics.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSettings {
+    /// Simulation on.
+    pub enabled: bool,
+    /// Constraint iterations.
+    pub iterations: u32,
+    /// Substeps per 1/60 s.
+    pub substeps: u32,
+    /// Velocity damping (1/s).
+    pub damping_per_s: f64,
+    /// Gravity (m/s^2).
+    pub gravity_mps2: [f64; 3],
+    /// Seconds simulated before the first rendered frame so the hair rests on the head.
+    pub settle_s: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            iterations: 1,
+            substeps: 4,
+            damping_per_s: 2.0,
+            gravity_mps2: [0.0, -9.81, 0.0],
+            settle_s: 1.0,
+        }
+    }
+}
+
+/// Head motion.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionSettings {
+    /// "none", "shake", "nod", "dash", "spin" or "wind".
+    pub preset: String,
+    /// Frame time (s).
+    pub dt_s: f64,
+}
+
+impl Default for MotionSettings {
+    fn default() -> Self {
+        Self {
+            preset: "none".into(),
+            dt_s: 1.0 / 60.0,
+        }
+    }
+}
+
+impl Scene {
+    /// Reads and checks a scene file.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading scene file {}", path.display()))?;
+        Self::parse(&text).with_context(|| format!("scene file {}", path.display()))
+    }
+
+    /// Parses and checks scene text.
+    pub fn parse(text: &str) -> anyhow::Result<Self> {
+        let scene: Scene = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Rejects values the engine cannot use, naming the key.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        let finite = |name: &str, v: &[f64]| -> anyhow::Result<()> {
+            anyhow::ensure!(
+                v.iter().all(|x| x.is_finite()),
+                "{name} must be finite, got {v:?}"
+            );
+            Ok(())
+        };
+        let c = &self.camera;
+        finite(
+            "camera",
+            &[c.distance_m, c.yaw_deg, c.pitch_deg, c.fov_y_deg].map(f64::from),
+        )?;
+        finite("camera.target_m", &c.target_m.map(f64::from))?;
+        anyhow::ensure!(c.distance_m > 0.0, "camera.distance_m must be > 0");
+        anyhow::ensure!(
+            c.fov_y_deg > 1.0 && c.fov_y_deg < 170.0,
+            "camera.fov_y_deg must be in 1..170"
+        );
+        finite("light.toward", &self.light.toward.map(f64::from))?;
+        anyhow::ensure!(
+            self.light.toward.iter().any(|&x| x != 0.0),
+            "light.toward must not be zero"
+        );
+        finite("light.radiance", &self.light.radiance.map(f64::from))?;
+        finite("light.ambient", &self.light.ambient.map(f64::from))?;
+        let m = &self.material;
+        finite("material", &[m.eta, m.shift_r_deg, m.width_r_deg])?;
+        finite("material.absorption", &m.absorption)?;
+        finite("material.strength", &m.strength)?;
+        anyhow::ensure!(
+            matches!(m.lut_axes.as_str(), "sine" | "angle"),
+            "material.lut_axes must be \"sine\" or \"angle\""
+        );
+        anyhow::ensure!(
+            matches!(m.shading.as_str(), "lut" | "analytic"),
+            "material.shading must be \"lut\" or \"analytic\""
+        );
+        anyhow::ensure!(
+            (8..=1024).contains(&m.lut_size),
+            "material.lut_size must be in 8..=1024"
+        );
+        anyhow::ensure!(
+            m.strand_width_m.is_finite() && m.strand_width_m > 0.0,
+            "material.strand_width_m must be > 0"
+        );
+        let s = &self.shadows;
+        anyhow::ensure!(
+            matches!(s.slices, 4 | 8 | 16),
+            "shadows.slices must be 4, 8 or 16"
+        );
+        anyhow::ensure!(
+            (16..=4096).contains(&s.map_size),
+            "shadows.map_size must be in 16..=4096"
+        );
+        anyhow::ensure!(
+            s.kappa_per_m.is_finite() && s.kappa_per_m >= 0.0,
+            "shadows.kappa_per_m must be >= 0"
+        );
+        anyhow::ensure!(s.z_bias_m.is_finite(), "shadows.z_bias_m must be finite");
+        let g = &self.groom;
+        anyhow::ensure!(g.guide_count >= 3, "groom.guide_count must be >= 3");
+        anyhow::ensure!(g.hair_count >= 1, "groom.hair_count must be >= 1");
+        anyhow::ensure!(
+            g.length_m.is_finite() && g.length_m > 0.0,
+            "groom.length_m must be > 0"
+        );
+        let sim = &self.sim;
+        finite("sim", &[sim.damping_per_s, sim.settle_s])?;
+        finite("sim.gravity_mps2", &sim.gravity_mps2)?;
+        anyhow::ensure!(
+            (1..=64).contains(&sim.iterations),
+            "sim.iterations must be in 1..=64"
+        );
+        anyhow::ensure!((1..=16).contains(&sim.substeps), "sim.substeps must be in 1..=16");
+        anyhow::ensure!(
+            matches!(
+                self.motion.preset.as_str(),
+                "none" | "shake" | "nod" | "dash" | "spin" | "wind" | "drape"
+            ),
+            "motion.preset must be one of none, shake, nod, dash, spin, wind, drape"
+        );
+        anyhow::ensure!(
+            self.motion.dt_s.is_finite() && self.motion.dt_s >= 0.0,
+            "motion.dt_s must be >= 0"
+        );
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_file_is_the_default_scene() {
+        assert_eq!(Scene::parse("").unwrap(), Scene::default());
+    }
+
+    #[test]
+    fn unknown_keys_are_errors_with_line_and_column() {
+        let err = Scene::parse("[camera]\ndistance_m = 1.0\nzoom = 3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 3") && err.contains("zoom"), "{err}");
+    }
+
+    #[test]
+    fn wrong_types_name_the_place() {
+        let err = Scene::parse("[shadows]\nslices = \"many\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 2"), "{err}");
+    }
+
+    #[test]
+    fn bad_values_name_the_key() {
+        let err = Scene::parse("[shadows]\nslices = 12\n").unwrap_err().to_string();
+        assert!(err.contains("shadows.slices"), "{err}");
+        let err = Scene::parse("[material]\neta = nan\n").unwrap_err().to_string();
+        assert!(err.contains("material"), "{err}");
+    }
+
+    #[test]
+    fn shipped_scenes_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                Scene::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+                n += 1;
+            }
+        }
+        assert!(n >= 3, "default + at least two variants, found {n}");
+    }
+}
