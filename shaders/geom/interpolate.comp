@@ -19,6 +19,15 @@
 // the Duff et al. basis of T); at j > 0: normalize(e1_prev - (e1_prev.T) T) (projection
 // transport; fallback the Duff et al. basis); e2 = cross(T, e1);
 // position += s (offset.x e1 + offset.y e2).
+//
+// Optional per-hair visibility (compiled with -DHAIR_VISIBILITY=1 as INTERPOLATE_CULLED_COMP, a
+// variant in crates/hair-geom/build.rs; the plain shader is unchanged):
+//   3: readonly  HairVisibility { uint flags[]; } hair_visibility;  one per render hair, written
+//      by the host before the submission (the app's view-frustum culling):
+//      HAIR_INTERPOLATE (0) interpolate as above; HAIR_COLLAPSE (1) write the same zero vertices
+//      as a hair with a bad guide index (zero-length lines: nothing is drawn, nothing shadows);
+//      HAIR_KEEP (2) touch nothing (the vertices already hold what this dispatch would write).
+//      Other values are treated as HAIR_INTERPOLATE.
 #include "geom_types.glsl"
 
 layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
@@ -26,6 +35,13 @@ layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
 layout(std430, set = 0, binding = 0) readonly buffer SmoothGuides { SmoothVertex data[]; } smooth_guides;
 layout(std430, set = 0, binding = 1) readonly buffer HairParams { HairInterpParams data[]; } hair_params;
 layout(std430, set = 0, binding = 2) writeonly buffer RenderVertices { RenderVertex data[]; } render_vertices;
+
+#ifdef HAIR_VISIBILITY
+#define HAIR_INTERPOLATE 0u
+#define HAIR_COLLAPSE 1u
+#define HAIR_KEEP 2u
+layout(std430, set = 0, binding = 3) readonly buffer HairVisibility { uint flags[]; } hair_visibility;
+#endif
 
 layout(push_constant) uniform InterpolatePush {
     uint hair_count;
@@ -48,8 +64,17 @@ void main() {
     if (P < 2u || h >= pc.hair_count) {
         return;
     }
+#ifdef HAIR_VISIBILITY
+    uint visibility = hair_visibility.flags[h];
+    if (visibility == HAIR_KEEP) {
+        return;
+    }
+    bool collapse = visibility == HAIR_COLLAPSE;
+#else
+    const bool collapse = false;
+#endif
     HairInterpParams hp = hair_params.data[h];
-    if (any(greaterThanEqual(hp.guides.xyz, uvec3(pc.guide_count)))) {
+    if (collapse || any(greaterThanEqual(hp.guides.xyz, uvec3(pc.guide_count)))) {
         for (uint j = 0u; j < P; ++j) {
             render_vertices.data[h * P + j] = RenderVertex(vec3(0.0), 0.0, vec3(0.0, -1.0, 0.0), h);
         }

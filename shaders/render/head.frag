@@ -22,7 +22,8 @@ void main() {
     vec3 H = normalize(L + E);
     float spec = pow(max(dot(N, H), 0.0), 40.0) * frame.u.skin.w;
     vec3 albedo = frame.u.skin.rgb;
-    vec3 radiance = (albedo * ndl + vec3(spec) * step(0.0, ndl)) * frame.u.light_radiance.rgb * tau
+    // Lambert: albedo / pi per unit irradiance, the same radiometry as the hair's S * cos.
+    vec3 radiance = (albedo * (ndl / 3.14159265) + vec3(spec) * step(0.0, ndl)) * frame.u.light_radiance.rgb * tau
         + albedo * frame.u.ambient.rgb * (0.6 + 0.4 * N.y);
     out_color = vec4(frame_tonemap(radiance), 1.0);
 }

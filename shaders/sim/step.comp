@@ -13,10 +13,13 @@
 //   1 SSBO rw  prev_positions.data[]  vec4: xyz m, one step earlier; w 0
 //   2 SSBO r   rest_lengths.data[]    float: m, to the previous vertex; 0 at roots
 //   3 SSBO r   roots.data[]           RootRest per strand (32 bytes, = hair_sim::GpuRootRest)
-//   4 SSBO r   colliders.data[]       vec4: xyz sphere centre in head space m, w radius m
+//   4 SSBO r   colliders.data[]       Collider per ellipsoid (64 bytes, = hair_sim::GpuCollider):
+//                                     head-space centre, and its axes over its radii (1/m) so that
+//                                     u_k = dot(axis_k, x - c) puts the surface at |u| = 1
 //   5 SSBO rw  xpbd_lambda.data[]     float: scratch per vertex (Gauss-Seidel / XPBD only)
-//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (368 bytes,
+//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (384 bytes,
 //                                     = hair_sim::SimStepUniforms, member offsets below)
+//   7 SSBO r   rest_positions.data[]  vec4: xyz rest position in head space m (shape target), w 0
 // Push constants: SimPush { uint step_index; } (4 bytes, = hair_sim::SimPush).
 
 layout(local_size_x = 64) in;
@@ -24,6 +27,11 @@ layout(local_size_x = 64) in;
 struct RootRest {
     vec4 position_head;  //  0 root rest position in head space, m (w 1)
     vec4 direction_head; // 16 unit rest direction of the first segment (w 0)
+};
+
+struct Collider {
+    vec4 centre_head;    //  0 xyz centre in head space, m (w 0)
+    vec4 scaled_axes[3]; // 16 xyz: k-th axis in head space / k-th radius (1/m); w: radius (m)
 };
 
 struct SimStep {
@@ -51,16 +59,22 @@ struct SimStep {
     float xpbd_alpha_tilde;       // 348 compliance / h^2
     float ftl_velocity_correction;// 352
     float max_step_displacement_m;// 356
-    vec2 pad;                     // 360 (size 368, a multiple of 16: the std430 array stride)
+    float shape_stiffness_root_per_s2; // 360 global shape stiffness at the root, 1/s^2
+    float shape_stiffness_tip_per_s2;  // 364 ... at the tip
+    float bend_stiffness_per_s2;       // 368 local shape (bending) stiffness, 1/s^2
+    float shape_velocity_scale;        // 372 exp(-shape_damping h)
+    float prev_over_this_step;         // 376 h_prev / h
+    float pad;                         // 380 (size 384: the std430 array stride)
 };
 
 layout(std430, set = 0, binding = 0) buffer Positions { vec4 data[]; } positions;
 layout(std430, set = 0, binding = 1) buffer PrevPositions { vec4 data[]; } prev_positions;
 layout(std430, set = 0, binding = 2) readonly buffer RestLengths { float data[]; } rest_lengths;
 layout(std430, set = 0, binding = 3) readonly buffer Roots { RootRest data[]; } roots;
-layout(std430, set = 0, binding = 4) readonly buffer Colliders { vec4 data[]; } colliders;
+layout(std430, set = 0, binding = 4) readonly buffer Colliders { Collider data[]; } colliders;
 layout(std430, set = 0, binding = 5) buffer XpbdLambda { float data[]; } xpbd_lambda;
 layout(std430, set = 0, binding = 6) readonly buffer Steps { SimStep data[]; } steps;
+layout(std430, set = 0, binding = 7) readonly buffer RestPositions { vec4 data[]; } rest_positions;
 
 layout(push_constant) uniform SimPush {
     uint step_index;
@@ -104,6 +118,19 @@ vec3 xform_point(mat4 m, vec3 p) {
     return (m * vec4(p, 1.0)).xyz;
 }
 
+// Bending error of interior vertex j: its discrete curvature minus the head-carried rest one
+// (zero at the root, the tip and beyond, or without bending stiffness). Reads positions (already
+// transferred) j - 1, j, j + 1.
+vec3 bend_error(SimStep u, uint base, uint j, uint vcount) {
+    if (j == 0u || j + 1u >= vcount || u.bend_stiffness_per_s2 <= 0.0) {
+        return vec3(0.0);
+    }
+    vec3 rest_curvature = rest_positions.data[base + j + 1u].xyz
+        - rest_positions.data[base + j].xyz * 2.0 + rest_positions.data[base + j - 1u].xyz;
+    return positions.data[base + j + 1u].xyz - positions.data[base + j].xyz * 2.0
+        + positions.data[base + j - 1u].xyz - mat3(u.head_end) * rest_curvature;
+}
+
 void main() {
     // One copy of this step's data; the compiler keeps only the members it uses.
     SimStep u = steps.data[pc.step_index];
@@ -130,17 +157,44 @@ void main() {
     prev_positions.data[base].xyz = positions.data[base].xyz;
     positions.data[base].xyz = root_world;
 
-    vec3 air = air_velocity(u, s);
+    // Transfer first: the bending force of vertex i reads the transferred i + 1 and i + 2.
     for (uint i = 1u; i < vcount; ++i) {
-        vec3 x = xform_point(u.transfer, positions.data[base + i].xyz);
-        vec3 p = xform_point(u.transfer, prev_positions.data[base + i].xyz);
+        positions.data[base + i].xyz = xform_point(u.transfer, positions.data[base + i].xyz);
+        prev_positions.data[base + i].xyz = xform_point(u.transfer, prev_positions.data[base + i].xyz);
+    }
+    vec3 air = air_velocity(u, s);
+    float k_span = u.shape_stiffness_tip_per_s2 - u.shape_stiffness_root_per_s2;
+    // Sliding window of bending errors e_{i-1}, e_i (e_0 = 0); see kernel.rs.
+    vec3 e_prev = vec3(0.0);
+    vec3 e_cur = bend_error(u, base, 1u, vcount);
+    for (uint i = 1u; i < vcount; ++i) {
+        vec3 e_next = bend_error(u, base, i + 1u, vcount);
+        vec3 x = positions.data[base + i].xyz;
+        vec3 p = prev_positions.data[base + i].xyz;
+        vec3 rest_i = rest_positions.data[base + i].xyz;
         vec3 disp = x - p;
+        if (u.shape_velocity_scale < 1.0) {
+            // Shape damping of the velocity relative to the head-carried rest point.
+            vec3 rest_disp = (xform_point(u.head_end, rest_i)
+                - xform_point(u.transfer, xform_point(u.head_start, rest_i))) * u.prev_over_this_step;
+            disp = rest_disp + (disp - rest_disp) * u.shape_velocity_scale;
+        }
         vec3 accel = u.gravity_mps2.xyz;
         if (u.wind_drag_per_s > 0.0) {
             accel += (air - disp * u.inv_prev_step_per_s) * u.wind_drag_per_s;
         }
+        // Global shape force toward the head-carried rest position (stiffness linear root -> tip).
+        float k = u.shape_stiffness_root_per_s2 + k_span * (float(i) / float(vcount - 1u));
+        if (k > 0.0) {
+            accel += (xform_point(u.head_end, rest_i) - x) * k;
+        }
+        if (u.bend_stiffness_per_s2 > 0.0) {
+            accel -= (e_prev - e_cur * 2.0 + e_next) * u.bend_stiffness_per_s2;
+        }
         positions.data[base + i].xyz = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
         prev_positions.data[base + i].xyz = x;
+        e_prev = e_cur;
+        e_cur = e_next;
     }
 
     if (u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD) {
@@ -181,23 +235,38 @@ void main() {
         vec3 p = prev_positions.data[base + i].xyz;
         for (uint pass = 0u; pass < COLLISION_PASSES; ++pass) {
             for (uint k = 0u; k < u.collider_count; ++k) {
-                vec3 centre = xform_point(u.head_end, colliders.data[k].xyz);
-                float r = colliders.data[k].w + u.collision_margin_m;
+                Collider c = colliders.data[k];
+                vec3 centre = xform_point(u.head_end, c.centre_head.xyz);
+                mat3 rot = mat3(u.head_end);
+                vec3 w0 = rot * c.scaled_axes[0].xyz;
+                vec3 w1 = rot * c.scaled_axes[1].xyz;
+                vec3 w2 = rot * c.scaled_axes[2].xyz;
                 vec3 d = x - centre;
-                float dist = length(d);
-                if (dist >= r) {
-                    continue;
-                }
+                vec3 uc = vec3(dot(w0, d), dot(w1, d), dot(w2, d));
+                float g = length(uc);
+                // g times the gradient of g.
+                vec3 grad = w0 * uc.x + w1 * uc.y + w2 * uc.z;
+                float grad_len = length(grad);
                 vec3 n;
-                if (dist > DEGENERATE_LENGTH_M) {
-                    n = d / dist;
+                float depth;
+                vec3 pushed;
+                if (length(d) > DEGENERATE_LENGTH_M && grad_len > 0.0) {
+                    // First-order distance to the surface, (g - 1) / |grad g|.
+                    float dist = (g - 1.0) * g / grad_len;
+                    if (dist >= u.collision_margin_m) {
+                        continue;
+                    }
+                    n = grad / grad_len;
+                    depth = u.collision_margin_m - dist;
+                    pushed = x + n * depth;
                 } else {
                     vec3 to_root = root_world - centre;
                     float l = length(to_root);
                     n = (l > DEGENERATE_LENGTH_M) ? to_root / l : fallback_dir;
+                    float un = length(vec3(dot(w0, n), dot(w1, n), dot(w2, n)));
+                    depth = 1.0 / un + u.collision_margin_m;
+                    pushed = centre + n * depth;
                 }
-                float depth = r - dist;
-                vec3 pushed = centre + n * r;
                 vec3 surface_disp = pushed - xform_point(u.collider_prev_from_end, pushed);
                 float approach_n = dot(x - p - surface_disp, n);
                 vec3 rel = pushed - p - surface_disp;

@@ -23,6 +23,15 @@ pub enum GeomError {
         /// What is wrong with the line.
         what: String,
     },
+    /// A binary hair file (`.tfx`, `.hair`) is malformed: truncated, inconsistent counts, bad
+    /// values. `what` says what is wrong and where (byte offset or strand).
+    #[error("{path}: {what}")]
+    BadFile {
+        /// The file concerned.
+        path: PathBuf,
+        /// What is wrong.
+        what: String,
+    },
     /// tobj rejected a file that passed the line pre-scan.
     #[error("{path}: OBJ load failed: {what}")]
     ObjLoad {

@@ -2,18 +2,25 @@
 //!
 //! Roots: blue-noise points on the scalp with exactly the requested count, by weighted sample
 //! elimination (Yuksel 2015) from `candidate_factor x count` area-uniform candidates.
-//! Shape: each guide leaves along the root normal and turns, non-linearly along its length, toward
-//! its final direction `e` in the plane of the normal and `e`: segment `k` points at angle
-//! `Theta * (1 - (1 - s_k)^bend_exponent)` from the normal, `s_k = (k + 1/2)/(n - 1)`, where
-//! `Theta` is the angle from the normal to `e`. `e` blends the combing direction (a parting on top,
-//! hair combed to either side and back) with straight down by `droop`. Optional collision spheres
-//! push vertices out of the head so that guides drape over it instead of through it.
+//!
+//! Shape: a combing walk that lays the hair along the skull. The first segment leaves the root
+//! `root_lift_rad` above the scalp's tangent plane, along the comb direction (a parting on top,
+//! hair combed to either side and back, projected into the tangent plane). Every later segment
+//! heads for the comb direction *at its own start point* (so the hair follows the skull's
+//! curvature: forehead hair goes to the side and then back over the temple, behind the face),
+//! blended toward straight down by `droop * s^bend_exponent` along the hair (`s` from 0 after
+//! the root to 1 at the tip: the hair lies along the skull first and falls once it leaves it).
+//! Each vertex is then kept `scalp_clearance_m` above the scalp (signed distance to the tangent
+//! plane of the nearest scalp vertex, where the point lies over the scalp) and
+//! `collider_clearance_m` outside the optional collision spheres, segment lengths preserved, so
+//! the hair drapes over the head instead of flaring out from it.
 
 use glam::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 use crate::collider::CollisionSphere;
+use crate::kd_tree::{KdTree, KdVisitor};
 use crate::mesh::{positive, positive_f64};
 use crate::{GeomError, TriMesh};
 
@@ -30,10 +37,15 @@ pub struct GroomParams {
     pub length_jitter: f32,
     /// RNG seed of root sampling and length jitter.
     pub seed: u64,
-    /// Blend of the final direction from the comb direction (0) to straight down (1).
+    /// Blend of the tip segment's direction from the comb direction (0) to straight down (1).
     pub droop: f32,
-    /// Exponent of the bend profile (> 0; larger bends sooner after the root).
+    /// Exponent of the droop profile `droop * s^bend_exponent` along the hair (> 0; larger keeps
+    /// the hair on the comb direction longer before it falls).
     pub bend_exponent: f32,
+    /// Angle of the first segment above the scalp's tangent plane, radians (root lift).
+    pub root_lift_rad: f32,
+    /// Clearance kept above the scalp by non-root vertices, metres.
+    pub scalp_clearance_m: f32,
     /// X of the parting line on top of the head, metres (0 = centre parting).
     pub parting_x_m: f32,
     /// How strongly hair is combed back (-Z) relative to sideways away from the parting.
@@ -52,8 +64,10 @@ impl Default for GroomParams {
             length_m: 0.35,
             length_jitter: 0.12,
             seed: 0x6e61_6c75,
-            droop: 0.6,
-            bend_exponent: 5.0,
+            droop: 0.85,
+            bend_exponent: 1.5,
+            root_lift_rad: 0.35,
+            scalp_clearance_m: 0.005,
             parting_x_m: 0.015,
             comb_back: 1.2,
             candidate_factor: 6,
@@ -197,25 +211,115 @@ pub fn comb_direction(root: Vec3, normal: Vec3, params: &GroomParams) -> Vec3 {
         .unwrap_or_else(|| normal.any_orthonormal_vector())
 }
 
-/// Final (tip) direction: the comb direction blended toward straight down by `droop`.
-fn tip_direction(comb: Vec3, normal: Vec3, droop: f32) -> Vec3 {
-    let e = comb.lerp(-Vec3::Y, droop.clamp(0.0, 1.0));
-    // Keep a definite turn away from the normal so the bend plane is defined.
-    if e.normalize_or_zero().dot(normal) > 0.999 || e.length_squared() < 1e-12 {
-        comb
-    } else {
-        e.normalize()
+/// The scalp's vertices and normals with a k-d tree, for the clearance test.
+struct ScalpSurface<'a> {
+    scalp: &'a TriMesh,
+    tree: KdTree,
+    /// Largest distance from a point's foot on the nearest vertex's tangent plane to that vertex
+    /// for the plane to stand for the scalp there (about two vertex spacings), metres.
+    reach_m: f32,
+}
+
+impl<'a> ScalpSurface<'a> {
+    fn new(scalp: &'a TriMesh) -> Self {
+        // Mean edge length of the scalp triangles.
+        let edges: f32 = (0..scalp.triangle_count())
+            .map(|t| {
+                let [a, b, c] = scalp.triangle(t);
+                a.distance(b) + b.distance(c) + c.distance(a)
+            })
+            .sum();
+        let mean_edge = edges / (3 * scalp.triangle_count().max(1)) as f32;
+        Self {
+            scalp,
+            tree: KdTree::new(&scalp.positions),
+            reach_m: 2.0 * mean_edge,
+        }
+    }
+
+    /// Signed height of `q` above the nearest scalp vertex's tangent plane and that vertex's
+    /// normal, or `None` where `q` does not lie over the scalp (its foot on the plane is farther
+    /// than `reach_m` from the vertex: beyond the hairline).
+    fn height(&self, q: Vec3) -> Option<(f32, Vec3)> {
+        struct Nearest<'a> {
+            positions: &'a [Vec3],
+            q: Vec3,
+            d2: f32,
+            index: u32,
+        }
+        impl KdVisitor for Nearest<'_> {
+            fn radius(&self) -> f32 {
+                self.d2.sqrt()
+            }
+            fn visit(&mut self, i: u32) {
+                let d2 = self.positions[i as usize].distance_squared(self.q);
+                if d2 < self.d2 {
+                    (self.d2, self.index) = (d2, i);
+                }
+            }
+        }
+        let mut n = Nearest {
+            positions: &self.scalp.positions,
+            q,
+            d2: f32::INFINITY,
+            index: u32::MAX,
+        };
+        self.tree.search(q, &mut n);
+        if n.index == u32::MAX {
+            return None;
+        }
+        let v = self.scalp.positions[n.index as usize];
+        let normal = self.scalp.normals[n.index as usize];
+        let h = (q - v).dot(normal);
+        let foot = q - normal * h;
+        (foot.distance(v) <= self.reach_m).then_some((h, normal))
     }
 }
 
-/// Unit direction of segment `k` of `segments`: rotation from `normal` toward `tip_dir`.
-fn segment_direction(normal: Vec3, tip_dir: Vec3, k: usize, segments: usize, bend_exponent: f32) -> Vec3 {
-    let theta = normal.dot(tip_dir).clamp(-1.0, 1.0).acos();
-    let axis_in_plane =
-        (tip_dir - normal * normal.dot(tip_dir)).normalize_or(normal.any_orthonormal_vector());
-    let s = (k as f32 + 0.5) / segments as f32;
-    let a = theta * (1.0 - (1.0 - s).powf(bend_exponent));
-    normal * a.cos() + axis_in_plane * a.sin()
+/// Direction of a segment: the comb direction of a hair rooted at `root` in the tangent plane of
+/// `normal` (the scalp's normal under the segment's start, or the last one seen beyond the
+/// hairline), blended toward straight down by `w`.
+fn walk_direction(root: Vec3, normal: Vec3, params: &GroomParams, w: f32) -> Vec3 {
+    // The side of the parting is the root's, so a hair never turns back across it.
+    let comb = comb_direction(root, normal, params);
+    comb.lerp(-Vec3::Y, w.clamp(0.0, 1.0)).normalize_or(comb)
+}
+
+/// Moves the end `q` of a segment of length `seg_len` from `p` until it lies
+/// `scalp_clearance_m` above the scalp (where it is over the scalp) and `collider_clearance_m`
+/// outside every sphere, turning the segment about `p` (its length is kept).
+fn keep_clear(
+    p: Vec3,
+    mut q: Vec3,
+    seg_len: f32,
+    surface: &ScalpSurface<'_>,
+    colliders: &[CollisionSphere],
+    params: &GroomParams,
+    fallback: Vec3,
+) -> Vec3 {
+    for _ in 0..24 {
+        let mut push = Vec3::ZERO;
+        if let Some((h, n)) = surface.height(q) {
+            if h < params.scalp_clearance_m {
+                push = n * (params.scalp_clearance_m - h);
+            }
+        }
+        if push == Vec3::ZERO {
+            if let Some(s) = colliders.iter().find(|s| {
+                q.distance_squared(s.centre) < (s.radius_m + params.collider_clearance_m).powi(2)
+            }) {
+                let out = (q - s.centre).normalize_or(fallback);
+                push = s.centre + out * (s.radius_m + params.collider_clearance_m) - q;
+            }
+        }
+        if push == Vec3::ZERO {
+            break;
+        }
+        // The pushed point, back at segment length from p (a slight over-push converges in a
+        // few rounds on a convex surface).
+        q = p + (q + push * 1.2 - p).normalize_or(fallback) * seg_len;
+    }
+    q
 }
 
 /// Grows guides on `scalp` without collision (see [`grow_guides_with_colliders`]).
@@ -265,29 +369,29 @@ pub fn grow_guides_with_colliders(
         });
     }
     let segs = params.vertices_per_guide - 1;
+    let surface = ScalpSurface::new(scalp);
     let mut positions = Vec::with_capacity(params.guide_count * params.vertices_per_guide);
     let mut root_normals = Vec::with_capacity(params.guide_count);
     for root in &roots {
         let len = params.length_m * (1.0 + params.length_jitter * rng.gen_range(-1.0f32..=1.0));
         let seg_len = len / segs as f32;
-        let comb = comb_direction(root.position, root.normal, params);
-        let tip = tip_direction(comb, root.normal, params.droop);
         let mut p = root.position;
         positions.push(p);
+        // The surface normal the walk follows: the scalp's where the point lies over it, else
+        // the last one seen (beyond the hairline the hair no longer follows a surface).
+        let mut normal = root.normal;
         for k in 0..segs {
-            let d = segment_direction(root.normal, tip, k, segs, params.bend_exponent);
-            // Turn the segment away from any sphere it would enter, keeping its length.
-            let mut dir = d;
-            let mut q = p + dir * seg_len;
-            for _ in 0..24 {
-                let hit = colliders.iter().find(|s| {
-                    q.distance_squared(s.centre) < (s.radius_m + params.collider_clearance_m).powi(2)
-                });
-                let Some(s) = hit else { break };
-                let out = (q - s.centre).normalize_or(root.normal);
-                dir = (dir + out * 0.35).normalize_or(out);
-                q = p + dir * seg_len;
-            }
+            let d = if k == 0 {
+                let comb = comb_direction(root.position, normal, params);
+                (normal * params.root_lift_rad.sin() + comb * params.root_lift_rad.cos()).normalize()
+            } else {
+                if let Some((_, n)) = surface.height(p) {
+                    normal = n;
+                }
+                let s = k as f32 / (segs - 1).max(1) as f32;
+                walk_direction(root.position, normal, params, params.droop * s.powf(params.bend_exponent))
+            };
+            let q = keep_clear(p, p + d * seg_len, seg_len, &surface, colliders, params, root.normal);
             positions.push(q);
             p = q;
         }

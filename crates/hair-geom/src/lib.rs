@@ -7,18 +7,29 @@
 //! [`interpolate`] (3 smooth guides per render hair). [`gpu_layout`] holds the structs shared with
 //! `shaders/geom/`; [`gpu`] runs tessellation and interpolation on the device; [`scene`] builds
 //! the default scene in one call; [`mod@bench`] times the stage for `nalu bench geom`.
+//!
+//! Real grooms: [`formats`] reads TressFX `.tfx` guides and reads/writes Cem Yuksel's `.hair`;
+//! [`groom_transform`] brings assets of any scale and up axis into the head frame;
+//! [`root_triangulation`] gives scalp-less guides root normals and root triangles;
+//! [`groom_scene`] builds the scene geometry from any groom source; [`scale_bench`] sweeps the
+//! render-hair count for `nalu bench scale`.
 
 pub mod bench;
 pub mod collider;
 pub mod error;
+pub mod formats;
 pub mod gpu;
 pub mod gpu_layout;
+pub mod groom_scene;
+pub mod groom_transform;
 pub mod guides;
 pub mod head_model;
 pub mod interpolate;
 mod kd_tree;
 pub mod mesh;
 pub mod obj;
+pub mod root_triangulation;
+pub mod scale_bench;
 pub mod scalp_triangulation;
 pub mod scene;
 pub mod tessellate;

@@ -64,7 +64,7 @@ impl Default for FrameLighting {
             min_coverage: 0.08,
             root_darkening: 0.6,
             hair_ambient: Vec3::new(0.75, 0.55, 0.3),
-            skin_albedo: Vec3::new(0.8, 0.58, 0.47),
+            skin_albedo: Vec3::new(0.55, 0.38, 0.3),
             skin_specular: 0.15,
         }
     }

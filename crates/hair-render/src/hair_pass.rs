@@ -29,6 +29,27 @@ pub struct HairVariant {
     pub shading: ShadingMode,
     /// Table axes.
     pub lut_variant: LutVariant,
+    /// Lobes evaluated: [`LOBE_R`] | [`LOBE_TT`] | [`LOBE_TRT`] (hair.frag's `LOBES`). A lobe
+    /// with strength 0 is left out (see [`lobe_mask`]) and costs nothing per pixel.
+    pub lobes: u32,
+}
+
+/// Lobe-mask bit of the R (surface reflection) lobe.
+pub const LOBE_R: u32 = 1;
+/// Lobe-mask bit of the TT (transmission) lobe.
+pub const LOBE_TT: u32 = 2;
+/// Lobe-mask bit of the TRT (internal reflection) lobe.
+pub const LOBE_TRT: u32 = 4;
+/// Every lobe: the unmasked shader.
+pub const ALL_LOBES: u32 = LOBE_R | LOBE_TT | LOBE_TRT;
+
+/// The mask of the lobes whose strength (R, TT, TRT) is not zero.
+pub fn lobe_mask(strength: [f64; 3]) -> u32 {
+    [LOBE_R, LOBE_TT, LOBE_TRT]
+        .into_iter()
+        .zip(strength)
+        .filter(|&(_, s)| s != 0.0)
+        .fold(0, |mask, (bit, _)| mask | bit)
 }
 
 /// Binding of the frame uniform block (`frame_common.glsl`).
@@ -166,6 +187,7 @@ impl HairPass {
                         LutVariant::Angle => 1,
                     },
                 ),
+                (3, variant.lobes & ALL_LOBES),
             ];
             let bindings = hair_bindings();
             let p = GraphicsPipeline::new(
@@ -235,6 +257,16 @@ mod tests {
         let vs: Vec<_> = all.iter().copied().filter(|b| b.binding == 0).collect();
         vk_core::reflect::check_bindings(crate::shaders::HAIR_VERT, &vs).unwrap();
         vk_core::reflect::check_bindings(crate::shaders::HAIR_FRAG, &all).unwrap();
+    }
+
+    #[test]
+    fn lobe_mask_leaves_out_exactly_the_zero_strengths() {
+        assert_eq!(lobe_mask([1.0, 1.0, 1.0]), ALL_LOBES);
+        assert_eq!(lobe_mask([0.0, 0.5, 2.0]), LOBE_TT | LOBE_TRT);
+        assert_eq!(lobe_mask([0.3, 0.0, 0.0]), LOBE_R);
+        assert_eq!(lobe_mask([0.0, 0.0, 0.0]), 0);
+        // A negative strength is not zero: the lobe is still evaluated.
+        assert_eq!(lobe_mask([-1.0, 0.0, 1.0]), LOBE_R | LOBE_TRT);
     }
 
     #[test]

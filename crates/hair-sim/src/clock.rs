@@ -31,6 +31,11 @@ pub struct StepCoefficients {
     pub velocity_scale: f64,
     /// Multiplies acceleration in the Verlet update, s^2: h (h + h_prev) / 2 (h^2 at constant h).
     pub accel_scale_s2: f64,
+    /// Multiplies the velocity relative to the head-carried rest pose: exp(-shape_damping h)
+    /// (1 on a teleport step).
+    pub shape_velocity_scale: f64,
+    /// h_prev / h: rescales a displacement over this step to the previous step's length.
+    pub prev_over_this_step: f64,
     /// XPBD compliance divided by h^2.
     pub xpbd_alpha_tilde: f64,
     /// Largest displacement per step the velocity clamp allows, m.
@@ -132,6 +137,8 @@ impl FrameClock {
                 inv_prev_step_per_s: 1.0 / self.prev_step_s,
                 velocity_scale: 1.0,
                 accel_scale_s2: 0.0,
+                shape_velocity_scale: 1.0,
+                prev_over_this_step: 1.0,
                 xpbd_alpha_tilde: 0.0,
                 max_step_displacement_m: 0.0,
                 gust: GustPhase::at(self.time_s(), params.wind.gust_frequency_hz),
@@ -241,6 +248,8 @@ impl FrameClock {
             inv_prev_step_per_s: 1.0 / h_prev,
             velocity_scale,
             accel_scale_s2,
+            shape_velocity_scale: (-params.shape_damping_per_s * h).exp(),
+            prev_over_this_step: h_prev / h,
             xpbd_alpha_tilde: params.compliance_m_per_n / (h * h),
             max_step_displacement_m: params.max_speed_mps * h,
             gust: GustPhase::at(time_end_s, params.wind.gust_frequency_hz),

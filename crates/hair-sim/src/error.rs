@@ -40,15 +40,17 @@ pub enum SimError {
         /// The documented range it violates.
         reason: &'static str,
     },
-    /// A collider has a non-finite centre or a non-positive radius.
-    #[error("collider {index} is invalid: centre {centre_m:?}, radius {radius_m} m")]
+    /// A collider has a non-finite centre or rotation, or a non-positive radius.
+    #[error("collider {index} is invalid: centre {centre_m:?}, radii {radii_m:?} m (smallest {radius_m} m)")]
     BadCollider {
         /// Index in the collider list.
         index: usize,
         /// Centre in head space, metres.
         centre_m: [f64; 3],
-        /// Radius in metres.
+        /// Smallest radius in metres.
         radius_m: f64,
+        /// All three radii in metres (equal for a sphere).
+        radii_m: [f64; 3],
     },
     /// A head pose holds a non-finite or zero-length rotation or translation.
     #[error(

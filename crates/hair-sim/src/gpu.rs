@@ -5,11 +5,12 @@
 //!
 //! Buffers (see [`crate::layout`] for the element layouts), all named `hair-sim ...`:
 //! positions and previous positions (vec4 per vertex, guide-major, world space m), rest lengths,
-//! root rest data, colliders, the Gauss-Seidel/XPBD multiplier scratch, and a ring of
+//! root rest data, rest positions (the shape targets), colliders, the Gauss-Seidel/XPBD multiplier scratch, and a ring of
 //! [`STEP_BUFFER_SLOTS`] host-visible step buffers of [`SimGpu::step_capacity`] `SimStep`s each.
 
 use std::sync::Arc;
 
+use bytemuck::Zeroable;
 use glam::DVec3;
 use vk_core::access::{self, AccessType};
 use vk_core::pipeline::{Bound, ComputePipeline};
@@ -17,7 +18,7 @@ use vk_core::{vk, Buffer, Context, MemoryLocation};
 
 use crate::simulator::check_state;
 use crate::{
-    gpu_colliders, Collider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimParams, SimPush,
+    gpu_colliders, EllipsoidCollider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimParams, SimPush,
     SimStepUniforms, Simulator64, StrandSet, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 
@@ -35,13 +36,14 @@ pub struct SimGpu {
     ctx: Arc<Context>,
     strands: StrandSet,
     params: SimParams,
-    colliders: Vec<Collider>,
+    colliders: Vec<EllipsoidCollider>,
     clock: FrameClock,
     pipeline: ComputePipeline,
     positions: Buffer,
     prev_positions: Buffer,
     rest_lengths: Buffer,
     roots: Buffer,
+    rest_positions: Buffer,
     collider_buffer: Buffer,
     xpbd_lambda: Buffer,
     steps: Vec<Buffer>,
@@ -63,16 +65,18 @@ impl SimGpu {
     }
 
     /// Uploads the rest data and the rest shape carried by the head at `pose` (zero velocity),
-    /// and builds the pipeline. Validates like [`crate::Simulator64::new`]. Submits and waits.
-    pub fn new(
+    /// and builds the pipeline. Validates like [`crate::Simulator64::new`]; `colliders` are
+    /// spheres ([`crate::Collider`]) or [`EllipsoidCollider`]s in head space. Submits and waits.
+    pub fn new<C: Into<EllipsoidCollider> + Copy>(
         ctx: &Arc<Context>,
         strands: &StrandSet,
         params: &SimParams,
-        colliders: &[Collider],
+        colliders: &[C],
         pose: HeadPose,
     ) -> Result<Self, SimError> {
         params.validate()?;
-        Collider::validate_all(colliders)?;
+        let colliders: Vec<EllipsoidCollider> = colliders.iter().map(|c| (*c).into()).collect();
+        EllipsoidCollider::validate_all(&colliders)?;
         let pose = pose.validated()?;
         let strand_count = to_u32("strand_count", strands.strand_count())?;
         let vertices_per_strand = to_u32("vertices_per_strand", strands.vertices_per_strand())?;
@@ -95,12 +99,16 @@ impl SimGpu {
         let rest_lengths =
             Buffer::from_slice(ctx, "hair-sim rest lengths", storage, &strands.gpu_rest_lengths())?;
         let roots = Buffer::from_slice(ctx, "hair-sim root rest", storage, &strands.gpu_root_rest())?;
-        let mut packed = gpu_colliders(colliders);
+        let rest_positions = Buffer::from_slice(
+            ctx,
+            "hair-sim rest positions",
+            storage,
+            &strands.gpu_rest_positions(),
+        )?;
+        let mut packed = gpu_colliders(&colliders);
         if packed.is_empty() {
             // A zero-sized descriptor range is invalid; collider_count 0 keeps this unread.
-            packed.push(GpuCollider {
-                centre_radius: [0.0; 4],
-            });
+            packed.push(GpuCollider::zeroed());
         }
         let collider_buffer = Buffer::from_slice(ctx, "hair-sim colliders", storage, &packed)?;
         let xpbd_lambda = Buffer::new(
@@ -134,13 +142,14 @@ impl SimGpu {
             ctx: Arc::clone(ctx),
             strands: strands.clone(),
             params: *params,
-            colliders: colliders.to_vec(),
+            colliders,
             clock: FrameClock::new(pose, params),
             pipeline,
             positions,
             prev_positions,
             rest_lengths,
             roots,
+            rest_positions,
             collider_buffer,
             xpbd_lambda,
             steps,
@@ -207,7 +216,7 @@ impl SimGpu {
     ///   tessellation) before this frame. Any other earlier access to these buffers (transfer,
     ///   vertex or fragment reads) needs the caller's barrier to `ComputeShaderWrite`;
     /// - every dispatch: positions, previous positions, lambda scratch `ComputeShaderWrite`
-    ///   (read-modify-write); rest lengths, roots, colliders, the step slot
+    ///   (read-modify-write); rest lengths, roots, colliders, the step slot, rest positions
     ///   `ComputeShaderReadOther`;
     /// - between consecutive dispatches: `ComputeShaderWrite -> ComputeShaderWrite` on the three
     ///   state buffers;
@@ -261,6 +270,7 @@ impl SimGpu {
             Bound::Buffer(self.collider_buffer.raw()),
             Bound::Buffer(self.xpbd_lambda.raw()),
             Bound::Buffer(self.steps[slot].raw()),
+            Bound::Buffer(self.rest_positions.raw()),
         ];
         let groups = self.group_count();
         self.ctx.cmd_begin_label(cmd, "hair-sim frame");
@@ -334,7 +344,7 @@ impl SimGpu {
     }
 
     /// Colliders in head space.
-    pub fn colliders(&self) -> &[Collider] {
+    pub fn colliders(&self) -> &[EllipsoidCollider] {
         &self.colliders
     }
 }

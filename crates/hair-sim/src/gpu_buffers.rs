@@ -2,12 +2,20 @@
 
 use glam::DVec3;
 
-use crate::{Collider, GpuCollider, GpuRootRest, HeadPose, Simulator64, StrandSet};
+use crate::{EllipsoidCollider, GpuCollider, GpuRootRest, HeadPose, Simulator64, StrandSet};
 
 impl StrandSet {
     /// Binding 2: rest length to the previous vertex, m, per vertex (0 at roots).
     pub fn gpu_rest_lengths(&self) -> Vec<f32> {
         self.rest_lengths_m().iter().map(|&l| l as f32).collect()
+    }
+
+    /// Binding 7: rest position in head space, m, per vertex (w 0): the global shape targets.
+    pub fn gpu_rest_positions(&self) -> Vec<[f32; 4]> {
+        self.rest_positions_head_m()
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0])
+            .collect()
     }
 
     /// Binding 3: root rest position and direction in head space, per strand.
@@ -56,17 +64,18 @@ impl StrandSet {
     }
 }
 
-/// Binding 4: colliders as (centre xyz in head space, radius), m.
-pub fn gpu_colliders(colliders: &[Collider]) -> Vec<GpuCollider> {
+/// Binding 4: colliders as head-space centre (m) and scaled axes (1/m, with the radius in w).
+pub fn gpu_colliders(colliders: &[EllipsoidCollider]) -> Vec<GpuCollider> {
     colliders
         .iter()
-        .map(|c| GpuCollider {
-            centre_radius: [
-                c.centre_head_m.x as f32,
-                c.centre_head_m.y as f32,
-                c.centre_head_m.z as f32,
-                c.radius_m as f32,
-            ],
+        .map(|c| {
+            let w = c.scaled_axes_head();
+            let r = c.radii_m.to_array();
+            let p = c.centre_head_m;
+            GpuCollider {
+                centre_head: [p.x as f32, p.y as f32, p.z as f32, 0.0],
+                scaled_axes: [0, 1, 2].map(|k| [w[k].x as f32, w[k].y as f32, w[k].z as f32, r[k] as f32]),
+            }
         })
         .collect()
 }

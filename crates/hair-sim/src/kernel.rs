@@ -2,25 +2,75 @@
 //! of this function: one GPU invocation per strand, sequential along the strand.
 //!
 //! Order within a step: pin the root to the head-transformed rest root; move the free vertices and
-//! their previous positions by the head-motion transfer; Verlet with damping, gravity and wind
-//! drag; distance constraints root to tip; collision with friction; linear velocity clamp.
+//! their previous positions by the head-motion transfer; Verlet with damping, gravity, wind drag
+//! and the global shape force; distance constraints root to tip; collision with friction; linear
+//! velocity clamp.
+//!
+//! Global shape force (TressFX-style global shape constraint, written as a force): every free
+//! vertex `i` of `V` is pulled toward its rest position carried by the head at the step end,
+//! `t_i = head_end * rest_i`, with acceleration `k_i (t_i - x_i)`, where the stiffness per unit
+//! mass `k_i` (1/s^2) runs linearly from `shape_stiffness_root_per_s2` at the root to
+//! `shape_stiffness_tip_per_s2` at the tip (`u = i / (V - 1)`). It enters the same Verlet update
+//! as gravity, so its effect does not depend on the step: a lone vertex sags `g / k` under
+//! gravity and swings at `sqrt(k)` rad/s for any `h` (a per-step blend `x += s (t - x)` as in
+//! TressFX would act as a stiffness `s / h^2` and sag `g h^2 / s`).
+//!
+//! Local shape (bending) force: the potential `E = k_b / 2 sum_j |e_j|^2` over the interior
+//! vertices, `e_j = x_{j+1} - 2 x_j + x_{j-1} - c_j`, pulls each discrete curvature toward the rest
+//! curvature `c_j` carried by the head; vertex `i` feels `-k_b (e_{i-1} - 2 e_i + e_{i+1})`. For
+//! straight rest segments it is exact bending stiffness (a straight strand swinging rigidly about
+//! its root feels nothing); rest curvature is held in the head frame rather than the parent
+//! segment's (a linearised TressFX local shape constraint), which keeps the force conservative
+//! (T11 counts its energy) and linear. It is what keeps an upright, compressed chain (a crown
+//! strand under gravity) from buckling into a zigzag, which per-vertex global springs cannot do:
+//! the zigzag's geometric softening at the root, about 4 P / L for a load P, far exceeds them.
 
 use glam::DVec3;
 
 use crate::strands::DEGENERATE_LENGTH_M;
 use crate::wind::air_velocity;
-use crate::{SimParams, SolverKind, StepCoefficients, StrandSet};
+use crate::{EllipsoidCollider, HeadPose, SimParams, SolverKind, StepCoefficients, StrandSet};
 
 /// Passes over the collider list per vertex and step.
 pub const COLLISION_PASSES: usize = 2;
 
-/// A collider sphere placed in world space for one step.
+/// A collider placed in world space for one step: its centre and its three scaled axes
+/// `w_k = R e_k / r_k` (see [`crate::collider`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WorldSphere {
+pub struct WorldCollider {
     /// Centre in world space, m.
     pub centre_m: DVec3,
-    /// Radius plus collision margin, m.
-    pub contact_radius_m: f64,
+    /// Scaled axes in world space, 1/m.
+    pub scaled_axes_per_m: [DVec3; 3],
+}
+
+impl WorldCollider {
+    /// `collider` carried by the head at `pose`.
+    pub fn place(collider: &EllipsoidCollider, pose: &HeadPose) -> Self {
+        let w = collider.scaled_axes_head();
+        Self {
+            centre_m: pose.transform_point(collider.centre_head_m),
+            scaled_axes_per_m: w.map(|a| pose.transform_vector(a)),
+        }
+    }
+}
+
+/// Global shape stiffness of vertex `i` of `vcount` (1/s^2): linear from the root value to the
+/// tip value (the GLSL computes the same expression).
+pub fn shape_stiffness_per_s2(params: &SimParams, i: usize, vcount: usize) -> f64 {
+    let u = i as f64 / (vcount.max(2) - 1) as f64;
+    params.shape_stiffness_root_per_s2
+        + (params.shape_stiffness_tip_per_s2 - params.shape_stiffness_root_per_s2) * u
+}
+
+/// Bending error `e_j = x_{j+1} - 2 x_j + x_{j-1} - head_end * (r_{j+1} - 2 r_j + r_{j-1})` of
+/// interior vertex `j` (zero for `j = 0`, `j >= V - 1`, or no bending stiffness).
+pub fn bend_error(j: usize, x: &[DVec3], rest_head_m: &[DVec3], params: &SimParams, step: &StepCoefficients) -> DVec3 {
+    if j == 0 || j + 1 >= x.len() || params.bend_stiffness_per_s2 <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let rest_curvature = rest_head_m[j + 1] - rest_head_m[j] * 2.0 + rest_head_m[j - 1];
+    x[j + 1] - x[j] * 2.0 + x[j - 1] - step.head_end.transform_vector(rest_curvature)
 }
 
 /// The mutable state of one strand: its V positions, V previous positions and V XPBD multipliers.
@@ -39,7 +89,7 @@ pub fn step_strand(
     rest: &StrandSet,
     params: &SimParams,
     step: &StepCoefficients,
-    spheres: &[WorldSphere],
+    colliders: &[WorldCollider],
     state: StrandState<'_>,
 ) {
     let StrandState {
@@ -67,17 +117,46 @@ pub fn step_strand(
     prev[0] = pos[0];
     pos[0] = root_world;
 
-    let air = air_velocity(&params.wind, strand as u32, step.gust);
+    // Transfer first: the bending force of vertex i reads the transferred i + 1 and i + 2.
     for i in 1..vcount {
-        let x = step.transfer.transform_point3(pos[i]);
-        let p = step.transfer.transform_point3(prev[i]);
-        let disp = x - p;
+        pos[i] = step.transfer.transform_point3(pos[i]);
+        prev[i] = step.transfer.transform_point3(prev[i]);
+    }
+    let air = air_velocity(&params.wind, strand as u32, step.gust);
+    let rest_pos = &rest.rest_positions_head_m()[base..base + vcount];
+    // Sliding window of bending errors e_{i-1}, e_i (e_0 = 0): pos[i] is overwritten at the end
+    // of iteration i, after e_{i+1} (which reads x_i, x_{i+1}, x_{i+2}) has been taken.
+    let mut e_prev = DVec3::ZERO;
+    let mut e_cur = bend_error(1, pos, rest_pos, params, step);
+    for i in 1..vcount {
+        let e_next = bend_error(i + 1, pos, rest_pos, params, step);
+        let x = pos[i];
+        let p = prev[i];
+        let mut disp = x - p;
+        if step.shape_velocity_scale < 1.0 {
+            // Shape damping: the velocity relative to the head-carried rest point decays by
+            // exp(-shape_damping h). The rest point's displacement over this step (in the
+            // transferred frame), rescaled to the previous step's length like `disp`.
+            let rest_disp = (step.head_end.transform_point(rest_pos[i])
+                - step.transfer.transform_point3(step.head_start.transform_point(rest_pos[i])))
+                * step.prev_over_this_step;
+            disp = rest_disp + (disp - rest_disp) * step.shape_velocity_scale;
+        }
         let mut accel = params.gravity_mps2;
         if params.wind.drag_per_s > 0.0 {
             accel += (air - disp * step.inv_prev_step_per_s) * params.wind.drag_per_s;
         }
+        let k = shape_stiffness_per_s2(params, i, vcount);
+        if k > 0.0 {
+            accel += (step.head_end.transform_point(rest_pos[i]) - x) * k;
+        }
+        if params.bend_stiffness_per_s2 > 0.0 {
+            accel -= (e_prev - e_cur * 2.0 + e_next) * params.bend_stiffness_per_s2;
+        }
         pos[i] = x + disp * step.velocity_scale + accel * step.accel_scale_s2;
         prev[i] = x;
+        e_prev = e_cur;
+        e_cur = e_next;
     }
 
     let rest_len = &rest.rest_lengths_m()[base..base + vcount];
@@ -130,11 +209,11 @@ pub fn step_strand(
     }
 
     for i in 1..vcount {
-        // A push out of one sphere can land inside an overlapping one; a second pass settles
-        // the common two-sphere case.
+        // A push out of one collider can land inside an overlapping one, and the first-order
+        // push out of an ellipsoid is not exact far inside it; a second pass settles both.
         for _ in 0..COLLISION_PASSES {
-            for sphere in spheres {
-                collide(i, pos, prev, sphere, root_world, fallback_dir, params, step);
+            for collider in colliders {
+                collide(i, pos, prev, collider, root_world, fallback_dir, params, step);
             }
         }
     }
@@ -149,40 +228,52 @@ pub fn step_strand(
     }
 }
 
-/// Pushes vertex `i` out of one sphere along the normal, removes its approaching normal velocity
-/// relative to the moving surface and applies friction to its tangential displacement.
+/// Pushes vertex `i` out of one collider (to the margin along the first-order contact normal),
+/// removes its approaching normal velocity relative to the moving surface and applies friction to
+/// its tangential displacement.
 #[allow(clippy::too_many_arguments)]
 fn collide(
     i: usize,
     pos: &mut [DVec3],
     prev: &mut [DVec3],
-    sphere: &WorldSphere,
+    collider: &WorldCollider,
     root_world: DVec3,
     fallback_dir: DVec3,
     params: &SimParams,
     step: &StepCoefficients,
 ) {
-    let r = sphere.contact_radius_m;
-    let d = pos[i] - sphere.centre_m;
-    let dist = d.length();
-    if dist >= r {
-        return;
-    }
-    let n = if dist > DEGENERATE_LENGTH_M {
-        d / dist
+    let m = params.collision_margin_m;
+    let [w0, w1, w2] = collider.scaled_axes_per_m;
+    let d = pos[i] - collider.centre_m;
+    let u = DVec3::new(w0.dot(d), w1.dot(d), w2.dot(d));
+    let g = u.length();
+    // g times the gradient of g.
+    let grad = w0 * u.x + w1 * u.y + w2 * u.z;
+    let grad_len = grad.length();
+    let (n, depth, pushed);
+    if d.length() > DEGENERATE_LENGTH_M && grad_len > 0.0 {
+        // First-order distance to the surface, (g - 1) / |grad g|.
+        let dist = (g - 1.0) * g / grad_len;
+        if dist >= m {
+            return;
+        }
+        n = grad / grad_len;
+        depth = m - dist;
+        pushed = pos[i] + n * depth;
     } else {
-        let to_root = root_world - sphere.centre_m;
+        // At the centre: leave toward the root (or along the rest direction), to the surface
+        // point on that ray (at 1 / |u(n)|) plus the margin.
+        let to_root = root_world - collider.centre_m;
         let l = to_root.length();
-        if l > DEGENERATE_LENGTH_M {
+        n = if l > DEGENERATE_LENGTH_M {
             to_root / l
         } else {
             fallback_dir
-        }
-    };
-    let depth = r - dist;
-    let pushed = sphere.centre_m + n * r;
-    // Displacement of the collider surface at this point over the step, in the previous
-    // positions' frame (zero for a still head or full head-motion transfer).
+        };
+        let un = DVec3::new(w0.dot(n), w1.dot(n), w2.dot(n)).length();
+        depth = 1.0 / un + m;
+        pushed = collider.centre_m + n * depth;
+    }
     let surface_disp = pushed - step.collider_prev_from_end.transform_point3(pushed);
     let approach_n = (pos[i] - prev[i] - surface_disp).dot(n);
     let rel = pushed - prev[i] - surface_disp;
@@ -263,10 +354,7 @@ mod tests {
             ..SimParams::default()
         };
         let step = one_step(params);
-        let sphere = WorldSphere {
-            centre_m: DVec3::ZERO,
-            contact_radius_m: 1.0,
-        };
+        let sphere = WorldCollider::place(&EllipsoidCollider::sphere(DVec3::ZERO, 1.0), &HeadPose::IDENTITY);
         let mut pos = [DVec3::new(-1.0, 0.0, 0.0), DVec3::new(0.9995, 0.001, 0.0)];
         let mut prev = [pos[0], DVec3::new(1.0, 0.0, 0.0)];
         let root = pos[0];
@@ -290,6 +378,160 @@ mod tests {
         );
         assert!(v.dot(n).abs() < 1e-15);
         assert!((v - n * v.dot(n)).length() > 0.5e-3);
+    }
+
+    #[test]
+    fn ellipsoid_contact_pushes_along_the_normal_to_the_margin() {
+        // A rotated ellipsoid (radii 0.07, 0.10, 0.09 m) carried by a rotated, translated head.
+        // A vertex 3 mm inside the end of its second axis, at rest: it must leave along that
+        // axis to radius + margin (the gradient there is the axis itself), with no velocity.
+        let params = SimParams {
+            gravity_mps2: DVec3::ZERO,
+            damping_per_s: 0.0,
+            friction: 0.0,
+            ..SimParams::default()
+        };
+        let step = one_step(params);
+        let e = EllipsoidCollider {
+            centre_head_m: DVec3::new(0.01, 0.02, -0.03),
+            rotation_head: glam::DQuat::from_rotation_x(0.4) * glam::DQuat::from_rotation_z(-0.3),
+            radii_m: DVec3::new(0.07, 0.1, 0.09),
+        };
+        let pose = HeadPose::new(glam::DQuat::from_rotation_y(0.7), DVec3::new(0.2, -0.1, 0.05));
+        let c = WorldCollider::place(&e, &pose);
+        let axis = pose.transform_vector(glam::DMat3::from_quat(e.rotation_head).y_axis);
+        let centre = pose.transform_point(e.centre_head_m);
+        let inside = centre + axis * 0.097;
+        let mut pos = [centre + axis * 0.5, inside];
+        let mut prev = pos;
+        let root = pos[0];
+        collide(1, &mut pos, &mut prev, &c, root, axis, &params, &step);
+        let expect = centre + axis * (0.1 + params.collision_margin_m);
+        println!(
+            "ellipsoid push: {:?} expected {:?} (error {:e} m), exact distance after {:e} m",
+            pos[1],
+            expect,
+            (pos[1] - expect).length(),
+            e.signed_distance_m(pose.inverse().transform_point(pos[1]))
+        );
+        assert!((pos[1] - expect).length() < 1e-12);
+        assert!((pos[1] - prev[1]).length() < 1e-12);
+        // Off-axis, the first-order push lands within second order of the offset surface: a
+        // vertex 2 mm inside near the ellipsoid's shoulder ends within 0.1 mm of the margin.
+        let dir = pose.transform_vector(
+            glam::DMat3::from_quat(e.rotation_head) * DVec3::new(0.5, 0.6, -0.4).normalize(),
+        );
+        let surface_t = 1.0
+            / DVec3::new(
+                c.scaled_axes_per_m[0].dot(dir),
+                c.scaled_axes_per_m[1].dot(dir),
+                c.scaled_axes_per_m[2].dot(dir),
+            )
+            .length();
+        let start = centre + dir * (surface_t - 0.002);
+        let before = e.signed_distance_m(pose.inverse().transform_point(start));
+        let mut pos = [centre + dir * 0.5, start];
+        let mut prev = pos;
+        let root = pos[0];
+        for _ in 0..COLLISION_PASSES {
+            collide(1, &mut pos, &mut prev, &c, root, dir, &params, &step);
+        }
+        let after = e.signed_distance_m(pose.inverse().transform_point(pos[1]));
+        println!(
+            "off-axis: exact distance {:.4} mm before, {:.4} mm after two passes (margin {} mm)",
+            before * 1e3,
+            after * 1e3,
+            params.collision_margin_m * 1e3
+        );
+        assert!(before < -0.0015);
+        assert!((after - params.collision_margin_m).abs() < 1e-4);
+    }
+
+    #[test]
+    fn shape_force_sag_is_the_closed_form_at_any_step() {
+        // A rigid two-vertex pendulum of length L, rest pose horizontal, with shape stiffness k
+        // at the free vertex and gravity g: in equilibrium the tangential force vanishes,
+        // g cos(theta) = k L sin(theta), so it hangs at theta = atan(g / (k L)) below the rest
+        // pose, whatever the internal step.
+        let (l, k, g): (f64, f64, f64) = (0.1, 300.0, 9.81);
+        let expect = (g / (k * l)).atan();
+        let rest = StrandSet::from_positions(&[[0.0, 0.0, 0.0], [l, 0.0, 0.0]], 2).unwrap();
+        for substeps in [1, 4, 16] {
+            let params = SimParams {
+                substeps,
+                damping_per_s: 8.0,
+                shape_stiffness_root_per_s2: k,
+                shape_stiffness_tip_per_s2: k,
+                ..SimParams::default()
+            };
+            let mut clock = FrameClock::new(HeadPose::IDENTITY, &params);
+            let (mut pos, mut prev, mut lambda) = ([DVec3::ZERO, DVec3::X * l], [DVec3::ZERO, DVec3::X * l], [0.0; 2]);
+            for _ in 0..600 {
+                for step in clock.plan_frame(1.0 / 60.0, HeadPose::IDENTITY, &params).steps {
+                    step_strand(
+                        0,
+                        &rest,
+                        &params,
+                        &step,
+                        &[],
+                        StrandState {
+                            positions: &mut pos,
+                            previous: &mut prev,
+                            lambda: &mut lambda,
+                        },
+                    );
+                }
+            }
+            let theta = (-pos[1].y).atan2(pos[1].x);
+            println!(
+                "{substeps} substeps: sag angle {theta:.9} rad, closed form {expect:.9} rad (error {:.2e})",
+                theta - expect
+            );
+            assert!((theta - expect).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn shape_force_enters_verlet_like_gravity() {
+        // One step of a free vertex displaced 1 cm from its rest target (no gravity, no
+        // damping): the prediction moves it by k (t - x) h^2, then DFTL restores the length.
+        let (k, l) = (500.0, 1.0);
+        let params = SimParams {
+            gravity_mps2: DVec3::ZERO,
+            damping_per_s: 0.0,
+            shape_stiffness_root_per_s2: k,
+            shape_stiffness_tip_per_s2: k,
+            ..SimParams::default()
+        };
+        let step = one_step(params);
+        let h = params.internal_step_s();
+        let rest = StrandSet::from_positions(&[[0.0, 0.0, 0.0], [l, 0.0, 0.0]], 2).unwrap();
+        let x = DVec3::new(l, 0.01, 0.0);
+        let (mut pos, mut prev, mut lambda) = ([DVec3::ZERO, x], [DVec3::ZERO, x], [0.0; 2]);
+        step_strand(
+            0,
+            &rest,
+            &params,
+            &step,
+            &[],
+            StrandState {
+                positions: &mut pos,
+                previous: &mut prev,
+                lambda: &mut lambda,
+            },
+        );
+        let predicted = x + (DVec3::X * l - x) * (k * h * h);
+        let expect = predicted.normalize() * l;
+        println!("shape step: {:?} expected {:?}", pos[1], expect);
+        assert!((pos[1] - expect).length() < 1e-15);
+        // The stiffness runs linearly from root to tip.
+        let p = SimParams {
+            shape_stiffness_root_per_s2: 100.0,
+            shape_stiffness_tip_per_s2: 10.0,
+            ..SimParams::default()
+        };
+        assert_eq!(shape_stiffness_per_s2(&p, 6, 7), 10.0);
+        assert_eq!(shape_stiffness_per_s2(&p, 2, 7), 70.0);
     }
 
     #[test]

@@ -9,9 +9,10 @@
 //! | 1 | SSBO rw | `prev_positions.data[]`: vec4 (xyz m, w 0) | `[f32; 4]` |
 //! | 2 | SSBO r | `rest_lengths.data[]`: float (m, to the previous vertex; 0 at roots) | `f32` |
 //! | 3 | SSBO r | `roots.data[]`: `RootRest` (one per strand) | [`GpuRootRest`] |
-//! | 4 | SSBO r | `colliders.data[]`: vec4 (xyz centre in head space m, w radius m) | [`GpuCollider`] |
+//! | 4 | SSBO r | `colliders.data[]`: `Collider` (head-space centre and scaled axes) | [`GpuCollider`] |
 //! | 5 | SSBO rw | `xpbd_lambda.data[]`: float (scratch per vertex; Gauss-Seidel/XPBD) | `f32` |
 //! | 6 | SSBO r | `steps.data[]`: `SimStep` (one per internal step of the frame) | [`SimStepUniforms`] |
+//! | 7 | SSBO r | `rest_positions.data[]`: vec4 (xyz rest position in head space m, w 0) | `[f32; 4]` |
 //! | push | 4 bytes | `SimPush { uint step_index; }` | [`SimPush`] |
 //!
 //! Vertex `v` of strand `s` is element `s * vertices_per_strand + v` (guide-major). One
@@ -70,6 +71,11 @@ pub const SIM_BINDINGS: &[BindingDesc] = &[
         kind: DescriptorKind::StorageBuffer,
         name: "steps",
     },
+    BindingDesc {
+        binding: 7,
+        kind: DescriptorKind::StorageBuffer,
+        name: "rest_positions",
+    },
 ];
 
 /// Workgroups needed for `count` invocations in groups of `group_size`, rounded up (228 strands in
@@ -102,16 +108,21 @@ pub struct GpuRootRest {
     pub direction_head: [f32; 4],
 }
 
-/// One collider sphere, binding 4. GLSL: `vec4` (16 bytes).
+/// One ellipsoid collider, binding 4. GLSL: `struct Collider { vec4 centre_head; vec4
+/// scaled_axes[3]; };` (64 bytes, array stride 16). `scaled_axes[k].xyz` is the ellipsoid's k-th
+/// axis in head space divided by its k-th radius (1/m), `w` that radius (m, informative); see
+/// [`crate::collider`].
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuCollider {
-    /// xyz: centre in head space, m; w: radius, m.
-    pub centre_radius: [f32; 4],
+    /// xyz: centre in head space, m; w: 0.
+    pub centre_head: [f32; 4],
+    /// Scaled axes (xyz, 1/m) and radii (w, m).
+    pub scaled_axes: [[f32; 4]; 3],
 }
 
 /// One internal step's data: an element of binding 6 (`struct SimStep` in a std430
-/// `readonly buffer Steps { SimStep data[]; } steps`), 368 bytes, which is also the std430 array
+/// `readonly buffer Steps { SimStep data[]; } steps`), 384 bytes, which is also the std430 array
 /// stride (a multiple of the struct's 16-byte alignment). The name predates the move from a
 /// uniform block to a storage buffer; every member sits at an offset std140 would give too.
 ///
@@ -140,7 +151,12 @@ pub struct GpuCollider {
 /// float xpbd_alpha_tilde;        // 348
 /// float ftl_velocity_correction; // 352
 /// float max_step_displacement_m; // 356
-/// vec2  pad;                     // 360
+/// float shape_stiffness_root_per_s2; // 360
+/// float shape_stiffness_tip_per_s2;  // 364
+/// float bend_stiffness_per_s2;       // 368
+/// float shape_velocity_scale;        // 372 exp(-shape_damping h)
+/// float prev_over_this_step;         // 376 h_prev / h
+/// float pad;                         // 380
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -193,8 +209,18 @@ pub struct SimStepUniforms {
     pub ftl_velocity_correction: f32,
     /// Velocity clamp as a displacement per step, m.
     pub max_step_displacement_m: f32,
-    /// Padding to a 16-byte multiple.
-    pub pad: [f32; 2],
+    /// Global shape stiffness at the root, 1/s^2.
+    pub shape_stiffness_root_per_s2: f32,
+    /// Global shape stiffness at the tip, 1/s^2.
+    pub shape_stiffness_tip_per_s2: f32,
+    /// Bending stiffness, 1/s^2.
+    pub bend_stiffness_per_s2: f32,
+    /// Shape damping factor per step on the velocity relative to the head-carried rest pose.
+    pub shape_velocity_scale: f32,
+    /// h_prev / h.
+    pub prev_over_this_step: f32,
+    /// Padding to 384 bytes, a multiple of 16.
+    pub pad: f32,
 }
 
 fn mat4_f32(m: DMat4) -> [[f32; 4]; 4] {
@@ -255,7 +281,12 @@ impl SimStepUniforms {
             },
             ftl_velocity_correction: params.ftl_velocity_correction as f32,
             max_step_displacement_m: step.max_step_displacement_m as f32,
-            pad: [0.0; 2],
+            shape_stiffness_root_per_s2: params.shape_stiffness_root_per_s2 as f32,
+            shape_stiffness_tip_per_s2: params.shape_stiffness_tip_per_s2 as f32,
+            bend_stiffness_per_s2: params.bend_stiffness_per_s2 as f32,
+            shape_velocity_scale: step.shape_velocity_scale as f32,
+            prev_over_this_step: step.prev_over_this_step as f32,
+            pad: 0.0,
         }
     }
 }
@@ -280,13 +311,14 @@ mod tests {
     fn root_and_collider_layout() {
         assert_eq!(size_of::<GpuRootRest>(), 32);
         assert_eq!(offset_of!(GpuRootRest, direction_head), 16);
-        assert_eq!(size_of::<GpuCollider>(), 16);
+        assert_eq!(size_of::<GpuCollider>(), 64);
+        assert_eq!(offset_of!(GpuCollider, scaled_axes), 16);
         assert_eq!(size_of::<SimPush>(), 4);
     }
 
     #[test]
     fn uniform_layout_matches_glsl_offsets() {
-        assert_eq!(size_of::<SimStepUniforms>(), 368);
+        assert_eq!(size_of::<SimStepUniforms>(), 384);
         assert_eq!(offset_of!(SimStepUniforms, head_end), 64);
         assert_eq!(offset_of!(SimStepUniforms, transfer), 128);
         assert_eq!(offset_of!(SimStepUniforms, collider_prev_from_end), 192);
@@ -310,7 +342,12 @@ mod tests {
         assert_eq!(offset_of!(SimStepUniforms, xpbd_alpha_tilde), 348);
         assert_eq!(offset_of!(SimStepUniforms, ftl_velocity_correction), 352);
         assert_eq!(offset_of!(SimStepUniforms, max_step_displacement_m), 356);
-        assert_eq!(offset_of!(SimStepUniforms, pad), 360);
+        assert_eq!(offset_of!(SimStepUniforms, shape_stiffness_root_per_s2), 360);
+        assert_eq!(offset_of!(SimStepUniforms, shape_stiffness_tip_per_s2), 364);
+        assert_eq!(offset_of!(SimStepUniforms, bend_stiffness_per_s2), 368);
+        assert_eq!(offset_of!(SimStepUniforms, shape_velocity_scale), 372);
+        assert_eq!(offset_of!(SimStepUniforms, prev_over_this_step), 376);
+        assert_eq!(offset_of!(SimStepUniforms, pad), 380);
     }
 
     /// Every member of a struct as (name, offset) for `check_struct`, from `offset_of!`.
@@ -335,12 +372,16 @@ mod tests {
             strand_count, vertices_per_strand, collider_count, solver_kind, iterations, flags,
             gust_key, gust_fraction, step_s, inv_prev_step_per_s, velocity_scale, accel_scale_s2,
             wind_drag_per_s, friction, collision_margin_m, xpbd_alpha_tilde,
-            ftl_velocity_correction, max_step_displacement_m, pad,
+            ftl_velocity_correction, max_step_displacement_m, shape_stiffness_root_per_s2,
+            shape_stiffness_tip_per_s2, bend_stiffness_per_s2, shape_velocity_scale,
+            prev_over_this_step, pad,
         );
         let root: &[(&str, usize)] = members!(GpuRootRest: position_head, direction_head);
         let push: &[(&str, usize)] = members!(SimPush: step_index);
+        let collider: &[(&str, usize)] = members!(GpuCollider: centre_head, scaled_axes);
         for (name, expected, size) in [
             ("SimStep", step, size_of::<SimStepUniforms>()),
+            ("Collider", collider, size_of::<GpuCollider>()),
             ("RootRest", root, size_of::<GpuRootRest>()),
             ("SimPush", push, size_of::<SimPush>()),
         ] {

@@ -1,6 +1,7 @@
 //! Guide-hair dynamics for nalu-rs: Verlet integration with a fixed internal step, iterated
-//! distance constraints (Gauss-Seidel PBD, XPBD or dynamic follow-the-leader), sphere collision
-//! with friction and head-motion transfer, as a GPU compute pass (`shaders/sim/step.comp`, one
+//! distance constraints (Gauss-Seidel PBD, XPBD or dynamic follow-the-leader), a global shape
+//! force toward the head-carried rest pose, ellipsoid (or sphere) collision with friction and
+//! head-motion transfer, as a GPU compute pass (`shaders/sim/step.comp`, one
 //! invocation per strand) with an f64 CPU reference of exactly the same algorithm
 //! ([`Simulator64`], per-strand kernel in [`kernel`]). [`SimGpu`] owns the GPU buffers and
 //! pipeline and records a frame's steps, planned by the same [`FrameClock`] as the reference.
@@ -19,6 +20,7 @@ mod synthetic;
 
 pub mod bench;
 pub mod clock;
+pub mod collider;
 pub mod gpu;
 pub mod kernel;
 pub mod layout;
@@ -26,6 +28,7 @@ pub mod metrics;
 pub mod scenes;
 pub mod wind;
 
+pub use collider::{union_signed_distance_m, EllipsoidCollider};
 pub use clock::{FrameClock, FramePlan, StepCoefficients};
 pub use error::SimError;
 pub use gpu::{SimGpu, STEP_BUFFER_SLOTS};

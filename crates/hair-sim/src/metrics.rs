@@ -2,7 +2,8 @@
 
 use glam::DVec3;
 
-use crate::{Simulator64, StrandSet};
+use crate::kernel::shape_stiffness_per_s2;
+use crate::{union_signed_distance_m, Simulator64, StrandSet};
 
 /// Segments with a rest length below this (m) are left out of strain statistics (their strain is
 /// undefined).
@@ -19,7 +20,8 @@ pub struct FrameSample {
     pub strain_mean: f64,
     /// 99th percentile strain this frame.
     pub strain_p99: f64,
-    /// Deepest free vertex inside any collider (radius without margin), m; 0 when none is inside.
+    /// Deepest free vertex inside any collider (exact distance, margin not counted), m; 0 when
+    /// none is inside.
     pub penetration_max_m: f64,
     /// Free vertices inside some collider.
     pub inside_vertices: usize,
@@ -31,6 +33,9 @@ pub struct FrameSample {
     pub kinetic_j: f64,
     /// Gravitational potential energy of the free vertices relative to the world origin, J.
     pub potential_j: f64,
+    /// Potential energy of the global shape force, `sum k_i |x_i - target_i|^2 / 2`, plus that of
+    /// the bending force, `k_b / 2 sum |e_j|^2`, J.
+    pub shape_potential_j: f64,
     /// Largest distance of a root from its head-transformed rest root, m.
     pub root_error_max_m: f64,
     /// Whether every position and previous position is finite.
@@ -38,9 +43,9 @@ pub struct FrameSample {
 }
 
 impl FrameSample {
-    /// Kinetic plus potential energy, J.
+    /// Kinetic plus gravitational plus shape potential energy, J.
     pub fn total_energy_j(&self) -> f64 {
-        self.kinetic_j + self.potential_j
+        self.kinetic_j + self.potential_j + self.shape_potential_j
     }
 }
 
@@ -81,11 +86,9 @@ pub fn measure(sim: &Simulator64, time_s: f64) -> FrameSample {
         (max, mean, strain[k.clamp(1, strain.len()) - 1])
     };
     let pose = sim.clock().pose();
-    let spheres: Vec<(DVec3, f64)> = sim
-        .colliders()
-        .iter()
-        .map(|c| (pose.transform_point(c.centre_head_m), c.radius_m))
-        .collect();
+    let world_to_head = pose.inverse();
+    let colliders = sim.colliders();
+    let params = sim.params();
     let g = sim.params().gravity_mps2;
     let inv_h = 1.0 / sim.clock().last_step_s();
     let mut sample = FrameSample {
@@ -110,13 +113,26 @@ pub fn measure(sim: &Simulator64, time_s: f64) -> FrameSample {
         sample.peak_speed_mps = sample.peak_speed_mps.max(v.length());
         sample.kinetic_j += 0.5 * v.length_squared();
         sample.potential_j -= g.dot(pos[i]);
-        let depth = spheres
-            .iter()
-            .map(|(c, r)| r - (pos[i] - *c).length())
-            .fold(0.0, f64::max);
+        let k = shape_stiffness_per_s2(params, i % vps, vps);
+        if k > 0.0 {
+            let target = pose.transform_point(s.rest_positions_head_m()[i]);
+            sample.shape_potential_j += 0.5 * k * (pos[i] - target).length_squared();
+        }
+        let depth = -union_signed_distance_m(colliders, world_to_head.transform_point(pos[i]));
         if depth > 0.0 {
             sample.inside_vertices += 1;
             sample.penetration_max_m = sample.penetration_max_m.max(depth);
+        }
+    }
+    if params.bend_stiffness_per_s2 > 0.0 {
+        let rest = s.rest_positions_head_m();
+        for strand in 0..s.strand_count() {
+            let b = strand * vps;
+            for j in 1..vps.saturating_sub(1) {
+                let c = rest[b + j + 1] - rest[b + j] * 2.0 + rest[b + j - 1];
+                let e = pos[b + j + 1] - pos[b + j] * 2.0 + pos[b + j - 1] - pose.transform_vector(c);
+                sample.shape_potential_j += 0.5 * params.bend_stiffness_per_s2 * e.length_squared();
+            }
         }
     }
     if !sample.root_error_max_m.is_finite() {

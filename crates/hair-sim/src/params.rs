@@ -106,6 +106,23 @@ pub struct SimParams {
     /// (positions and previous positions alike, so it adds no velocity): the hair feels only
     /// `1 - head_motion_transfer` of the head's inertial forces.
     pub head_motion_transfer: f64,
+    /// Global shape stiffness per unit mass at the root end, 1/s^2: each free vertex is pulled
+    /// toward its head-carried rest position with acceleration `k (rest - x)`, `k` running
+    /// linearly from this value (at the root) to [`SimParams::shape_stiffness_tip_per_s2`] (at
+    /// the tip). A force, not a per-step blend, so its effect does not depend on the step (see
+    /// [`crate::kernel`]). 0 at both ends turns it off.
+    pub shape_stiffness_root_per_s2: f64,
+    /// Global shape stiffness per unit mass at the tip, 1/s^2.
+    pub shape_stiffness_tip_per_s2: f64,
+    /// Local shape (bending) stiffness per unit mass, 1/s^2: the discrete curvature
+    /// `x_{j+1} - 2 x_j + x_{j-1}` of every interior vertex is pulled toward its head-carried
+    /// rest value (see [`crate::kernel`]). 0 turns it off.
+    pub bend_stiffness_per_s2: f64,
+    /// Shape damping rate, 1/s: each internal step scales every free vertex's velocity
+    /// *relative to its head-carried rest position* by exp(-shape_damping h) (step-size
+    /// independent like `damping_per_s`, but it damps swinging about the style, not motion with
+    /// the head). 0 turns it off.
+    pub shape_damping_per_s: f64,
     /// Vertex speeds above this are clamped (linearly: the velocity is scaled to this length), m/s.
     pub max_speed_mps: f64,
     /// A head translation larger than this between two frames is a teleport, m.
@@ -138,6 +155,10 @@ impl Default for SimParams {
             compliance_m_per_n: 1e-6,
             ftl_velocity_correction: 0.9,
             head_motion_transfer: 0.8,
+            shape_stiffness_root_per_s2: 400.0,
+            shape_stiffness_tip_per_s2: 40.0,
+            bend_stiffness_per_s2: 300.0,
+            shape_damping_per_s: 4.0,
             max_speed_mps: 30.0,
             teleport_distance_m: 2.0,
             teleport_angle_rad: std::f64::consts::FRAC_PI_2,
@@ -178,6 +199,10 @@ impl SimParams {
             ("friction", self.friction),
             ("collision_margin_m", self.collision_margin_m),
             ("compliance_m_per_n", self.compliance_m_per_n),
+            ("shape_stiffness_root_per_s2", self.shape_stiffness_root_per_s2),
+            ("shape_stiffness_tip_per_s2", self.shape_stiffness_tip_per_s2),
+            ("bend_stiffness_per_s2", self.bend_stiffness_per_s2),
+            ("shape_damping_per_s", self.shape_damping_per_s),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -217,6 +242,22 @@ impl SimParams {
                 "wind.drag_per_s",
                 self.wind.drag_per_s,
                 "must be < 1 / internal step",
+            );
+        }
+        // The shape forces are integrated explicitly like gravity: Verlet on a spring of
+        // stiffness K is stable for K h^2 < 4. The largest stiffness a vertex can see is its
+        // global one plus 16 k_b (the bending Hessian k_b D^T D has eigenvalues up to 16 k_b);
+        // keep a 4x margin.
+        let h = self.internal_step_s();
+        let global = self
+            .shape_stiffness_root_per_s2
+            .max(self.shape_stiffness_tip_per_s2);
+        let worst = global + 16.0 * self.bend_stiffness_per_s2;
+        if worst * h * h >= 1.0 {
+            return bad(
+                "shape_stiffness_*_per_s2 + 16 bend_stiffness_per_s2",
+                worst,
+                "must be < 1 / internal step^2",
             );
         }
         Ok(())

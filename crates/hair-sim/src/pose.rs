@@ -1,4 +1,4 @@
-//! Rigid head transform and the sphere colliders that ride with it.
+//! Rigid head transform and the sphere collider (the simple form of [`crate::EllipsoidCollider`]).
 
 use glam::{DAffine3, DQuat, DVec3};
 
@@ -104,7 +104,8 @@ impl HeadPose {
     }
 }
 
-/// A sphere in head space, moving rigidly with the head.
+/// A sphere in head space, moving rigidly with the head: the simple form of
+/// [`crate::EllipsoidCollider`] (every API that takes colliders accepts either).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Collider {
     /// Centre in head space, metres.
@@ -122,6 +123,7 @@ impl Collider {
                     index,
                     centre_m: c.centre_head_m.to_array(),
                     radius_m: c.radius_m,
+                    radii_m: [c.radius_m; 3],
                 });
             }
         }

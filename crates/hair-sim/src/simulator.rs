@@ -2,8 +2,8 @@
 
 use glam::DVec3;
 
-use crate::kernel::{step_strand, StrandState, WorldSphere};
-use crate::{Collider, FrameClock, FramePlan, HeadPose, SimError, SimParams, StrandSet};
+use crate::kernel::{step_strand, StrandState, WorldCollider};
+use crate::{EllipsoidCollider, FrameClock, FramePlan, HeadPose, SimError, SimParams, StrandSet};
 
 /// Checks that a replacement state has one finite position and previous position per vertex.
 pub(crate) fn check_state(
@@ -47,7 +47,7 @@ pub struct FrameReport {
 pub struct Simulator64 {
     strands: StrandSet,
     params: SimParams,
-    colliders: Vec<Collider>,
+    colliders: Vec<EllipsoidCollider>,
     clock: FrameClock,
     positions: Vec<DVec3>,
     previous: Vec<DVec3>,
@@ -56,14 +56,16 @@ pub struct Simulator64 {
 
 impl Simulator64 {
     /// A simulator with the strands at rest, carried by the head at `pose`, with zero velocity.
-    pub fn new(
+    /// `colliders` are spheres ([`crate::Collider`]) or [`EllipsoidCollider`]s, in head space.
+    pub fn new<C: Into<EllipsoidCollider>>(
         strands: StrandSet,
         params: SimParams,
-        colliders: Vec<Collider>,
+        colliders: impl IntoIterator<Item = C>,
         pose: HeadPose,
     ) -> Result<Self, SimError> {
         params.validate()?;
-        Collider::validate_all(&colliders)?;
+        let colliders: Vec<EllipsoidCollider> = colliders.into_iter().map(Into::into).collect();
+        EllipsoidCollider::validate_all(&colliders)?;
         let pose = pose.validated()?;
         let n = strands.vertex_count();
         let mut sim = Self {
@@ -116,15 +118,11 @@ impl Simulator64 {
     /// Runs the steps of a plan made by this simulator's clock.
     fn run_plan(&mut self, plan: &FramePlan) {
         let vps = self.strands.vertices_per_strand();
-        let margin = self.params.collision_margin_m;
         for step in &plan.steps {
-            let spheres: Vec<WorldSphere> = self
+            let colliders: Vec<WorldCollider> = self
                 .colliders
                 .iter()
-                .map(|c| WorldSphere {
-                    centre_m: step.head_end.transform_point(c.centre_head_m),
-                    contact_radius_m: c.radius_m + margin,
-                })
+                .map(|c| WorldCollider::place(c, &step.head_end))
                 .collect();
             let chunks = self
                 .positions
@@ -137,7 +135,7 @@ impl Simulator64 {
                     &self.strands,
                     &self.params,
                     step,
-                    &spheres,
+                    &colliders,
                     StrandState {
                         positions,
                         previous,
@@ -169,7 +167,7 @@ impl Simulator64 {
     }
 
     /// Colliders in head space.
-    pub fn colliders(&self) -> &[Collider] {
+    pub fn colliders(&self) -> &[EllipsoidCollider] {
         &self.colliders
     }
 

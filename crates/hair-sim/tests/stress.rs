@@ -274,8 +274,11 @@ fn t10_no_rest_jitter() {
 
 #[test]
 fn t11_energy_never_rises() {
+    // Every damping off (the velocity damping and the shape damping); the energy counts the
+    // shape and bending potentials (FrameSample::shape_potential_j).
     let params = SimParams {
         damping_per_s: 0.0,
+        shape_damping_per_s: 0.0,
         ..SimParams::default()
     };
     let s = runner(SceneId::Settle, 96, params)

@@ -594,6 +594,13 @@ impl Drop for Context {
             self.device.destroy_command_pool(s.pool, None);
             ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_device(None);
+            if self.info.validation && std::env::var_os("NALU_VALIDATION_PRINT").is_none() {
+                // Tools run with NALU_VALIDATION=1 say what the layer found, so a script or
+                // test can fail on it; the test harness reads the log itself as well.
+                for m in self.validation_log.messages() {
+                    eprintln!("[vulkan validation {:?}] {}: {}", m.severity, m.id_name, m.text);
+                }
+            }
             if let Some((du, m)) = self.messenger.take() {
                 du.destroy_debug_utils_messenger(m, None);
             }

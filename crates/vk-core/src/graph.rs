@@ -102,6 +102,9 @@ pub struct PassLog {
     pub uses: Vec<String>,
     /// The barriers recorded before the pass, readable.
     pub barriers: Vec<String>,
+    /// Why a pass that ran was needed this frame (set by [`FrameGraph::explain`]); skipped
+    /// passes carry their reason in [`PassStatus::Skipped`].
+    pub why: Option<String>,
 }
 
 /// The graph. Keep one for the lifetime of the resources; call [`FrameGraph::begin_frame`]
@@ -141,6 +144,13 @@ impl FrameGraph {
     /// Starts a frame: clears the pass log (resources keep their last access).
     pub fn begin_frame(&mut self) {
         self.log.clear();
+    }
+
+    /// Points a registered buffer at a new handle (the old one was replaced, e.g. a pass rebuilt
+    /// its state buffers), whose last access so far was `last`. Keeps the id and the name.
+    pub fn rebind_buffer(&mut self, id: ResourceId, buffer: vk::Buffer, last: AccessType) {
+        let r = &mut self.resources[id.0];
+        *r = Resource::new(&r.name.clone(), Handle::Buffer(buffer), last);
     }
 
     /// Overrides what the graph believes about a resource (after work recorded outside it,
@@ -249,6 +259,7 @@ impl FrameGraph {
             status: PassStatus::Ran,
             uses: uses_text,
             barriers,
+            why: None,
         });
         match profiler {
             Some(p) => p.scope(cmd, name, || record(cmd)),
@@ -267,7 +278,31 @@ impl FrameGraph {
             status: PassStatus::Skipped(reason.into()),
             uses: Vec::new(),
             barriers: Vec::new(),
+            why: None,
         });
+    }
+
+    /// Notes why the pass logged last (normally the one just recorded) had to run this frame.
+    pub fn explain(&mut self, why: &str) {
+        if let Some(p) = self.log.last_mut() {
+            p.why = Some(why.into());
+        }
+    }
+
+    /// This frame's log entry of the pass `name`, if it was recorded or skipped.
+    pub fn entry(&self, name: &str) -> Option<&PassLog> {
+        self.log.iter().find(|p| p.name == name)
+    }
+
+    /// Names of the passes skipped this frame, with the reasons.
+    pub fn skipped(&self) -> Vec<(&str, &str)> {
+        self.log
+            .iter()
+            .filter_map(|p| match &p.status {
+                PassStatus::Skipped(why) => Some((p.name.as_str(), why.as_str())),
+                PassStatus::Ran => None,
+            })
+            .collect()
     }
 
     /// This frame's log.
@@ -290,7 +325,14 @@ impl FrameGraph {
         for (i, p) in self.log.iter().enumerate() {
             match &p.status {
                 PassStatus::Ran => {
-                    let _ = writeln!(s, "{i:2}. {} (ran)", p.name);
+                    match &p.why {
+                        Some(why) => {
+                            let _ = writeln!(s, "{i:2}. {} (ran: {why})", p.name);
+                        }
+                        None => {
+                            let _ = writeln!(s, "{i:2}. {} (ran)", p.name);
+                        }
+                    }
                     for b in &p.barriers {
                         let _ = writeln!(s, "      barrier  {b}");
                     }
@@ -371,5 +413,43 @@ mod tests {
         let (_, i, _) = g.derive(&[access(lut, AccessType::FragmentShaderReadSampledImage)]);
         assert!(i.is_empty());
         assert!(g.describe().contains("skipped: parameters unchanged"));
+        assert_eq!(g.skipped(), vec![("lut build", "parameters unchanged")]);
+        assert!(g.ran().is_empty());
+    }
+
+    #[test]
+    fn rebinding_a_buffer_restarts_its_history() {
+        let mut g = FrameGraph::new();
+        let pos = g.buffer("positions", fake_buffer(1), AccessType::Nothing);
+        let (b, _, _) = g.derive(&[access(pos, AccessType::ComputeShaderWrite)]);
+        assert!(b.is_empty());
+        // The replacement was last written by a transfer: the next read waits for that, on the
+        // new handle.
+        g.rebind_buffer(pos, fake_buffer(7), AccessType::TransferWrite);
+        let (b, _, t) = g.derive(&[access(pos, AccessType::ComputeShaderReadOther)]);
+        assert_eq!(b.len(), 1, "{t:?}");
+        assert_eq!(b[0].buffer, fake_buffer(7));
+        assert_eq!(b[0].src_access_mask, vk::AccessFlags2::TRANSFER_WRITE);
+        assert!(t[0].starts_with("positions:"), "{t:?}");
+    }
+
+    #[test]
+    fn log_keeps_reasons_for_ran_and_skipped_passes() {
+        let mut g = FrameGraph::new();
+        g.begin_frame();
+        g.skip("sim", "hair at rest");
+        g.log.push(PassLog {
+            name: "main".into(),
+            status: PassStatus::Ran,
+            uses: Vec::new(),
+            barriers: Vec::new(),
+            why: None,
+        });
+        g.explain("camera moved");
+        let text = g.describe();
+        assert!(text.contains(" 0. sim (skipped: hair at rest)"), "{text}");
+        assert!(text.contains(" 1. main (ran: camera moved)"), "{text}");
+        assert_eq!(g.entry("main").unwrap().why.as_deref(), Some("camera moved"));
+        assert!(g.entry("tessellate").is_none());
     }
 }

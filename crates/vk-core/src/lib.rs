@@ -10,6 +10,7 @@
 //!   that `shader-build` compiles from `shaders/`.
 //! - [`profiler`]: per-pass GPU timestamps and debug labels.
 //! - [`reflect`]: SPIR-V reflection so Rust/GLSL struct layouts and bindings are checked by tests.
+//! - [`swapchain`]: a window surface's swapchain that survives resize, minimise and out-of-date.
 
 pub mod access;
 mod context;
@@ -20,6 +21,7 @@ pub mod memory;
 pub mod pipeline;
 pub mod profiler;
 pub mod reflect;
+pub mod swapchain;
 pub mod validation;
 
 pub use ash;

@@ -19,8 +19,15 @@ pub enum Command {
     Info,
     /// Render one frame headless and write it as PNG.
     Render(RenderArgs),
+    /// Interactive viewer: orbit camera, light, head motion, the tweakables panel and GPU timings.
+    View(ViewArgs),
     /// Per-pass GPU timestamps over N frames (median, min, max ms) and the frame graph.
     Profile(ProfileArgs),
+    /// Time-against-error sweeps (geom, sim, shading, shadows): Markdown tables on stdout, CSV and
+    /// PNG plots in --out.
+    Bench(crate::bench::BenchArgs),
+    /// Write the render hairs (read back from the GPU) or the guides as a .hair or .tfx file.
+    Export(crate::export::ExportArgs),
 }
 
 /// `nalu profile` options.
@@ -67,4 +74,35 @@ pub struct RenderArgs {
     /// Render the foundation's test triangle instead of the hair (a device smoke test).
     #[arg(long)]
     pub triangle: bool,
+}
+
+/// `nalu view` options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ViewArgs {
+    /// Window width in pixels.
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Window height in pixels.
+    #[arg(long, default_value_t = 480)]
+    pub height: u32,
+    /// Scene file (TOML); the project's default head when omitted.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Render size as a fraction of the window (default: 0.5 on a CPU device such as lavapipe,
+    /// 1 on a GPU); the render is scaled to the window.
+    #[arg(long)]
+    pub render_scale: Option<f32>,
+    /// Present N frames, write --screenshot (if given) from the last one, and exit.
+    #[arg(long)]
+    pub exit_after: Option<u32>,
+    /// Screenshot PNG path: written after --exit-after frames, and by F12/P (default
+    /// nalu-screenshot-NNN.png in the current folder).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Present without waiting for vertical blank (mailbox/immediate when offered).
+    #[arg(long)]
+    pub no_vsync: bool,
+    /// Start with the panel hidden (H toggles it).
+    #[arg(long)]
+    pub hide_ui: bool,
 }

@@ -1,11 +1,14 @@
 //! `nalu`: the nalu-rs command line (device info, headless render).
 
+mod bench;
 mod cli;
+mod export;
 mod info;
 mod profile;
 mod render;
 mod renderer;
 mod scene;
+mod view;
 
 use clap::Parser;
 
@@ -14,7 +17,10 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         cli::Command::Info => info::run(),
         cli::Command::Render(args) => render::run(&args),
+        cli::Command::View(args) => view::run(&args),
         cli::Command::Profile(args) => profile::run(&args),
+        cli::Command::Bench(args) => bench::run(&args),
+        cli::Command::Export(args) => export::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

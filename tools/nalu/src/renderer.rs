@@ -1,29 +1,56 @@
-//! The frame: sim -> tessellate -> interpolate -> marschner luts -> opacity maps -> main
-//! (head, hair), recorded through the frame graph so barriers follow the declared accesses and
-//! every pass gets a label and a timestamp scope.
+//! The frame: sim -> tessellate -> interpolate -> guide bounds -> marschner luts -> opacity
+//! maps -> main (head, hair), recorded through the frame graph so barriers follow the declared
+//! accesses and every pass gets a label and a timestamp scope.
+//!
+//! A frame runs only what the scene needs; every pass is logged as ran (and why) or skipped
+//! (and why), see `nalu profile --print-graph`:
+//! - **sim** sleeps once the hair is at rest ([`REST_SPEED_MPS`] for [`REST_FRAMES`] frames,
+//!   measured on the CPU from the guide read-back, see `renderer/rest.rs`), and wakes when the
+//!   head moves, while wind blows, when the simulation settings change or it is switched on;
+//! - **tessellate** and **guide bounds** (the read-back) run only when the guides moved;
+//! - **interpolate** runs only for hairs that need writing: the view-frustum culling of
+//!   `renderer/cull.rs` keeps hairs whose root triangle's bounds (or their shadow) can be seen;
+//!   kept hairs are interpolated when the guides moved or they come into view, culled hairs are
+//!   collapsed once, the rest are left alone; with no hair to write it is skipped;
+//! - **marschner luts** run only when a material parameter changed;
+//! - **opacity maps** are rebuilt only when the hair's vertices, the light frame (direction,
+//!   bounds, slices, strand width) or the head pose changed; kappa and the z-bias only enter the
+//!   look-up and need no rebuild;
+//! - **main** runs every frame; a lobe whose strength is 0 is compiled out of its shader.
+//!
+//! [`Renderer::set_force_all`] runs every pass every frame without culling, the reference the
+//! skipping is tested against.
 
-use crate::scene::Scene;
+mod cull;
+mod rest;
+#[cfg(test)]
+mod tests;
+
+pub use rest::{REST_FRAMES, REST_SPEED_MPS};
+
+use crate::scene::{GroomSettings, MaterialSettings, Scene};
 use anyhow::{bail, Context as _};
+use cull::{Frustum, HairWritten};
 use glam::{DQuat, DVec3, Mat4, Quat, Vec3};
-use hair_geom::gpu::{GeomBuffers, GeomPasses};
-use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneGeometry, SceneParams};
+use hair_geom::gpu::{GeomBuffers, GeomPasses, INTERPOLATE_BINDINGS};
+use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
 use hair_render::frame_uniforms::{FrameLighting, FrameUniforms};
-use hair_render::hair_pass::{HairDraw, HairPass, HairVariant, ShadingMode};
+use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode};
 use hair_render::head_pass::{HeadDraw, HeadPass, HeadVertex};
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
 use hair_render::shadow::gpu::{OccluderDraw, OpacityMaps, OsmBuildPass};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
-use hair_render::shadow::uniforms::{osm_uniforms, OsmSettings};
+use hair_render::shadow::uniforms::{osm_uniforms, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
-use hair_sim::StrandSet;
-use hair_sim::{Collider, HeadPose};
+use hair_sim::{Collider, HeadPose, SimParams, StrandSet};
 use std::sync::Arc;
 use vk_core::access::AccessType;
 use vk_core::graph::{access, overwrite, FrameGraph, ResourceId};
+use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
 use vk_core::profiler::{GpuProfiler, PassTiming};
 use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
 
@@ -35,6 +62,45 @@ const BACKGROUND: [f32; 4] = [0.055, 0.06, 0.07, 1.0];
 /// Padding of the opacity maps' bounding sphere around last frame's guides (m): covers the
 /// hair's motion over one frame.
 const SPHERE_PAD_M: f32 = 0.03;
+/// A read-back keeps the current opacity-map sphere while that still holds the hair with the
+/// full pad, to within this (m): hair at rest creeps by far less, so the light frame (and the
+/// maps built in it) stays put instead of being rebuilt for a micron of drift.
+const SPHERE_KEEP_TOL_M: f32 = 0.001;
+
+/// Pass name: the guide simulation.
+pub const PASS_SIM: &str = "sim";
+/// Pass name: guide tessellation.
+pub const PASS_TESSELLATE: &str = hair_geom::gpu::TESSELLATE_SCOPE;
+/// Pass name: render-hair interpolation.
+pub const PASS_INTERPOLATE: &str = hair_geom::gpu::INTERPOLATE_SCOPE;
+/// Pass name: the copy of the guide positions read back for bounds and rest detection.
+pub const PASS_GUIDE_BOUNDS: &str = "guide bounds";
+/// Pass name: the (empty) pass that makes the read-back visible to the host.
+pub const PASS_HOST_READ: &str = "host read bounds";
+/// Pass name: the Marschner lookup tables.
+pub const PASS_LUTS: &str = "marschner luts";
+/// Pass name: the opacity shadow maps.
+pub const PASS_OSM: &str = "opacity maps";
+/// Pass name: head and hair into the colour target.
+pub const PASS_MAIN: &str = "main";
+/// Every pass, in frame order.
+pub const ALL_PASSES: [&str; 8] = [
+    PASS_SIM,
+    PASS_TESSELLATE,
+    PASS_INTERPOLATE,
+    PASS_GUIDE_BOUNDS,
+    PASS_HOST_READ,
+    PASS_LUTS,
+    PASS_OSM,
+    PASS_MAIN,
+];
+
+/// Binding of the per-hair visibility flags of `interpolate.comp` built with `HAIR_VISIBILITY`.
+const VISIBILITY_BINDING: BindingDesc = BindingDesc {
+    binding: 3,
+    kind: DescriptorKind::StorageBuffer,
+    name: "hair_visibility",
+};
 
 struct Ids {
     positions: ResourceId,
@@ -48,15 +114,64 @@ struct Ids {
     depth: ResourceId,
 }
 
+/// Whether a pass runs this frame, and why.
+#[derive(Debug, Clone, PartialEq)]
+enum Need {
+    Run(String),
+    Skip(String),
+}
+
+impl Need {
+    fn runs(&self) -> bool {
+        matches!(self, Need::Run(_))
+    }
+}
+
+/// This frame's decisions (made on the CPU before recording).
+struct Plan {
+    sim: Need,
+    tessellate: Need,
+    interpolate: Need,
+    /// Interpolate with the visibility flags (false: every hair, the plain shader).
+    culled_interpolation: bool,
+    bounds: Need,
+    luts: Need,
+    osm: Need,
+    variant: HairVariant,
+}
+
+/// What the opacity maps were last built from. `uniforms` holds the block as written for the
+/// build, with the look-up-only members (kappa, z-bias) zeroed.
+#[derive(Debug, Clone, PartialEq)]
+struct OsmBuild {
+    uniforms: OsmUniforms,
+    head_model: Mat4,
+    vertex_generation: u64,
+}
+
+/// How the hair moved over the last simulated frame (from the read-back).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HairMotion {
+    /// Largest guide-vertex speed over the last measured frame, m/s (None before any).
+    pub max_speed_mps: Option<f64>,
+    /// Kinetic energy per unit mass of the guides over that frame, J/kg.
+    pub kinetic_energy_per_kg: Option<f64>,
+    /// The simulation sleeps (the hair has been still for [`REST_FRAMES`] frames).
+    pub at_rest: bool,
+}
+
 /// Everything one view of the scene needs on the GPU.
 pub struct Renderer {
     ctx: Arc<Context>,
-    /// The scene as loaded.
+    /// The scene as loaded (change it with [`Renderer::apply_scene`]).
     pub scene: Scene,
+    groom: GroomSettings,
     geometry: SceneGeometry,
     sim: SimGpu,
     geom_passes: GeomPasses,
     geom: GeomBuffers,
+    interpolate_culled: ComputePipeline,
+    visibility: Buffer,
     lut_pass: MarschnerLutPass,
     luts: MarschnerLuts,
     material: MarschnerParams,
@@ -83,6 +198,23 @@ pub struct Renderer {
     time_s: f64,
     pose: HeadPose,
     sphere: BoundingSphere,
+    force_all: bool,
+    rest: rest::RestDetector,
+    /// Why the simulation must run next frame although the hair may be at rest.
+    wake: Option<String>,
+    sim_was_enabled: bool,
+    /// The guide positions changed since the last tessellation.
+    smooth_stale: bool,
+    written: Vec<HairWritten>,
+    flags: Vec<u32>,
+    culled: usize,
+    vertex_generation: u64,
+    osm_built: Option<(OsmBuild, OsmUniforms)>,
+    /// Seconds simulated by the last frame that ran the simulation.
+    simulated_s: f64,
+    /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
+    /// check the masked variants against it).
+    mask_lobes: bool,
 }
 
 fn to_f32_quat(q: DQuat) -> Quat {
@@ -106,19 +238,82 @@ fn motion_of(preset: &str) -> Option<SceneId> {
     }
 }
 
+/// The simulation parameters a scene asks for.
+fn sim_params_of(scene: &Scene) -> SimParams {
+    let defaults = SimParams::default();
+    SimParams {
+        iterations: scene.sim.iterations,
+        substeps: scene.sim.substeps,
+        damping_per_s: scene.sim.damping_per_s,
+        gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
+        wind: motion_of(&scene.motion.preset).map_or(defaults.wind, |m| m.wind()),
+        ..defaults
+    }
+}
+
+/// Wind that moves the hair (drag on, and air that moves or gusts).
+fn wind_blows(params: &SimParams) -> bool {
+    let w = &params.wind;
+    w.drag_per_s > 0.0 && (w.velocity_mps != DVec3::ZERO || w.turbulence_mps != 0.0)
+}
+
+/// The Marschner parameters of a material, validated.
+fn material_params(m: &MaterialSettings) -> anyhow::Result<MarschnerParams> {
+    let mut material = MarschnerParams::from_r_lobe(
+        m.shift_r_deg.to_radians(),
+        m.width_r_deg.to_radians(),
+        m.absorption,
+    );
+    material.eta = m.eta;
+    material.strength.r = m.strength[0];
+    material.strength.tt = m.strength[1];
+    material.strength.trt = m.strength[2];
+    material.validate().context("material")?;
+    Ok(material)
+}
+
+fn lut_variant_of(m: &MaterialSettings) -> LutVariant {
+    if m.lut_axes == "angle" {
+        LutVariant::Angle
+    } else {
+        LutVariant::Sine
+    }
+}
+
+/// Opacity maps whose images are already in the sampled layout (contents undefined), so the
+/// main pass may bind them before the first build (shadows off) and every build starts from
+/// the same state.
+fn new_opacity_maps(ctx: &Arc<Context>, map_size: u32) -> anyhow::Result<OpacityMaps> {
+    let osm = OpacityMaps::new(ctx, map_size as usize).context("opacity maps")?;
+    ctx.submit_and_wait(|cmd| {
+        for image in osm.slice_images().iter().chain([osm.occluder_image()]) {
+            vk_core::access::cmd_image_barrier(
+                ctx,
+                cmd,
+                image.raw(),
+                image.full_range(),
+                &[AccessType::Nothing],
+                &[AccessType::FragmentShaderReadSampledImage],
+                true,
+            );
+        }
+        Ok(())
+    })?;
+    Ok(osm)
+}
+
+fn points_of(positions: &[[f32; 4]]) -> Vec<Vec3> {
+    positions.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect()
+}
+
 impl Renderer {
     /// Builds the scene's geometry and every GPU resource for a `width` x `height` view.
     pub fn new(ctx: &Arc<Context>, scene: Scene, width: u32, height: u32) -> anyhow::Result<Self> {
         if width == 0 || height == 0 || width > 16384 || height > 16384 {
             bail!("image size must be within 1..=16384 (got {width}x{height})");
         }
-        let mut params = SceneParams::default();
-        params.groom.guide_count = scene.groom.guide_count;
-        params.groom.length_m = scene.groom.length_m as f32;
-        params.groom.seed = scene.groom.seed;
-        params.layout.hair_count = scene.groom.hair_count;
-        let geometry =
-            default_scene_geometry(&default_assets_dir(), &params).context("building the default groom")?;
+        // The groom source of the scene: generated, or a head OBJ with .tfx / .hair guides.
+        let geometry = scene.build_geometry()?;
 
         // Simulation state from the guides (head space == world at the identity pose).
         let positions: Vec<[f32; 3]> = geometry.guides.positions.iter().map(|p| p.to_array()).collect();
@@ -133,42 +328,43 @@ impl Renderer {
             })
             .collect();
         let motion = motion_of(&scene.motion.preset);
-        let defaults = hair_sim::SimParams::default();
-        let sim_params = hair_sim::SimParams {
-            iterations: scene.sim.iterations,
-            substeps: scene.sim.substeps,
-            damping_per_s: scene.sim.damping_per_s,
-            gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
-            wind: motion.map_or(defaults.wind, |m| m.wind()),
-            ..defaults
-        };
-        let sim =
-            SimGpu::new(ctx, &strands, &sim_params, &colliders, HeadPose::IDENTITY).context("simulation")?;
+        let sim = SimGpu::new(
+            ctx,
+            &strands,
+            &sim_params_of(&scene),
+            &colliders,
+            HeadPose::IDENTITY,
+        )
+        .context("simulation")?;
 
         let geom_passes = GeomPasses::new(ctx).context("geometry passes")?;
         let geom = GeomBuffers::for_scene(ctx, &geometry).context("geometry buffers")?;
+        let mut culled_bindings = INTERPOLATE_BINDINGS.to_vec();
+        culled_bindings.push(VISIBILITY_BINDING);
+        let interpolate_culled = ComputePipeline::new(
+            ctx,
+            "interpolate culled",
+            hair_geom::shaders::INTERPOLATE_CULLED_COMP,
+            &culled_bindings,
+            std::mem::size_of::<hair_geom::gpu_layout::InterpolatePush>() as u32,
+            &[],
+        )?;
+        let hair_count = geometry.layout.hairs.len();
+        let visibility = Buffer::new(
+            ctx,
+            "hair visibility flags",
+            (hair_count * 4) as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
 
-        let m = &scene.material;
-        let mut material = MarschnerParams::from_r_lobe(
-            m.shift_r_deg.to_radians(),
-            m.width_r_deg.to_radians(),
-            m.absorption,
-        );
-        material.eta = m.eta;
-        material.strength.r = m.strength[0];
-        material.strength.tt = m.strength[1];
-        material.strength.trt = m.strength[2];
-        material.validate().context("material")?;
-        let variant = if m.lut_axes == "angle" {
-            LutVariant::Angle
-        } else {
-            LutVariant::Sine
-        };
+        let material = material_params(&scene.material)?;
         let lut_pass = MarschnerLutPass::new(ctx).context("lookup-table pass")?;
-        let luts = MarschnerLuts::new(ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
+        let m = &scene.material;
+        let luts = MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
 
         let osm_pass = OsmBuildPass::new(ctx).context("opacity-map pass")?;
-        let osm = OpacityMaps::new(ctx, scene.shadows.map_size as usize).context("opacity maps")?;
+        let osm = new_opacity_maps(ctx, scene.shadows.map_size)?;
 
         let head_vertices_cpu: Vec<HeadVertex> = geometry
             .head
@@ -194,8 +390,8 @@ impl Renderer {
         )?;
         let head_index_count = geometry.head.indices.len() as u32;
         let counts = geom.counts();
-        let hair_count = geometry.layout.hairs.len() as u32;
-        let indices = hair_render::shadow::line_list_indices(hair_count, geometry.points_per_hair() as u32);
+        let indices =
+            hair_render::shadow::line_list_indices(hair_count as u32, geometry.points_per_hair() as u32);
         let hair_indices = Buffer::from_slice(
             ctx,
             "hair line indices",
@@ -205,7 +401,7 @@ impl Renderer {
         let hair_index_count = indices.len() as u32;
         debug_assert_eq!(
             counts.vertex_count(),
-            hair_count * geometry.points_per_hair() as u32
+            hair_count as u32 * geometry.points_per_hair() as u32
         );
 
         let frame_ubo = Buffer::new(
@@ -273,14 +469,21 @@ impl Renderer {
             ),
             depth: graph.image("main depth", depth.raw(), depth.full_range(), AccessType::Nothing),
         };
-        let sphere = BoundingSphere::from_points(&geometry.guides.positions, SPHERE_PAD_M);
+        let start = sim.download_positions().context("reading guide positions")?;
+        let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
+        let mut rest = rest::RestDetector::default();
+        rest.restart(start);
+        let sim_enabled = scene.sim.enabled;
         Ok(Self {
             ctx: Arc::clone(ctx),
+            groom: scene.groom.clone(),
             scene,
             geometry,
             sim,
             geom_passes,
             geom,
+            interpolate_culled,
+            visibility,
             lut_pass,
             luts,
             material,
@@ -307,12 +510,45 @@ impl Renderer {
             time_s: 0.0,
             pose: HeadPose::IDENTITY,
             sphere,
+            force_all: false,
+            rest,
+            wake: None,
+            sim_was_enabled: sim_enabled,
+            smooth_stale: true,
+            written: vec![HairWritten::Stale; hair_count],
+            flags: Vec::with_capacity(hair_count),
+            culled: 0,
+            vertex_generation: 0,
+            osm_built: None,
+            simulated_s: 0.0,
+            mask_lobes: true,
         })
     }
 
     /// The scene geometry (head, guides, layout).
     pub fn geometry(&self) -> &SceneGeometry {
         &self.geometry
+    }
+
+    /// Runs every pass every frame, without culling (`true`), or only what the scene needs
+    /// (`false`, the default). The forced frame is the reference the skipping is checked against.
+    pub fn set_force_all(&mut self, force: bool) {
+        self.force_all = force;
+    }
+
+    /// How the hair moved over the last simulated frame, and whether the simulation sleeps.
+    pub fn hair_motion(&self) -> HairMotion {
+        let last = self.rest.last();
+        HairMotion {
+            max_speed_mps: last.map(|m| m.max_speed_mps),
+            kinetic_energy_per_kg: last.map(|m| m.kinetic_energy_per_kg),
+            at_rest: self.rest.at_rest(),
+        }
+    }
+
+    /// Render hairs culled by the last frame's view-frustum test (0 when forced).
+    pub fn culled_hairs(&self) -> usize {
+        self.culled
     }
 
     /// Simulates `seconds` with the head still, in 0.1 s frames, without rendering.
@@ -332,14 +568,87 @@ impl Renderer {
         }
         self.graph
             .set_last(self.ids.positions, AccessType::ComputeShaderWrite);
-        self.update_sphere_from_gpu()?;
+        let positions: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
+        self.sphere = BoundingSphere::from_points(&points_of(&positions), SPHERE_PAD_M);
+        self.rest.restart(positions);
+        self.smooth_stale = true;
         Ok(())
     }
 
-    fn update_sphere_from_gpu(&mut self) -> anyhow::Result<()> {
-        let positions: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
-        let points: Vec<Vec3> = positions.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect();
-        self.sphere = BoundingSphere::from_points(&points, SPHERE_PAD_M);
+    /// Applies a changed scene so that exactly the passes depending on what changed re-run next
+    /// frame: material -> lookup tables (and the lobe mask of the main pass); light direction,
+    /// strand width or shadow slices -> opacity maps; kappa, z-bias, exposure, radiance, camera
+    /// -> only the main pass (the camera may bring culled hairs back: interpolation for those);
+    /// simulation settings or wind -> the simulation wakes (its state is kept); motion preset ->
+    /// the head follows it from the next frame. A different groom rebuilds everything and
+    /// settles the new hair for `sim.settle_s`. Invalid scenes are refused before anything
+    /// changes.
+    pub fn apply_scene(&mut self, scene: Scene) -> anyhow::Result<()> {
+        scene.validate().context("scene")?;
+        material_params(&scene.material)?;
+        self.scene = scene;
+        self.sync_resources()
+    }
+
+    /// Brings the GPU resources in line with `self.scene` (sizes, variants, simulation
+    /// parameters); cheap when nothing structural changed.
+    fn sync_resources(&mut self) -> anyhow::Result<()> {
+        if self.scene.groom != self.groom {
+            let (w, h, force) = (self.width, self.height, self.force_all);
+            let settle = self.scene.sim.settle_s;
+            let mut fresh = Renderer::new(&self.ctx, self.scene.clone(), w, h).context("rebuilding the groom")?;
+            if fresh.scene.sim.enabled {
+                fresh.settle(settle)?;
+            }
+            fresh.force_all = force;
+            *self = fresh;
+            return Ok(());
+        }
+        let motion = motion_of(&self.scene.motion.preset);
+        if motion != self.motion {
+            self.motion = motion;
+            self.wake = Some("motion preset changed".into());
+        }
+        let params = sim_params_of(&self.scene);
+        if params != *self.sim.params() {
+            self.rebuild_sim(&params)?;
+            self.wake = Some("simulation settings changed".into());
+        }
+        if self.scene.sim.enabled && !self.sim_was_enabled {
+            self.wake = Some("simulation switched on".into());
+        }
+        self.sim_was_enabled = self.scene.sim.enabled;
+
+        let m = &self.scene.material;
+        self.material = material_params(m)?;
+        let variant = lut_variant_of(m);
+        if self.luts.m_size() != m.lut_size || self.luts.variant() != variant {
+            self.luts = MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
+        }
+        if self.osm.map_size() != self.scene.shadows.map_size {
+            self.osm = new_opacity_maps(&self.ctx, self.scene.shadows.map_size)?;
+            self.osm_built = None;
+        }
+        Ok(())
+    }
+
+    /// A new simulation with `params` continuing from the current state (positions and
+    /// velocities kept; the frame clock restarts at the current pose).
+    fn rebuild_sim(&mut self, params: &SimParams) -> anyhow::Result<()> {
+        let pos = self.sim.download_positions()?;
+        let prev = self.sim.download_previous_positions()?;
+        let mut sim = SimGpu::new(
+            &self.ctx,
+            self.sim.strands(),
+            params,
+            self.sim.colliders(),
+            self.sim.clock().pose(),
+        )
+        .context("simulation settings")?;
+        sim.set_state(&hair_sim::gpu::xyz_m(&pos), &hair_sim::gpu::xyz_m(&prev))?;
+        self.graph
+            .rebind_buffer(self.ids.positions, sim.positions_buffer().raw(), AccessType::General);
+        self.sim = sim;
         Ok(())
     }
 
@@ -369,8 +678,10 @@ impl Renderer {
     }
 
     /// Advances the scene by `dt_s` (head motion from the preset) and renders one frame; waits
-    /// for it. Returns the per-pass GPU timings.
+    /// for it. Returns the GPU timings of the passes that ran ([`Renderer::graph`] says which
+    /// were skipped and why).
     pub fn frame(&mut self, dt_s: f64) -> anyhow::Result<Vec<PassTiming>> {
+        self.sync_resources()?;
         self.time_s += dt_s.max(0.0);
         if let Some(m) = self.motion {
             self.pose = m.head_pose(self.time_s + hair_sim::scenes::MOTION_START_S);
@@ -390,41 +701,284 @@ impl Renderer {
             .material
             .to_gpu(self.luts.m_size(), self.luts.n_size(), variant)?;
         self.marschner_ubo.write_pod(&[gpu_material])?;
-        let shadows = &self.scene.shadows;
-        let settings = OsmSettings {
-            slices: shadows.slices as usize,
-            map_size: shadows.map_size as usize,
-            kappa_per_m: if shadows.enabled { shadows.kappa_per_m } else { 0.0 },
-            z_bias_m: shadows.z_bias_m,
-            strand_radius_m: self.scene.material.strand_width_m * 0.5,
-        };
-        let light = Light::Directional {
-            toward_light: lighting.toward_light,
-        };
-        let osm_u = osm_uniforms(&light, &self.sphere, &settings).context("opacity-map light frame")?;
-        self.osm.write_uniforms(&osm_u)?;
+
+        let plan = self.plan(&camera, lighting.toward_light)?;
 
         let mut result: anyhow::Result<()> = Ok(());
         let ctx = Arc::clone(&self.ctx);
         ctx.submit_and_wait(|cmd| {
-            result = self.record(cmd, dt_s);
+            result = self.record(cmd, dt_s, &plan);
             Ok(())
         })?;
         result?;
-        self.update_sphere_from_readback()?;
+        if plan.bounds.runs() {
+            let positions: Vec<[f32; 4]> = self.bounds_readback.read_pod()?;
+            self.update_sphere(&positions);
+            if plan.sim.runs() {
+                self.rest.observe(positions, self.simulated_s);
+            }
+        }
         Ok(self.profiler.resolve(0)?)
     }
 
-    fn update_sphere_from_readback(&mut self) -> anyhow::Result<()> {
-        if self.graph.ran().contains(&"guide bounds") {
-            let positions: Vec<[f32; 4]> = self.bounds_readback.read_pod()?;
-            let points: Vec<Vec3> = positions.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+    /// The opacity maps' sphere after a read-back: kept while it holds the hair with the full
+    /// pad (see [`SPHERE_KEEP_TOL_M`]) and is not looser than a fresh one by more than a pad.
+    fn update_sphere(&mut self, positions: &[[f32; 4]]) {
+        let points = points_of(positions);
+        let tight = BoundingSphere::from_points(&points, 0.0);
+        let old = self.sphere;
+        let holds = old.center.distance(tight.center) + tight.radius_m + SPHERE_PAD_M
+            <= old.radius_m + SPHERE_KEEP_TOL_M;
+        let snug = old.radius_m <= tight.radius_m + 2.0 * SPHERE_PAD_M;
+        if !(holds && snug) {
             self.sphere = BoundingSphere::from_points(&points, SPHERE_PAD_M);
         }
-        Ok(())
     }
 
-    fn record(&mut self, cmd: vk::CommandBuffer, dt_s: f64) -> anyhow::Result<()> {
+    /// Decides every pass of this frame and writes the host-side inputs that depend on the
+    /// decisions (visibility flags, opacity-map uniforms).
+    fn plan(&mut self, camera: &Camera, toward_light: Vec3) -> anyhow::Result<Plan> {
+        let force = self.force_all;
+        let shadows = self.scene.shadows.enabled;
+
+        // Simulation. `wakes`: something other than the hair's own motion moves it, so the
+        // rest count starts over.
+        let sim_pose = self.sim.clock().pose();
+        let (sim, wakes) = if !self.scene.sim.enabled {
+            (Need::Skip("simulation switched off".into()), false)
+        } else if force {
+            (Need::Run("forced".into()), false)
+        } else if let Some(why) = self.wake.clone() {
+            (Need::Run(why), true)
+        } else if self.pose != sim_pose {
+            (Need::Run("head moved".into()), true)
+        } else if wind_blows(self.sim.params()) {
+            (Need::Run("wind".into()), true)
+        } else if !self.rest.at_rest() {
+            let why = match self.rest.last() {
+                Some(m) => format!(
+                    "hair moving (max speed {:.2e} m/s; rest: below {REST_SPEED_MPS:.0e} m/s for {REST_FRAMES} frames)",
+                    m.max_speed_mps
+                ),
+                None => "hair released (rest not measured yet)".into(),
+            };
+            (Need::Run(why), false)
+        } else {
+            let why = format!(
+                "hair at rest (max speed {:.2e} m/s < {REST_SPEED_MPS:.0e} m/s for {REST_FRAMES} frames)",
+                self.rest.last().map_or(0.0, |m| m.max_speed_mps)
+            );
+            (Need::Skip(why), false)
+        };
+        if wakes {
+            self.rest.wake();
+        }
+
+        // Tessellation and the read-back follow the guides.
+        let tessellate = if force {
+            Need::Run("forced".into())
+        } else if sim.runs() {
+            Need::Run("guides simulated this frame".into())
+        } else if self.smooth_stale {
+            Need::Run("guides changed since the last tessellation".into())
+        } else {
+            Need::Skip("guides unchanged".into())
+        };
+        let bounds = if force {
+            Need::Run("forced".into())
+        } else if sim.runs() {
+            Need::Run("guides simulated this frame".into())
+        } else {
+            Need::Skip("guides unchanged".into())
+        };
+
+        // Culling and interpolation.
+        let (interpolate, culled_interpolation) = if force {
+            self.written.fill(HairWritten::Current);
+            self.culled = 0;
+            (Need::Run("forced (every hair, no culling)".into()), false)
+        } else {
+            let visible = self.visible_hairs(camera, toward_light, sim.runs(), shadows);
+            self.culled = visible.iter().filter(|&&v| !v).count();
+            let work = cull::interpolation_flags(
+                &visible,
+                &mut self.written,
+                tessellate.runs(),
+                &mut self.flags,
+            );
+            if work > 0 {
+                self.visibility.write_pod(&self.flags)?;
+                (
+                    Need::Run(format!(
+                        "{work} hairs to write ({} of {} culled)",
+                        self.culled,
+                        self.flags.len()
+                    )),
+                    true,
+                )
+            } else {
+                (
+                    Need::Skip(format!(
+                        "no hair to write: guides and visibility unchanged ({} of {} culled)",
+                        self.culled,
+                        self.flags.len()
+                    )),
+                    true,
+                )
+            }
+        };
+        if interpolate.runs() {
+            self.vertex_generation += 1;
+        }
+
+        // Lookup tables.
+        let luts = if force {
+            Need::Run("forced".into())
+        } else if self.luts.needs_rebuild(&self.material) {
+            Need::Run(if self.luts.built_params().is_some() {
+                "material changed".into()
+            } else {
+                "first build".into()
+            })
+        } else {
+            Need::Skip("material unchanged".into())
+        };
+
+        // Opacity maps.
+        let s = &self.scene.shadows;
+        let settings = OsmSettings {
+            slices: s.slices as usize,
+            map_size: s.map_size as usize,
+            kappa_per_m: if shadows { s.kappa_per_m } else { 0.0 },
+            z_bias_m: s.z_bias_m,
+            strand_radius_m: self.scene.material.strand_width_m * 0.5,
+        };
+        let light = Light::Directional { toward_light };
+        let want = osm_uniforms(&light, &self.sphere, &settings).context("opacity-map light frame")?;
+        let key = OsmBuild {
+            uniforms: OsmUniforms {
+                kappa_per_m: 0.0,
+                z_bias01: 0.0,
+                ..want
+            },
+            head_model: pose_matrix(&self.pose),
+            vertex_generation: self.vertex_generation,
+        };
+        let osm = if !shadows {
+            Need::Skip("shadows switched off".into())
+        } else if force {
+            Need::Run("forced".into())
+        } else {
+            match &self.osm_built {
+                None => Need::Run("first build".into()),
+                Some((built, _)) if *built == key => {
+                    Need::Skip("hair, light and head unchanged".into())
+                }
+                Some((built, _)) => {
+                    let mut why = Vec::new();
+                    if built.vertex_generation != key.vertex_generation {
+                        why.push("hair moved");
+                    }
+                    if built.uniforms != key.uniforms {
+                        why.push("light frame changed");
+                    }
+                    if built.head_model != key.head_model {
+                        why.push("head moved");
+                    }
+                    Need::Run(why.join(", "))
+                }
+            }
+        };
+        if osm.runs() {
+            self.osm.write_uniforms(&want)?;
+            self.osm_built = Some((key, want));
+        } else if let Some((_, built)) = &self.osm_built {
+            // The maps stay as built; only the look-up's own numbers follow the scene.
+            let u = OsmUniforms {
+                kappa_per_m: want.kappa_per_m,
+                z_bias01: want.z_bias01,
+                ..*built
+            };
+            self.osm.write_uniforms(&u)?;
+        } else {
+            self.osm.write_uniforms(&want)?;
+        }
+
+        let m = &self.scene.material;
+        let variant = HairVariant {
+            shadows,
+            shading: if m.shading == "analytic" {
+                ShadingMode::Analytic
+            } else {
+                ShadingMode::Lut
+            },
+            lut_variant: self.luts.variant(),
+            lobes: if self.mask_lobes {
+                lobe_mask(m.strength)
+            } else {
+                hair_render::hair_pass::ALL_LOBES
+            },
+        };
+        Ok(Plan {
+            sim,
+            tessellate,
+            interpolate,
+            culled_interpolation,
+            bounds,
+            luts,
+            osm,
+            variant,
+        })
+    }
+
+    /// The view-frustum test of every render hair (see `renderer/cull.rs`).
+    fn visible_hairs(&self, camera: &Camera, toward_light: Vec3, sim_runs: bool, shadows: bool) -> Vec<bool> {
+        let hairs = &self.geometry.layout.hairs;
+        let Some(positions) = self.rest.positions() else {
+            return vec![true; hairs.len()];
+        };
+        // The sphere comes from the guides as last read back; when the simulation runs this
+        // frame they move on: by about the last frame's displacement (doubled), the opacity
+        // maps' one-frame pad, and the head's own motion carried to the farthest guide vertex.
+        let motion_pad = if sim_runs {
+            let last_disp = self.rest.last().map_or(0.0, |m| m.max_speed_mps * self.simulated_s);
+            let from = self.sim.clock().pose();
+            let reach = positions
+                .iter()
+                .map(|p| (DVec3::new(p[0].into(), p[1].into(), p[2].into()) - from.translation_m).length())
+                .fold(0.0f64, f64::max);
+            let turn = (self.pose.rotation * from.rotation.inverse()).to_axis_angle().1;
+            let turn = if turn > std::f64::consts::PI {
+                std::f64::consts::TAU - turn
+            } else {
+                turn
+            };
+            let head = (self.pose.translation_m - from.translation_m).length() + turn.abs() * reach;
+            (2.0 * last_disp + head) as f32 + SPHERE_PAD_M
+        } else {
+            0.0
+        };
+        let spheres = cull::triangle_spheres(
+            positions,
+            self.geometry.guides.vertices_per_guide,
+            hairs,
+            motion_pad,
+        );
+        let aspect = self.width as f32 / self.height.max(1) as f32;
+        let frustum = Frustum::new(
+            camera.view_proj(aspect),
+            camera.eye_m,
+            camera.pixel_size_m(1.0, self.height),
+        );
+        let sweep = if shadows {
+            -toward_light * (2.0 * self.sphere.radius_m)
+        } else {
+            Vec3::ZERO
+        };
+        cull::visible_hairs(hairs, &spheres, &frustum, sweep)
+    }
+
+    fn record(&mut self, cmd: vk::CommandBuffer, dt_s: f64, plan: &Plan) -> anyhow::Result<()> {
         let ctx = Arc::clone(&self.ctx);
         let ids = &self.ids;
         let g = &mut self.graph;
@@ -433,145 +987,187 @@ impl Renderer {
         let prof = &mut self.profiler;
 
         // 1. Simulation.
-        let mut sim_result = Ok(());
-        if self.scene.sim.enabled {
-            let (sim, pose) = (&mut self.sim, self.pose);
-            g.pass(
-                &ctx,
-                cmd,
-                Some(prof),
-                "sim",
-                &[access(ids.positions, AccessType::ComputeShaderWrite)],
-                |cmd| {
-                    sim_result = sim.record_frame(cmd, dt_s, pose).map(|_| ());
-                },
-            );
-        } else {
-            g.skip("sim", "simulation switched off");
+        match &plan.sim {
+            Need::Run(why) => {
+                let (sim, pose) = (&mut self.sim, self.pose);
+                let mut sim_result = Ok(Default::default());
+                g.pass(
+                    &ctx,
+                    cmd,
+                    Some(prof),
+                    PASS_SIM,
+                    &[access(ids.positions, AccessType::ComputeShaderWrite)],
+                    |cmd| {
+                        sim_result = sim.record_frame(cmd, dt_s, pose);
+                    },
+                );
+                g.explain(why);
+                let frame_plan: hair_sim::FramePlan = sim_result.context("simulation")?;
+                self.simulated_s = frame_plan
+                    .steps
+                    .iter()
+                    .filter(|s| !s.teleport)
+                    .map(|s| s.step_s)
+                    .sum();
+                self.wake = None;
+                self.smooth_stale = true;
+            }
+            Need::Skip(why) => g.skip(PASS_SIM, why),
         }
-        sim_result.context("simulation")?;
 
         // 2-3. Geometry.
         let (geom_passes, geom, positions) =
             (&self.geom_passes, &self.geom, self.sim.positions_buffer().raw());
-        g.pass(
-            &ctx,
-            cmd,
-            Some(prof),
-            hair_geom::gpu::TESSELLATE_SCOPE,
-            &[
-                access(ids.positions, AccessType::ComputeShaderReadOther),
-                overwrite(ids.smooth, AccessType::ComputeShaderWrite),
-            ],
-            |cmd| geom_passes.tessellate.record(cmd, positions, geom),
-        );
-        g.pass(
-            &ctx,
-            cmd,
-            Some(prof),
-            hair_geom::gpu::INTERPOLATE_SCOPE,
-            &[
-                access(ids.smooth, AccessType::ComputeShaderReadOther),
-                access(ids.hair_params, AccessType::ComputeShaderReadOther),
-                overwrite(ids.vertices, AccessType::ComputeShaderWrite),
-            ],
-            |cmd| geom_passes.interpolate.record(cmd, geom),
-        );
-        // Guide positions for next frame's opacity-map bounds (a 85 KB copy).
-        let (src, dst, bytes) = (positions, self.bounds_readback.raw(), self.bounds_readback.size());
-        g.pass(
-            &ctx,
-            cmd,
-            Some(prof),
-            "guide bounds",
-            &[
-                access(ids.positions, AccessType::TransferRead),
-                overwrite(ids.bounds, AccessType::TransferWrite),
-            ],
-            |cmd| {
-                // SAFETY: both buffers are live and `bytes` long; cmd is recording.
-                unsafe {
-                    ctx.device()
-                        .cmd_copy_buffer(cmd, src, dst, &[vk::BufferCopy::default().size(bytes)])
-                };
-            },
-        );
-        g.pass(
-            &ctx,
-            cmd,
-            None,
-            "host read bounds",
-            &[access(ids.bounds, AccessType::HostRead)],
-            |_| {},
-        );
+        match &plan.tessellate {
+            Need::Run(why) => {
+                g.pass(
+                    &ctx,
+                    cmd,
+                    Some(prof),
+                    PASS_TESSELLATE,
+                    &[
+                        access(ids.positions, AccessType::ComputeShaderReadOther),
+                        overwrite(ids.smooth, AccessType::ComputeShaderWrite),
+                    ],
+                    |cmd| geom_passes.tessellate.record(cmd, positions, geom),
+                );
+                g.explain(why);
+                self.smooth_stale = false;
+            }
+            Need::Skip(why) => g.skip(PASS_TESSELLATE, why),
+        }
+        match &plan.interpolate {
+            Need::Run(why) => {
+                let culled = (&self.interpolate_culled, self.visibility.raw());
+                let uses = [
+                    access(ids.smooth, AccessType::ComputeShaderReadOther),
+                    access(ids.hair_params, AccessType::ComputeShaderReadOther),
+                    overwrite(ids.vertices, AccessType::ComputeShaderWrite),
+                ];
+                g.pass(&ctx, cmd, Some(prof), PASS_INTERPOLATE, &uses, |cmd| {
+                    if plan.culled_interpolation {
+                        let push = geom.counts().interpolate_push();
+                        culled.0.dispatch(
+                            cmd,
+                            &[
+                                Bound::Buffer(geom.smooth().raw()),
+                                Bound::Buffer(geom.hair_params().raw()),
+                                Bound::Buffer(geom.vertices().raw()),
+                                Bound::Buffer(culled.1),
+                            ],
+                            bytemuck::bytes_of(&push),
+                            [push.group_count(), 1, 1],
+                        );
+                    } else {
+                        geom_passes.interpolate.record(cmd, geom);
+                    }
+                });
+                g.explain(why);
+            }
+            Need::Skip(why) => g.skip(PASS_INTERPOLATE, why),
+        }
+        // Guide positions for the next frame's bounds, culling and rest test (an 85 KB copy).
+        match &plan.bounds {
+            Need::Run(why) => {
+                let (src, dst, bytes) = (positions, self.bounds_readback.raw(), self.bounds_readback.size());
+                g.pass(
+                    &ctx,
+                    cmd,
+                    Some(prof),
+                    PASS_GUIDE_BOUNDS,
+                    &[
+                        access(ids.positions, AccessType::TransferRead),
+                        overwrite(ids.bounds, AccessType::TransferWrite),
+                    ],
+                    |cmd| {
+                        // SAFETY: both buffers are live and `bytes` long; cmd is recording.
+                        unsafe {
+                            ctx.device()
+                                .cmd_copy_buffer(cmd, src, dst, &[vk::BufferCopy::default().size(bytes)])
+                        };
+                    },
+                );
+                g.explain(why);
+                g.pass(
+                    &ctx,
+                    cmd,
+                    None,
+                    PASS_HOST_READ,
+                    &[access(ids.bounds, AccessType::HostRead)],
+                    |_| {},
+                );
+                g.explain("the guide bounds were copied");
+            }
+            Need::Skip(why) => {
+                g.skip(PASS_GUIDE_BOUNDS, why);
+                g.skip(PASS_HOST_READ, "no guide bounds copied");
+            }
+        }
 
-        // 4. Lookup tables, only when the material changed.
-        if self.luts.needs_rebuild(&self.material) {
-            let (lut_pass, luts, material) = (&self.lut_pass, &mut self.luts, &self.material);
-            let mut r = Ok(false);
-            g.pass(&ctx, cmd, Some(prof), "marschner luts", &[], |cmd| {
-                r = lut_pass.record_if_changed(&ctx, cmd, luts, material);
-            });
-            r.context("lookup tables")?;
-        } else {
-            g.skip("marschner luts", "material unchanged");
+        // 4. Lookup tables.
+        match &plan.luts {
+            Need::Run(why) => {
+                let (lut_pass, luts, material) = (&self.lut_pass, &mut self.luts, &self.material);
+                let mut r: anyhow::Result<()> = Ok(());
+                g.pass(&ctx, cmd, Some(prof), PASS_LUTS, &[], |cmd| {
+                    r = (|| {
+                        let gpu = material.to_gpu(luts.m_size(), luts.n_size(), luts.variant())?;
+                        lut_pass.record(&ctx, cmd, luts, &gpu, luts.current_access())?;
+                        Ok(())
+                    })();
+                });
+                r.context("lookup tables")?;
+                luts.mark_built(material);
+                g.explain(why);
+            }
+            Need::Skip(why) => g.skip(PASS_LUTS, why),
         }
 
         // 5. Opacity maps (head occluder + hair slices).
-        let hair_draw = hair_render::shadow::gpu::HairDraw {
-            vertex_buffer: self.geom.vertices().raw(),
-            index_buffer: self.hair_indices.raw(),
-            index_count: self.hair_index_count,
-        };
-        let occluder = OccluderDraw {
-            vertex_buffer: self.head_vertices.raw(),
-            index_buffer: self.head_indices.raw(),
-            index_count: self.head_index_count,
-            model_to_world: pose_matrix(&self.pose),
-        };
-        if self.scene.shadows.enabled {
-            let (osm_pass, osm) = (&self.osm_pass, &self.osm);
-            let prev = if g.log().iter().any(|_| true) && self.time_s > 0.0 && osm.uniforms().is_some() {
-                AccessType::FragmentShaderReadSampledImage
-            } else {
-                AccessType::Nothing
-            };
-            g.pass(
-                &ctx,
-                cmd,
-                Some(prof),
-                "opacity maps",
-                &[
-                    access(ids.vertices, AccessType::VertexBuffer),
-                    access(ids.hair_indices, AccessType::IndexBuffer),
-                    access(ids.head_vertices, AccessType::VertexBuffer),
-                ],
-                |cmd| {
-                    osm_pass.record(
-                        &ctx,
-                        cmd,
-                        osm,
-                        &hair_draw,
-                        Some(&occluder),
-                        prev,
-                        AccessType::FragmentShaderReadSampledImage,
-                    )
-                },
-            );
-        } else {
-            g.skip("opacity maps", "shadows switched off");
+        match &plan.osm {
+            Need::Run(why) => {
+                let hair_draw = hair_render::shadow::gpu::HairDraw {
+                    vertex_buffer: self.geom.vertices().raw(),
+                    index_buffer: self.hair_indices.raw(),
+                    index_count: self.hair_index_count,
+                };
+                let occluder = OccluderDraw {
+                    vertex_buffer: self.head_vertices.raw(),
+                    index_buffer: self.head_indices.raw(),
+                    index_count: self.head_index_count,
+                    model_to_world: pose_matrix(&self.pose),
+                };
+                let (osm_pass, osm) = (&self.osm_pass, &self.osm);
+                g.pass(
+                    &ctx,
+                    cmd,
+                    Some(prof),
+                    PASS_OSM,
+                    &[
+                        access(ids.vertices, AccessType::VertexBuffer),
+                        access(ids.hair_indices, AccessType::IndexBuffer),
+                        access(ids.head_vertices, AccessType::VertexBuffer),
+                    ],
+                    |cmd| {
+                        // The maps are always left sampled-readable (from creation on).
+                        osm_pass.record(
+                            &ctx,
+                            cmd,
+                            osm,
+                            &hair_draw,
+                            Some(&occluder),
+                            AccessType::FragmentShaderReadSampledImage,
+                            AccessType::FragmentShaderReadSampledImage,
+                        )
+                    },
+                );
+                g.explain(why);
+            }
+            Need::Skip(why) => g.skip(PASS_OSM, why),
         }
 
         // 6. Main pass: head then hair.
-        let variant = HairVariant {
-            shadows: self.scene.shadows.enabled,
-            shading: if self.scene.material.shading == "analytic" {
-                ShadingMode::Analytic
-            } else {
-                ShadingMode::Lut
-            },
-            lut_variant: self.luts.variant(),
-        };
+        let variant = plan.variant;
         let (width, height) = (self.width, self.height);
         let (color, depth) = (&self.color, &self.depth);
         let head = HeadDraw {
@@ -596,7 +1192,7 @@ impl Renderer {
             &ctx,
             cmd,
             Some(prof),
-            "main",
+            PASS_MAIN,
             &[
                 overwrite(ids.color, AccessType::ColorAttachmentReadWrite),
                 overwrite(ids.depth, AccessType::DepthAttachmentWrite),
@@ -615,6 +1211,7 @@ impl Renderer {
                 });
             },
         );
+        g.explain("every frame (the view is redrawn)");
         draw_result.context("main pass")?;
         Ok(())
     }
@@ -625,6 +1222,12 @@ impl Renderer {
             .color
             .download_layer(0, AccessType::ColorAttachmentReadWrite, 4)?;
         Ok(pixels)
+    }
+
+    /// The colour target and its access after a frame (the main pass's colour attachment
+    /// write), for a caller that copies it: put it back in that access afterwards.
+    pub fn color_target(&self) -> (&Image, AccessType) {
+        (&self.color, AccessType::ColorAttachmentReadWrite)
     }
 
     /// The frame graph's log of the last frame.

@@ -4,7 +4,7 @@
 
 use anyhow::Context as _;
 use serde::Deserialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A whole scene.
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
@@ -18,8 +18,10 @@ pub struct Scene {
     pub material: MaterialSettings,
     /// Opacity shadow maps.
     pub shadows: ShadowSettings,
-    /// The generated groom.
+    /// The groom: generated, or guides from a file.
     pub groom: GroomSettings,
+    /// The head mesh of a loaded groom, and the asset transform it shares with the guides.
+    pub head: HeadSettings,
     /// Dynamics.
     pub sim: SimSettings,
     /// Head motion.
@@ -72,7 +74,7 @@ impl Default for LightSettings {
     fn default() -> Self {
         Self {
             toward: [0.45, 0.75, 0.5],
-            radiance: [3.0, 3.0, 3.0],
+            radiance: [12.0, 12.0, 12.0],
             ambient: [0.25, 0.25, 0.25],
             exposure: 1.0,
         }
@@ -141,17 +143,27 @@ impl Default for ShadowSettings {
             enabled: true,
             slices: 16,
             map_size: 512,
-            kappa_per_m: 150.0,
+            kappa_per_m: 1500.0,
             z_bias_m: 0.01,
         }
     }
 }
 
-/// The generated groom.
+/// The groom.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct GroomSettings {
-    /// Guide hairs.
+    /// Where the guides come from: "generated" (grown on the project's head), "tfx" (TressFX
+    /// 4 file `tfx`) or "hair" (Cem Yuksel .hair file `hair`); loaded guides need `[head] obj`.
+    pub source: String,
+    /// TressFX `.tfx` guide file (relative paths: from the scene file's folder).
+    pub tfx: Option<PathBuf>,
+    /// `.hair` guide file (relative paths: from the scene file's folder).
+    pub hair: Option<PathBuf>,
+    /// Tessellation samples per guide segment; 0 = about 30 samples per hair (5 for the
+    /// generated 7-vertex guides, 1 for 32-vertex ones).
+    pub points_per_segment: usize,
+    /// Guide hairs (generated groom).
     pub guide_count: usize,
     /// Render hairs.
     pub hair_count: usize,
@@ -164,10 +176,41 @@ pub struct GroomSettings {
 impl Default for GroomSettings {
     fn default() -> Self {
         Self {
+            source: "generated".into(),
+            tfx: None,
+            hair: None,
+            points_per_segment: 0,
             guide_count: 762,
             hair_count: 4095,
             length_m: 0.35,
             seed: 1,
+        }
+    }
+}
+
+/// The head of a loaded groom: its OBJ and how the asset's units and frame map to the head frame
+/// (metres, Y up, face toward +Z): `p_m = scale * R_up(p) + offset_m`, for the head and the
+/// guides alike.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct HeadSettings {
+    /// Head mesh (OBJ; relative paths: from the scene file's folder).
+    pub obj: Option<PathBuf>,
+    /// Metres per asset unit.
+    pub scale: f64,
+    /// The asset's up axis: "y" or "z".
+    pub up: String,
+    /// Added after scaling (m): puts the skull centre at the origin, where head motion pivots.
+    pub offset_m: [f64; 3],
+}
+
+impl Default for HeadSettings {
+    fn default() -> Self {
+        Self {
+            obj: None,
+            scale: 1.0,
+            up: "y".into(),
+            offset_m: [0.0; 3],
         }
     }
 }
@@ -227,7 +270,9 @@ impl Scene {
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading scene file {}", path.display()))?;
-        Self::parse(&text).with_context(|| format!("scene file {}", path.display()))
+        let mut scene = Self::parse(&text).with_context(|| format!("scene file {}", path.display()))?;
+        scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        Ok(scene)
     }
 
     /// Parses and checks scene text.
@@ -324,7 +369,90 @@ impl Scene {
             self.motion.dt_s.is_finite() && self.motion.dt_s >= 0.0,
             "motion.dt_s must be >= 0"
         );
+        self.validate_groom_source()
+    }
+}
+
+/// Groom sources: the keys `[groom] source / tfx / hair / points_per_segment` and `[head]`.
+impl Scene {
+    /// Makes the relative asset paths relative to `dir` (the scene file's folder).
+    pub fn resolve_paths(&mut self, dir: &Path) {
+        for p in [&mut self.groom.tfx, &mut self.groom.hair, &mut self.head.obj]
+            .into_iter()
+            .flatten()
+        {
+            if p.is_relative() {
+                *p = dir.join(&*p);
+            }
+        }
+    }
+
+    fn validate_groom_source(&self) -> anyhow::Result<()> {
+        let (g, h) = (&self.groom, &self.head);
+        let loaded = match g.source.as_str() {
+            "generated" => false,
+            "tfx" => {
+                anyhow::ensure!(g.tfx.is_some(), "groom.source = \"tfx\" needs groom.tfx = \"path\"");
+                true
+            }
+            "hair" => {
+                anyhow::ensure!(g.hair.is_some(), "groom.source = \"hair\" needs groom.hair = \"path\"");
+                true
+            }
+            other => anyhow::bail!("groom.source must be \"generated\", \"tfx\" or \"hair\", got {other:?}"),
+        };
+        anyhow::ensure!(
+            loaded == h.obj.is_some(),
+            "head.obj is needed by, and only by, a loaded groom (groom.source \"tfx\" or \"hair\")"
+        );
+        anyhow::ensure!(g.points_per_segment <= 64, "groom.points_per_segment must be in 0..=64");
+        anyhow::ensure!(
+            h.scale.is_finite() && h.scale > 0.0 && h.offset_m.iter().all(|x| x.is_finite()),
+            "head.scale must be > 0 and head.offset_m finite"
+        );
+        h.up.parse::<hair_geom::groom_transform::UpAxis>()
+            .map_err(|e| anyhow::anyhow!("head.up: {e}"))?;
         Ok(())
+    }
+
+    /// The groom source for [`hair_geom::groom_scene::build_scene_geometry`].
+    pub fn groom_source(&self) -> anyhow::Result<hair_geom::groom_scene::GroomSource> {
+        use hair_geom::groom_scene::{GroomSource, GuideSource};
+        let (g, h) = (&self.groom, &self.head);
+        let guides = match (g.source.as_str(), &g.tfx, &g.hair) {
+            ("tfx", Some(p), _) => GuideSource::Tfx(p.clone()),
+            ("hair", _, Some(p)) => GuideSource::CemHair(p.clone()),
+            _ => GuideSource::Generated,
+        };
+        Ok(GroomSource {
+            guides,
+            head_obj: h.obj.clone(),
+            transform: hair_geom::groom_transform::GroomTransform {
+                scale: h.scale as f32,
+                up: h.up.parse().map_err(|e| anyhow::anyhow!("head.up: {e}"))?,
+                offset_m: glam::DVec3::from_array(h.offset_m).as_vec3(),
+            },
+        })
+    }
+
+    /// The geometry parameters of the groom keys.
+    pub fn scene_params(&self) -> hair_geom::scene::SceneParams {
+        let mut params = hair_geom::scene::SceneParams::default();
+        params.groom.guide_count = self.groom.guide_count;
+        params.groom.length_m = self.groom.length_m as f32;
+        params.groom.seed = self.groom.seed;
+        params.layout.hair_count = self.groom.hair_count;
+        params.points_per_segment = self.groom.points_per_segment;
+        params
+    }
+
+    /// Builds the scene's head, guides, colliders and render-hair layout.
+    pub fn build_geometry(&self) -> anyhow::Result<hair_geom::scene::SceneGeometry> {
+        let what = match self.groom.source.as_str() {
+            "generated" => "building the default groom".to_string(),
+            s => format!("building the {s} groom"),
+        };
+        hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &self.scene_params()).context(what)
     }
 }
 
@@ -373,5 +501,72 @@ mod tests {
             }
         }
         assert!(n >= 3, "default + at least two variants, found {n}");
+    }
+}
+
+#[cfg(test)]
+mod groom_source_tests {
+    use super::*;
+    use hair_geom::groom_scene::GuideSource;
+
+    #[test]
+    fn loaded_groom_keys_resolve_against_the_scene_folder() {
+        let dir = std::env::temp_dir().join(format!("nalu-scene-groom-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("s.toml");
+        std::fs::write(
+            &path,
+            "[groom]\nsource = \"tfx\"\ntfx = \"hair/g.tfx\"\n[head]\nobj = \"/abs/head.obj\"\n\
+             scale = 0.01\nup = \"z\"\noffset_m = [0.0, -0.3, 0.0]\n",
+        )
+        .unwrap();
+        let s = Scene::load(&path).unwrap();
+        let src = s.groom_source().unwrap();
+        assert_eq!(src.guides, GuideSource::Tfx(dir.join("hair/g.tfx")));
+        assert_eq!(src.head_obj, Some(PathBuf::from("/abs/head.obj")));
+        assert_eq!(src.transform.up, hair_geom::groom_transform::UpAxis::Z);
+        assert_eq!(
+            (src.transform.scale, src.transform.offset_m),
+            (0.01, glam::Vec3::new(0.0, -0.3, 0.0))
+        );
+        // The default scene is the generated groom without a head OBJ.
+        let d = Scene::default().groom_source().unwrap();
+        assert_eq!((d.guides, d.head_obj), (GuideSource::Generated, None));
+    }
+
+    #[test]
+    fn inconsistent_groom_keys_are_errors_naming_them() {
+        for (text, key) in [
+            ("[groom]\nsource = \"tfx\"\n[head]\nobj = \"h.obj\"\n", "groom.tfx"),
+            ("[groom]\nsource = \"hair\"\n[head]\nobj = \"h.obj\"\n", "groom.hair"),
+            ("[groom]\nsource = \"fbx\"\n", "groom.source"),
+            ("[head]\nobj = \"h.obj\"\n", "head.obj"),
+            ("[groom]\nsource = \"tfx\"\ntfx = \"g.tfx\"\n", "head.obj"),
+            ("[head]\nscale = -1.0\n", "head.scale"),
+            ("[head]\nup = \"x\"\n", "head.up"),
+            ("[groom]\npoints_per_segment = 65\n", "groom.points_per_segment"),
+        ] {
+            let err = Scene::parse(text).unwrap_err().to_string();
+            assert!(err.contains(key), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn the_sintel_scene_uses_the_library_numbers() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/sintel.toml");
+        let src = Scene::load(&path).unwrap().groom_source().unwrap();
+        let want = hair_geom::groom_scene::sintel_source(Path::new("/x"));
+        assert_eq!(src.transform, want.transform);
+        let name = |p: &Path| p.file_name().map(|n| n.to_os_string());
+        match (&src.guides, &want.guides) {
+            (GuideSource::Tfx(a), GuideSource::Tfx(b)) => assert_eq!(name(a), name(b)),
+            other => panic!("sintel.toml guides: {other:?}"),
+        }
+        // Relative to the scene file: assets/scenes/../../../shared is the folder beside the repo.
+        let obj = src.head_obj.unwrap();
+        assert!(obj.ends_with("../../../shared/data/sintel/sintel.obj"), "{}", obj.display());
+        if let Some(dir) = hair_geom::groom_scene::shared_sintel_dir() {
+            assert_eq!(obj.canonicalize().unwrap(), dir.join("sintel.obj").canonicalize().unwrap());
+        }
     }
 }

@@ -1,0 +1,409 @@
+//! Collision ellipsoids fitted to the head's skin for the hair simulation.
+//!
+//! Inscribed spheres ([`super::fit_collision_spheres`]) cannot follow the cranium: on the default
+//! head they sit up to 19 mm below the skin, so hair rests above a sphere and sinks into the
+//! skin. Here each collider is an ellipsoid (centre, rotation, three radii) and the set is
+//! *fitted* to the mesh rather than inscribed in it: starting from a sphere set (each sphere an
+//! ellipsoid with equal radii), Levenberg-Marquardt minimises the weighted squared signed
+//! distance of the mesh vertices to the union of the ellipsoids. A vertex outside the union (the
+//! collider lies below the skin there, so hair would sink into the skin) costs
+//! [`EllipsoidFitParams::below_skin_weight`] times more than one inside it (hair would float),
+//! because the simulation's collision margin hides a collider slightly above the skin but not
+//! one below it.
+//!
+//! Distances in the fit are the first-order estimate `(g - 1) / |grad g|` of
+//! `g(p) = |S^-1 R^T (p - c)|` (exact for spheres, second-order accurate near the surface), the
+//! same estimate the simulation's contact uses; the union's distance is the minimum over the
+//! ellipsoids, so each vertex depends on one ellipsoid only, the Gauss-Newton matrix is
+//! block-diagonal and every iteration solves one 9x9 system per ellipsoid. [`measure_ellipsoid_fit`]
+//! reports the fit with exact point-to-ellipsoid distances (independent of the estimate).
+
+use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+
+use super::CollisionSphere;
+use crate::{GeomError, TriMesh};
+
+/// One collision ellipsoid in the head frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollisionEllipsoid {
+    /// Centre, metres.
+    pub centre: Vec3,
+    /// Rotation from the ellipsoid's own frame (its axes along X, Y, Z) to the head frame.
+    pub rotation: Quat,
+    /// Semi-axis lengths along the ellipsoid's own X, Y and Z, metres.
+    pub radii_m: Vec3,
+}
+
+impl CollisionEllipsoid {
+    /// A sphere as an ellipsoid.
+    pub fn from_sphere(s: &CollisionSphere) -> Self {
+        Self {
+            centre: s.centre,
+            rotation: Quat::IDENTITY,
+            radii_m: Vec3::splat(s.radius_m),
+        }
+    }
+
+    /// Exact signed distance (m) from `p` (head frame) to the surface: negative inside.
+    pub fn signed_distance_m(&self, p: Vec3) -> f64 {
+        Shape::from(self).exact_distance(p.as_dvec3())
+    }
+
+    /// The first-order distance estimate `(g - 1) / |grad g|` (m) the fit and the simulation use.
+    pub fn first_order_distance_m(&self, p: Vec3) -> f64 {
+        Shape::from(self).first_order_distance(p.as_dvec3())
+    }
+}
+
+/// Parameters of [`fit_collision_ellipsoids`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct EllipsoidFitParams {
+    /// Levenberg-Marquardt iterations (accepted or rejected steps).
+    pub iterations: usize,
+    /// Weight of a vertex outside the union (collider below the skin) relative to one inside.
+    pub below_skin_weight: f64,
+    /// Radii are kept at least this large, metres.
+    pub min_radius_m: f64,
+    /// Ellipsoids nearest to no weighted vertex after the fit are dropped.
+    pub drop_unused: bool,
+}
+
+impl Default for EllipsoidFitParams {
+    fn default() -> Self {
+        Self {
+            iterations: 60,
+            below_skin_weight: 4.0,
+            min_radius_m: 0.01,
+            drop_unused: true,
+        }
+    }
+}
+
+/// Signed vertex-to-collider distances of a fit over a vertex selection, metres. Positive: the
+/// vertex lies outside the collider union (the collider is below the skin there).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EllipsoidFit {
+    /// Vertices measured.
+    pub vertices: usize,
+    /// Largest positive distance (collider below the skin), 0 if none.
+    pub max_below_skin_m: f64,
+    /// Largest negative distance as a positive number (collider above the skin), 0 if none.
+    pub max_above_skin_m: f64,
+    /// 95th percentile of |distance|.
+    pub p95_abs_m: f64,
+    /// Mean |distance|.
+    pub mean_abs_m: f64,
+    /// Mean signed distance.
+    pub mean_signed_m: f64,
+}
+
+/// The working (f64) form of an ellipsoid.
+#[derive(Clone, Copy, Debug)]
+struct Shape {
+    centre: DVec3,
+    rotation: DQuat,
+    radii: DVec3,
+}
+
+impl From<&CollisionEllipsoid> for Shape {
+    fn from(e: &CollisionEllipsoid) -> Self {
+        Self {
+            centre: e.centre.as_dvec3(),
+            rotation: e.rotation.as_dquat().normalize(),
+            radii: e.radii_m.as_dvec3(),
+        }
+    }
+}
+
+impl Shape {
+    fn to_ellipsoid(self) -> CollisionEllipsoid {
+        CollisionEllipsoid {
+            centre: self.centre.as_vec3(),
+            rotation: self.rotation.normalize().as_quat(),
+            radii_m: self.radii.as_vec3(),
+        }
+    }
+
+    fn local(&self, p: DVec3) -> DVec3 {
+        self.rotation.conjugate() * (p - self.centre)
+    }
+
+    fn first_order_distance(&self, p: DVec3) -> f64 {
+        let u = self.local(p) / self.radii;
+        let g = u.length();
+        let grad = (u / self.radii).length();
+        if g < 1e-12 || grad < 1e-300 {
+            return -self.radii.min_element();
+        }
+        (g - 1.0) * g / grad
+    }
+
+    /// Exact signed distance: the closest surface point is `r^2 y / (t + r^2)` (per axis, `y` the
+    /// point in the ellipsoid frame) for the largest root `t > -r_min^2` of
+    /// `F(t) = sum (r y / (t + r^2))^2 - 1`, which is decreasing there; found by bisection.
+    fn exact_distance(&self, p: DVec3) -> f64 {
+        let mut y = self.local(p);
+        let r = self.radii;
+        let scale = r.max_element();
+        // A zero coordinate along the shortest axis makes F bounded at -r_min^2 (the closest
+        // point then lies on a ridge); a tiny offset recovers it as the limit.
+        for k in 0..3 {
+            if y[k].abs() < 1e-9 * scale {
+                y[k] = 1e-9 * scale;
+            }
+        }
+        let inside = (y / r).length() < 1.0;
+        let f = |t: f64| ((r * y) / (DVec3::splat(t) + r * r)).length_squared() - 1.0;
+        let rmin = r.min_element();
+        let (mut lo, mut hi) = (-rmin * rmin, scale * y.length());
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if f(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let t = 0.5 * (lo + hi);
+        let x = (r * r * y) / (DVec3::splat(t) + r * r);
+        let d = (x - y).length();
+        if inside {
+            -d
+        } else {
+            d
+        }
+    }
+
+    /// The shape moved by a parameter step `[centre (m), log radii, rotation vector (rad)]`.
+    fn stepped(&self, step: &[f64; 9]) -> Shape {
+        let dc = DVec3::new(step[0], step[1], step[2]);
+        let dr = DVec3::new(step[3], step[4], step[5]);
+        let w = DVec3::new(step[6], step[7], step[8]);
+        Shape {
+            centre: self.centre + dc,
+            radii: self.radii * DVec3::new(dr.x.exp(), dr.y.exp(), dr.z.exp()),
+            rotation: (self.rotation * DQuat::from_scaled_axis(w)).normalize(),
+        }
+    }
+}
+
+/// Distance of `p` to the union of `shapes` (first-order) and the index of the nearest shape.
+fn union_distance(shapes: &[Shape], p: DVec3) -> (f64, usize) {
+    shapes
+        .iter()
+        .enumerate()
+        .map(|(k, s)| (s.first_order_distance(p), k))
+        .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+}
+
+/// Solves the symmetric positive definite 9x9 system `a x = b` by Cholesky; `None` if it is not
+/// positive definite.
+fn solve9(a: &[[f64; 9]; 9], b: &[f64; 9]) -> Option<[f64; 9]> {
+    let mut l = [[0.0f64; 9]; 9];
+    for i in 0..9 {
+        for j in 0..=i {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if s <= 0.0 {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    let mut y = [0.0f64; 9];
+    for i in 0..9 {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    let mut x = [0.0f64; 9];
+    for i in (0..9).rev() {
+        let mut s = y[i];
+        for k in i + 1..9 {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+    Some(x)
+}
+
+/// Weighted cost of a shape set: sum over vertices of `w a d^2` (`a` the below-skin weight for
+/// `d > 0`).
+fn cost(shapes: &[Shape], points: &[(DVec3, f64)], below_skin_weight: f64) -> f64 {
+    points
+        .iter()
+        .map(|&(p, w)| {
+            let (d, _) = union_distance(shapes, p);
+            let a = if d > 0.0 { below_skin_weight } else { 1.0 };
+            w * a * d * d
+        })
+        .sum()
+}
+
+/// Fits ellipsoids to `mesh` starting from `initial` spheres (see the module docs).
+/// `weight_vertex` gives each vertex's importance (0 leaves it out).
+pub fn fit_collision_ellipsoids(
+    mesh: &TriMesh,
+    initial: &[CollisionSphere],
+    params: &EllipsoidFitParams,
+    weight_vertex: impl Fn(Vec3) -> f32,
+) -> Result<Vec<CollisionEllipsoid>, GeomError> {
+    mesh.validate("collider mesh")?;
+    if initial.is_empty() {
+        return Err(GeomError::InvalidParams {
+            what: "ellipsoid fit: no initial spheres".into(),
+        });
+    }
+    if !(params.below_skin_weight > 0.0 && params.min_radius_m > 0.0) {
+        return Err(GeomError::InvalidParams {
+            what: format!(
+                "ellipsoid fit: below_skin_weight {} and min_radius_m {} must be > 0",
+                params.below_skin_weight, params.min_radius_m
+            ),
+        });
+    }
+    if let Some(s) = initial
+        .iter()
+        .find(|s| !(s.centre.is_finite() && s.radius_m.is_finite() && s.radius_m > 0.0))
+    {
+        return Err(GeomError::InvalidInput {
+            what: format!("ellipsoid fit: bad initial sphere {s:?}"),
+        });
+    }
+    let points: Vec<(DVec3, f64)> = mesh
+        .positions
+        .iter()
+        .map(|p| (p.as_dvec3(), f64::from(weight_vertex(*p))))
+        .filter(|&(_, w)| w > 0.0)
+        .collect();
+    let mut shapes: Vec<Shape> = initial
+        .iter()
+        .map(|s| Shape::from(&CollisionEllipsoid::from_sphere(s)))
+        .collect();
+    let a_below = params.below_skin_weight;
+    let mut current = cost(&shapes, &points, a_below);
+    let mut lambda = 1e-3;
+    // Finite-difference steps: 10 um, 1e-4 relative radius, 1e-4 rad.
+    const STEPS: [f64; 9] = [1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4];
+    for _ in 0..params.iterations {
+        let mut jtj = vec![[[0.0f64; 9]; 9]; shapes.len()];
+        let mut jtr = vec![[0.0f64; 9]; shapes.len()];
+        for &(p, w) in &points {
+            let (d, k) = union_distance(&shapes, p);
+            let wa = w * if d > 0.0 { a_below } else { 1.0 };
+            let mut grad = [0.0f64; 9];
+            for (j, g) in grad.iter_mut().enumerate() {
+                let mut step = [0.0f64; 9];
+                step[j] = STEPS[j];
+                let plus = shapes[k].stepped(&step).first_order_distance(p);
+                step[j] = -STEPS[j];
+                let minus = shapes[k].stepped(&step).first_order_distance(p);
+                *g = (plus - minus) / (2.0 * STEPS[j]);
+            }
+            for i in 0..9 {
+                jtr[k][i] += wa * grad[i] * d;
+                for j in 0..9 {
+                    jtj[k][i][j] += wa * grad[i] * grad[j];
+                }
+            }
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let trial: Vec<Shape> = shapes
+                .iter()
+                .enumerate()
+                .map(|(k, s)| {
+                    let mut a = jtj[k];
+                    let mut b = [0.0f64; 9];
+                    for i in 0..9 {
+                        // Marquardt scaling plus a tiny floor keeps unused shapes' systems
+                        // solvable (they get a zero step).
+                        a[i][i] += lambda * jtj[k][i][i] + 1e-12;
+                        b[i] = -jtr[k][i];
+                    }
+                    let step = solve9(&a, &b).unwrap_or([0.0; 9]);
+                    let mut t = s.stepped(&step);
+                    t.radii = t.radii.max(DVec3::splat(params.min_radius_m));
+                    t
+                })
+                .collect();
+            let c = cost(&trial, &points, a_below);
+            if c < current {
+                shapes = trial;
+                current = c;
+                lambda = (lambda / 3.0).max(1e-9);
+                improved = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if params.drop_unused {
+        let mut used = vec![false; shapes.len()];
+        for &(p, _) in &points {
+            used[union_distance(&shapes, p).1] = true;
+        }
+        let kept: Vec<Shape> = shapes
+            .iter()
+            .zip(&used)
+            .filter(|(_, u)| **u)
+            .map(|(s, _)| *s)
+            .collect();
+        shapes = kept;
+    }
+    Ok(shapes.into_iter().map(Shape::to_ellipsoid).collect())
+}
+
+/// Exact signed distance (m) from `p` to the union of `ellipsoids` (negative inside).
+pub fn union_signed_distance_m(ellipsoids: &[CollisionEllipsoid], p: Vec3) -> f64 {
+    ellipsoids
+        .iter()
+        .map(|e| e.signed_distance_m(p))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Measures how closely `ellipsoids` follow `mesh` over the vertices selected by `select`, with
+/// exact distances (see [`EllipsoidFit`]).
+pub fn measure_ellipsoid_fit(
+    mesh: &TriMesh,
+    ellipsoids: &[CollisionEllipsoid],
+    select: impl Fn(Vec3) -> bool,
+) -> EllipsoidFit {
+    let d: Vec<f64> = mesh
+        .positions
+        .iter()
+        .filter(|p| select(**p))
+        .map(|p| union_signed_distance_m(ellipsoids, *p))
+        .collect();
+    let n = d.len().max(1);
+    let mut abs: Vec<f64> = d.iter().map(|x| x.abs()).collect();
+    abs.sort_by(f64::total_cmp);
+    EllipsoidFit {
+        vertices: d.len(),
+        max_below_skin_m: d.iter().copied().fold(0.0, f64::max),
+        max_above_skin_m: d.iter().map(|x| -x).fold(0.0, f64::max),
+        p95_abs_m: abs.get((n * 95 / 100).min(n - 1)).copied().unwrap_or(0.0),
+        mean_abs_m: abs.iter().sum::<f64>() / n as f64,
+        mean_signed_m: d.iter().sum::<f64>() / n as f64,
+    }
+}
+
+/// The rotation matrix of an ellipsoid (columns: its axes in the head frame), for callers that
+/// build the simulation's collider from it.
+pub fn ellipsoid_axes(e: &CollisionEllipsoid) -> DMat3 {
+    DMat3::from_quat(e.rotation.as_dquat().normalize())
+}

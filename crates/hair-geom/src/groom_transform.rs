@@ -1,0 +1,175 @@
+//! Bringing assets made in other units and frames into the head frame (metres, +Y up, face
+//! toward +Z): `p' = scale * R_up(p) + offset_m`.
+//!
+//! `R_up` is the identity for Y-up assets and, for Z-up assets (Blender's and 3ds Max's
+//! convention, front toward -Y), the rotation by -90 degrees about X, `(x, y, z) -> (x, z, -y)`:
+//! it takes +Z to +Y and -Y (the front) to +Z, and being a rotation it keeps the winding and the
+//! handedness. The same transform must be applied to a head and to its groom (they share the
+//! asset's frame).
+
+use std::path::Path;
+use std::str::FromStr;
+
+use glam::Vec3;
+
+use crate::formats::{read_file_limited, MAX_GROOM_FILE_BYTES};
+use crate::{load_obj, GeomError, TriMesh};
+
+/// Which axis of an asset points up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum UpAxis {
+    /// +Y up (OBJ's usual convention, TressFX exports).
+    #[default]
+    Y,
+    /// +Z up (Blender's and 3ds Max's native frames).
+    Z,
+}
+
+impl FromStr for UpAxis {
+    type Err = GeomError;
+
+    /// `"y"` / `"+y"` or `"z"` / `"+z"`, any case.
+    fn from_str(s: &str) -> Result<Self, GeomError> {
+        match s.trim().trim_start_matches('+').to_ascii_lowercase().as_str() {
+            "y" => Ok(Self::Y),
+            "z" => Ok(Self::Z),
+            _ => Err(GeomError::InvalidParams {
+                what: format!("up axis {s:?}: must be \"y\" or \"z\""),
+            }),
+        }
+    }
+}
+
+/// Asset units and frame -> head frame (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroomTransform {
+    /// Metres per asset unit (> 0).
+    pub scale: f32,
+    /// The asset's up axis.
+    pub up: UpAxis,
+    /// Added after scaling and rotation, metres.
+    pub offset_m: Vec3,
+}
+
+impl Default for GroomTransform {
+    fn default() -> Self {
+        Self {
+            scale: 1.0,
+            up: UpAxis::Y,
+            offset_m: Vec3::ZERO,
+        }
+    }
+}
+
+impl GroomTransform {
+    /// Checks that the scale is finite and positive and the offset finite.
+    pub fn validate(&self) -> Result<(), GeomError> {
+        if !(self.scale.is_finite() && self.scale > 0.0) || !self.offset_m.is_finite() {
+            return Err(GeomError::InvalidParams {
+                what: format!(
+                    "groom transform: scale {} must be finite and > 0, offset {} finite",
+                    self.scale, self.offset_m
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// `R_up(d)`: a direction or normal in the head frame (scaling does not turn directions).
+    pub fn direction(&self, d: Vec3) -> Vec3 {
+        match self.up {
+            UpAxis::Y => d,
+            UpAxis::Z => Vec3::new(d.x, d.z, -d.y),
+        }
+    }
+
+    /// A point in the head frame.
+    pub fn point(&self, p: Vec3) -> Vec3 {
+        self.direction(p) * self.scale + self.offset_m
+    }
+
+    /// Transforms points in place; errors when a result is not finite (an overflowing scale),
+    /// naming `what`.
+    pub fn apply_points(&self, points: &mut [Vec3], what: &str) -> Result<(), GeomError> {
+        self.validate()?;
+        for (i, p) in points.iter_mut().enumerate() {
+            let q = self.point(*p);
+            if !q.is_finite() {
+                return Err(GeomError::InvalidInput {
+                    what: format!(
+                        "{what}: point {i} {p} x scale {} is not finite",
+                        self.scale
+                    ),
+                });
+            }
+            *p = q;
+        }
+        Ok(())
+    }
+
+    /// Transforms a mesh's positions and normals in place.
+    pub fn apply_mesh(&self, mesh: &mut TriMesh, what: &str) -> Result<(), GeomError> {
+        self.apply_points(&mut mesh.positions, what)?;
+        for n in &mut mesh.normals {
+            *n = self.direction(*n);
+        }
+        Ok(())
+    }
+}
+
+/// [`load_obj`] of a regular file of at most [`MAX_GROOM_FILE_BYTES`], then `transform`.
+pub fn load_obj_transformed(path: &Path, transform: &GroomTransform) -> Result<TriMesh, GeomError> {
+    // Size and kind first: load_obj reads the whole text, which must be bounded.
+    let meta = std::fs::metadata(path).map_err(|source| GeomError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if !meta.is_file() || meta.len() > MAX_GROOM_FILE_BYTES {
+        // Reuse the limited reader for its error message.
+        read_file_limited(path, MAX_GROOM_FILE_BYTES)?;
+    }
+    let mut mesh = load_obj(path)?;
+    transform.apply_mesh(&mut mesh, &path.display().to_string())?;
+    Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn z_up_maps_up_to_y_and_front_to_z() {
+        let t = GroomTransform {
+            scale: 0.01,
+            up: UpAxis::Z,
+            offset_m: Vec3::new(0.0, -0.3, 0.0),
+        };
+        assert_eq!(t.direction(Vec3::Z), Vec3::Y);
+        assert_eq!(t.direction(Vec3::NEG_Y), Vec3::Z);
+        // A rotation: keeps cross products (winding).
+        let (a, b) = (Vec3::new(1.0, 2.0, 3.0), Vec3::new(-2.0, 0.5, 1.0));
+        assert!(t.direction(a).cross(t.direction(b)).abs_diff_eq(t.direction(a.cross(b)), 1e-6));
+        // 30 units up in Z: 0.3 m up, minus the offset.
+        assert!(t.point(Vec3::new(0.0, 0.0, 30.0)).abs_diff_eq(Vec3::ZERO, 1e-7));
+        assert_eq!("+Z".parse::<UpAxis>().unwrap(), UpAxis::Z);
+        assert!("x".parse::<UpAxis>().is_err());
+    }
+
+    #[test]
+    fn bad_scales_and_overflow_are_errors() {
+        for scale in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            let t = GroomTransform {
+                scale,
+                ..Default::default()
+            };
+            assert!(t.apply_points(&mut [Vec3::ONE], "pts").is_err());
+        }
+        let t = GroomTransform {
+            scale: 1e30,
+            ..Default::default()
+        };
+        let e = t.apply_points(&mut [Vec3::splat(1e20)], "big").unwrap_err();
+        println!("{e}");
+        assert!(e.to_string().contains("big: point 0"));
+    }
+}

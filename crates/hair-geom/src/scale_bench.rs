@@ -1,0 +1,202 @@
+//! How the geometry stage scales with the render-hair count, for `nalu bench scale`: a synthetic
+//! dense groom (the default guides and root triangles with `n` render hairs laid out over them)
+//! timed on the GPU, its device memory per render vertex, and the log-log slope of cost against
+//! `n`.
+//!
+//! Tessellation works on the guides only, so its cost should not depend on `n` at all (slope
+//! about 0); interpolation is one invocation per render hair writing `points_per_hair` vertices,
+//! so it should grow linearly (slope about 1 once the fixed dispatch cost is amortised).
+
+use std::sync::Arc;
+
+use vk_core::profiler::GpuProfiler;
+use vk_core::Context;
+
+use crate::gpu::{
+    guide_position_buffer, record_geometry, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE, TESSELLATE_SCOPE,
+};
+use crate::gpu_layout::{HairInterpParams, RenderVertex};
+use crate::scalp_triangulation::{layout_render_hairs, LayoutParams};
+use crate::scene::SceneGeometry;
+use crate::GeomError;
+
+/// The hair counts of the sweep: 1,024 doubling up to `max_hairs`.
+pub fn hair_counts(max_hairs: usize) -> Vec<usize> {
+    std::iter::successors(Some(1024usize), |n| n.checked_mul(2))
+        .take_while(|&n| n <= max_hairs)
+        .collect()
+}
+
+/// `scene` with `hair_count` render hairs laid out over its guides (same seed and offsets).
+pub fn dense_groom(scene: &SceneGeometry, hair_count: usize) -> Result<SceneGeometry, GeomError> {
+    let layout = layout_render_hairs(
+        &scene.guides,
+        &scene.triangulation,
+        &LayoutParams {
+            hair_count,
+            ..scene.params.layout.clone()
+        },
+    )?;
+    let mut dense = scene.clone();
+    dense.params.layout.hair_count = hair_count;
+    dense.layout = layout;
+    Ok(dense)
+}
+
+/// One size of the sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeomScaleRow {
+    /// Render hairs.
+    pub hairs: usize,
+    /// Render vertices (`hairs * points_per_hair`).
+    pub vertices: usize,
+    /// Median GPU time of tessellation, ms.
+    pub tessellate_ms: f64,
+    /// Median GPU time of interpolation, ms.
+    pub interpolate_ms: f64,
+    /// Device bytes of the stage's per-hair buffers (render vertices and hair parameters) per
+    /// render vertex.
+    pub bytes_per_vertex: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// Times the geometry stage of [`dense_groom`]`(scene, hairs)`: `iterations` submissions (after
+/// one untimed warm-up), medians of the two profiler scopes.
+pub fn geometry_scale_row(
+    ctx: &Arc<Context>,
+    scene: &SceneGeometry,
+    hairs: usize,
+    iterations: usize,
+) -> Result<GeomScaleRow, GeomError> {
+    if iterations == 0 {
+        return Err(GeomError::InvalidParams {
+            what: "geometry_scale_row: iterations must be at least 1".into(),
+        });
+    }
+    let dense = dense_groom(scene, hairs)?;
+    let passes = GeomPasses::new(ctx)?;
+    let bufs = GeomBuffers::for_scene(ctx, &dense)?;
+    let guides = guide_position_buffer(ctx, &dense.guides)?;
+    let mut profiler = GpuProfiler::new(ctx, 1, 4)?;
+    let (mut tess, mut interp) = (Vec::new(), Vec::new());
+    for i in 0..=iterations {
+        ctx.submit_and_wait(|cmd| {
+            profiler.begin_frame(cmd, 0);
+            record_geometry(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
+            Ok(())
+        })?;
+        if i == 0 {
+            continue;
+        }
+        for t in profiler.resolve(0)? {
+            match t.name.as_str() {
+                TESSELLATE_SCOPE => tess.push(t.ms),
+                INTERPOLATE_SCOPE => interp.push(t.ms),
+                _ => {}
+            }
+        }
+    }
+    let c = *bufs.counts();
+    let vertices = c.vertex_count() as usize;
+    let per_hair_bytes = vertices * std::mem::size_of::<RenderVertex>()
+        + dense.layout.hairs.len() * std::mem::size_of::<HairInterpParams>();
+    Ok(GeomScaleRow {
+        hairs,
+        vertices,
+        tessellate_ms: median(tess),
+        interpolate_ms: median(interp),
+        bytes_per_vertex: per_hair_bytes as f64 / vertices as f64,
+    })
+}
+
+/// Least-squares slope of `ln y` against `ln x` over the points with `x, y > 0`; `None` with
+/// fewer than two such points or no spread in x.
+pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
+    let logs: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if logs.len() < 2 {
+        return None;
+    }
+    let n = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|p| p.0).sum::<f64>() / n,
+        logs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// Least-squares slope and intercept of `y` against `x` (e.g. bytes against render vertices:
+/// the marginal bytes per vertex and the fixed cost); `None` without spread in x.
+pub fn linear_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| {
+        let slope = sxy / sxx;
+        (slope, my - slope * mx)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slopes_of_power_laws() {
+        // y = 3 x^1.5 exactly: slope 1.5; y = 7 (constant): slope 0; y = 2 + 5 x: (5, 2).
+        let pts: Vec<(f64, f64)> = [1.0, 2.0, 4.0, 8.0].iter().map(|&x: &f64| (x, 3.0 * x.powf(1.5))).collect();
+        assert!((log_log_slope(&pts).unwrap() - 1.5).abs() < 1e-12);
+        let flat: Vec<(f64, f64)> = [1.0, 10.0, 100.0].iter().map(|&x| (x, 7.0)).collect();
+        assert!(log_log_slope(&flat).unwrap().abs() < 1e-12);
+        assert!(log_log_slope(&[(1.0, 1.0)]).is_none());
+        assert!(log_log_slope(&[(2.0, 1.0), (2.0, 3.0)]).is_none());
+        let (m, c) = linear_fit(&[(0.0, 2.0), (1.0, 7.0), (3.0, 17.0)]).unwrap();
+        assert!((m - 5.0).abs() < 1e-12 && (c - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn counts_double_from_1k() {
+        assert_eq!(hair_counts(8192), vec![1024, 2048, 4096, 8192]);
+        assert_eq!(hair_counts(1000), Vec::<usize>::new());
+        assert_eq!(hair_counts(131_072).len(), 8);
+    }
+
+    #[test]
+    fn dense_groom_has_the_requested_hairs() {
+        let scene = crate::scene::default_scene_geometry(
+            &crate::scene::default_assets_dir(),
+            &crate::scene::SceneParams::default(),
+        )
+        .unwrap();
+        let d = dense_groom(&scene, 20_000).unwrap();
+        assert_eq!(d.layout.hairs.len(), 20_000);
+        assert_eq!(d.guides, scene.guides);
+        assert!(d
+            .layout
+            .hairs
+            .iter()
+            .all(|h| (h.triangle as usize) < scene.triangulation.triangles.len()));
+    }
+}

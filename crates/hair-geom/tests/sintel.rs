@@ -1,0 +1,150 @@
+//! Sintel's real groom (shared/data/sintel: the bust OBJ and 228 x 32 TressFX guides) through the
+//! loaders, the root triangulation and the GPU geometry stage, with validation on. Skipped, with
+//! the reason printed, where the shared data folder is absent.
+//!
+//! Expected values come from the data's README (counts, strand lengths in units) times the
+//! chosen scale, not from the code under test.
+
+use std::path::PathBuf;
+
+use glam::Vec3;
+use hair_geom::formats::cem_hair::CemHair;
+use hair_geom::formats::tfx::TfxGroom;
+use hair_geom::gpu::{guide_position_buffer, run_geometry, GeomBuffers, GeomPasses};
+use hair_geom::gpu_layout::RenderVertex;
+use hair_geom::groom_scene::{build_scene_geometry, shared_sintel_dir, sintel_source, SINTEL_SCALE_M_PER_UNIT};
+use hair_geom::interpolate::interpolate_ref;
+use hair_geom::mesh::distance_to_mesh;
+use hair_geom::root_triangulation::fit_root_sphere;
+use hair_geom::scene::SceneParams;
+use hair_geom::tessellate::{guides_f64, tessellate_ref};
+use vk_core::{Context, ContextOptions};
+
+fn sintel() -> Option<PathBuf> {
+    let dir = shared_sintel_dir();
+    if dir.is_none() {
+        println!("skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there");
+    }
+    dir
+}
+
+#[test]
+fn sintel_tfx_rewrites_to_the_same_bytes() {
+    let Some(dir) = sintel() else { return };
+    let path = dir.join("sintel_hair.tfx");
+    let bytes = std::fs::read(&path).unwrap();
+    let t = TfxGroom::load(&path).unwrap();
+    // The README: 228 strands x 32 vertices, w = 0 at each root and 1 elsewhere.
+    assert_eq!((t.strand_count(), t.vertices_per_strand), (228, 32));
+    for (i, w) in t.inverse_mass.iter().enumerate() {
+        assert_eq!(*w, if i % 32 == 0 { 0.0 } else { 1.0 });
+    }
+    assert!(t.strand_uv.is_none());
+    // Header + positions and nothing else: the writer gives back the file exactly.
+    assert_eq!(t.to_bytes(), bytes);
+    // And through .hair: positions bit-exact.
+    let h = CemHair::from_uniform_strands(t.positions.clone(), 32, 1.0, Vec3::ONE, "sintel").unwrap();
+    let back = CemHair::parse(&h.to_bytes().unwrap(), &dir.join("sintel.hair")).unwrap();
+    let bits = |p: &[Vec3]| p.iter().flat_map(|v| v.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+    assert_eq!(bits(&back.points), bits(&t.positions));
+    println!("sintel_hair.tfx: {} bytes re-written identically", bytes.len());
+}
+
+#[test]
+fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
+    let Some(dir) = sintel() else { return };
+    let t = std::time::Instant::now();
+    let scene = build_scene_geometry(&sintel_source(&dir), &SceneParams::default()).unwrap();
+    println!("sintel scene built in {:.0} ms", t.elapsed().as_secs_f64() * 1e3);
+    let g = &scene.guides;
+    assert_eq!((g.guide_count(), g.vertices_per_guide), (228, 32));
+
+    // The README's strand lengths (5.1 to 28.6 units, mean 15.0) at the chosen scale.
+    let lengths: Vec<f32> = (0..228)
+        .map(|i| g.guide(i).windows(2).map(|w| w[0].distance(w[1])).sum())
+        .collect();
+    let (min, max) = lengths
+        .iter()
+        .fold((f32::INFINITY, 0.0f32), |(lo, hi), &l| (lo.min(l), hi.max(l)));
+    let mean = lengths.iter().sum::<f32>() / 228.0;
+    println!(
+        "strand lengths {:.1} to {:.1} cm, mean {:.2} cm (README x {SINTEL_SCALE_M_PER_UNIT} m: 4.8 to 27.2, 14.25)",
+        min * 100.0,
+        max * 100.0,
+        mean * 100.0
+    );
+    let s = SINTEL_SCALE_M_PER_UNIT;
+    assert!((min / s - 5.1).abs() < 0.05 && (max / s - 28.6).abs() < 0.05 && (mean / s - 15.0).abs() < 0.05);
+
+    // Her hair sits on her bust: roots within millimetres of the head surface.
+    let mut d: Vec<f32> = (0..228).map(|i| distance_to_mesh(&scene.head, g.root(i))).collect();
+    d.sort_by(f32::total_cmp);
+    println!(
+        "root to bust surface: median {:.2} mm, max {:.2} mm",
+        d[114] * 1e3,
+        d[227] * 1e3
+    );
+    assert!(d[114] < 1e-3 && d[227] < 1e-2);
+    // The skull (root sphere) is centred at the origin by the scene's offset, radius 8.8 cm.
+    let roots: Vec<Vec3> = (0..228).map(|i| g.root(i)).collect();
+    let sphere = fit_root_sphere(&roots, Vec3::NEG_Y).unwrap();
+    println!("root sphere centre {} m, radius {:.4} m", sphere.centre, sphere.radius);
+    assert!(sphere.centre.length() < 1e-3 && (sphere.radius - 0.088).abs() < 0.002);
+
+    // A scalp triangulation from the roots alone.
+    let used: std::collections::HashSet<u32> = scene.triangulation.triangles.iter().flatten().copied().collect();
+    println!(
+        "{} root triangles over {} of 228 guides; {} colliders; {} render hairs x {} points",
+        scene.triangulation.triangles.len(),
+        used.len(),
+        scene.colliders.len(),
+        scene.layout.hairs.len(),
+        scene.points_per_hair()
+    );
+    assert!(used.len() >= 216, "at least 95 % of the guides take part");
+    assert!(scene.triangulation.triangles.len() <= 2 * 228 - 5);
+    assert_eq!(scene.layout.hairs.len(), 4095);
+    // 32-vertex guides: 1 sample per segment, 31 per hair (the seed's ~30).
+    assert_eq!(scene.points_per_hair(), 31);
+
+    // The GPU geometry stage on the rest pose, validation on.
+    let ctx = Context::new(&ContextOptions {
+        validation: true,
+        ..ContextOptions::from_env()
+    })
+    .unwrap();
+    let passes = GeomPasses::new(&ctx).unwrap();
+    let bufs = GeomBuffers::for_scene(&ctx, &scene).unwrap();
+    let positions = guide_position_buffer(&ctx, g).unwrap();
+    run_geometry(&ctx, &passes, positions.raw(), &bufs).unwrap();
+    let verts: Vec<RenderVertex> = bufs.vertices().download().unwrap();
+    assert_eq!(verts.len(), 4095 * 31);
+    assert!(verts
+        .iter()
+        .all(|v| v.position.iter().chain(&v.tangent).all(|x| x.is_finite())));
+    // Against the f64 chain, and each render hair's root at the weighted guide roots.
+    let smooth = tessellate_ref(&guides_f64(g), 32, 1).unwrap();
+    let reference = interpolate_ref(&smooth, 228, 31, &scene.layout).unwrap();
+    let worst = verts
+        .iter()
+        .zip(&reference)
+        .map(|(v, r)| Vec3::from_array(v.position).as_dvec3().distance(r.position))
+        .fold(0.0, f64::max);
+    let worst_root = scene
+        .layout
+        .hairs
+        .iter()
+        .enumerate()
+        .map(|(h, hair)| {
+            let want: Vec3 = (0..3).map(|k| g.root(hair.guides[k] as usize) * hair.weights[k]).sum();
+            want.distance(Vec3::from_array(verts[h * 31].position))
+        })
+        .fold(0.0, f32::max);
+    println!(
+        "GPU vs f64: max position error {worst:.2e} m; render-hair roots off the weighted guide roots by {worst_root:.2e} m"
+    );
+    assert!(worst < 5e-6 && worst_root < 1e-6);
+    drop((bufs, positions, passes));
+    let messages = ctx.validation_messages();
+    assert!(messages.is_empty(), "validation: {messages:?}");
+}

@@ -1,0 +1,247 @@
+//! `nalu bench frame`: what the frame's skipping saves. Three frames of the default scene, per
+//! pass (GPU timestamps, median over the measured frames; a skipped pass counts 0 ms):
+//! - **dynamic**: the head shakes (motion preset `shake`), so every pass that follows the hair
+//!   runs every frame;
+//! - **settled**: the head is still and the hair has come to rest, so only what the scene
+//!   needs runs (the main pass);
+//! - **forced**: the same settled scene with every pass forced (`Renderer::set_force_all`), the
+//!   cost the skipping avoids.
+//!
+//! The issue's bar: a settled frame costs at most a quarter of a dynamic one.
+
+use std::time::Instant;
+
+use anyhow::{bail, Context as _};
+
+use super::output::{Cell, SweepReport, Table};
+use super::BenchEnv;
+use crate::renderer::{Renderer, ALL_PASSES, PASS_HOST_READ, PASS_MAIN};
+use crate::scene::Scene;
+
+/// The issue's bar on settled / dynamic frame time.
+pub const SETTLED_BAR: f64 = 0.25;
+
+/// Frames the settled scene may take to come to rest.
+const MAX_FRAMES_TO_REST: usize = 600;
+
+/// Per-pass medians of one way of running the frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameCase {
+    /// `dynamic`, `settled` or `forced`.
+    pub name: &'static str,
+    /// Median GPU ms per pass, in [`ALL_PASSES`] order without the untimed host-read pass.
+    pub pass_ms: Vec<f64>,
+    /// How many of the measured frames ran each pass.
+    pub pass_ran: Vec<usize>,
+    /// Median over frames of the sum of the passes' GPU ms.
+    pub gpu_ms: f64,
+    /// Median wall-clock ms of `Renderer::frame` (CPU work, submission and wait).
+    pub wall_ms: f64,
+}
+
+/// The timed passes (every pass but the empty host-read barrier pass).
+pub fn timed_passes() -> Vec<&'static str> {
+    ALL_PASSES.iter().copied().filter(|&p| p != PASS_HOST_READ).collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Runs `frames` frames of `r` and takes the medians.
+fn measure(name: &'static str, r: &mut Renderer, frames: usize, dt_s: f64) -> anyhow::Result<FrameCase> {
+    let passes = timed_passes();
+    let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); passes.len()];
+    let mut ran = vec![0; passes.len()];
+    let mut gpu = Vec::new();
+    let mut wall = Vec::new();
+    for _ in 0..frames {
+        let start = Instant::now();
+        let timings = r.frame(dt_s)?;
+        wall.push(start.elapsed().as_secs_f64() * 1e3);
+        let mut total = 0.0;
+        for (k, p) in passes.iter().enumerate() {
+            let ms: f64 = timings.iter().filter(|t| t.name == *p).map(|t| t.ms).sum();
+            if timings.iter().any(|t| t.name == *p) {
+                ran[k] += 1;
+            }
+            per_pass[k].push(ms);
+            total += ms;
+        }
+        gpu.push(total);
+    }
+    Ok(FrameCase {
+        name,
+        pass_ms: per_pass.into_iter().map(median).collect(),
+        pass_ran: ran,
+        gpu_ms: median(gpu),
+        wall_ms: median(wall),
+    })
+}
+
+/// The three cases and how the scene came to rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameBench {
+    /// Dynamic, settled, forced.
+    pub cases: [FrameCase; 3],
+    /// Frames from the head stopping to a frame that runs only the main pass.
+    pub frames_to_rest: usize,
+    /// The last measured guide speed before the simulation slept, m/s.
+    pub rest_speed_mps: Option<f64>,
+    /// Render hairs culled in the settled frame.
+    pub culled_hairs: usize,
+    /// Render hairs.
+    pub hairs: usize,
+}
+
+/// The three cases at `width` x `height` over `frames` frames each, on one renderer: the head
+/// shakes (dynamic), then the motion preset is switched off with [`Renderer::apply_scene`] and
+/// the hair left to come to rest (settled), then every pass is forced (forced).
+pub fn frame_cases(
+    ctx: &std::sync::Arc<vk_core::Context>,
+    width: u32,
+    height: u32,
+    frames: usize,
+) -> anyhow::Result<FrameBench> {
+    let base = Scene::default();
+    let dt = base.motion.dt_s;
+    let mut shake = base.clone();
+    shake.motion.preset = "shake".into();
+    let mut r = Renderer::new(ctx, shake, width, height).context("frame bench scene")?;
+    r.settle(base.sim.settle_s)?;
+    // Warm-up: pipelines compiled, the head already moving.
+    for _ in 0..3 {
+        r.frame(dt)?;
+    }
+    let dynamic = measure("dynamic", &mut r, frames, dt)?;
+
+    // The head stops where it is; the hair swings out and comes to rest.
+    let mut still = r.scene.clone();
+    still.motion.preset = "none".into();
+    r.apply_scene(still)?;
+    let mut frames_to_rest = None;
+    for n in 1..=MAX_FRAMES_TO_REST {
+        r.frame(dt)?;
+        if r.graph().ran() == [PASS_MAIN] {
+            frames_to_rest = Some(n);
+            break;
+        }
+    }
+    let Some(frames_to_rest) = frames_to_rest else {
+        bail!(
+            "the still scene still ran {:?} after {MAX_FRAMES_TO_REST} frames",
+            r.graph().ran()
+        );
+    };
+    let rest_speed_mps = r.hair_motion().max_speed_mps;
+    let settled = measure("settled", &mut r, frames, dt)?;
+    let culled_hairs = r.culled_hairs();
+    r.set_force_all(true);
+    r.frame(dt)?;
+    let forced = measure("forced", &mut r, frames, dt)?;
+    Ok(FrameBench {
+        cases: [dynamic, settled, forced],
+        frames_to_rest,
+        rest_speed_mps,
+        culled_hairs,
+        hairs: r.geometry().layout.hairs.len(),
+    })
+}
+
+/// Runs the benchmark.
+pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
+    let (width, height, frames) = if env.quick { (160, 120, 5) } else { (640, 480, 30) };
+    let spinner = env.spinner("frame", "dynamic, settled and forced frames");
+    let bench = frame_cases(&env.ctx, width, height, frames)?;
+    spinner.finish_and_clear();
+    let [dynamic, settled, forced] = &bench.cases;
+    let ratio = |a: f64, b: f64| if b > 0.0 { Some(a / b) } else { None };
+
+    let mut table = Table::new(
+        format!("Frame cost by pass, {width}x{height}, median of {frames} frames (GPU ms; skipped = 0)"),
+        "frame_passes",
+        &[
+            ("pass", "pass"),
+            ("dynamic ms", "dynamic_ms"),
+            ("settled ms", "settled_ms"),
+            ("forced ms", "forced_ms"),
+            ("settled ran", "settled_ran_frames"),
+            ("settled / dynamic", "settled_over_dynamic"),
+            ("forced / dynamic", "forced_over_dynamic"),
+        ],
+    );
+    for (k, p) in timed_passes().iter().enumerate() {
+        table.push(vec![
+            Cell::text(*p),
+            Cell::Fixed(dynamic.pass_ms[k], 3),
+            Cell::Fixed(settled.pass_ms[k], 3),
+            Cell::Fixed(forced.pass_ms[k], 3),
+            Cell::text(format!("{}/{frames}", settled.pass_ran[k])),
+            Cell::opt(ratio(settled.pass_ms[k], dynamic.pass_ms[k]), 3),
+            Cell::opt(ratio(forced.pass_ms[k], dynamic.pass_ms[k]), 3),
+        ]);
+    }
+    for (label, pick) in [
+        ("frame total (GPU)", (|c: &FrameCase| c.gpu_ms) as fn(&FrameCase) -> f64),
+        ("frame wall clock", |c: &FrameCase| c.wall_ms),
+    ] {
+        table.push(vec![
+            Cell::text(label),
+            Cell::Fixed(pick(dynamic), 3),
+            Cell::Fixed(pick(settled), 3),
+            Cell::Fixed(pick(forced), 3),
+            Cell::Missing,
+            Cell::opt(ratio(pick(settled), pick(dynamic)), 3),
+            Cell::opt(ratio(pick(forced), pick(dynamic)), 3),
+        ]);
+    }
+
+    let gpu_ratio = settled.gpu_ms / dynamic.gpu_ms.max(1e-9);
+    let main_k = timed_passes().iter().position(|&p| p == PASS_MAIN).unwrap_or(0);
+    let main_share = dynamic.pass_ms[main_k] / dynamic.gpu_ms.max(1e-9);
+    let verdict = if gpu_ratio <= SETTLED_BAR {
+        format!("meets the bar (<= {SETTLED_BAR})")
+    } else {
+        format!("misses the bar (<= {SETTLED_BAR})")
+    };
+    let notes = vec![
+        format!("device: {}", env.ctx.info().name),
+        format!(
+            "settled / dynamic GPU frame time: {gpu_ratio:.3}, {verdict}; wall clock {:.3}",
+            settled.wall_ms / dynamic.wall_ms.max(1e-9)
+        ),
+        format!(
+            "the main pass is {:.0} % of the dynamic frame and runs in every frame (the view is \
+             redrawn), so it bounds the ratio from below: settled / dynamic >= main / dynamic",
+            100.0 * main_share
+        ),
+        format!(
+            "settled: the hair came to rest {} frames after the head stopped (last speed {:.2e} m/s, \
+             rest below {:.0e} m/s for {} frames); {} of {} render hairs culled by the view frustum",
+            bench.frames_to_rest,
+            bench.rest_speed_mps.unwrap_or(f64::NAN),
+            crate::renderer::REST_SPEED_MPS,
+            crate::renderer::REST_FRAMES,
+            bench.culled_hairs,
+            bench.hairs
+        ),
+        "settled: sim sleeps (hair at rest), tessellation, interpolation and the read-back follow \
+         the guides, the tables the material, the opacity maps hair, light and head pose"
+            .into(),
+    ];
+    Ok(SweepReport {
+        name: "frame".into(),
+        tables: vec![table],
+        plots: Vec::new(),
+        notes,
+    })
+}

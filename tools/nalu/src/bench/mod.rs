@@ -1,0 +1,223 @@
+//! `nalu bench`: the time-against-error sweeps of every stage in one place. Each sweep calls the
+//! benchmark functions its crate exports and returns a [`SweepReport`] (tables, plots, notes);
+//! this module prints the Markdown on stdout and writes the CSV, PNG and `.md` files.
+//!
+//! Adding a sweep: a file here with `pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport>`,
+//! a [`BenchKind`] variant, its arm in [`run_sweep`] and, if `all` should run it, an entry in
+//! [`BenchKind::SWEEPS`].
+
+pub mod frame;
+pub mod geom;
+pub mod output;
+pub mod scale;
+pub mod shading;
+pub mod shadows;
+pub mod sim;
+
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context as _};
+use indicatif::{ProgressBar, ProgressStyle};
+use vk_core::{Context, ContextOptions};
+
+pub use output::SweepReport;
+
+/// Which sweep `nalu bench` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchKind {
+    /// Geometry: GPU tessellation and interpolation timings, f64 CPU timings, GPU-vs-f64 error.
+    Geom,
+    /// Simulation: solvers x iterations x substeps on shake and dash, GPU ms against strain and
+    /// penetration, Pareto front (`--long` adds T12, one hour simulated).
+    Sim,
+    /// Shading: Marschner LUT size and indexing against SPEC section 2's accuracy metric, GPU
+    /// build time.
+    Shading,
+    /// Shadows: opacity-map slices x map size x variant against the exact transmittance, GPU
+    /// build time.
+    Shadows,
+    /// Frame: dynamic (head shaking) vs settled (hair at rest) vs every-pass-forced frame, per
+    /// pass GPU ms and the ratios (the frame graph's skipping).
+    Frame,
+    /// Scale: GPU cost per pass and device memory against render-hair count (1k to 128k and
+    /// beyond where the device allows), log-log slopes. Not part of `all` (minutes on a CPU).
+    Scale,
+    /// Every sweep of [`BenchKind::SWEEPS`] in turn.
+    All,
+}
+
+impl BenchKind {
+    /// The sweeps `all` runs, in order.
+    pub const SWEEPS: [BenchKind; 4] = [
+        BenchKind::Geom,
+        BenchKind::Shading,
+        BenchKind::Shadows,
+        BenchKind::Sim,
+    ];
+
+    /// Name on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            BenchKind::Geom => "geom",
+            BenchKind::Sim => "sim",
+            BenchKind::Shading => "shading",
+            BenchKind::Shadows => "shadows",
+            BenchKind::Frame => "frame",
+            BenchKind::Scale => "scale",
+            BenchKind::All => "all",
+        }
+    }
+}
+
+/// `nalu bench` options.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Which sweep to run.
+    #[arg(value_enum, default_value_t = BenchKind::All)]
+    pub kind: BenchKind,
+    /// Folder for the CSV tables, PNG plots and Markdown reports (created if missing).
+    #[arg(long, default_value = "bench-out")]
+    pub out: PathBuf,
+    /// Smaller sweeps and coarser metrics (seconds instead of minutes; for tests).
+    #[arg(long)]
+    pub quick: bool,
+    /// `sim` also runs T12: one hour simulated at 60 Hz on the f64 reference (one minute with
+    /// `--quick`).
+    #[arg(long)]
+    pub long: bool,
+    /// No progress bar (it is also hidden when stdout is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// What every sweep gets.
+pub struct BenchEnv {
+    /// The device.
+    pub ctx: Arc<Context>,
+    /// Smaller sweeps.
+    pub quick: bool,
+    /// Run the long benchmarks too.
+    pub long: bool,
+    show_progress: bool,
+}
+
+impl BenchEnv {
+    /// A progress bar over `len` steps (hidden when progress is off).
+    pub fn bar(&self, len: u64, prefix: &str) -> ProgressBar {
+        if !self.show_progress {
+            return ProgressBar::hidden();
+        }
+        let style = ProgressStyle::with_template(
+            "{prefix:>8} [{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} (eta {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+        ProgressBar::new(len)
+            .with_style(style)
+            .with_prefix(prefix.to_string())
+    }
+
+    /// A spinner for a step that reports no progress of its own (hidden when progress is off).
+    pub fn spinner(&self, prefix: &str, message: &str) -> ProgressBar {
+        if !self.show_progress {
+            return ProgressBar::hidden();
+        }
+        let style = ProgressStyle::with_template("{prefix:>8} [{elapsed_precise}] {spinner} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner());
+        let pb = ProgressBar::new_spinner()
+            .with_style(style)
+            .with_prefix(prefix.to_string())
+            .with_message(message.to_string());
+        pb.enable_steady_tick(Duration::from_millis(200));
+        pb
+    }
+}
+
+/// Runs one sweep.
+pub fn run_sweep(kind: BenchKind, env: &BenchEnv) -> anyhow::Result<SweepReport> {
+    match kind {
+        BenchKind::Geom => geom::run(env),
+        BenchKind::Sim => sim::run(env),
+        BenchKind::Shading => shading::run(env),
+        BenchKind::Shadows => shadows::run(env),
+        BenchKind::Frame => frame::run(env),
+        BenchKind::Scale => scale::run(env),
+        BenchKind::All => bail!("`all` is a list of sweeps, not one sweep"),
+    }
+}
+
+/// Creates `dir` and checks that a file can be written there, before any sweep runs (a sweep
+/// can take minutes; finding the folder unwritable afterwards would waste them).
+fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating the output folder {}", dir.display()))?;
+    let probe = dir.join(".nalu-bench-write-test");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("the output folder {} is not writable", dir.display()))?;
+    std::fs::remove_file(&probe).with_context(|| format!("removing {}", probe.display()))?;
+    Ok(())
+}
+
+/// Fails when the validation layer (on with `NALU_VALIDATION=1`) recorded any message.
+fn check_validation(ctx: &Context, after: &str) -> anyhow::Result<()> {
+    let messages = ctx.validation_messages();
+    if messages.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = messages
+        .iter()
+        .take(5)
+        .map(|m| format!("{:?} {}: {}", m.severity, m.id_name, m.text))
+        .collect();
+    bail!(
+        "the validation layer reported {} message(s) during bench {after}:\n{}",
+        messages.len(),
+        list.join("\n")
+    )
+}
+
+/// Runs `nalu bench`.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    prepare_out_dir(&args.out)?;
+    let ctx = Context::new(&ContextOptions::from_env())
+        .context("creating the Vulkan context (nalu bench needs a Vulkan device; see `nalu info`)")?;
+    let env = BenchEnv {
+        ctx,
+        quick: args.quick,
+        long: args.long,
+        show_progress: !args.quiet && std::io::stdout().is_terminal(),
+    };
+    let kinds: &[BenchKind] = if args.kind == BenchKind::All {
+        &BenchKind::SWEEPS
+    } else {
+        std::slice::from_ref(&args.kind)
+    };
+    let info = env.ctx.info();
+    println!(
+        "# nalu bench\n\ndevice: {} ({}), {} sweeps{}\n",
+        info.name,
+        info.driver,
+        if env.quick { "quick" } else { "full" },
+        if info.validation { ", validation on" } else { "" }
+    );
+    for &kind in kinds {
+        let start = Instant::now();
+        let report = run_sweep(kind, &env).with_context(|| format!("bench {}", kind.name()))?;
+        check_validation(&env.ctx, kind.name())?;
+        print!("{}", report.to_markdown());
+        let files = report.write(&args.out)?;
+        let names: Vec<String> = files
+            .iter()
+            .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned())
+            .collect();
+        println!(
+            "{} took {:.1} s; wrote {} in {}\n",
+            kind.name(),
+            start.elapsed().as_secs_f64(),
+            names.join(", "),
+            args.out.display()
+        );
+    }
+    Ok(())
+}

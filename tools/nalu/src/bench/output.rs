@@ -1,0 +1,686 @@
+//! What a sweep hands back ([`SweepReport`]: tables, plots, notes) and how it is written:
+//! Markdown on stdout, one CSV per table and one PNG per plot in the output folder.
+//!
+//! The plots are drawn by plotters into an in-memory RGB buffer and saved with the `image`
+//! crate, so no plotters image encoder (and no second `image` version) is built. Text uses a
+//! font compiled into the binary (`epaint_default_fonts`' Ubuntu Light, through plotters'
+//! `ab_glyph` feature): plotters' default `ttf` feature looks fonts up on the system, which a
+//! bare Debian does not have.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use anyhow::{anyhow, Context as _};
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One value of a table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number shown with a fixed count of decimals in Markdown (full precision in CSV).
+    Fixed(f64, usize),
+    /// A number shown in scientific notation with this many decimals (full precision in CSV).
+    Sci(f64, usize),
+    /// An integer.
+    Int(i64),
+    /// A label.
+    Text(String),
+    /// A yes/no mark: `yes` or empty in Markdown, 1 or 0 in CSV.
+    Flag(bool),
+    /// No value: `-` in Markdown, an empty field in CSV.
+    Missing,
+}
+
+impl Cell {
+    /// A text cell.
+    pub fn text(s: impl Into<String>) -> Self {
+        Cell::Text(s.into())
+    }
+
+    /// An integer cell from any unsigned count.
+    pub fn count(n: usize) -> Self {
+        Cell::Int(i64::try_from(n).unwrap_or(i64::MAX))
+    }
+
+    /// A fixed-decimals cell, or [`Cell::Missing`] for `None`.
+    pub fn opt(v: Option<f64>, decimals: usize) -> Self {
+        v.map_or(Cell::Missing, |v| Cell::Fixed(v, decimals))
+    }
+
+    fn markdown(&self) -> String {
+        match self {
+            Cell::Fixed(v, d) => format!("{v:.d$}"),
+            Cell::Sci(v, d) => format!("{v:.d$e}"),
+            Cell::Int(n) => n.to_string(),
+            Cell::Text(s) => s.replace('|', "\\|"),
+            Cell::Flag(true) => "yes".into(),
+            Cell::Flag(false) => String::new(),
+            Cell::Missing => "-".into(),
+        }
+    }
+
+    fn csv(&self) -> String {
+        match self {
+            // Display of f64 is the shortest string that parses back to the same value.
+            Cell::Fixed(v, _) | Cell::Sci(v, _) => v.to_string(),
+            Cell::Int(n) => n.to_string(),
+            Cell::Text(s) => csv_quote(s),
+            Cell::Flag(f) => u8::from(*f).to_string(),
+            Cell::Missing => String::new(),
+        }
+    }
+}
+
+/// Quotes a CSV field when it holds a separator, a quote or a line break (RFC 4180).
+fn csv_quote(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// One column: its Markdown header (words and units) and its CSV name (snake_case with units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Markdown header.
+    pub header: String,
+    /// CSV header.
+    pub csv: String,
+}
+
+/// A table of one sweep, written as Markdown and as `<file_stem>.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Heading above the Markdown table.
+    pub title: String,
+    /// CSV file name without extension.
+    pub file_stem: String,
+    /// Columns.
+    pub columns: Vec<Column>,
+    /// Rows, each as long as `columns` (shorter rows are padded with [`Cell::Missing`]).
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl Table {
+    /// An empty table with `(markdown header, csv name)` columns.
+    pub fn new(title: impl Into<String>, file_stem: impl Into<String>, columns: &[(&str, &str)]) -> Self {
+        Self {
+            title: title.into(),
+            file_stem: file_stem.into(),
+            columns: columns
+                .iter()
+                .map(|&(header, csv)| Column {
+                    header: header.into(),
+                    csv: csv.into(),
+                })
+                .collect(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Appends a row.
+    pub fn push(&mut self, row: Vec<Cell>) {
+        debug_assert_eq!(row.len(), self.columns.len(), "row width of table {}", self.title);
+        self.rows.push(row);
+    }
+
+    fn padded(&self, row: &[Cell]) -> Vec<Cell> {
+        let mut r = row.to_vec();
+        r.resize(self.columns.len(), Cell::Missing);
+        r
+    }
+
+    /// The table in GitHub Markdown, preceded by its title.
+    pub fn to_markdown(&self) -> String {
+        let mut out = format!("### {}\n\n|", self.title);
+        for c in &self.columns {
+            let _ = write!(out, " {} |", c.header);
+        }
+        out.push_str("\n|");
+        out.push_str(&"---|".repeat(self.columns.len()));
+        out.push('\n');
+        for row in &self.rows {
+            out.push('|');
+            for cell in self.padded(row) {
+                let _ = write!(out, " {} |", cell.markdown());
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The table as CSV (header line, then one line per row).
+    pub fn to_csv(&self) -> String {
+        let mut out = self
+            .columns
+            .iter()
+            .map(|c| csv_quote(&c.csv))
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push('\n');
+        for row in &self.rows {
+            out.push_str(
+                &self
+                    .padded(row)
+                    .iter()
+                    .map(Cell::csv)
+                    .collect::<Vec<_>>()
+                    .join(","),
+            );
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// Marks the points not dominated in (x, y), both minimised: a point is dominated when another is
+/// no worse in both and better in one. Points with a non-finite coordinate are never on the
+/// front and dominate nothing.
+pub fn pareto_2d(points: &[(f64, f64)]) -> Vec<bool> {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    points
+        .iter()
+        .map(|a| {
+            finite(a)
+                && !points
+                    .iter()
+                    .filter(|b| finite(b))
+                    .any(|b| b.0 <= a.0 && b.1 <= a.1 && (b.0 < a.0 || b.1 < a.1))
+        })
+        .collect()
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SeriesStyle {
+    /// Markers only.
+    Points,
+    /// Markers joined in the given order.
+    Line,
+    /// A dashed line without markers (a reference, such as SPEC's figures).
+    Reference,
+}
+
+/// One named set of points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend label.
+    pub name: String,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// Per point: on the Pareto front (ringed in the plot). Empty: no marks.
+    pub front: Vec<bool>,
+    /// Drawing style.
+    pub style: SeriesStyle,
+}
+
+impl Series {
+    /// A series of points without front marks.
+    pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>, style: SeriesStyle) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            front: Vec::new(),
+            style,
+        }
+    }
+
+    /// With per-point Pareto marks.
+    pub fn with_front(mut self, front: Vec<bool>) -> Self {
+        self.front = front;
+        self
+    }
+}
+
+/// Axis scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// Linear.
+    Linear,
+    /// Base-10 logarithmic (non-positive values are left out of the plot).
+    Log,
+}
+
+/// A scatter / line plot, written as `<file_stem>.png`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScatterPlot {
+    /// Caption.
+    pub title: String,
+    /// PNG file name without extension.
+    pub file_stem: String,
+    /// X axis label.
+    pub x_label: String,
+    /// Y axis label.
+    pub y_label: String,
+    /// X scale.
+    pub x_scale: Scale,
+    /// Y scale.
+    pub y_scale: Scale,
+    /// The series.
+    pub series: Vec<Series>,
+    /// Join the front points of all series (sorted by x) with a line: right for a front in
+    /// exactly the plotted two quantities, misleading for a front in more (then only rings).
+    pub join_front: bool,
+}
+
+/// A horizontal bar chart (long labels fit on the left), written as `<file_stem>.png`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BarChart {
+    /// Caption.
+    pub title: String,
+    /// PNG file name without extension.
+    pub file_stem: String,
+    /// Value axis label.
+    pub value_label: String,
+    /// Value scale.
+    pub scale: Scale,
+    /// (label, value, colour group) per bar, top to bottom.
+    pub bars: Vec<(String, f64, usize)>,
+}
+
+/// A plot of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Plot {
+    /// Scatter / line plot.
+    Scatter(ScatterPlot),
+    /// Horizontal bars.
+    Bars(BarChart),
+}
+
+impl Plot {
+    /// PNG file name without extension.
+    pub fn file_stem(&self) -> &str {
+        match self {
+            Plot::Scatter(p) => &p.file_stem,
+            Plot::Bars(b) => &b.file_stem,
+        }
+    }
+
+    /// Renders the plot to RGB pixels of `size` (width, height).
+    pub fn render(&self, size: (u32, u32)) -> anyhow::Result<image::RgbImage> {
+        register_font()?;
+        let mut buf = vec![0u8; size.0 as usize * size.1 as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            root.fill(&WHITE).map_err(plot_err)?;
+            match self {
+                Plot::Scatter(p) => draw_scatter(&root, p)?,
+                Plot::Bars(b) => draw_bars(&root, b)?,
+            }
+            root.present().map_err(plot_err)?;
+        }
+        image::RgbImage::from_raw(size.0, size.1, buf).ok_or_else(|| anyhow!("plot buffer has the wrong size"))
+    }
+}
+
+/// Pixel size of every PNG.
+pub const PLOT_SIZE: (u32, u32) = (1000, 700);
+
+/// Font family name the plots ask for.
+const FONT: &str = "sans-serif";
+
+/// Series colours, in order (colour-blind-safe Okabe-Ito palette).
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(240, 228, 66),
+];
+
+fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn plot_err(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow!("drawing a plot: {e}")
+}
+
+/// Registers the compiled-in font with plotters once per process.
+fn register_font() -> anyhow::Result<()> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(anyhow!("the compiled-in plot font (Ubuntu Light) did not parse"))
+    }
+}
+
+/// Axis range covering `values` with a margin; on a log axis only positive values count.
+fn axis_range(values: impl Iterator<Item = f64>, scale: Scale) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    match scale {
+        Scale::Log => {
+            if !lo.is_finite() {
+                return 0.1..10.0;
+            }
+            if hi <= lo * 1.01 {
+                return lo / 2.0..hi * 2.0;
+            }
+            let pad = (hi / lo).powf(0.06);
+            lo / pad..hi * pad
+        }
+        Scale::Linear => {
+            if !lo.is_finite() {
+                return 0.0..1.0;
+            }
+            let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
+            let lo = if lo >= 0.0 && lo < 0.3 * span { 0.0 } else { lo - 0.05 * span };
+            lo..hi + 0.05 * span
+        }
+    }
+}
+
+/// Whether a point can be drawn on the plot's axes.
+fn drawable(p: &ScatterPlot, (x, y): (f64, f64)) -> bool {
+    x.is_finite()
+        && y.is_finite()
+        && (p.x_scale == Scale::Linear || x > 0.0)
+        && (p.y_scale == Scale::Linear || y > 0.0)
+}
+
+fn draw_scatter(root: &DrawingArea<BitMapBackend<'_>, Shift>, p: &ScatterPlot) -> anyhow::Result<()> {
+    let all = || p.series.iter().flat_map(|s| s.points.iter().copied());
+    let xr = axis_range(all().map(|q| q.0), p.x_scale);
+    let yr = axis_range(all().map(|q| q.1), p.y_scale);
+    match (p.x_scale, p.y_scale) {
+        (Scale::Linear, Scale::Linear) => draw_scatter_on(root, p, xr, yr),
+        (Scale::Linear, Scale::Log) => draw_scatter_on(root, p, xr, yr.log_scale()),
+        (Scale::Log, Scale::Linear) => draw_scatter_on(root, p, xr.log_scale(), yr),
+        (Scale::Log, Scale::Log) => draw_scatter_on(root, p, xr.log_scale(), yr.log_scale()),
+    }
+}
+
+fn draw_scatter_on<X, Y>(
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
+    p: &ScatterPlot,
+    x: X,
+    y: Y,
+) -> anyhow::Result<()>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(root)
+        .caption(&p.title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x, y)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.as_str())
+        .y_desc(p.y_label.as_str())
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(plot_err)?;
+    let mut front_points = Vec::new();
+    for (i, s) in p.series.iter().enumerate() {
+        let c = colour(i);
+        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|&q| drawable(p, q)).collect();
+        match s.style {
+            SeriesStyle::Reference => {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
+                    .map_err(plot_err)?
+                    .label(&s.name)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+            SeriesStyle::Line | SeriesStyle::Points => {
+                if s.style == SeriesStyle::Line {
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), c.stroke_width(1)))
+                        .map_err(plot_err)?;
+                }
+                chart
+                    .draw_series(pts.iter().map(|&q| Circle::new(q, 4, c.filled())))
+                    .map_err(plot_err)?
+                    .label(&s.name)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+            }
+        }
+        front_points.extend(
+            s.points
+                .iter()
+                .zip(&s.front)
+                .filter(|&(&q, &f)| f && drawable(p, q))
+                .map(|(&q, _)| q),
+        );
+    }
+    if !front_points.is_empty() {
+        if p.join_front {
+            front_points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            chart
+                .draw_series(LineSeries::new(front_points.clone(), BLACK.stroke_width(1)))
+                .map_err(plot_err)?;
+        }
+        chart
+            .draw_series(front_points.iter().map(|&q| Circle::new(q, 8, BLACK.stroke_width(2))))
+            .map_err(plot_err)?
+            .label("Pareto front")
+            .legend(|(x, y)| Circle::new((x + 10, y), 7, BLACK.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(plot_err)?;
+    Ok(())
+}
+
+fn draw_bars(root: &DrawingArea<BitMapBackend<'_>, Shift>, b: &BarChart) -> anyhow::Result<()> {
+    let vr = axis_range(b.bars.iter().map(|x| x.1), b.scale);
+    match b.scale {
+        Scale::Linear => draw_bars_on(root, b, vr.start, vr),
+        Scale::Log => draw_bars_on(root, b, vr.start, vr.log_scale()),
+    }
+}
+
+fn draw_bars_on<X>(
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
+    b: &BarChart,
+    base: f64,
+    x: X,
+) -> anyhow::Result<()>
+where
+    X: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+{
+    let n = i32::try_from(b.bars.len()).unwrap_or(i32::MAX);
+    let label_px = b
+        .bars
+        .iter()
+        .map(|x| x.0.chars().count())
+        .max()
+        .unwrap_or(0)
+        .clamp(4, 60) as u32
+        * 8
+        + 16;
+    let mut chart = ChartBuilder::on(root)
+        .caption(&b.title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(label_px)
+        .build_cartesian_2d(x, (0..n).into_segmented())
+        .map_err(plot_err)?;
+    let labels: Vec<String> = b.bars.iter().map(|x| x.0.clone()).collect();
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .x_desc(b.value_label.as_str())
+        .y_labels(b.bars.len().max(1))
+        .y_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => usize::try_from(n - 1 - *i)
+                .ok()
+                .and_then(|k| labels.get(k).cloned())
+                .unwrap_or_default(),
+            SegmentValue::Last => String::new(),
+        })
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(plot_err)?;
+    // Top to bottom: bar k sits in segment n - 1 - k.
+    chart
+        .draw_series(
+            b.bars
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| x.1.is_finite() && x.1 > base)
+                .map(|(k, x)| {
+                    let seg = n - 1 - i32::try_from(k).unwrap_or(0);
+                    let mut r = Rectangle::new(
+                        [(base, SegmentValue::Exact(seg)), (x.1, SegmentValue::Exact(seg + 1))],
+                        colour(x.2).filled(),
+                    );
+                    r.set_margin(4, 4, 0, 0);
+                    r
+                }),
+        )
+        .map_err(plot_err)?;
+    Ok(())
+}
+
+/// What one sweep produced.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SweepReport {
+    /// Sweep name (`geom`, `sim`, ...): the Markdown heading and the `<name>.md` file.
+    pub name: String,
+    /// Tables, in print order.
+    pub tables: Vec<Table>,
+    /// Plots.
+    pub plots: Vec<Plot>,
+    /// Lines printed under the tables (findings, the default the front picks, caveats).
+    pub notes: Vec<String>,
+}
+
+impl SweepReport {
+    /// The whole report as Markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut out = format!("## {}\n\n", self.name);
+        for t in &self.tables {
+            out.push_str(&t.to_markdown());
+            out.push('\n');
+        }
+        for n in &self.notes {
+            let _ = writeln!(out, "- {n}");
+        }
+        if !self.notes.is_empty() {
+            out.push('\n');
+        }
+        out
+    }
+
+    /// Writes `<name>.md`, one CSV per table and one PNG per plot into `dir`; returns the paths.
+    pub fn write(&self, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        let mut written = Vec::new();
+        let mut put = |name: String, bytes: &[u8]| -> anyhow::Result<()> {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+            written.push(path);
+            Ok(())
+        };
+        put(format!("{}.md", self.name), self.to_markdown().as_bytes())?;
+        for t in &self.tables {
+            put(format!("{}.csv", t.file_stem), t.to_csv().as_bytes())?;
+        }
+        for p in &self.plots {
+            let path = dir.join(format!("{}.png", p.file_stem()));
+            p.render(PLOT_SIZE)
+                .with_context(|| format!("plotting {}", path.display()))?
+                .save(&path)
+                .with_context(|| format!("writing {}", path.display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pareto_front_by_hand() {
+        let pts = [
+            (1.0, 10.0),     // fastest: front
+            (2.0, 5.0),      // front
+            (2.0, 6.0),      // dominated by (2, 5)
+            (3.0, 5.0),      // dominated by (2, 5): slower, same error
+            (4.0, 1.0),      // most accurate: front
+            (f64::NAN, 0.1), // not finite: never on the front, dominates nothing
+        ];
+        assert_eq!(pareto_2d(&pts), vec![true, true, false, false, true, false]);
+        // Equal points do not dominate each other.
+        assert_eq!(pareto_2d(&[(1.0, 1.0), (1.0, 1.0)]), vec![true, true]);
+    }
+
+    #[test]
+    fn markdown_and_csv_of_a_table() {
+        let mut t = Table::new("T", "t", &[("name", "name"), ("ms", "ms"), ("front", "front")]);
+        t.push(vec![Cell::text("a, b"), Cell::Fixed(1.23456, 2), Cell::Flag(true)]);
+        t.push(vec![Cell::text("c|d"), Cell::Missing, Cell::Flag(false)]);
+        assert_eq!(
+            t.to_markdown(),
+            "### T\n\n| name | ms | front |\n|---|---|---|\n| a, b | 1.23 | yes |\n| c\\|d | - |  |\n"
+        );
+        assert_eq!(t.to_csv(), "name,ms,front\n\"a, b\",1.23456,1\nc|d,,0\n");
+    }
+
+    #[test]
+    fn log_axis_ignores_non_positive_values() {
+        let r = axis_range([0.0, -1.0, 1.0, 100.0].into_iter(), Scale::Log);
+        assert!(r.start > 0.0 && r.start < 1.0 && r.end > 100.0, "{r:?}");
+        let r = axis_range([2.0, 4.0].into_iter(), Scale::Linear);
+        assert!(r.start == 0.0 && r.end > 4.0, "{r:?}");
+    }
+
+    #[test]
+    fn plots_render_with_the_compiled_in_font() {
+        let scatter = Plot::Scatter(ScatterPlot {
+            title: "t".into(),
+            file_stem: "t".into(),
+            x_label: "ms".into(),
+            y_label: "error".into(),
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
+            series: vec![Series::new("a", vec![(1.0, 2.0), (2.0, 1.0)], SeriesStyle::Points)
+                .with_front(vec![true, true])],
+            join_front: true,
+        });
+        let bars = Plot::Bars(BarChart {
+            title: "b".into(),
+            file_stem: "b".into(),
+            value_label: "ms".into(),
+            scale: Scale::Linear,
+            bars: vec![("one".into(), 1.0, 0), ("two".into(), 2.0, 1)],
+        });
+        for p in [scatter, bars] {
+            let img = p.render((320, 240)).unwrap();
+            // Something other than the white background was drawn (axes, text, markers).
+            let dark = img.pixels().filter(|px| px.0.iter().all(|&c| c < 128)).count();
+            println!("{}: {dark} dark pixels of {}", p.file_stem(), 320 * 240);
+            assert!(dark > 200);
+        }
+    }
+}

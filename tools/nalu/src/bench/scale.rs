@@ -1,0 +1,279 @@
+//! `nalu bench scale`: cost against render-hair count. A synthetic dense groom, the default
+//! guides with 1k to 128k render hairs (doubling; further while the device's buffer limits allow,
+//! on the full sweep), timed two ways:
+//! - the geometry stage alone ([`hair_geom::scale_bench::geometry_scale_row`]: tessellation and
+//!   interpolation, medians over several submissions);
+//! - whole frames through the [`Renderer`] with every pass forced on (no culling, no skipping),
+//!   640 x 480, median per pass over the timed frames: sim, tessellate, interpolate, opacity
+//!   maps, main.
+//!
+//! Memory: device bytes allocated by each renderer (the allocator's report before and after
+//! building it) and the linear fit of those bytes against render vertices: its slope is the
+//! marginal device memory per render vertex, to compare with the per-vertex buffers (32-byte
+//! vertex, 2 x 4-byte line indices per segment, hair parameters and visibility per hair).
+//! Each pass's cost gets a log-log slope against the hair count (over all sizes and over the
+//! sizes from 16k up, where fixed costs no longer dominate): about 0 means independent of the
+//! count, 1 linear, above [`WORSE_THAN_LINEAR`] worse than linear.
+
+use anyhow::Context as _;
+use hair_geom::scale_bench::{dense_groom, geometry_scale_row, hair_counts, linear_fit, log_log_slope};
+use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
+
+use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
+use super::BenchEnv;
+use crate::renderer::{Renderer, PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
+use crate::scene::Scene;
+
+/// A log-log slope above this is reported as worse than linear.
+pub const WORSE_THAN_LINEAR: f64 = 1.1;
+/// Largest hair count of the quick and the full sweep (the full one goes on doubling past
+/// 128k until a size does not fit the device).
+const MAX_HAIRS: (usize, usize) = (4096, 131_072);
+/// The full sweep's attempts past 128k.
+const BEYOND: [usize; 3] = [262_144, 524_288, 1_048_576];
+/// Timed frames (after one warm-up) and geometry-only submissions, quick and full.
+const FRAMES: (usize, usize) = (1, 3);
+const GEOM_ITERATIONS: (usize, usize) = (2, 10);
+/// Image size of the frame timings.
+const SIZE: (u32, u32) = (640, 480);
+/// Passes whose cost is fitted.
+const PASSES: [&str; 5] = [PASS_SIM, PASS_TESSELLATE, PASS_INTERPOLATE, PASS_OSM, PASS_MAIN];
+
+/// One size: render vertices, per-pass median ms (in [`PASSES`] order), frame total, device
+/// bytes of the renderer.
+struct FrameRow {
+    hairs: usize,
+    vertices: usize,
+    pass_ms: Vec<Option<f64>>,
+    total_ms: f64,
+    device_bytes: u64,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) })
+}
+
+fn allocated_bytes(env: &BenchEnv) -> u64 {
+    env.ctx.allocator().generate_report().total_allocated_bytes
+}
+
+fn frame_row(env: &BenchEnv, hairs: usize, frames: usize) -> anyhow::Result<FrameRow> {
+    let mut scene = Scene::default();
+    scene.groom.hair_count = hairs;
+    scene.sim.settle_s = 0.0;
+    let before = allocated_bytes(env);
+    let mut r = Renderer::new(&env.ctx, scene, SIZE.0, SIZE.1)?;
+    let device_bytes = allocated_bytes(env).saturating_sub(before);
+    r.set_force_all(true);
+    let dt = 1.0 / 60.0;
+    r.frame(dt)?;
+    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); PASSES.len()];
+    let mut totals = Vec::new();
+    for _ in 0..frames {
+        let timings = r.frame(dt)?;
+        totals.push(timings.iter().map(|t| t.ms).sum());
+        for t in &timings {
+            if let Some(k) = PASSES.iter().position(|p| *p == t.name) {
+                samples[k].push(t.ms);
+            }
+        }
+    }
+    let points = r.geometry().points_per_hair();
+    Ok(FrameRow {
+        hairs,
+        vertices: hairs * points,
+        pass_ms: samples.into_iter().map(median).collect(),
+        total_ms: median(totals).unwrap_or(0.0),
+        device_bytes,
+    })
+}
+
+fn verdict(slope: Option<f64>) -> &'static str {
+    match slope {
+        None => "-",
+        Some(s) if s < 0.2 => "flat (independent of the count)",
+        Some(s) if s < 0.9 => "sublinear (fixed costs still large)",
+        Some(s) if s <= WORSE_THAN_LINEAR => "linear",
+        Some(_) => "worse than linear",
+    }
+}
+
+/// Runs the sweep.
+pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
+    let (max, frames, geom_iterations) = if env.quick {
+        (MAX_HAIRS.0, FRAMES.0, GEOM_ITERATIONS.0)
+    } else {
+        (MAX_HAIRS.1, FRAMES.1, GEOM_ITERATIONS.1)
+    };
+    let mut counts = hair_counts(max);
+    if !env.quick {
+        counts.extend(BEYOND);
+    }
+    let base = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
+        .context("building the default groom")?;
+    let pb = env.bar(counts.len() as u64, "scale");
+    let mut notes = Vec::new();
+    let (mut geom_rows, mut frame_rows) = (Vec::new(), Vec::new());
+    for &n in &counts {
+        pb.set_message(format!("{n} hairs"));
+        // Sizes past the device's limits (maxStorageBufferRange, dispatch size) end the sweep.
+        let attempt = (|| -> anyhow::Result<_> {
+            dense_groom(&base, n)?;
+            let g = geometry_scale_row(&env.ctx, &base, n, geom_iterations)?;
+            let f = frame_row(env, n, frames)?;
+            Ok((g, f))
+        })();
+        match attempt {
+            Ok((g, f)) => {
+                geom_rows.push(g);
+                frame_rows.push(f);
+            }
+            Err(e) if n > max => {
+                notes.push(format!("{n} hairs do not fit this device, sweep ends: {e:#}"));
+                break;
+            }
+            Err(e) => return Err(e.context(format!("{n} hairs"))),
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+
+    let mut geom = Table::new(
+        format!("geometry stage alone (GPU, median of {geom_iterations} runs)"),
+        "scale_geometry",
+        &[
+            ("hairs", "hairs"),
+            ("render vertices", "vertices"),
+            ("tessellate ms", "tessellate_ms"),
+            ("interpolate ms", "interpolate_ms"),
+            ("interpolate ns / vertex", "interpolate_ns_per_vertex"),
+            ("buffer bytes / vertex", "stage_bytes_per_vertex"),
+        ],
+    );
+    for g in &geom_rows {
+        geom.push(vec![
+            Cell::count(g.hairs),
+            Cell::count(g.vertices),
+            Cell::Fixed(g.tessellate_ms, 3),
+            Cell::Fixed(g.interpolate_ms, 3),
+            Cell::Fixed(g.interpolate_ms * 1e6 / g.vertices as f64, 2),
+            Cell::Fixed(g.bytes_per_vertex, 2),
+        ]);
+    }
+    let mut columns: Vec<(String, String)> = vec![
+        ("hairs".into(), "hairs".into()),
+        ("render vertices".into(), "vertices".into()),
+    ];
+    for p in PASSES {
+        columns.push((format!("{p} ms"), format!("{}_ms", p.replace(' ', "_"))));
+    }
+    columns.push(("frame ms".into(), "frame_ms".into()));
+    columns.push(("device MB".into(), "device_mb".into()));
+    let column_refs: Vec<(&str, &str)> = columns.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    let mut frame = Table::new(
+        format!(
+            "whole frames, every pass forced ({}x{}, median of {frames} frames)",
+            SIZE.0, SIZE.1
+        ),
+        "scale_frames",
+        &column_refs,
+    );
+    for f in &frame_rows {
+        let mut row = vec![Cell::count(f.hairs), Cell::count(f.vertices)];
+        row.extend(f.pass_ms.iter().map(|v| Cell::opt(*v, 3)));
+        row.push(Cell::Fixed(f.total_ms, 3));
+        row.push(Cell::Fixed(f.device_bytes as f64 / 1e6, 2));
+        frame.push(row);
+    }
+
+    let mut slopes = Table::new(
+        "log-log slope of cost against render hairs",
+        "scale_slopes",
+        &[
+            ("measurement", "measurement"),
+            ("slope (all sizes)", "slope_all"),
+            ("slope (>= 16k hairs)", "slope_16k"),
+            ("growth", "growth"),
+        ],
+    );
+    let mut series = Vec::new();
+    let mut fit = |name: String, points: Vec<(f64, f64)>, series: &mut Vec<Series>| {
+        let all = log_log_slope(&points);
+        let big: Vec<(f64, f64)> = points.iter().copied().filter(|p| p.0 >= 16_384.0).collect();
+        let top = log_log_slope(&big);
+        slopes.push(vec![
+            Cell::text(name.clone()),
+            Cell::opt(all, 3),
+            Cell::opt(top, 3),
+            Cell::text(verdict(top.or(all))),
+        ]);
+        if top.or(all).is_some_and(|s| s > WORSE_THAN_LINEAR) {
+            notes.push(format!(
+                "{name} grows worse than linearly (slope {:.2})",
+                top.or(all).unwrap_or(0.0)
+            ));
+        }
+        series.push(Series::new(name, points, SeriesStyle::Line));
+    };
+    fit(
+        "geometry only: tessellate".into(),
+        geom_rows.iter().map(|g| (g.hairs as f64, g.tessellate_ms)).collect(),
+        &mut series,
+    );
+    fit(
+        "geometry only: interpolate".into(),
+        geom_rows.iter().map(|g| (g.hairs as f64, g.interpolate_ms)).collect(),
+        &mut series,
+    );
+    for (k, p) in PASSES.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = frame_rows
+            .iter()
+            .filter_map(|f| f.pass_ms[k].map(|ms| (f.hairs as f64, ms)))
+            .collect();
+        fit(format!("frame: {p}"), pts, &mut series);
+    }
+    fit(
+        "frame: total".into(),
+        frame_rows.iter().map(|f| (f.hairs as f64, f.total_ms)).collect(),
+        &mut series,
+    );
+    let memory: Vec<(f64, f64)> = frame_rows
+        .iter()
+        .map(|f| (f.vertices as f64, f.device_bytes as f64))
+        .collect();
+    if let Some((per_vertex, fixed)) = linear_fit(&memory) {
+        notes.push(format!(
+            "device memory: {per_vertex:.1} bytes per render vertex (fit over the renderer's allocations; \
+             {:.1} MB fixed)",
+            fixed / 1e6
+        ));
+    }
+    if let Some(g) = geom_rows.first() {
+        notes.push(format!(
+            "geometry buffers alone: {:.2} bytes per render vertex (32 B vertex + the hair's 48 B \
+             parameters over its vertices); the renderer adds the line indices (8 B per segment)",
+            g.bytes_per_vertex
+        ));
+    }
+    let plot = Plot::Scatter(ScatterPlot {
+        title: "GPU ms against render hairs".into(),
+        file_stem: "scale".into(),
+        x_label: "render hairs (log)".into(),
+        y_label: "ms (log)".into(),
+        x_scale: Scale::Log,
+        y_scale: Scale::Log,
+        series,
+        join_front: false,
+    });
+    Ok(SweepReport {
+        name: "scale".into(),
+        tables: vec![geom, frame, slopes],
+        plots: vec![plot],
+        notes,
+    })
+}

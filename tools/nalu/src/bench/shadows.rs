@@ -1,0 +1,243 @@
+//! `nalu bench shadows`: opacity shadow maps against the exact transmittance (SPEC section 3).
+//! GPU-built maps with their build time next to the CPU model with the device's line rule
+//! ([`bench_gpu_osm`]), and the CPU model's variants (interpolated OSM, front / back plane,
+//! deep opacity maps, unsliced, ideal resolution: [`bench_osm_error`]).
+
+use anyhow::Context as _;
+use glam::Vec3;
+use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BENCH_Z_BIAS_M};
+use hair_render::shadow::gpu::{bench_gpu_osm, bench_gpu_osm_scene, GpuBenchConfig, GpuOsmRow};
+use hair_render::shadow::{ErrorStats, Light};
+
+use super::output::{pareto_2d, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
+use super::BenchEnv;
+
+/// The quick sweep's groom (strands x vertices); the full one is the library's 400 x 32.
+const QUICK_GROOM: (usize, usize) = (120, 16);
+
+/// The light of the library's benchmark (directional, from above-front), for the quick groom.
+fn bench_light() -> Light {
+    Light::Directional {
+        toward_light: Vec3::new(0.3, 1.0, 0.5),
+    }
+}
+
+fn stats_cells(s: &ErrorStats) -> [Cell; 5] {
+    [
+        Cell::Fixed(s.rms, 4),
+        Cell::Fixed(s.bias, 4),
+        Cell::Fixed(s.worst_1pct_mean_abs, 4),
+        Cell::Fixed(s.p99_abs, 4),
+        Cell::Fixed(s.max_abs, 4),
+    ]
+}
+
+const STATS_COLUMNS: [(&str, &str); 5] = [
+    ("RMS", "rms"),
+    ("bias", "bias"),
+    ("worst 1 % (mean)", "worst_1pct_mean_abs"),
+    ("p99", "p99_abs"),
+    ("max", "max_abs"),
+];
+
+/// GPU and CPU-model rows, and the CPU variant rows, for the quick groom.
+fn quick_rows(env: &BenchEnv) -> anyhow::Result<(Vec<GpuOsmRow>, Vec<OsmErrorRow>)> {
+    let scene = OsmErrorScene::draped(QUICK_GROOM.0, QUICK_GROOM.1, bench_light())?;
+    let config = GpuBenchConfig {
+        gpu_slices: vec![4, 16],
+        cpu_slices: vec![4, 16, 32],
+        map_sizes: vec![256],
+        z_biases_m: vec![0.0, BENCH_Z_BIAS_M],
+    };
+    let gpu = bench_gpu_osm_scene(&env.ctx, &scene, &config)?;
+    let slices = [4, 16, 32];
+    let mut cpu = scene.ideal_rows(&slices, 0.0)?;
+    cpu.extend(scene.rows(&slices, &[256], 0.0)?);
+    Ok((gpu, cpu))
+}
+
+/// Runs the sweep.
+pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
+    let (gpu, cpu, groom) = if env.quick {
+        let pb = env.spinner("shadows", "quick groom: GPU maps, CPU model, variants");
+        let (g, c) = quick_rows(env).context("quick opacity-map benchmark")?;
+        pb.finish_and_clear();
+        (g, c, QUICK_GROOM)
+    } else {
+        let pb = env.bar(2, "shadows");
+        pb.set_message("GPU opacity maps and CPU model (bench_gpu_osm)");
+        let g = bench_gpu_osm(&env.ctx).context("GPU opacity-map benchmark")?;
+        pb.inc(1);
+        pb.set_message("CPU variants (bench_osm_error)");
+        let c = bench_osm_error().context("CPU opacity-map benchmark")?;
+        pb.inc(1);
+        pb.finish_and_clear();
+        (g, c, (400, 32))
+    };
+
+    // Front over the GPU rows: build time against RMS (what a frame pays and what it gets).
+    let gpu_points: Vec<(usize, (f64, f64))> = gpu
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.build_ms.map(|ms| (i, (ms, r.stats.rms))))
+        .collect();
+    let flags = pareto_2d(&gpu_points.iter().map(|p| p.1).collect::<Vec<_>>());
+    let mut front = vec![false; gpu.len()];
+    for (&(i, _), f) in gpu_points.iter().zip(flags) {
+        front[i] = f;
+    }
+
+    let mut columns = vec![
+        ("source", "source"),
+        ("slices", "slices"),
+        ("map", "map_size"),
+        ("z-bias m", "z_bias_m"),
+        ("lines", "line_rule"),
+        ("build ms", "build_ms"),
+    ];
+    columns.extend(STATS_COLUMNS);
+    columns.push(("front", "pareto"));
+    let mut gpu_table = Table::new(
+        format!(
+            "opacity maps: GPU builds and the CPU model with the device's line rule ({} x {} draped strands)",
+            groom.0, groom.1
+        ),
+        "shadows_gpu",
+        &columns,
+    );
+    for (r, &f) in gpu.iter().zip(&front) {
+        let mut row = vec![
+            Cell::text(r.source),
+            Cell::count(r.slices),
+            Cell::count(r.map_size),
+            Cell::Fixed(f64::from(r.z_bias_m), 3),
+            Cell::text(format!("{:?}", r.line_rule)),
+            Cell::opt(r.build_ms, 3),
+        ];
+        row.extend(stats_cells(&r.stats));
+        row.push(Cell::Flag(f));
+        gpu_table.push(row);
+    }
+
+    let mut columns = vec![
+        ("variant", "variant"),
+        ("slices", "slices"),
+        ("map (0 = ideal)", "map_size"),
+        ("z-bias m", "z_bias_m"),
+    ];
+    columns.extend(STATS_COLUMNS);
+    let mut cpu_table = Table::new(
+        format!(
+            "opacity-map variants on the CPU model vs the exact reference ({} x {} draped strands)",
+            groom.0, groom.1
+        ),
+        "shadows_cpu",
+        &columns,
+    );
+    for r in &cpu {
+        let mut row = vec![
+            Cell::text(r.variant),
+            Cell::count(r.slices),
+            Cell::count(r.map_size),
+            Cell::Fixed(f64::from(r.z_bias_m), 3),
+        ];
+        row.extend(stats_cells(&r.stats));
+        cpu_table.push(row);
+    }
+
+    let mut biases: Vec<f32> = gpu.iter().map(|r| r.z_bias_m).collect();
+    biases.sort_by(f32::total_cmp);
+    biases.dedup();
+    let time_series = biases
+        .iter()
+        .map(|&b| {
+            let (pts, fr): (Vec<_>, Vec<_>) = gpu
+                .iter()
+                .zip(&front)
+                .filter(|(r, _)| r.z_bias_m == b)
+                .filter_map(|(r, &f)| r.build_ms.map(|ms| ((ms, r.stats.rms), f)))
+                .unzip();
+            Series::new(format!("GPU, z-bias {b} m"), pts, SeriesStyle::Points).with_front(fr)
+        })
+        .collect();
+    let time_plot = Plot::Scatter(ScatterPlot {
+        title: "opacity maps on the GPU: build time vs RMS of tau (slices x map size)".into(),
+        file_stem: "shadows_time_vs_error".into(),
+        x_label: "build ms (median of 3)".into(),
+        y_label: "RMS tau error".into(),
+        x_scale: Scale::Log,
+        y_scale: Scale::Log,
+        series: time_series,
+        join_front: true,
+    });
+
+    let largest_map = cpu.iter().map(|r| r.map_size).max().unwrap_or(0);
+    let cpu_series = |variant: &str, map: usize| {
+        let pts = cpu
+            .iter()
+            .filter(|r| r.variant == variant && r.map_size == map && r.z_bias_m == 0.0)
+            .map(|r| (r.slices as f64, r.stats.rms))
+            .collect();
+        let at = if map == 0 {
+            "ideal".to_string()
+        } else {
+            format!("{map}²")
+        };
+        Series::new(format!("{variant}, {at}"), pts, SeriesStyle::Line)
+    };
+    let mut slice_series = vec![
+        cpu_series("osm", 0),
+        cpu_series("front", 0),
+        cpu_series("osm", largest_map),
+        cpu_series("deep", largest_map),
+    ];
+    let mut maps: Vec<usize> = gpu.iter().map(|r| r.map_size).collect();
+    maps.sort_unstable();
+    maps.dedup();
+    for m in maps {
+        let pts = gpu
+            .iter()
+            .filter(|r| r.source == "gpu" && r.map_size == m && r.z_bias_m == 0.0)
+            .map(|r| (r.slices as f64, r.stats.rms))
+            .collect();
+        slice_series.push(Series::new(format!("GPU osm, {m}²"), pts, SeriesStyle::Line));
+    }
+    let slice_plot = Plot::Scatter(ScatterPlot {
+        title: "RMS of tau vs slices (z-bias 0)".into(),
+        file_stem: "shadows_error_vs_slices".into(),
+        x_label: "slicing planes".into(),
+        y_label: "RMS tau error".into(),
+        x_scale: Scale::Log,
+        y_scale: Scale::Log,
+        series: slice_series,
+        join_front: false,
+    });
+
+    let front_names: Vec<String> = gpu
+        .iter()
+        .zip(&front)
+        .filter(|(_, &f)| f)
+        .map(|(r, _)| format!("{} slices {}² z-bias {}", r.slices, r.map_size, r.z_bias_m))
+        .collect();
+    let spec16: Vec<String> = cpu
+        .iter()
+        .filter(|r| r.map_size == 0 && r.slices == 16 && r.variant == "osm")
+        .map(|r| format!("RMS {:.4}, bias {:+.4}", r.stats.rms, r.stats.bias))
+        .collect();
+    Ok(SweepReport {
+        name: "shadows".into(),
+        tables: vec![gpu_table, cpu_table],
+        plots: vec![time_plot, slice_plot],
+        notes: vec![
+            format!("Pareto front of the GPU rows (build ms, RMS): {}", front_names.join("; ")),
+            format!(
+                "ideal resolution, 16 slices, osm: {} (SPEC's prototype: RMS 0.04-0.09, bias -0.004..-0.010)",
+                if spec16.is_empty() {
+                    "not in this sweep".to_string()
+                } else {
+                    spec16.join("; ")
+                }
+            ),
+        ],
+    })
+}

@@ -1,0 +1,522 @@
+//! `nalu view`: the interactive viewer. A winit window with a Vulkan swapchain; each frame the
+//! [`Renderer`] renders the hair into its own colour image (one submission, waited), then the
+//! [`composite::Compositor`] blits that image into the acquired swapchain image, draws the
+//! egui panel over it and presents (a second submission, fenced).
+//!
+//! Controls: left-drag orbits, the wheel zooms, right-drag swings the light, middle-drag (or
+//! shift + left-drag) pans; F12 or P writes a screenshot, H hides the panel, R resets the
+//! camera, Esc or Q quits. `--exit-after N --screenshot FILE` presents N frames, writes the
+//! last presented frame and exits (the viewer test and CI use it under Xvfb).
+
+pub mod composite;
+pub mod orbit;
+pub mod panel;
+pub mod screenshot;
+pub mod timings;
+pub mod window;
+
+use crate::cli::ViewArgs;
+use crate::renderer::Renderer;
+use crate::scene::Scene;
+use anyhow::{bail, Context as _};
+use composite::{CompositeFrame, Compositor};
+use orbit::{DragMode, OrbitInput};
+use panel::{PanelAction, PanelInfo};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use timings::TimingAverages;
+use vk_core::{vk, Context, ContextOptions};
+use window::WindowTarget;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+/// Frames the timing panel averages over.
+const TIMING_WINDOW_FRAMES: usize = 30;
+/// A resize rebuilds the renderer at the new size once the window has kept its size this long
+/// (until then the old render is scaled into the window).
+const RESIZE_SETTLE: Duration = Duration::from_millis(300);
+/// Windows narrower than this start with the panel collapsed so the hair stays visible.
+const COMPACT_BELOW_PX: u32 = 500;
+/// `--exit-after` gives up when the window has not presented its frames in this time (a
+/// window that never becomes visible must not hang CI).
+const EXIT_AFTER_TIMEOUT: Duration = Duration::from_secs(300);
+
+/// The render size for a window of `window_px` at `scale` (at least 1 x 1).
+pub fn render_size(window_px: vk::Extent2D, scale: f32) -> (u32, u32) {
+    let s = |v: u32| ((v as f32 * scale).round() as u32).clamp(1, 16384);
+    (s(window_px.width), s(window_px.height))
+}
+
+/// Runs the viewer until the window closes (or `--exit-after` frames were presented).
+pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
+    if args.width == 0 || args.height == 0 || args.width > 16384 || args.height > 16384 {
+        bail!(
+            "--width/--height must be within 1..=16384 (got {}x{})",
+            args.width,
+            args.height
+        );
+    }
+    if let Some(s) = args.render_scale {
+        if !(s.is_finite() && s > 0.0 && s <= 4.0) {
+            bail!("--render-scale must be in (0, 4] (got {s})");
+        }
+    }
+    if args.exit_after == Some(0) {
+        bail!("--exit-after must be at least 1");
+    }
+    let scene = match &args.scene {
+        Some(path) => Scene::load(path)?,
+        None => Scene::default(),
+    };
+    let event_loop = EventLoop::new().context(
+        "opening the display for the viewer window (is DISPLAY set? headless machines can run it under Xvfb)",
+    )?;
+    let mut options = ContextOptions::from_env();
+    options.instance_extensions = window::surface_extensions(&event_loop)?;
+    options.swapchain = true;
+    let ctx = Context::new(&options).context("creating the Vulkan context")?;
+    let validation = ctx.info().validation;
+    let log = ctx.validation_log();
+    let scale = args.render_scale.unwrap_or(
+        if ctx.info().device_type == vk::PhysicalDeviceType::CPU {
+            0.5
+        } else {
+            1.0
+        },
+    );
+    let mut app = App {
+        gpu: None,
+        error: None,
+        args: args.clone(),
+        scale,
+        file_scene: scene.clone(),
+        scene,
+        presented: 0,
+        started: Instant::now(),
+        shot_request: None,
+        ctx,
+    };
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let run = event_loop.run_app(&mut app);
+    let error = app.error.take();
+    let presented = app.presented;
+    // Everything on the device goes before the context, so leak reports reach the log.
+    drop(app);
+    if validation {
+        let messages = log.messages();
+        println!("validation messages: {}", messages.len());
+        for m in &messages {
+            eprintln!("validation: {}: {}", m.id_name, m.text);
+        }
+        if error.is_none() && !messages.is_empty() {
+            bail!("{} validation message(s) (listed above)", messages.len());
+        }
+    }
+    if let Some(e) = error {
+        return Err(e);
+    }
+    run.context("the window's event loop failed")?;
+    println!("presented {presented} frames");
+    Ok(())
+}
+
+/// Where a requested screenshot goes.
+#[derive(Debug, Clone)]
+struct ShotRequest {
+    path: PathBuf,
+}
+
+/// Device state that exists once the window does. Field order is drop order: the compositor
+/// (waits for its fence), the renderer, then the swapchain and the window.
+struct Gpu {
+    compositor: Compositor,
+    renderer: Renderer,
+    target: WindowTarget,
+    egui_state: egui_winit::State,
+    egui_ctx: egui::Context,
+    orbit: OrbitInput,
+    shift: bool,
+    timings: TimingAverages,
+    last_frame: Option<Instant>,
+    resized_at: Option<Instant>,
+    ui_visible: bool,
+    /// The screenshot whose readback is in the composite now in flight.
+    shot_in_flight: Option<ShotRequest>,
+    status: String,
+}
+
+struct App {
+    gpu: Option<Gpu>,
+    error: Option<anyhow::Error>,
+    args: ViewArgs,
+    scale: f32,
+    /// The scene as loaded (what "reset" goes back to).
+    file_scene: Scene,
+    /// The scene as edited by the panel and the mouse.
+    scene: Scene,
+    presented: u32,
+    started: Instant,
+    shot_request: Option<ShotRequest>,
+    ctx: Arc<Context>,
+}
+
+fn build_renderer(ctx: &Arc<Context>, scene: &Scene, size: (u32, u32)) -> anyhow::Result<Renderer> {
+    let mut r = Renderer::new(ctx, scene.clone(), size.0, size.1)?;
+    if r.scene.sim.enabled {
+        r.settle(scene.sim.settle_s)?;
+    }
+    Ok(r)
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
+        if self.error.is_none() {
+            self.error = Some(e);
+        }
+        event_loop.exit();
+    }
+
+    fn create_gpu(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<Gpu> {
+        let attrs = Window::default_attributes()
+            .with_title(format!("nalu - {}", self.ctx.info().name))
+            .with_inner_size(winit::dpi::PhysicalSize::new(self.args.width, self.args.height));
+        let window = Arc::new(event_loop.create_window(attrs).context("creating the window")?);
+        let target = WindowTarget::new(&self.ctx, Arc::clone(&window), !self.args.no_vsync)?;
+        let mut px = target.size_px();
+        if px.width == 0 || px.height == 0 {
+            px = vk::Extent2D {
+                width: self.args.width,
+                height: self.args.height,
+            };
+        }
+        let renderer = build_renderer(&self.ctx, &self.scene, render_size(px, self.scale))?;
+        let format = if target.swapchain.format().format == vk::Format::UNDEFINED {
+            vk::Format::B8G8R8A8_SRGB
+        } else {
+            target.swapchain.format().format
+        };
+        let compositor = Compositor::new(&self.ctx, format)?;
+        let egui_ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &*window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(4096),
+        );
+        Ok(Gpu {
+            compositor,
+            renderer,
+            target,
+            egui_state,
+            egui_ctx,
+            orbit: OrbitInput::default(),
+            shift: false,
+            timings: TimingAverages::new(TIMING_WINDOW_FRAMES),
+            last_frame: None,
+            resized_at: None,
+            ui_visible: !self.args.hide_ui,
+            shot_in_flight: None,
+            status: String::new(),
+        })
+    }
+
+    fn request_screenshot(&mut self) {
+        let path = self
+            .args
+            .screenshot
+            .clone()
+            .unwrap_or_else(|| screenshot::next_free_path(std::path::Path::new(".")));
+        self.shot_request = Some(ShotRequest { path });
+    }
+
+    /// Finishes the previous composite; writes its screenshot, if it carried one.
+    fn finish_composite(&mut self) -> anyhow::Result<()> {
+        let Some(gpu) = self.gpu.as_mut() else {
+            return Ok(());
+        };
+        let image = gpu.compositor.wait()?;
+        if let (Some(image), Some(req)) = (image, gpu.shot_in_flight.take()) {
+            screenshot::write_png(&req.path, &image)?;
+            let msg = format!(
+                "screenshot: wrote {} ({}x{})",
+                req.path.display(),
+                image.width(),
+                image.height()
+            );
+            println!("{msg}");
+            gpu.status = msg;
+        }
+        Ok(())
+    }
+
+    /// Applies the edited scene to the renderer (which re-runs only the passes that depend on
+    /// what changed). A scene the renderer refuses is reported in the panel and the edit is
+    /// undone, so one bad value does not end the session.
+    fn apply_scene(&mut self) -> anyhow::Result<()> {
+        let Some(gpu) = self.gpu.as_mut() else {
+            return Ok(());
+        };
+        if gpu.renderer.scene == self.scene {
+            return Ok(());
+        }
+        if let Err(e) = gpu.renderer.apply_scene(self.scene.clone()) {
+            gpu.status = format!("scene change refused: {e:#}");
+            eprintln!("nalu view: {}", gpu.status);
+            self.scene = gpu.renderer.scene.clone();
+        }
+        Ok(())
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        self.finish_composite()?;
+        let Some(gpu) = self.gpu.as_mut() else {
+            return Ok(());
+        };
+        let now = Instant::now();
+        let frame_ms = gpu
+            .last_frame
+            .replace(now)
+            .map_or(0.0, |t| (now - t).as_secs_f64() * 1e3);
+        let window_px = gpu.target.size_px();
+        if window_px.width == 0 || window_px.height == 0 {
+            // Minimised: nothing to show; do not burn the CPU.
+            std::thread::sleep(Duration::from_millis(50));
+            return Ok(());
+        }
+
+        // A settled resize renders at the new size.
+        let want = render_size(window_px, self.scale);
+        if want != gpu.renderer.size() && !gpu.resized_at.is_some_and(|t| t.elapsed() < RESIZE_SETTLE) {
+            gpu.resized_at = None;
+            self.ctx.wait_idle()?;
+            let scene = gpu.renderer.scene.clone();
+            gpu.renderer = build_renderer(&self.ctx, &scene, want)?;
+        }
+
+        // The panel.
+        let window = Arc::clone(&gpu.target.window);
+        let raw = gpu.egui_state.take_egui_input(&window);
+        let compact = window_px.width < COMPACT_BELOW_PX;
+        let mut actions = Vec::new();
+        let info = PanelInfo {
+            device: &self.ctx.info().name,
+            render_px: gpu.renderer.size(),
+            window_px: (window_px.width, window_px.height),
+            timings: &gpu.timings,
+            status: &gpu.status,
+        };
+        let (scene, visible) = (&mut self.scene, gpu.ui_visible);
+        let output = gpu.egui_ctx.run_ui(raw, |ui| {
+            if visible {
+                actions = panel::show(ui.ctx(), scene, &info, compact);
+            }
+        });
+        gpu.egui_state
+            .handle_platform_output(&window, output.platform_output);
+        let primitives = gpu
+            .egui_ctx
+            .tessellate(output.shapes, output.pixels_per_point);
+        gpu.compositor.update_textures(output.textures_delta)?;
+        for action in actions {
+            match action {
+                PanelAction::Screenshot => self.request_screenshot(),
+                PanelAction::ResetCamera => self.scene.camera = self.file_scene.camera.clone(),
+                PanelAction::ResetScene => self.scene = self.file_scene.clone(),
+            }
+        }
+
+        self.apply_scene()?;
+        let Some(gpu) = self.gpu.as_mut() else {
+            return Ok(());
+        };
+        let passes = gpu.renderer.frame(self.scene.motion.dt_s)?;
+
+        let Some(acquired) = gpu.target.swapchain.acquire(window_px)? else {
+            return Ok(());
+        };
+        let last_frame = self.args.exit_after.is_some_and(|n| self.presented + 1 >= n);
+        if last_frame && self.args.screenshot.is_some() && self.shot_request.is_none() {
+            self.shot_request = self.args.screenshot.clone().map(|path| ShotRequest { path });
+        }
+        let shot = self.shot_request.take();
+        let copyable = gpu
+            .target
+            .swapchain
+            .usage()
+            .contains(vk::ImageUsageFlags::TRANSFER_SRC);
+        let (source, source_last) = gpu.renderer.color_target();
+        gpu.compositor.submit(&CompositeFrame {
+            source,
+            source_last,
+            target: &acquired,
+            target_copyable: copyable,
+            primitives: &primitives,
+            pixels_per_point: output.pixels_per_point,
+            screenshot: shot.is_some(),
+        })?;
+        gpu.target.swapchain.present(&acquired)?;
+        self.presented += 1;
+        if let Some(req) = shot {
+            if copyable {
+                gpu.shot_in_flight = Some(req);
+            } else {
+                // The surface cannot be read back: write the 3D view without the panel.
+                let (w, h) = gpu.renderer.size();
+                let pixels = gpu.renderer.read_pixels()?;
+                let image = image::RgbaImage::from_raw(w, h, pixels).context("readback has the wrong size")?;
+                screenshot::write_png(&req.path, &image)?;
+                println!(
+                    "screenshot: wrote {} ({w}x{h}, render only: the surface has no TRANSFER_SRC)",
+                    req.path.display()
+                );
+            }
+        }
+        let mut all = passes;
+        all.extend_from_slice(gpu.compositor.timings());
+        gpu.timings.push_frame(&all, frame_ms);
+
+        if last_frame {
+            self.finish_composite()?;
+            event_loop.exit();
+        }
+        Ok(())
+    }
+
+    fn handle_event(&mut self, event_loop: &ActiveEventLoop, event: WindowEvent) -> anyhow::Result<()> {
+        let Some(gpu) = self.gpu.as_mut() else {
+            return Ok(());
+        };
+        let consumed = gpu
+            .egui_state
+            .on_window_event(&gpu.target.window, &event)
+            .consumed;
+        let egui_pointer = gpu.ui_visible && gpu.egui_ctx.egui_wants_pointer_input();
+        let egui_keys = gpu.ui_visible && gpu.egui_ctx.egui_wants_keyboard_input();
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(_) => {
+                gpu.target.swapchain.invalidate();
+                gpu.resized_at = Some(Instant::now());
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop)?,
+            WindowEvent::ModifiersChanged(m) => gpu.shift = m.state().shift_key(),
+            WindowEvent::KeyboardInput { event, .. } if !consumed && !egui_keys => {
+                if event.state == ElementState::Pressed && !event.repeat {
+                    match event.physical_key {
+                        PhysicalKey::Code(KeyCode::F12 | KeyCode::KeyP) => self.request_screenshot(),
+                        PhysicalKey::Code(KeyCode::KeyH) => gpu.ui_visible = !gpu.ui_visible,
+                        PhysicalKey::Code(KeyCode::KeyR) => {
+                            self.scene.camera = self.file_scene.camera.clone();
+                        }
+                        PhysicalKey::Code(KeyCode::Escape | KeyCode::KeyQ) => event_loop.exit(),
+                        _ => {}
+                    }
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                let mode = match button {
+                    MouseButton::Left if gpu.shift => Some(DragMode::Pan),
+                    MouseButton::Left => Some(DragMode::Orbit),
+                    MouseButton::Right => Some(DragMode::Light),
+                    MouseButton::Middle => Some(DragMode::Pan),
+                    _ => None,
+                };
+                match state {
+                    ElementState::Pressed if !egui_pointer && !consumed => gpu.orbit.set_drag(mode),
+                    ElementState::Released => gpu.orbit.set_drag(None),
+                    ElementState::Pressed => {}
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let h = gpu.target.size_px().height as f32;
+                gpu.orbit.cursor_moved(
+                    (position.x, position.y),
+                    h,
+                    &mut self.scene.camera,
+                    &mut self.scene.light,
+                );
+            }
+            WindowEvent::MouseWheel { delta, .. } if !egui_pointer && !consumed => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                orbit::zoom(&mut self.scene.camera, lines);
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gpu.is_some() || self.error.is_some() {
+            return;
+        }
+        match self.create_gpu(event_loop) {
+            Ok(gpu) => {
+                gpu.target.window.request_redraw();
+                self.gpu = Some(gpu);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(e) = self.handle_event(event_loop, event) {
+            self.fail(event_loop, e);
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if self.args.exit_after.is_some() && self.started.elapsed() > EXIT_AFTER_TIMEOUT {
+            let n = self.presented;
+            self.fail(
+                event_loop,
+                anyhow::anyhow!(
+                    "--exit-after: only {n} frames presented in {} s (is the window visible?)",
+                    EXIT_AFTER_TIMEOUT.as_secs()
+                ),
+            );
+            return;
+        }
+        if let Some(gpu) = &self.gpu {
+            gpu.target.window.request_redraw();
+        }
+    }
+
+    fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
+        // Let the last composite finish, then release the swapchain and window while the
+        // display connection is certainly still open.
+        if let Err(e) = self.finish_composite() {
+            if self.error.is_none() {
+                self.error = Some(e);
+            }
+        }
+        self.gpu = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn render_size_scales_and_stays_positive() {
+        let e = |width, height| vk::Extent2D { width, height };
+        assert_eq!(render_size(e(640, 480), 0.5), (320, 240));
+        assert_eq!(render_size(e(641, 481), 0.5), (321, 241));
+        assert_eq!(render_size(e(1, 1), 0.1), (1, 1));
+        assert_eq!(render_size(e(320, 240), 1.0), (320, 240));
+    }
+}

@@ -1,0 +1,279 @@
+//! The egui panel: every tweakable the scene exposes (camera, light, Marschner lobes and
+//! absorption, opacity maps, simulation and head motion) and a GPU timing window. The panel
+//! edits a [`Scene`] in place; the viewer compares it with the renderer's and applies changes.
+//! Sliders never clamp values a scene file set outside their range (only edits are clamped).
+
+use super::orbit::{angles_of, direction_of, PITCH_LIMIT_DEG};
+use super::timings::TimingAverages;
+use crate::scene::Scene;
+use egui::emath::Numeric;
+use egui::{Align2, CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
+use std::ops::RangeInclusive;
+
+/// Head motion presets the panel offers (the scene's names).
+pub const MOTION_PRESETS: &[&str] = &["none", "nod", "shake", "spin", "dash", "wind", "drape"];
+/// Opacity-map slice counts the renderer supports.
+pub const SLICE_COUNTS: &[u32] = &[4, 8, 16];
+/// Opacity-map sizes offered (texels per side).
+pub const MAP_SIZES: &[u32] = &[128, 256, 512, 1024, 2048];
+/// Lookup-table sizes offered (texels per side).
+pub const LUT_SIZES: &[u32] = &[32, 64, 128, 256, 512];
+
+/// Something the panel asks the viewer to do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PanelAction {
+    /// Write a screenshot of the next presented frame.
+    Screenshot,
+    /// Put the camera back where the scene file had it.
+    ResetCamera,
+    /// Put every setting back to the scene file's.
+    ResetScene,
+}
+
+/// Facts the panel shows.
+#[derive(Debug, Clone, Copy)]
+pub struct PanelInfo<'a> {
+    /// Device name.
+    pub device: &'a str,
+    /// Renderer image size (px).
+    pub render_px: (u32, u32),
+    /// Window size (px).
+    pub window_px: (u32, u32),
+    /// Moving averages of the timings.
+    pub timings: &'a TimingAverages,
+    /// A status line (last screenshot, rebuild in progress, errors).
+    pub status: &'a str,
+}
+
+/// Draws the controls and the timing window. `compact` (small windows) starts both
+/// collapsed so they do not cover the hair.
+pub fn show(ctx: &egui::Context, scene: &mut Scene, info: &PanelInfo<'_>, compact: bool) -> Vec<PanelAction> {
+    let mut actions = Vec::new();
+    egui::Window::new("Controls")
+        .default_open(!compact)
+        .default_pos([8.0, 8.0])
+        .default_width(260.0)
+        .vscroll(true)
+        .resizable(true)
+        .show(ctx, |ui| controls(ui, scene, &mut actions));
+    egui::Window::new("GPU timings")
+        .default_open(!compact)
+        .anchor(Align2::RIGHT_TOP, [-8.0, 8.0])
+        .resizable(false)
+        .show(ctx, |ui| timings(ui, info));
+    actions
+}
+
+fn slider<T: Numeric>(ui: &mut Ui, value: &mut T, range: RangeInclusive<T>, text: &str) -> bool {
+    ui.add(Slider::new(value, range).text(text).clamping(SliderClamping::Edits))
+        .changed()
+}
+
+fn combo<T: PartialEq + Copy + std::fmt::Display>(ui: &mut Ui, label: &str, value: &mut T, options: &[T]) {
+    ComboBox::from_label(label)
+        .selected_text(value.to_string())
+        .show_ui(ui, |ui| {
+            for &o in options {
+                ui.selectable_value(value, o, o.to_string());
+            }
+        });
+}
+
+fn combo_str(ui: &mut Ui, label: &str, value: &mut String, options: &[&str]) {
+    ComboBox::from_label(label)
+        .selected_text(value.as_str())
+        .show_ui(ui, |ui| {
+            for &o in options {
+                if ui.selectable_label(value == o, o).clicked() {
+                    *value = o.to_string();
+                }
+            }
+        });
+}
+
+/// The controls (public so tests can run them headless).
+pub fn controls(ui: &mut Ui, scene: &mut Scene, actions: &mut Vec<PanelAction>) {
+    ui.horizontal(|ui| {
+        if ui.button("Screenshot (F12)").clicked() {
+            actions.push(PanelAction::Screenshot);
+        }
+        if ui.button("Reset scene").clicked() {
+            actions.push(PanelAction::ResetScene);
+        }
+    });
+    ui.label("?").on_hover_text(
+        "Left-drag: orbit. Wheel: zoom. Right-drag: light. Middle- or shift-drag: pan.\n\
+         F12/P: screenshot. H: hide the panel. R: reset the camera. Esc/Q: quit.",
+    );
+
+    CollapsingHeader::new("Camera").default_open(false).show(ui, |ui| {
+        let c = &mut scene.camera;
+        slider(ui, &mut c.yaw_deg, -180.0..=180.0, "yaw (deg)");
+        slider(ui, &mut c.pitch_deg, -PITCH_LIMIT_DEG..=PITCH_LIMIT_DEG, "pitch (deg)");
+        slider(ui, &mut c.distance_m, 0.15..=5.0, "distance (m)");
+        slider(ui, &mut c.fov_y_deg, 5.0..=90.0, "fov y (deg)");
+        if ui.button("Reset camera (R)").clicked() {
+            actions.push(PanelAction::ResetCamera);
+        }
+    });
+
+    CollapsingHeader::new("Light").default_open(false).show(ui, |ui| {
+        let l = &mut scene.light;
+        let (mut az, mut el) = angles_of(l.toward);
+        let a = slider(ui, &mut az, -180.0..=180.0, "azimuth (deg)");
+        let e = slider(ui, &mut el, -PITCH_LIMIT_DEG..=PITCH_LIMIT_DEG, "elevation (deg)");
+        if a || e {
+            l.toward = direction_of(az, el);
+        }
+        let mut intensity = (l.radiance[0] + l.radiance[1] + l.radiance[2]) / 3.0;
+        if slider(ui, &mut intensity, 0.0..=20.0, "intensity") {
+            l.radiance = [intensity; 3];
+        }
+        let mut ambient = (l.ambient[0] + l.ambient[1] + l.ambient[2]) / 3.0;
+        if slider(ui, &mut ambient, 0.0..=2.0, "ambient") {
+            l.ambient = [ambient; 3];
+        }
+        slider(ui, &mut l.exposure, 0.1..=4.0, "exposure");
+    });
+
+    CollapsingHeader::new("Material (Marschner)").default_open(false).show(ui, |ui| {
+        let m = &mut scene.material;
+        slider(ui, &mut m.shift_r_deg, -20.0..=0.0, "R shift (deg)");
+        slider(ui, &mut m.width_r_deg, 1.0..=30.0, "R width (deg)");
+        slider(ui, &mut m.strength[0], 0.0..=4.0, "R strength");
+        slider(ui, &mut m.strength[1], 0.0..=4.0, "TT strength");
+        slider(ui, &mut m.strength[2], 0.0..=4.0, "TRT strength");
+        slider(ui, &mut m.absorption[0], 0.0..=3.0, "absorption R");
+        slider(ui, &mut m.absorption[1], 0.0..=3.0, "absorption G");
+        slider(ui, &mut m.absorption[2], 0.0..=3.0, "absorption B");
+        slider(ui, &mut m.eta, 1.2..=2.5, "index of refraction");
+        combo(ui, "LUT size", &mut m.lut_size, LUT_SIZES);
+        combo_str(ui, "LUT axes", &mut m.lut_axes, &["sine", "angle"]);
+        combo_str(ui, "shading", &mut m.shading, &["lut", "analytic"]);
+    });
+
+    CollapsingHeader::new("Shadows (opacity maps)").default_open(false).show(ui, |ui| {
+        let s = &mut scene.shadows;
+        ui.checkbox(&mut s.enabled, "shadows");
+        combo(ui, "slices", &mut s.slices, SLICE_COUNTS);
+        combo(ui, "map size", &mut s.map_size, MAP_SIZES);
+        ui.add(
+            Slider::new(&mut s.kappa_per_m, 0.0..=20000.0)
+                .logarithmic(true)
+                .text("kappa (1/m)")
+                .clamping(SliderClamping::Edits),
+        );
+        slider(ui, &mut s.z_bias_m, 0.0..=0.05, "z bias (m)");
+    });
+
+    CollapsingHeader::new("Simulation and motion").default_open(false).show(ui, |ui| {
+        let sim = &mut scene.sim;
+        ui.checkbox(&mut sim.enabled, "simulate");
+        slider(ui, &mut sim.iterations, 1..=16, "iterations");
+        slider(ui, &mut sim.substeps, 1..=16, "substeps");
+        slider(ui, &mut sim.damping_per_s, 0.0..=20.0, "damping (1/s)");
+        slider(ui, &mut sim.gravity_mps2[1], -20.0..=0.0, "gravity y (m/s^2)");
+        combo_str(ui, "head motion", &mut scene.motion.preset, MOTION_PRESETS);
+    });
+}
+
+fn timings(ui: &mut Ui, info: &PanelInfo<'_>) {
+    let t = info.timings;
+    ui.label(format!("render {}x{}", info.render_px.0, info.render_px.1))
+        .on_hover_text(format!(
+            "{}\nwindow {}x{}",
+            info.device, info.window_px.0, info.window_px.1
+        ));
+    if let Some(ms) = t.frame_ms() {
+        ui.label(format!("frame {ms:.1} ms ({:.1} fps)", 1000.0 / ms.max(1e-3)));
+    }
+    egui::Grid::new("timings").striped(true).show(ui, |ui| {
+        ui.strong("pass");
+        ui.strong("ms");
+        ui.end_row();
+        for row in t.rows() {
+            ui.label(&row.name);
+            if row.ran_last_frame {
+                ui.monospace(format!("{:8.3}", row.mean_ms));
+            } else {
+                ui.weak("skipped");
+            }
+            ui.end_row();
+        }
+        ui.strong("GPU total");
+        ui.monospace(format!("{:8.3}", t.gpu_total_ms()));
+        ui.end_row();
+    });
+    if !info.status.is_empty() {
+        ui.separator();
+        ui.label(info.status);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(scene: &mut Scene, compact: bool, frames: usize) -> Vec<PanelAction> {
+        let ctx = egui::Context::default();
+        let timings = TimingAverages::new(4);
+        let info = PanelInfo {
+            device: "test",
+            render_px: (320, 240),
+            window_px: (640, 480),
+            timings: &timings,
+            status: "",
+        };
+        let mut actions = Vec::new();
+        for _ in 0..frames {
+            let input = egui::RawInput {
+                screen_rect: Some(egui::Rect::from_min_size(
+                    egui::Pos2::ZERO,
+                    egui::vec2(640.0, 480.0),
+                )),
+                ..Default::default()
+            };
+            let mut out = ctx.run_ui(input, |ui| {
+                actions.extend(show(ui.ctx(), scene, &info, compact));
+            });
+            assert!(!out.shapes.is_empty());
+            out.textures_delta.clear();
+        }
+        actions
+    }
+
+    #[test]
+    fn the_panel_without_input_changes_nothing() {
+        // Values outside the sliders' ranges (a scene file may set them) must survive too.
+        let mut scene = Scene::default();
+        scene.material.width_r_deg = 45.0;
+        scene.shadows.kappa_per_m = 50_000.0;
+        scene.sim.iterations = 40;
+        let before = scene.clone();
+        for compact in [false, true] {
+            let actions = run(&mut scene, compact, 3);
+            assert!(actions.is_empty(), "{actions:?}");
+            assert_eq!(scene, before);
+        }
+    }
+
+    #[test]
+    fn every_offered_choice_is_a_valid_scene() {
+        for &p in MOTION_PRESETS {
+            let mut s = Scene::default();
+            s.motion.preset = p.into();
+            s.validate().unwrap_or_else(|e| panic!("preset {p}: {e:#}"));
+        }
+        for &n in SLICE_COUNTS {
+            let mut s = Scene::default();
+            s.shadows.slices = n;
+            s.validate().unwrap();
+        }
+        for (&m, &l) in MAP_SIZES.iter().zip(LUT_SIZES) {
+            let mut s = Scene::default();
+            s.shadows.map_size = m;
+            s.material.lut_size = l;
+            s.validate().unwrap();
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! Real grooms through the `nalu` binary with validation on: Sintel's bust and TressFX guides
+//! rendered (skipped, with the reason printed, without the shared data), and `nalu export`
+//! files that load back bit-exactly and hold the render hairs the f64 chain predicts.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use glam::Vec3;
+use hair_geom::formats::cem_hair::CemHair;
+use hair_geom::formats::tfx::TfxGroom;
+
+fn temp_dir() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nalu-grooms-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn nalu(args: &[&str], paths: &[&Path]) -> String {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_nalu"));
+    c.env("NALU_VALIDATION", "1").args(args);
+    for p in paths {
+        c.arg(p);
+    }
+    let out = c.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "nalu {args:?} failed:\n{stderr}");
+    assert!(!stderr.contains("[vulkan validation"), "validation messages:\n{stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn repo_file(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+}
+
+/// Renders the Sintel scene at 160 x 120 with `absorption` and returns the image.
+fn render_sintel(dir: &Path, name: &str, absorption: &str) -> image::RgbaImage {
+    let base = std::fs::read_to_string(repo_file("assets/scenes/sintel.toml")).unwrap();
+    // The shipped scene's relative asset paths, made absolute for a copy in the temp folder.
+    let shipped_dir = repo_file("assets/scenes");
+    let text = base
+        .replace("\"../../../shared/", &format!("\"{}/../../../shared/", shipped_dir.display()))
+        .replace("absorption = [0.5, 1.1, 1.9]", absorption);
+    assert!(text.contains(absorption), "the shipped scene's absorption line changed");
+    let scene = dir.join(format!("{name}.toml"));
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join(format!("{name}.png"));
+    println!(
+        "{}",
+        nalu(
+            &["render", "--width", "160", "--height", "120", "--scene"],
+            &[&scene, Path::new("--out"), &out],
+        )
+    );
+    image::open(&out).unwrap().to_rgba8()
+}
+
+#[test]
+fn sintel_scene_shows_her_hair_on_her_bust() {
+    if hair_geom::groom_scene::shared_sintel_dir().is_none() {
+        println!("skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there");
+        return;
+    }
+    let dir = temp_dir();
+    // The hair's colour comes only from its absorption: pixels that change colour between a red
+    // and a blue absorption are hair; the rest of the foreground is the bust.
+    let red = render_sintel(&dir, "sintel-red", "absorption = [0.3, 1.2, 2.4]");
+    let blue = render_sintel(&dir, "sintel-blue", "absorption = [2.4, 1.2, 0.3]");
+    let bg = *red.get_pixel(0, 0);
+    let mut hair = Vec::new();
+    let mut bust = Vec::new();
+    for (x, y, a) in red.enumerate_pixels() {
+        let b = blue.get_pixel(x, y);
+        let warm = |p: &image::Rgba<u8>| p[0] as i32 - p[2] as i32;
+        if warm(a) - warm(b) > 12 {
+            hair.push((x, y));
+        } else if a.0.iter().zip(bg.0.iter()).any(|(p, q)| p.abs_diff(*q) > 6) {
+            bust.push((x, y));
+        }
+    }
+    let centroid = |v: &[(u32, u32)]| {
+        let n = v.len().max(1) as f32;
+        (
+            v.iter().map(|p| p.0 as f32).sum::<f32>() / n,
+            v.iter().map(|p| p.1 as f32).sum::<f32>() / n,
+        )
+    };
+    let (hc, bc) = (centroid(&hair), centroid(&bust));
+    let bust_top = bust.iter().map(|p| p.1).min().unwrap_or(0);
+    let bust_x = (
+        bust.iter().map(|p| p.0).min().unwrap_or(0),
+        bust.iter().map(|p| p.0).max().unwrap_or(0),
+    );
+    println!(
+        "{} hair px (centroid {:.0}, {:.0}), {} bust px (centroid {:.0}, {:.0}, top row {bust_top}, x {}..{})",
+        hair.len(),
+        hc.0,
+        hc.1,
+        bust.len(),
+        bc.0,
+        bc.1,
+        bust_x.0,
+        bust_x.1
+    );
+    assert!(hair.len() > 600, "hair covers a good part of the head");
+    assert!(bust.len() > 1500, "the bust is in view");
+    // On her head: above the bust's centre, within its width, and not floating above it.
+    assert!(hc.1 < bc.1, "hair above the middle of the bust");
+    assert!(hc.0 > bust_x.0 as f32 && hc.0 < bust_x.1 as f32);
+    let hair_top = hair.iter().map(|p| p.1).min().unwrap_or(0);
+    assert!(hair_top + 6 >= bust_top.saturating_sub(6), "hair starts at the top of the head");
+}
+
+/// The nalu scene defaults as hair-geom parameters (guide_count 762, hair_count 4095, length
+/// 0.35 m, seed 1: tools/nalu/src/scene.rs).
+fn default_scene_params() -> hair_geom::scene::SceneParams {
+    let mut p = hair_geom::scene::SceneParams::default();
+    p.groom.guide_count = 762;
+    p.groom.length_m = 0.35;
+    p.groom.seed = 1;
+    p.layout.hair_count = 4095;
+    p
+}
+
+#[test]
+fn exported_render_hairs_round_trip_and_match_the_f64_chain() {
+    let dir = temp_dir();
+    let scene = dir.join("static.toml");
+    std::fs::write(&scene, "[sim]\nenabled = false\n").unwrap();
+    let out = dir.join("render.hair");
+    let text = nalu(&["export", "--format", "hair", "--scene"], &[&scene, Path::new("--out"), &out]);
+    println!("{text}");
+    let bytes = std::fs::read(&out).unwrap();
+    let h = CemHair::load(&out).unwrap();
+    assert_eq!(h.to_bytes().unwrap(), bytes, "write(read(file)) is the file");
+    assert_eq!((h.strand_count, h.uniform_vertices_per_strand()), (4095, Some(30)));
+    assert!(h.segments.is_none());
+    // The exported points are the GPU render hairs: compare with the f64 chain on the same
+    // scene (built here, independently of the binary).
+    let geom = hair_geom::scene::default_scene_geometry(
+        &hair_geom::scene::default_assets_dir(),
+        &default_scene_params(),
+    )
+    .unwrap();
+    let smooth = hair_geom::tessellate::tessellate_ref(&hair_geom::tessellate::guides_f64(&geom.guides), 7, 5).unwrap();
+    let reference = hair_geom::interpolate::interpolate_ref(&smooth, 762, 30, &geom.layout).unwrap();
+    let worst = h
+        .points
+        .iter()
+        .zip(&reference)
+        .map(|(p, r)| p.as_dvec3().distance(r.position))
+        .fold(0.0, f64::max);
+    println!("exported vs f64 chain: max {worst:.2e} m over {} points", h.points.len());
+    assert_eq!(h.points.len(), reference.len());
+    assert!(worst < 5e-6);
+}
+
+#[test]
+fn exported_guides_load_back_in_both_formats() {
+    let dir = temp_dir();
+    let hair = dir.join("guides.hair");
+    let tfx = dir.join("guides.tfx");
+    // The default scene settles for 1 s first: roots stay pinned.
+    nalu(&["export", "--guides", "--out"], &[&hair]);
+    nalu(&["export", "--guides", "--format", "tfx", "--out"], &[&tfx]);
+    let h = CemHair::load(&hair).unwrap();
+    assert_eq!(h.to_bytes().unwrap(), std::fs::read(&hair).unwrap());
+    let t = TfxGroom::load(&tfx).unwrap();
+    assert_eq!(t.to_bytes(), std::fs::read(&tfx).unwrap());
+    assert_eq!((t.strand_count(), t.vertices_per_strand), (762, 7));
+    assert_eq!(h.uniform_vertices_per_strand(), Some(7));
+    let geom = hair_geom::scene::default_scene_geometry(
+        &hair_geom::scene::default_assets_dir(),
+        &default_scene_params(),
+    )
+    .unwrap();
+    let mut worst_root = 0.0f32;
+    let mut moved = 0.0f32;
+    for g in 0..762 {
+        worst_root = worst_root.max(h.points[g * 7].distance(geom.guides.root(g)));
+        moved = moved.max(h.points[g * 7 + 6].distance(geom.guides.guide(g)[6]));
+        assert_eq!(t.positions[g * 7], h.points[g * 7]);
+    }
+    println!("settled guides: roots off rest by {worst_root:.2e} m, tips moved up to {:.1} mm", moved * 1e3);
+    assert!(worst_root < 1e-6);
+    let all_finite = h.points.iter().all(|p: &Vec3| p.is_finite());
+    assert!(all_finite);
+}

@@ -1,0 +1,120 @@
+//! Whole frames through `nalu render` on lavapipe with validation: the default head shows hair,
+//! table shading matches the analytic model in image space, and the opacity maps darken the
+//! hair underneath and shadow the skin.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn render(name: &str, scene: &str) -> image::RgbaImage {
+    let dir = std::env::temp_dir().join(format!("nalu-render-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene_path = dir.join(format!("{name}.toml"));
+    std::fs::write(&scene_path, scene).unwrap();
+    let out: PathBuf = dir.join(format!("{name}.png"));
+    let result = Command::new(env!("CARGO_BIN_EXE_nalu"))
+        .env("NALU_VALIDATION", "1")
+        .args(["render", "--width", "200", "--height", "150", "--scene"])
+        .arg(&scene_path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "nalu render failed:\n{stderr}");
+    assert!(
+        !stderr.contains("[vulkan validation"),
+        "validation messages:\n{stderr}"
+    );
+    image::open(&out).unwrap().to_rgba8()
+}
+
+fn luminance(p: &image::Rgba<u8>) -> f32 {
+    0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+}
+
+/// Pixels that differ from the background clear colour.
+fn foreground(img: &image::RgbaImage) -> Vec<(u32, u32)> {
+    let bg = *img.get_pixel(0, 0);
+    img.enumerate_pixels()
+        .filter(|(_, _, p)| p.0.iter().zip(bg.0.iter()).any(|(a, b)| a.abs_diff(*b) > 6))
+        .map(|(x, y, _)| (x, y))
+        .collect()
+}
+
+#[test]
+fn default_scene_shows_shaded_hair() {
+    let img = render("default", "");
+    let fg = foreground(&img);
+    // Hair is warm (blonde): red above blue, not grey skin-on-grey background.
+    let warm: Vec<_> = fg
+        .iter()
+        .map(|&(x, y)| img.get_pixel(x, y))
+        .filter(|p| p[0] as i32 - p[2] as i32 > 12)
+        .collect();
+    let lum: Vec<f32> = warm.iter().map(|p| luminance(p)).collect();
+    let mean = lum.iter().sum::<f32>() / lum.len().max(1) as f32;
+    let spread = (lum.iter().map(|l| (l - mean).powi(2)).sum::<f32>() / lum.len().max(1) as f32).sqrt();
+    println!(
+        "foreground {} px, warm {} px, luminance mean {mean:.1} sd {spread:.1}",
+        fg.len(),
+        warm.len()
+    );
+    assert!(
+        fg.len() > 3000,
+        "the head and hair cover a good part of the frame"
+    );
+    assert!(warm.len() > 1000, "hair-coloured pixels where the hair is");
+    assert!(spread > 10.0, "shading varies over the hair");
+}
+
+#[test]
+fn table_shading_matches_analytic_shading_in_image_space() {
+    let lut = render("lut", "[material]\nshading = \"lut\"\nlut_size = 128\n");
+    let analytic = render("analytic", "[material]\nshading = \"analytic\"\n");
+    let mut diffs: Vec<u8> = lut
+        .pixels()
+        .zip(analytic.pixels())
+        .flat_map(|(a, b)| (0..3).map(move |c| a[c].abs_diff(b[c])))
+        .collect();
+    diffs.sort_unstable();
+    let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+    let p99 = diffs[diffs.len() * 99 / 100];
+    let max = *diffs.last().unwrap();
+    println!("LUT 128 vs analytic: mean {mean:.3}/255, p99 {p99}/255, max {max}/255");
+    // Tables of 128^2 are within ~3 % (SPEC 2) of the model; most pixels are head/background.
+    assert!(mean < 1.5, "mean abs difference {mean}");
+    assert!(p99 <= 24, "p99 difference {p99}");
+}
+
+#[test]
+fn opacity_maps_darken_the_hair_underneath_and_shadow_the_skin() {
+    let lit = render("shadowed", "");
+    let unlit = render("unshadowed", "[shadows]\nenabled = false\n");
+    let fg = foreground(&unlit);
+    let (h, mut darker, mut top, mut bottom) = (lit.height(), 0usize, (0.0f64, 0usize), (0.0f64, 0usize));
+    for &(x, y) in &fg {
+        let ratio = (luminance(lit.get_pixel(x, y)) + 1.0) / (luminance(unlit.get_pixel(x, y)) + 1.0);
+        if ratio < 0.97 {
+            darker += 1;
+        }
+        let bucket = if y < h / 2 { &mut top } else { &mut bottom };
+        bucket.0 += ratio as f64;
+        bucket.1 += 1;
+    }
+    let top_ratio = top.0 / top.1.max(1) as f64;
+    let bottom_ratio = bottom.0 / bottom.1.max(1) as f64;
+    println!(
+        "{} of {} foreground px darker with shadows; lit/unlit luminance: top half {top_ratio:.3}, bottom half {bottom_ratio:.3}",
+        darker,
+        fg.len()
+    );
+    assert!(
+        darker * 5 > fg.len(),
+        "shadows must darken a good part of the head and hair"
+    );
+    assert!(
+        bottom_ratio < top_ratio,
+        "hair underneath (lower in the frame) is darker than on top"
+    );
+    assert!(top_ratio > 0.7, "the lit top stays bright");
+}

@@ -1,0 +1,147 @@
+//! `nalu view` end to end: a real window under X (the DISPLAY tools/test.sh exports, or an Xvfb
+//! this test starts itself), a swapchain, three presented frames with validation and
+//! synchronization validation on, and the screenshot of the last presented frame checked for
+//! hair: a region of blonde pixels distinct from the background, with shading that varies.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A display for the test: the inherited one, or an Xvfb we own (killed on drop).
+struct Display {
+    name: String,
+    server: Option<Child>,
+}
+
+impl Drop for Display {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.server.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+fn display() -> Display {
+    if let Some(name) = std::env::var("DISPLAY").ok().filter(|d| !d.is_empty()) {
+        return Display { name, server: None };
+    }
+    // No display: start one rather than skip, so CI always exercises the window path.
+    for n in 150..190 {
+        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+        let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
+        if socket.exists() || lock.exists() {
+            continue;
+        }
+        let child = Command::new("Xvfb")
+            .args([format!(":{n}").as_str(), "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("DISPLAY is unset and Xvfb cannot start ({e}); run tools/setup.sh"));
+        let display = Display {
+            name: format!(":{n}"),
+            server: Some(child),
+        };
+        let start = Instant::now();
+        while !socket.exists() {
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "Xvfb :{n} did not come up in 20 s"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        println!("started Xvfb on :{n}");
+        return display;
+    }
+    panic!("no free X display number in 150..190 for Xvfb");
+}
+
+/// Hue (deg), saturation and value of an sRGB pixel.
+fn hsv(p: [u8; 3]) -> (f32, f32, f32) {
+    let [r, g, b] = p.map(|c| c as f32 / 255.0);
+    let max = r.max(g).max(b);
+    let min = r.min(g).min(b);
+    let d = max - min;
+    let h = if d == 0.0 {
+        0.0
+    } else if max == r {
+        60.0 * ((g - b) / d).rem_euclid(6.0)
+    } else if max == g {
+        60.0 * ((b - r) / d + 2.0)
+    } else {
+        60.0 * ((r - g) / d + 4.0)
+    };
+    let s = if max == 0.0 { 0.0 } else { d / max };
+    (h, s, max)
+}
+
+fn luma(p: [u8; 3]) -> f32 {
+    0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+}
+
+/// The most frequent colour (the background fills most of the frame around the head).
+fn background(img: &image::RgbaImage) -> [u8; 3] {
+    let mut counts = std::collections::HashMap::new();
+    for p in img.pixels() {
+        *counts.entry([p[0], p[1], p[2]]).or_insert(0u32) += 1;
+    }
+    counts.into_iter().max_by_key(|&(_, n)| n).map(|(c, _)| c).unwrap()
+}
+
+fn run_view(path: &Path) -> (std::process::Output, String, String) {
+    let display = display();
+    let out = Command::new(env!("CARGO_BIN_EXE_nalu"))
+        .args(["view", "--exit-after", "3", "--width", "320", "--height", "240", "--screenshot"])
+        .arg(path)
+        .env("NALU_VALIDATION", "1")
+        .env("DISPLAY", &display.name)
+        .output()
+        .expect("running nalu view");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    println!("--- stdout\n{stdout}--- stderr\n{stderr}---");
+    (out, stdout, stderr)
+}
+
+#[test]
+fn view_presents_frames_and_the_screenshot_shows_hair() {
+    let path = std::env::temp_dir().join(format!("nalu-view-test-{}.png", std::process::id()));
+    let (out, stdout, stderr) = run_view(&path);
+    assert!(out.status.success(), "nalu view failed: {}", out.status);
+    assert!(
+        stdout.contains("validation messages: 0"),
+        "validation must be on and clean"
+    );
+    for needle in ["validation:", "VUID-", "SYNC-HAZARD", "panicked"] {
+        assert!(
+            !stdout.contains(needle) && !stderr.contains(needle),
+            "output mentions {needle}"
+        );
+    }
+    assert!(stdout.contains("presented 3 frames"), "{stdout}");
+
+    let img = image::open(&path).expect("screenshot PNG").to_rgba8();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(img.dimensions(), (320, 240));
+    let bg = background(&img);
+    let mut hair_luma = Vec::new();
+    for p in img.pixels() {
+        let c = [p[0], p[1], p[2]];
+        let dist: i32 = (0..3).map(|i| (c[i] as i32 - bg[i] as i32).abs()).sum();
+        let (h, s, v) = hsv(c);
+        // Blonde: yellow-orange hue (the skin is redder, hue < 28 deg), some saturation,
+        // not dark, well away from the background.
+        if dist > 60 && (28.0..=62.0).contains(&h) && s > 0.12 && v > 0.2 {
+            hair_luma.push(luma(c));
+        }
+    }
+    hair_luma.sort_by(f32::total_cmp);
+    let n = hair_luma.len();
+    println!("background {bg:?}, blonde pixels {n} of {}", 320 * 240);
+    assert!(n >= 500, "only {n} blonde pixels");
+    let p10 = hair_luma[n / 10];
+    let p90 = hair_luma[n * 9 / 10];
+    println!("blonde luminance p10 {p10:.1}, p90 {p90:.1}, spread {:.1}", p90 - p10);
+    assert!(p90 - p10 > 20.0, "flat shading: p10 {p10}, p90 {p90}");
+}
