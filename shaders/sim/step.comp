@@ -30,7 +30,7 @@ struct RootRest {
 };
 
 struct Collider {
-    vec4 centre_head;    //  0 xyz centre in head space, m (w 0)
+    vec4 centre_head;    //  0 xyz centre in head space, m; w largest radius, m (quick reject)
     vec4 scaled_axes[3]; // 16 xyz: k-th axis in head space / k-th radius (1/m); w: radius (m)
 };
 
@@ -61,10 +61,9 @@ struct SimStep {
     float max_step_displacement_m;// 356
     float shape_stiffness_root_per_s2; // 360 global shape stiffness at the root, 1/s^2
     float shape_stiffness_tip_per_s2;  // 364 ... at the tip
-    float bend_stiffness_per_s2;       // 368 local shape (bending) stiffness, 1/s^2
-    float shape_velocity_scale;        // 372 exp(-shape_damping h)
-    float prev_over_this_step;         // 376 h_prev / h
-    float pad;                         // 380 (size 384: the std430 array stride)
+    float shape_velocity_scale;        // 368 exp(-shape_damping h)
+    float prev_over_this_step;         // 372 h_prev / h
+    vec2 pad;                          // 376 (size 384: the std430 array stride)
 };
 
 layout(std430, set = 0, binding = 0) buffer Positions { vec4 data[]; } positions;
@@ -118,19 +117,6 @@ vec3 xform_point(mat4 m, vec3 p) {
     return (m * vec4(p, 1.0)).xyz;
 }
 
-// Bending error of interior vertex j: its discrete curvature minus the head-carried rest one
-// (zero at the root, the tip and beyond, or without bending stiffness). Reads positions (already
-// transferred) j - 1, j, j + 1.
-vec3 bend_error(SimStep u, uint base, uint j, uint vcount) {
-    if (j == 0u || j + 1u >= vcount || u.bend_stiffness_per_s2 <= 0.0) {
-        return vec3(0.0);
-    }
-    vec3 rest_curvature = rest_positions.data[base + j + 1u].xyz
-        - rest_positions.data[base + j].xyz * 2.0 + rest_positions.data[base + j - 1u].xyz;
-    return positions.data[base + j + 1u].xyz - positions.data[base + j].xyz * 2.0
-        + positions.data[base + j - 1u].xyz - mat3(u.head_end) * rest_curvature;
-}
-
 void main() {
     // One copy of this step's data; the compiler keeps only the members it uses.
     SimStep u = steps.data[pc.step_index];
@@ -157,20 +143,11 @@ void main() {
     prev_positions.data[base].xyz = positions.data[base].xyz;
     positions.data[base].xyz = root_world;
 
-    // Transfer first: the bending force of vertex i reads the transferred i + 1 and i + 2.
-    for (uint i = 1u; i < vcount; ++i) {
-        positions.data[base + i].xyz = xform_point(u.transfer, positions.data[base + i].xyz);
-        prev_positions.data[base + i].xyz = xform_point(u.transfer, prev_positions.data[base + i].xyz);
-    }
     vec3 air = air_velocity(u, s);
     float k_span = u.shape_stiffness_tip_per_s2 - u.shape_stiffness_root_per_s2;
-    // Sliding window of bending errors e_{i-1}, e_i (e_0 = 0); see kernel.rs.
-    vec3 e_prev = vec3(0.0);
-    vec3 e_cur = bend_error(u, base, 1u, vcount);
     for (uint i = 1u; i < vcount; ++i) {
-        vec3 e_next = bend_error(u, base, i + 1u, vcount);
-        vec3 x = positions.data[base + i].xyz;
-        vec3 p = prev_positions.data[base + i].xyz;
+        vec3 x = xform_point(u.transfer, positions.data[base + i].xyz);
+        vec3 p = xform_point(u.transfer, prev_positions.data[base + i].xyz);
         vec3 rest_i = rest_positions.data[base + i].xyz;
         vec3 disp = x - p;
         if (u.shape_velocity_scale < 1.0) {
@@ -188,13 +165,8 @@ void main() {
         if (k > 0.0) {
             accel += (xform_point(u.head_end, rest_i) - x) * k;
         }
-        if (u.bend_stiffness_per_s2 > 0.0) {
-            accel -= (e_prev - e_cur * 2.0 + e_next) * u.bend_stiffness_per_s2;
-        }
         positions.data[base + i].xyz = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
         prev_positions.data[base + i].xyz = x;
-        e_prev = e_cur;
-        e_cur = e_next;
     }
 
     if (u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD) {
@@ -237,6 +209,12 @@ void main() {
             for (uint k = 0u; k < u.collider_count; ++k) {
                 Collider c = colliders.data[k];
                 vec3 centre = xform_point(u.head_end, c.centre_head.xyz);
+                // Quick reject beyond the largest radius plus the margin.
+                float reach = c.centre_head.w + u.collision_margin_m;
+                vec3 offset = x - centre;
+                if (dot(offset, offset) >= reach * reach) {
+                    continue;
+                }
                 mat3 rot = mat3(u.head_end);
                 vec3 w0 = rot * c.scaled_axes[0].xyz;
                 vec3 w1 = rot * c.scaled_axes[1].xyz;

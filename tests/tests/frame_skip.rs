@@ -29,7 +29,8 @@ fn culled_bindings() -> Vec<BindingDesc> {
 
 #[test]
 fn culled_interpolation_bindings_match_the_shader() {
-    vk_core::reflect::check_bindings(hair_geom::shaders::INTERPOLATE_CULLED_COMP, &culled_bindings()).unwrap();
+    vk_core::reflect::check_bindings(hair_geom::shaders::INTERPOLATE_CULLED_COMP, &culled_bindings())
+        .unwrap();
     // The plain shader has no visibility binding: the variant is the only one that reads it.
     assert!(
         vk_core::reflect::check_bindings(hair_geom::shaders::INTERPOLATE_COMP, &culled_bindings()).is_err()
@@ -58,9 +59,14 @@ fn visibility_flags_interpolate_collapse_or_keep_each_hair() {
             hair_id: 0xdead_beef,
         };
         bufs.vertices()
-            .upload(bytemuck::cast_slice(&vec![sentinel; counts.vertex_count() as usize]))
+            .upload(bytemuck::cast_slice(&vec![
+                sentinel;
+                counts.vertex_count() as usize
+            ]))
             .unwrap();
-        let flags: Vec<u32> = (0..counts.hair_count).map(|h| [INTERPOLATE, COLLAPSE, KEEP][h as usize % 3]).collect();
+        let flags: Vec<u32> = (0..counts.hair_count)
+            .map(|h| [INTERPOLATE, COLLAPSE, KEEP][h as usize % 3])
+            .collect();
         let mut flag_buffer = Buffer::new(
             &gpu,
             "test visibility flags",
@@ -81,10 +87,14 @@ fn visibility_flags_interpolate_collapse_or_keep_each_hair() {
         .unwrap();
         let push = counts.interpolate_push();
         gpu.submit_and_wait(|cmd| {
-            let before: Vec<_> = [bufs.smooth().raw(), bufs.hair_params().raw(), bufs.vertices().raw()]
-                .into_iter()
-                .filter_map(|b| buffer_barrier(b, &[AccessType::General], &[AccessType::ComputeShaderWrite]))
-                .collect();
+            let before: Vec<_> = [
+                bufs.smooth().raw(),
+                bufs.hair_params().raw(),
+                bufs.vertices().raw(),
+            ]
+            .into_iter()
+            .filter_map(|b| buffer_barrier(b, &[AccessType::General], &[AccessType::ComputeShaderWrite]))
+            .collect();
             cmd_barriers(&gpu, cmd, &before, &[]);
             pipeline.dispatch(
                 cmd,

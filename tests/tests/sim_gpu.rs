@@ -1,6 +1,10 @@
 //! The GPU hair simulation (`hair_sim::SimGpu`, `shaders/sim/step.comp`) against the f64 CPU
 //! reference (`hair_sim::Simulator64`) and the SPEC section 4 checks that run on the GPU, with
-//! validation and synchronization validation on.
+//! validation and synchronization validation on. The synthetic cap collides with two spheres;
+//! the project's own head (its default groom and the ellipsoids fitted to its mesh) exercises
+//! the ellipsoid contact and the shape forces on a real rest pose.
+
+mod sim_head_common;
 
 use glam::{DQuat, DVec3};
 use hair_sim::gpu::xyz_m;
@@ -104,12 +108,20 @@ fn round_f32(v: &[DVec3]) -> Vec<DVec3> {
         .collect()
 }
 
-/// Settles `scene` on the reference for [`SETTLE_S`], hands the state to the GPU, then runs
-/// `frames` frames on both. Each frame a shadow reference also starts from the GPU's state, so
-/// the one-frame (local) difference is measured apart from the accumulated one.
+/// [`compare_runner`] on the synthetic cap.
 fn compare(scene: SceneId, strands: usize, params: SimParams, frames: usize) -> Comparison {
+    let r = SceneRunner::new(scene, params, &SyntheticGuides::with_strands(strands)).unwrap();
+    compare_runner(r, "synthetic cap", frames)
+}
+
+/// Settles the runner's scene on the reference for [`SETTLE_S`], hands the state to the GPU,
+/// then runs `frames` frames on both. Each frame a shadow reference also starts from the GPU's
+/// state, so the one-frame (local) difference is measured apart from the accumulated one.
+fn compare_runner(mut r: SceneRunner, label: &str, frames: usize) -> Comparison {
     let gpu = gpu();
-    let mut r = SceneRunner::new(scene, params, &SyntheticGuides::with_strands(strands)).unwrap();
+    let scene = r.scene;
+    let params = *r.sim.params();
+    let strands = r.sim.strands().strand_count();
     r.time_s = MOTION_START_S - SETTLE_S;
     r.run_until(MOTION_START_S, FRAME_S).unwrap();
     let mut g = SimGpu::from_reference(&gpu, &r.sim).unwrap();
@@ -177,13 +189,14 @@ fn compare(scene: SceneId, strands: usize, params: SimParams, frames: usize) -> 
     c.cpu_stats = WindowStats::over(&cpu_samples, 0.0, f64::INFINITY);
     c.gpu_stats = WindowStats::over(&gpu_samples, 0.0, f64::INFINITY);
     println!(
-        "{} {} strands, {} x{} iter x {} substeps, {frames} frames after {SETTLE_S} s settle:\n  \
+        "{} {label}, {} strands, {} colliders, {} x{} iter x {} substeps, {frames} frames after {SETTLE_S} s settle:\n  \
          GPU-CPU max {:.4} mm, RMS {:.5} mm (worst frame); one frame from the same state: max {:.2e} m, RMS {:.2e} m, \
          at most {} of {} vertices past {:.0e} m\n  \
          f32-rounded reference vs reference: max {:.4} mm, RMS {:.5} mm; largest vertex motion {:.0} mm\n  \
          strain max {:.4} / {:.4}, mean {:.5} / {:.5}, penetration {:.3} / {:.3} mm (CPU / GPU)",
         scene.name(),
         strands,
+        r.sim.colliders().len(),
         params.solver.name(),
         params.iterations,
         params.substeps,
@@ -265,6 +278,22 @@ fn gpu_matches_reference_gauss_seidel_and_xpbd() {
         };
         assert_smooth(&compare(SceneId::Shake, 256, params, 60));
     }
+}
+
+#[test]
+fn gpu_matches_reference_on_the_head_with_ellipsoids() {
+    // The default groom lying on the head with its 16 fitted ellipsoids and the shape forces:
+    // the ellipsoid contact, shape and bending terms must agree with the reference to rounding.
+    let h = sim_head_common::head();
+    let r = SceneRunner::with_strands(
+        SceneId::Nod,
+        SimParams::default(),
+        h.strands.clone(),
+        h.colliders.clone(),
+    )
+    .unwrap();
+    assert!(r.sim.colliders().iter().any(|c| !c.is_sphere()));
+    assert_smooth(&compare_runner(r, "own head", 60));
 }
 
 #[test]

@@ -3,26 +3,27 @@
 //!
 //! For loaded guides: the head and the guides get the same [`GroomTransform`]; root normals and
 //! the root triangulation come from [`crate::root_triangulation`] (the files have no scalp), and
-//! the root triangles double as the scalp mesh; collision spheres are fitted to the part of the
-//! head within [`COLLIDER_CROP_RADII`] root-sphere radii of the root sphere's centre (a bust's
-//! shoulders are not star-shaped about the head centre, which the fit needs), in a frame centred
-//! there, so the head may sit anywhere; tessellation uses [`auto_points_per_segment`] unless set.
+//! the root triangles double as the scalp mesh; collision spheres come from
+//! [`crate::head_colliders`] (a cover of the head plus spheres under the roots); tessellation uses [`auto_points_per_segment`] unless set;
+//! root triangles may be longer ([`LOADED_MAX_EDGE_FACTOR`]) than the generated groom's.
 
 use std::path::PathBuf;
 
 use glam::Vec3;
 
-use crate::collider::{default_collider_weight, fit_collision_spheres, CollisionSphere};
 use crate::formats::cem_hair::CemHair;
 use crate::formats::tfx::{TfxGroom, TFX_MAX_VERTICES_PER_STRAND};
 use crate::groom_transform::{load_obj_transformed, GroomTransform};
-use crate::root_triangulation::{fit_root_sphere, guides_from_strands, root_mesh, triangulate_loaded_guides};
+use crate::head_colliders::fit_loaded_head_colliders;
+use crate::root_triangulation::{guides_from_strands, root_mesh, triangulate_loaded_guides};
 use crate::scalp_triangulation::layout_render_hairs;
 use crate::scene::{default_assets_dir, default_scene_geometry, SceneGeometry, SceneParams};
-use crate::{GeomError, GuideHairs, TriMesh};
+use crate::{GeomError, GuideHairs};
 
-/// The collider fit sees the head within this many root-sphere radii of its centre.
-pub const COLLIDER_CROP_RADII: f32 = 2.0;
+/// Root-triangle edge limit (in median edges) for loaded guides, instead of the generated
+/// groom's 2.5: artists place guides unevenly (Sintel's are sparser on the crown and the nape),
+/// and 2.5 medians cut bald holes there (see the Sintel test's printed root-triangle areas).
+pub const LOADED_MAX_EDGE_FACTOR: f32 = 4.0;
 
 /// Samples per hair [`auto_points_per_segment`] aims at (the seed's ~30).
 pub const TARGET_POINTS_PER_HAIR: usize = 30;
@@ -121,46 +122,6 @@ pub fn load_guides(source: &GuideSource, transform: &GroomTransform) -> Result<G
     guides_from_strands(positions, n)
 }
 
-/// Collision spheres for a loaded head (see the module docs).
-pub fn fit_loaded_head_colliders(
-    head: &TriMesh,
-    guides: &GuideHairs,
-    params: &SceneParams,
-) -> Result<Vec<CollisionSphere>, GeomError> {
-    let roots: Vec<Vec3> = (0..guides.guide_count()).map(|g| guides.root(g)).collect();
-    let sphere = fit_root_sphere(&roots, Vec3::NEG_Y).ok_or_else(|| GeomError::InvalidInput {
-        what: "colliders: no root sphere".into(),
-    })?;
-    let reach = COLLIDER_CROP_RADII * sphere.radius;
-    let near: Vec<usize> = (0..head.triangle_count())
-        .filter(|&t| {
-            head.triangle(t)
-                .iter()
-                .all(|p| p.distance(sphere.centre) <= reach)
-        })
-        .collect();
-    let mut local = head.submesh(near);
-    for p in &mut local.positions {
-        *p -= sphere.centre;
-    }
-    if local.indices.is_empty() {
-        return Err(GeomError::EmptyMesh {
-            what: format!(
-                "head near the hair roots (within {reach} m of {})",
-                sphere.centre
-            ),
-        });
-    }
-    let spheres = fit_collision_spheres(&local, &params.colliders, default_collider_weight)?;
-    Ok(spheres
-        .into_iter()
-        .map(|s| CollisionSphere {
-            centre: s.centre + sphere.centre,
-            ..s
-        })
-        .collect())
-}
-
 /// Builds the scene geometry for `source` with `params` (the groom growth parameters apply to
 /// generated guides only; `params.points_per_segment == 0` picks [`auto_points_per_segment`]).
 pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Result<SceneGeometry, GeomError> {
@@ -181,7 +142,8 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
     if params.points_per_segment == 0 {
         params.points_per_segment = auto_points_per_segment(guides.vertices_per_guide);
     }
-    let colliders = fit_loaded_head_colliders(&head, &guides, &params)?;
+    params.triangulation.max_edge_factor = LOADED_MAX_EDGE_FACTOR;
+    let colliders = fit_loaded_head_colliders(&head, &guides, &params.colliders)?;
     let triangulation = triangulate_loaded_guides(&guides, &params.triangulation)?;
     let layout = layout_render_hairs(&guides, &triangulation, &params.layout)?;
     let scalp = root_mesh(&guides, &triangulation);

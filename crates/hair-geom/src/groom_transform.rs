@@ -64,7 +64,7 @@ impl Default for GroomTransform {
 impl GroomTransform {
     /// Checks that the scale is finite and positive and the offset finite.
     pub fn validate(&self) -> Result<(), GeomError> {
-        if !(self.scale.is_finite() && self.scale > 0.0) || !self.offset_m.is_finite() {
+        if !(self.scale.is_finite() && self.scale > 0.0 && self.offset_m.is_finite()) {
             return Err(GeomError::InvalidParams {
                 what: format!(
                     "groom transform: scale {} must be finite and > 0, offset {} finite",
@@ -96,10 +96,7 @@ impl GroomTransform {
             let q = self.point(*p);
             if !q.is_finite() {
                 return Err(GeomError::InvalidInput {
-                    what: format!(
-                        "{what}: point {i} {p} x scale {} is not finite",
-                        self.scale
-                    ),
+                    what: format!("{what}: point {i} {p} x scale {} is not finite", self.scale),
                 });
             }
             *p = q;
@@ -148,7 +145,10 @@ mod tests {
         assert_eq!(t.direction(Vec3::NEG_Y), Vec3::Z);
         // A rotation: keeps cross products (winding).
         let (a, b) = (Vec3::new(1.0, 2.0, 3.0), Vec3::new(-2.0, 0.5, 1.0));
-        assert!(t.direction(a).cross(t.direction(b)).abs_diff_eq(t.direction(a.cross(b)), 1e-6));
+        assert!(t
+            .direction(a)
+            .cross(t.direction(b))
+            .abs_diff_eq(t.direction(a.cross(b)), 1e-6));
         // 30 units up in Z: 0.3 m up, minus the offset.
         assert!(t.point(Vec3::new(0.0, 0.0, 30.0)).abs_diff_eq(Vec3::ZERO, 1e-7));
         assert_eq!("+Z".parse::<UpAxis>().unwrap(), UpAxis::Z);

@@ -3,17 +3,19 @@
 //! Roots: blue-noise points on the scalp with exactly the requested count, by weighted sample
 //! elimination (Yuksel 2015) from `candidate_factor x count` area-uniform candidates.
 //!
-//! Shape: a combing walk that lays the hair along the skull. The first segment leaves the root
-//! `root_lift_rad` above the scalp's tangent plane, along the comb direction (a parting on top,
-//! hair combed to either side and back, projected into the tangent plane). Every later segment
-//! heads for the comb direction *at its own start point* (so the hair follows the skull's
-//! curvature: forehead hair goes to the side and then back over the temple, behind the face),
-//! blended toward straight down by `droop * s^bend_exponent` along the hair (`s` from 0 after
-//! the root to 1 at the tip: the hair lies along the skull first and falls once it leaves it).
-//! Each vertex is then kept `scalp_clearance_m` above the scalp (signed distance to the tangent
-//! plane of the nearest scalp vertex, where the point lies over the scalp) and
-//! `collider_clearance_m` outside the optional collision spheres, segment lengths preserved, so
-//! the hair drapes over the head instead of flaring out from it.
+//! Shape: a combing walk that lays the hair along the skull. Every segment heads for the comb
+//! direction (a parting on top, hair combed to either side and back; the sideways part fades out
+//! toward the back of the head so the hair there falls straight, without a split) in the tangent
+//! plane of the scalp under its start point, blended toward straight down by
+//! `droop * s^bend_exponent` (`s` from 0 after the root to 1 at the tip). While that direction
+//! presses into the scalp (it does wherever the scalp faces up: the top, the sides and the back
+//! above the occiput), the segment's end is laid onto the scalp at `scalp_clearance_m` (the
+//! first vertex at `root_lift_m`), so the hair follows the skull's curvature instead of leaving
+//! along its tangent; where it points away (below the skull's widest line) the hair falls freely,
+//! kept at least the clearance above the scalp. Forehead hair thus goes to the side and back over
+//! the temple, behind the face. Heights are signed distances to the tangent plane of the nearest
+//! scalp vertex, where the point lies over the scalp; `collider_clearance_m` keeps every vertex
+//! outside the optional collision spheres as well; segment lengths are exact.
 
 use glam::Vec3;
 use rand::{Rng, SeedableRng};
@@ -42,8 +44,8 @@ pub struct GroomParams {
     /// Exponent of the droop profile `droop * s^bend_exponent` along the hair (> 0; larger keeps
     /// the hair on the comb direction longer before it falls).
     pub bend_exponent: f32,
-    /// Angle of the first segment above the scalp's tangent plane, radians (root lift).
-    pub root_lift_rad: f32,
+    /// Height of the first vertex after the root above the scalp, metres (root lift: volume).
+    pub root_lift_m: f32,
     /// Clearance kept above the scalp by non-root vertices, metres.
     pub scalp_clearance_m: f32,
     /// X of the parting line on top of the head, metres (0 = centre parting).
@@ -66,8 +68,8 @@ impl Default for GroomParams {
             seed: 0x6e61_6c75,
             droop: 0.85,
             bend_exponent: 1.5,
-            root_lift_rad: 0.35,
-            scalp_clearance_m: 0.005,
+            root_lift_m: 0.012,
+            scalp_clearance_m: 0.007,
             parting_x_m: 0.015,
             comb_back: 1.2,
             candidate_factor: 6,
@@ -202,10 +204,16 @@ fn eliminate(pts: &[SurfacePoint], keep: usize, area_m2: f64) -> Vec<SurfacePoin
         .collect()
 }
 
-/// Combing direction at a root: away from the parting and back, projected into the tangent plane.
+/// Combing direction of a hair rooted at `root`, in the tangent plane of `normal`: away from the
+/// parting and back. The sideways part is full in front of the ears (root z > 0.02 m) and fades
+/// to none at the back of the head (z < -0.06 m), so the back falls without a parting; where the
+/// scalp faces backward the flow turns downward (`-2 min(n.z, 0)` of extra -Y), so hair combed
+/// back over the crown goes down the back of the head rather than up its tangent plane.
 pub fn comb_direction(root: Vec3, normal: Vec3, params: &GroomParams) -> Vec3 {
     let side = if root.x >= params.parting_x_m { 1.0 } else { -1.0 };
-    let c = Vec3::new(0.6 * side, -0.5, -params.comb_back);
+    let fade = ((root.z + 0.06) / 0.08).clamp(0.0, 1.0);
+    let down = 0.5 + 2.0 * (-normal.z).max(0.0);
+    let c = Vec3::new(0.6 * side * fade, -down, -params.comb_back);
     let t = c - normal * c.dot(normal);
     t.try_normalize()
         .unwrap_or_else(|| normal.any_orthonormal_vector())
@@ -285,39 +293,48 @@ fn walk_direction(root: Vec3, normal: Vec3, params: &GroomParams, w: f32) -> Vec
     comb.lerp(-Vec3::Y, w.clamp(0.0, 1.0)).normalize_or(comb)
 }
 
-/// Moves the end `q` of a segment of length `seg_len` from `p` until it lies
-/// `scalp_clearance_m` above the scalp (where it is over the scalp) and `collider_clearance_m`
-/// outside every sphere, turning the segment about `p` (its length is kept).
-fn keep_clear(
+/// Where the end `q` of a segment of length `seg_len` from `p` goes: laid onto the scalp at
+/// height `lay_m` when `pressing` (see the module docs), else kept at least `scalp_clearance_m`
+/// above it (where it lies over the scalp); in both cases at least `collider_clearance_m` outside
+/// every sphere. The segment turns about `p`; its length is kept.
+#[allow(clippy::too_many_arguments)]
+fn place_end(
     p: Vec3,
     mut q: Vec3,
     seg_len: f32,
     surface: &ScalpSurface<'_>,
     colliders: &[CollisionSphere],
     params: &GroomParams,
+    pressing: bool,
+    lay_m: f32,
     fallback: Vec3,
 ) -> Vec3 {
-    for _ in 0..24 {
+    for _ in 0..32 {
         let mut push = Vec3::ZERO;
         if let Some((h, n)) = surface.height(q) {
-            if h < params.scalp_clearance_m {
-                push = n * (params.scalp_clearance_m - h);
+            let want = if pressing {
+                lay_m
+            } else {
+                h.max(params.scalp_clearance_m)
+            };
+            if (h - want).abs() > 1e-5 {
+                push = n * (want - h);
             }
         }
         if push == Vec3::ZERO {
-            if let Some(s) = colliders.iter().find(|s| {
-                q.distance_squared(s.centre) < (s.radius_m + params.collider_clearance_m).powi(2)
-            }) {
+            if let Some(s) = colliders
+                .iter()
+                .find(|s| q.distance_squared(s.centre) < (s.radius_m + params.collider_clearance_m).powi(2))
+            {
                 let out = (q - s.centre).normalize_or(fallback);
-                push = s.centre + out * (s.radius_m + params.collider_clearance_m) - q;
+                // Aim a little beyond the clearance so the turn about p converges.
+                push = s.centre + out * (s.radius_m + params.collider_clearance_m + 1e-4) - q;
             }
         }
         if push == Vec3::ZERO {
             break;
         }
-        // The pushed point, back at segment length from p (a slight over-push converges in a
-        // few rounds on a convex surface).
-        q = p + (q + push * 1.2 - p).normalize_or(fallback) * seg_len;
+        q = p + (q + push - p).normalize_or(fallback) * seg_len;
     }
     q
 }
@@ -381,17 +398,33 @@ pub fn grow_guides_with_colliders(
         // the last one seen (beyond the hairline the hair no longer follows a surface).
         let mut normal = root.normal;
         for k in 0..segs {
-            let d = if k == 0 {
-                let comb = comb_direction(root.position, normal, params);
-                (normal * params.root_lift_rad.sin() + comb * params.root_lift_rad.cos()).normalize()
+            if let Some((_, n)) = surface.height(p) {
+                normal = n;
+            }
+            let s = k as f32 / (segs - 1).max(1) as f32;
+            let d = walk_direction(
+                root.position,
+                normal,
+                params,
+                params.droop * s.powf(params.bend_exponent),
+            );
+            let pressing = d.dot(normal) <= 0.0;
+            let lay = if k == 0 {
+                params.root_lift_m.max(params.scalp_clearance_m)
             } else {
-                if let Some((_, n)) = surface.height(p) {
-                    normal = n;
-                }
-                let s = k as f32 / (segs - 1).max(1) as f32;
-                walk_direction(root.position, normal, params, params.droop * s.powf(params.bend_exponent))
+                params.scalp_clearance_m
             };
-            let q = keep_clear(p, p + d * seg_len, seg_len, &surface, colliders, params, root.normal);
+            let q = place_end(
+                p,
+                p + d * seg_len,
+                seg_len,
+                &surface,
+                colliders,
+                params,
+                pressing,
+                lay,
+                root.normal,
+            );
             positions.push(q);
             p = q;
         }
@@ -455,37 +488,103 @@ mod tests {
         assert!(worst < 1e-5);
     }
 
+    /// Height of `q` above the scalp: exact distance to the mesh, negative when `q` lies on the
+    /// inner side of the nearest triangle (independent of the growth's nearest-vertex planes).
+    fn scalp_height(s: &TriMesh, q: Vec3) -> f32 {
+        let mut best = (f32::INFINITY, 1.0f32);
+        for t in 0..s.triangle_count() {
+            let [a, b, c] = s.triangle(t);
+            let cp = crate::mesh::closest_point_on_triangle(q, a, b, c);
+            let d = cp.distance(q);
+            if d < best.0 {
+                let n = (b - a).cross(c - a);
+                best = (d, if (q - cp).dot(n) < 0.0 { -1.0 } else { 1.0 });
+            }
+        }
+        best.0 * best.1
+    }
+
     #[test]
-    fn guides_leave_outward_and_bend_monotonically() {
+    fn guides_lie_along_the_skull_and_fall_clear_of_the_face() {
         let s = scalp();
         let p = GroomParams {
             guide_count: 200,
             ..Default::default()
         };
         let g = grow_guides(&s, &p).unwrap();
-        let mut min_first_cos = 1.0f32;
+        let (mut lowest, mut heights2, mut below_root) = (f32::INFINITY, Vec::new(), 0);
+        let mut in_face = 0;
         for i in 0..g.guide_count() {
             let v = g.guide(i);
-            let n = g.root_normals[i];
-            let dirs: Vec<Vec3> = v.windows(2).map(|w| (w[1] - w[0]).normalize()).collect();
-            min_first_cos = min_first_cos.min(dirs[0].dot(n));
-            // Angle from the normal grows along the hair, and the turn per segment shrinks
-            // toward the tip (the profile 1 - (1 - s)^5 is concave).
-            let ang: Vec<f32> = dirs.iter().map(|d| d.dot(n).clamp(-1.0, 1.0).acos()).collect();
-            for k in 1..ang.len() {
-                assert!(ang[k] >= ang[k - 1] - 1e-4, "guide {i}: angles {ang:?}");
+            // Lengths are exact: every segment is length / 6.
+            let seg: Vec<f32> = v.windows(2).map(|w| w[0].distance(w[1])).collect();
+            let total: f32 = seg.iter().sum();
+            assert!(
+                seg.iter().all(|l| (l - total / 6.0).abs() < 1e-5),
+                "guide {i}: {seg:?}"
+            );
+            assert!((total - 0.35).abs() <= 0.35 * 0.12 + 1e-4, "length {total}");
+            for q in &v[1..] {
+                lowest = lowest.min(scalp_height(&s, *q));
+                // The face: in front of the cheeks, below the brows, above the chin.
+                if q.z > 0.03 && q.x.abs() < 0.055 && (-0.11..0.06).contains(&q.y) {
+                    in_face += 1;
+                }
             }
-            let turns: Vec<f32> = ang.windows(2).map(|w| w[1] - w[0]).collect();
-            for k in 1..turns.len() {
-                assert!(turns[k] <= turns[k - 1] + 1e-4, "guide {i}: turns {turns:?}");
+            heights2.push(scalp_height(&s, v[2]));
+            if v[6].y < v[0].y {
+                below_root += 1;
             }
-            // Not a straight line: non-linear growth.
-            assert!(ang[ang.len() - 1] - ang[0] > 0.3, "guide {i} barely bends");
-            let len: f32 = v.windows(2).map(|w| w[0].distance(w[1])).sum();
-            assert!((len - 0.35).abs() <= 0.35 * 0.12 + 1e-4, "length {len}");
         }
-        println!("min cos(first segment, root normal) = {min_first_cos:.3}");
-        assert!(min_first_cos > 0.5);
+        heights2.sort_by(f32::total_cmp);
+        let median2 = heights2[heights2.len() / 2];
+        println!(
+            "lowest non-root vertex {:.2} mm above the scalp (clearance {:.1} mm); vertex 2: median \
+             {:.1} mm, 90th percentile {:.1} mm above it; {below_root}/{} tips below their root; \
+             {in_face} vertices in front of the face",
+            lowest * 1e3,
+            p.scalp_clearance_m * 1e3,
+            median2 * 1e3,
+            heights2[heights2.len() * 9 / 10] * 1e3,
+            g.guide_count()
+        );
+        // Outside the skin everywhere (nearest-vertex planes approximate the mesh to ~0.1 mm).
+        assert!(lowest > p.scalp_clearance_m - 1e-3);
+        // Lying along the skull: the second vertex, two segments (117 mm of hair) from the
+        // root, stays within a couple of centimetres of the scalp (a guide leaving along the
+        // normal would put it ~117 mm out; along the root's tangent plane, ~40 mm).
+        assert!(median2 < 0.012, "median height {median2}");
+        // Falling down, and never over the face.
+        assert!(below_root as f64 >= 0.95 * g.guide_count() as f64);
+        assert_eq!(in_face, 0);
+    }
+
+    #[test]
+    fn forehead_hair_goes_back() {
+        let s = scalp();
+        let g = grow_guides(&s, &GroomParams::default()).unwrap();
+        // Roots along the front hairline (within 1.5 cm of the frontmost root).
+        let front = (0..g.guide_count())
+            .map(|i| g.root(i).z)
+            .fold(f32::NEG_INFINITY, f32::max);
+        let fringe: Vec<usize> = (0..g.guide_count())
+            .filter(|&i| g.root(i).z > front - 0.015)
+            .collect();
+        let worst_tip_z = fringe
+            .iter()
+            .map(|&i| g.guide(i)[6].z)
+            .fold(f32::NEG_INFINITY, f32::max);
+        let mean_tip_z = fringe.iter().map(|&i| g.guide(i)[6].z).sum::<f32>() / fringe.len() as f32;
+        println!(
+            "{} fringe guides (root z > {:.3} m): tips at z mean {:.3} m, most forward {:.3} m",
+            fringe.len(),
+            front - 0.015,
+            mean_tip_z,
+            worst_tip_z
+        );
+        assert!(fringe.len() >= 5);
+        // Every fringe tip ends behind the ear line (the ears sit at z = -0.01 m).
+        assert!(worst_tip_z < 0.0, "a fringe tip at z {worst_tip_z}");
     }
 
     #[test]
@@ -496,11 +595,25 @@ mod tests {
             ..Default::default()
         };
         let free = grow_guides(&s, &p).unwrap();
-        // A sphere sitting on guide 0's middle vertex: the free guide certainly enters it.
-        let sphere = CollisionSphere {
-            centre: free.guide(0)[3],
-            radius_m: 0.03,
+        // A sphere around the free-hanging vertex 4 of the guide whose vertex 4 is farthest from
+        // every root: that guide certainly enters it, and no root lies inside it.
+        let far = |g: usize| {
+            (0..free.guide_count())
+                .map(|j| free.guide(g)[4].distance(free.root(j)))
+                .fold(f32::INFINITY, f32::min)
         };
+        let pick = (0..free.guide_count())
+            .max_by(|&a, &b| far(a).total_cmp(&far(b)))
+            .unwrap();
+        let sphere = CollisionSphere {
+            centre: free.guide(pick)[4],
+            radius_m: 0.03f32.min(far(pick) - p.collider_clearance_m - 0.005),
+        };
+        println!(
+            "sphere of radius {:.1} mm around guide {pick}'s vertex 4",
+            sphere.radius_m * 1e3
+        );
+        assert!(sphere.radius_m > 0.01);
         let g = grow_guides_with_colliders(&s, &p, &[sphere]).unwrap();
         let mut worst = f32::INFINITY;
         for i in 0..g.guide_count() {
@@ -519,7 +632,7 @@ mod tests {
             p.collider_clearance_m * 1e3
         );
         assert!(worst > p.collider_clearance_m - 1e-4);
-        assert_ne!(g.guide(0), free.guide(0));
+        assert_ne!(g.guide(pick), free.guide(pick));
     }
 
     #[test]

@@ -113,9 +113,10 @@ pub fn guides_from_strands(positions: Vec<Vec3>, vertices_per_guide: usize) -> R
         });
     }
     let roots: Vec<Vec3> = positions.iter().step_by(n).copied().collect();
-    let sphere = fit_root_sphere(&roots, mean_growth(&positions, n)).ok_or_else(|| GeomError::InvalidInput {
-        what: "guides from strands: no root sphere".into(),
-    })?;
+    let sphere =
+        fit_root_sphere(&roots, mean_growth(&positions, n)).ok_or_else(|| GeomError::InvalidInput {
+            what: "guides from strands: no root sphere".into(),
+        })?;
     let root_normals = positions
         .chunks_exact(n)
         .map(|g| {
@@ -189,7 +190,10 @@ mod tests {
 
     #[test]
     fn sphere_fit_recovers_a_cap_at_any_scale() {
-        for (c, r) in [(Vec3::new(0.1, 0.3, -0.05), 0.09f32), (Vec3::new(3.0, 350.0, -4.0), 9.2)] {
+        for (c, r) in [
+            (Vec3::new(0.1, 0.3, -0.05), 0.09f32),
+            (Vec3::new(3.0, 350.0, -4.0), 9.2),
+        ] {
             let pts = cap_guides(c, r, 300, 100.0);
             let roots: Vec<Vec3> = pts.iter().step_by(6).copied().collect();
             let s = fit_root_sphere(&roots, Vec3::Y).unwrap();
@@ -252,7 +256,10 @@ mod tests {
         for t in 0..mesh.triangle_count() {
             let [a, b, cc] = mesh.triangle(t);
             let face_n = (b - a).cross(cc - a);
-            assert!(face_n.dot((a + b + cc) / 3.0 - c) > 0.0, "triangle {t} faces inward");
+            assert!(
+                face_n.dot((a + b + cc) / 3.0 - c) > 0.0,
+                "triangle {t} faces inward"
+            );
         }
     }
 

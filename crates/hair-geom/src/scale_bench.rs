@@ -54,6 +54,9 @@ pub struct GeomScaleRow {
     pub tessellate_ms: f64,
     /// Median GPU time of interpolation, ms.
     pub interpolate_ms: f64,
+    /// Median wall time of one submission of both passes (record, submit, wait), ms: the
+    /// host's view of the same work, a check on the timestamps.
+    pub wall_ms: f64,
     /// Device bytes of the stage's per-hair buffers (render vertices and hair parameters) per
     /// render vertex.
     pub bytes_per_vertex: f64,
@@ -90,8 +93,9 @@ pub fn geometry_scale_row(
     let bufs = GeomBuffers::for_scene(ctx, &dense)?;
     let guides = guide_position_buffer(ctx, &dense.guides)?;
     let mut profiler = GpuProfiler::new(ctx, 1, 4)?;
-    let (mut tess, mut interp) = (Vec::new(), Vec::new());
+    let (mut tess, mut interp, mut wall) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..=iterations {
+        let start = std::time::Instant::now();
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
             record_geometry(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
@@ -100,6 +104,7 @@ pub fn geometry_scale_row(
         if i == 0 {
             continue;
         }
+        wall.push(start.elapsed().as_secs_f64() * 1e3);
         for t in profiler.resolve(0)? {
             match t.name.as_str() {
                 TESSELLATE_SCOPE => tess.push(t.ms),
@@ -117,6 +122,7 @@ pub fn geometry_scale_row(
         vertices,
         tessellate_ms: median(tess),
         interpolate_ms: median(interp),
+        wall_ms: median(wall),
         bytes_per_vertex: per_hair_bytes as f64 / vertices as f64,
     })
 }
@@ -166,7 +172,10 @@ mod tests {
     #[test]
     fn slopes_of_power_laws() {
         // y = 3 x^1.5 exactly: slope 1.5; y = 7 (constant): slope 0; y = 2 + 5 x: (5, 2).
-        let pts: Vec<(f64, f64)> = [1.0, 2.0, 4.0, 8.0].iter().map(|&x: &f64| (x, 3.0 * x.powf(1.5))).collect();
+        let pts: Vec<(f64, f64)> = [1.0, 2.0, 4.0, 8.0]
+            .iter()
+            .map(|&x: &f64| (x, 3.0 * x.powf(1.5)))
+            .collect();
         assert!((log_log_slope(&pts).unwrap() - 1.5).abs() < 1e-12);
         let flat: Vec<(f64, f64)> = [1.0, 10.0, 100.0].iter().map(|&x| (x, 7.0)).collect();
         assert!(log_log_slope(&flat).unwrap().abs() < 1e-12);

@@ -23,11 +23,7 @@ fn valid_tfx(strands: usize, vps: usize, uv: bool) -> Vec<u8> {
         inverse_mass: (0..strands * vps)
             .map(|i| if i % vps == 0 { 0.0 } else { 1.0 })
             .collect(),
-        strand_uv: uv.then(|| {
-            (0..strands)
-                .map(|s| glam::Vec2::new(s as f32, 0.5))
-                .collect()
-        }),
+        strand_uv: uv.then(|| (0..strands).map(|s| glam::Vec2::new(s as f32, 0.5)).collect()),
     }
     .to_bytes()
 }
@@ -138,7 +134,7 @@ fn edits() -> impl Strategy<Value = Vec<(f64, u8)>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn tfx_random_bytes(mut bytes in prop::collection::vec(any::<u8>(), 0..600), header in any::<bool>()) {
@@ -204,7 +200,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn obj_random_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400), case in any::<u64>()) {

@@ -12,7 +12,9 @@ use hair_geom::formats::cem_hair::CemHair;
 use hair_geom::formats::tfx::TfxGroom;
 use hair_geom::gpu::{guide_position_buffer, run_geometry, GeomBuffers, GeomPasses};
 use hair_geom::gpu_layout::RenderVertex;
-use hair_geom::groom_scene::{build_scene_geometry, shared_sintel_dir, sintel_source, SINTEL_SCALE_M_PER_UNIT};
+use hair_geom::groom_scene::{
+    build_scene_geometry, shared_sintel_dir, sintel_source, SINTEL_SCALE_M_PER_UNIT,
+};
 use hair_geom::interpolate::interpolate_ref;
 use hair_geom::mesh::distance_to_mesh;
 use hair_geom::root_triangulation::fit_root_sphere;
@@ -23,7 +25,9 @@ use vk_core::{Context, ContextOptions};
 fn sintel() -> Option<PathBuf> {
     let dir = shared_sintel_dir();
     if dir.is_none() {
-        println!("skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there");
+        println!(
+            "skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there"
+        );
     }
     dir
 }
@@ -45,7 +49,11 @@ fn sintel_tfx_rewrites_to_the_same_bytes() {
     // And through .hair: positions bit-exact.
     let h = CemHair::from_uniform_strands(t.positions.clone(), 32, 1.0, Vec3::ONE, "sintel").unwrap();
     let back = CemHair::parse(&h.to_bytes().unwrap(), &dir.join("sintel.hair")).unwrap();
-    let bits = |p: &[Vec3]| p.iter().flat_map(|v| v.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+    let bits = |p: &[Vec3]| {
+        p.iter()
+            .flat_map(|v| v.to_array().map(f32::to_bits))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(bits(&back.points), bits(&t.positions));
     println!("sintel_hair.tfx: {} bytes re-written identically", bytes.len());
 }
@@ -77,7 +85,9 @@ fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
     assert!((min / s - 5.1).abs() < 0.05 && (max / s - 28.6).abs() < 0.05 && (mean / s - 15.0).abs() < 0.05);
 
     // Her hair sits on her bust: roots within millimetres of the head surface.
-    let mut d: Vec<f32> = (0..228).map(|i| distance_to_mesh(&scene.head, g.root(i))).collect();
+    let mut d: Vec<f32> = (0..228)
+        .map(|i| distance_to_mesh(&scene.head, g.root(i)))
+        .collect();
     d.sort_by(f32::total_cmp);
     println!(
         "root to bust surface: median {:.2} mm, max {:.2} mm",
@@ -88,11 +98,15 @@ fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
     // The skull (root sphere) is centred at the origin by the scene's offset, radius 8.8 cm.
     let roots: Vec<Vec3> = (0..228).map(|i| g.root(i)).collect();
     let sphere = fit_root_sphere(&roots, Vec3::NEG_Y).unwrap();
-    println!("root sphere centre {} m, radius {:.4} m", sphere.centre, sphere.radius);
+    println!(
+        "root sphere centre {} m, radius {:.4} m",
+        sphere.centre, sphere.radius
+    );
     assert!(sphere.centre.length() < 1e-3 && (sphere.radius - 0.088).abs() < 0.002);
 
     // A scalp triangulation from the roots alone.
-    let used: std::collections::HashSet<u32> = scene.triangulation.triangles.iter().flatten().copied().collect();
+    let used: std::collections::HashSet<u32> =
+        scene.triangulation.triangles.iter().flatten().copied().collect();
     println!(
         "{} root triangles over {} of 228 guides; {} colliders; {} render hairs x {} points",
         scene.triangulation.triangles.len(),
@@ -100,6 +114,23 @@ fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
         scene.colliders.len(),
         scene.layout.hairs.len(),
         scene.points_per_hair()
+    );
+    let area = |t: &hair_geom::ScalpTriangulation| -> f64 {
+        t.triangles
+            .iter()
+            .map(|&tr| hair_geom::scalp_triangulation::root_triangle_area(g, tr))
+            .sum()
+    };
+    let generated_filters = hair_geom::root_triangulation::triangulate_loaded_guides(
+        g,
+        &hair_geom::scalp_triangulation::TriangulationParams::default(),
+    )
+    .unwrap();
+    println!(
+        "root-triangle area {:.4} m^2 (with the generated groom's edge limit: {:.4} m^2, {} triangles)",
+        area(&scene.triangulation),
+        area(&generated_filters),
+        generated_filters.triangles.len()
     );
     assert!(used.len() >= 216, "at least 95 % of the guides take part");
     assert!(scene.triangulation.triangles.len() <= 2 * 228 - 5);
@@ -136,7 +167,9 @@ fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
         .iter()
         .enumerate()
         .map(|(h, hair)| {
-            let want: Vec3 = (0..3).map(|k| g.root(hair.guides[k] as usize) * hair.weights[k]).sum();
+            let want: Vec3 = (0..3)
+                .map(|k| g.root(hair.guides[k] as usize) * hair.weights[k])
+                .sum();
             want.distance(Vec3::from_array(verts[h * 31].position))
         })
         .fold(0.0, f32::max);

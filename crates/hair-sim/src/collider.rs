@@ -130,6 +130,20 @@ impl EllipsoidCollider {
     }
 }
 
+/// Depth (m) of a head-space point inside the union of `colliders`: the largest exact depth
+/// over the colliders that contain it, 0 when none does (the exact distance is only computed for
+/// those, so this is cheap for points outside).
+pub fn penetration_depth_m(colliders: &[EllipsoidCollider], point_head_m: DVec3) -> f64 {
+    colliders
+        .iter()
+        .filter(|c| {
+            let y = c.rotation_head.normalize().conjugate() * (point_head_m - c.centre_head_m);
+            (y / c.radii_m).length_squared() < 1.0
+        })
+        .map(|c| -c.signed_distance_m(point_head_m))
+        .fold(0.0, f64::max)
+}
+
 /// Exact signed distance (m) from a head-space point to the union of `colliders` (+infinity for
 /// none).
 pub fn union_signed_distance_m(colliders: &[EllipsoidCollider], point_head_m: DVec3) -> f64 {
@@ -165,7 +179,10 @@ mod tests {
             }
         }
         // The centre is inside by the smallest radius.
-        println!("centre: {:e} m (expected -0.07)", e.signed_distance_m(e.centre_head_m));
+        println!(
+            "centre: {:e} m (expected -0.07)",
+            e.signed_distance_m(e.centre_head_m)
+        );
         assert!((e.signed_distance_m(e.centre_head_m) + 0.07).abs() < 1e-9);
     }
 

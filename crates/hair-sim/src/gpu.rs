@@ -18,8 +18,8 @@ use vk_core::{vk, Buffer, Context, MemoryLocation};
 
 use crate::simulator::check_state;
 use crate::{
-    gpu_colliders, EllipsoidCollider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimParams, SimPush,
-    SimStepUniforms, Simulator64, StrandSet, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
+    gpu_colliders, EllipsoidCollider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimParams,
+    SimPush, SimStepUniforms, Simulator64, StrandSet, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 
 /// Step buffers in the ring. [`SimGpu::record_frame`] writes slot `n % STEP_BUFFER_SLOTS` for its

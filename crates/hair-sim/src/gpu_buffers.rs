@@ -64,7 +64,8 @@ impl StrandSet {
     }
 }
 
-/// Binding 4: colliders as head-space centre (m) and scaled axes (1/m, with the radius in w).
+/// Binding 4: colliders as head-space centre (m, with the largest radius in w) and scaled axes
+/// (1/m, with the radius in w).
 pub fn gpu_colliders(colliders: &[EllipsoidCollider]) -> Vec<GpuCollider> {
     colliders
         .iter()
@@ -73,7 +74,7 @@ pub fn gpu_colliders(colliders: &[EllipsoidCollider]) -> Vec<GpuCollider> {
             let r = c.radii_m.to_array();
             let p = c.centre_head_m;
             GpuCollider {
-                centre_head: [p.x as f32, p.y as f32, p.z as f32, 0.0],
+                centre_head: [p.x as f32, p.y as f32, p.z as f32, c.radii_m.max_element() as f32],
                 scaled_axes: [0, 1, 2].map(|k| [w[k].x as f32, w[k].y as f32, w[k].z as f32, r[k] as f32]),
             }
         })

@@ -2,9 +2,9 @@
 //! of this function: one GPU invocation per strand, sequential along the strand.
 //!
 //! Order within a step: pin the root to the head-transformed rest root; move the free vertices and
-//! their previous positions by the head-motion transfer; Verlet with damping, gravity, wind drag
-//! and the global shape force; distance constraints root to tip; collision with friction; linear
-//! velocity clamp.
+//! their previous positions by the head-motion transfer; Verlet with damping, shape damping,
+//! gravity, wind drag and the global shape force; distance constraints root to tip; collision
+//! with friction; linear velocity clamp.
 //!
 //! Global shape force (TressFX-style global shape constraint, written as a force): every free
 //! vertex `i` of `V` is pulled toward its rest position carried by the head at the step end,
@@ -15,15 +15,12 @@
 //! gravity and swings at `sqrt(k)` rad/s for any `h` (a per-step blend `x += s (t - x)` as in
 //! TressFX would act as a stiffness `s / h^2` and sag `g h^2 / s`).
 //!
-//! Local shape (bending) force: the potential `E = k_b / 2 sum_j |e_j|^2` over the interior
-//! vertices, `e_j = x_{j+1} - 2 x_j + x_{j-1} - c_j`, pulls each discrete curvature toward the rest
-//! curvature `c_j` carried by the head; vertex `i` feels `-k_b (e_{i-1} - 2 e_i + e_{i+1})`. For
-//! straight rest segments it is exact bending stiffness (a straight strand swinging rigidly about
-//! its root feels nothing); rest curvature is held in the head frame rather than the parent
-//! segment's (a linearised TressFX local shape constraint), which keeps the force conservative
-//! (T11 counts its energy) and linear. It is what keeps an upright, compressed chain (a crown
-//! strand under gravity) from buckling into a zigzag, which per-vertex global springs cannot do:
-//! the zigzag's geometric softening at the root, about 4 P / L for a load P, far exceeds them.
+//! Shape damping: the velocity of each free vertex *relative to its head-carried rest point*
+//! decays by `exp(-shape_damping h)` per step (step-size independent like the plain damping),
+//! which settles swinging about the style without slowing motion with the head. (A linear
+//! bending force on the second differences was tried as well: with DFTL it made a stiff mode
+//! marginal, pumping energy with all damping off and raising the wind scene's sensitivity to
+//! f32 rounding a hundredfold, so it was left out.)
 
 use glam::DVec3;
 
@@ -34,14 +31,17 @@ use crate::{EllipsoidCollider, HeadPose, SimParams, SolverKind, StepCoefficients
 /// Passes over the collider list per vertex and step.
 pub const COLLISION_PASSES: usize = 2;
 
-/// A collider placed in world space for one step: its centre and its three scaled axes
-/// `w_k = R e_k / r_k` (see [`crate::collider`]).
+/// A collider placed in world space for one step: its centre, its three scaled axes
+/// `w_k = R e_k / r_k` (see [`crate::collider`]) and its largest radius.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldCollider {
     /// Centre in world space, m.
     pub centre_m: DVec3,
     /// Scaled axes in world space, 1/m.
     pub scaled_axes_per_m: [DVec3; 3],
+    /// Largest radius, m: a vertex farther than this plus the margin from the centre is out of
+    /// contact (a quick reject before the ellipsoid test).
+    pub bounding_radius_m: f64,
 }
 
 impl WorldCollider {
@@ -51,6 +51,7 @@ impl WorldCollider {
         Self {
             centre_m: pose.transform_point(collider.centre_head_m),
             scaled_axes_per_m: w.map(|a| pose.transform_vector(a)),
+            bounding_radius_m: collider.radii_m.max_element(),
         }
     }
 }
@@ -61,16 +62,6 @@ pub fn shape_stiffness_per_s2(params: &SimParams, i: usize, vcount: usize) -> f6
     let u = i as f64 / (vcount.max(2) - 1) as f64;
     params.shape_stiffness_root_per_s2
         + (params.shape_stiffness_tip_per_s2 - params.shape_stiffness_root_per_s2) * u
-}
-
-/// Bending error `e_j = x_{j+1} - 2 x_j + x_{j-1} - head_end * (r_{j+1} - 2 r_j + r_{j-1})` of
-/// interior vertex `j` (zero for `j = 0`, `j >= V - 1`, or no bending stiffness).
-pub fn bend_error(j: usize, x: &[DVec3], rest_head_m: &[DVec3], params: &SimParams, step: &StepCoefficients) -> DVec3 {
-    if j == 0 || j + 1 >= x.len() || params.bend_stiffness_per_s2 <= 0.0 {
-        return DVec3::ZERO;
-    }
-    let rest_curvature = rest_head_m[j + 1] - rest_head_m[j] * 2.0 + rest_head_m[j - 1];
-    x[j + 1] - x[j] * 2.0 + x[j - 1] - step.head_end.transform_vector(rest_curvature)
 }
 
 /// The mutable state of one strand: its V positions, V previous positions and V XPBD multipliers.
@@ -117,28 +108,20 @@ pub fn step_strand(
     prev[0] = pos[0];
     pos[0] = root_world;
 
-    // Transfer first: the bending force of vertex i reads the transferred i + 1 and i + 2.
-    for i in 1..vcount {
-        pos[i] = step.transfer.transform_point3(pos[i]);
-        prev[i] = step.transfer.transform_point3(prev[i]);
-    }
     let air = air_velocity(&params.wind, strand as u32, step.gust);
     let rest_pos = &rest.rest_positions_head_m()[base..base + vcount];
-    // Sliding window of bending errors e_{i-1}, e_i (e_0 = 0): pos[i] is overwritten at the end
-    // of iteration i, after e_{i+1} (which reads x_i, x_{i+1}, x_{i+2}) has been taken.
-    let mut e_prev = DVec3::ZERO;
-    let mut e_cur = bend_error(1, pos, rest_pos, params, step);
     for i in 1..vcount {
-        let e_next = bend_error(i + 1, pos, rest_pos, params, step);
-        let x = pos[i];
-        let p = prev[i];
+        let x = step.transfer.transform_point3(pos[i]);
+        let p = step.transfer.transform_point3(prev[i]);
         let mut disp = x - p;
         if step.shape_velocity_scale < 1.0 {
             // Shape damping: the velocity relative to the head-carried rest point decays by
             // exp(-shape_damping h). The rest point's displacement over this step (in the
             // transferred frame), rescaled to the previous step's length like `disp`.
             let rest_disp = (step.head_end.transform_point(rest_pos[i])
-                - step.transfer.transform_point3(step.head_start.transform_point(rest_pos[i])))
+                - step
+                    .transfer
+                    .transform_point3(step.head_start.transform_point(rest_pos[i])))
                 * step.prev_over_this_step;
             disp = rest_disp + (disp - rest_disp) * step.shape_velocity_scale;
         }
@@ -150,13 +133,8 @@ pub fn step_strand(
         if k > 0.0 {
             accel += (step.head_end.transform_point(rest_pos[i]) - x) * k;
         }
-        if params.bend_stiffness_per_s2 > 0.0 {
-            accel -= (e_prev - e_cur * 2.0 + e_next) * params.bend_stiffness_per_s2;
-        }
         pos[i] = x + disp * step.velocity_scale + accel * step.accel_scale_s2;
         prev[i] = x;
-        e_prev = e_cur;
-        e_cur = e_next;
     }
 
     let rest_len = &rest.rest_lengths_m()[base..base + vcount];
@@ -243,8 +221,12 @@ fn collide(
     step: &StepCoefficients,
 ) {
     let m = params.collision_margin_m;
-    let [w0, w1, w2] = collider.scaled_axes_per_m;
     let d = pos[i] - collider.centre_m;
+    let reach = collider.bounding_radius_m + m;
+    if d.length_squared() >= reach * reach {
+        return;
+    }
+    let [w0, w1, w2] = collider.scaled_axes_per_m;
     let u = DVec3::new(w0.dot(d), w1.dot(d), w2.dot(d));
     let g = u.length();
     // g times the gradient of g.
@@ -465,7 +447,8 @@ mod tests {
                 ..SimParams::default()
             };
             let mut clock = FrameClock::new(HeadPose::IDENTITY, &params);
-            let (mut pos, mut prev, mut lambda) = ([DVec3::ZERO, DVec3::X * l], [DVec3::ZERO, DVec3::X * l], [0.0; 2]);
+            let (mut pos, mut prev, mut lambda) =
+                ([DVec3::ZERO, DVec3::X * l], [DVec3::ZERO, DVec3::X * l], [0.0; 2]);
             for _ in 0..600 {
                 for step in clock.plan_frame(1.0 / 60.0, HeadPose::IDENTITY, &params).steps {
                     step_strand(
@@ -532,6 +515,45 @@ mod tests {
         };
         assert_eq!(shape_stiffness_per_s2(&p, 6, 7), 10.0);
         assert_eq!(shape_stiffness_per_s2(&p, 2, 7), 70.0);
+    }
+
+    #[test]
+    fn shape_damping_scales_the_velocity_relative_to_the_rest_point() {
+        // Still head: a free vertex moving 1 mm per step along +Y keeps exp(-(d + d_s) h) of it
+        // through the prediction (no gravity, no shape force), then DFTL restores the length.
+        let (d, ds) = (2.0, 5.0);
+        let params = SimParams {
+            gravity_mps2: DVec3::ZERO,
+            damping_per_s: d,
+            shape_damping_per_s: ds,
+            shape_stiffness_root_per_s2: 0.0,
+            shape_stiffness_tip_per_s2: 0.0,
+            ..SimParams::default()
+        };
+        let step = one_step(params);
+        let h = params.internal_step_s();
+        let rest = two_vertex_strand();
+        let (mut pos, mut prev, mut lambda) = (
+            [DVec3::ZERO, DVec3::X],
+            [DVec3::ZERO, DVec3::new(1.0, -0.001, 0.0)],
+            [0.0; 2],
+        );
+        step_strand(
+            0,
+            &rest,
+            &params,
+            &step,
+            &[],
+            StrandState {
+                positions: &mut pos,
+                previous: &mut prev,
+                lambda: &mut lambda,
+            },
+        );
+        let kept = (-(d + ds) * h).exp();
+        let expect = DVec3::new(1.0, 0.001 * kept, 0.0).normalize();
+        println!("shape damping: {:?} expected {:?} (kept {kept})", pos[1], expect);
+        assert!((pos[1] - expect).length() < 1e-15);
     }
 
     #[test]

@@ -115,7 +115,7 @@ pub struct GpuRootRest {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuCollider {
-    /// xyz: centre in head space, m; w: 0.
+    /// xyz: centre in head space, m; w: largest radius, m (the shader's quick reject).
     pub centre_head: [f32; 4],
     /// Scaled axes (xyz, 1/m) and radii (w, m).
     pub scaled_axes: [[f32; 4]; 3],
@@ -153,10 +153,9 @@ pub struct GpuCollider {
 /// float max_step_displacement_m; // 356
 /// float shape_stiffness_root_per_s2; // 360
 /// float shape_stiffness_tip_per_s2;  // 364
-/// float bend_stiffness_per_s2;       // 368
-/// float shape_velocity_scale;        // 372 exp(-shape_damping h)
-/// float prev_over_this_step;         // 376 h_prev / h
-/// float pad;                         // 380
+/// float shape_velocity_scale;        // 368 exp(-shape_damping h)
+/// float prev_over_this_step;         // 372 h_prev / h
+/// vec2  pad;                         // 376
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -213,14 +212,12 @@ pub struct SimStepUniforms {
     pub shape_stiffness_root_per_s2: f32,
     /// Global shape stiffness at the tip, 1/s^2.
     pub shape_stiffness_tip_per_s2: f32,
-    /// Bending stiffness, 1/s^2.
-    pub bend_stiffness_per_s2: f32,
     /// Shape damping factor per step on the velocity relative to the head-carried rest pose.
     pub shape_velocity_scale: f32,
     /// h_prev / h.
     pub prev_over_this_step: f32,
     /// Padding to 384 bytes, a multiple of 16.
-    pub pad: f32,
+    pub pad: [f32; 2],
 }
 
 fn mat4_f32(m: DMat4) -> [[f32; 4]; 4] {
@@ -283,10 +280,9 @@ impl SimStepUniforms {
             max_step_displacement_m: step.max_step_displacement_m as f32,
             shape_stiffness_root_per_s2: params.shape_stiffness_root_per_s2 as f32,
             shape_stiffness_tip_per_s2: params.shape_stiffness_tip_per_s2 as f32,
-            bend_stiffness_per_s2: params.bend_stiffness_per_s2 as f32,
             shape_velocity_scale: step.shape_velocity_scale as f32,
             prev_over_this_step: step.prev_over_this_step as f32,
-            pad: 0.0,
+            pad: [0.0; 2],
         }
     }
 }
@@ -344,10 +340,9 @@ mod tests {
         assert_eq!(offset_of!(SimStepUniforms, max_step_displacement_m), 356);
         assert_eq!(offset_of!(SimStepUniforms, shape_stiffness_root_per_s2), 360);
         assert_eq!(offset_of!(SimStepUniforms, shape_stiffness_tip_per_s2), 364);
-        assert_eq!(offset_of!(SimStepUniforms, bend_stiffness_per_s2), 368);
-        assert_eq!(offset_of!(SimStepUniforms, shape_velocity_scale), 372);
-        assert_eq!(offset_of!(SimStepUniforms, prev_over_this_step), 376);
-        assert_eq!(offset_of!(SimStepUniforms, pad), 380);
+        assert_eq!(offset_of!(SimStepUniforms, shape_velocity_scale), 368);
+        assert_eq!(offset_of!(SimStepUniforms, prev_over_this_step), 372);
+        assert_eq!(offset_of!(SimStepUniforms, pad), 376);
     }
 
     /// Every member of a struct as (name, offset) for `check_struct`, from `offset_of!`.
@@ -373,8 +368,7 @@ mod tests {
             gust_key, gust_fraction, step_s, inv_prev_step_per_s, velocity_scale, accel_scale_s2,
             wind_drag_per_s, friction, collision_margin_m, xpbd_alpha_tilde,
             ftl_velocity_correction, max_step_displacement_m, shape_stiffness_root_per_s2,
-            shape_stiffness_tip_per_s2, bend_stiffness_per_s2, shape_velocity_scale,
-            prev_over_this_step, pad,
+            shape_stiffness_tip_per_s2, shape_velocity_scale, prev_over_this_step, pad,
         );
         let root: &[(&str, usize)] = members!(GpuRootRest: position_head, direction_head);
         let push: &[(&str, usize)] = members!(SimPush: step_index);

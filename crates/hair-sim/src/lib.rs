@@ -28,8 +28,8 @@ pub mod metrics;
 pub mod scenes;
 pub mod wind;
 
-pub use collider::{union_signed_distance_m, EllipsoidCollider};
 pub use clock::{FrameClock, FramePlan, StepCoefficients};
+pub use collider::{penetration_depth_m, union_signed_distance_m, EllipsoidCollider};
 pub use error::SimError;
 pub use gpu::{SimGpu, STEP_BUFFER_SLOTS};
 pub use gpu_buffers::gpu_colliders;

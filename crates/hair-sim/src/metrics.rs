@@ -3,7 +3,7 @@
 use glam::DVec3;
 
 use crate::kernel::shape_stiffness_per_s2;
-use crate::{union_signed_distance_m, Simulator64, StrandSet};
+use crate::{penetration_depth_m, Simulator64, StrandSet};
 
 /// Segments with a rest length below this (m) are left out of strain statistics (their strain is
 /// undefined).
@@ -33,8 +33,7 @@ pub struct FrameSample {
     pub kinetic_j: f64,
     /// Gravitational potential energy of the free vertices relative to the world origin, J.
     pub potential_j: f64,
-    /// Potential energy of the global shape force, `sum k_i |x_i - target_i|^2 / 2`, plus that of
-    /// the bending force, `k_b / 2 sum |e_j|^2`, J.
+    /// Potential energy of the global shape force, `sum k_i |x_i - target_i|^2 / 2`, J.
     pub shape_potential_j: f64,
     /// Largest distance of a root from its head-transformed rest root, m.
     pub root_error_max_m: f64,
@@ -118,21 +117,10 @@ pub fn measure(sim: &Simulator64, time_s: f64) -> FrameSample {
             let target = pose.transform_point(s.rest_positions_head_m()[i]);
             sample.shape_potential_j += 0.5 * k * (pos[i] - target).length_squared();
         }
-        let depth = -union_signed_distance_m(colliders, world_to_head.transform_point(pos[i]));
+        let depth = penetration_depth_m(colliders, world_to_head.transform_point(pos[i]));
         if depth > 0.0 {
             sample.inside_vertices += 1;
             sample.penetration_max_m = sample.penetration_max_m.max(depth);
-        }
-    }
-    if params.bend_stiffness_per_s2 > 0.0 {
-        let rest = s.rest_positions_head_m();
-        for strand in 0..s.strand_count() {
-            let b = strand * vps;
-            for j in 1..vps.saturating_sub(1) {
-                let c = rest[b + j + 1] - rest[b + j] * 2.0 + rest[b + j - 1];
-                let e = pos[b + j + 1] - pos[b + j] * 2.0 + pos[b + j - 1] - pose.transform_vector(c);
-                sample.shape_potential_j += 0.5 * params.bend_stiffness_per_s2 * e.length_squared();
-            }
         }
     }
     if !sample.root_error_max_m.is_finite() {

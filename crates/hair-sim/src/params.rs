@@ -114,10 +114,6 @@ pub struct SimParams {
     pub shape_stiffness_root_per_s2: f64,
     /// Global shape stiffness per unit mass at the tip, 1/s^2.
     pub shape_stiffness_tip_per_s2: f64,
-    /// Local shape (bending) stiffness per unit mass, 1/s^2: the discrete curvature
-    /// `x_{j+1} - 2 x_j + x_{j-1}` of every interior vertex is pulled toward its head-carried
-    /// rest value (see [`crate::kernel`]). 0 turns it off.
-    pub bend_stiffness_per_s2: f64,
     /// Shape damping rate, 1/s: each internal step scales every free vertex's velocity
     /// *relative to its head-carried rest position* by exp(-shape_damping h) (step-size
     /// independent like `damping_per_s`, but it damps swinging about the style, not motion with
@@ -151,14 +147,13 @@ impl Default for SimParams {
             fixed_step_s: 1.0 / 60.0,
             max_frame_dt_s: 0.1,
             friction: 0.0,
-            collision_margin_m: 0.002,
+            collision_margin_m: 0.004,
             compliance_m_per_n: 1e-6,
             ftl_velocity_correction: 0.9,
-            head_motion_transfer: 0.8,
+            head_motion_transfer: 0.7,
             shape_stiffness_root_per_s2: 400.0,
             shape_stiffness_tip_per_s2: 40.0,
-            bend_stiffness_per_s2: 300.0,
-            shape_damping_per_s: 4.0,
+            shape_damping_per_s: 3.0,
             max_speed_mps: 30.0,
             teleport_distance_m: 2.0,
             teleport_angle_rad: std::f64::consts::FRAC_PI_2,
@@ -201,7 +196,6 @@ impl SimParams {
             ("compliance_m_per_n", self.compliance_m_per_n),
             ("shape_stiffness_root_per_s2", self.shape_stiffness_root_per_s2),
             ("shape_stiffness_tip_per_s2", self.shape_stiffness_tip_per_s2),
-            ("bend_stiffness_per_s2", self.bend_stiffness_per_s2),
             ("shape_damping_per_s", self.shape_damping_per_s),
         ];
         for (name, v) in non_negative {
@@ -244,21 +238,16 @@ impl SimParams {
                 "must be < 1 / internal step",
             );
         }
-        // The shape forces are integrated explicitly like gravity: Verlet on a spring of
-        // stiffness K is stable for K h^2 < 4. The largest stiffness a vertex can see is its
-        // global one plus 16 k_b (the bending Hessian k_b D^T D has eigenvalues up to 16 k_b);
-        // keep a 4x margin.
+        // The shape force is integrated explicitly like gravity: Verlet on a spring of stiffness
+        // k is stable for k h^2 < 4; keep a 4x margin.
         let h = self.internal_step_s();
-        let global = self
-            .shape_stiffness_root_per_s2
-            .max(self.shape_stiffness_tip_per_s2);
-        let worst = global + 16.0 * self.bend_stiffness_per_s2;
-        if worst * h * h >= 1.0 {
-            return bad(
-                "shape_stiffness_*_per_s2 + 16 bend_stiffness_per_s2",
-                worst,
-                "must be < 1 / internal step^2",
-            );
+        for (name, k) in [
+            ("shape_stiffness_root_per_s2", self.shape_stiffness_root_per_s2),
+            ("shape_stiffness_tip_per_s2", self.shape_stiffness_tip_per_s2),
+        ] {
+            if k * h * h >= 1.0 {
+                return bad(name, k, "must be < 1 / internal step^2");
+            }
         }
         Ok(())
     }

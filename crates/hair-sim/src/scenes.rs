@@ -4,7 +4,9 @@
 use glam::{DQuat, DVec3};
 
 use crate::metrics::{measure, FrameSample};
-use crate::{HeadPose, SimError, SimParams, Simulator64, SyntheticGuides, WindParams};
+use crate::{
+    EllipsoidCollider, HeadPose, SimError, SimParams, Simulator64, StrandSet, SyntheticGuides, WindParams,
+};
 
 /// Every scene holds the head still until this time so the hair settles first, s.
 pub const MOTION_START_S: f64 = 2.0;
@@ -143,15 +145,23 @@ pub struct SceneRunner {
 }
 
 impl SceneRunner {
-    /// A runner for `scene` with the scene's wind replacing `params.wind`.
-    pub fn new(scene: SceneId, mut params: SimParams, guides: &SyntheticGuides) -> Result<Self, SimError> {
+    /// A runner for `scene` on the synthetic cap `guides`, with the scene's wind replacing
+    /// `params.wind`.
+    pub fn new(scene: SceneId, params: SimParams, guides: &SyntheticGuides) -> Result<Self, SimError> {
+        Self::with_strands(scene, params, guides.strand_set(), guides.colliders())
+    }
+
+    /// A runner for `scene` on any guide set and colliders (head space), e.g. the project's own
+    /// head; the scene's wind replaces `params.wind`. For B1 every root's outward direction is
+    /// taken from the head-space origin, which must lie inside the head.
+    pub fn with_strands<C: Into<EllipsoidCollider>>(
+        scene: SceneId,
+        mut params: SimParams,
+        strands: StrandSet,
+        colliders: impl IntoIterator<Item = C>,
+    ) -> Result<Self, SimError> {
         params.wind = scene.wind();
-        let mut sim = Simulator64::new(
-            guides.strand_set(),
-            params,
-            guides.colliders(),
-            scene.head_pose(0.0),
-        )?;
+        let mut sim = Simulator64::new(strands, params, colliders, scene.head_pose(0.0))?;
         if scene.initial_shape() == InitialShape::StandingUp {
             let strands = sim.strands().clone();
             let vps = strands.vertices_per_strand();

@@ -285,10 +285,8 @@ impl Swapchain {
             return Ok(None);
         }
         for _attempt in 0..2 {
-            if self.stale || window_px != self.made_for_px {
-                if !self.recreate(window_px)? {
-                    return Ok(None);
-                }
+            if (self.stale || window_px != self.made_for_px) && !self.recreate(window_px)? {
+                return Ok(None);
             }
             let semaphore = self.acquire_semaphores[self.next_acquire];
             // SAFETY: live swapchain; the semaphore is unsignalled (its last wait completed).
@@ -441,7 +439,8 @@ impl Swapchain {
         self.ctx
             .set_name(handle, &format!("swapchain #{}", self.generation));
         // SAFETY: live swapchain.
-        self.images = unsafe { self.device_fn.get_swapchain_images(handle) }.ctx("vkGetSwapchainImagesKHR")?;
+        self.images =
+            unsafe { self.device_fn.get_swapchain_images(handle) }.ctx("vkGetSwapchainImagesKHR")?;
         for (i, &image) in self.images.iter().enumerate() {
             self.ctx.set_name(image, &format!("swapchain image {i}"));
             let view_info = vk::ImageViewCreateInfo::default()
@@ -558,10 +557,7 @@ mod tests {
                 width: u32::MAX,
                 height: u32::MAX,
             },
-            min_image_extent: vk::Extent2D {
-                width: 1,
-                height: 1,
-            },
+            min_image_extent: vk::Extent2D { width: 1, height: 1 },
             max_image_extent: vk::Extent2D {
                 width: 4096,
                 height: 4096,
@@ -595,19 +591,10 @@ mod tests {
             width: 640,
             height: 480,
         };
-        let e = choose_extent(
-            &fixed,
-            vk::Extent2D {
-                width: 1,
-                height: 1,
-            },
-        );
+        let e = choose_extent(&fixed, vk::Extent2D { width: 1, height: 1 });
         assert_eq!((e.width, e.height), (640, 480));
         // A minimised X11 window reports a zero current extent: passed through as "skip".
-        fixed.current_extent = vk::Extent2D {
-            width: 0,
-            height: 0,
-        };
+        fixed.current_extent = vk::Extent2D { width: 0, height: 0 };
         let e = choose_extent(&fixed, vk::Extent2D::default());
         assert_eq!((e.width, e.height), (0, 0));
     }
@@ -675,8 +662,6 @@ mod tests {
         let p = img.present_barrier(AccessType::ColorAttachmentReadWrite);
         assert_eq!(p.new_layout, vk::ImageLayout::PRESENT_SRC_KHR);
         assert_eq!(p.src_access_mask, vk::AccessFlags2::COLOR_ATTACHMENT_WRITE);
-        assert!(p
-            .dst_stage_mask
-            .contains(img.signal_info().stage_mask));
+        assert!(p.dst_stage_mask.contains(img.signal_info().stage_mask));
     }
 }

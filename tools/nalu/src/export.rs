@@ -76,7 +76,8 @@ fn settled_guides(ctx: &Arc<Context>, scene: &Scene, geometry: &SceneGeometry) -
         gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
         ..SimParams::default()
     };
-    let mut sim = SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
+    let mut sim =
+        SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
     let mut left = scene.sim.settle_s;
     while left > 1e-9 {
         let dt = left.min(0.1);
@@ -110,7 +111,10 @@ fn render_hair_points(
     let vertices: Vec<RenderVertex> = bufs.vertices().download()?;
     let points: Vec<Vec3> = vertices.iter().map(|v| Vec3::from_array(v.position)).collect();
     if let Some(i) = points.iter().position(|p| !p.is_finite()) {
-        bail!("render vertex {i} read back from the GPU is not finite: {}", points[i]);
+        bail!(
+            "render vertex {i} read back from the GPU is not finite: {}",
+            points[i]
+        );
     }
     Ok((points, bufs.counts().points_per_hair as usize))
 }

@@ -212,6 +212,9 @@ pub struct Renderer {
     osm_built: Option<(OsmBuild, OsmUniforms)>,
     /// Seconds simulated by the last frame that ran the simulation.
     simulated_s: f64,
+    /// The head pose last handed to the simulation (its clock keeps a renormalised copy, so
+    /// comparing with that would see motion in a held pose).
+    sim_pose: HeadPose,
     /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
     /// check the masked variants against it).
     mask_lobes: bool,
@@ -361,7 +364,8 @@ impl Renderer {
         let material = material_params(&scene.material)?;
         let lut_pass = MarschnerLutPass::new(ctx).context("lookup-table pass")?;
         let m = &scene.material;
-        let luts = MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
+        let luts =
+            MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
 
         let osm_pass = OsmBuildPass::new(ctx).context("opacity-map pass")?;
         let osm = new_opacity_maps(ctx, scene.shadows.map_size)?;
@@ -521,6 +525,7 @@ impl Renderer {
             vertex_generation: 0,
             osm_built: None,
             simulated_s: 0.0,
+            sim_pose: HeadPose::IDENTITY,
             mask_lobes: true,
         })
     }
@@ -566,6 +571,7 @@ impl Renderer {
             })?;
             result.context("settling the hair")?;
         }
+        self.sim_pose = self.pose;
         self.graph
             .set_last(self.ids.positions, AccessType::ComputeShaderWrite);
         let positions: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
@@ -596,7 +602,8 @@ impl Renderer {
         if self.scene.groom != self.groom {
             let (w, h, force) = (self.width, self.height, self.force_all);
             let settle = self.scene.sim.settle_s;
-            let mut fresh = Renderer::new(&self.ctx, self.scene.clone(), w, h).context("rebuilding the groom")?;
+            let mut fresh =
+                Renderer::new(&self.ctx, self.scene.clone(), w, h).context("rebuilding the groom")?;
             if fresh.scene.sim.enabled {
                 fresh.settle(settle)?;
             }
@@ -607,15 +614,15 @@ impl Renderer {
         let motion = motion_of(&self.scene.motion.preset);
         if motion != self.motion {
             self.motion = motion;
-            self.wake = Some("motion preset changed".into());
+            self.add_wake("motion preset changed");
         }
         let params = sim_params_of(&self.scene);
         if params != *self.sim.params() {
             self.rebuild_sim(&params)?;
-            self.wake = Some("simulation settings changed".into());
+            self.add_wake("simulation settings changed");
         }
         if self.scene.sim.enabled && !self.sim_was_enabled {
-            self.wake = Some("simulation switched on".into());
+            self.add_wake("simulation switched on");
         }
         self.sim_was_enabled = self.scene.sim.enabled;
 
@@ -623,13 +630,22 @@ impl Renderer {
         self.material = material_params(m)?;
         let variant = lut_variant_of(m);
         if self.luts.m_size() != m.lut_size || self.luts.variant() != variant {
-            self.luts = MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
+            self.luts =
+                MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
         }
         if self.osm.map_size() != self.scene.shadows.map_size {
             self.osm = new_opacity_maps(&self.ctx, self.scene.shadows.map_size)?;
             self.osm_built = None;
         }
         Ok(())
+    }
+
+    /// Notes a reason for the simulation to run next frame (reasons add up).
+    fn add_wake(&mut self, why: &str) {
+        self.wake = Some(match self.wake.take() {
+            Some(w) => format!("{w}; {why}"),
+            None => why.into(),
+        });
     }
 
     /// A new simulation with `params` continuing from the current state (positions and
@@ -646,8 +662,11 @@ impl Renderer {
         )
         .context("simulation settings")?;
         sim.set_state(&hair_sim::gpu::xyz_m(&pos), &hair_sim::gpu::xyz_m(&prev))?;
-        self.graph
-            .rebind_buffer(self.ids.positions, sim.positions_buffer().raw(), AccessType::General);
+        self.graph.rebind_buffer(
+            self.ids.positions,
+            sim.positions_buffer().raw(),
+            AccessType::General,
+        );
         self.sim = sim;
         Ok(())
     }
@@ -743,14 +762,13 @@ impl Renderer {
 
         // Simulation. `wakes`: something other than the hair's own motion moves it, so the
         // rest count starts over.
-        let sim_pose = self.sim.clock().pose();
         let (sim, wakes) = if !self.scene.sim.enabled {
             (Need::Skip("simulation switched off".into()), false)
         } else if force {
             (Need::Run("forced".into()), false)
         } else if let Some(why) = self.wake.clone() {
             (Need::Run(why), true)
-        } else if self.pose != sim_pose {
+        } else if self.pose != self.sim_pose {
             (Need::Run("head moved".into()), true)
         } else if wind_blows(self.sim.params()) {
             (Need::Run("wind".into()), true)
@@ -800,12 +818,8 @@ impl Renderer {
         } else {
             let visible = self.visible_hairs(camera, toward_light, sim.runs(), shadows);
             self.culled = visible.iter().filter(|&&v| !v).count();
-            let work = cull::interpolation_flags(
-                &visible,
-                &mut self.written,
-                tessellate.runs(),
-                &mut self.flags,
-            );
+            let work =
+                cull::interpolation_flags(&visible, &mut self.written, tessellate.runs(), &mut self.flags);
             if work > 0 {
                 self.visibility.write_pod(&self.flags)?;
                 (
@@ -871,9 +885,7 @@ impl Renderer {
         } else {
             match &self.osm_built {
                 None => Need::Run("first build".into()),
-                Some((built, _)) if *built == key => {
-                    Need::Skip("hair, light and head unchanged".into())
-                }
+                Some((built, _)) if *built == key => Need::Skip("hair, light and head unchanged".into()),
                 Some((built, _)) => {
                     let mut why = Vec::new();
                     if built.vertex_generation != key.vertex_generation {
@@ -941,7 +953,10 @@ impl Renderer {
         // frame they move on: by about the last frame's displacement (doubled), the opacity
         // maps' one-frame pad, and the head's own motion carried to the farthest guide vertex.
         let motion_pad = if sim_runs {
-            let last_disp = self.rest.last().map_or(0.0, |m| m.max_speed_mps * self.simulated_s);
+            let last_disp = self
+                .rest
+                .last()
+                .map_or(0.0, |m| m.max_speed_mps * self.simulated_s);
             let from = self.sim.clock().pose();
             let reach = positions
                 .iter()
@@ -958,7 +973,7 @@ impl Renderer {
         } else {
             0.0
         };
-        let spheres = cull::triangle_spheres(
+        let bounds = cull::triangle_bounds(
             positions,
             self.geometry.guides.vertices_per_guide,
             hairs,
@@ -975,7 +990,7 @@ impl Renderer {
         } else {
             Vec3::ZERO
         };
-        cull::visible_hairs(hairs, &spheres, &frustum, sweep)
+        cull::visible_hairs(hairs, &bounds, &frustum, sweep)
     }
 
     fn record(&mut self, cmd: vk::CommandBuffer, dt_s: f64, plan: &Plan) -> anyhow::Result<()> {
@@ -1010,6 +1025,7 @@ impl Renderer {
                     .map(|s| s.step_s)
                     .sum();
                 self.wake = None;
+                self.sim_pose = self.pose;
                 self.smooth_stale = true;
             }
             Need::Skip(why) => g.skip(PASS_SIM, why),
@@ -1082,8 +1098,12 @@ impl Renderer {
                     |cmd| {
                         // SAFETY: both buffers are live and `bytes` long; cmd is recording.
                         unsafe {
-                            ctx.device()
-                                .cmd_copy_buffer(cmd, src, dst, &[vk::BufferCopy::default().size(bytes)])
+                            ctx.device().cmd_copy_buffer(
+                                cmd,
+                                src,
+                                dst,
+                                &[vk::BufferCopy::default().size(bytes)],
+                            )
                         };
                     },
                 );

@@ -392,11 +392,17 @@ impl Scene {
         let loaded = match g.source.as_str() {
             "generated" => false,
             "tfx" => {
-                anyhow::ensure!(g.tfx.is_some(), "groom.source = \"tfx\" needs groom.tfx = \"path\"");
+                anyhow::ensure!(
+                    g.tfx.is_some(),
+                    "groom.source = \"tfx\" needs groom.tfx = \"path\""
+                );
                 true
             }
             "hair" => {
-                anyhow::ensure!(g.hair.is_some(), "groom.source = \"hair\" needs groom.hair = \"path\"");
+                anyhow::ensure!(
+                    g.hair.is_some(),
+                    "groom.source = \"hair\" needs groom.hair = \"path\""
+                );
                 true
             }
             other => anyhow::bail!("groom.source must be \"generated\", \"tfx\" or \"hair\", got {other:?}"),
@@ -405,7 +411,10 @@ impl Scene {
             loaded == h.obj.is_some(),
             "head.obj is needed by, and only by, a loaded groom (groom.source \"tfx\" or \"hair\")"
         );
-        anyhow::ensure!(g.points_per_segment <= 64, "groom.points_per_segment must be in 0..=64");
+        anyhow::ensure!(
+            g.points_per_segment <= 64,
+            "groom.points_per_segment must be in 0..=64"
+        );
         anyhow::ensure!(
             h.scale.is_finite() && h.scale > 0.0 && h.offset_m.iter().all(|x| x.is_finite()),
             "head.scale must be > 0 and head.offset_m finite"
@@ -452,7 +461,8 @@ impl Scene {
             "generated" => "building the default groom".to_string(),
             s => format!("building the {s} groom"),
         };
-        hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &self.scene_params()).context(what)
+        hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &self.scene_params())
+            .context(what)
     }
 }
 
@@ -537,8 +547,14 @@ mod groom_source_tests {
     #[test]
     fn inconsistent_groom_keys_are_errors_naming_them() {
         for (text, key) in [
-            ("[groom]\nsource = \"tfx\"\n[head]\nobj = \"h.obj\"\n", "groom.tfx"),
-            ("[groom]\nsource = \"hair\"\n[head]\nobj = \"h.obj\"\n", "groom.hair"),
+            (
+                "[groom]\nsource = \"tfx\"\n[head]\nobj = \"h.obj\"\n",
+                "groom.tfx",
+            ),
+            (
+                "[groom]\nsource = \"hair\"\n[head]\nobj = \"h.obj\"\n",
+                "groom.hair",
+            ),
             ("[groom]\nsource = \"fbx\"\n", "groom.source"),
             ("[head]\nobj = \"h.obj\"\n", "head.obj"),
             ("[groom]\nsource = \"tfx\"\ntfx = \"g.tfx\"\n", "head.obj"),
@@ -564,9 +580,16 @@ mod groom_source_tests {
         }
         // Relative to the scene file: assets/scenes/../../../shared is the folder beside the repo.
         let obj = src.head_obj.unwrap();
-        assert!(obj.ends_with("../../../shared/data/sintel/sintel.obj"), "{}", obj.display());
+        assert!(
+            obj.ends_with("../../../shared/data/sintel/sintel.obj"),
+            "{}",
+            obj.display()
+        );
         if let Some(dir) = hair_geom::groom_scene::shared_sintel_dir() {
-            assert_eq!(obj.canonicalize().unwrap(), dir.join("sintel.obj").canonicalize().unwrap());
+            assert_eq!(
+                obj.canonicalize().unwrap(),
+                dir.join("sintel.obj").canonicalize().unwrap()
+            );
         }
     }
 }

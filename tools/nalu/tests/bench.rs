@@ -45,8 +45,15 @@ fn csv_fields(line: &str) -> Vec<String> {
 fn read_csv(path: &Path) -> (Vec<String>, Vec<HashMap<String, String>>) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
-    let header = csv_fields(lines.next().unwrap_or_else(|| panic!("{}: empty", path.display())));
-    assert!(header.iter().all(|h| !h.is_empty() && h.parse::<f64>().is_err()), "{header:?}");
+    let header = csv_fields(
+        lines
+            .next()
+            .unwrap_or_else(|| panic!("{}: empty", path.display())),
+    );
+    assert!(
+        header.iter().all(|h| !h.is_empty() && h.parse::<f64>().is_err()),
+        "{header:?}"
+    );
     let mut rows = Vec::new();
     for (i, line) in lines.enumerate() {
         let fields = csv_fields(line);
@@ -59,7 +66,12 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<HashMap<String, String>>) {
         rows.push(header.iter().cloned().zip(fields).collect::<HashMap<_, _>>());
     }
     assert!(!rows.is_empty(), "{}: no rows", path.display());
-    println!("{}: {} columns, {} rows", path.display(), header.len(), rows.len());
+    println!(
+        "{}: {} columns, {} rows",
+        path.display(),
+        header.len(),
+        rows.len()
+    );
     (header, rows)
 }
 
@@ -95,7 +107,10 @@ fn run_bench(kind: &str, out: &Path) -> String {
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
     println!("{stdout}");
-    println!("nalu bench {kind} --quick: {:.1} s", start.elapsed().as_secs_f64());
+    println!(
+        "nalu bench {kind} --quick: {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
     assert!(
         o.status.success(),
         "nalu bench {kind} failed:\n{}",
@@ -139,7 +154,11 @@ fn bench_shading_quick_writes_tables_and_plots() {
                 .unwrap_or_else(|| panic!("no {v} {n} row"));
             num(r, "gpu_mean_percent")
         };
-        println!("{v}: mean error {:.3} % at 32, {:.3} % at 64", mean(32.0), mean(64.0));
+        println!(
+            "{v}: mean error {:.3} % at 32, {:.3} % at 64",
+            mean(32.0),
+            mean(64.0)
+        );
         assert!(mean(64.0) < mean(32.0));
     }
     // The sine rows carry SPEC's figures.

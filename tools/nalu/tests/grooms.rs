@@ -24,7 +24,10 @@ fn nalu(args: &[&str], paths: &[&Path]) -> String {
     let out = c.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "nalu {args:?} failed:\n{stderr}");
-    assert!(!stderr.contains("[vulkan validation"), "validation messages:\n{stderr}");
+    assert!(
+        !stderr.contains("[vulkan validation"),
+        "validation messages:\n{stderr}"
+    );
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
@@ -38,9 +41,18 @@ fn render_sintel(dir: &Path, name: &str, absorption: &str) -> image::RgbaImage {
     // The shipped scene's relative asset paths, made absolute for a copy in the temp folder.
     let shipped_dir = repo_file("assets/scenes");
     let text = base
-        .replace("\"../../../shared/", &format!("\"{}/../../../shared/", shipped_dir.display()))
-        .replace("absorption = [0.5, 1.1, 1.9]", absorption);
-    assert!(text.contains(absorption), "the shipped scene's absorption line changed");
+        .replace(
+            "\"../../../shared/",
+            &format!("\"{}/../../../shared/", shipped_dir.display()),
+        )
+        .replace("absorption = [0.5, 1.1, 1.9]", absorption)
+        // A tenth of a second of settling instead of the scene's second: lavapipe runs the
+        // simulation's 228 strands on a handful of lanes.
+        + "\n[sim]\nsettle_s = 0.1\n";
+    assert!(
+        text.contains(absorption),
+        "the shipped scene's absorption line changed"
+    );
     let scene = dir.join(format!("{name}.toml"));
     std::fs::write(&scene, text).unwrap();
     let out = dir.join(format!("{name}.png"));
@@ -57,7 +69,9 @@ fn render_sintel(dir: &Path, name: &str, absorption: &str) -> image::RgbaImage {
 #[test]
 fn sintel_scene_shows_her_hair_on_her_bust() {
     if hair_geom::groom_scene::shared_sintel_dir().is_none() {
-        println!("skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there");
+        println!(
+            "skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there"
+        );
         return;
     }
     let dir = temp_dir();
@@ -107,7 +121,10 @@ fn sintel_scene_shows_her_hair_on_her_bust() {
     assert!(hc.1 < bc.1, "hair above the middle of the bust");
     assert!(hc.0 > bust_x.0 as f32 && hc.0 < bust_x.1 as f32);
     let hair_top = hair.iter().map(|p| p.1).min().unwrap_or(0);
-    assert!(hair_top + 6 >= bust_top.saturating_sub(6), "hair starts at the top of the head");
+    assert!(
+        hair_top + 6 >= bust_top.saturating_sub(6),
+        "hair starts at the top of the head"
+    );
 }
 
 /// The nalu scene defaults as hair-geom parameters (guide_count 762, hair_count 4095, length
@@ -127,12 +144,18 @@ fn exported_render_hairs_round_trip_and_match_the_f64_chain() {
     let scene = dir.join("static.toml");
     std::fs::write(&scene, "[sim]\nenabled = false\n").unwrap();
     let out = dir.join("render.hair");
-    let text = nalu(&["export", "--format", "hair", "--scene"], &[&scene, Path::new("--out"), &out]);
+    let text = nalu(
+        &["export", "--format", "hair", "--scene"],
+        &[&scene, Path::new("--out"), &out],
+    );
     println!("{text}");
     let bytes = std::fs::read(&out).unwrap();
     let h = CemHair::load(&out).unwrap();
     assert_eq!(h.to_bytes().unwrap(), bytes, "write(read(file)) is the file");
-    assert_eq!((h.strand_count, h.uniform_vertices_per_strand()), (4095, Some(30)));
+    assert_eq!(
+        (h.strand_count, h.uniform_vertices_per_strand()),
+        (4095, Some(30))
+    );
     assert!(h.segments.is_none());
     // The exported points are the GPU render hairs: compare with the f64 chain on the same
     // scene (built here, independently of the binary).
@@ -141,7 +164,9 @@ fn exported_render_hairs_round_trip_and_match_the_f64_chain() {
         &default_scene_params(),
     )
     .unwrap();
-    let smooth = hair_geom::tessellate::tessellate_ref(&hair_geom::tessellate::guides_f64(&geom.guides), 7, 5).unwrap();
+    let smooth =
+        hair_geom::tessellate::tessellate_ref(&hair_geom::tessellate::guides_f64(&geom.guides), 7, 5)
+            .unwrap();
     let reference = hair_geom::interpolate::interpolate_ref(&smooth, 762, 30, &geom.layout).unwrap();
     let worst = h
         .points
@@ -149,7 +174,10 @@ fn exported_render_hairs_round_trip_and_match_the_f64_chain() {
         .zip(&reference)
         .map(|(p, r)| p.as_dvec3().distance(r.position))
         .fold(0.0, f64::max);
-    println!("exported vs f64 chain: max {worst:.2e} m over {} points", h.points.len());
+    println!(
+        "exported vs f64 chain: max {worst:.2e} m over {} points",
+        h.points.len()
+    );
     assert_eq!(h.points.len(), reference.len());
     assert!(worst < 5e-6);
 }
@@ -180,8 +208,29 @@ fn exported_guides_load_back_in_both_formats() {
         moved = moved.max(h.points[g * 7 + 6].distance(geom.guides.guide(g)[6]));
         assert_eq!(t.positions[g * 7], h.points[g * 7]);
     }
-    println!("settled guides: roots off rest by {worst_root:.2e} m, tips moved up to {:.1} mm", moved * 1e3);
+    println!(
+        "settled guides: roots off rest by {worst_root:.2e} m, tips moved up to {:.1} mm",
+        moved * 1e3
+    );
     assert!(worst_root < 1e-6);
     let all_finite = h.points.iter().all(|p: &Vec3| p.is_finite());
     assert!(all_finite);
+}
+
+#[test]
+fn bench_scale_quick_reports_slopes() {
+    let dir = temp_dir().join("bench-scale");
+    let text = nalu(&["bench", "scale", "--quick", "--quiet", "--out"], &[&dir]);
+    println!("{text}");
+    for want in [
+        "geometry stage alone",
+        "whole frames",
+        "log-log slope",
+        "bytes per render vertex",
+    ] {
+        assert!(text.contains(want), "missing {want:?}");
+    }
+    // Three sizes (1k, 2k, 4k hairs) in the CSV of the frame table.
+    let csv = std::fs::read_to_string(dir.join("scale_frames.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
 }

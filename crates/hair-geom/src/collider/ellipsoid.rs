@@ -18,7 +18,7 @@
 //! block-diagonal and every iteration solves one 9x9 system per ellipsoid. [`measure_ellipsoid_fit`]
 //! reports the fit with exact point-to-ellipsoid distances (independent of the estimate).
 
-use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+use glam::{DQuat, DVec3, Quat, Vec3};
 
 use super::CollisionSphere;
 use crate::{GeomError, TriMesh};
@@ -205,10 +205,7 @@ fn solve9(a: &[[f64; 9]; 9], b: &[f64; 9]) -> Option<[f64; 9]> {
     let mut l = [[0.0f64; 9]; 9];
     for i in 0..9 {
         for j in 0..=i {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
+            let s = a[i][j] - l[i][..j].iter().zip(&l[j][..j]).map(|(x, y)| x * y).sum::<f64>();
             if i == j {
                 if s <= 0.0 {
                     return None;
@@ -368,6 +365,18 @@ pub fn fit_collision_ellipsoids(
     Ok(shapes.into_iter().map(Shape::to_ellipsoid).collect())
 }
 
+/// The default vertex weighting of the ellipsoid fit: [`super::default_collider_weight`]
+/// (scalp side 1, face front 0.2), except 0 on the neck's flat cut (within 5 mm of
+/// [`crate::head_model::NECK_BOTTOM_Y_M`]): the cut is not skin (the body continues there), so the
+/// neck ellipsoid may run through it and follow the neck's side down to its rim.
+pub fn default_ellipsoid_weight(p: Vec3) -> f32 {
+    if f64::from(p.y) < crate::head_model::NECK_BOTTOM_Y_M + 0.005 {
+        0.0
+    } else {
+        super::default_collider_weight(p)
+    }
+}
+
 /// Exact signed distance (m) from `p` to the union of `ellipsoids` (negative inside).
 pub fn union_signed_distance_m(ellipsoids: &[CollisionEllipsoid], p: Vec3) -> f64 {
     ellipsoids
@@ -400,10 +409,4 @@ pub fn measure_ellipsoid_fit(
         mean_abs_m: abs.iter().sum::<f64>() / n as f64,
         mean_signed_m: d.iter().sum::<f64>() / n as f64,
     }
-}
-
-/// The rotation matrix of an ellipsoid (columns: its axes in the head frame), for callers that
-/// build the simulation's collider from it.
-pub fn ellipsoid_axes(e: &CollisionEllipsoid) -> DMat3 {
-    DMat3::from_quat(e.rotation.as_dquat().normalize())
 }

@@ -201,7 +201,8 @@ impl CemHair {
         if flags & HAIR_HAS_POINTS == 0 {
             return Err(r.error(format!("flags {flags:#x}: no points array")));
         }
-        if !default_thickness.is_finite() || !default_transparency.is_finite() || !default_colour.is_finite() {
+        if !default_thickness.is_finite() || !default_transparency.is_finite() || !default_colour.is_finite()
+        {
             return Err(r.error(format!(
                 "header defaults not finite: thickness {default_thickness}, transparency \
                  {default_transparency}, colour {default_colour}"
@@ -245,7 +246,11 @@ impl CemHair {
         }
         let check = |what: &str, values: &[f32], per: usize| -> Result<(), GeomError> {
             match values.iter().position(|v| !v.is_finite()) {
-                Some(i) => Err(r.error(format!("{what} of point {}: {} is not finite", i / per, values[i]))),
+                Some(i) => Err(r.error(format!(
+                    "{what} of point {}: {} is not finite",
+                    i / per,
+                    values[i]
+                ))),
                 None => Ok(()),
             }
         };

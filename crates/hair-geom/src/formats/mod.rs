@@ -33,7 +33,10 @@ pub fn read_file_limited(path: &Path, limit: u64) -> Result<Vec<u8>, GeomError> 
         return Err(bad("not a regular file".into()));
     }
     if meta.len() > limit {
-        return Err(bad(format!("{} bytes: larger than the {limit}-byte limit", meta.len())));
+        return Err(bad(format!(
+            "{} bytes: larger than the {limit}-byte limit",
+            meta.len()
+        )));
     }
     let file = std::fs::File::open(path).map_err(io)?;
     // The length may change between the check and the read: never read past the limit.
@@ -70,10 +73,14 @@ impl<'a> ByteReader<'a> {
 
     /// The `count * elem_bytes` bytes at `offset`, or an error naming `what` when they do not
     /// fit in the file (overflowing products included).
-    pub(crate) fn array(&self, offset: u64, count: u64, elem_bytes: u64, what: &str) -> Result<&'a [u8], GeomError> {
-        let end = count
-            .checked_mul(elem_bytes)
-            .and_then(|s| offset.checked_add(s));
+    pub(crate) fn array(
+        &self,
+        offset: u64,
+        count: u64,
+        elem_bytes: u64,
+        what: &str,
+    ) -> Result<&'a [u8], GeomError> {
+        let end = count.checked_mul(elem_bytes).and_then(|s| offset.checked_add(s));
         match end {
             Some(end) if end <= self.len() => Ok(&self.bytes[offset as usize..end as usize]),
             _ => Err(self.error(format!(

@@ -66,9 +66,7 @@ impl TfxGroom {
         }
         let version = r.f32_at(0, "version")?;
         if !(4.0..5.0).contains(&version) {
-            return Err(r.error(format!(
-                "version {version}: only TressFX 4.x files are supported"
-            )));
+            return Err(r.error(format!("version {version}: only TressFX 4.x files are supported")));
         }
         let strands = r.u32_at(4, "numHairStrands")?;
         let vps = r.u32_at(8, "numVerticesPerStrand")?;
@@ -82,7 +80,10 @@ impl TfxGroom {
                 "numVerticesPerStrand {vps}: must be 2 to {TFX_MAX_VERTICES_PER_STRAND}"
             )));
         }
-        for (name, offset) in [("offsetVertexPosition", pos_offset), ("offsetStrandUV", uv_offset)] {
+        for (name, offset) in [
+            ("offsetVertexPosition", pos_offset),
+            ("offsetStrandUV", uv_offset),
+        ] {
             if offset != 0 && u64::from(offset) < TFX_HEADER_BYTES {
                 return Err(r.error(format!(
                     "{name} {offset} points inside the {TFX_HEADER_BYTES}-byte header"

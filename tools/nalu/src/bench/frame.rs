@@ -11,7 +11,7 @@
 
 use std::time::Instant;
 
-use anyhow::{bail, Context as _};
+use anyhow::Context as _;
 
 use super::output::{Cell, SweepReport, Table};
 use super::BenchEnv;
@@ -21,8 +21,12 @@ use crate::scene::Scene;
 /// The issue's bar on settled / dynamic frame time.
 pub const SETTLED_BAR: f64 = 0.25;
 
-/// Frames the settled scene may take to come to rest.
-const MAX_FRAMES_TO_REST: usize = 600;
+/// Frames the still scene may take, after [`SETTLE_AFTER_SHAKE_S`] of simulation, to come to
+/// rest.
+const MAX_FRAMES_TO_REST: usize = 120;
+
+/// Simulated (not rendered) seconds between stopping the head and looking for rest.
+const SETTLE_AFTER_SHAKE_S: f64 = 4.0;
 
 /// Per-pass medians of one way of running the frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,7 +45,11 @@ pub struct FrameCase {
 
 /// The timed passes (every pass but the empty host-read barrier pass).
 pub fn timed_passes() -> Vec<&'static str> {
-    ALL_PASSES.iter().copied().filter(|&p| p != PASS_HOST_READ).collect()
+    ALL_PASSES
+        .iter()
+        .copied()
+        .filter(|&p| p != PASS_HOST_READ)
+        .collect()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -91,33 +99,39 @@ fn measure(name: &'static str, r: &mut Renderer, frames: usize, dt_s: f64) -> an
 /// The three cases and how the scene came to rest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameBench {
+    /// What was measured (`default scene`, ...).
+    pub label: String,
     /// Dynamic, settled, forced.
     pub cases: [FrameCase; 3],
-    /// Frames from the head stopping to a frame that runs only the main pass.
-    pub frames_to_rest: usize,
-    /// The last measured guide speed before the simulation slept, m/s.
-    pub rest_speed_mps: Option<f64>,
+    /// Rendered frames from the settled state to a frame that runs only the main pass (None:
+    /// the simulation never slept within [`MAX_FRAMES_TO_REST`] frames; "settled" then means a
+    /// still head with the hair still moving).
+    pub frames_to_rest: Option<usize>,
+    /// The last measured guide speed, m/s.
+    pub last_speed_mps: Option<f64>,
     /// Render hairs culled in the settled frame.
     pub culled_hairs: usize,
     /// Render hairs.
     pub hairs: usize,
 }
 
-/// The three cases at `width` x `height` over `frames` frames each, on one renderer: the head
-/// shakes (dynamic), then the motion preset is switched off with [`Renderer::apply_scene`] and
-/// the hair left to come to rest (settled), then every pass is forced (forced).
+/// The three cases for `scene` at `width` x `height` over `frames` frames each, on one
+/// renderer: the head shakes (dynamic), then the motion preset is switched off with
+/// [`Renderer::apply_scene`], the hair simulated for [`SETTLE_AFTER_SHAKE_S`] and left to come
+/// to rest (settled), then every pass is forced (forced).
 pub fn frame_cases(
     ctx: &std::sync::Arc<vk_core::Context>,
+    label: &str,
+    scene: &Scene,
     width: u32,
     height: u32,
     frames: usize,
 ) -> anyhow::Result<FrameBench> {
-    let base = Scene::default();
-    let dt = base.motion.dt_s;
-    let mut shake = base.clone();
+    let dt = scene.motion.dt_s;
+    let mut shake = scene.clone();
     shake.motion.preset = "shake".into();
     let mut r = Renderer::new(ctx, shake, width, height).context("frame bench scene")?;
-    r.settle(base.sim.settle_s)?;
+    r.settle(scene.sim.settle_s)?;
     // Warm-up: pipelines compiled, the head already moving.
     for _ in 0..3 {
         r.frame(dt)?;
@@ -128,6 +142,7 @@ pub fn frame_cases(
     let mut still = r.scene.clone();
     still.motion.preset = "none".into();
     r.apply_scene(still)?;
+    r.settle(SETTLE_AFTER_SHAKE_S)?;
     let mut frames_to_rest = None;
     for n in 1..=MAX_FRAMES_TO_REST {
         r.frame(dt)?;
@@ -136,39 +151,32 @@ pub fn frame_cases(
             break;
         }
     }
-    let Some(frames_to_rest) = frames_to_rest else {
-        bail!(
-            "the still scene still ran {:?} after {MAX_FRAMES_TO_REST} frames",
-            r.graph().ran()
-        );
-    };
-    let rest_speed_mps = r.hair_motion().max_speed_mps;
+    let last_speed_mps = r.hair_motion().max_speed_mps;
     let settled = measure("settled", &mut r, frames, dt)?;
     let culled_hairs = r.culled_hairs();
     r.set_force_all(true);
     r.frame(dt)?;
     let forced = measure("forced", &mut r, frames, dt)?;
     Ok(FrameBench {
+        label: label.into(),
         cases: [dynamic, settled, forced],
         frames_to_rest,
-        rest_speed_mps,
+        last_speed_mps,
         culled_hairs,
         hairs: r.geometry().layout.hairs.len(),
     })
 }
 
-/// Runs the benchmark.
-pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
-    let (width, height, frames) = if env.quick { (160, 120, 5) } else { (640, 480, 30) };
-    let spinner = env.spinner("frame", "dynamic, settled and forced frames");
-    let bench = frame_cases(&env.ctx, width, height, frames)?;
-    spinner.finish_and_clear();
+/// The table and notes of one [`FrameBench`].
+fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str) -> (Table, Vec<String>) {
     let [dynamic, settled, forced] = &bench.cases;
     let ratio = |a: f64, b: f64| if b > 0.0 { Some(a / b) } else { None };
-
     let mut table = Table::new(
-        format!("Frame cost by pass, {width}x{height}, median of {frames} frames (GPU ms; skipped = 0)"),
-        "frame_passes",
+        format!(
+            "Frame cost by pass, {}, {width}x{height}, median of {frames} frames (GPU ms; skipped = 0)",
+            bench.label
+        ),
+        stem,
         &[
             ("pass", "pass"),
             ("dynamic ms", "dynamic_ms"),
@@ -190,10 +198,12 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::opt(ratio(forced.pass_ms[k], dynamic.pass_ms[k]), 3),
         ]);
     }
-    for (label, pick) in [
-        ("frame total (GPU)", (|c: &FrameCase| c.gpu_ms) as fn(&FrameCase) -> f64),
-        ("frame wall clock", |c: &FrameCase| c.wall_ms),
-    ] {
+    type Pick = fn(&FrameCase) -> f64;
+    let totals: [(&str, Pick); 2] = [
+        ("frame total (GPU)", |c| c.gpu_ms),
+        ("frame wall clock", |c| c.wall_ms),
+    ];
+    for (label, pick) in totals {
         table.push(vec![
             Cell::text(label),
             Cell::Fixed(pick(dynamic), 3),
@@ -204,7 +214,6 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::opt(ratio(pick(forced), pick(dynamic)), 3),
         ]);
     }
-
     let gpu_ratio = settled.gpu_ms / dynamic.gpu_ms.max(1e-9);
     let main_k = timed_passes().iter().position(|&p| p == PASS_MAIN).unwrap_or(0);
     let main_share = dynamic.pass_ms[main_k] / dynamic.gpu_ms.max(1e-9);
@@ -213,34 +222,86 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     } else {
         format!("misses the bar (<= {SETTLED_BAR})")
     };
-    let notes = vec![
-        format!("device: {}", env.ctx.info().name),
-        format!(
-            "settled / dynamic GPU frame time: {gpu_ratio:.3}, {verdict}; wall clock {:.3}",
-            settled.wall_ms / dynamic.wall_ms.max(1e-9)
-        ),
-        format!(
-            "the main pass is {:.0} % of the dynamic frame and runs in every frame (the view is \
-             redrawn), so it bounds the ratio from below: settled / dynamic >= main / dynamic",
-            100.0 * main_share
-        ),
-        format!(
-            "settled: the hair came to rest {} frames after the head stopped (last speed {:.2e} m/s, \
-             rest below {:.0e} m/s for {} frames); {} of {} render hairs culled by the view frustum",
-            bench.frames_to_rest,
-            bench.rest_speed_mps.unwrap_or(f64::NAN),
+    let mut notes = vec![format!(
+        "{}: settled / dynamic GPU frame time {gpu_ratio:.3}, {verdict}; wall clock {:.3}; the main \
+         pass is {:.0} % of the dynamic frame and runs every frame (the view is redrawn), so \
+         settled / dynamic >= main / dynamic",
+        bench.label,
+        settled.wall_ms / dynamic.wall_ms.max(1e-9),
+        100.0 * main_share
+    )];
+    notes.push(match bench.frames_to_rest {
+        Some(n) => format!(
+            "{}: at rest {n} frames after {SETTLE_AFTER_SHAKE_S} s of settling (last speed {:.2e} m/s; \
+             rest: below {:.0e} m/s for {} frames); {} of {} render hairs culled",
+            bench.label,
+            bench.last_speed_mps.unwrap_or(f64::NAN),
             crate::renderer::REST_SPEED_MPS,
             crate::renderer::REST_FRAMES,
             bench.culled_hairs,
             bench.hairs
         ),
+        None => format!(
+            "{}: the hair never came to rest ({MAX_FRAMES_TO_REST} frames after {SETTLE_AFTER_SHAKE_S} s \
+             of settling it still moved at {:.2e} m/s, rest needs < {:.0e} m/s): the simulation stays \
+             awake, so \"settled\" is a still head with moving hair",
+            bench.label,
+            bench.last_speed_mps.unwrap_or(f64::NAN),
+            crate::renderer::REST_SPEED_MPS
+        ),
+    });
+    (table, notes)
+}
+
+/// Runs the benchmark: the default scene and, if its hair does not come to rest, the same
+/// scene without gravity (whose hair rests in its combed shape), so the skipping is measured
+/// either way.
+pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
+    let (width, height, frames) = if env.quick { (160, 120, 5) } else { (640, 480, 30) };
+    let spinner = env.spinner("frame", "dynamic, settled and forced frames");
+    let base = Scene::default();
+    let mut benches = vec![frame_cases(
+        &env.ctx,
+        "default scene",
+        &base,
+        width,
+        height,
+        frames,
+    )?];
+    if benches[0].frames_to_rest.is_none() {
+        let mut resting = base.clone();
+        resting.sim.gravity_mps2 = [0.0; 3];
+        benches.push(frame_cases(
+            &env.ctx,
+            "no gravity",
+            &resting,
+            width,
+            height,
+            frames,
+        )?);
+    }
+    spinner.finish_and_clear();
+    let mut tables = Vec::new();
+    let mut notes = vec![format!("device: {}", env.ctx.info().name)];
+    for (k, b) in benches.iter().enumerate() {
+        let stem = if k == 0 {
+            "frame_passes"
+        } else {
+            "frame_passes_no_gravity"
+        };
+        let (t, n) = report(b, width, height, frames, stem);
+        tables.push(t);
+        notes.extend(n);
+    }
+    notes.push(
         "settled: sim sleeps (hair at rest), tessellation, interpolation and the read-back follow \
-         the guides, the tables the material, the opacity maps hair, light and head pose"
+         the guides, the tables the material, the opacity maps hair, light and head pose; forced: \
+         every pass, no culling"
             .into(),
-    ];
+    );
     Ok(SweepReport {
         name: "frame".into(),
-        tables: vec![table],
+        tables,
         plots: Vec::new(),
         notes,
     })

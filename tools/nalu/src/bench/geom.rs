@@ -44,7 +44,12 @@ pub fn vertex_errors(gpu: &[RenderVertex], reference: &[RenderVertex64]) -> Geom
         param: 0.0,
     };
     for (g, r) in gpu.iter().zip(reference) {
-        let finite = g.position.iter().chain(&g.tangent).chain([&g.s]).all(|x| x.is_finite());
+        let finite = g
+            .position
+            .iter()
+            .chain(&g.tangent)
+            .chain([&g.s])
+            .all(|x| x.is_finite());
         if !finite {
             // A non-finite vertex is an unbounded error: say so instead of skipping it.
             e.position_m = f64::INFINITY;
@@ -97,11 +102,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let mut timings = Table::new(
         format!("geometry timings (default groom, GPU over {iterations} runs)"),
         "geom_timings",
-        &[
-            ("measurement", "measurement"),
-            ("source", "source"),
-            ("ms", "ms"),
-        ],
+        &[("measurement", "measurement"), ("source", "source"), ("ms", "ms")],
     );
     let mut bars = Vec::new();
     for (source, rows) in [("gpu_geometry_timings", &gpu), ("bench_default_geometry", &cpu)] {
@@ -135,8 +136,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let plot = Plot::Bars(BarChart {
         title: "geometry stage: GPU (blue) vs f64 CPU (orange)".into(),
         file_stem: "geom_timings".into(),
-        value_label: "ms (log)".into(),
-        scale: Scale::Log,
+        value_label: "ms".into(),
+        scale: Scale::Linear,
         bars,
     });
     Ok(SweepReport {

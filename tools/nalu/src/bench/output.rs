@@ -12,7 +12,6 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use anyhow::{anyhow, Context as _};
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -312,7 +311,8 @@ impl Plot {
             }
             root.present().map_err(plot_err)?;
         }
-        image::RgbImage::from_raw(size.0, size.1, buf).ok_or_else(|| anyhow!("plot buffer has the wrong size"))
+        image::RgbImage::from_raw(size.0, size.1, buf)
+            .ok_or_else(|| anyhow!("plot buffer has the wrong size"))
     }
 }
 
@@ -378,7 +378,11 @@ fn axis_range(values: impl Iterator<Item = f64>, scale: Scale) -> std::ops::Rang
                 return 0.0..1.0;
             }
             let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
-            let lo = if lo >= 0.0 && lo < 0.3 * span { 0.0 } else { lo - 0.05 * span };
+            let lo = if lo >= 0.0 && lo < 0.3 * span {
+                0.0
+            } else {
+                lo - 0.05 * span
+            };
             lo..hi + 0.05 * span
         }
     }
@@ -392,41 +396,67 @@ fn drawable(p: &ScatterPlot, (x, y): (f64, f64)) -> bool {
         && (p.y_scale == Scale::Linear || y > 0.0)
 }
 
-fn draw_scatter(root: &DrawingArea<BitMapBackend<'_>, Shift>, p: &ScatterPlot) -> anyhow::Result<()> {
-    let all = || p.series.iter().flat_map(|s| s.points.iter().copied());
-    let xr = axis_range(all().map(|q| q.0), p.x_scale);
-    let yr = axis_range(all().map(|q| q.1), p.y_scale);
-    match (p.x_scale, p.y_scale) {
-        (Scale::Linear, Scale::Linear) => draw_scatter_on(root, p, xr, yr),
-        (Scale::Linear, Scale::Log) => draw_scatter_on(root, p, xr, yr.log_scale()),
-        (Scale::Log, Scale::Linear) => draw_scatter_on(root, p, xr.log_scale(), yr),
-        (Scale::Log, Scale::Log) => draw_scatter_on(root, p, xr.log_scale(), yr.log_scale()),
+impl Scale {
+    /// Where a value sits on the drawn (linear) axis: log axes are drawn as log10 of the value
+    /// on a linear axis, so every range, even one inside a decade, gets evenly spaced ticks.
+    fn to_axis(self, v: f64) -> f64 {
+        match self {
+            Scale::Linear => v,
+            Scale::Log => v.log10(),
+        }
+    }
+
+    /// The tick label of a drawn-axis position.
+    fn label(self, axis: f64) -> String {
+        match self {
+            Scale::Linear => format_tick(axis),
+            Scale::Log => format_tick(10f64.powf(axis)),
+        }
+    }
+
+    fn range(self, r: std::ops::Range<f64>) -> std::ops::Range<f64> {
+        self.to_axis(r.start)..self.to_axis(r.end)
     }
 }
 
-fn draw_scatter_on<X, Y>(
-    root: &DrawingArea<BitMapBackend<'_>, Shift>,
-    p: &ScatterPlot,
-    x: X,
-    y: Y,
-) -> anyhow::Result<()>
-where
-    X: AsRangedCoord<Value = f64>,
-    Y: AsRangedCoord<Value = f64>,
-    X::CoordDescType: ValueFormatter<f64>,
-    Y::CoordDescType: ValueFormatter<f64>,
-{
+/// A tick value with three significant digits, without float noise (0.30000000000000004).
+fn format_tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor();
+    if !(-3.0..5.0).contains(&mag) {
+        return format!("{v:.2e}");
+    }
+    let decimals = (2.0 - mag).max(0.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+fn draw_scatter(root: &DrawingArea<BitMapBackend<'_>, Shift>, p: &ScatterPlot) -> anyhow::Result<()> {
+    let all = || p.series.iter().flat_map(|s| s.points.iter().copied());
+    let xr = p.x_scale.range(axis_range(all().map(|q| q.0), p.x_scale));
+    let yr = p.y_scale.range(axis_range(all().map(|q| q.1), p.y_scale));
+    let at = |q: (f64, f64)| (p.x_scale.to_axis(q.0), p.y_scale.to_axis(q.1));
     let mut chart = ChartBuilder::on(root)
         .caption(&p.title, (FONT, 24))
         .margin(16)
         .x_label_area_size(50)
         .y_label_area_size(80)
-        .build_cartesian_2d(x, y)
+        .build_cartesian_2d(xr, yr)
         .map_err(plot_err)?;
+    let x_label = |v: &f64| p.x_scale.label(*v);
+    let y_label = |v: &f64| p.y_scale.label(*v);
     chart
         .configure_mesh()
         .x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
+        .x_label_formatter(&x_label)
+        .y_label_formatter(&y_label)
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))
         .draw()
@@ -434,7 +464,13 @@ where
     let mut front_points = Vec::new();
     for (i, s) in p.series.iter().enumerate() {
         let c = colour(i);
-        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|&q| drawable(p, q)).collect();
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|&q| drawable(p, q))
+            .map(at)
+            .collect();
         match s.style {
             SeriesStyle::Reference => {
                 chart
@@ -461,7 +497,7 @@ where
                 .iter()
                 .zip(&s.front)
                 .filter(|&(&q, &f)| f && drawable(p, q))
-                .map(|(&q, _)| q),
+                .map(|(&q, _)| at(q)),
         );
     }
     if !front_points.is_empty() {
@@ -472,7 +508,11 @@ where
                 .map_err(plot_err)?;
         }
         chart
-            .draw_series(front_points.iter().map(|&q| Circle::new(q, 8, BLACK.stroke_width(2))))
+            .draw_series(
+                front_points
+                    .iter()
+                    .map(|&q| Circle::new(q, 8, BLACK.stroke_width(2))),
+            )
             .map_err(plot_err)?
             .label("Pareto front")
             .legend(|(x, y)| Circle::new((x + 10, y), 7, BLACK.stroke_width(2)));
@@ -489,24 +529,11 @@ where
 }
 
 fn draw_bars(root: &DrawingArea<BitMapBackend<'_>, Shift>, b: &BarChart) -> anyhow::Result<()> {
-    let vr = axis_range(b.bars.iter().map(|x| x.1), b.scale);
-    match b.scale {
-        Scale::Linear => draw_bars_on(root, b, vr.start, vr),
-        Scale::Log => draw_bars_on(root, b, vr.start, vr.log_scale()),
-    }
-}
-
-fn draw_bars_on<X>(
-    root: &DrawingArea<BitMapBackend<'_>, Shift>,
-    b: &BarChart,
-    base: f64,
-    x: X,
-) -> anyhow::Result<()>
-where
-    X: AsRangedCoord<Value = f64>,
-    X::CoordDescType: ValueFormatter<f64>,
-{
-    let n = i32::try_from(b.bars.len()).unwrap_or(i32::MAX);
+    let range = b.scale.range(axis_range(b.bars.iter().map(|x| x.1), b.scale));
+    let base = range.start;
+    // One segment per bar (the integer range is inclusive: 0..=n-1); bar k, top to bottom, sits
+    // in segment n - 1 - k.
+    let n = i32::try_from(b.bars.len()).unwrap_or(i32::MAX).max(1);
     let label_px = b
         .bars
         .iter()
@@ -521,36 +548,43 @@ where
         .margin(16)
         .x_label_area_size(50)
         .y_label_area_size(label_px)
-        .build_cartesian_2d(x, (0..n).into_segmented())
+        .build_cartesian_2d(range, (0..n - 1).into_segmented())
         .map_err(plot_err)?;
-    let labels: Vec<String> = b.bars.iter().map(|x| x.0.clone()).collect();
+    let value_label = |v: &f64| b.scale.label(*v);
+    let bar_label = |v: &SegmentValue<i32>| match v {
+        SegmentValue::CenterOf(i) => usize::try_from(n - 1 - *i)
+            .ok()
+            .and_then(|k| b.bars.get(k))
+            .map(|x| x.0.clone())
+            .unwrap_or_default(),
+        SegmentValue::Exact(_) | SegmentValue::Last => String::new(),
+    };
     chart
         .configure_mesh()
         .disable_y_mesh()
         .x_desc(b.value_label.as_str())
+        .x_label_formatter(&value_label)
         .y_labels(b.bars.len().max(1))
-        .y_label_formatter(&|v| match v {
-            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => usize::try_from(n - 1 - *i)
-                .ok()
-                .and_then(|k| labels.get(k).cloned())
-                .unwrap_or_default(),
-            SegmentValue::Last => String::new(),
-        })
+        .y_label_formatter(&bar_label)
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 17))
         .draw()
         .map_err(plot_err)?;
-    // Top to bottom: bar k sits in segment n - 1 - k.
     chart
         .draw_series(
             b.bars
                 .iter()
                 .enumerate()
-                .filter(|(_, x)| x.1.is_finite() && x.1 > base)
+                .filter(|(_, x)| x.1.is_finite() && (b.scale == Scale::Linear || x.1 > 0.0))
                 .map(|(k, x)| {
                     let seg = n - 1 - i32::try_from(k).unwrap_or(0);
+                    let top = if seg == n - 1 {
+                        SegmentValue::Last
+                    } else {
+                        SegmentValue::Exact(seg + 1)
+                    };
                     let mut r = Rectangle::new(
-                        [(base, SegmentValue::Exact(seg)), (x.1, SegmentValue::Exact(seg + 1))],
+                        [(base, SegmentValue::Exact(seg)), (b.scale.to_axis(x.1), top)],
                         colour(x.2).filled(),
                     );
                     r.set_margin(4, 4, 0, 0);
@@ -638,7 +672,11 @@ mod tests {
     #[test]
     fn markdown_and_csv_of_a_table() {
         let mut t = Table::new("T", "t", &[("name", "name"), ("ms", "ms"), ("front", "front")]);
-        t.push(vec![Cell::text("a, b"), Cell::Fixed(1.23456, 2), Cell::Flag(true)]);
+        t.push(vec![
+            Cell::text("a, b"),
+            Cell::Fixed(1.23456, 2),
+            Cell::Flag(true),
+        ]);
         t.push(vec![Cell::text("c|d"), Cell::Missing, Cell::Flag(false)]);
         assert_eq!(
             t.to_markdown(),
@@ -651,8 +689,21 @@ mod tests {
     fn log_axis_ignores_non_positive_values() {
         let r = axis_range([0.0, -1.0, 1.0, 100.0].into_iter(), Scale::Log);
         assert!(r.start > 0.0 && r.start < 1.0 && r.end > 100.0, "{r:?}");
-        let r = axis_range([2.0, 4.0].into_iter(), Scale::Linear);
+        // Linear: starts at zero when the data come within 30 % of the span of it, else pads.
+        let r = axis_range([0.5, 4.0].into_iter(), Scale::Linear);
         assert!(r.start == 0.0 && r.end > 4.0, "{r:?}");
+        let r = axis_range([2.0, 4.0].into_iter(), Scale::Linear);
+        assert!(r.start > 0.0 && r.start < 2.0 && r.end > 4.0, "{r:?}");
+    }
+
+    #[test]
+    fn tick_labels_have_three_significant_digits() {
+        assert_eq!(format_tick(0.1 + 0.2), "0.3");
+        assert_eq!(format_tick(10f64.powf(1.2)), "15.8");
+        assert_eq!(format_tick(1000.0), "1000");
+        assert_eq!(format_tick(0.012345), "0.0123");
+        assert_eq!(format_tick(-2.5), "-2.5");
+        assert_eq!(format_tick(1.5e-7), "1.50e-7");
     }
 
     #[test]
@@ -664,8 +715,10 @@ mod tests {
             y_label: "error".into(),
             x_scale: Scale::Log,
             y_scale: Scale::Log,
-            series: vec![Series::new("a", vec![(1.0, 2.0), (2.0, 1.0)], SeriesStyle::Points)
-                .with_front(vec![true, true])],
+            series: vec![
+                Series::new("a", vec![(1.0, 2.0), (2.0, 1.0)], SeriesStyle::Points)
+                    .with_front(vec![true, true]),
+            ],
             join_front: true,
         });
         let bars = Plot::Bars(BarChart {

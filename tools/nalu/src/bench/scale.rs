@@ -16,7 +16,7 @@
 //! count, 1 linear, above [`WORSE_THAN_LINEAR`] worse than linear.
 
 use anyhow::Context as _;
-use hair_geom::scale_bench::{dense_groom, geometry_scale_row, hair_counts, linear_fit, log_log_slope};
+use hair_geom::scale_bench::{geometry_scale_row, hair_counts, linear_fit, log_log_slope};
 use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 
 use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
@@ -55,7 +55,11 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     }
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
-    Some(if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) })
+    Some(if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    })
 }
 
 fn allocated_bytes(env: &BenchEnv) -> u64 {
@@ -116,25 +120,29 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     }
     let base = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
         .context("building the default groom")?;
-    let pb = env.bar(counts.len() as u64, "scale");
+    let pb = env.bar(2 * counts.len() as u64, "scale");
     let mut notes = Vec::new();
     let (mut geom_rows, mut frame_rows) = (Vec::new(), Vec::new());
+    // The geometry stage alone for every size first, then whole frames: sizes past the device's
+    // limits (maxStorageBufferRange, dispatch size) end each sweep.
     for &n in &counts {
-        pb.set_message(format!("{n} hairs"));
-        // Sizes past the device's limits (maxStorageBufferRange, dispatch size) end the sweep.
-        let attempt = (|| -> anyhow::Result<_> {
-            dense_groom(&base, n)?;
-            let g = geometry_scale_row(&env.ctx, &base, n, geom_iterations)?;
-            let f = frame_row(env, n, frames)?;
-            Ok((g, f))
-        })();
-        match attempt {
-            Ok((g, f)) => {
-                geom_rows.push(g);
-                frame_rows.push(f);
-            }
+        pb.set_message(format!("geometry, {n} hairs"));
+        match geometry_scale_row(&env.ctx, &base, n, geom_iterations) {
+            Ok(g) => geom_rows.push(g),
             Err(e) if n > max => {
-                notes.push(format!("{n} hairs do not fit this device, sweep ends: {e:#}"));
+                notes.push(format!("geometry stage: {n} hairs do not fit this device: {e:#}"));
+                break;
+            }
+            Err(e) => return Err(anyhow::Error::new(e).context(format!("{n} hairs"))),
+        }
+        pb.inc(1);
+    }
+    for &n in counts.iter().take(geom_rows.len()) {
+        pb.set_message(format!("frames, {n} hairs"));
+        match frame_row(env, n, frames) {
+            Ok(f) => frame_rows.push(f),
+            Err(e) if n > max => {
+                notes.push(format!("whole frames: {n} hairs do not fit this device: {e:#}"));
                 break;
             }
             Err(e) => return Err(e.context(format!("{n} hairs"))),
@@ -151,6 +159,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             ("render vertices", "vertices"),
             ("tessellate ms", "tessellate_ms"),
             ("interpolate ms", "interpolate_ms"),
+            ("submission wall ms", "wall_ms"),
             ("interpolate ns / vertex", "interpolate_ns_per_vertex"),
             ("buffer bytes / vertex", "stage_bytes_per_vertex"),
         ],
@@ -161,6 +170,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::count(g.vertices),
             Cell::Fixed(g.tessellate_ms, 3),
             Cell::Fixed(g.interpolate_ms, 3),
+            Cell::Fixed(g.wall_ms, 3),
             Cell::Fixed(g.interpolate_ms * 1e6 / g.vertices as f64, 2),
             Cell::Fixed(g.bytes_per_vertex, 2),
         ]);
@@ -222,12 +232,23 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     };
     fit(
         "geometry only: tessellate".into(),
-        geom_rows.iter().map(|g| (g.hairs as f64, g.tessellate_ms)).collect(),
+        geom_rows
+            .iter()
+            .map(|g| (g.hairs as f64, g.tessellate_ms))
+            .collect(),
         &mut series,
     );
     fit(
         "geometry only: interpolate".into(),
-        geom_rows.iter().map(|g| (g.hairs as f64, g.interpolate_ms)).collect(),
+        geom_rows
+            .iter()
+            .map(|g| (g.hairs as f64, g.interpolate_ms))
+            .collect(),
+        &mut series,
+    );
+    fit(
+        "geometry only: submission wall time".into(),
+        geom_rows.iter().map(|g| (g.hairs as f64, g.wall_ms)).collect(),
         &mut series,
     );
     for (k, p) in PASSES.iter().enumerate() {
@@ -252,6 +273,15 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
              {:.1} MB fixed)",
             fixed / 1e6
         ));
+    }
+    if env.ctx.info().name.contains("llvmpipe") {
+        notes.push(
+            "lavapipe: once a frame has drawn, the timestamps around compute dispatches read ~0 (a \
+             shaken `nalu render --frames 3` shows interpolate 5.7 ms on its first frame, 0.005 ms \
+             on its third), so the whole-frame tessellate and interpolate columns are not measured \
+             here; the geometry table runs before any draw and also gives the host's wall time"
+                .into(),
+        );
     }
     if let Some(g) = geom_rows.first() {
         notes.push(format!(

@@ -67,7 +67,10 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let ideal_spec = if env.quick {
         ideal_same.clone()
     } else {
-        pb.set_message(format!("ideal tables, SPEC metric {} (minutes)", metric_name(&spec_metric)));
+        pb.set_message(format!(
+            "ideal tables, SPEC metric {} (minutes)",
+            metric_name(&spec_metric)
+        ));
         let rows = lut_accuracy_bench(&cpu_sizes, &spec_metric).context("LUT accuracy benchmark")?;
         pb.inc(1);
         rows
@@ -157,7 +160,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             })
             .collect();
         let what = if worst { "worst view" } else { "mean" };
-        Series::new(format!("ideal {} {what}", variant_name(v)), pts, SeriesStyle::Line)
+        Series::new(
+            format!("ideal {} {what}", variant_name(v)),
+            pts,
+            SeriesStyle::Line,
+        )
     };
     let spec_series = |worst: bool| {
         let pts = SPEC_IDEAL_SINE_LAYOUT
@@ -194,7 +201,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         format!("Pareto front (GPU build ms, mean %): {}", front_names.join(", ")),
         format!(
             "worst GPU / ideal mean-error ratio: {worst_ratio:.3} (SPEC bar <= {SPEC_GPU_RATIO_BAR}): {}",
-            if worst_ratio <= SPEC_GPU_RATIO_BAR { "within" } else { "OUTSIDE" }
+            if worst_ratio <= SPEC_GPU_RATIO_BAR {
+                "within"
+            } else {
+                "OUTSIDE"
+            }
         ),
     ];
     if env.quick {

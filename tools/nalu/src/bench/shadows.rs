@@ -229,7 +229,10 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         tables: vec![gpu_table, cpu_table],
         plots: vec![time_plot, slice_plot],
         notes: vec![
-            format!("Pareto front of the GPU rows (build ms, RMS): {}", front_names.join("; ")),
+            format!(
+                "Pareto front of the GPU rows (build ms, RMS): {}",
+                front_names.join("; ")
+            ),
             format!(
                 "ideal resolution, 16 slices, osm: {} (SPEC's prototype: RMS 0.04-0.09, bias -0.004..-0.010)",
                 if spec16.is_empty() {

@@ -208,7 +208,9 @@ fn scene_plots(scene: SceneId, rows: &[&GpuSweepRow]) -> Vec<Plot> {
     type Metric = (&'static str, &'static str, Scale, fn(&SweepRow) -> f64);
     let metrics: [Metric; 3] = [
         ("max_strain", "max strain %", Scale::Log, |r| 100.0 * r.strain_max),
-        ("mean_strain", "mean strain %", Scale::Log, |r| 100.0 * r.strain_mean),
+        ("mean_strain", "mean strain %", Scale::Log, |r| {
+            100.0 * r.strain_mean
+        }),
         ("penetration", "max penetration mm", Scale::Linear, |r| {
             1e3 * r.penetration_max_m
         }),
@@ -301,7 +303,10 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         },
         d.substeps,
     );
-    let default_rows: Vec<&GpuSweepRow> = rows.iter().filter(|r| config_key(&r.cpu) == default_key).collect();
+    let default_rows: Vec<&GpuSweepRow> = rows
+        .iter()
+        .filter(|r| config_key(&r.cpu) == default_key)
+        .collect();
     let mut notes = Vec::new();
     match front_pick(&rows) {
         Some((k, ms, rule)) => notes.push(format!(
@@ -317,7 +322,10 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         None => notes.push("no configuration meets the SPEC bars in every scene".into()),
     }
     if default_rows.is_empty() {
-        notes.push(format!("the default ({}) is not in this sweep", key_name(default_key)));
+        notes.push(format!(
+            "the default ({}) is not in this sweep",
+            key_name(default_key)
+        ));
     } else {
         let where_: Vec<String> = default_rows
             .iter()
@@ -327,7 +335,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                     scene_name(r.cpu.scene),
                     r.gpu_ms_per_frame,
                     100.0 * r.cpu.strain_max,
-                    if r.pareto_gpu { "on the GPU front" } else { "off the GPU front" },
+                    if r.pareto_gpu {
+                        "on the GPU front"
+                    } else {
+                        "off the GPU front"
+                    },
                     if meets_spec(&r.cpu) {
                         "meets the SPEC bar"
                     } else {

@@ -1,6 +1,7 @@
-//! View-frustum culling of render hairs before interpolation, on the CPU: a bounding sphere per
-//! scalp (root) triangle from its three guides' current positions, tested against the camera
-//! frustum; a render hair is kept when its triangle's sphere is. Kept hairs are interpolated,
+//! View-frustum culling of render hairs before interpolation, on the CPU: bounds per scalp
+//! (root) triangle from its three guides' current positions (a chain of spheres, one per guide
+//! segment), tested against the camera frustum; a render hair is kept when any sphere of its
+//! triangle is. Kept hairs are interpolated,
 //! culled ones collapsed once (zero-length lines) and then left alone until they come back, so
 //! the interpolation dispatch does work only for what can be seen (see
 //! `shaders/geom/interpolate.comp`, `HAIR_VISIBILITY`).
@@ -11,8 +12,10 @@
 //! Beziers whose control points lie within a third of the longer adjacent guide segment of a
 //! guide vertex (Catmull-Rom tangents `m_i = (p_{i+1} - p_{i-1}) / 2`, `b1 = p_i + m_i / 3`),
 //! and a Bezier lies in its control points' hull. So the sphere around the three guides'
-//! vertices, padded by a third of their longest segment plus the largest tip offset, contains
-//! every vertex and every line between vertices.
+//! vertices `k` and `k + 1`, padded by a third of their longest segment plus the largest tip
+//! offset, holds every vertex made from segment `k`. A line joins two vertices, so it lies
+//! outside any plane both of its vertices lie outside: a hair is culled only when one frustum
+//! plane has all of its triangle's spheres outside it.
 //!
 //! Shadows: a culled hair must not shadow anything in view. A hair at `p` darkens points
 //! `p - t * toward_light` (t >= 0, up to the opacity maps' depth), so with shadows on a sphere
@@ -100,30 +103,44 @@ impl Frustum {
     /// Whether the capsule from `sphere` to `sphere` moved by `sweep_m` lies wholly outside one
     /// of the planes (so nothing of it can be seen). Conservative: a capsule near a frustum
     /// corner may be kept though it is outside.
+    #[cfg(test)]
     pub fn capsule_outside(&self, sphere: &Sphere, sweep_m: Vec3) -> bool {
-        let r = sphere.radius_m + self.pixel_pad_m(sphere);
-        let a = sphere.centre;
-        let b = sphere.centre + sweep_m;
+        self.all_outside_one_plane(std::slice::from_ref(sphere), sweep_m)
+    }
+
+    /// Whether one plane has every capsule (each sphere swept by `sweep_m`) wholly outside it.
+    /// One plane for all: then every point of every sphere, and every line between two such
+    /// points, is outside that plane, so a hair held by the spheres cannot be seen even where
+    /// its lines run from one sphere to the next.
+    pub fn all_outside_one_plane(&self, spheres: &[Sphere], sweep_m: Vec3) -> bool {
         self.planes.iter().any(|p| {
             let n = p.truncate();
-            let da = n.dot(a) + p.w;
-            let db = n.dot(b) + p.w;
-            da.max(db) < -r
+            spheres.iter().all(|s| {
+                let r = s.radius_m + self.pixel_pad_m(s);
+                let da = n.dot(s.centre) + p.w;
+                let db = da + n.dot(sweep_m);
+                da.max(db) < -r
+            })
         })
     }
 }
 
-/// One sphere per root triangle named by `hairs` (indexed by triangle; `None` for triangles no
-/// hair uses): around the current vertices of the triangle's three guides (`positions`: vec4
-/// per guide vertex, guide-major, `vertices_per_guide` per guide), padded by a third of their
-/// longest segment, the largest tip offset of the triangle's hairs, [`CULL_PAD_M`] and
-/// `motion_pad_m` (how far the guides may move before the frame's vertices are made).
-pub fn triangle_spheres(
+/// The bounds of every root triangle named by `hairs` (indexed by triangle; `None` for
+/// triangles no hair uses, or whose guides are not finite): one sphere per guide segment `k`,
+/// around vertices `k` and `k + 1` of the triangle's three guides (`positions`: vec4 per guide
+/// vertex, guide-major, `vertices_per_guide` per guide), padded by a third of the longest
+/// segment of the three guides (the Bezier's control points), the largest tip offset of the
+/// triangle's hairs, [`CULL_PAD_M`] and `motion_pad_m` (how far the guides may move before the
+/// frame's vertices are made). A chain of spheres along the hair is much tighter than one
+/// sphere around a 35 cm bundle; the lines that run from one sphere into the next are covered
+/// by culling only when one frustum plane has every sphere outside it
+/// ([`Frustum::all_outside_one_plane`]).
+pub fn triangle_bounds(
     positions: &[[f32; 4]],
     vertices_per_guide: usize,
     hairs: &[RenderHair],
     motion_pad_m: f32,
-) -> Vec<Option<Sphere>> {
+) -> Vec<Option<Vec<Sphere>>> {
     let triangles = hairs.iter().map(|h| h.triangle as usize + 1).max().unwrap_or(0);
     let mut offset = vec![0.0f32; triangles];
     let mut guides: Vec<Option<[u32; 3]>> = vec![None; triangles];
@@ -133,65 +150,62 @@ pub fn triangle_spheres(
         guides[t] = Some(h.guides);
     }
     let n = vertices_per_guide.max(1);
-    let guide_vertices = |g: u32| {
-        let start = (g as usize).saturating_mul(n);
-        positions
-            .get(start..start.saturating_add(n))
-            .unwrap_or(&[])
-            .iter()
-            .map(|p| Vec3::new(p[0], p[1], p[2]))
+    let vertex = |g: u32, k: usize| -> Option<Vec3> {
+        let p = positions.get((g as usize).checked_mul(n)?.checked_add(k)?)?;
+        Some(Vec3::new(p[0], p[1], p[2])).filter(|v| v.is_finite())
     };
     guides
         .iter()
         .zip(&offset)
         .map(|(g, &off)| {
             let g = (*g)?;
-            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
             let mut longest = 0.0f32;
-            for &k in &g {
-                let mut prev: Option<Vec3> = None;
-                for p in guide_vertices(k) {
-                    if !p.is_finite() {
-                        return None;
-                    }
-                    lo = lo.min(p);
-                    hi = hi.max(p);
-                    if let Some(q) = prev {
-                        longest = longest.max(p.distance(q));
-                    }
-                    prev = Some(p);
+            for &guide in &g {
+                for k in 0..n.saturating_sub(1) {
+                    longest = longest.max(vertex(guide, k)?.distance(vertex(guide, k + 1)?));
                 }
             }
-            if !(lo.is_finite() && hi.is_finite()) {
-                return None;
-            }
-            let centre = 0.5 * (lo + hi);
-            let mut radius = 0.0f32;
-            for &k in &g {
-                for p in guide_vertices(k) {
-                    radius = radius.max(p.distance(centre));
+            let pad = longest / 3.0 + off + CULL_PAD_M + motion_pad_m;
+            let mut spheres = Vec::with_capacity(n.saturating_sub(1).max(1));
+            for k in 0..n.saturating_sub(1).max(1) {
+                let ends = [k, (k + 1).min(n - 1)];
+                let mut points = Vec::with_capacity(6);
+                for &guide in &g {
+                    for &e in &ends {
+                        points.push(vertex(guide, e)?);
+                    }
                 }
+                let (lo, hi) = points.iter().fold(
+                    (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                    |(lo, hi), &p| (lo.min(p), hi.max(p)),
+                );
+                let centre = 0.5 * (lo + hi);
+                let radius = points.iter().map(|p| p.distance(centre)).fold(0.0f32, f32::max);
+                spheres.push(Sphere {
+                    centre,
+                    radius_m: radius + pad,
+                });
             }
-            Some(Sphere {
-                centre,
-                radius_m: radius + longest / 3.0 + off + CULL_PAD_M + motion_pad_m,
-            })
+            Some(spheres)
         })
         .collect()
 }
 
-/// Which hairs can be seen: a hair is visible unless its triangle's sphere, swept by `sweep_m`
-/// (away from the light, or zero without shadows), is outside `frustum`. A hair whose triangle
-/// has no sphere (non-finite guides) is kept.
+/// Which hairs can be seen: a hair is visible unless one plane of `frustum` has every sphere
+/// of its triangle, swept by `sweep_m` (away from the light, or zero without shadows), outside
+/// it. A hair whose triangle has no bounds (non-finite guides) is kept.
 pub fn visible_hairs(
     hairs: &[RenderHair],
-    spheres: &[Option<Sphere>],
+    bounds: &[Option<Vec<Sphere>>],
     frustum: &Frustum,
     sweep_m: Vec3,
 ) -> Vec<bool> {
-    let outside: Vec<bool> = spheres
+    let outside: Vec<bool> = bounds
         .iter()
-        .map(|s| s.is_some_and(|s| frustum.capsule_outside(&s, sweep_m)))
+        .map(|b| {
+            b.as_ref()
+                .is_some_and(|spheres| frustum.all_outside_one_plane(spheres, sweep_m))
+        })
         .collect();
     hairs
         .iter()
@@ -310,9 +324,9 @@ mod tests {
     }
 
     #[test]
-    fn triangle_spheres_hold_the_guides_with_the_documented_pads() {
+    fn triangle_bounds_hold_the_guides_with_the_documented_pads() {
         // Guide 0 along +y from the origin (3 vertices, 0.1 m segments), guides 1 and 2 along +y
-        // from x = 0.2 and z = 0.2.
+        // from x = 0.2 and z = 0.2; 5 points per segment.
         let mut pos = Vec::new();
         for base in [Vec3::ZERO, Vec3::new(0.2, 0.0, 0.0), Vec3::new(0.0, 0.0, 0.2)] {
             for k in 0..3 {
@@ -321,26 +335,72 @@ mod tests {
             }
         }
         let hairs = [hair(1, [0, 1, 2], 0.004), hair(1, [0, 1, 2], 0.006)];
-        let s = triangle_spheres(&pos, 3, &hairs, 0.01);
-        assert_eq!(s.len(), 2);
-        assert!(s[0].is_none(), "triangle 0 has no hairs");
-        let s = s[1].unwrap();
-        // Box [0, 0.2] x [0, 0.2] x [0, 0.2]: centre (0.1, 0.1, 0.1); farthest vertex (0, 0, 0.2)
-        // or (0.2, 0.2, 0) etc.: sqrt(0.01 + 0.01 + 0.01).
-        assert!((s.centre - Vec3::splat(0.1)).length() < 1e-6);
-        let expect = 0.03f32.sqrt() + 0.1 / 3.0 + 0.006 + CULL_PAD_M + 0.01;
-        assert!((s.radius_m - expect).abs() < 1e-6, "{} vs {expect}", s.radius_m);
-        // A non-finite vertex gives no sphere, and such a triangle's hairs are kept even where
+        let b = triangle_bounds(&pos, 3, &hairs, 0.01);
+        assert_eq!(b.len(), 2);
+        assert!(b[0].is_none(), "triangle 0 has no hairs");
+        let spheres = b[1].as_ref().unwrap();
+        assert_eq!(spheres.len(), 2, "one sphere per guide segment");
+        // Segment 0: box [0, 0.2] x [0, 0.1] x [0, 0.2], centre (0.1, 0.05, 0.1), farthest
+        // vertex at a corner: sqrt(0.01 + 0.0025 + 0.01) = 0.15. Pad: 0.1 / 3, offset 0.006,
+        // CULL_PAD_M, motion 0.01. Segment 1: the same shifted by 0.1 in y.
+        let pad = 0.1 / 3.0 + 0.006 + CULL_PAD_M + 0.01;
+        for (k, s) in spheres.iter().enumerate() {
+            let centre = Vec3::new(0.1, 0.05 + 0.1 * k as f32, 0.1);
+            assert!((s.centre - centre).length() < 1e-6, "{k}: {s:?}");
+            assert!((s.radius_m - (0.15 + pad)).abs() < 1e-6, "{k}: {s:?}");
+        }
+        // Every interpolated point of the hairs (barycentric blend + offset) is inside a sphere.
+        for w in [[1.0f32, 0.0, 0.0], [0.2, 0.3, 0.5], [0.0, 0.5, 0.5]] {
+            for j in 0..=10 {
+                let y = 0.02 * j as f32;
+                let p = Vec3::new(0.2 * w[1], y, 0.2 * w[2]) + Vec3::new(0.006, 0.0, 0.0);
+                assert!(spheres.iter().any(|s| s.centre.distance(p) <= s.radius_m), "{p}");
+            }
+        }
+        // A non-finite vertex gives no bounds, and such a triangle's hairs are kept even where
         // the others would be culled (here: all of it is behind the camera).
         let behind: Vec<[f32; 4]> = pos.iter().map(|p| [p[0], p[1], p[2] + 5.0, 1.0]).collect();
         let (_, f) = camera();
-        let s = triangle_spheres(&behind, 3, &hairs, 0.0);
-        assert_eq!(visible_hairs(&hairs, &s, &f, Vec3::ZERO), vec![false, false]);
+        let b = triangle_bounds(&behind, 3, &hairs, 0.0);
+        assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![false, false]);
         let mut bad = behind.clone();
         bad[4][0] = f32::NAN;
-        let s = triangle_spheres(&bad, 3, &hairs, 0.0);
-        assert!(s[1].is_none());
-        assert_eq!(visible_hairs(&hairs, &s, &f, Vec3::ZERO), vec![true, true]);
+        let b = triangle_bounds(&bad, 3, &hairs, 0.0);
+        assert!(b[1].is_none());
+        assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![true, true]);
+    }
+
+    #[test]
+    fn a_hair_is_kept_when_any_of_its_spheres_is_in_view() {
+        let (_, f) = camera();
+        let hairs = [hair(0, [0, 1, 2], 0.0)];
+        let far = Sphere {
+            centre: Vec3::new(0.0, 0.0, 3.0),
+            radius_m: 0.01,
+        };
+        let near = Sphere {
+            centre: Vec3::ZERO,
+            radius_m: 0.01,
+        };
+        let b = vec![Some(vec![far, far])];
+        assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![false]);
+        let b = vec![Some(vec![far, near])];
+        assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![true]);
+        // One sphere left of the view, one right of it (each outside, but not the same plane):
+        // a line between them crosses the view, so the hair is kept.
+        let left = Sphere {
+            centre: Vec3::new(-0.5, 0.0, 0.0),
+            radius_m: 0.01,
+        };
+        let right = Sphere {
+            centre: Vec3::new(0.5, 0.0, 0.0),
+            radius_m: 0.01,
+        };
+        assert!(f.capsule_outside(&left, Vec3::ZERO) && f.capsule_outside(&right, Vec3::ZERO));
+        let b = vec![Some(vec![left, right])];
+        assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![true]);
+        let b = vec![Some(vec![left, left])];
+        assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![false]);
     }
 
     #[test]
@@ -350,17 +410,26 @@ mod tests {
         let mut flags = Vec::new();
         // First frame: visible hairs interpolated, the hidden one collapsed.
         let n = interpolation_flags(&[true, true, false], &mut w, true, &mut flags);
-        assert_eq!((n, flags.clone()), (3, vec![HAIR_INTERPOLATE, HAIR_INTERPOLATE, HAIR_COLLAPSE]));
+        assert_eq!(
+            (n, flags.clone()),
+            (3, vec![HAIR_INTERPOLATE, HAIR_INTERPOLATE, HAIR_COLLAPSE])
+        );
         assert_eq!(w, vec![Current, Current, Collapsed]);
         // Nothing moved: no work.
         let n = interpolation_flags(&[true, true, false], &mut w, false, &mut flags);
         assert_eq!((n, flags.clone()), (0, vec![HAIR_KEEP; 3]));
         // Guides moved: visible hairs again, the collapsed one stays collapsed.
         let n = interpolation_flags(&[true, true, false], &mut w, true, &mut flags);
-        assert_eq!((n, flags.clone()), (2, vec![HAIR_INTERPOLATE, HAIR_INTERPOLATE, HAIR_KEEP]));
+        assert_eq!(
+            (n, flags.clone()),
+            (2, vec![HAIR_INTERPOLATE, HAIR_INTERPOLATE, HAIR_KEEP])
+        );
         // Camera turned: hair 0 leaves the view, hair 2 enters it; guides still.
         let n = interpolation_flags(&[false, true, true], &mut w, false, &mut flags);
-        assert_eq!((n, flags.clone()), (2, vec![HAIR_COLLAPSE, HAIR_KEEP, HAIR_INTERPOLATE]));
+        assert_eq!(
+            (n, flags.clone()),
+            (2, vec![HAIR_COLLAPSE, HAIR_KEEP, HAIR_INTERPOLATE])
+        );
         assert_eq!(w, vec![Collapsed, Current, Current]);
     }
 }

@@ -121,7 +121,10 @@ mod tests {
         // Vertex 1 moves 3 mm in x and 4 mm in y over 0.5 s: 5 mm / 0.5 s = 0.01 m/s.
         let b = vec![[0.0, 0.0, 0.0, 1.0], [1.003, 0.004, 0.0, 1.0]];
         let m = frame_motion(&a, &b, 0.5);
-        println!("max speed {:.6e} m/s, energy {:.6e} J/kg", m.max_speed_mps, m.kinetic_energy_per_kg);
+        println!(
+            "max speed {:.6e} m/s, energy {:.6e} J/kg",
+            m.max_speed_mps, m.kinetic_energy_per_kg
+        );
         assert!((m.max_speed_mps - 0.01).abs() < 1e-6);
         assert!((m.kinetic_energy_per_kg - 0.5 * 1e-4).abs() < 1e-8);
     }

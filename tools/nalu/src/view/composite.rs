@@ -90,7 +90,8 @@ impl Compositor {
             .queue_family_index(ctx.queue_family())
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         // SAFETY: valid device and create info.
-        let pool = unsafe { d.create_command_pool(&pool_info, None) }.context("vkCreateCommandPool (viewer)")?;
+        let pool =
+            unsafe { d.create_command_pool(&pool_info, None) }.context("vkCreateCommandPool (viewer)")?;
         ctx.set_name(pool, "viewer command pool");
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool)
@@ -168,7 +169,8 @@ impl Compositor {
         if self.in_flight {
             let d = self.ctx.device();
             // SAFETY: the fence belongs to this device and was submitted.
-            unsafe { d.wait_for_fences(&[self.fence], true, u64::MAX) }.context("vkWaitForFences (viewer)")?;
+            unsafe { d.wait_for_fences(&[self.fence], true, u64::MAX) }
+                .context("vkWaitForFences (viewer)")?;
             // SAFETY: signalled and no longer used by a pending submission.
             unsafe { d.reset_fences(&[self.fence]) }.context("vkResetFences (viewer)")?;
             self.in_flight = false;
@@ -266,7 +268,12 @@ impl Compositor {
             &[AccessType::TransferRead],
             false,
         );
-        access::cmd_barriers(&ctx, cmd, &[], &[dst.first_use_barrier(AccessType::TransferWrite)]);
+        access::cmd_barriers(
+            &ctx,
+            cmd,
+            &[],
+            &[dst.first_use_barrier(AccessType::TransferWrite)],
+        );
         let rect = fit_rect(src.extent(), dst.extent);
         let covers = rect == [0, 0, dst.extent.width as i32, dst.extent.height as i32];
         self.profiler.scope(cmd, BLIT_SCOPE, || {
@@ -393,7 +400,9 @@ impl Compositor {
                 false,
             );
             last = AccessType::TransferRead;
-            readback = Some(screenshot::record_copy(&ctx, cmd, dst.image, dst.extent, dst.format)?);
+            readback = Some(screenshot::record_copy(
+                &ctx, cmd, dst.image, dst.extent, dst.format,
+            )?);
         }
         access::cmd_barriers(&ctx, cmd, &[], &[dst.present_barrier(last)]);
         Ok(readback)

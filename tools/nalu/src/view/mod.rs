@@ -81,13 +81,13 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
     let ctx = Context::new(&options).context("creating the Vulkan context")?;
     let validation = ctx.info().validation;
     let log = ctx.validation_log();
-    let scale = args.render_scale.unwrap_or(
-        if ctx.info().device_type == vk::PhysicalDeviceType::CPU {
+    let scale = args
+        .render_scale
+        .unwrap_or(if ctx.info().device_type == vk::PhysicalDeviceType::CPU {
             0.5
         } else {
             1.0
-        },
-    );
+        });
     let mut app = App {
         gpu: None,
         error: None,
@@ -96,6 +96,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
         file_scene: scene.clone(),
         scene,
         presented: 0,
+        mean_frame_ms: None,
         started: Instant::now(),
         shot_request: None,
         ctx,
@@ -103,7 +104,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
     event_loop.set_control_flow(ControlFlow::Poll);
     let run = event_loop.run_app(&mut app);
     let error = app.error.take();
-    let presented = app.presented;
+    let (presented, mean_frame_ms) = (app.presented, app.mean_frame_ms);
     // Everything on the device goes before the context, so leak reports reach the log.
     drop(app);
     if validation {
@@ -120,7 +121,12 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
         return Err(e);
     }
     run.context("the window's event loop failed")?;
-    println!("presented {presented} frames");
+    match mean_frame_ms {
+        Some(ms) => {
+            println!("presented {presented} frames, {ms:.1} ms per frame (last {TIMING_WINDOW_FRAMES})")
+        }
+        None => println!("presented {presented} frames"),
+    }
     Ok(())
 }
 
@@ -159,6 +165,8 @@ struct App {
     /// The scene as edited by the panel and the mouse.
     scene: Scene,
     presented: u32,
+    /// Mean frame time over the last frames, kept when the window goes.
+    mean_frame_ms: Option<f64>,
     started: Instant,
     shot_request: Option<ShotRequest>,
     ctx: Arc<Context>,
@@ -292,7 +300,7 @@ impl App {
 
         // A settled resize renders at the new size.
         let want = render_size(window_px, self.scale);
-        if want != gpu.renderer.size() && !gpu.resized_at.is_some_and(|t| t.elapsed() < RESIZE_SETTLE) {
+        if want != gpu.renderer.size() && gpu.resized_at.is_none_or(|t| t.elapsed() >= RESIZE_SETTLE) {
             gpu.resized_at = None;
             self.ctx.wait_idle()?;
             let scene = gpu.renderer.scene.clone();
@@ -310,6 +318,7 @@ impl App {
             window_px: (window_px.width, window_px.height),
             timings: &gpu.timings,
             status: &gpu.status,
+            expand_sections: false,
         };
         let (scene, visible) = (&mut self.scene, gpu.ui_visible);
         let output = gpu.egui_ctx.run_ui(raw, |ui| {
@@ -319,9 +328,7 @@ impl App {
         });
         gpu.egui_state
             .handle_platform_output(&window, output.platform_output);
-        let primitives = gpu
-            .egui_ctx
-            .tessellate(output.shapes, output.pixels_per_point);
+        let primitives = gpu.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         gpu.compositor.update_textures(output.textures_delta)?;
         for action in actions {
             match action {
@@ -369,7 +376,8 @@ impl App {
                 // The surface cannot be read back: write the 3D view without the panel.
                 let (w, h) = gpu.renderer.size();
                 let pixels = gpu.renderer.read_pixels()?;
-                let image = image::RgbaImage::from_raw(w, h, pixels).context("readback has the wrong size")?;
+                let image =
+                    image::RgbaImage::from_raw(w, h, pixels).context("readback has the wrong size")?;
                 screenshot::write_png(&req.path, &image)?;
                 println!(
                     "screenshot: wrote {} ({w}x{h}, render only: the surface has no TRANSFER_SRC)",
@@ -406,17 +414,17 @@ impl App {
             }
             WindowEvent::RedrawRequested => self.redraw(event_loop)?,
             WindowEvent::ModifiersChanged(m) => gpu.shift = m.state().shift_key(),
-            WindowEvent::KeyboardInput { event, .. } if !consumed && !egui_keys => {
-                if event.state == ElementState::Pressed && !event.repeat {
-                    match event.physical_key {
-                        PhysicalKey::Code(KeyCode::F12 | KeyCode::KeyP) => self.request_screenshot(),
-                        PhysicalKey::Code(KeyCode::KeyH) => gpu.ui_visible = !gpu.ui_visible,
-                        PhysicalKey::Code(KeyCode::KeyR) => {
-                            self.scene.camera = self.file_scene.camera.clone();
-                        }
-                        PhysicalKey::Code(KeyCode::Escape | KeyCode::KeyQ) => event_loop.exit(),
-                        _ => {}
+            WindowEvent::KeyboardInput { event, .. }
+                if !consumed && !egui_keys && event.state == ElementState::Pressed && !event.repeat =>
+            {
+                match event.physical_key {
+                    PhysicalKey::Code(KeyCode::F12 | KeyCode::KeyP) => self.request_screenshot(),
+                    PhysicalKey::Code(KeyCode::KeyH) => gpu.ui_visible = !gpu.ui_visible,
+                    PhysicalKey::Code(KeyCode::KeyR) => {
+                        self.scene.camera = self.file_scene.camera.clone();
                     }
+                    PhysicalKey::Code(KeyCode::Escape | KeyCode::KeyQ) => event_loop.exit(),
+                    _ => {}
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
@@ -503,6 +511,7 @@ impl ApplicationHandler for App {
                 self.error = Some(e);
             }
         }
+        self.mean_frame_ms = self.gpu.as_ref().and_then(|g| g.timings.frame_ms());
         self.gpu = None;
     }
 }

@@ -72,8 +72,7 @@ impl OrbitInput {
 /// dragging down looks from higher up.
 pub fn orbit(camera: &mut CameraSettings, dx_px: f32, dy_px: f32) {
     camera.yaw_deg = wrap_deg(camera.yaw_deg - dx_px * ORBIT_DEG_PER_PX);
-    camera.pitch_deg =
-        (camera.pitch_deg + dy_px * ORBIT_DEG_PER_PX).clamp(-PITCH_LIMIT_DEG, PITCH_LIMIT_DEG);
+    camera.pitch_deg = (camera.pitch_deg + dy_px * ORBIT_DEG_PER_PX).clamp(-PITCH_LIMIT_DEG, PITCH_LIMIT_DEG);
 }
 
 /// Zooms by `lines` wheel lines (positive = in), within [`DISTANCE_RANGE_M`].
@@ -213,7 +212,10 @@ mod tests {
             let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             assert!((len - 1.0).abs() < 1e-6);
             let (a2, e2) = angles_of(d);
-            assert!((a2 - az).abs() < 1e-3 && (e2 - el).abs() < 1e-3, "{az},{el} -> {a2},{e2}");
+            assert!(
+                (a2 - az).abs() < 1e-3 && (e2 - el).abs() < 1e-3,
+                "{az},{el} -> {a2},{e2}"
+            );
         }
         // +X is azimuth 90, straight up is elevation 90.
         assert!((angles_of([1.0, 0.0, 0.0]).0 - 90.0).abs() < 1e-4);

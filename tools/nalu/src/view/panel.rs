@@ -43,6 +43,8 @@ pub struct PanelInfo<'a> {
     pub timings: &'a TimingAverages,
     /// A status line (last screenshot, rebuild in progress, errors).
     pub status: &'a str,
+    /// Start with every section of the controls expanded (the viewer starts them collapsed).
+    pub expand_sections: bool,
 }
 
 /// Draws the controls and the timing window. `compact` (small windows) starts both
@@ -53,9 +55,15 @@ pub fn show(ctx: &egui::Context, scene: &mut Scene, info: &PanelInfo<'_>, compac
         .default_open(!compact)
         .default_pos([8.0, 8.0])
         .default_width(260.0)
-        .vscroll(true)
-        .resizable(true)
-        .show(ctx, |ui| controls(ui, scene, &mut actions));
+        .resizable(false)
+        .show(ctx, |ui| {
+            // Scrolls only when the open sections do not fit the window (the window's own
+            // scroll area would always take the full height).
+            let max_h = (ctx.content_rect().height() - 60.0).max(80.0);
+            egui::ScrollArea::vertical()
+                .max_height(max_h)
+                .show(ui, |ui| controls(ui, scene, info.expand_sections, &mut actions));
+        });
     egui::Window::new("GPU timings")
         .default_open(!compact)
         .anchor(Align2::RIGHT_TOP, [-8.0, 8.0])
@@ -65,8 +73,12 @@ pub fn show(ctx: &egui::Context, scene: &mut Scene, info: &PanelInfo<'_>, compac
 }
 
 fn slider<T: Numeric>(ui: &mut Ui, value: &mut T, range: RangeInclusive<T>, text: &str) -> bool {
-    ui.add(Slider::new(value, range).text(text).clamping(SliderClamping::Edits))
-        .changed()
+    ui.add(
+        Slider::new(value, range)
+            .text(text)
+            .clamping(SliderClamping::Edits),
+    )
+    .changed()
 }
 
 fn combo<T: PartialEq + Copy + std::fmt::Display>(ui: &mut Ui, label: &str, value: &mut T, options: &[T]) {
@@ -91,8 +103,8 @@ fn combo_str(ui: &mut Ui, label: &str, value: &mut String, options: &[&str]) {
         });
 }
 
-/// The controls (public so tests can run them headless).
-pub fn controls(ui: &mut Ui, scene: &mut Scene, actions: &mut Vec<PanelAction>) {
+/// The controls; `expand` opens every section initially.
+pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<PanelAction>) {
     ui.horizontal(|ui| {
         if ui.button("Screenshot (F12)").clicked() {
             actions.push(PanelAction::Screenshot);
@@ -101,80 +113,95 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, actions: &mut Vec<PanelAction>) 
             actions.push(PanelAction::ResetScene);
         }
     });
-    ui.label("?").on_hover_text(
+    ui.weak("mouse and keys: hover here").on_hover_text(
         "Left-drag: orbit. Wheel: zoom. Right-drag: light. Middle- or shift-drag: pan.\n\
          F12/P: screenshot. H: hide the panel. R: reset the camera. Esc/Q: quit.",
     );
 
-    CollapsingHeader::new("Camera").default_open(false).show(ui, |ui| {
-        let c = &mut scene.camera;
-        slider(ui, &mut c.yaw_deg, -180.0..=180.0, "yaw (deg)");
-        slider(ui, &mut c.pitch_deg, -PITCH_LIMIT_DEG..=PITCH_LIMIT_DEG, "pitch (deg)");
-        slider(ui, &mut c.distance_m, 0.15..=5.0, "distance (m)");
-        slider(ui, &mut c.fov_y_deg, 5.0..=90.0, "fov y (deg)");
-        if ui.button("Reset camera (R)").clicked() {
-            actions.push(PanelAction::ResetCamera);
-        }
-    });
+    CollapsingHeader::new("Light")
+        .default_open(expand)
+        .show(ui, |ui| {
+            let l = &mut scene.light;
+            let (mut az, mut el) = angles_of(l.toward);
+            let a = slider(ui, &mut az, -180.0..=180.0, "azimuth (deg)");
+            let e = slider(ui, &mut el, -PITCH_LIMIT_DEG..=PITCH_LIMIT_DEG, "elevation (deg)");
+            if a || e {
+                l.toward = direction_of(az, el);
+            }
+            let mut intensity = (l.radiance[0] + l.radiance[1] + l.radiance[2]) / 3.0;
+            if slider(ui, &mut intensity, 0.0..=20.0, "intensity") {
+                l.radiance = [intensity; 3];
+            }
+            let mut ambient = (l.ambient[0] + l.ambient[1] + l.ambient[2]) / 3.0;
+            if slider(ui, &mut ambient, 0.0..=2.0, "ambient") {
+                l.ambient = [ambient; 3];
+            }
+            slider(ui, &mut l.exposure, 0.1..=4.0, "exposure");
+        });
 
-    CollapsingHeader::new("Light").default_open(false).show(ui, |ui| {
-        let l = &mut scene.light;
-        let (mut az, mut el) = angles_of(l.toward);
-        let a = slider(ui, &mut az, -180.0..=180.0, "azimuth (deg)");
-        let e = slider(ui, &mut el, -PITCH_LIMIT_DEG..=PITCH_LIMIT_DEG, "elevation (deg)");
-        if a || e {
-            l.toward = direction_of(az, el);
-        }
-        let mut intensity = (l.radiance[0] + l.radiance[1] + l.radiance[2]) / 3.0;
-        if slider(ui, &mut intensity, 0.0..=20.0, "intensity") {
-            l.radiance = [intensity; 3];
-        }
-        let mut ambient = (l.ambient[0] + l.ambient[1] + l.ambient[2]) / 3.0;
-        if slider(ui, &mut ambient, 0.0..=2.0, "ambient") {
-            l.ambient = [ambient; 3];
-        }
-        slider(ui, &mut l.exposure, 0.1..=4.0, "exposure");
-    });
+    CollapsingHeader::new("Material (Marschner)")
+        .default_open(expand)
+        .show(ui, |ui| {
+            let m = &mut scene.material;
+            slider(ui, &mut m.shift_r_deg, -20.0..=0.0, "R shift (deg)");
+            slider(ui, &mut m.width_r_deg, 1.0..=30.0, "R width (deg)");
+            slider(ui, &mut m.strength[0], 0.0..=4.0, "R strength");
+            slider(ui, &mut m.strength[1], 0.0..=4.0, "TT strength");
+            slider(ui, &mut m.strength[2], 0.0..=4.0, "TRT strength");
+            slider(ui, &mut m.absorption[0], 0.0..=3.0, "absorption R");
+            slider(ui, &mut m.absorption[1], 0.0..=3.0, "absorption G");
+            slider(ui, &mut m.absorption[2], 0.0..=3.0, "absorption B");
+            slider(ui, &mut m.eta, 1.2..=2.5, "index of refraction");
+            combo(ui, "LUT size", &mut m.lut_size, LUT_SIZES);
+            combo_str(ui, "LUT axes", &mut m.lut_axes, &["sine", "angle"]);
+            combo_str(ui, "shading", &mut m.shading, &["lut", "analytic"]);
+        });
 
-    CollapsingHeader::new("Material (Marschner)").default_open(false).show(ui, |ui| {
-        let m = &mut scene.material;
-        slider(ui, &mut m.shift_r_deg, -20.0..=0.0, "R shift (deg)");
-        slider(ui, &mut m.width_r_deg, 1.0..=30.0, "R width (deg)");
-        slider(ui, &mut m.strength[0], 0.0..=4.0, "R strength");
-        slider(ui, &mut m.strength[1], 0.0..=4.0, "TT strength");
-        slider(ui, &mut m.strength[2], 0.0..=4.0, "TRT strength");
-        slider(ui, &mut m.absorption[0], 0.0..=3.0, "absorption R");
-        slider(ui, &mut m.absorption[1], 0.0..=3.0, "absorption G");
-        slider(ui, &mut m.absorption[2], 0.0..=3.0, "absorption B");
-        slider(ui, &mut m.eta, 1.2..=2.5, "index of refraction");
-        combo(ui, "LUT size", &mut m.lut_size, LUT_SIZES);
-        combo_str(ui, "LUT axes", &mut m.lut_axes, &["sine", "angle"]);
-        combo_str(ui, "shading", &mut m.shading, &["lut", "analytic"]);
-    });
+    CollapsingHeader::new("Shadows (opacity maps)")
+        .default_open(expand)
+        .show(ui, |ui| {
+            let s = &mut scene.shadows;
+            ui.checkbox(&mut s.enabled, "shadows");
+            combo(ui, "slices", &mut s.slices, SLICE_COUNTS);
+            combo(ui, "map size", &mut s.map_size, MAP_SIZES);
+            ui.add(
+                Slider::new(&mut s.kappa_per_m, 0.0..=20000.0)
+                    .logarithmic(true)
+                    .text("kappa (1/m)")
+                    .clamping(SliderClamping::Edits),
+            );
+            slider(ui, &mut s.z_bias_m, 0.0..=0.05, "z bias (m)");
+        });
 
-    CollapsingHeader::new("Shadows (opacity maps)").default_open(false).show(ui, |ui| {
-        let s = &mut scene.shadows;
-        ui.checkbox(&mut s.enabled, "shadows");
-        combo(ui, "slices", &mut s.slices, SLICE_COUNTS);
-        combo(ui, "map size", &mut s.map_size, MAP_SIZES);
-        ui.add(
-            Slider::new(&mut s.kappa_per_m, 0.0..=20000.0)
-                .logarithmic(true)
-                .text("kappa (1/m)")
-                .clamping(SliderClamping::Edits),
-        );
-        slider(ui, &mut s.z_bias_m, 0.0..=0.05, "z bias (m)");
-    });
+    CollapsingHeader::new("Simulation and motion")
+        .default_open(expand)
+        .show(ui, |ui| {
+            let sim = &mut scene.sim;
+            ui.checkbox(&mut sim.enabled, "simulate");
+            slider(ui, &mut sim.iterations, 1..=16, "iterations");
+            slider(ui, &mut sim.substeps, 1..=16, "substeps");
+            slider(ui, &mut sim.damping_per_s, 0.0..=20.0, "damping (1/s)");
+            slider(ui, &mut sim.gravity_mps2[1], -20.0..=0.0, "gravity y (m/s^2)");
+            combo_str(ui, "head motion", &mut scene.motion.preset, MOTION_PRESETS);
+        });
 
-    CollapsingHeader::new("Simulation and motion").default_open(false).show(ui, |ui| {
-        let sim = &mut scene.sim;
-        ui.checkbox(&mut sim.enabled, "simulate");
-        slider(ui, &mut sim.iterations, 1..=16, "iterations");
-        slider(ui, &mut sim.substeps, 1..=16, "substeps");
-        slider(ui, &mut sim.damping_per_s, 0.0..=20.0, "damping (1/s)");
-        slider(ui, &mut sim.gravity_mps2[1], -20.0..=0.0, "gravity y (m/s^2)");
-        combo_str(ui, "head motion", &mut scene.motion.preset, MOTION_PRESETS);
-    });
+    CollapsingHeader::new("Camera")
+        .default_open(expand)
+        .show(ui, |ui| {
+            let c = &mut scene.camera;
+            slider(ui, &mut c.yaw_deg, -180.0..=180.0, "yaw (deg)");
+            slider(
+                ui,
+                &mut c.pitch_deg,
+                -PITCH_LIMIT_DEG..=PITCH_LIMIT_DEG,
+                "pitch (deg)",
+            );
+            slider(ui, &mut c.distance_m, 0.15..=5.0, "distance (m)");
+            slider(ui, &mut c.fov_y_deg, 5.0..=90.0, "fov y (deg)");
+            if ui.button("Reset camera (R)").clicked() {
+                actions.push(PanelAction::ResetCamera);
+            }
+        });
 }
 
 fn timings(ui: &mut Ui, info: &PanelInfo<'_>) {
@@ -223,6 +250,7 @@ mod tests {
             window_px: (640, 480),
             timings: &timings,
             status: "",
+            expand_sections: true,
         };
         let mut actions = Vec::new();
         for _ in 0..frames {

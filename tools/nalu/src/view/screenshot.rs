@@ -94,7 +94,7 @@ fn bytes_per_texel(format: vk::Format) -> anyhow::Result<u32> {
 /// window shows them opaque; blending of the panel leaves alpha values that mean nothing).
 pub fn to_rgba8(format: vk::Format, mut bytes: Vec<u8>) -> anyhow::Result<Vec<u8>> {
     bytes_per_texel(format)?;
-    if bytes.len() % 4 != 0 {
+    if !bytes.len().is_multiple_of(4) {
         bail!("readback of {} bytes is not whole texels", bytes.len());
     }
     let bgra = matches!(format, vk::Format::B8G8R8A8_SRGB | vk::Format::B8G8R8A8_UNORM);

@@ -60,8 +60,9 @@ impl WindowTarget {
         // SAFETY: the handles belong to a live window that outlives the surface (the swapchain,
         // which owns the surface, is dropped before the window); the instance was created with
         // the extensions `surface_extensions` named for this display.
-        let surface = unsafe { ash_window::create_surface(ctx.entry(), ctx.instance(), display, handle, None) }
-            .context("creating the window surface")?;
+        let surface =
+            unsafe { ash_window::create_surface(ctx.entry(), ctx.instance(), display, handle, None) }
+                .context("creating the window surface")?;
         let swapchain = Swapchain::new(ctx, surface, size_px(&window), swapchain_config(vsync))
             .context("creating the swapchain")?;
         Ok(Self { swapchain, window })
