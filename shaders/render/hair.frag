@@ -66,7 +66,7 @@ vec3 hair_lut_masked(float sin_ti, float sin_tr, float cos_phi) {
     vec4 m = texture(m_table, m_uv);
     vec2 n_uv = vec2(n_u, m.a);
     vec3 s = vec3(0.0);
-    if (LOBE_R || LOBE_TT) {
+    if ((LOBES & 3u) != 0u) {  // R or TT (uint test: spirq reflection cannot fold a spec-constant ||)
         vec4 n0 = texture(n0_table, n_uv);
         if (LOBE_R) {
             s += m.r * vec3(n0.a);
