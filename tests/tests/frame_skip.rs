@@ -31,10 +31,12 @@ fn culled_bindings() -> Vec<BindingDesc> {
 fn culled_interpolation_bindings_match_the_shader() {
     vk_core::reflect::check_bindings(hair_geom::shaders::INTERPOLATE_CULLED_COMP, &culled_bindings())
         .unwrap();
-    // The plain shader has no visibility binding: the variant is the only one that reads it.
-    assert!(
-        vk_core::reflect::check_bindings(hair_geom::shaders::INTERPOLATE_COMP, &culled_bindings()).is_err()
-    );
+    // The variant does read the visibility flags: without binding 3 the check fails.
+    assert!(vk_core::reflect::check_bindings(
+        hair_geom::shaders::INTERPOLATE_CULLED_COMP,
+        INTERPOLATE_BINDINGS
+    )
+    .is_err());
 }
 
 #[test]

@@ -10,7 +10,9 @@ use glam::{DQuat, DVec3};
 use hair_sim::gpu::xyz_m;
 use hair_sim::metrics::{max_distance, measure, rms_distance, segment_strains, WindowStats};
 use hair_sim::scenes::{SceneId, SceneRunner, MOTION_START_S};
-use hair_sim::{FramePlan, HeadPose, SimGpu, SimParams, SolverKind, SyntheticGuides};
+use hair_sim::{
+    union_signed_distance_m, FramePlan, HeadPose, SimGpu, SimParams, SolverKind, SyntheticGuides,
+};
 use nalu_tests::gpu;
 use std::sync::Arc;
 use vk_core::Context;
@@ -68,6 +70,9 @@ const LOCAL_MAX_M: f64 = 5e-3;
 /// amplified: 60 frames x 1 um bounds the drift by 60 um (measured 6-17 um max, 0.4-3 um RMS).
 const SMOOTH_MAX_M: f64 = 1e-4;
 const SMOOTH_RMS_M: f64 = 1e-5;
+/// On the head, contact flips add up to a few tens of micrometres per flip (measured local max
+/// 36 um): 60 frames stay within half a millimetre.
+const HEAD_MAX_M: f64 = 5e-4;
 
 /// After the dash (1 m in 0.1 s, 577 m/s^2) the hair whips around the head and contact flips
 /// amplify the first micrometres into millimetres on a few strands: the f64 reference itself,
@@ -91,6 +96,9 @@ struct Comparison {
     local_rms_max_m: f64,
     /// Most vertices past LOCAL_VERTEX_TOLERANCE_M after one frame.
     local_outliers: usize,
+    /// Fewest free vertices in contact (within 0.1 mm of a collider's margin surface or inside
+    /// it) in a frame of the reference.
+    contact_min: usize,
     /// The f64 reference with its state rounded to f32 every frame vs the unrounded reference.
     rounded_max_m: f64,
     rounded_rms_max_m: f64,
@@ -130,6 +138,7 @@ fn compare_runner(mut r: SceneRunner, label: &str, frames: usize) -> Comparison 
     let start = r.sim.positions().to_vec();
     let mut c = Comparison {
         vertices: start.len(),
+        contact_min: usize::MAX,
         ..Comparison::default()
     };
     let (mut cpu_samples, mut gpu_samples) = (Vec::new(), Vec::new());
@@ -179,6 +188,28 @@ fn compare_runner(mut r: SceneRunner, label: &str, frames: usize) -> Comparison 
             .rounded_rms_max_m
             .max(rms_distance(rounded.positions(), r.sim.positions()));
         c.motion_m = c.motion_m.max(max_distance(r.sim.positions(), &start));
+        let to_head = r.sim.clock().pose().inverse();
+        let contact_band = params.collision_margin_m + 1e-4;
+        let vps = r.sim.strands().vertices_per_strand();
+        let contacts = r
+            .sim
+            .positions()
+            .iter()
+            .enumerate()
+            .filter(|(i, p)| {
+                let q = to_head.transform_point(**p);
+                // Only colliders within reach (largest radius plus the band) are measured exactly.
+                let near: Vec<_> = r
+                    .sim
+                    .colliders()
+                    .iter()
+                    .filter(|c| (q - c.centre_head_m).length() < c.radii_m.max_element() + contact_band)
+                    .copied()
+                    .collect();
+                i % vps != 0 && union_signed_distance_m(&near, q) < contact_band
+            })
+            .count();
+        c.contact_min = c.contact_min.min(contacts);
         cpu_samples.push(measure(&r.sim, r.time_s));
         // The shadow now holds the GPU's state (and the same clock) for measuring it.
         shadow
@@ -191,7 +222,7 @@ fn compare_runner(mut r: SceneRunner, label: &str, frames: usize) -> Comparison 
     println!(
         "{} {label}, {} strands, {} colliders, {} x{} iter x {} substeps, {frames} frames after {SETTLE_S} s settle:\n  \
          GPU-CPU max {:.4} mm, RMS {:.5} mm (worst frame); one frame from the same state: max {:.2e} m, RMS {:.2e} m, \
-         at most {} of {} vertices past {:.0e} m\n  \
+         at most {} of {} vertices past {:.0e} m ({} or more vertices in contact every frame)\n  \
          f32-rounded reference vs reference: max {:.4} mm, RMS {:.5} mm; largest vertex motion {:.0} mm\n  \
          strain max {:.4} / {:.4}, mean {:.5} / {:.5}, penetration {:.3} / {:.3} mm (CPU / GPU)",
         scene.name(),
@@ -207,6 +238,7 @@ fn compare_runner(mut r: SceneRunner, label: &str, frames: usize) -> Comparison 
         c.local_outliers,
         c.vertices,
         LOCAL_VERTEX_TOLERANCE_M,
+        c.contact_min,
         c.rounded_max_m * 1e3,
         c.rounded_rms_max_m * 1e3,
         c.motion_m * 1e3,
@@ -293,7 +325,29 @@ fn gpu_matches_reference_on_the_head_with_ellipsoids() {
     )
     .unwrap();
     assert!(r.sim.colliders().iter().any(|c| !c.is_sphere()));
-    assert_smooth(&compare_runner(r, "own head", 60));
+    let c = compare_runner(r, "own head", 60);
+    // Much of this hair rests on the head, so many vertices sit within f32 rounding of a margin
+    // surface and flip in or out of contact between the runs (each flip moves its vertex by at
+    // most its approach speed times a step: LOCAL_MAX_M). A mismatch in the ellipsoid contact
+    // would move the whole contact population instead: at most 5 % of it may leave the local
+    // tolerance in a frame.
+    assert!(c.motion_m > 0.05, "the scene barely moved the hair");
+    assert!(
+        c.contact_min >= 100,
+        "too few contacts to test the ellipsoids: {}",
+        c.contact_min
+    );
+    assert!(
+        c.local_outliers as f64 <= 0.05 * c.contact_min as f64,
+        "{} vertices past {LOCAL_VERTEX_TOLERANCE_M} m after one frame ({} in contact)",
+        c.local_outliers,
+        c.contact_min
+    );
+    assert!(c.local_max_m <= LOCAL_MAX_M, "one-frame max {} m", c.local_max_m);
+    // The flips do not grow: the accumulated RMS stays within the smooth scenes' bound, and no
+    // vertex drifts further than HEAD_MAX_M (60 frames; measured 0.09 mm).
+    assert!(c.rms_max_m <= SMOOTH_RMS_M, "rms {} m", c.rms_max_m);
+    assert!(c.max_m <= HEAD_MAX_M, "max {} m", c.max_m);
 }
 
 #[test]

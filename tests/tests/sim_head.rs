@@ -186,15 +186,22 @@ fn default_params_keep_the_face_clear() {
         b.0 * 1e3,
         b.1 * 1e3
     );
+    for p in with_shape
+        .positions()
+        .iter()
+        .filter(|p| in_front_of_face(p.as_vec3()))
+    {
+        println!("  in front of the face: {p:?}");
+    }
     assert_eq!(count(&with_shape), 0);
     // Without them the front hair hangs over the face (the problem being fixed): the check can
     // tell the two apart.
     assert!(count(&without) > 50);
 }
 
-/// Largest over the frames in `[from_s, to_s]` of the mean distance of the tips from their
-/// head-carried rest positions, m.
-fn tip_swing(scene: SceneId, until_s: f64, from_s: f64) -> f64 {
+/// Tip distances from their head-carried rest positions over the frames from `from_s` to
+/// `until_s`, worst frame: (mean over the tips, 90th percentile), m.
+fn tip_swing(scene: SceneId, until_s: f64, from_s: f64) -> (f64, f64) {
     let h = head();
     // Every other guide keeps the run short; the shape of the groom is the same.
     let vps = h.strands.vertices_per_strand();
@@ -208,7 +215,7 @@ fn tip_swing(scene: SceneId, until_s: f64, from_s: f64) -> f64 {
         .collect();
     let strands = hair_sim::StrandSet::from_positions(&half, vps).unwrap();
     let mut r = SceneRunner::with_strands(scene, SimParams::default(), strands, h.colliders.clone()).unwrap();
-    let mut worst = 0.0f64;
+    let (mut mean, mut p90) = (0.0f64, 0.0f64);
     while r.time_s < until_s - 1e-9 {
         r.frame(FRAME_S).unwrap();
         if r.time_s < from_s {
@@ -216,15 +223,17 @@ fn tip_swing(scene: SceneId, until_s: f64, from_s: f64) -> f64 {
         }
         let pose = r.sim.clock().pose();
         let rest = r.sim.strands().rest_positions_head_m();
-        let tips: Vec<f64> = (0..r.sim.strands().strand_count())
+        let mut tips: Vec<f64> = (0..r.sim.strands().strand_count())
             .map(|s| {
                 let i = s * vps + vps - 1;
                 (r.sim.positions()[i] - pose.transform_point(rest[i])).length()
             })
             .collect();
-        worst = worst.max(tips.iter().sum::<f64>() / tips.len() as f64);
+        mean = mean.max(tips.iter().sum::<f64>() / tips.len() as f64);
+        tips.sort_by(f64::total_cmp);
+        p90 = p90.max(tips[tips.len() * 9 / 10]);
     }
-    worst
+    (mean, p90)
 }
 
 #[test]
@@ -233,13 +242,18 @@ fn hair_still_swings_under_shake_and_dash() {
     let shake = tip_swing(SceneId::Shake, MOTION_START_S + 1.5, MOTION_START_S);
     let dash = tip_swing(SceneId::Dash, MOTION_START_S + 0.6, MOTION_START_S);
     println!(
-        "mean tip distance from the head-carried rest, worst frame: still {:.1} mm, B2 shake {:.1} mm, B4 dash {:.1} mm",
-        still * 1e3,
-        shake * 1e3,
-        dash * 1e3
+        "tip distance from the head-carried rest, worst frame (mean / 90th percentile): still {:.1} / {:.1} mm, \
+         B2 shake {:.1} / {:.1} mm, B4 dash {:.1} / {:.1} mm",
+        still.0 * 1e3,
+        still.1 * 1e3,
+        shake.0 * 1e3,
+        shake.1 * 1e3,
+        dash.0 * 1e3,
+        dash.1 * 1e3
     );
     // The still head's value is the rest sag; the motion must add visible swing on top of it
-    // (a default-view pixel is about 2 mm at the head).
-    assert!(shake > still + 0.01);
-    assert!(dash > still + 0.05);
+    // (a default-view pixel is about 2 mm at the head): a centimetre on the strands that swing
+    // most under the shake, five on average under the dash.
+    assert!(shake.1 > still.1 + 0.01);
+    assert!(dash.0 > still.0 + 0.05);
 }

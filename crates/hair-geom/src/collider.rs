@@ -432,69 +432,6 @@ mod tests {
     }
 
     #[test]
-    fn scratch_ellipsoid_fit_on_assets() {
-        let head = crate::load_obj(&crate::scene::default_assets_dir().join("head.obj")).unwrap();
-        let t = std::time::Instant::now();
-        let spheres =
-            fit_collision_spheres(&head, &ColliderFitParams::default(), default_collider_weight).unwrap();
-        println!("spheres {} in {:?}", spheres.len(), t.elapsed());
-        let t = std::time::Instant::now();
-        let e = fit_collision_ellipsoids(
-            &head,
-            &spheres,
-            &EllipsoidFitParams::default(),
-            default_collider_weight,
-        )
-        .unwrap();
-        println!("ellipsoids {} in {:?}", e.len(), t.elapsed());
-        for x in &e {
-            println!("  {:?}", x);
-        }
-        let mut worst: Vec<(f64, Vec3)> = head
-            .positions
-            .iter()
-            .filter(|p| default_collider_weight(**p) == 1.0)
-            .map(|p| (union_signed_distance_m(&e, *p), *p))
-            .collect();
-        worst.sort_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
-        for w in worst.iter().rev().take(12) {
-            println!("worst {:.2} mm at {:?}", w.0 * 1e3, w.1);
-        }
-        for it in [10, 20, 30, 45] {
-            let t = std::time::Instant::now();
-            let e = fit_collision_ellipsoids(
-                &head,
-                &spheres,
-                &EllipsoidFitParams {
-                    iterations: it,
-                    ..Default::default()
-                },
-                default_collider_weight,
-            )
-            .unwrap();
-            let f = measure_ellipsoid_fit(&head, &e, |p| is_scalp_point(p + Vec3::new(0.0, 0.02, 0.0)));
-            let g = measure_ellipsoid_fit(&head, &e, |p| default_collider_weight(p) == 1.0);
-            println!("it {it}: {:?} scalp below {:.2} above {:.2} p95 {:.2}; notface below {:.2} above {:.2} p95 {:.2}", t.elapsed(), f.max_below_skin_m*1e3, f.max_above_skin_m*1e3, f.p95_abs_m*1e3, g.max_below_skin_m*1e3, g.max_above_skin_m*1e3, g.p95_abs_m*1e3);
-        }
-        let sph: Vec<CollisionEllipsoid> = spheres.iter().map(CollisionEllipsoid::from_sphere).collect();
-        for (name, set) in [("spheres", &sph), ("ellipsoids", &e)] {
-            for (rname, f) in [
-                (
-                    "scalp+2cm",
-                    measure_ellipsoid_fit(&head, set, |p| is_scalp_point(p + Vec3::new(0.0, 0.02, 0.0))),
-                ),
-                ("all", measure_ellipsoid_fit(&head, set, |_| true)),
-                (
-                    "not face",
-                    measure_ellipsoid_fit(&head, set, |p| default_collider_weight(p) == 1.0),
-                ),
-            ] {
-                println!("{name} {rname}: n {} below max {:.2} mm above max {:.2} mm p95 {:.2} mean abs {:.2} signed {:.2}", f.vertices, f.max_below_skin_m*1e3, f.max_above_skin_m*1e3, f.p95_abs_m*1e3, f.mean_abs_m*1e3, f.mean_signed_m*1e3);
-            }
-        }
-    }
-
-    #[test]
     fn zero_spheres_is_error() {
         let head = generate_head(8, 8).unwrap();
         let p = ColliderFitParams {

@@ -526,8 +526,9 @@ mod tests {
             assert!((total - 0.35).abs() <= 0.35 * 0.12 + 1e-4, "length {total}");
             for q in &v[1..] {
                 lowest = lowest.min(scalp_height(&s, *q));
-                // The face: in front of the cheeks, below the brows, above the chin.
-                if q.z > 0.03 && q.x.abs() < 0.055 && (-0.11..0.06).contains(&q.y) {
+                // The face: ahead of the cheeks, within its width, from the chin to the top of
+                // the brow ridge (y 0.045 m; the temples' hairline is at 0.058 m).
+                if q.z > 0.03 && q.x.abs() < 0.055 && (-0.11..0.045).contains(&q.y) {
                     in_face += 1;
                 }
             }

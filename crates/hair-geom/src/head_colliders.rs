@@ -134,7 +134,9 @@ fn fit_with_contact_cap(
         .collect();
     let mut gaps: Vec<f32> = skin.iter().map(|(q, _)| union_gap_m(&spheres, *q)).collect();
     let mut given_up = vec![false; skin.len()];
-    for _ in 0..max_contact_spheres {
+    // Every pass adds a sphere or gives a target up, so this ends.
+    let mut added = 0;
+    while added < max_contact_spheres {
         let worst = (0..skin.len())
             .filter(|&i| !given_up[i] && gaps[i] > ROOT_GAP_TOL_M)
             .max_by(|&a, &b| gaps[a].total_cmp(&gaps[b]));
@@ -165,6 +167,7 @@ fn fit_with_contact_cap(
             continue;
         };
         spheres.push(candidate);
+        added += 1;
         for (g, (q, _)) in gaps.iter_mut().zip(&skin) {
             *g = g.min(union_gap_m(&[candidate], *q));
         }

@@ -273,3 +273,13 @@ fn zero_strand_files_are_errors() {
     println!("{e}");
     assert!(matches!(e, GeomError::EmptyMesh { .. }));
 }
+
+#[test]
+fn the_mutation_seeds_are_valid() {
+    // Otherwise the mutated cases would only ever test the error path.
+    TfxGroom::parse(&valid_tfx(3, 4, true), Path::new("seed.tfx")).unwrap();
+    CemHair::parse(&valid_hair(4, true), Path::new("seed.hair")).unwrap();
+    let path = temp_file("seed", 0, VALID_OBJ.as_bytes());
+    let m = load_obj(&path).unwrap();
+    assert_eq!(m.triangle_count(), 4);
+}

@@ -136,6 +136,18 @@ impl Default for SimParams {
     /// than Gauss-Seidel 2 x 4 (1.07 % / 19.0 %, 2.8-3.2 ms). Damping 2 /s settles B0 to a second
     /// difference of 2e-8 m by 10 s; Coulomb friction is off by default because any static
     /// friction leaves the drape history-dependent (T12 measured 20 mm RMS at friction 0.3).
+    ///
+    /// Shape: global shape stiffness 400 /s^2 at the root falling to 40 /s^2 at the tip (a lone
+    /// vertex sags g / k = 25..250 mm; the chain and the head carry most of it: the default groom
+    /// settles 25 mm RMS from its rest pose and keeps the face clear), shape damping 3 /s. The
+    /// root value is the stiffest T11 allows at h = 1/240 s: T11's backward-difference kinetic
+    /// energy lags the positions by half a step, so the first swing of a stiffer spring reads as
+    /// an energy rise (800 /s^2: +0.48 J, 1500: +0.71 J over the start in the first 0.1 s, both
+    /// gone at 8 substeps). Head-motion transfer 0.75 (was 0.8) lets the hair feel a quarter of
+    /// the head's inertia, enough for a visible swing under B2 while B4's worst strain stays at
+    /// 0.24 (T5: <= 0.30; at 0.5..0.7 it reached 0.30..0.48). Collision margin 4 mm (was 2):
+    /// it stands for the hair's own thickness on the skull and keeps the rendered strands off
+    /// the skin (a guide's 58 mm chords dip up to 4.7 mm below the skull's ~90 mm curvature).
     fn default() -> Self {
         Self {
             gravity_mps2: DVec3::new(0.0, -9.81, 0.0),
@@ -150,7 +162,7 @@ impl Default for SimParams {
             collision_margin_m: 0.004,
             compliance_m_per_n: 1e-6,
             ftl_velocity_correction: 0.9,
-            head_motion_transfer: 0.7,
+            head_motion_transfer: 0.75,
             shape_stiffness_root_per_s2: 400.0,
             shape_stiffness_tip_per_s2: 40.0,
             shape_damping_per_s: 3.0,

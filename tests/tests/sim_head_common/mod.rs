@@ -204,8 +204,10 @@ impl MeshSdf {
     }
 }
 
-/// Whether `p` (head frame) lies in front of the face: ahead of the cheeks, between the brows and
-/// the chin, within the face's width (the default head's face; see hair-geom's head_model).
+/// Whether `p` (head frame) lies in front of the face: ahead of the cheeks (z > 0.03 m), within
+/// the face's width (|x| < 0.055 m), from the chin (y -0.11 m) up to the top of the brow ridge
+/// (y 0.045 m; the hairline at the temples is at 0.058 m). The default head's face; see
+/// hair-geom's head_model.
 pub fn in_front_of_face(p: Vec3) -> bool {
-    p.z > 0.03 && p.x.abs() < 0.055 && (-0.11..0.06).contains(&p.y)
+    p.z > 0.03 && p.x.abs() < 0.055 && (-0.11..0.045).contains(&p.y)
 }

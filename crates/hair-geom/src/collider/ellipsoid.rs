@@ -410,3 +410,189 @@ pub fn measure_ellipsoid_fit(
         mean_signed_m: d.iter().sum::<f64>() / n as f64,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collider::{fit_collision_spheres, ColliderFitParams};
+    use crate::head_model::is_scalp_point;
+
+    /// A latitude/longitude mesh of the ellipsoid `e` (normals from the triangles).
+    fn ellipsoid_mesh(e: &CollisionEllipsoid, bands: usize, cols: usize) -> TriMesh {
+        let mut positions = Vec::new();
+        for i in 0..=bands {
+            let th = std::f32::consts::PI * i as f32 / bands as f32;
+            for j in 0..cols {
+                let ph = std::f32::consts::TAU * j as f32 / cols as f32;
+                let unit = Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin());
+                positions.push(e.centre + e.rotation * (unit * e.radii_m));
+            }
+        }
+        let mut indices = Vec::new();
+        for i in 0..bands {
+            for j in 0..cols {
+                let a = (i * cols + j) as u32;
+                let b = (i * cols + (j + 1) % cols) as u32;
+                let (c, d) = (a + cols as u32, b + cols as u32);
+                indices.extend([a, b, d, a, d, c]);
+            }
+        }
+        let normals = TriMesh::compute_vertex_normals(&positions, &indices);
+        TriMesh {
+            positions,
+            normals,
+            indices,
+        }
+    }
+
+    #[test]
+    fn recovers_a_known_ellipsoid_from_a_sphere() {
+        // A mesh that *is* an ellipsoid: one sphere inside it must grow into it.
+        let truth = CollisionEllipsoid {
+            centre: Vec3::new(0.01, 0.02, -0.005),
+            rotation: Quat::from_rotation_x(0.3) * Quat::from_rotation_y(0.5),
+            radii_m: Vec3::new(0.07, 0.1, 0.09),
+        };
+        let mesh = ellipsoid_mesh(&truth, 48, 64);
+        let start = CollisionSphere {
+            centre: Vec3::new(0.0, 0.0, 0.0),
+            radius_m: 0.05,
+        };
+        let fit = fit_collision_ellipsoids(&mesh, &[start], &EllipsoidFitParams::default(), |_| 1.0).unwrap();
+        assert_eq!(fit.len(), 1);
+        let f = measure_ellipsoid_fit(&mesh, &fit, |_| true);
+        let mut radii = fit[0].radii_m.to_array();
+        radii.sort_by(f32::total_cmp);
+        println!(
+            "fitted centre {:?} radii {:?} (truth {:?}, {:?}); vertex distances max {:.3} / {:.3} mm below / above, mean {:.4} mm",
+            fit[0].centre,
+            radii,
+            truth.centre,
+            truth.radii_m,
+            f.max_below_skin_m * 1e3,
+            f.max_above_skin_m * 1e3,
+            f.mean_abs_m * 1e3
+        );
+        // The vertices lie on the true ellipsoid; the fit is exact up to the optimiser's
+        // tolerance (10 um).
+        assert!(fit[0].centre.distance(truth.centre) < 1e-5);
+        for (r, t) in radii.iter().zip([0.07f32, 0.09, 0.1]) {
+            assert!((r - t).abs() < 1e-5, "radius {r} vs {t}");
+        }
+        assert!(f.max_below_skin_m.max(f.max_above_skin_m) < 1e-5);
+    }
+
+    #[test]
+    fn exact_distance_matches_dense_sampling() {
+        let e = CollisionEllipsoid {
+            centre: Vec3::new(0.0, 0.01, 0.0),
+            rotation: Quat::from_rotation_z(0.4),
+            radii_m: Vec3::new(0.06, 0.1, 0.08),
+        };
+        let mesh = ellipsoid_mesh(&e, 400, 800);
+        let mut worst = 0.0f64;
+        for p in [
+            Vec3::new(0.1, 0.1, 0.0),
+            Vec3::new(0.0, 0.0, 0.03),
+            Vec3::new(-0.05, -0.12, 0.07),
+        ] {
+            let exact = e.signed_distance_m(p);
+            let sampled = mesh
+                .positions
+                .iter()
+                .map(|q| f64::from(q.distance(p)))
+                .fold(f64::INFINITY, f64::min);
+            println!("point {p}: exact {exact:.6e} m, nearest sample {sampled:.6e} m");
+            worst = worst.max((exact.abs() - sampled).abs());
+            // The first-order estimate agrees in sign.
+            assert_eq!(e.first_order_distance_m(p) < 0.0, exact < 0.0);
+        }
+        // Samples 0.8 mm apart at most: the nearest is within (0.4 mm)^2 / (2 x 30 mm) = 2.7 um
+        // of the true distance for points 30 mm or more from the surface, plus f32 rounding.
+        assert!(worst < 5e-6, "worst {worst}");
+    }
+
+    #[test]
+    fn ellipsoids_fit_the_head_skin_within_millimetres() {
+        // The committed head (assets/head.obj), as the app fits it: the default 16 inscribed
+        // spheres grown into ellipsoids.
+        let head = crate::load_obj(&crate::scene::default_assets_dir().join("head.obj")).unwrap();
+        let spheres = fit_collision_spheres(
+            &head,
+            &ColliderFitParams::default(),
+            super::super::default_collider_weight,
+        )
+        .unwrap();
+        let t = std::time::Instant::now();
+        let fit = fit_collision_ellipsoids(
+            &head,
+            &spheres,
+            &EllipsoidFitParams::default(),
+            default_ellipsoid_weight,
+        )
+        .unwrap();
+        println!(
+            "{} ellipsoids fitted in {:.2} s",
+            fit.len(),
+            t.elapsed().as_secs_f64()
+        );
+        let as_ellipsoids: Vec<CollisionEllipsoid> =
+            spheres.iter().map(CollisionEllipsoid::from_sphere).collect();
+        // The scalp plus a 2 cm band below it (where hair lies), and every vertex the fit weighs
+        // fully (all but the face front and the neck's cut).
+        let scalp = |p: Vec3| is_scalp_point(p + Vec3::new(0.0, 0.02, 0.0));
+        let hair_side = |p: Vec3| default_ellipsoid_weight(p) == 1.0;
+        for (name, set) in [("inscribed spheres", &as_ellipsoids), ("ellipsoids", &fit)] {
+            for (region, f) in [
+                ("scalp + 2 cm", measure_ellipsoid_fit(&head, set, scalp)),
+                ("hair side", measure_ellipsoid_fit(&head, set, hair_side)),
+            ] {
+                println!(
+                    "{name}, {region} ({} vertices): skin above the colliders by up to {:.2} mm, below by up \
+                     to {:.2} mm; |distance| p95 {:.2} mm, mean {:.2} mm",
+                    f.vertices,
+                    f.max_below_skin_m * 1e3,
+                    f.max_above_skin_m * 1e3,
+                    f.p95_abs_m * 1e3,
+                    f.mean_abs_m * 1e3
+                );
+            }
+        }
+        let s = measure_ellipsoid_fit(&head, &fit, scalp);
+        let h = measure_ellipsoid_fit(&head, &fit, hair_side);
+        // Within a few millimetres over the scalp (the spheres: 14 mm), and 5 mm wherever hair
+        // can touch.
+        assert!(s.max_below_skin_m < 0.002 && s.max_above_skin_m < 0.004 && s.p95_abs_m < 0.001);
+        assert!(h.max_below_skin_m < 0.005 && h.p95_abs_m < 0.0025);
+        assert!(fit.len() <= spheres.len());
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let mesh = ellipsoid_mesh(
+            &CollisionEllipsoid {
+                centre: Vec3::ZERO,
+                rotation: Quat::IDENTITY,
+                radii_m: Vec3::splat(0.1),
+            },
+            8,
+            8,
+        );
+        let p = EllipsoidFitParams::default();
+        assert!(fit_collision_ellipsoids(&mesh, &[], &p, |_| 1.0).is_err());
+        let nan = CollisionSphere {
+            centre: Vec3::NAN,
+            radius_m: 0.1,
+        };
+        assert!(fit_collision_ellipsoids(&mesh, &[nan], &p, |_| 1.0).is_err());
+        let bad = EllipsoidFitParams {
+            below_skin_weight: 0.0,
+            ..p
+        };
+        let ok = CollisionSphere {
+            centre: Vec3::ZERO,
+            radius_m: 0.05,
+        };
+        assert!(fit_collision_ellipsoids(&mesh, &[ok], &bad, |_| 1.0).is_err());
+    }
+}

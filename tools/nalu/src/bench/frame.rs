@@ -78,7 +78,11 @@ fn measure(name: &'static str, r: &mut Renderer, frames: usize, dt_s: f64) -> an
         wall.push(start.elapsed().as_secs_f64() * 1e3);
         let mut total = 0.0;
         for (k, p) in passes.iter().enumerate() {
-            let ms: f64 = timings.iter().filter(|t| t.name == *p).map(|t| t.ms).sum();
+            // fold from +0.0: an empty f64 sum is -0.0.
+            let ms = timings
+                .iter()
+                .filter(|t| t.name == *p)
+                .fold(0.0, |acc, t| acc + t.ms);
             if timings.iter().any(|t| t.name == *p) {
                 ran[k] += 1;
             }

@@ -69,7 +69,13 @@ fn allocated_bytes(env: &BenchEnv) -> u64 {
 fn frame_row(env: &BenchEnv, hairs: usize, frames: usize) -> anyhow::Result<FrameRow> {
     let mut scene = Scene::default();
     scene.groom.hair_count = hairs;
+    frame_row_of(env, scene, frames)
+}
+
+/// Whole-frame timings of `scene` (settling skipped, every pass forced).
+fn frame_row_of(env: &BenchEnv, mut scene: Scene, frames: usize) -> anyhow::Result<FrameRow> {
     scene.sim.settle_s = 0.0;
+    let hairs = scene.groom.hair_count;
     let before = allocated_bytes(env);
     let mut r = Renderer::new(&env.ctx, scene, SIZE.0, SIZE.1)?;
     let device_bytes = allocated_bytes(env).saturating_sub(before);
@@ -137,6 +143,35 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         }
         pb.inc(1);
     }
+    // Sintel (shared data), geometry alone: before any draw too.
+    let sintel_path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/sintel.toml");
+    let mut sintel_rows: Vec<(String, f64)> = Vec::new();
+    let sintel_scene = if hair_geom::groom_scene::shared_sintel_dir().is_some() {
+        let scene = Scene::load(&sintel_path)?;
+        let t = std::time::Instant::now();
+        let geometry = scene.build_geometry()?;
+        sintel_rows.push((
+            format!(
+                "scene build: load OBJ + .tfx, colliders ({}), triangulation, {} hairs (CPU ms)",
+                geometry.colliders.len(),
+                geometry.layout.hairs.len()
+            ),
+            t.elapsed().as_secs_f64() * 1e3,
+        ));
+        sintel_rows.extend(hair_geom::bench::gpu_geometry_timings(
+            &env.ctx,
+            &geometry,
+            geom_iterations,
+        )?);
+        Some(scene)
+    } else {
+        notes.push(
+            "Sintel skipped: the shared data (../shared/data/sintel beside the repository) is not there"
+                .into(),
+        );
+        None
+    };
     for &n in counts.iter().take(geom_rows.len()) {
         pb.set_message(format!("frames, {n} hairs"));
         match frame_row(env, n, frames) {
@@ -149,7 +184,25 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         }
         pb.inc(1);
     }
+    if let Some(scene) = sintel_scene {
+        let f = frame_row_of(env, scene, frames)?;
+        for (p, ms) in PASSES.iter().zip(&f.pass_ms) {
+            if let Some(ms) = ms {
+                sintel_rows.push((format!("frame: {p} (GPU ms)"), *ms));
+            }
+        }
+        sintel_rows.push(("frame: total (GPU ms)".into(), f.total_ms));
+        sintel_rows.push(("device MB".into(), f.device_bytes as f64 / 1e6));
+    }
     pb.finish_and_clear();
+    let mut sintel = Table::new(
+        "Sintel: 228 x 32 TressFX guides on her bust (assets/scenes/sintel.toml)",
+        "scale_sintel",
+        &[("measurement", "measurement"), ("value", "value")],
+    );
+    for (name, v) in &sintel_rows {
+        sintel.push(vec![Cell::text(name.clone()), Cell::Fixed(*v, 3)]);
+    }
 
     let mut geom = Table::new(
         format!("geometry stage alone (GPU, median of {geom_iterations} runs)"),
@@ -302,7 +355,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     });
     Ok(SweepReport {
         name: "scale".into(),
-        tables: vec![geom, frame, slopes],
+        tables: vec![geom, frame, slopes, sintel],
         plots: vec![plot],
         notes,
     })

@@ -100,14 +100,6 @@ impl Frustum {
         2.0 * self.pixel_m_per_m * ((sphere.centre - self.eye_m).length() + sphere.radius_m)
     }
 
-    /// Whether the capsule from `sphere` to `sphere` moved by `sweep_m` lies wholly outside one
-    /// of the planes (so nothing of it can be seen). Conservative: a capsule near a frustum
-    /// corner may be kept though it is outside.
-    #[cfg(test)]
-    pub fn capsule_outside(&self, sphere: &Sphere, sweep_m: Vec3) -> bool {
-        self.all_outside_one_plane(std::slice::from_ref(sphere), sweep_m)
-    }
-
     /// Whether one plane has every capsule (each sphere swept by `sweep_m`) wholly outside it.
     /// One plane for all: then every point of every sphere, and every line between two such
     /// points, is outside that plane, so a hair held by the spheres cannot be seen even where
@@ -255,6 +247,11 @@ mod tests {
     use glam::Vec2;
     use hair_render::camera::Camera;
 
+    /// One sphere swept by `sweep` is outside a frustum plane.
+    fn outside(f: &Frustum, s: &Sphere, sweep: Vec3) -> bool {
+        f.all_outside_one_plane(std::slice::from_ref(s), sweep)
+    }
+
     fn camera() -> (Camera, Frustum) {
         // Looking from +Z at the origin, 30 degrees vertical field of view, square image.
         let cam = Camera::orbit(Vec3::ZERO, 1.0, 0.0, 0.0);
@@ -269,30 +266,30 @@ mod tests {
             centre: Vec3::new(x, y, z),
             radius_m: r,
         };
-        assert!(!f.capsule_outside(&s(0.0, 0.0, 0.0, 0.01), Vec3::ZERO));
+        assert!(!outside(&f, &s(0.0, 0.0, 0.0, 0.01), Vec3::ZERO));
         // Behind the eye (eye at z = 1 looking toward -z).
-        assert!(f.capsule_outside(&s(0.0, 0.0, 1.5, 0.1), Vec3::ZERO));
+        assert!(outside(&f, &s(0.0, 0.0, 1.5, 0.1), Vec3::ZERO));
         // The half-width of the view at distance 1 is tan(15 deg) = 0.268 m: a 5 cm sphere
         // 0.40 m to the side is out, one at 0.30 m still touches the edge.
-        assert!(f.capsule_outside(&s(0.40, 0.0, 0.0, 0.05), Vec3::ZERO));
-        assert!(!f.capsule_outside(&s(0.30, 0.0, 0.0, 0.05), Vec3::ZERO));
-        assert!(f.capsule_outside(&s(0.0, -0.40, 0.0, 0.05), Vec3::ZERO));
+        assert!(outside(&f, &s(0.40, 0.0, 0.0, 0.05), Vec3::ZERO));
+        assert!(!outside(&f, &s(0.30, 0.0, 0.0, 0.05), Vec3::ZERO));
+        assert!(outside(&f, &s(0.0, -0.40, 0.0, 0.05), Vec3::ZERO));
         // Beyond the far plane (10 m).
-        assert!(f.capsule_outside(&s(0.0, 0.0, -12.0, 0.1), Vec3::ZERO));
+        assert!(outside(&f, &s(0.0, 0.0, -12.0, 0.1), Vec3::ZERO));
     }
 
     #[test]
     fn a_sphere_that_shadows_the_view_is_kept() {
         let (_, f) = camera();
-        let outside = Sphere {
+        let beside = Sphere {
             centre: Vec3::new(0.45, 0.0, 0.0),
             radius_m: 0.05,
         };
-        assert!(f.capsule_outside(&outside, Vec3::ZERO));
+        assert!(outside(&f, &beside, Vec3::ZERO));
         // Light from +x: the hair's shadow falls toward -x, across the view.
-        assert!(!f.capsule_outside(&outside, Vec3::new(-0.5, 0.0, 0.0)));
+        assert!(!outside(&f, &beside, Vec3::new(-0.5, 0.0, 0.0)));
         // Light from -x: the shadow falls away from the view.
-        assert!(f.capsule_outside(&outside, Vec3::new(0.5, 0.0, 0.0)));
+        assert!(outside(&f, &beside, Vec3::new(0.5, 0.0, 0.0)));
     }
 
     #[test]
@@ -310,8 +307,8 @@ mod tests {
             centre: Vec3::new(0.33, 0.0, 0.0),
             radius_m: 0.05,
         };
-        assert!(!f.capsule_outside(&edge, Vec3::ZERO));
-        assert!(camera().1.capsule_outside(&edge, Vec3::ZERO));
+        assert!(!outside(&f, &edge, Vec3::ZERO));
+        assert!(outside(&camera().1, &edge, Vec3::ZERO));
     }
 
     fn hair(triangle: u32, guides: [u32; 3], offset: f32) -> RenderHair {
@@ -396,7 +393,7 @@ mod tests {
             centre: Vec3::new(0.5, 0.0, 0.0),
             radius_m: 0.01,
         };
-        assert!(f.capsule_outside(&left, Vec3::ZERO) && f.capsule_outside(&right, Vec3::ZERO));
+        assert!(outside(&f, &left, Vec3::ZERO) && outside(&f, &right, Vec3::ZERO));
         let b = vec![Some(vec![left, right])];
         assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![true]);
         let b = vec![Some(vec![left, left])];
