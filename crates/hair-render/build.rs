@@ -1,6 +1,9 @@
 //! Compiles `shaders/render` to SPIR-V (see the shader-build crate).
 
 fn main() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
+    // Read at run time, not baked in with env!: a build script binary reused from another
+    // checkout (a shared target directory) would otherwise compile that checkout's shaders.
+    let manifest_dir = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let root = std::path::Path::new(&manifest_dir).join("../../shaders");
     shader_build::compile_shaders(&root, &["render"], &[]);
 }

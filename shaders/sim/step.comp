@@ -20,6 +20,13 @@
 //   6 SSBO r   steps.data[]           SimStep per internal step of the frame (384 bytes,
 //                                     = hair_sim::SimStepUniforms, member offsets below)
 //   7 SSBO r   rest_positions.data[]  vec4: xyz rest position in head space m (shape target), w 0
+//
+// Order within a step (as kernel.rs): pin the root; head-motion transfer; Verlet prediction with
+// damping, shape damping, gravity and wind drag, then the implicit global shape blend; distance
+// constraints; ellipsoid contacts (quick sphere reject first); the DFTL velocity correction
+// (after the contacts); velocity clamp. The DFTL path fuses constraints and contacts one vertex
+// apart (finalize_vertex) so no per-vertex correction array is needed; the order of operations on
+// every vertex is the reference's.
 // Push constants: SimPush { uint step_index; } (4 bytes, = hair_sim::SimPush).
 
 layout(local_size_x = 64) in;
@@ -63,7 +70,8 @@ struct SimStep {
     float shape_stiffness_tip_per_s2;  // 364 ... at the tip
     float shape_velocity_scale;        // 368 exp(-shape_damping h)
     float prev_over_this_step;         // 372 h_prev / h
-    vec2 pad;                          // 376 (size 384: the std430 array stride)
+    float contact_tangent_scale;       // 376 exp(-contact_damping h)
+    float contact_shell_m;             // 380 smooth-union radius, friction fade (size 384)
 };
 
 layout(std430, set = 0, binding = 0) buffer Positions { vec4 data[]; } positions;
@@ -117,6 +125,137 @@ vec3 xform_point(mat4 m, vec3 p) {
     return (m * vec4(p, 1.0)).xyz;
 }
 
+// As UNION_CUTOFF_SHELLS in kernel.rs.
+const float UNION_CUTOFF_SHELLS = 10.0;
+
+// First-order signed distance to collider k placed by the head (x: distance, m; yzw: outward
+// normal), or false when it is out of reach (`reach_m` beyond its bounding sphere).
+bool ellipsoid_distance(SimStep u, uint k, vec3 x, float reach_m, vec3 root_world,
+                        vec3 fallback_dir, out float dist, out vec3 n) {
+    Collider c = colliders.data[k];
+    vec3 centre = xform_point(u.head_end, c.centre_head.xyz);
+    vec3 d = x - centre;
+    float reach = c.centre_head.w + reach_m;
+    if (dot(d, d) >= reach * reach) {
+        return false;
+    }
+    mat3 rot = mat3(u.head_end);
+    vec3 w0 = rot * c.scaled_axes[0].xyz;
+    vec3 w1 = rot * c.scaled_axes[1].xyz;
+    vec3 w2 = rot * c.scaled_axes[2].xyz;
+    vec3 uc = vec3(dot(w0, d), dot(w1, d), dot(w2, d));
+    float g = length(uc);
+    // g times the gradient of g.
+    vec3 grad = w0 * uc.x + w1 * uc.y + w2 * uc.z;
+    float grad_len = length(grad);
+    if (length(d) > DEGENERATE_LENGTH_M && grad_len > 0.0) {
+        dist = (g - 1.0) * g / grad_len;
+        n = grad / grad_len;
+    } else {
+        vec3 to_root = root_world - centre;
+        float l = length(to_root);
+        n = (l > DEGENERATE_LENGTH_M) ? to_root / l : fallback_dir;
+        dist = -1.0 / length(vec3(dot(w0, n), dot(w1, n), dot(w2, n)));
+    }
+    return true;
+}
+
+// The colliders' smooth union (log-sum-exp with a running maximum) as in kernel.rs.
+bool union_distance(SimStep u, vec3 x, vec3 root_world, vec3 fallback_dir, out float dist,
+                    out vec3 n) {
+    float m = u.collision_margin_m;
+    float shell = u.contact_shell_m;
+    float cutoff = m + UNION_CUTOFF_SHELLS * shell;
+    bool any = false;
+    float top = 0.0;
+    float sum = 0.0;
+    vec3 sum_n = vec3(0.0);
+    for (uint k = 0u; k < u.collider_count; ++k) {
+        float d;
+        vec3 nk;
+        if (!ellipsoid_distance(u, k, x, cutoff, root_world, fallback_dir, d, nk) || d >= cutoff) {
+            continue;
+        }
+        if (shell <= 0.0) {
+            if (!any || d < top) {
+                top = d;
+                sum = 1.0;
+                sum_n = nk;
+            }
+        } else {
+            float e = -(d - m) / shell;
+            if (!any) {
+                top = e;
+                sum = 1.0;
+                sum_n = nk;
+            } else if (e > top) {
+                float f = exp(top - e);
+                top = e;
+                sum = sum * f + 1.0;
+                sum_n = sum_n * f + nk;
+            } else {
+                float f = exp(e - top);
+                sum += f;
+                sum_n += nk * f;
+            }
+        }
+        any = true;
+    }
+    if (!any) {
+        return false;
+    }
+    dist = (shell <= 0.0) ? top : m - shell * (top + log(sum));
+    float len = length(sum_n);
+    n = (len > DEGENERATE_LENGTH_M) ? sum_n / len : fallback_dir;
+    return true;
+}
+
+// Contacts, the DFTL velocity correction from the child's constraint correction (zero for the
+// other solvers and the tip) and the velocity clamp of free vertex `i`, whose constrained
+// position is `x` and previous position `p`; writes both.
+void finalize_vertex(SimStep u, uint base, uint i, vec3 x, vec3 p, vec3 child_correction,
+                     vec3 root_world, vec3 fallback_dir) {
+    float m = u.collision_margin_m;
+    float shell = u.contact_shell_m;
+    for (uint pass = 0u; pass < COLLISION_PASSES; ++pass) {
+        float dist;
+        vec3 n;
+        if (!union_distance(u, x, root_world, fallback_dir, dist, n) || dist >= m + shell) {
+            continue;
+        }
+        float depth = max(m - dist, 0.0);
+        vec3 pushed = x + n * depth;
+        vec3 surface_disp = pushed - xform_point(u.collider_prev_from_end, pushed);
+        float approach_n = dot(x - p - surface_disp, n);
+        vec3 rel = pushed - p - surface_disp;
+        vec3 tangential = rel - n * dot(rel, n);
+        float t_len = length(tangential);
+        vec3 outp = pushed;
+        if (t_len > DEGENERATE_LENGTH_M) {
+            // Coulomb (bounded by the push depth) plus viscous, fading across the shell.
+            float fade = (shell > 0.0) ? min((m + shell - dist) / shell, 1.0) : 1.0;
+            float removed = min(u.friction * depth + t_len * (1.0 - u.contact_tangent_scale) * fade,
+                                t_len);
+            outp -= tangential * (removed / t_len);
+        }
+        if (dist < m) {
+            float rel_out_n = dot(outp - p - surface_disp, n);
+            p += n * (rel_out_n - max(approach_n, 0.0));
+        }
+        x = outp;
+    }
+    // v_i -= s d_(i+1) / h on the previous position, after the contacts (see kernel.rs).
+    p += child_correction * u.ftl_velocity_correction;
+    // Linear velocity clamp: keep the direction, cap the length.
+    vec3 v = x - p;
+    float vlen = length(v);
+    if (vlen > u.max_step_displacement_m) {
+        p = x - v * (u.max_step_displacement_m / vlen);
+    }
+    positions.data[base + i].xyz = x;
+    prev_positions.data[base + i].xyz = p;
+}
+
 void main() {
     // One copy of this step's data; the compiler keeps only the members it uses.
     SimStep u = steps.data[pc.step_index];
@@ -160,12 +299,15 @@ void main() {
         if (u.wind_drag_per_s > 0.0) {
             accel += (air - disp * u.inv_prev_step_per_s) * u.wind_drag_per_s;
         }
-        // Global shape force toward the head-carried rest position (stiffness linear root -> tip).
+        vec3 predicted = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
+        // Global shape force toward the head-carried rest position (stiffness linear root -> tip),
+        // integrated implicitly: a blend toward the target by k a / (1 + k a).
         float k = u.shape_stiffness_root_per_s2 + k_span * (float(i) / float(vcount - 1u));
         if (k > 0.0) {
-            accel += (xform_point(u.head_end, rest_i) - x) * k;
+            float ka = k * u.accel_scale_s2;
+            predicted += (xform_point(u.head_end, rest_i) - predicted) * (ka / (1.0 + ka));
         }
-        positions.data[base + i].xyz = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
+        positions.data[base + i].xyz = predicted;
         prev_positions.data[base + i].xyz = x;
     }
 
@@ -188,86 +330,34 @@ void main() {
                 positions.data[base + i].xyz += n * (w1 * dl);
             }
         }
-    } else {
         for (uint i = 1u; i < vcount; ++i) {
-            vec3 d = positions.data[base + i].xyz - positions.data[base + i - 1u].xyz;
+            finalize_vertex(u, base, i, positions.data[base + i].xyz,
+                            prev_positions.data[base + i].xyz, vec3(0.0), root_world, fallback_dir);
+        }
+    } else {
+        // Follow the leader, finalizing each vertex once its child's correction is known. The
+        // constraint chain runs on the constrained (not yet pushed out) positions, as in the
+        // reference, where every contact comes after the whole chain.
+        vec3 parent = positions.data[base].xyz;
+        vec3 pending_x = parent;
+        vec3 pending_p = parent;
+        for (uint i = 1u; i < vcount; ++i) {
+            vec3 xi = positions.data[base + i].xyz;
+            vec3 d = xi - parent;
             float len = length(d);
             vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
-            vec3 target_pos = positions.data[base + i - 1u].xyz + n * rest_lengths.data[base + i];
-            vec3 correction = target_pos - positions.data[base + i].xyz;
-            positions.data[base + i].xyz = target_pos;
+            vec3 target_pos = parent + n * rest_lengths.data[base + i];
             if (i >= 2u) {
-                prev_positions.data[base + i - 1u].xyz += correction * u.ftl_velocity_correction;
+                finalize_vertex(u, base, i - 1u, pending_x, pending_p, target_pos - xi, root_world,
+                                fallback_dir);
             }
+            pending_x = target_pos;
+            pending_p = prev_positions.data[base + i].xyz;
+            parent = target_pos;
         }
-    }
-
-    for (uint i = 1u; i < vcount; ++i) {
-        vec3 x = positions.data[base + i].xyz;
-        vec3 p = prev_positions.data[base + i].xyz;
-        for (uint pass = 0u; pass < COLLISION_PASSES; ++pass) {
-            for (uint k = 0u; k < u.collider_count; ++k) {
-                Collider c = colliders.data[k];
-                vec3 centre = xform_point(u.head_end, c.centre_head.xyz);
-                // Quick reject beyond the largest radius plus the margin.
-                float reach = c.centre_head.w + u.collision_margin_m;
-                vec3 offset = x - centre;
-                if (dot(offset, offset) >= reach * reach) {
-                    continue;
-                }
-                mat3 rot = mat3(u.head_end);
-                vec3 w0 = rot * c.scaled_axes[0].xyz;
-                vec3 w1 = rot * c.scaled_axes[1].xyz;
-                vec3 w2 = rot * c.scaled_axes[2].xyz;
-                vec3 d = x - centre;
-                vec3 uc = vec3(dot(w0, d), dot(w1, d), dot(w2, d));
-                float g = length(uc);
-                // g times the gradient of g.
-                vec3 grad = w0 * uc.x + w1 * uc.y + w2 * uc.z;
-                float grad_len = length(grad);
-                vec3 n;
-                float depth;
-                vec3 pushed;
-                if (length(d) > DEGENERATE_LENGTH_M && grad_len > 0.0) {
-                    // First-order distance to the surface, (g - 1) / |grad g|.
-                    float dist = (g - 1.0) * g / grad_len;
-                    if (dist >= u.collision_margin_m) {
-                        continue;
-                    }
-                    n = grad / grad_len;
-                    depth = u.collision_margin_m - dist;
-                    pushed = x + n * depth;
-                } else {
-                    vec3 to_root = root_world - centre;
-                    float l = length(to_root);
-                    n = (l > DEGENERATE_LENGTH_M) ? to_root / l : fallback_dir;
-                    float un = length(vec3(dot(w0, n), dot(w1, n), dot(w2, n)));
-                    depth = 1.0 / un + u.collision_margin_m;
-                    pushed = centre + n * depth;
-                }
-                vec3 surface_disp = pushed - xform_point(u.collider_prev_from_end, pushed);
-                float approach_n = dot(x - p - surface_disp, n);
-                vec3 rel = pushed - p - surface_disp;
-                vec3 tangential = rel - n * dot(rel, n);
-                float t_len = length(tangential);
-                vec3 outp = pushed;
-                if (t_len > DEGENERATE_LENGTH_M) {
-                    float removed = min(u.friction * depth, t_len);
-                    outp -= tangential * (removed / t_len);
-                }
-                float rel_out_n = dot(outp - p - surface_disp, n);
-                p += n * (rel_out_n - max(approach_n, 0.0));
-                x = outp;
-            }
+        if (vcount >= 2u) {
+            finalize_vertex(u, base, vcount - 1u, pending_x, pending_p, vec3(0.0), root_world,
+                            fallback_dir);
         }
-        // Linear velocity clamp: keep the direction, cap the length. Vertex i's contacts touch
-        // only vertex i, so clamping here equals the reference's separate pass after all contacts.
-        vec3 v = x - p;
-        float vlen = length(v);
-        if (vlen > u.max_step_displacement_m) {
-            p = x - v * (u.max_step_displacement_m / vlen);
-        }
-        positions.data[base + i].xyz = x;
-        prev_positions.data[base + i].xyz = p;
     }
 }

@@ -7,6 +7,7 @@ mod sim_head_common;
 
 use glam::Vec3;
 use hair_geom::mesh::{distance_to_mesh, ray_far_hit};
+use hair_sim::metrics::{max_second_difference, rms_distance};
 use hair_sim::scenes::{SceneId, SceneRunner, MOTION_START_S};
 use hair_sim::{Collider, HeadPose, SimParams, Simulator64};
 use sim_head_common::{head, in_front_of_face};
@@ -256,4 +257,37 @@ fn hair_still_swings_under_shake_and_dash() {
     // most under the shake, five on average under the dash.
     assert!(shake.1 > still.1 + 0.01);
     assert!(dash.0 > still.0 + 0.05);
+}
+
+/// SPEC T10 on the project's own head: the default groom settling on the fitted ellipsoids (not
+/// the synthetic sphere head of hair-sim's stress tests) must come to rest with no jitter and no
+/// period-2 oscillation, or the frame could never skip the simulation (issue 7).
+#[test]
+fn t10_default_groom_comes_to_rest_on_the_head() {
+    let mut sim = settled(SimParams::default(), 10.0 - 3.0 * FRAME_S);
+    let mut frames = vec![sim.positions().to_vec()];
+    for _ in 0..3 {
+        sim.advance(FRAME_S, HeadPose::IDENTITY).unwrap();
+        frames.push(sim.positions().to_vec());
+    }
+    let d2a = max_second_difference(&frames[0], &frames[1], &frames[2]);
+    let d2b = max_second_difference(&frames[1], &frames[2], &frames[3]);
+    let one = rms_distance(&frames[3], &frames[2]);
+    let two = rms_distance(&frames[3], &frames[1]);
+    let max_speed_mps = frames[3]
+        .iter()
+        .zip(&frames[2])
+        .map(|(a, b)| (*a - *b).length() / FRAME_S)
+        .fold(0.0, f64::max);
+    let moving = frames[3]
+        .iter()
+        .zip(&frames[2])
+        .filter(|(a, b)| (**a - **b).length() / FRAME_S > 1e-4)
+        .count();
+    println!(
+        "head, after 10 s: max second difference {d2a:.3e} / {d2b:.3e} m; rms one-frame move {one:.3e}, two-frame move {two:.3e} m; max speed {max_speed_mps:.3e} m/s, {moving} of {} vertices above 1e-4 m/s",
+        frames[3].len()
+    );
+    assert!(d2a <= 1e-5 && d2b <= 1e-5, "rest jitter");
+    assert!(!(one > 1e-7 && two < 0.5 * one), "period-2 oscillation");
 }

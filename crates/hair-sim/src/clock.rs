@@ -34,6 +34,9 @@ pub struct StepCoefficients {
     /// Multiplies the velocity relative to the head-carried rest pose: exp(-shape_damping h)
     /// (1 on a teleport step).
     pub shape_velocity_scale: f64,
+    /// `exp(-contact_damping h)`: the share of a contact's tangential displacement relative to
+    /// the surface that survives the step (viscous contact friction).
+    pub contact_tangent_scale: f64,
     /// h_prev / h: rescales a displacement over this step to the previous step's length.
     pub prev_over_this_step: f64,
     /// XPBD compliance divided by h^2.
@@ -138,6 +141,7 @@ impl FrameClock {
                 velocity_scale: 1.0,
                 accel_scale_s2: 0.0,
                 shape_velocity_scale: 1.0,
+                contact_tangent_scale: 1.0,
                 prev_over_this_step: 1.0,
                 xpbd_alpha_tilde: 0.0,
                 max_step_displacement_m: 0.0,
@@ -249,6 +253,7 @@ impl FrameClock {
             velocity_scale,
             accel_scale_s2,
             shape_velocity_scale: (-params.shape_damping_per_s * h).exp(),
+            contact_tangent_scale: (-params.contact_damping_per_s * h).exp(),
             prev_over_this_step: h_prev / h,
             xpbd_alpha_tilde: params.compliance_m_per_n / (h * h),
             max_step_displacement_m: params.max_speed_mps * h,

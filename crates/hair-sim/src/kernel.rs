@@ -4,16 +4,25 @@
 //! Order within a step: pin the root to the head-transformed rest root; move the free vertices and
 //! their previous positions by the head-motion transfer; Verlet with damping, shape damping,
 //! gravity, wind drag and the global shape force; distance constraints root to tip; collision
-//! with friction; linear velocity clamp.
+//! with Coulomb and viscous friction; the DFTL velocity correction (after the contacts, see
+//! below); linear velocity clamp.
 //!
 //! Global shape force (TressFX-style global shape constraint, written as a force): every free
 //! vertex `i` of `V` is pulled toward its rest position carried by the head at the step end,
 //! `t_i = head_end * rest_i`, with acceleration `k_i (t_i - x_i)`, where the stiffness per unit
 //! mass `k_i` (1/s^2) runs linearly from `shape_stiffness_root_per_s2` at the root to
-//! `shape_stiffness_tip_per_s2` at the tip (`u = i / (V - 1)`). It enters the same Verlet update
-//! as gravity, so its effect does not depend on the step: a lone vertex sags `g / k` under
-//! gravity and swings at `sqrt(k)` rad/s for any `h` (a per-step blend `x += s (t - x)` as in
-//! TressFX would act as a stiffness `s / h^2` and sag `g h^2 / s`).
+//! `shape_stiffness_tip_per_s2` at the tip (`u = i / (V - 1)`). It is integrated implicitly in the
+//! Verlet prediction (backward Euler on the spring): with `a` the step's acceleration factor
+//! (`h^2` at a constant step) and `x*` the prediction from gravity, wind and damping,
+//! `x = x* + k a (t - x)`, i.e. `x = x* + (t - x*) k a / (1 + k a)`: the TressFX blend toward the
+//! target, with its factor derived from a stiffness per second squared. So its effect does not
+//! depend on the step: a lone vertex sags exactly `g / k` and swings at `sqrt(k)` rad/s for any
+//! `h` (a fixed per-step blend `s` as in TressFX acts as a stiffness `s / h^2` and sags
+//! `g h^2 / s`), it is stable for any stiffness, and the implicit step's only trace of `h` is
+//! the usual numerical damping of about `k h / 2` (3 /s at the root for the defaults at
+//! h = 1/240 s, vanishing as `h` shrinks). An explicit force was tried first: its first swing
+//! after release reads as an energy rise in T11's backward-difference energy (an O(h) effect)
+//! for root stiffnesses above ~500 /s^2 at h = 1/240 s, too soft to hold the groom's front.
 //!
 //! Shape damping: the velocity of each free vertex *relative to its head-carried rest point*
 //! decays by `exp(-shape_damping h)` per step (step-size independent like the plain damping),
@@ -129,15 +138,21 @@ pub fn step_strand(
         if params.wind.drag_per_s > 0.0 {
             accel += (air - disp * step.inv_prev_step_per_s) * params.wind.drag_per_s;
         }
+        let mut predicted = x + disp * step.velocity_scale + accel * step.accel_scale_s2;
         let k = shape_stiffness_per_s2(params, i, vcount);
         if k > 0.0 {
-            accel += (step.head_end.transform_point(rest_pos[i]) - x) * k;
+            // The shape force, integrated implicitly: x = x* + k a (t - x) with a the Verlet
+            // acceleration factor, i.e. a blend toward the target by k a / (1 + k a).
+            let ka = k * step.accel_scale_s2;
+            predicted += (step.head_end.transform_point(rest_pos[i]) - predicted) * (ka / (1.0 + ka));
         }
-        pos[i] = x + disp * step.velocity_scale + accel * step.accel_scale_s2;
+        pos[i] = predicted;
         prev[i] = x;
     }
 
     let rest_len = &rest.rest_lengths_m()[base..base + vcount];
+    // DFTL's correction of each vertex, applied to its parent's velocity after the contacts.
+    let mut ftl_correction = vec![DVec3::ZERO; vcount];
     match params.solver {
         SolverKind::GaussSeidel | SolverKind::Xpbd => {
             let alpha = if params.solver == SolverKind::Xpbd {
@@ -176,24 +191,27 @@ pub fn step_strand(
                     fallback_dir
                 };
                 let target = pos[i - 1] + n * rest_len[i];
-                let correction = target - pos[i];
+                ftl_correction[i] = target - pos[i];
                 pos[i] = target;
-                if i >= 2 {
-                    // v_{i-1} -= s d_i / h, expressed on the previous position.
-                    prev[i - 1] += correction * params.ftl_velocity_correction;
-                }
             }
         }
     }
 
     for i in 1..vcount {
-        // A push out of one collider can land inside an overlapping one, and the first-order
-        // push out of an ellipsoid is not exact far inside it; a second pass settles both.
+        // The first-order push out of an ellipsoid is not exact far inside it; a second pass
+        // settles it.
         for _ in 0..COLLISION_PASSES {
-            for collider in colliders {
-                collide(i, pos, prev, collider, root_world, fallback_dir, params, step);
-            }
+            collide(i, pos, prev, colliders, root_world, fallback_dir, params, step);
         }
+    }
+
+    // DFTL velocity correction, v_{i-1} -= s d_i / h, expressed on the previous position. After
+    // the contacts, so a contact judges approach and slide on the vertex's own motion: applied
+    // before them, the correction's pseudo-velocity (which the next step's projection takes
+    // back) flipped contacts between approaching and leaving, and resting hair never settled
+    // (2.4e-4 m second difference after 10 s on the head, 494 vertices above 1e-4 m/s).
+    for i in 2..vcount {
+        prev[i - 1] += ftl_correction[i] * params.ftl_velocity_correction;
     }
 
     for i in 1..vcount {
@@ -206,25 +224,25 @@ pub fn step_strand(
     }
 }
 
-/// Pushes vertex `i` out of one collider (to the margin along the first-order contact normal),
-/// removes its approaching normal velocity relative to the moving surface and applies friction to
-/// its tangential displacement.
-#[allow(clippy::too_many_arguments)]
-fn collide(
-    i: usize,
-    pos: &mut [DVec3],
-    prev: &mut [DVec3],
+/// How far beyond the shell a collider still enters the smooth union, in shells: its weight
+/// there is exp(-10) = 4.5e-5, so its entry moves the union surface by 0.1 um at a 2 mm shell.
+pub const UNION_CUTOFF_SHELLS: f64 = 10.0;
+
+/// First-order signed distance of `x` to one placed ellipsoid (m, negative inside) and the
+/// outward unit normal, or `None` when the collider is out of reach (`reach_m` beyond its
+/// bounding sphere). At the centre the normal points toward the root (or along the rest
+/// direction) and the distance is that of the surface point on that ray.
+fn ellipsoid_distance(
+    x: DVec3,
     collider: &WorldCollider,
+    reach_m: f64,
     root_world: DVec3,
     fallback_dir: DVec3,
-    params: &SimParams,
-    step: &StepCoefficients,
-) {
-    let m = params.collision_margin_m;
-    let d = pos[i] - collider.centre_m;
-    let reach = collider.bounding_radius_m + m;
+) -> Option<(f64, DVec3)> {
+    let d = x - collider.centre_m;
+    let reach = collider.bounding_radius_m + reach_m;
     if d.length_squared() >= reach * reach {
-        return;
+        return None;
     }
     let [w0, w1, w2] = collider.scaled_axes_per_m;
     let u = DVec3::new(w0.dot(d), w1.dot(d), w2.dot(d));
@@ -232,30 +250,111 @@ fn collide(
     // g times the gradient of g.
     let grad = w0 * u.x + w1 * u.y + w2 * u.z;
     let grad_len = grad.length();
-    let (n, depth, pushed);
     if d.length() > DEGENERATE_LENGTH_M && grad_len > 0.0 {
-        // First-order distance to the surface, (g - 1) / |grad g|.
-        let dist = (g - 1.0) * g / grad_len;
-        if dist >= m {
-            return;
-        }
-        n = grad / grad_len;
-        depth = m - dist;
-        pushed = pos[i] + n * depth;
+        // (g - 1) / |grad g|.
+        Some(((g - 1.0) * g / grad_len, grad / grad_len))
     } else {
-        // At the centre: leave toward the root (or along the rest direction), to the surface
-        // point on that ray (at 1 / |u(n)|) plus the margin.
         let to_root = root_world - collider.centre_m;
         let l = to_root.length();
-        n = if l > DEGENERATE_LENGTH_M {
+        let n = if l > DEGENERATE_LENGTH_M {
             to_root / l
         } else {
             fallback_dir
         };
         let un = DVec3::new(w0.dot(n), w1.dot(n), w2.dot(n)).length();
-        depth = 1.0 / un + m;
-        pushed = collider.centre_m + n * depth;
+        Some((-1.0 / un, n))
     }
+}
+
+/// The colliders' smooth union at `x`: `D = -s ln sum_k exp(-d_k / s)` with `s` the contact
+/// shell (a log-sum-exp, accumulated with a running maximum so it stays finite in f32 deep
+/// inside) and the normal as the same weights' blend of the ellipsoid normals. With one collider
+/// in reach it is that collider's distance and normal exactly; where two ellipsoids meet, the
+/// crease is filled by at most `s ln 2`, so a vertex there gets one push along one smooth normal
+/// instead of alternate pushes along two (which chattered: vertices in the creases of the head's
+/// ellipsoids never came to rest). `None` when nothing is within reach.
+pub fn union_distance(
+    x: DVec3,
+    colliders: &[WorldCollider],
+    params: &SimParams,
+    root_world: DVec3,
+    fallback_dir: DVec3,
+) -> Option<(f64, DVec3)> {
+    let m = params.collision_margin_m;
+    let shell = params.contact_shell_m;
+    let cutoff = m + UNION_CUTOFF_SHELLS * shell;
+    // Running log-sum-exp of -(d_k - m) / shell: max exponent, scaled weight sum and normal sum.
+    let mut acc: Option<(f64, f64, DVec3)> = None;
+    for collider in colliders {
+        let Some((d, n)) = ellipsoid_distance(x, collider, cutoff, root_world, fallback_dir) else {
+            continue;
+        };
+        if d >= cutoff {
+            continue;
+        }
+        if shell <= 0.0 {
+            // Hard union: the deepest collider.
+            if acc.is_none_or(|(best, _, _)| d < best) {
+                acc = Some((d, 1.0, n));
+            }
+            continue;
+        }
+        let e = -(d - m) / shell;
+        acc = Some(match acc {
+            None => (e, 1.0, n),
+            Some((top, sum, sum_n)) if e > top => {
+                let k = (top - e).exp();
+                (e, sum * k + 1.0, sum_n * k + n)
+            }
+            Some((top, sum, sum_n)) => {
+                let k = (e - top).exp();
+                (top, sum + k, sum_n + n * k)
+            }
+        });
+    }
+    let (top, sum, sum_n) = acc?;
+    let d = if shell <= 0.0 {
+        top
+    } else {
+        m - shell * (top + sum.ln())
+    };
+    let len = sum_n.length();
+    let n = if len > DEGENERATE_LENGTH_M {
+        sum_n / len
+    } else {
+        fallback_dir
+    };
+    Some((d, n))
+}
+
+/// Pushes vertex `i` out of the colliders' smooth union (to the margin along the union normal),
+/// removes its approaching normal velocity relative to the moving surface, and applies friction
+/// to its tangential displacement: Coulomb (bounded by the push depth) while touching, and viscous
+/// (`contact_damping`) fading from full at the margin to none at the margin plus the contact
+/// shell, so the step stays continuous as a vertex comes and goes. Returns whether the vertex
+/// was touching (inside the margin).
+#[allow(clippy::too_many_arguments)]
+fn collide(
+    i: usize,
+    pos: &mut [DVec3],
+    prev: &mut [DVec3],
+    colliders: &[WorldCollider],
+    root_world: DVec3,
+    fallback_dir: DVec3,
+    params: &SimParams,
+    step: &StepCoefficients,
+) -> bool {
+    let m = params.collision_margin_m;
+    let shell = params.contact_shell_m;
+    let Some((dist, n)) = union_distance(pos[i], colliders, params, root_world, fallback_dir) else {
+        return false;
+    };
+    if dist >= m + shell {
+        return false;
+    }
+    let touching = dist < m;
+    let depth = (m - dist).max(0.0);
+    let pushed = pos[i] + n * depth;
     let surface_disp = pushed - step.collider_prev_from_end.transform_point3(pushed);
     let approach_n = (pos[i] - prev[i] - surface_disp).dot(n);
     let rel = pushed - prev[i] - surface_disp;
@@ -263,14 +362,24 @@ fn collide(
     let t_len = tangential.length();
     let mut out = pushed;
     if t_len > DEGENERATE_LENGTH_M {
-        let removed = (params.friction * depth).min(t_len);
+        let coulomb = params.friction * depth;
+        let fade = if shell > 0.0 {
+            ((m + shell - dist) / shell).min(1.0)
+        } else {
+            1.0
+        };
+        let viscous = t_len * (1.0 - step.contact_tangent_scale) * fade;
+        let removed = (coulomb + viscous).min(t_len);
         out -= tangential * (removed / t_len);
     }
-    // Inelastic contact: after the push the normal relative velocity is what it was if it was
-    // leaving the surface, and zero if it was approaching; the push itself adds no velocity.
-    let rel_out_n = (out - prev[i] - surface_disp).dot(n);
-    prev[i] += n * (rel_out_n - approach_n.max(0.0));
+    if touching {
+        // Inelastic contact: after the push the normal relative velocity is what it was if it
+        // was leaving the surface, and zero if it was approaching; the push adds no velocity.
+        let rel_out_n = (out - prev[i] - surface_disp).dot(n);
+        prev[i] += n * (rel_out_n - approach_n.max(0.0));
+    }
     pos[i] = out;
+    touching
 }
 
 #[cfg(test)]
@@ -297,6 +406,9 @@ mod tests {
             solver: SolverKind::GaussSeidel,
             iterations: 1,
             damping_per_s: 0.0,
+            // Free fall only: the shape spring (tested on its own below) would pull toward rest.
+            shape_stiffness_root_per_s2: 0.0,
+            shape_stiffness_tip_per_s2: 0.0,
             ..SimParams::default()
         };
         let step = one_step(params);
@@ -325,6 +437,96 @@ mod tests {
     }
 
     #[test]
+    fn smooth_union_is_exact_for_one_collider_and_fills_a_crease_by_s_ln_2() {
+        let params = SimParams::default();
+        let (m, s) = (params.collision_margin_m, params.contact_shell_m);
+        let place = |c: DVec3| WorldCollider::place(&EllipsoidCollider::sphere(c, 0.1), &HeadPose::IDENTITY);
+        let (a, b) = (
+            place(DVec3::new(-0.05, 0.0, 0.0)),
+            place(DVec3::new(0.05, 0.0, 0.0)),
+        );
+        // One sphere: its exact distance (the first-order distance is exact on a sphere).
+        let x = DVec3::new(-0.05, 0.101, 0.0);
+        let (d, n) = union_distance(x, &[a], &params, DVec3::ZERO, DVec3::Y).unwrap();
+        println!("one sphere: d {d:e} m, n {n:?}");
+        assert!((d - 0.001).abs() < 1e-15 && (n - DVec3::Y).length() < 1e-15);
+        // The crease of two spheres, on their mirror plane: both at distance d0, so the union
+        // is d0 - s ln 2 along the bisector (+Y here).
+        let x = DVec3::new(0.0, 0.0866 + 0.003, 0.0);
+        let d0 = (x - a.centre_m).length() - 0.1;
+        let (d, n) = union_distance(x, &[a, b], &params, DVec3::ZERO, DVec3::Y).unwrap();
+        println!(
+            "crease: d {d:e} m (each sphere {d0:e}, s ln 2 = {:e}), n {n:?}",
+            s * 2f64.ln()
+        );
+        assert!((d - (d0 - s * 2f64.ln())).abs() < 1e-15);
+        assert!((n - DVec3::Y).length() < 1e-14);
+        // Far from one sphere its weight vanishes: the union is the near sphere's distance.
+        let x = DVec3::new(-0.16, 0.0, 0.0);
+        let (d, _) = union_distance(x, &[a, b], &params, DVec3::ZERO, DVec3::Y).unwrap();
+        assert!((d - 0.01).abs() < 1e-12, "{d}");
+        // Out of reach of both: none (cutoff = margin + 10 shells).
+        let far = DVec3::new(0.0, 0.1 + m + 10.0 * s + 0.01, 0.0);
+        assert!(union_distance(far, &[a, b], &params, DVec3::ZERO, DVec3::Y).is_none());
+    }
+
+    #[test]
+    fn viscous_contact_friction_keeps_exp_of_minus_c_h_of_the_slide() {
+        // As below, with Coulomb friction off and contact damping 20 /s: the slide relative to
+        // the (still) surface keeps exp(-20 h) of its length; the push out is unchanged.
+        let c = 20.0;
+        let params = SimParams {
+            gravity_mps2: DVec3::ZERO,
+            damping_per_s: 0.0,
+            collision_margin_m: 0.0,
+            friction: 0.0,
+            contact_damping_per_s: c,
+            ..SimParams::default()
+        };
+        let step = one_step(params);
+        let h = params.internal_step_s();
+        let sphere = WorldCollider::place(&EllipsoidCollider::sphere(DVec3::ZERO, 1.0), &HeadPose::IDENTITY);
+        let mut pos = [DVec3::new(-1.0, 0.0, 0.0), DVec3::new(0.9995, 0.001, 0.0)];
+        let mut prev = [pos[0], DVec3::new(1.0, 0.0, 0.0)];
+        let root = pos[0];
+        assert!(collide(
+            1,
+            &mut pos,
+            &mut prev,
+            std::slice::from_ref(&sphere),
+            root,
+            DVec3::X,
+            &params,
+            &step
+        ));
+        let n = DVec3::new(0.9995, 0.001, 0.0).normalize();
+        let rel = n - DVec3::X;
+        let tangential = rel - n * rel.dot(n);
+        let expect = n - tangential * (1.0 - (-c * h).exp());
+        println!(
+            "viscous contact: {:?} expected {:?} (kept {:.4})",
+            pos[1],
+            expect,
+            (-c * h).exp()
+        );
+        assert!((pos[1] - expect).length() < 1e-15);
+        // Out of contact nothing happens.
+        let mut far = [pos[0], DVec3::new(1.5, 0.0, 0.0)];
+        let mut far_prev = far;
+        assert!(!collide(
+            1,
+            &mut far,
+            &mut far_prev,
+            std::slice::from_ref(&sphere),
+            root,
+            DVec3::X,
+            &params,
+            &step
+        ));
+        assert_eq!(far[1], DVec3::new(1.5, 0.0, 0.0));
+    }
+
+    #[test]
     fn contact_removes_approach_and_applies_coulomb_friction() {
         // A free vertex 0.5 mm inside a unit sphere (surface at x = 1), moving with a tangential
         // step of 1 mm along +Y and an approach of 0.5 mm along -X. No gravity, no margin.
@@ -333,6 +535,7 @@ mod tests {
             damping_per_s: 0.0,
             collision_margin_m: 0.0,
             friction: 0.5,
+            contact_damping_per_s: 0.0,
             ..SimParams::default()
         };
         let step = one_step(params);
@@ -340,7 +543,16 @@ mod tests {
         let mut pos = [DVec3::new(-1.0, 0.0, 0.0), DVec3::new(0.9995, 0.001, 0.0)];
         let mut prev = [pos[0], DVec3::new(1.0, 0.0, 0.0)];
         let root = pos[0];
-        collide(1, &mut pos, &mut prev, &sphere, root, DVec3::X, &params, &step);
+        collide(
+            1,
+            &mut pos,
+            &mut prev,
+            std::slice::from_ref(&sphere),
+            root,
+            DVec3::X,
+            &params,
+            &step,
+        );
         // Depth ~0.5 mm, friction 0.5: at most 0.25 mm of the ~1 mm tangential slide is removed.
         let n = DVec3::new(0.9995, 0.001, 0.0).normalize();
         let depth = 1.0 - DVec3::new(0.9995, 0.001, 0.0).length();
@@ -387,7 +599,16 @@ mod tests {
         let mut pos = [centre + axis * 0.5, inside];
         let mut prev = pos;
         let root = pos[0];
-        collide(1, &mut pos, &mut prev, &c, root, axis, &params, &step);
+        collide(
+            1,
+            &mut pos,
+            &mut prev,
+            std::slice::from_ref(&c),
+            root,
+            axis,
+            &params,
+            &step,
+        );
         let expect = centre + axis * (0.1 + params.collision_margin_m);
         println!(
             "ellipsoid push: {:?} expected {:?} (error {:e} m), exact distance after {:e} m",
@@ -416,7 +637,16 @@ mod tests {
         let mut prev = pos;
         let root = pos[0];
         for _ in 0..COLLISION_PASSES {
-            collide(1, &mut pos, &mut prev, &c, root, dir, &params, &step);
+            collide(
+                1,
+                &mut pos,
+                &mut prev,
+                std::slice::from_ref(&c),
+                root,
+                dir,
+                &params,
+                &step,
+            );
         }
         let after = e.signed_distance_m(pose.inverse().transform_point(pos[1]));
         println!(
@@ -475,9 +705,10 @@ mod tests {
     }
 
     #[test]
-    fn shape_force_enters_verlet_like_gravity() {
+    fn shape_force_is_a_backward_euler_spring() {
         // One step of a free vertex displaced 1 cm from its rest target (no gravity, no
-        // damping): the prediction moves it by k (t - x) h^2, then DFTL restores the length.
+        // damping): backward Euler on x'' = k (t - x) from rest gives x1 = x0 + k h^2 (t - x1),
+        // i.e. x1 = x0 + (t - x0) k h^2 / (1 + k h^2); then DFTL restores the length.
         let (k, l) = (500.0, 1.0);
         let params = SimParams {
             gravity_mps2: DVec3::ZERO,
@@ -503,7 +734,7 @@ mod tests {
                 lambda: &mut lambda,
             },
         );
-        let predicted = x + (DVec3::X * l - x) * (k * h * h);
+        let predicted = (x + DVec3::X * l * (k * h * h)) / (1.0 + k * h * h);
         let expect = predicted.normalize() * l;
         println!("shape step: {:?} expected {:?}", pos[1], expect);
         assert!((pos[1] - expect).length() < 1e-15);

@@ -155,7 +155,8 @@ pub struct GpuCollider {
 /// float shape_stiffness_tip_per_s2;  // 364
 /// float shape_velocity_scale;        // 368 exp(-shape_damping h)
 /// float prev_over_this_step;         // 372 h_prev / h
-/// vec2  pad;                         // 376
+/// float contact_tangent_scale;       // 376 exp(-contact_damping h)
+/// float contact_shell_m;             // 380
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -216,8 +217,11 @@ pub struct SimStepUniforms {
     pub shape_velocity_scale: f32,
     /// h_prev / h.
     pub prev_over_this_step: f32,
-    /// Padding to 384 bytes, a multiple of 16.
-    pub pad: [f32; 2],
+    /// Share of a contact's tangential slide kept per step, exp(-contact_damping h).
+    pub contact_tangent_scale: f32,
+    /// Contact shell (smooth-union blend radius and friction fade width), m. The struct is 384
+    /// bytes, a multiple of 16, with no padding.
+    pub contact_shell_m: f32,
 }
 
 fn mat4_f32(m: DMat4) -> [[f32; 4]; 4] {
@@ -282,7 +286,8 @@ impl SimStepUniforms {
             shape_stiffness_tip_per_s2: params.shape_stiffness_tip_per_s2 as f32,
             shape_velocity_scale: step.shape_velocity_scale as f32,
             prev_over_this_step: step.prev_over_this_step as f32,
-            pad: [0.0; 2],
+            contact_tangent_scale: step.contact_tangent_scale as f32,
+            contact_shell_m: params.contact_shell_m as f32,
         }
     }
 }
@@ -342,7 +347,8 @@ mod tests {
         assert_eq!(offset_of!(SimStepUniforms, shape_stiffness_tip_per_s2), 364);
         assert_eq!(offset_of!(SimStepUniforms, shape_velocity_scale), 368);
         assert_eq!(offset_of!(SimStepUniforms, prev_over_this_step), 372);
-        assert_eq!(offset_of!(SimStepUniforms, pad), 376);
+        assert_eq!(offset_of!(SimStepUniforms, contact_tangent_scale), 376);
+        assert_eq!(offset_of!(SimStepUniforms, contact_shell_m), 380);
     }
 
     /// Every member of a struct as (name, offset) for `check_struct`, from `offset_of!`.
@@ -368,7 +374,8 @@ mod tests {
             gust_key, gust_fraction, step_s, inv_prev_step_per_s, velocity_scale, accel_scale_s2,
             wind_drag_per_s, friction, collision_margin_m, xpbd_alpha_tilde,
             ftl_velocity_correction, max_step_displacement_m, shape_stiffness_root_per_s2,
-            shape_stiffness_tip_per_s2, shape_velocity_scale, prev_over_this_step, pad,
+            shape_stiffness_tip_per_s2, shape_velocity_scale, prev_over_this_step,
+            contact_tangent_scale, contact_shell_m,
         );
         let root: &[(&str, usize)] = members!(GpuRootRest: position_head, direction_head);
         let push: &[(&str, usize)] = members!(SimPush: step_index);

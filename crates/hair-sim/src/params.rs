@@ -96,6 +96,18 @@ pub struct SimParams {
     pub max_frame_dt_s: f64,
     /// Coulomb-like friction coefficient on the tangential displacement of a contact (0 = none).
     pub friction: f64,
+    /// Viscous contact friction rate, 1/s: while a vertex touches a collider, its tangential
+    /// displacement relative to the surface is scaled by `exp(-contact_damping h)` per step
+    /// (on top of `friction`). It has no static part, so the settled drape does not depend on
+    /// its history, yet it stops the slow sliding of vertices resting on the head: without it
+    /// the default groom never came to rest (T10 on the head). 0 turns it off.
+    pub contact_damping_per_s: f64,
+    /// Contact shell, m: the colliders are joined by a smooth union of this blend radius (it
+    /// fills the creases between ellipsoids by at most `shell ln 2`), and the viscous contact
+    /// friction fades from full at the margin to none this far beyond it. It keeps each step a
+    /// continuous function of the state, so resting hair settles instead of chattering between
+    /// two ellipsoids or in and out of contact. 0 gives the hard union and a hard friction edge.
+    pub contact_shell_m: f64,
     /// Hair is kept this far outside every collider sphere, m.
     pub collision_margin_m: f64,
     /// XPBD compliance (inverse stiffness) per unit mass, m/N; 0 is rigid.
@@ -109,8 +121,8 @@ pub struct SimParams {
     /// Global shape stiffness per unit mass at the root end, 1/s^2: each free vertex is pulled
     /// toward its head-carried rest position with acceleration `k (rest - x)`, `k` running
     /// linearly from this value (at the root) to [`SimParams::shape_stiffness_tip_per_s2`] (at
-    /// the tip). A force, not a per-step blend, so its effect does not depend on the step (see
-    /// [`crate::kernel`]). 0 at both ends turns it off.
+    /// the tip). A force (integrated implicitly), not a per-step blend, so its effect does not
+    /// depend on the step (see [`crate::kernel`]). 0 at both ends turns it off.
     pub shape_stiffness_root_per_s2: f64,
     /// Global shape stiffness per unit mass at the tip, 1/s^2.
     pub shape_stiffness_tip_per_s2: f64,
@@ -137,13 +149,16 @@ impl Default for SimParams {
     /// difference of 2e-8 m by 10 s; Coulomb friction is off by default because any static
     /// friction leaves the drape history-dependent (T12 measured 20 mm RMS at friction 0.3).
     ///
-    /// Shape: global shape stiffness 400 /s^2 at the root falling to 40 /s^2 at the tip (a lone
-    /// vertex sags g / k = 25..250 mm; the chain and the head carry most of it: the default groom
-    /// settles 25 mm RMS from its rest pose and keeps the face clear), shape damping 3 /s. The
-    /// root value is the stiffest T11 allows at h = 1/240 s: T11's backward-difference kinetic
-    /// energy lags the positions by half a step, so the first swing of a stiffer spring reads as
-    /// an energy rise (800 /s^2: +0.48 J, 1500: +0.71 J over the start in the first 0.1 s, both
-    /// gone at 8 substeps). Head-motion transfer 0.75 (was 0.8) lets the hair feel a quarter of
+    /// Shape: global shape stiffness 1500 /s^2 at the root falling to 40 /s^2 at the tip (a lone
+    /// vertex sags g / k = 6.5..250 mm; the chain and the head carry most of it: the default
+    /// groom's front hair slides 12 mm back along the skull as it settles, 35 mm at 400 /s^2,
+    /// which bares the scalp behind the hairline) and shape damping 3 /s: the face stays clear
+    /// and the tips still swing under B2 and B4 (tests/tests/sim_head.rs).
+    /// Contacts: viscous contact friction 20 /s across a 2 mm shell with the colliders' smooth
+    /// union: the default groom on the project's head comes to rest (T10 on the head: second
+    /// difference 1.5e-9 m after 10 s, no vertex above 1e-4 m/s; with hard sequential contacts
+    /// and no contact friction it was 2.4e-4 m with 494 vertices still moving).
+    /// Head-motion transfer 0.75 (was 0.8) lets the hair feel a quarter of
     /// the head's inertia, enough for a visible swing under B2 while B4's worst strain stays at
     /// 0.24 (T5: <= 0.30; at 0.5..0.7 it reached 0.30..0.48). Collision margin 4 mm (was 2):
     /// it stands for the hair's own thickness on the skull and keeps the rendered strands off
@@ -159,11 +174,13 @@ impl Default for SimParams {
             fixed_step_s: 1.0 / 60.0,
             max_frame_dt_s: 0.1,
             friction: 0.0,
+            contact_damping_per_s: 20.0,
+            contact_shell_m: 0.002,
             collision_margin_m: 0.004,
             compliance_m_per_n: 1e-6,
             ftl_velocity_correction: 0.9,
             head_motion_transfer: 0.75,
-            shape_stiffness_root_per_s2: 400.0,
+            shape_stiffness_root_per_s2: 1500.0,
             shape_stiffness_tip_per_s2: 40.0,
             shape_damping_per_s: 3.0,
             max_speed_mps: 30.0,
@@ -204,6 +221,8 @@ impl SimParams {
             ("wind.gust_frequency_hz", self.wind.gust_frequency_hz),
             ("wind.drag_per_s", self.wind.drag_per_s),
             ("friction", self.friction),
+            ("contact_damping_per_s", self.contact_damping_per_s),
+            ("contact_shell_m", self.contact_shell_m),
             ("collision_margin_m", self.collision_margin_m),
             ("compliance_m_per_n", self.compliance_m_per_n),
             ("shape_stiffness_root_per_s2", self.shape_stiffness_root_per_s2),
@@ -249,17 +268,6 @@ impl SimParams {
                 self.wind.drag_per_s,
                 "must be < 1 / internal step",
             );
-        }
-        // The shape force is integrated explicitly like gravity: Verlet on a spring of stiffness
-        // k is stable for k h^2 < 4; keep a 4x margin.
-        let h = self.internal_step_s();
-        for (name, k) in [
-            ("shape_stiffness_root_per_s2", self.shape_stiffness_root_per_s2),
-            ("shape_stiffness_tip_per_s2", self.shape_stiffness_tip_per_s2),
-        ] {
-            if k * h * h >= 1.0 {
-                return bad(name, k, "must be < 1 / internal step^2");
-            }
         }
         Ok(())
     }

@@ -28,7 +28,7 @@ mod tests;
 
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
-use crate::scene::{GroomSettings, MaterialSettings, Scene};
+use crate::scene::{GroomSettings, HeadSettings, MaterialSettings, Scene};
 use anyhow::{bail, Context as _};
 use cull::{Frustum, HairWritten};
 use glam::{DQuat, DVec3, Mat4, Quat, Vec3};
@@ -165,7 +165,8 @@ pub struct Renderer {
     ctx: Arc<Context>,
     /// The scene as loaded (change it with [`Renderer::apply_scene`]).
     pub scene: Scene,
-    groom: GroomSettings,
+    /// The groom and head the geometry was built from (a change rebuilds everything).
+    built_from: (GroomSettings, HeadSettings),
     geometry: SceneGeometry,
     sim: SimGpu,
     geom_passes: GeomPasses,
@@ -480,7 +481,7 @@ impl Renderer {
         let sim_enabled = scene.sim.enabled;
         Ok(Self {
             ctx: Arc::clone(ctx),
-            groom: scene.groom.clone(),
+            built_from: (scene.groom.clone(), scene.head.clone()),
             scene,
             geometry,
             sim,
@@ -586,7 +587,7 @@ impl Renderer {
     /// strand width or shadow slices -> opacity maps; kappa, z-bias, exposure, radiance, camera
     /// -> only the main pass (the camera may bring culled hairs back: interpolation for those);
     /// simulation settings or wind -> the simulation wakes (its state is kept); motion preset ->
-    /// the head follows it from the next frame. A different groom rebuilds everything and
+    /// the head follows it from the next frame. A different groom or head rebuilds everything and
     /// settles the new hair for `sim.settle_s`. Invalid scenes are refused before anything
     /// changes.
     pub fn apply_scene(&mut self, scene: Scene) -> anyhow::Result<()> {
@@ -599,7 +600,7 @@ impl Renderer {
     /// Brings the GPU resources in line with `self.scene` (sizes, variants, simulation
     /// parameters); cheap when nothing structural changed.
     fn sync_resources(&mut self) -> anyhow::Result<()> {
-        if self.scene.groom != self.groom {
+        if (&self.scene.groom, &self.scene.head) != (&self.built_from.0, &self.built_from.1) {
             let (w, h, force) = (self.width, self.height, self.force_all);
             let settle = self.scene.sim.settle_s;
             let mut fresh =

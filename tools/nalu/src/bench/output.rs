@@ -22,6 +22,9 @@ pub enum Cell {
     Fixed(f64, usize),
     /// A number shown in scientific notation with this many decimals (full precision in CSV).
     Sci(f64, usize),
+    /// A number shown with this many significant digits (scientific below 1e-3 and from 1e5 on;
+    /// full precision in CSV): for values spanning decades, such as strains.
+    Sig(f64, usize),
     /// An integer.
     Int(i64),
     /// A label.
@@ -52,6 +55,7 @@ impl Cell {
         match self {
             Cell::Fixed(v, d) => format!("{v:.d$}"),
             Cell::Sci(v, d) => format!("{v:.d$e}"),
+            Cell::Sig(v, d) => significant(*v, *d),
             Cell::Int(n) => n.to_string(),
             Cell::Text(s) => s.replace('|', "\\|"),
             Cell::Flag(true) => "yes".into(),
@@ -62,13 +66,37 @@ impl Cell {
 
     fn csv(&self) -> String {
         match self {
-            // Display of f64 is the shortest string that parses back to the same value.
-            Cell::Fixed(v, _) | Cell::Sci(v, _) => v.to_string(),
+            Cell::Fixed(v, _) | Cell::Sci(v, _) | Cell::Sig(v, _) => csv_number(*v),
             Cell::Int(n) => n.to_string(),
             Cell::Text(s) => csv_quote(s),
             Cell::Flag(f) => u8::from(*f).to_string(),
             Cell::Missing => String::new(),
         }
+    }
+}
+
+/// `v` with `digits` significant digits: fixed notation from 1e-3 up to 1e5, scientific outside.
+pub fn significant(v: f64, digits: usize) -> String {
+    let digits = digits.max(1);
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor();
+    if (-3.0..5.0).contains(&mag) {
+        let decimals = (digits as f64 - 1.0 - mag).max(0.0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.prec$e}", prec = digits - 1)
+    }
+}
+
+/// Full precision (the shortest string that parses back to the same f64), in scientific
+/// notation for very small or large magnitudes so tiny strains do not print 15 zeros.
+fn csv_number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
     }
 }
 
@@ -683,6 +711,22 @@ mod tests {
             "### T\n\n| name | ms | front |\n|---|---|---|\n| a, b | 1.23 | yes |\n| c\\|d | - |  |\n"
         );
         assert_eq!(t.to_csv(), "name,ms,front\n\"a, b\",1.23456,1\nc|d,,0\n");
+    }
+
+    #[test]
+    fn significant_digits_and_csv_numbers() {
+        assert_eq!(significant(29.784, 3), "29.8");
+        assert_eq!(significant(0.0123456, 3), "0.0123");
+        assert_eq!(significant(8.881784197001252e-14, 3), "8.88e-14");
+        assert_eq!(significant(123456.0, 2), "1.2e5");
+        assert_eq!(significant(0.0, 3), "0");
+        assert_eq!(csv_number(8.881784197001252e-14), "8.881784197001252e-14");
+        assert_eq!(csv_number(0.25), "0.25");
+        assert_eq!(csv_number(0.0), "0");
+        // Round trip at full precision either way.
+        for v in [8.881784197001252e-14, 0.1 + 0.2, 1.0 / 3.0, -2.5e20] {
+            assert_eq!(csv_number(v).parse::<f64>().unwrap(), v);
+        }
     }
 
     #[test]

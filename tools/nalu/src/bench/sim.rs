@@ -12,7 +12,7 @@ use hair_sim::bench::{
 use hair_sim::scenes::SceneId;
 use hair_sim::{SimParams, SolverKind};
 
-use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
+use super::output::{significant, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
 
 /// SPEC T4 (shake): mean, p99 and max strain bars.
@@ -187,11 +187,11 @@ fn scene_table(scene: SceneId, rows: &[&GpuSweepRow], config: &SweepConfig) -> T
             Cell::Fixed(r.gpu_ms_median, 3),
             Cell::Fixed(r.gpu_ms_max, 3),
             Cell::Fixed(c.cpu_ms_per_frame, 3),
-            Cell::Fixed(100.0 * c.strain_max, 2),
-            Cell::Fixed(100.0 * c.strain_mean, 3),
-            Cell::Fixed(100.0 * c.strain_p99, 2),
-            Cell::Fixed(1e3 * c.penetration_max_m, 2),
-            Cell::Fixed(100.0 * c.inside_fraction, 3),
+            Cell::Sig(100.0 * c.strain_max, 3),
+            Cell::Sig(100.0 * c.strain_mean, 3),
+            Cell::Sig(100.0 * c.strain_p99, 3),
+            Cell::Sig(1e3 * c.penetration_max_m, 3),
+            Cell::Sig(100.0 * c.inside_fraction, 3),
             Cell::Sci(r.gpu_cpu_rms_m, 1),
             Cell::Flag(meets_spec(c)),
             Cell::Flag(r.pareto_gpu),
@@ -274,9 +274,9 @@ fn long_table(env: &BenchEnv) -> Table {
         Cell::count(strands),
         Cell::Fixed(wall_s, 1),
         Cell::Flag(report.finite),
-        Cell::Fixed(1e3 * report.settled_rms_m, 4),
+        Cell::Sig(1e3 * report.settled_rms_m, 3),
         Cell::Flag(report.finite && report.settled_rms_m <= T12_SETTLED_RMS_M),
-        Cell::Fixed(100.0 * report.strain_max, 2),
+        Cell::Sig(100.0 * report.strain_max, 3),
     ]);
     t
 }
@@ -331,10 +331,10 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             .iter()
             .map(|r| {
                 format!(
-                    "{}: {:.3} ms, max strain {:.2} %, {}, {}",
+                    "{}: {:.3} ms, max strain {} %, {}, {}",
                     scene_name(r.cpu.scene),
                     r.gpu_ms_per_frame,
-                    100.0 * r.cpu.strain_max,
+                    significant(100.0 * r.cpu.strain_max, 3),
                     if r.pareto_gpu {
                         "on the GPU front"
                     } else {
