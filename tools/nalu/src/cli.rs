@@ -71,6 +71,10 @@ pub struct RenderArgs {
     /// Frames to simulate and render after settling (the last one is written).
     #[arg(long, default_value_t = 1)]
     pub frames: u32,
+    /// Head motion preset for the rendered frames, overriding the scene's `motion.preset`:
+    /// none, shake, nod, dash, spin, wind or drape.
+    #[arg(long)]
+    pub motion: Option<String>,
     /// Render the foundation's test triangle instead of the hair (a device smoke test).
     #[arg(long)]
     pub triangle: bool,

@@ -18,10 +18,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
-    let scene = match &args.scene {
+    let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default(),
     };
+    if let Some(preset) = &args.motion {
+        scene.motion.preset = preset.clone();
+        scene.validate().context("--motion")?;
+    }
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
     let pixels = if args.triangle {
         vk_core::demo::render_triangle(&ctx, args.width, args.height)

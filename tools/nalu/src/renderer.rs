@@ -16,7 +16,11 @@
 //! - **opacity maps** are rebuilt only when the hair's vertices, the light frame (direction,
 //!   bounds, slices, strand width) or the head pose changed; kappa and the z-bias only enter the
 //!   look-up and need no rebuild;
-//! - **main** runs every frame; a lobe whose strength is 0 is compiled out of its shader.
+//! - **main** redraws the image only when something it reads changed: its uniforms (camera,
+//!   light, exposure, material, the shadow look-up's kappa and z-bias), its shader variant, or
+//!   what an upstream pass rewrote this frame (hair vertices, tables, opacity maps); otherwise
+//!   the colour target keeps last frame's image, which is the same picture. A lobe whose
+//!   strength is 0 is compiled out of its shader.
 //!
 //! [`Renderer::set_force_all`] runs every pass every frame without culling, the reference the
 //! skipping is tested against.
@@ -38,6 +42,7 @@ use hair_render::camera::Camera;
 use hair_render::frame_uniforms::{FrameLighting, FrameUniforms};
 use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode};
 use hair_render::head_pass::{HeadDraw, HeadPass, HeadVertex};
+use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
@@ -137,7 +142,22 @@ struct Plan {
     bounds: Need,
     luts: Need,
     osm: Need,
+    main: Need,
     variant: HairVariant,
+}
+
+/// Everything the main pass reads that can change between frames: the image is redrawn only
+/// when this differs from the last drawn frame's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MainInputs {
+    frame: FrameUniforms,
+    material: MarschnerGpuParams,
+    osm_lookup: OsmUniforms,
+    variant: HairVariant,
+    /// Bumped by every interpolation, table build and opacity-map build.
+    vertex_generation: u64,
+    lut_generation: u64,
+    osm_generation: u64,
 }
 
 /// What the opacity maps were last built from. `uniforms` holds the block as written for the
@@ -219,6 +239,11 @@ pub struct Renderer {
     /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
     /// check the masked variants against it).
     mask_lobes: bool,
+    /// Table builds and opacity-map builds so far (see [`MainInputs`]).
+    lut_generation: u64,
+    osm_generation: u64,
+    /// What the image in the colour target was drawn from (None: not drawn yet).
+    main_drawn: Option<MainInputs>,
 }
 
 fn to_f32_quat(q: DQuat) -> Quat {
@@ -528,6 +553,9 @@ impl Renderer {
             simulated_s: 0.0,
             sim_pose: HeadPose::IDENTITY,
             mask_lobes: true,
+            lut_generation: 0,
+            osm_generation: 0,
+            main_drawn: None,
         })
     }
 
@@ -722,7 +750,7 @@ impl Renderer {
             .to_gpu(self.luts.m_size(), self.luts.n_size(), variant)?;
         self.marschner_ubo.write_pod(&[gpu_material])?;
 
-        let plan = self.plan(&camera, lighting.toward_light)?;
+        let plan = self.plan(&camera, lighting.toward_light, uniforms, gpu_material)?;
 
         let mut result: anyhow::Result<()> = Ok(());
         let ctx = Arc::clone(&self.ctx);
@@ -757,7 +785,13 @@ impl Renderer {
 
     /// Decides every pass of this frame and writes the host-side inputs that depend on the
     /// decisions (visibility flags, opacity-map uniforms).
-    fn plan(&mut self, camera: &Camera, toward_light: Vec3) -> anyhow::Result<Plan> {
+    fn plan(
+        &mut self,
+        camera: &Camera,
+        toward_light: Vec3,
+        frame: FrameUniforms,
+        material: MarschnerGpuParams,
+    ) -> anyhow::Result<Plan> {
         let force = self.force_all;
         let shadows = self.scene.shadows.enabled;
 
@@ -858,6 +892,9 @@ impl Renderer {
         } else {
             Need::Skip("material unchanged".into())
         };
+        if luts.runs() {
+            self.lut_generation += 1;
+        }
 
         // Opacity maps.
         let s = &self.scene.shadows;
@@ -902,20 +939,21 @@ impl Renderer {
                 }
             }
         };
-        if osm.runs() {
-            self.osm.write_uniforms(&want)?;
+        let osm_lookup = if osm.runs() {
+            self.osm_generation += 1;
             self.osm_built = Some((key, want));
+            want
         } else if let Some((_, built)) = &self.osm_built {
             // The maps stay as built; only the look-up's own numbers follow the scene.
-            let u = OsmUniforms {
+            OsmUniforms {
                 kappa_per_m: want.kappa_per_m,
                 z_bias01: want.z_bias01,
                 ..*built
-            };
-            self.osm.write_uniforms(&u)?;
+            }
         } else {
-            self.osm.write_uniforms(&want)?;
-        }
+            want
+        };
+        self.osm.write_uniforms(&osm_lookup)?;
 
         let m = &self.scene.material;
         let variant = HairVariant {
@@ -932,6 +970,31 @@ impl Renderer {
                 hair_render::hair_pass::ALL_LOBES
             },
         };
+
+        // Main pass: redrawn only when one of its inputs differs from the drawn image's.
+        let inputs = MainInputs {
+            frame,
+            material,
+            osm_lookup,
+            variant,
+            vertex_generation: self.vertex_generation,
+            lut_generation: self.lut_generation,
+            osm_generation: self.osm_generation,
+        };
+        let main = if force {
+            Need::Run("forced".into())
+        } else {
+            match &self.main_drawn {
+                None => Need::Run("first frame".into()),
+                Some(drawn) if *drawn == inputs => {
+                    Need::Skip("image unchanged: its inputs are those of the last drawn frame".into())
+                }
+                Some(drawn) => Need::Run(main_changes(drawn, &inputs)),
+            }
+        };
+        if main.runs() {
+            self.main_drawn = Some(inputs);
+        }
         Ok(Plan {
             sim,
             tessellate,
@@ -940,6 +1003,7 @@ impl Renderer {
             bounds,
             luts,
             osm,
+            main,
             variant,
         })
     }
@@ -1188,6 +1252,10 @@ impl Renderer {
         }
 
         // 6. Main pass: head then hair.
+        if let Need::Skip(why) = &plan.main {
+            g.skip(PASS_MAIN, why);
+            return Ok(());
+        }
         let variant = plan.variant;
         let (width, height) = (self.width, self.height);
         let (color, depth) = (&self.color, &self.depth);
@@ -1232,7 +1300,9 @@ impl Renderer {
                 });
             },
         );
-        g.explain("every frame (the view is redrawn)");
+        if let Need::Run(why) = &plan.main {
+            g.explain(why);
+        }
         draw_result.context("main pass")?;
         Ok(())
     }
@@ -1260,6 +1330,33 @@ impl Renderer {
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
+}
+
+/// Why the main pass redraws: the inputs that differ from the drawn image's.
+fn main_changes(drawn: &MainInputs, now: &MainInputs) -> String {
+    let mut why = Vec::new();
+    if drawn.frame != now.frame {
+        why.push("camera, light or exposure changed");
+    }
+    if drawn.material != now.material {
+        why.push("material changed");
+    }
+    if drawn.osm_lookup != now.osm_lookup {
+        why.push("shadow look-up changed");
+    }
+    if drawn.variant != now.variant {
+        why.push("shader variant changed");
+    }
+    if drawn.vertex_generation != now.vertex_generation {
+        why.push("hair vertices rewritten");
+    }
+    if drawn.lut_generation != now.lut_generation {
+        why.push("tables rebuilt");
+    }
+    if drawn.osm_generation != now.osm_generation {
+        why.push("opacity maps rebuilt");
+    }
+    why.join(", ")
 }
 
 /// The hair's ambient colour from its absorption: one pass through the fibre centre.

@@ -1,9 +1,11 @@
-//! `nalu bench frame`: what the frame's skipping saves. Three frames of the default scene, per
+//! `nalu bench frame`: what the frame's skipping saves. Four frames of the default scene, per
 //! pass (GPU timestamps, median over the measured frames; a skipped pass counts 0 ms):
 //! - **dynamic**: the head shakes (motion preset `shake`), so every pass that follows the hair
 //!   runs every frame;
 //! - **settled**: the head is still and the hair has come to rest, so only what the scene
-//!   needs runs (the main pass);
+//!   needs runs: nothing, the image is last frame's;
+//! - **orbit**: the hair at rest while the camera turns 0.5 degrees a frame: the main pass
+//!   redraws (and interpolation writes hairs that come into view);
 //! - **forced**: the same settled scene with every pass forced (`Renderer::set_force_all`), the
 //!   cost the skipping avoids.
 //!
@@ -25,13 +27,16 @@ pub const SETTLED_BAR: f64 = 0.25;
 /// rest.
 const MAX_FRAMES_TO_REST: usize = 120;
 
+/// Camera turn per frame in the orbit case, degrees.
+const ORBIT_DEG_PER_FRAME: f64 = 0.5;
+
 /// Simulated (not rendered) seconds between stopping the head and looking for rest.
 const SETTLE_AFTER_SHAKE_S: f64 = 4.0;
 
 /// Per-pass medians of one way of running the frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameCase {
-    /// `dynamic`, `settled` or `forced`.
+    /// `dynamic`, `settled`, `orbit` or `forced`.
     pub name: &'static str,
     /// Median GPU ms per pass, in [`ALL_PASSES`] order without the untimed host-read pass.
     pub pass_ms: Vec<f64>,
@@ -67,12 +72,24 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Runs `frames` frames of `r` and takes the medians.
 fn measure(name: &'static str, r: &mut Renderer, frames: usize, dt_s: f64) -> anyhow::Result<FrameCase> {
+    measure_with(name, r, frames, dt_s, |_| Ok(()))
+}
+
+/// [`measure`] with `before` applied ahead of every frame (untimed).
+fn measure_with(
+    name: &'static str,
+    r: &mut Renderer,
+    frames: usize,
+    dt_s: f64,
+    mut before: impl FnMut(&mut Renderer) -> anyhow::Result<()>,
+) -> anyhow::Result<FrameCase> {
     let passes = timed_passes();
     let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); passes.len()];
     let mut ran = vec![0; passes.len()];
     let mut gpu = Vec::new();
     let mut wall = Vec::new();
     for _ in 0..frames {
+        before(r)?;
         let start = Instant::now();
         let timings = r.frame(dt_s)?;
         wall.push(start.elapsed().as_secs_f64() * 1e3);
@@ -105,9 +122,9 @@ fn measure(name: &'static str, r: &mut Renderer, frames: usize, dt_s: f64) -> an
 pub struct FrameBench {
     /// What was measured (`default scene`, ...).
     pub label: String,
-    /// Dynamic, settled, forced.
-    pub cases: [FrameCase; 3],
-    /// Rendered frames from the settled state to a frame that runs only the main pass (None:
+    /// Dynamic, settled, orbit, forced.
+    pub cases: [FrameCase; 4],
+    /// Rendered frames from the settled state to a frame that runs no pass (None:
     /// the simulation never slept within [`MAX_FRAMES_TO_REST`] frames; "settled" then means a
     /// still head with the hair still moving).
     pub frames_to_rest: Option<usize>,
@@ -150,7 +167,7 @@ pub fn frame_cases(
     let mut frames_to_rest = None;
     for n in 1..=MAX_FRAMES_TO_REST {
         r.frame(dt)?;
-        if r.graph().ran() == [PASS_MAIN] {
+        if r.hair_motion().at_rest && r.graph().ran().is_empty() {
             frames_to_rest = Some(n);
             break;
         }
@@ -158,12 +175,17 @@ pub fn frame_cases(
     let last_speed_mps = r.hair_motion().max_speed_mps;
     let settled = measure("settled", &mut r, frames, dt)?;
     let culled_hairs = r.culled_hairs();
+    let orbit = measure_with("orbit", &mut r, frames, dt, |r| {
+        let mut s = r.scene.clone();
+        s.camera.yaw_deg += ORBIT_DEG_PER_FRAME;
+        r.apply_scene(s)
+    })?;
     r.set_force_all(true);
     r.frame(dt)?;
     let forced = measure("forced", &mut r, frames, dt)?;
     Ok(FrameBench {
         label: label.into(),
-        cases: [dynamic, settled, forced],
+        cases: [dynamic, settled, orbit, forced],
         frames_to_rest,
         last_speed_mps,
         culled_hairs,
@@ -173,7 +195,7 @@ pub fn frame_cases(
 
 /// The table and notes of one [`FrameBench`].
 fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str) -> (Table, Vec<String>) {
-    let [dynamic, settled, forced] = &bench.cases;
+    let [dynamic, settled, orbit, forced] = &bench.cases;
     let ratio = |a: f64, b: f64| if b > 0.0 { Some(a / b) } else { None };
     let mut table = Table::new(
         format!(
@@ -185,9 +207,12 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
             ("pass", "pass"),
             ("dynamic ms", "dynamic_ms"),
             ("settled ms", "settled_ms"),
+            ("orbit ms", "orbit_ms"),
             ("forced ms", "forced_ms"),
             ("settled ran", "settled_ran_frames"),
+            ("orbit ran", "orbit_ran_frames"),
             ("settled / dynamic", "settled_over_dynamic"),
+            ("orbit / dynamic", "orbit_over_dynamic"),
             ("forced / dynamic", "forced_over_dynamic"),
         ],
     );
@@ -196,9 +221,12 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
             Cell::text(*p),
             Cell::Fixed(dynamic.pass_ms[k], 3),
             Cell::Fixed(settled.pass_ms[k], 3),
+            Cell::Fixed(orbit.pass_ms[k], 3),
             Cell::Fixed(forced.pass_ms[k], 3),
             Cell::text(format!("{}/{frames}", settled.pass_ran[k])),
+            Cell::text(format!("{}/{frames}", orbit.pass_ran[k])),
             Cell::opt(ratio(settled.pass_ms[k], dynamic.pass_ms[k]), 3),
+            Cell::opt(ratio(orbit.pass_ms[k], dynamic.pass_ms[k]), 3),
             Cell::opt(ratio(forced.pass_ms[k], dynamic.pass_ms[k]), 3),
         ]);
     }
@@ -212,9 +240,12 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
             Cell::text(label),
             Cell::Fixed(pick(dynamic), 3),
             Cell::Fixed(pick(settled), 3),
+            Cell::Fixed(pick(orbit), 3),
             Cell::Fixed(pick(forced), 3),
             Cell::Missing,
+            Cell::Missing,
             Cell::opt(ratio(pick(settled), pick(dynamic)), 3),
+            Cell::opt(ratio(pick(orbit), pick(dynamic)), 3),
             Cell::opt(ratio(pick(forced), pick(dynamic)), 3),
         ]);
     }
@@ -227,11 +258,13 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
         format!("misses the bar (<= {SETTLED_BAR})")
     };
     let mut notes = vec![format!(
-        "{}: settled / dynamic GPU frame time {gpu_ratio:.3}, {verdict}; wall clock {:.3}; the main \
-         pass is {:.0} % of the dynamic frame and runs every frame (the view is redrawn), so \
-         settled / dynamic >= main / dynamic",
+        "{}: settled / dynamic GPU frame time {gpu_ratio:.3}, {verdict}; wall clock {:.3} (an \
+         empty submission and its wait). With the hair at rest and the camera orbiting, only \
+         the main pass (and interpolation of hairs coming into view) runs: orbit / dynamic \
+         {:.3} GPU, the main pass being {:.0} % of the dynamic frame",
         bench.label,
         settled.wall_ms / dynamic.wall_ms.max(1e-9),
+        orbit.gpu_ms / dynamic.gpu_ms.max(1e-9),
         100.0 * main_share
     )];
     notes.push(match bench.frames_to_rest {
@@ -299,8 +332,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     }
     notes.push(
         "settled: sim sleeps (hair at rest), tessellation, interpolation and the read-back follow \
-         the guides, the tables the material, the opacity maps hair, light and head pose; forced: \
-         every pass, no culling"
+         the guides, the tables the material, the opacity maps hair, light and head pose, the main \
+         pass its inputs (camera, light, material, hair, maps); forced: every pass, no culling"
             .into(),
     );
     Ok(SweepReport {

@@ -1,6 +1,6 @@
 //! The skipping on a real device (lavapipe in CI), with validation and synchronization
-//! validation on: a settled frame runs only what it needs and looks like a frame that ran every
-//! pass; one changed parameter re-runs exactly the passes that depend on it; culled hairs
+//! validation on: a settled frame runs nothing (its image is last frame's) and looks like a
+//! frame that ran every pass; one changed parameter re-runs exactly the passes that depend on it; culled hairs
 //! change nothing on screen; a zero-strength lobe left out of the shader changes nothing.
 
 use super::*;
@@ -46,14 +46,10 @@ fn test_scene() -> Scene {
     s
 }
 
-/// A scene whose hair comes to rest: no gravity, so the groom stays in its combed shape. With
-/// gravity the default groom does not settle at present: ~700 guide vertices (vertex 1 of guides
-/// pressed onto the head colliders at the nape) keep moving at 1e-4..3e-2 m/s indefinitely, so
-/// the simulation (rightly) never sleeps; the skipping is the same either way.
+/// The default scene, gravity and all: its hair comes to rest on the head (hair-sim's contacts
+/// are continuous, see tests/tests/sim_head.rs T10), so the simulation can sleep.
 fn resting_scene() -> Scene {
-    let mut s = test_scene();
-    s.sim.gravity_mps2 = [0.0; 3];
-    s
+    test_scene()
 }
 
 /// Builds, settles, and runs frames until the simulation sleeps; returns the frames it took.
@@ -89,7 +85,7 @@ fn still(ctx: &Arc<Context>, mut scene: Scene) -> Renderer {
     r.apply_scene(scene).unwrap();
     r.frame(DT).unwrap();
     r.frame(DT).unwrap();
-    assert_eq!(ran(&r), names(&[PASS_MAIN]), "{}", r.graph().describe());
+    assert_eq!(ran(&r), names(&[]), "{}", r.graph().describe());
     r
 }
 
@@ -149,15 +145,20 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
 }
 
 #[test]
-fn settled_frame_runs_only_the_main_pass_and_matches_a_forced_frame() {
+fn settled_frame_runs_nothing_and_matches_a_forced_frame() {
     let ctx = gpu();
     {
         let (mut r, _) = settled(&ctx, resting_scene());
         r.frame(DT).unwrap();
-        assert_eq!(ran(&r), names(&[PASS_MAIN]), "{}", r.graph().describe());
-        // Every other pass is logged as skipped with a reason.
+        assert_eq!(ran(&r), names(&[]), "{}", r.graph().describe());
+        // Every pass is logged as skipped with a reason.
         let skipped: Vec<&str> = r.graph().skipped().iter().map(|s| s.0).collect();
-        assert_eq!(skipped.len(), ALL_PASSES.len() - 1, "{skipped:?}");
+        assert_eq!(skipped.len(), ALL_PASSES.len(), "{skipped:?}");
+        let main_why = r.graph().entry(PASS_MAIN).unwrap().status.clone();
+        assert!(
+            matches!(&main_why, vk_core::graph::PassStatus::Skipped(w) if w.contains("image unchanged")),
+            "{main_why:?}"
+        );
         let reason = r.graph().entry(PASS_SIM).unwrap().status.clone();
         assert!(
             matches!(&reason, vk_core::graph::PassStatus::Skipped(w) if w.contains("at rest")),
@@ -181,7 +182,7 @@ fn settled_frame_runs_only_the_main_pass_and_matches_a_forced_frame() {
         // The forced frames left everything consistent: skipping resumes at once and shows
         // what the last forced frame computed.
         r.frame(DT).unwrap();
-        assert_eq!(ran(&r), names(&[PASS_MAIN]), "{}", r.graph().describe());
+        assert_eq!(ran(&r), names(&[]), "{}", r.graph().describe());
         let again = r.read_pixels().unwrap();
         let d = max_diff(&again, &stepped);
         println!("next skipping frame vs that forced frame: max difference {d}/255");
@@ -208,7 +209,7 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         s.material.strength[2] = 0.5;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "TRT strength", &[PASS_LUTS, PASS_MAIN]);
-        check(&mut r, "after TRT strength", &[PASS_MAIN]);
+        check(&mut r, "after TRT strength", &[]);
 
         s.material.strength[0] = 0.0;
         r.apply_scene(s.clone()).unwrap();
@@ -221,7 +222,7 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         s.light.toward = [0.2, 0.9, 0.4];
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "light direction", &[PASS_OSM, PASS_MAIN]);
-        check(&mut r, "after light direction", &[PASS_MAIN]);
+        check(&mut r, "after light direction", &[]);
 
         s.light.radiance = [4.0, 4.0, 4.0];
         r.apply_scene(s.clone()).unwrap();
@@ -248,7 +249,7 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         assert_ne!(r.pose, before, "the nod moved the head");
         s.motion.preset = "none".into();
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "head held", &[PASS_MAIN]);
+        check(&mut r, "head held", &[]);
         let why = r.graph().entry(PASS_SIM).unwrap().status.clone();
         assert_eq!(
             why,
@@ -263,7 +264,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
     let ctx = gpu();
     {
         let (mut r, _) = settled(&ctx, resting_scene());
-        check(&mut r, "at rest", &[PASS_MAIN]);
+        check(&mut r, "at rest", &[]);
         let mut s = r.scene.clone();
 
         // The head turns (one frame of the nod preset, then held where it is): everything
@@ -294,7 +295,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
             assert!(r.graph().ran().contains(&PASS_SIM));
         }
         println!("asleep again {frames} frames after settling the nod");
-        check(&mut r, "asleep", &[PASS_MAIN]);
+        check(&mut r, "asleep", &[]);
 
         // A simulation parameter wakes it.
         s.sim.damping_per_s = 3.0;
@@ -350,7 +351,7 @@ fn culled_hairs_change_nothing_on_screen() {
         assert_eq!(ran(&r), names(&[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
         let why = r.graph().entry(PASS_INTERPOLATE).unwrap().why.clone().unwrap();
         assert!(why.starts_with(&format!("{culled} hairs to write")), "{why}");
-        check(&mut r, "right side, still", &[PASS_MAIN]);
+        check(&mut r, "right side, still", &[]);
 
         // ...then the camera moves to the left edge, where the hairs on the right shadow the
         // view: the collapsed hairs are kept again and written.
