@@ -28,7 +28,7 @@ pub const SETTLED_BAR: f64 = 0.25;
 const MAX_FRAMES_TO_REST: usize = 120;
 
 /// Camera turn per frame in the orbit case, degrees.
-const ORBIT_DEG_PER_FRAME: f64 = 0.5;
+const ORBIT_DEG_PER_FRAME: f32 = 0.5;
 
 /// Simulated (not rendered) seconds between stopping the head and looking for rest.
 const SETTLE_AFTER_SHAKE_S: f64 = 4.0;
