@@ -153,6 +153,19 @@ impl FrameGraph {
         *r = Resource::new(&r.name.clone(), Handle::Buffer(buffer), last);
     }
 
+    /// Points a registered image at a new handle and range (the old image was replaced, e.g.
+    /// tables of another size), whose last access so far was `last`. Keeps the id and the name.
+    pub fn rebind_image(
+        &mut self,
+        id: ResourceId,
+        image: vk::Image,
+        range: vk::ImageSubresourceRange,
+        last: AccessType,
+    ) {
+        let r = &mut self.resources[id.0];
+        *r = Resource::new(&r.name.clone(), Handle::Image(image, range), last);
+    }
+
     /// Overrides what the graph believes about a resource (after work recorded outside it,
     /// e.g. a pass that manages its own internal transitions and ends in `last`).
     pub fn set_last(&mut self, id: ResourceId, last: AccessType) {

@@ -46,7 +46,7 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
-use hair_render::shadow::gpu::{OccluderDraw, OpacityMaps, OsmBuildPass};
+use hair_render::shadow::gpu::{OccluderDraw, OpacityMaps, OsmBuildPass, SLICE_TARGETS};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
@@ -117,7 +117,25 @@ struct Ids {
     bounds: ResourceId,
     color: ResourceId,
     depth: ResourceId,
+    /// M, N0, N1.
+    luts: [ResourceId; 3],
+    /// The four slice targets, the head occluder and its depth buffer.
+    osm_slices: [ResourceId; SLICE_TARGETS],
+    osm_occluder: ResourceId,
+    osm_depth: ResourceId,
 }
+
+/// Names of the tables in the frame graph.
+const LUT_NAMES: [&str; 3] = ["lut M", "lut N0", "lut N1"];
+/// Names of the opacity-map slice targets in the frame graph.
+const OSM_SLICE_NAMES: [&str; SLICE_TARGETS] = [
+    "osm slices 0-3",
+    "osm slices 4-7",
+    "osm slices 8-11",
+    "osm slices 12-15",
+];
+/// The opacity maps are left sampled-readable from their creation on (OpacityMaps::new).
+const OSM_CREATED: AccessType = AccessType::FragmentShaderReadSampledImage;
 
 /// Whether a pass runs this frame, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -498,6 +516,40 @@ impl Renderer {
                 AccessType::Nothing,
             ),
             depth: graph.image("main depth", depth.raw(), depth.full_range(), AccessType::Nothing),
+            luts: {
+                let images = luts.images();
+                std::array::from_fn(|k| {
+                    graph.image(
+                        LUT_NAMES[k],
+                        images[k].raw(),
+                        images[k].full_range(),
+                        luts.current_access(),
+                    )
+                })
+            },
+            osm_slices: {
+                let slices = osm.slice_images();
+                std::array::from_fn(|k| {
+                    graph.image(
+                        OSM_SLICE_NAMES[k],
+                        slices[k].raw(),
+                        slices[k].full_range(),
+                        OSM_CREATED,
+                    )
+                })
+            },
+            osm_occluder: graph.image(
+                "osm occluder",
+                osm.occluder_image().raw(),
+                osm.occluder_image().full_range(),
+                OSM_CREATED,
+            ),
+            osm_depth: graph.image(
+                "osm occluder depth",
+                osm.occluder_depth_image().raw(),
+                osm.occluder_depth_image().full_range(),
+                AccessType::Nothing,
+            ),
         };
         let start = sim.download_positions().context("reading guide positions")?;
         let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
@@ -661,10 +713,27 @@ impl Renderer {
         if self.luts.m_size() != m.lut_size || self.luts.variant() != variant {
             self.luts =
                 MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
+            for (id, image) in self.ids.luts.iter().zip(self.luts.images()) {
+                self.graph
+                    .rebind_image(*id, image.raw(), image.full_range(), self.luts.current_access());
+            }
         }
         if self.osm.map_size() != self.scene.shadows.map_size {
             self.osm = new_opacity_maps(&self.ctx, self.scene.shadows.map_size)?;
             self.osm_built = None;
+            for (id, image) in self.ids.osm_slices.iter().zip(self.osm.slice_images()) {
+                self.graph
+                    .rebind_image(*id, image.raw(), image.full_range(), OSM_CREATED);
+            }
+            let (occ, depth) = (self.osm.occluder_image(), self.osm.occluder_depth_image());
+            self.graph
+                .rebind_image(self.ids.osm_occluder, occ.raw(), occ.full_range(), OSM_CREATED);
+            self.graph.rebind_image(
+                self.ids.osm_depth,
+                depth.raw(),
+                depth.full_range(),
+                AccessType::Nothing,
+            );
         }
         Ok(())
     }
@@ -1194,10 +1263,12 @@ impl Renderer {
             Need::Run(why) => {
                 let (lut_pass, luts, material) = (&self.lut_pass, &mut self.luts, &self.material);
                 let mut r: anyhow::Result<()> = Ok(());
-                g.pass(&ctx, cmd, Some(prof), PASS_LUTS, &[], |cmd| {
+                // Every texel is rewritten: the old contents are dropped.
+                let uses = ids.luts.map(|id| overwrite(id, AccessType::ComputeShaderWrite));
+                g.pass(&ctx, cmd, Some(prof), PASS_LUTS, &uses, |cmd| {
                     r = (|| {
                         let gpu = material.to_gpu(luts.m_size(), luts.n_size(), luts.variant())?;
-                        lut_pass.record(&ctx, cmd, luts, &gpu, luts.current_access())?;
+                        lut_pass.record_dispatch(cmd, luts, &gpu)?;
                         Ok(())
                     })();
                 });
@@ -1232,19 +1303,15 @@ impl Renderer {
                         access(ids.vertices, AccessType::VertexBuffer),
                         access(ids.hair_indices, AccessType::IndexBuffer),
                         access(ids.head_vertices, AccessType::VertexBuffer),
+                        // Cleared and redrawn: the old contents are dropped.
+                        overwrite(ids.osm_slices[0], AccessType::ColorAttachmentReadWrite),
+                        overwrite(ids.osm_slices[1], AccessType::ColorAttachmentReadWrite),
+                        overwrite(ids.osm_slices[2], AccessType::ColorAttachmentReadWrite),
+                        overwrite(ids.osm_slices[3], AccessType::ColorAttachmentReadWrite),
+                        overwrite(ids.osm_occluder, AccessType::ColorAttachmentWrite),
+                        overwrite(ids.osm_depth, AccessType::DepthAttachmentWrite),
                     ],
-                    |cmd| {
-                        // The maps are always left sampled-readable (from creation on).
-                        osm_pass.record(
-                            &ctx,
-                            cmd,
-                            osm,
-                            &hair_draw,
-                            Some(&occluder),
-                            AccessType::FragmentShaderReadSampledImage,
-                            AccessType::FragmentShaderReadSampledImage,
-                        )
-                    },
+                    |cmd| osm_pass.record_draws(&ctx, cmd, osm, &hair_draw, Some(&occluder)),
                 );
                 g.explain(why);
             }
@@ -1287,6 +1354,14 @@ impl Renderer {
                 overwrite(ids.depth, AccessType::DepthAttachmentWrite),
                 access(ids.vertices, AccessType::VertexBuffer),
                 access(ids.head_vertices, AccessType::VertexBuffer),
+                access(ids.luts[0], AccessType::FragmentShaderReadSampledImage),
+                access(ids.luts[1], AccessType::FragmentShaderReadSampledImage),
+                access(ids.luts[2], AccessType::FragmentShaderReadSampledImage),
+                access(ids.osm_slices[0], AccessType::FragmentShaderReadSampledImage),
+                access(ids.osm_slices[1], AccessType::FragmentShaderReadSampledImage),
+                access(ids.osm_slices[2], AccessType::FragmentShaderReadSampledImage),
+                access(ids.osm_slices[3], AccessType::FragmentShaderReadSampledImage),
+                access(ids.osm_occluder, AccessType::FragmentShaderReadSampledImage),
             ],
             |cmd| {
                 draw_result = record_main(&ctx, cmd, color, depth, width, height, |cmd| {

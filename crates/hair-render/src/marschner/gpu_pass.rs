@@ -194,6 +194,11 @@ impl MarschnerLuts {
         self.variant
     }
 
+    /// M, N0 and N1, for a frame graph that tracks their accesses.
+    pub fn images(&self) -> [&Image; 3] {
+        [&self.m, &self.n0, &self.n1]
+    }
+
     /// The three images as storage images (the build pass's bindings, [`LUT_BINDINGS`]).
     pub fn storage_bindings(&self) -> [Bound; 3] {
         [&self.m, &self.n0, &self.n1].map(|i| Bound::StorageImage(i.view()))
@@ -280,16 +285,8 @@ impl MarschnerLutPass {
         params: &MarschnerGpuParams,
         prev: AccessType,
     ) -> Result<(), MarschnerGpuError> {
-        let expect = [luts.m_size, luts.n_size, luts.variant.gpu_code()];
-        if params.lut[..3] != expect {
-            return Err(MarschnerGpuError::Mismatch {
-                params: params.lut,
-                m_size: luts.m_size,
-                n_size: luts.n_size,
-                variant_code: expect[2],
-            });
-        }
-        let images = [&luts.m, &luts.n0, &luts.n1];
+        Self::check(luts, params)?;
+        let images = luts.images();
         for image in images {
             cmd_image_barrier(
                 ctx,
@@ -301,12 +298,7 @@ impl MarschnerLutPass {
                 true,
             );
         }
-        self.pipeline.dispatch(
-            cmd,
-            &luts.storage_bindings(),
-            bytemuck::bytes_of(params),
-            Self::groups(luts),
-        );
+        self.record_dispatch(cmd, luts, params)?;
         for image in images {
             cmd_image_barrier(
                 ctx,
@@ -317,6 +309,38 @@ impl MarschnerLutPass {
                 &[AccessType::FragmentShaderReadSampledImage],
                 false,
             );
+        }
+        Ok(())
+    }
+
+    /// The build's dispatch alone, for a frame graph that derives the barriers: the three images
+    /// must be in [`AccessType::ComputeShaderWrite`] (GENERAL layout) when it runs, and the
+    /// caller orders later reads after it. Same parameter check as [`Self::record`].
+    pub fn record_dispatch(
+        &self,
+        cmd: vk::CommandBuffer,
+        luts: &MarschnerLuts,
+        params: &MarschnerGpuParams,
+    ) -> Result<(), MarschnerGpuError> {
+        Self::check(luts, params)?;
+        self.pipeline.dispatch(
+            cmd,
+            &luts.storage_bindings(),
+            bytemuck::bytes_of(params),
+            Self::groups(luts),
+        );
+        Ok(())
+    }
+
+    fn check(luts: &MarschnerLuts, params: &MarschnerGpuParams) -> Result<(), MarschnerGpuError> {
+        let expect = [luts.m_size, luts.n_size, luts.variant.gpu_code()];
+        if params.lut[..3] != expect {
+            return Err(MarschnerGpuError::Mismatch {
+                params: params.lut,
+                m_size: luts.m_size,
+                n_size: luts.n_size,
+                variant_code: expect[2],
+            });
         }
         Ok(())
     }

@@ -223,6 +223,45 @@ impl OsmBuildPass {
             true,
         );
 
+        self.record_draws(ctx, cmd, maps, hair, occluder);
+
+        for image in maps.slice_images() {
+            cmd_image_barrier(
+                ctx,
+                cmd,
+                image.raw(),
+                image.full_range(),
+                &[AccessType::ColorAttachmentReadWrite],
+                &[next],
+                false,
+            );
+        }
+        cmd_image_barrier(
+            ctx,
+            cmd,
+            occ.raw(),
+            occ.full_range(),
+            &[AccessType::ColorAttachmentWrite],
+            &[next],
+            false,
+        );
+    }
+
+    /// The build's two rendering scopes alone (clears and draws; see [`Self::record`]), for a
+    /// frame graph that derives the barriers: the slice targets must be in
+    /// [`AccessType::ColorAttachmentReadWrite`], the occluder in
+    /// [`AccessType::ColorAttachmentWrite`] and its depth buffer in
+    /// [`AccessType::DepthAttachmentWrite`] when it runs; the caller orders later reads after it.
+    pub fn record_draws(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        maps: &OpacityMaps,
+        hair: &HairDraw,
+        occluder: Option<&OccluderDraw>,
+    ) {
+        let occ = maps.occluder_image();
+        let depth = maps.occluder_depth_image();
         let r = maps.map_size();
         let area = vk::Rect2D {
             offset: vk::Offset2D::default(),
@@ -329,26 +368,5 @@ impl OsmBuildPass {
         // SAFETY: closes the scope begun above.
         unsafe { device.cmd_end_rendering(cmd) };
         ctx.cmd_end_label(cmd);
-
-        for image in maps.slice_images() {
-            cmd_image_barrier(
-                ctx,
-                cmd,
-                image.raw(),
-                image.full_range(),
-                &[AccessType::ColorAttachmentReadWrite],
-                &[next],
-                false,
-            );
-        }
-        cmd_image_barrier(
-            ctx,
-            cmd,
-            occ.raw(),
-            occ.full_range(),
-            &[AccessType::ColorAttachmentWrite],
-            &[next],
-            false,
-        );
     }
 }
