@@ -51,7 +51,7 @@ use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
-use hair_sim::{Collider, HeadPose, SimParams, StrandSet};
+use hair_sim::{Collider, EllipsoidCollider, HeadPose, SimParams, StrandSet};
 use std::sync::Arc;
 use vk_core::access::AccessType;
 use vk_core::graph::{access, overwrite, FrameGraph, ResourceId};
@@ -349,6 +349,50 @@ fn new_opacity_maps(ctx: &Arc<Context>, map_size: u32) -> anyhow::Result<Opacity
     Ok(osm)
 }
 
+/// The simulation's colliders. For the project's own head: the ellipsoids fitted to its mesh
+/// (what T15 measures against the mesh in tests/tests/sim_head.rs: 0 % of vertex-frames inside,
+/// where the inscribed spheres leave 4.3 % inside, up to 6 mm deep); fitted once per process,
+/// since the head is fixed. For a loaded head: the spheres placed for it (the fit's vertex
+/// weights assume the project's head frame).
+fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<Vec<EllipsoidCollider>> {
+    use hair_geom::collider::{default_ellipsoid_weight, fit_collision_ellipsoids, EllipsoidFitParams};
+    static OWN_HEAD: std::sync::OnceLock<Vec<EllipsoidCollider>> = std::sync::OnceLock::new();
+    let spheres = || {
+        geometry
+            .colliders
+            .iter()
+            .map(|c| {
+                EllipsoidCollider::from(Collider {
+                    centre_head_m: c.centre.as_dvec3(),
+                    radius_m: c.radius_m as f64,
+                })
+            })
+            .collect::<Vec<_>>()
+    };
+    if scene.head.obj.is_some() {
+        return Ok(spheres());
+    }
+    if let Some(c) = OWN_HEAD.get() {
+        return Ok(c.clone());
+    }
+    let fitted = fit_collision_ellipsoids(
+        &geometry.head,
+        &geometry.colliders,
+        &EllipsoidFitParams::default(),
+        default_ellipsoid_weight,
+    )
+    .context("fitting the collision ellipsoids to the head")?;
+    let colliders: Vec<EllipsoidCollider> = fitted
+        .iter()
+        .map(|e| EllipsoidCollider {
+            centre_head_m: e.centre.as_dvec3(),
+            rotation_head: e.rotation.as_dquat(),
+            radii_m: e.radii_m.as_dvec3(),
+        })
+        .collect();
+    Ok(OWN_HEAD.get_or_init(|| colliders).clone())
+}
+
 fn points_of(positions: &[[f32; 4]]) -> Vec<Vec3> {
     positions.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect()
 }
@@ -366,14 +410,7 @@ impl Renderer {
         let positions: Vec<[f32; 3]> = geometry.guides.positions.iter().map(|p| p.to_array()).collect();
         let strands = StrandSet::from_positions_f32(&positions, geometry.guides.vertices_per_guide)
             .context("guide hairs for the simulation")?;
-        let colliders: Vec<Collider> = geometry
-            .colliders
-            .iter()
-            .map(|c| Collider {
-                centre_head_m: c.centre.as_dvec3(),
-                radius_m: c.radius_m as f64,
-            })
-            .collect();
+        let colliders = sim_colliders(&scene, &geometry)?;
         let motion = motion_of(&scene.motion.preset);
         let sim = SimGpu::new(
             ctx,

@@ -31,7 +31,7 @@ const MAX_FRAMES_TO_REST: usize = 120;
 const ORBIT_DEG_PER_FRAME: f32 = 0.5;
 
 /// Simulated (not rendered) seconds between stopping the head and looking for rest.
-const SETTLE_AFTER_SHAKE_S: f64 = 4.0;
+const SETTLE_AFTER_SHAKE_S: f64 = 10.0;
 
 /// Per-pass medians of one way of running the frame.
 #[derive(Debug, Clone, PartialEq)]

@@ -51,11 +51,12 @@ pub enum BenchKind {
 
 impl BenchKind {
     /// The sweeps `all` runs, in order.
-    pub const SWEEPS: [BenchKind; 4] = [
+    pub const SWEEPS: [BenchKind; 5] = [
         BenchKind::Geom,
         BenchKind::Shading,
         BenchKind::Shadows,
         BenchKind::Sim,
+        BenchKind::Frame,
     ];
 
     /// Name on the command line and in file names.

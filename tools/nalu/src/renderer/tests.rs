@@ -41,8 +41,10 @@ fn test_scene() -> Scene {
     // Smaller maps: the opacity-map build is the slowest pass on lavapipe.
     s.shadows.map_size = 128;
     // Settling is simulation only (no rendering): most of the way to rest there, so that few
-    // rendered frames are needed to see the hair still.
-    s.sim.settle_s = 4.0;
+    // rendered frames are needed to see the hair still. The default groom on the fitted
+    // ellipsoids creeps below the rest speed (1e-4 m/s) after about 9 s (measured on lavapipe:
+    // 2.1e-4 m/s at 8 s, 9.4e-5 at 9 s, 3.8e-5 at 10 s, then the f32 floor ~2e-5).
+    s.sim.settle_s = 10.0;
     s
 }
 
@@ -286,7 +288,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
         // The hair swings after the turn: the simulation stays awake; fast-forwarded (simulated
         // without rendering), it comes to rest and sleeps again.
         check(&mut r, "swing", &moved);
-        r.settle(4.0).unwrap();
+        r.settle(10.0).unwrap();
         let mut frames = 0;
         while !r.hair_motion().at_rest {
             frames += 1;
