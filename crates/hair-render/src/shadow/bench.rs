@@ -52,7 +52,12 @@ pub struct OsmErrorScene {
 impl OsmErrorScene {
     /// The draped test groom of `hairs` x `vertices_per_hair` under `light`.
     pub fn draped(hairs: usize, vertices_per_hair: usize, light: Light) -> Result<Self, ShadowError> {
-        let groom = draped_sphere_groom(hairs, vertices_per_hair, 0x5eed);
+        Self::new(draped_sphere_groom(hairs, vertices_per_hair, 0x5eed), light)
+    }
+
+    /// Any groom (e.g. a scene's render hairs, whose vertices are SPEC section 3's sample points)
+    /// under `light`, with kappa chosen as for [`Self::draped`].
+    pub fn new(groom: TestGroom, light: Light) -> Result<Self, ShadowError> {
         let strands = Strands::new(&groom.positions, groom.vertices_per_hair, groom.radius_m)?;
         let reference = reference_grid(&strands, &light, None)?;
         let mut depths: Vec<f64> = reference.iter().map(|s| s.optical_depth_m).collect();

@@ -7,6 +7,8 @@ use anyhow::Context as _;
 use glam::Vec3;
 use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BENCH_Z_BIAS_M};
 use hair_render::shadow::gpu::{bench_gpu_osm, bench_gpu_osm_scene, GpuBenchConfig, GpuOsmRow};
+use hair_render::shadow::reference::OpaqueSphere;
+use hair_render::shadow::test_groom::TestGroom;
 use hair_render::shadow::{ErrorStats, Light};
 
 use super::output::{pareto_2d, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
@@ -54,6 +56,72 @@ fn quick_rows(env: &BenchEnv) -> anyhow::Result<(Vec<GpuOsmRow>, Vec<OsmErrorRow
     let mut cpu = scene.ideal_rows(&slices, 0.0)?;
     cpu.extend(scene.rows(&slices, &[256], 0.0)?);
     Ok((gpu, cpu))
+}
+
+/// The default scene's render hairs (the f64 geometry chain: 4,095 hairs x 30 vertices on the
+/// project's head) under the default scene's light: SPEC section 3's sample points are the
+/// render-hair vertices. The strand radius is the scene's (half the strand width). The head is
+/// not drawn into these maps (hair-on-hair error, as for the draped groom).
+fn default_groom_scene() -> anyhow::Result<OsmErrorScene> {
+    use hair_geom::interpolate::interpolate_ref;
+    use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
+    use hair_geom::tessellate::{guides_f64, tessellate_ref};
+    let scene = crate::scene::Scene::default();
+    let geometry = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
+        .context("building the default scene")?;
+    let smooth = tessellate_ref(
+        &guides_f64(&geometry.guides),
+        geometry.guides.vertices_per_guide,
+        geometry.params.points_per_segment,
+    )?;
+    let hairs = interpolate_ref(
+        &smooth,
+        geometry.guides.guide_count(),
+        geometry.points_per_hair(),
+        &geometry.layout,
+    )?;
+    let groom = TestGroom {
+        positions: hairs.iter().map(|v| v.position.as_vec3()).collect(),
+        vertices_per_hair: geometry.points_per_hair(),
+        radius_m: scene.material.strand_width_m * 0.5,
+        head: OpaqueSphere {
+            center: Vec3::ZERO,
+            radius_m: 0.08,
+        },
+    };
+    let light = Light::Directional {
+        toward_light: Vec3::from_array(scene.light.toward),
+    };
+    Ok(OsmErrorScene::new(groom, light)?)
+}
+
+/// The default groom's rows: ideal resolution (slicing alone) and GPU builds with the CPU model.
+fn default_groom_rows(env: &BenchEnv) -> anyhow::Result<(Vec<OsmErrorRow>, Vec<GpuOsmRow>)> {
+    let scene = default_groom_scene()?;
+    let (slices, config) = if env.quick {
+        (
+            vec![4, 16],
+            GpuBenchConfig {
+                gpu_slices: vec![16],
+                cpu_slices: vec![16],
+                map_sizes: vec![256],
+                z_biases_m: vec![0.0, BENCH_Z_BIAS_M],
+            },
+        )
+    } else {
+        (
+            vec![4, 8, 16, 32, 64],
+            GpuBenchConfig {
+                gpu_slices: vec![4, 16],
+                cpu_slices: vec![16, 32, 64],
+                map_sizes: vec![512, 1024],
+                z_biases_m: vec![0.0, 0.005, BENCH_Z_BIAS_M],
+            },
+        )
+    };
+    let ideal = scene.ideal_rows(&slices, 0.0)?;
+    let gpu = bench_gpu_osm_scene(&env.ctx, &scene, &config)?;
+    Ok((ideal, gpu))
 }
 
 /// Runs the sweep.
@@ -145,6 +213,66 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         cpu_table.push(row);
     }
 
+    // The default groom: the SPEC's sample points (render-hair vertices of the real groom).
+    let pb = env.spinner(
+        "shadows",
+        "default groom: exact reference, ideal slicing, GPU maps",
+    );
+    let (own_ideal, own_gpu) = default_groom_rows(env).context("opacity maps on the default groom")?;
+    pb.finish_and_clear();
+    let mut columns = vec![
+        ("source", "source"),
+        ("slices", "slices"),
+        ("map (0 = ideal)", "map_size"),
+        ("z-bias m", "z_bias_m"),
+        ("build ms", "build_ms"),
+    ];
+    columns.extend(STATS_COLUMNS);
+    let mut own_table = Table::new(
+        "opacity maps on the default groom (4,095 render hairs x 30 vertices on the project's head, \
+         the default light; samples: every render-hair vertex; head not drawn)",
+        "shadows_default_groom",
+        &columns,
+    );
+    for r in &own_ideal {
+        let mut row = vec![
+            Cell::text(format!("ideal {}", r.variant)),
+            Cell::count(r.slices),
+            Cell::count(r.map_size),
+            Cell::Fixed(f64::from(r.z_bias_m), 3),
+            Cell::Missing,
+        ];
+        row.extend(stats_cells(&r.stats));
+        own_table.push(row);
+    }
+    for r in &own_gpu {
+        let mut row = vec![
+            Cell::text(r.source),
+            Cell::count(r.slices),
+            Cell::count(r.map_size),
+            Cell::Fixed(f64::from(r.z_bias_m), 3),
+            Cell::opt(r.build_ms, 3),
+        ];
+        row.extend(stats_cells(&r.stats));
+        own_table.push(row);
+    }
+    let own16: Vec<String> = own_ideal
+        .iter()
+        .filter(|r| r.slices == 16 && r.variant == "osm")
+        .map(|r| format!("ideal RMS {:.4}, bias {:+.4}", r.stats.rms, r.stats.bias))
+        .chain(
+            own_gpu
+                .iter()
+                .filter(|r| r.slices == 16 && r.source == "gpu")
+                .map(|r| {
+                    format!(
+                        "GPU {}² z-bias {} m RMS {:.4}, bias {:+.4}",
+                        r.map_size, r.z_bias_m, r.stats.rms, r.stats.bias
+                    )
+                }),
+        )
+        .collect();
+
     let mut biases: Vec<f32> = gpu.iter().map(|r| r.z_bias_m).collect();
     biases.sort_by(f32::total_cmp);
     biases.dedup();
@@ -226,7 +354,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         .collect();
     Ok(SweepReport {
         name: "shadows".into(),
-        tables: vec![gpu_table, cpu_table],
+        tables: vec![gpu_table, cpu_table, own_table],
         plots: vec![time_plot, slice_plot],
         notes: vec![
             format!(
@@ -240,6 +368,10 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                 } else {
                     spec16.join("; ")
                 }
+            ),
+            format!(
+                "default groom, 16 slices: {} (SPEC's prototype: RMS 0.04-0.09)",
+                own16.join("; ")
             ),
         ],
     })
