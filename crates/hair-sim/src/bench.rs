@@ -1,8 +1,15 @@
 //! Benchmarks (pub fns returning rows; `nalu bench sim` calls them). [`sweep`] runs the f64
 //! reference; [`gpu_sweep`] adds the GPU's time per frame for the same configurations.
+//!
+//! Error of a configuration: its strain (how far it is from inextensible) and its *motion
+//! error*, the RMS distance of every vertex, every frame of the motion, from a converged run of
+//! the same scene ([`converged_params`]: Gauss-Seidel, [`CONVERGED_ITERATIONS`] iterations at
+//! [`CONVERGED_SUBSTEPS`] substeps). Strain alone cannot rank follow-the-leader, which is
+//! inextensible by construction at any step; the motion error shows what its substeps buy.
 
 use std::sync::Arc;
 
+use glam::DVec3;
 use vk_core::profiler::GpuProfiler;
 use vk_core::Context;
 
@@ -93,8 +100,57 @@ pub struct SweepRow {
     pub penetration_max_m: f64,
     /// Fraction of vertex-frames inside a collider.
     pub inside_fraction: f64,
-    /// Not dominated by another row of the same scene in (CPU time, max strain, mean strain).
+    /// RMS over the motion's frames and every vertex of the distance from the converged run, m
+    /// (NaN when measured without one).
+    pub motion_rms_m: f64,
+    /// Largest such distance, m (NaN without a converged run).
+    pub motion_max_m: f64,
+    /// Not dominated by another row of the same scene in (CPU time, max strain, mean strain,
+    /// motion error).
     pub pareto: bool,
+}
+
+/// Every vertex's position at every frame from the motion start on.
+pub type Trajectory = Vec<Vec<DVec3>>;
+
+/// Constraint iterations of the converged run.
+pub const CONVERGED_ITERATIONS: u32 = 32;
+/// Substeps of the converged run (h = 1/480 s).
+pub const CONVERGED_SUBSTEPS: u32 = 8;
+
+/// The converged run's parameters: `base` with Gauss-Seidel at [`CONVERGED_ITERATIONS`] x
+/// [`CONVERGED_SUBSTEPS`]: twice the sweep's finest step and iterations, where the sweep's
+/// motion errors have stopped falling with iterations (they fall with the step).
+pub fn converged_params(base: &SimParams) -> SimParams {
+    SimParams {
+        solver: crate::SolverKind::GaussSeidel,
+        iterations: CONVERGED_ITERATIONS,
+        substeps: CONVERGED_SUBSTEPS,
+        ..*base
+    }
+}
+
+/// The motion of `scene` under `params` on the synthetic cap of `strands` strands.
+pub fn trajectory(scene: SceneId, params: SimParams, strands: usize, motion_s: f64) -> Trajectory {
+    measure_config_cpu(scene, params, strands, motion_s, None).2
+}
+
+/// RMS and largest distance between two trajectories of the same shape, m.
+pub fn trajectory_error(a: &Trajectory, b: &Trajectory) -> (f64, f64) {
+    let (mut sum, mut n, mut max) = (0.0, 0usize, 0.0f64);
+    for (fa, fb) in a.iter().zip(b) {
+        for (p, q) in fa.iter().zip(fb) {
+            let d2 = (*p - *q).length_squared();
+            sum += d2;
+            n += 1;
+            max = max.max(d2);
+        }
+    }
+    if n == 0 {
+        (f64::NAN, f64::NAN)
+    } else {
+        ((sum / n as f64).sqrt(), max.sqrt())
+    }
 }
 
 /// What [`sweep`] runs.
@@ -130,25 +186,51 @@ impl Default for SweepConfig {
     }
 }
 
-/// Runs one scene with `params` and returns its row (pareto unset).
+/// Runs one scene with `params` and returns its row (pareto unset; no motion error).
 pub fn measure_config(scene: SceneId, params: SimParams, strands: usize, motion_s: f64) -> SweepRow {
-    measure_config_cpu(scene, params, strands, motion_s).0
+    measure_config_cpu(scene, params, strands, motion_s, None).0
 }
 
-/// [`measure_config`], also returning the runner in its final state.
+/// [`measure_config`] with the motion error against `converged` (a [`trajectory`] of the same
+/// scene, strands and duration).
+pub fn measure_config_against(
+    scene: SceneId,
+    params: SimParams,
+    strands: usize,
+    motion_s: f64,
+    converged: &Trajectory,
+) -> SweepRow {
+    measure_config_cpu(scene, params, strands, motion_s, Some(converged)).0
+}
+
+/// [`measure_config`], also returning the runner in its final state and the trajectory.
 fn measure_config_cpu(
     scene: SceneId,
     params: SimParams,
     strands: usize,
     motion_s: f64,
-) -> (SweepRow, SceneRunner) {
+    converged: Option<&Trajectory>,
+) -> (SweepRow, SceneRunner, Trajectory) {
     let guides = SyntheticGuides::with_strands(strands);
     let mut r = SceneRunner::new(scene, params, &guides).expect("sweep parameters are valid");
     let until = crate::scenes::MOTION_START_S + motion_s;
-    let start = std::time::Instant::now();
-    let samples = r.run_until(until, 1.0 / 60.0).expect("valid");
-    let ms = start.elapsed().as_secs_f64() * 1e3 / samples.len().max(1) as f64;
+    let mut samples = Vec::new();
+    let mut motion = Trajectory::new();
+    let mut elapsed = std::time::Duration::ZERO;
+    while r.time_s < until - 1e-9 {
+        let start = std::time::Instant::now();
+        samples.push(r.frame(1.0 / 60.0).expect("valid"));
+        elapsed += start.elapsed();
+        if r.time_s >= crate::scenes::MOTION_START_S - 1e-9 {
+            motion.push(r.sim.positions().to_vec());
+        }
+    }
+    let ms = elapsed.as_secs_f64() * 1e3 / samples.len().max(1) as f64;
     let w = WindowStats::over(&samples, crate::scenes::MOTION_START_S, until);
+    let (motion_rms_m, motion_max_m) = match converged {
+        Some(c) => trajectory_error(&motion, c),
+        None => (f64::NAN, f64::NAN),
+    };
     let row = SweepRow {
         scene,
         solver: params.solver,
@@ -161,9 +243,11 @@ fn measure_config_cpu(
         strain_p99: w.strain_p99_max,
         penetration_max_m: w.penetration_max_m,
         inside_fraction: w.inside_fraction,
+        motion_rms_m,
+        motion_max_m,
         pareto: false,
     };
-    (row, r)
+    (row, r, motion)
 }
 
 /// The (scene, parameters) pairs a sweep runs, in row order: scenes x solvers x substeps x
@@ -193,11 +277,39 @@ pub fn configurations(config: &SweepConfig) -> Vec<(SceneId, SimParams)> {
     out
 }
 
-/// The solver x iterations x substeps x scene sweep, with Pareto marks.
+/// The converged trajectory of every scene of `config`.
+pub fn converged_runs(config: &SweepConfig) -> Vec<(SceneId, Trajectory)> {
+    config
+        .scenes
+        .iter()
+        .map(|&s| {
+            let params = converged_params(&config.base);
+            (s, trajectory(s, params, config.strands, config.motion_s))
+        })
+        .collect()
+}
+
+/// The converged trajectory of `scene` among `runs` ([`converged_runs`]).
+///
+/// # Panics
+/// If `runs` has no trajectory for `scene`.
+pub fn converged_of(runs: &[(SceneId, Trajectory)], scene: SceneId) -> &Trajectory {
+    &runs
+        .iter()
+        .find(|(s, _)| *s == scene)
+        .expect("a converged run per scene")
+        .1
+}
+
+/// The solver x iterations x substeps x scene sweep, with motion errors and Pareto marks.
 pub fn sweep(config: &SweepConfig) -> Vec<SweepRow> {
+    let runs = converged_runs(config);
     let mut rows: Vec<SweepRow> = configurations(config)
         .into_iter()
-        .map(|(scene, params)| measure_config(scene, params, config.strands, config.motion_s))
+        .map(|(scene, params)| {
+            let c = converged_of(&runs, scene);
+            measure_config_against(scene, params, config.strands, config.motion_s, c)
+        })
         .collect();
     mark_pareto(&mut rows);
     rows
@@ -231,8 +343,9 @@ pub fn measure_config_gpu(
     params: SimParams,
     strands: usize,
     motion_s: f64,
+    converged: Option<&Trajectory>,
 ) -> Result<GpuSweepRow, SimError> {
-    let (cpu, reference) = measure_config_cpu(scene, params, strands, motion_s);
+    let (cpu, reference, _) = measure_config_cpu(scene, params, strands, motion_s, converged);
     let guides = SyntheticGuides::with_strands(strands);
     let mut r = SceneRunner::new(scene, params, &guides)?;
     let mut gpu = SimGpu::new(
@@ -284,9 +397,13 @@ pub fn measure_config_gpu(
 /// [`sweep`] with GPU timing: every configuration of `config` on the reference and on the GPU,
 /// with Pareto marks over CPU time (`cpu.pareto`) and over GPU time (`pareto_gpu`).
 pub fn gpu_sweep(ctx: &Arc<Context>, config: &SweepConfig) -> Result<Vec<GpuSweepRow>, SimError> {
+    let runs = converged_runs(config);
     let mut rows = configurations(config)
         .into_iter()
-        .map(|(scene, params)| measure_config_gpu(ctx, scene, params, config.strands, config.motion_s))
+        .map(|(scene, params)| {
+            let c = converged_of(&runs, scene);
+            measure_config_gpu(ctx, scene, params, config.strands, config.motion_s, Some(c))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let mut cpu: Vec<SweepRow> = rows.iter().map(|r| r.cpu).collect();
     mark_pareto(&mut cpu);
@@ -306,10 +423,18 @@ pub fn gpu_sweep(ctx: &Arc<Context>, config: &SweepConfig) -> Result<Vec<GpuSwee
     Ok(rows)
 }
 
-/// Marks rows not dominated, within their scene, in (CPU time, max strain, mean strain): a row
-/// is dominated when another is no worse in all three and better in one.
+/// Marks rows not dominated, within their scene, in (CPU time, max strain, mean strain, motion
+/// RMS error): a row is dominated when another is no worse in all four and better in one. A row
+/// without a motion error (NaN) counts it as 0.
 pub fn mark_pareto(rows: &mut [SweepRow]) {
-    let key = |r: &SweepRow| [r.cpu_ms_per_frame, r.strain_max, r.strain_mean];
+    let key = |r: &SweepRow| {
+        let motion = if r.motion_rms_m.is_nan() {
+            0.0
+        } else {
+            r.motion_rms_m
+        };
+        [r.cpu_ms_per_frame, r.strain_max, r.strain_mean, motion]
+    };
     let flags: Vec<bool> = rows
         .iter()
         .map(|a| {
@@ -357,6 +482,8 @@ mod tests {
             strain_p99: 0.0,
             penetration_max_m: 0.0,
             inside_fraction: 0.0,
+            motion_rms_m: f64::NAN,
+            motion_max_m: f64::NAN,
             pareto: false,
         }
     }
@@ -370,6 +497,18 @@ mod tests {
             .iter()
             .filter(|(_, p)| p.solver == crate::SolverKind::FollowTheLeader)
             .all(|(_, p)| p.iterations == 1));
+    }
+
+    #[test]
+    fn trajectory_error_by_hand() {
+        let a: Trajectory = vec![vec![DVec3::ZERO, DVec3::X], vec![DVec3::Y, DVec3::Z]];
+        let b: Trajectory = vec![
+            vec![DVec3::new(0.0, 0.0, 2.0), DVec3::X],
+            vec![DVec3::Y, DVec3::Z],
+        ];
+        // One of four distances is 2: RMS sqrt(4 / 4) = 1, max 2.
+        assert_eq!(trajectory_error(&a, &b), (1.0, 2.0));
+        assert!(trajectory_error(&Vec::new(), &Vec::new()).0.is_nan());
     }
 
     #[test]

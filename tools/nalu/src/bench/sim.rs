@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use hair_sim::bench::{
-    configurations, long_run, mark_pareto, measure_config_gpu, GpuSweepRow, SweepConfig, SweepRow,
+    configurations, converged_of, converged_runs, long_run, mark_pareto, measure_config_gpu, GpuSweepRow,
+    SweepConfig, SweepRow, CONVERGED_ITERATIONS, CONVERGED_SUBSTEPS,
 };
 use hair_sim::scenes::SceneId;
 use hair_sim::{SimParams, SolverKind};
@@ -82,17 +83,34 @@ pub fn meets_spec(r: &SweepRow) -> bool {
     }
 }
 
-/// The configuration the GPU front picks: among configurations meeting every scene's SPEC bar,
-/// the one with the least summed GPU ms per frame over the scenes, preferring those on the
-/// GPU front of every scene, then of some scene. Returns the key, its summed ms and the rule used.
+/// How much motion error (against the converged run) the pick accepts: at most this times the
+/// least motion error of the sweep, scene by scene.
+pub const MOTION_TOLERANCE: f64 = 2.0;
+
+/// The configuration the GPU front picks: among configurations meeting every scene's SPEC bar
+/// and, in every scene, within [`MOTION_TOLERANCE`] of the sweep's least motion error, the one
+/// with the least summed GPU ms per frame over the scenes, preferring those on the GPU front of
+/// every scene, then of some scene. Returns the key, its summed ms and the rule used.
 fn front_pick(rows: &[GpuSweepRow]) -> Option<((SolverKind, u32, u32), f64, &'static str)> {
     let keys = distinct(rows.iter().map(|r| config_key(&r.cpu)));
     let scenes = distinct(rows.iter().map(|r| r.cpu.scene));
     let per_key = |k| rows.iter().filter(move |r| config_key(&r.cpu) == k);
+    let best_motion = |scene: SceneId| {
+        rows.iter()
+            .filter(|r| r.cpu.scene == scene && r.cpu.motion_rms_m.is_finite())
+            .map(|r| r.cpu.motion_rms_m)
+            .fold(f64::INFINITY, f64::min)
+    };
+    // A row without a motion error (NaN) is not held to the tolerance.
+    let accurate = |r: &GpuSweepRow| {
+        !r.cpu.motion_rms_m.is_finite() || r.cpu.motion_rms_m <= MOTION_TOLERANCE * best_motion(r.cpu.scene)
+    };
     let candidates: Vec<_> = keys
         .iter()
         .copied()
-        .filter(|&k| per_key(k).count() == scenes.len() && per_key(k).all(|r| meets_spec(&r.cpu)))
+        .filter(|&k| {
+            per_key(k).count() == scenes.len() && per_key(k).all(|r| meets_spec(&r.cpu) && accurate(r))
+        })
         .map(|k| {
             let ms: f64 = per_key(k).map(|r| r.gpu_ms_per_frame).sum();
             let all_front = per_key(k).all(|r| r.pareto_gpu);
@@ -119,6 +137,8 @@ fn front_pick(rows: &[GpuSweepRow]) -> Option<((SolverKind, u32, u32), f64, &'st
 fn run_sweep(env: &BenchEnv, config: &SweepConfig) -> anyhow::Result<Vec<GpuSweepRow>> {
     let configs = configurations(config);
     let pb = env.bar(configs.len() as u64, "sim");
+    pb.set_message("converged runs (Gauss-Seidel 32 x 8) for the motion error");
+    let converged = converged_runs(config);
     let mut rows = Vec::with_capacity(configs.len());
     for (scene, params) in configs {
         pb.set_message(format!(
@@ -126,7 +146,8 @@ fn run_sweep(env: &BenchEnv, config: &SweepConfig) -> anyhow::Result<Vec<GpuSwee
             scene_name(scene),
             key_name((params.solver, params.iterations, params.substeps))
         ));
-        let row = measure_config_gpu(&env.ctx, scene, params, config.strands, config.motion_s)
+        let c = converged_of(&converged, scene);
+        let row = measure_config_gpu(&env.ctx, scene, params, config.strands, config.motion_s, Some(c))
             .with_context(|| format!("{scene:?} {params:?}"))?;
         rows.push(row);
         pb.inc(1);
@@ -171,6 +192,8 @@ fn scene_table(scene: SceneId, rows: &[&GpuSweepRow], config: &SweepConfig) -> T
             ("p99 strain %", "strain_p99_percent"),
             ("max penetration mm", "penetration_max_mm"),
             ("inside %", "inside_percent"),
+            ("motion RMS mm", "motion_rms_mm"),
+            ("motion max mm", "motion_max_mm"),
             ("GPU-f64 RMS m", "gpu_cpu_rms_m"),
             ("SPEC bar", "meets_spec"),
             ("front (GPU)", "pareto_gpu"),
@@ -192,6 +215,8 @@ fn scene_table(scene: SceneId, rows: &[&GpuSweepRow], config: &SweepConfig) -> T
             Cell::Sig(100.0 * c.strain_p99, 3),
             Cell::Sig(1e3 * c.penetration_max_m, 3),
             Cell::Sig(100.0 * c.inside_fraction, 3),
+            Cell::Sig(1e3 * c.motion_rms_m, 3),
+            Cell::Sig(1e3 * c.motion_max_m, 3),
             Cell::Sci(r.gpu_cpu_rms_m, 1),
             Cell::Flag(meets_spec(c)),
             Cell::Flag(r.pareto_gpu),
@@ -360,6 +385,12 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
          times of the shader)"
             .into(),
     );
+    notes.push(format!(
+        "motion RMS / max: every vertex, every frame of the motion, against a converged run (Gauss-Seidel \
+         {CONVERGED_ITERATIONS} iterations x {CONVERGED_SUBSTEPS} substeps); fronts over (GPU or CPU ms, \
+         max strain, mean strain, motion RMS); the pick also needs a motion RMS within {MOTION_TOLERANCE}x \
+         of the sweep's least, per scene"
+    ));
     if env.long {
         tables.push(long_table(env));
     }
@@ -388,6 +419,8 @@ mod tests {
             strain_p99: p99,
             penetration_max_m: pen_m,
             inside_fraction: 0.0,
+            motion_rms_m: 0.0,
+            motion_max_m: 0.0,
             pareto: false,
         }
     }
@@ -428,5 +461,34 @@ mod tests {
         ];
         let (k, ms, _) = front_pick(&rows).unwrap();
         assert_eq!((k.1, ms), (2, 4.0));
+    }
+
+    #[test]
+    fn the_pick_skips_configs_far_from_the_converged_motion() {
+        let g = |scene, it, ms, motion_mm: f64| GpuSweepRow {
+            cpu: SweepRow {
+                iterations: it,
+                motion_rms_m: motion_mm * 1e-3,
+                ..row(scene, 0.01, 0.001, 0.001, 0.0)
+            },
+            gpu_ms_per_frame: ms,
+            gpu_ms_median: ms,
+            gpu_ms_max: ms,
+            gpu_cpu_rms_m: 0.0,
+            pareto_gpu: true,
+        };
+        let rows = [
+            // Fastest, but 5 mm from the converged motion where the best is 1 mm.
+            g(SceneId::Shake, 1, 1.0, 5.0),
+            g(SceneId::Dash, 1, 1.0, 10.0),
+            // Within 2x in both scenes.
+            g(SceneId::Shake, 2, 3.0, 1.9),
+            g(SceneId::Dash, 2, 3.0, 10.0),
+            // The most accurate, and slowest.
+            g(SceneId::Shake, 4, 9.0, 1.0),
+            g(SceneId::Dash, 4, 9.0, 9.0),
+        ];
+        let (k, ms, _) = front_pick(&rows).unwrap();
+        assert_eq!((k.1, ms), (2, 6.0));
     }
 }
