@@ -162,6 +162,13 @@ vec3 hair_analytic_masked(MarschnerGpuParams prm, float sin_ti, float sin_tr, fl
     return s / (c * c);
 }
 
+// Multiple scattering, radiance per unit key-light irradiance: a Kajiya-Kay diffuse lobe in the
+// fibre's colour through sqrt(tau) (hair_render::frame_uniforms::multiple_scattering, which says
+// why). `sin_tl` is sin(T, L) = cos(theta_i).
+vec3 hair_multiple_scattering(float strength, vec3 colour, float sin_tl, float tau) {
+    return colour * (strength * (1.0 / MARSCHNER_PI) * max(sin_tl, 0.0) * sqrt(max(tau, 0.0)));
+}
+
 void main() {
     vec3 T = normalize(v_tangent);
     vec3 L = frame.u.light_dir.xyz;
@@ -182,7 +189,8 @@ void main() {
     // Ambient: hair colour, darker toward the root where the groom is dense.
     float root = mix(1.0 - frame.u.hair_style.w, 1.0, v_s);
     float ambient_tau = SHADOWS ? mix(0.35, 1.0, tau) : 1.0;
-    vec3 radiance = S * cos_ti * frame.u.light_radiance.rgb * tau
+    vec3 multiple = hair_multiple_scattering(frame.u.hair_ambient.w, frame.u.hair_ambient.rgb, cos_ti, tau);
+    vec3 radiance = (S * cos_ti * tau + multiple) * frame.u.light_radiance.rgb
         + frame.u.hair_ambient.rgb * frame.u.ambient.rgb * root * ambient_tau;
 
     float pixel_m = frame.u.hair_style.y * dist;

@@ -22,7 +22,8 @@ pub struct FrameUniforms {
     pub ambient: [f32; 4],
     /// x strand width (m), y pixel size at 1 m (m), z minimum coverage, w root darkening (0..1).
     pub hair_style: [f32; 4],
-    /// Hair colour of the ambient term (RGB).
+    /// Hair colour of the ambient and multiple-scattering terms (RGB); w multiple-scattering
+    /// strength.
     pub hair_ambient: [f32; 4],
     /// Skin albedo (RGB); w specular strength.
     pub skin: [f32; 4],
@@ -45,8 +46,11 @@ pub struct FrameLighting {
     pub min_coverage: f32,
     /// How much darker the ambient term is at the root (0 = none).
     pub root_darkening: f32,
-    /// Hair colour of the ambient term.
+    /// Hair colour of the ambient and multiple-scattering terms.
     pub hair_ambient: Vec3,
+    /// Strength of the multiple-scattering term (see [`multiple_scattering`]); 0 leaves the
+    /// hair to Marschner's single scattering and the ambient term.
+    pub multiple_scattering: f32,
     /// Skin albedo.
     pub skin_albedo: Vec3,
     /// Skin specular strength.
@@ -64,10 +68,28 @@ impl Default for FrameLighting {
             min_coverage: 0.08,
             root_darkening: 0.6,
             hair_ambient: Vec3::new(0.75, 0.55, 0.3),
+            multiple_scattering: 0.0,
             skin_albedo: Vec3::new(0.55, 0.38, 0.3),
             skin_specular: 0.15,
         }
     }
+}
+
+/// The hair's multiple-scattering term, radiance per unit key-light irradiance: `strength x
+/// colour / pi x sin(T, L) x sqrt(tau)`, the CPU mirror of `hair_multiple_scattering` in
+/// `shaders/render/hair.frag`.
+///
+/// Marschner's model is single scattering. Light-coloured hair gets most of its colour from
+/// light scattered through many fibres (Moon and Marschner 2006), which a single-scattering
+/// shader renders far too dark: with it alone the default blonde groom read dark grey-brown away
+/// from the R highlight. This term stands in for it the simple way: a Kajiya-Kay diffuse lobe
+/// (`sin(T, L)`, the fibre's projected area toward the light) in the fibre's own colour, lit
+/// through the square root of the opacity-map transmittance, because multiply scattered light
+/// is spread forward and reaches deeper into the hair than the direct beam. It is a heuristic,
+/// not part of the f64 Marschner reference, and is measured by nothing but the image; it is a
+/// scene tweakable (`material.multiple_scattering`) that 0 turns off.
+pub fn multiple_scattering(strength: f32, colour: Vec3, sin_tl: f32, tau: f32) -> Vec3 {
+    colour * (strength * std::f32::consts::FRAC_1_PI * sin_tl.max(0.0) * tau.max(0.0).sqrt())
 }
 
 impl FrameUniforms {
@@ -88,8 +110,26 @@ impl FrameUniforms {
                 l.min_coverage,
                 l.root_darkening,
             ],
-            hair_ambient: l.hair_ambient.extend(0.0).to_array(),
+            hair_ambient: l.hair_ambient.extend(l.multiple_scattering).to_array(),
             skin: l.skin_albedo.extend(l.skin_specular).to_array(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn multiple_scattering_by_hand() {
+        let c = Vec3::new(0.8, 0.6, 0.4);
+        // Strength 0.5, fibre across the light (sin 1), a quarter of the light through: sqrt 0.5.
+        let m = multiple_scattering(0.5, c, 1.0, 0.25);
+        let expect = c * (0.5 / std::f32::consts::PI * 0.5);
+        assert!((m - expect).abs().max_element() < 1e-7, "{m:?} vs {expect:?}");
+        // Off, along the light, or in full shadow: nothing.
+        assert_eq!(multiple_scattering(0.0, c, 1.0, 1.0), Vec3::ZERO);
+        assert_eq!(multiple_scattering(0.5, c, 0.0, 1.0), Vec3::ZERO);
+        assert_eq!(multiple_scattering(0.5, c, 1.0, 0.0), Vec3::ZERO);
     }
 }

@@ -28,6 +28,35 @@ pub enum Command {
     Bench(crate::bench::BenchArgs),
     /// Write the render hairs (read back from the GPU) or the guides as a .hair or .tfx file.
     Export(crate::export::ExportArgs),
+    /// Plot the Marschner lobes of the scene's material (M_p against θ_H, N_p against φ, S in the
+    /// incidence plane) as one PNG of four panels, with the curves as CSV beside it. CPU only.
+    Lobes(LobesArgs),
+}
+
+/// `nalu lobes` options.
+///
+/// Writes `--out` (a PNG of four panels, top to bottom: M_p(θ_H); N_p(θ_D = 0, φ); S at φ = 0;
+/// S at φ = 180°) and, beside it, `<stem>_m.csv`, `<stem>_n.csv` and `<stem>_s.csv` with the same
+/// curves (plus the RGB channels the plot shows as luminance). Curves are sampled every 0.25°.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Files: --out is a PNG of four panels, top to bottom: M_R, M_TT, M_TRT \
+against θ_H (strength-weighted, as rendered); N_R, N_TT, N_TRT against φ (−180..180°) at \
+θ_D = 0 (TT and TRT as Rec. 709 luminance of their RGB); S(θ_i, θ_r, φ = 0) and \
+S(θ_i, θ_r, φ = 180°) against θ_r per lobe and in total (luminance, total dashed). Beside it, \
+with the same stem: <stem>_m.csv, <stem>_n.csv and <stem>_s.csv hold the plotted curves and \
+the RGB channels. Sampling step 0.25°."
+)]
+pub struct LobesArgs {
+    /// Output PNG path; the CSV files go beside it, named from its stem.
+    #[arg(long, default_value = "lobes.png")]
+    pub out: PathBuf,
+    /// Scene file (TOML) whose material is plotted; the project's default material when omitted.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Incident elevation θ_i of the S curves, degrees (−90..90; 0 = light normal to the fibre).
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    pub theta_i_deg: f64,
 }
 
 /// `nalu profile` options.

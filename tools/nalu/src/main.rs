@@ -1,9 +1,11 @@
-//! `nalu`: the nalu-rs command line (device info, headless render).
+//! `nalu`: the nalu-rs command line (device info, headless render, viewer, profile, bench,
+//! export, lobe plots).
 
 mod bench;
 mod cli;
 mod export;
 mod info;
+mod lobes;
 mod profile;
 mod render;
 mod renderer;
@@ -21,6 +23,7 @@ fn main() -> std::process::ExitCode {
         cli::Command::Profile(args) => profile::run(&args),
         cli::Command::Bench(args) => bench::run(&args),
         cli::Command::Export(args) => export::run(&args),
+        cli::Command::Lobes(args) => lobes::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

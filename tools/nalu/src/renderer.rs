@@ -305,7 +305,7 @@ fn wind_blows(params: &SimParams) -> bool {
 }
 
 /// The Marschner parameters of a material, validated.
-fn material_params(m: &MaterialSettings) -> anyhow::Result<MarschnerParams> {
+pub(crate) fn material_params(m: &MaterialSettings) -> anyhow::Result<MarschnerParams> {
     let mut material = MarschnerParams::from_r_lobe(
         m.shift_r_deg.to_radians(),
         m.width_r_deg.to_radians(),
@@ -827,6 +827,7 @@ impl Renderer {
             exposure: l.exposure,
             strand_width_m: self.scene.material.strand_width_m,
             hair_ambient: hair_ambient_colour(&self.scene.material.absorption),
+            multiple_scattering: self.scene.material.multiple_scattering,
             ..FrameLighting::default()
         }
     }

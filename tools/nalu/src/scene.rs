@@ -103,13 +103,18 @@ pub struct MaterialSettings {
     pub shading: String,
     /// Rendered width of a render hair (m).
     pub strand_width_m: f32,
+    /// Strength of the multiple-scattering stand-in (a diffuse lobe in the hair's colour, see
+    /// `hair_render::frame_uniforms::multiple_scattering`); 0 = single scattering only.
+    pub multiple_scattering: f32,
 }
 
 impl Default for MaterialSettings {
     fn default() -> Self {
         Self {
             eta: 1.55,
-            absorption: [0.12, 0.22, 0.40],
+            // Golden blonde. The library's lighter BLONDE_SIGMA_A_PER_RADIUS reads platinum once
+            // the multiple-scattering term lights the hair in its own colour.
+            absorption: [0.15, 0.30, 0.60],
             shift_r_deg: -7.5,
             width_r_deg: 7.5,
             strength: [1.0, 1.0, 1.0],
@@ -117,6 +122,7 @@ impl Default for MaterialSettings {
             lut_axes: "sine".into(),
             shading: "lut".into(),
             strand_width_m: 0.6e-3,
+            multiple_scattering: 0.5,
         }
     }
 }
@@ -328,6 +334,10 @@ impl Scene {
         anyhow::ensure!(
             m.strand_width_m.is_finite() && m.strand_width_m > 0.0,
             "material.strand_width_m must be > 0"
+        );
+        anyhow::ensure!(
+            m.multiple_scattering.is_finite() && m.multiple_scattering >= 0.0,
+            "material.multiple_scattering must be finite and >= 0"
         );
         let s = &self.shadows;
         anyhow::ensure!(

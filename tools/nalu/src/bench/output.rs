@@ -229,6 +229,9 @@ pub enum SeriesStyle {
     Line,
     /// A dashed line without markers (a reference, such as SPEC's figures).
     Reference,
+    /// A solid line without markers: a densely sampled function, where markers at every sample
+    /// would merge into a band.
+    Curve,
 }
 
 /// One named set of points.
@@ -342,6 +345,28 @@ impl Plot {
         image::RgbImage::from_raw(size.0, size.1, buf)
             .ok_or_else(|| anyhow!("plot buffer has the wrong size"))
     }
+}
+
+/// Renders `plots` as panels of `panel` (width, height) pixels stacked top to bottom in one
+/// image, for a figure whose curves belong together (such as `nalu lobes`' M, N and S panels),
+/// viewed and shared as one file.
+pub fn render_stacked(plots: &[Plot], panel: (u32, u32)) -> anyhow::Result<image::RgbImage> {
+    let height = u32::try_from(plots.len())
+        .ok()
+        .and_then(|n| n.checked_mul(panel.1))
+        .ok_or_else(|| {
+            anyhow!(
+                "{} panels of height {} do not fit one image",
+                plots.len(),
+                panel.1
+            )
+        })?;
+    let mut out = image::RgbImage::new(panel.0, height);
+    for (k, p) in (0u32..).zip(plots) {
+        let img = p.render(panel)?;
+        image::imageops::replace(&mut out, &img, 0, i64::from(k * panel.1));
+    }
+    Ok(out)
 }
 
 /// Pixel size of every PNG.
@@ -503,6 +528,13 @@ fn draw_scatter(root: &DrawingArea<BitMapBackend<'_>, Shift>, p: &ScatterPlot) -
             SeriesStyle::Reference => {
                 chart
                     .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
+                    .map_err(plot_err)?
+                    .label(&s.name)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+            SeriesStyle::Curve => {
+                chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))
                     .map_err(plot_err)?
                     .label(&s.name)
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
@@ -779,5 +811,38 @@ mod tests {
             println!("{}: {dark} dark pixels of {}", p.file_stem(), 320 * 240);
             assert!(dark > 200);
         }
+    }
+
+    #[test]
+    fn stacked_panels_are_the_single_renders_one_below_the_other() {
+        let plot = |name: &str, y: f64| {
+            Plot::Scatter(ScatterPlot {
+                title: name.into(),
+                file_stem: name.into(),
+                x_label: "x".into(),
+                y_label: "y".into(),
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
+                series: vec![Series::new(name, vec![(0.0, 0.0), (1.0, y)], SeriesStyle::Curve)],
+                join_front: false,
+            })
+        };
+        let (a, b) = (plot("a", 1.0), plot("b", -3.0));
+        let size = (200, 150);
+        let stacked = render_stacked(&[a.clone(), b.clone()], size).unwrap();
+        assert_eq!(stacked.dimensions(), (200, 300));
+        let (ra, rb) = (a.render(size).unwrap(), b.render(size).unwrap());
+        assert_ne!(
+            ra, rb,
+            "the two panels must differ for the placement to be checked"
+        );
+        let top = image::imageops::crop_imm(&stacked, 0, 0, 200, 150).to_image();
+        let bottom = image::imageops::crop_imm(&stacked, 0, 150, 200, 150).to_image();
+        assert!(top == ra && bottom == rb);
+        // The curve is drawn in the first palette colour (line and legend swatch).
+        let curve_px = ra.pixels().filter(|px| px.0 == [0, 114, 178]).count();
+        println!("curve pixels in a 200x150 panel: {curve_px}");
+        assert!(curve_px > 50);
+        assert_eq!(render_stacked(&[], size).unwrap().dimensions(), (200, 0));
     }
 }
