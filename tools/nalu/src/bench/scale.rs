@@ -49,6 +49,33 @@ struct FrameRow {
     device_bytes: u64,
 }
 
+/// Below this a pass's GPU time is at the timer's noise floor on a software device.
+const NOISE_FLOOR_MS: f64 = 0.5;
+
+/// Why a measurement of `name` can grow faster than the hair count, from what its work depends
+/// on: the simulation and the tessellation work on the guides (fixed at the default 762 x 7),
+/// interpolation writes a fixed 30 vertices per hair, and the maps and the main pass draw
+/// a fixed number of line segments per hair.
+fn super_linear_reason(name: &str, largest_ms: f64) -> String {
+    let per_guide = name.contains(PASS_SIM) || name.contains(PASS_TESSELLATE);
+    if largest_ms < NOISE_FLOOR_MS {
+        format!(
+            "not a real trend: every timing is under {NOISE_FLOOR_MS} ms (largest {largest_ms:.3} ms), the \
+             timer's noise floor here"
+        )
+    } else if per_guide {
+        format!(
+            "not a real trend: its work is fixed by the 762 guides and does not change with the hair \
+             count, so the slope is timing noise (largest {largest_ms:.3} ms)"
+        )
+    } else {
+        format!(
+            "not explained by the work, which is a fixed amount per hair: look for a device limit \
+             at the largest sizes (largest {largest_ms:.3} ms)"
+        )
+    }
+}
+
 fn median(mut v: Vec<f64>) -> Option<f64> {
     if v.is_empty() {
         return None;
@@ -276,9 +303,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::text(verdict(top.or(all))),
         ]);
         if top.or(all).is_some_and(|s| s > WORSE_THAN_LINEAR) {
+            let largest_ms = points.iter().map(|p| p.1).fold(0.0, f64::max);
             notes.push(format!(
-                "{name} grows worse than linearly (slope {:.2})",
-                top.or(all).unwrap_or(0.0)
+                "{name} grows worse than linearly (slope {:.2}): {}",
+                top.or(all).unwrap_or(0.0),
+                super_linear_reason(&name, largest_ms)
             ));
         }
         series.push(Series::new(name, points, SeriesStyle::Line));
@@ -359,4 +388,16 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         plots: vec![plot],
         notes,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn super_linear_reasons_follow_what_the_work_depends_on() {
+        assert!(super_linear_reason("frame: tessellate", 0.1).contains("noise floor"));
+        assert!(super_linear_reason("frame: sim", 3.0).contains("fixed by the 762 guides"));
+        assert!(super_linear_reason("frame: main", 40.0).contains("device limit"));
+    }
 }
