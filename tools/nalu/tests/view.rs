@@ -186,4 +186,18 @@ fn view_presents_frames_and_the_screenshot_shows_hair() {
         p90 - p10
     );
     assert!(p90 - p10 > 15.0, "flat shading: p10 {p10}, p90 {p90}");
+    // The egui panels are in the screenshot: their dark neutral greys (20 and 41 of 255 in egui's
+    // dark theme), far darker than the background and unlike skin or hair.
+    let panel = img
+        .pixels()
+        .filter(|p| {
+            let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+            (15..=45).contains(&r) && (r - g).abs() <= 3 && (r - b).abs() <= 3
+        })
+        .count();
+    println!("panel-grey pixels {panel} of {}", 320 * 240);
+    assert!(
+        panel >= 320 * 240 / 20,
+        "no egui panel in the screenshot ({panel} px)"
+    );
 }
