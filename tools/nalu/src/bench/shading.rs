@@ -2,6 +2,8 @@
 //! accuracy metric. CPU-built ideal tables ([`lut_accuracy_bench`], the SPEC's own measurement)
 //! next to SPEC's figures, and GPU-built tables ([`gpu_lut_build_bench`]) with their build time
 //! and the ratio to the ideal at the same size and metric resolution (SPEC's bar: <= 1.2).
+//! Then the cost: the main pass's GPU time in table mode and in analytic mode on the default
+//! scene at the same resolution ([`shading_mode_times`]).
 
 use anyhow::Context as _;
 use hair_render::marschner::bench::{gpu_lut_build_bench, GpuLutBuildRow, LUT_BUILD_BENCH_SIZES};
@@ -215,10 +217,80 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                 .into(),
         );
     }
+    let pb = env.spinner("shading", "main pass: table vs analytic shading");
+    let modes = shading_mode_times(env).context("timing table vs analytic shading")?;
+    pb.finish_and_clear();
+    let (w, h, frames) = mode_bench_size(env.quick);
+    let mut mode_table = Table::new(
+        format!(
+            "main pass GPU time by shading mode (default scene, {w}x{h}, every pass forced, median of {frames} frames)"
+        ),
+        "shading_modes",
+        &[
+            ("mode", "mode"),
+            ("main ms (median)", "main_ms"),
+            ("main ms (min)", "main_ms_min"),
+            ("/ table", "over_table"),
+        ],
+    );
+    let table_ms = modes.first().map_or(f64::NAN, |m| m.1);
+    for (mode, median, min) in &modes {
+        mode_table.push(vec![
+            Cell::text(*mode),
+            Cell::Fixed(*median, 3),
+            Cell::Fixed(*min, 3),
+            Cell::Fixed(median / table_ms, 3),
+        ]);
+    }
+    notes.push(
+        "shading modes: the main pass draws the head and the hair; only the hair's fragment shader \
+         differs (two table fetches per lobe pair vs the full model per fragment)"
+            .into(),
+    );
     Ok(SweepReport {
         name: "shading".into(),
-        tables: vec![table],
+        tables: vec![table, mode_table],
         plots: vec![time_plot, size_plot],
         notes,
     })
+}
+
+/// Image size and timed frames of the shading-mode timing, quick and full.
+fn mode_bench_size(quick: bool) -> (u32, u32, usize) {
+    if quick {
+        (160, 120, 3)
+    } else {
+        (640, 480, 10)
+    }
+}
+
+/// The main pass's GPU time (median and least over the timed frames, ms) with the hair shaded
+/// from the tables (`lut`) and analytically (`analytic`), on the default scene with every pass
+/// forced, after one warm-up frame each.
+pub fn shading_mode_times(env: &BenchEnv) -> anyhow::Result<Vec<(&'static str, f64, f64)>> {
+    let (w, h, frames) = mode_bench_size(env.quick);
+    let mut out = Vec::new();
+    for mode in ["lut", "analytic"] {
+        let mut scene = crate::scene::Scene::default();
+        scene.material.shading = mode.into();
+        // The groom as built: no settling, the timing does not depend on the pose.
+        scene.sim.enabled = false;
+        let mut r = crate::renderer::Renderer::new(&env.ctx, scene, w, h)?;
+        r.set_force_all(true);
+        r.frame(0.0)?;
+        let mut ms = Vec::with_capacity(frames);
+        for _ in 0..frames {
+            let t = r.frame(0.0)?;
+            ms.extend(
+                t.iter()
+                    .filter(|p| p.name == crate::renderer::PASS_MAIN)
+                    .map(|p| p.ms),
+            );
+        }
+        ms.sort_by(f64::total_cmp);
+        let median = ms.get(ms.len() / 2).copied().unwrap_or(f64::NAN);
+        let min = ms.first().copied().unwrap_or(f64::NAN);
+        out.push((mode, median, min));
+    }
+    Ok(out)
 }
