@@ -539,3 +539,130 @@ fn build_bench_times_and_scores_the_gpu_tables() {
         assert!(r.mean_percent <= 1.2 * i.mean_percent && r.worst_percent <= 1.2 * i.worst_percent);
     }
 }
+
+/// The extreme parameter sets of the robustness sweep (each at the edge validation allows):
+/// index of refraction close to 1 and at its maximum, no and very high absorption, the
+/// narrowest lobes, a lobe switched off, the widest lobes.
+fn extreme_params() -> Vec<(&'static str, MarschnerParams)> {
+    let d = MarschnerParams::default();
+    let deg = std::f64::consts::PI / 180.0;
+    let narrow = hair_render::marschner::params::PerLobe {
+        r: 0.5 * deg,
+        tt: 0.5 * deg,
+        trt: 0.5 * deg,
+    };
+    let wide = hair_render::marschner::params::PerLobe {
+        r: 45.0 * deg,
+        tt: 45.0 * deg,
+        trt: 45.0 * deg,
+    };
+    vec![
+        ("eta 1.01", MarschnerParams { eta: 1.01, ..d }),
+        ("eta 3", MarschnerParams { eta: 3.0, ..d }),
+        (
+            "no absorption",
+            MarschnerParams {
+                sigma_a_per_radius: [0.0; 3],
+                ..d
+            },
+        ),
+        (
+            "absorption 100",
+            MarschnerParams {
+                sigma_a_per_radius: [100.0; 3],
+                ..d
+            },
+        ),
+        (
+            "lobes 0.5 deg",
+            MarschnerParams {
+                beta_rad: narrow,
+                ..d
+            },
+        ),
+        ("lobes 45 deg", MarschnerParams { beta_rad: wide, ..d }),
+        (
+            "R off",
+            MarschnerParams {
+                strength: hair_render::marschner::params::PerLobe { r: 0.0, ..d.strength },
+                ..d
+            },
+        ),
+    ]
+}
+
+/// The hard inputs of the sweep as (sin θ_i, sin θ_r, cos φ): grazing θ_D (cos θ_D -> 0, the
+/// light and the eye at opposite poles), φ = 0 and π exactly, the tangent along the light
+/// (sin θ_i = ±1) or the eye (sin θ_r = ±1), and normal incidence.
+fn hard_inputs() -> Vec<[f32; 3]> {
+    let mut v = Vec::new();
+    for &si in &[-1.0f32, -0.9999, -0.5, 0.0, 0.5, 0.9999, 1.0] {
+        for &sr in &[-1.0f32, -0.9999, 0.0, 0.9999, 1.0] {
+            for &cp in &[-1.0f32, -0.9999, 0.0, 0.9999, 1.0] {
+                v.push([si, sr, cp]);
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn robustness_sweep_has_no_nan_or_inf_in_tables_or_shading() {
+    // f64 reference, CPU tables, GPU tables and the analytic GLSL, for every extreme parameter
+    // set at every hard input: all finite and non-negative. A zero-width lobe is refused by
+    // validation with the parameter's name (a Gaussian of width 0 has no finite value).
+    let gpu = gpu();
+    let pass = MarschnerLutPass::new(&gpu).unwrap();
+    let probe = MarschnerAnalyticProbe::new(&gpu).unwrap();
+    let inputs = hard_inputs();
+    for (name, params) in extreme_params() {
+        params.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+        let mut largest = 0.0f64;
+        for p in &inputs {
+            let s = scattering_from_dots(&params, p[0] as f64, p[1] as f64, p[2] as f64);
+            for c in s {
+                assert!(c.is_finite() && c >= 0.0, "{name}: reference S {s:?} at {p:?}");
+                largest = largest.max(c);
+            }
+        }
+        for variant in VARIANTS {
+            let cpu = build_tables(&params, 16, 16, variant).unwrap();
+            let (_luts, got) = gpu_tables(&gpu, &pass, &params, 16, 16, variant);
+            for (label, t) in [("CPU", &cpu), ("GPU", &got)] {
+                for texel in t.m.iter().chain(&t.n0).chain(&t.n1) {
+                    assert!(
+                        texel.iter().all(|v| v.is_finite()),
+                        "{name} {variant:?}: {label} table texel {texel:?}"
+                    );
+                }
+            }
+            for p in &inputs {
+                let s = eval_lut(&got, p[0], p[1], p[2]);
+                assert!(
+                    s.iter().all(|v| v.is_finite()),
+                    "{name} {variant:?}: LUT S {s:?} at {p:?}"
+                );
+            }
+        }
+        let gpu_params = params.to_gpu(2, 2, LutVariant::Sine).unwrap();
+        let analytic = probe.evaluate(&gpu, &gpu_params, &inputs).unwrap();
+        for (s, p) in analytic.iter().zip(&inputs) {
+            assert!(
+                s.iter().all(|v| v.is_finite()),
+                "{name}: analytic GLSL S {s:?} at {p:?}"
+            );
+        }
+        println!(
+            "{name}: {} hard inputs finite everywhere; largest reference S {largest:.3e}",
+            inputs.len()
+        );
+    }
+    let d = MarschnerParams::default();
+    let zero_width = MarschnerParams {
+        beta_rad: hair_render::marschner::params::PerLobe { r: 0.0, ..d.beta_rad },
+        ..d
+    };
+    let err = zero_width.validate().unwrap_err().to_string();
+    println!("zero-width R lobe: {err}");
+    assert!(err.contains("beta_rad.r"), "{err}");
+}
