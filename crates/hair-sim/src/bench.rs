@@ -30,7 +30,8 @@ pub struct LongRunReport {
 }
 
 /// T12: `duration_s` at 60 Hz of cycling head motion (shake, nod, dash out and back, spin,
-/// 6 s each), then 10 s with the head still; compares with 10 s of B0 settle (same `params`).
+/// 6 s each, easing back to rest over each slot's last second), then 10 s with the head still;
+/// compares with 10 s of B0 settle (same `params`).
 pub fn long_run(params: SimParams, duration_s: f64, strands: usize) -> LongRunReport {
     let guides = SyntheticGuides::with_strands(strands);
     let dt = 1.0 / 60.0;
@@ -58,6 +59,15 @@ pub fn long_run(params: SimParams, duration_s: f64, strands: usize) -> LongRunRe
             if scene == SceneId::Dash && local > crate::scenes::MOTION_START_S + 2.0 {
                 // Dash back to the start so the head ends where it began.
                 p = SceneId::Dash.head_pose(crate::scenes::MOTION_START_S + 4.1 - local + 2.0);
+            }
+            // The head eases back to rest over each slot's last second, so the next scene
+            // starts from where it is: without this the head jumped up to 34 degrees in one
+            // frame between slots, a whip no scene asks for (max strain 77 % over the hour).
+            let into_slot = t - k * 6.0;
+            if into_slot > 5.0 {
+                let x = (into_slot - 5.0).min(1.0);
+                let w = x * x * (3.0 - 2.0 * x);
+                p = crate::HeadPose::interpolate(&p, &crate::HeadPose::IDENTITY, w);
             }
             p
         } else {
