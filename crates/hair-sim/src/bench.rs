@@ -30,7 +30,8 @@ pub struct LongRunReport {
 }
 
 /// T12: `duration_s` at 60 Hz of cycling head motion (shake, nod, dash out and back, spin,
-/// 6 s each, easing back to rest over each slot's last second), then 10 s with the head still;
+/// 6 s each, easing back to rest over each slot's last second; whole slots only), then at least
+/// 10 s with the head still;
 /// compares with 10 s of B0 settle (same `params`).
 pub fn long_run(params: SimParams, duration_s: f64, strands: usize) -> LongRunReport {
     let guides = SyntheticGuides::with_strands(strands);
@@ -46,7 +47,9 @@ pub fn long_run(params: SimParams, duration_s: f64, strands: usize) -> LongRunRe
         ..Default::default()
     };
     let mut frame = 0u64;
-    let motion_s = (duration_s - 10.0).max(0.0);
+    // Whole 6 s slots only, so the motion ends with the head eased back to rest: cut mid-slot
+    // (mid-dash, the head a metre out) the last frame jumped it home and read 77 % strain.
+    let motion_s = ((duration_s - 10.0).max(0.0) / 6.0).floor() * 6.0;
     while t < duration_s - 1e-9 {
         frame += 1;
         t = frame as f64 * dt;
