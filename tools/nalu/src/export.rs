@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{bail, Context as _};
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use hair_geom::formats::cem_hair::CemHair;
 use hair_geom::formats::tfx::{TfxGroom, TFX_MAX_VERTICES_PER_STRAND};
 use hair_geom::gpu::{guide_position_buffer, run_geometry, GeomBuffers, GeomPasses};
@@ -20,7 +20,7 @@ use hair_geom::gpu_layout::RenderVertex;
 use hair_geom::scene::SceneGeometry;
 use hair_geom::GuideHairs;
 use hair_sim::gpu::SimGpu;
-use hair_sim::{Collider, HeadPose, SimParams, StrandSet};
+use hair_sim::{HeadPose, StrandSet};
 use vk_core::{Context, ContextOptions};
 
 use crate::scene::Scene;
@@ -61,21 +61,9 @@ fn settled_guides(ctx: &Arc<Context>, scene: &Scene, geometry: &SceneGeometry) -
     let positions: Vec<[f32; 3]> = rest.positions.iter().map(|p| p.to_array()).collect();
     let strands = StrandSet::from_positions_f32(&positions, rest.vertices_per_guide)
         .context("guide hairs for the simulation")?;
-    let colliders: Vec<Collider> = geometry
-        .colliders
-        .iter()
-        .map(|c| Collider {
-            centre_head_m: c.centre.as_dvec3(),
-            radius_m: f64::from(c.radius_m),
-        })
-        .collect();
-    let params = SimParams {
-        iterations: scene.sim.iterations,
-        substeps: scene.sim.substeps,
-        damping_per_s: scene.sim.damping_per_s,
-        gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
-        ..SimParams::default()
-    };
+    // The renderer's parameters and colliders, so the exported guides are the ones it draws.
+    let colliders = crate::renderer::sim_colliders(scene, geometry)?;
+    let params = crate::renderer::sim_params_of(scene);
     let mut sim =
         SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
     let mut left = scene.sim.settle_s;

@@ -286,7 +286,7 @@ fn motion_of(preset: &str) -> Option<SceneId> {
 }
 
 /// The simulation parameters a scene asks for.
-fn sim_params_of(scene: &Scene) -> SimParams {
+pub(crate) fn sim_params_of(scene: &Scene) -> SimParams {
     let defaults = SimParams::default();
     SimParams {
         iterations: scene.sim.iterations,
@@ -354,7 +354,10 @@ fn new_opacity_maps(ctx: &Arc<Context>, map_size: u32) -> anyhow::Result<Opacity
 /// where the inscribed spheres leave 4.3 % inside, up to 6 mm deep); fitted once per process,
 /// since the head is fixed. For a loaded head: the spheres placed for it (the fit's vertex
 /// weights assume the project's head frame).
-fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<Vec<EllipsoidCollider>> {
+pub(crate) fn sim_colliders(
+    scene: &Scene,
+    geometry: &SceneGeometry,
+) -> anyhow::Result<Vec<EllipsoidCollider>> {
     use hair_geom::collider::{default_ellipsoid_weight, fit_collision_ellipsoids, EllipsoidFitParams};
     static OWN_HEAD: std::sync::OnceLock<Vec<EllipsoidCollider>> = std::sync::OnceLock::new();
     let spheres = || {
