@@ -81,6 +81,9 @@ pub struct StrandState<'a> {
     pub previous: &'a mut [DVec3],
     /// XPBD multiplier of the constraint ending at each vertex (scratch, reset every step).
     pub lambda: &'a mut [f64],
+    /// DFTL correction of each vertex (scratch of V entries, rewritten every step), applied to
+    /// its parent's velocity after the contacts.
+    pub ftl_correction: &'a mut [DVec3],
 }
 
 /// Advances strand `strand` by one internal step.
@@ -96,6 +99,7 @@ pub fn step_strand(
         positions: pos,
         previous: prev,
         lambda,
+        ftl_correction,
     } = state;
     let vcount = pos.len();
     let base = strand * vcount;
@@ -151,8 +155,6 @@ pub fn step_strand(
     }
 
     let rest_len = &rest.rest_lengths_m()[base..base + vcount];
-    // DFTL's correction of each vertex, applied to its parent's velocity after the contacts.
-    let mut ftl_correction = vec![DVec3::ZERO; vcount];
     match params.solver {
         SolverKind::GaussSeidel | SolverKind::Xpbd => {
             let alpha = if params.solver == SolverKind::Xpbd {
@@ -210,8 +212,10 @@ pub fn step_strand(
     // before them, the correction's pseudo-velocity (which the next step's projection takes
     // back) flipped contacts between approaching and leaving, and resting hair never settled
     // (2.4e-4 m second difference after 10 s on the head, 494 vertices above 1e-4 m/s).
-    for i in 2..vcount {
-        prev[i - 1] += ftl_correction[i] * params.ftl_velocity_correction;
+    if params.solver == SolverKind::FollowTheLeader {
+        for i in 2..vcount {
+            prev[i - 1] += ftl_correction[i] * params.ftl_velocity_correction;
+        }
     }
 
     for i in 1..vcount {
@@ -427,6 +431,7 @@ mod tests {
                 positions: &mut pos,
                 previous: &mut prev,
                 lambda: &mut lambda,
+                ftl_correction: &mut [DVec3::ZERO; 2],
             },
         );
         let drop = 9.81 * h * h;
@@ -691,6 +696,7 @@ mod tests {
                             positions: &mut pos,
                             previous: &mut prev,
                             lambda: &mut lambda,
+                            ftl_correction: &mut [DVec3::ZERO; 2],
                         },
                     );
                 }
@@ -732,6 +738,7 @@ mod tests {
                 positions: &mut pos,
                 previous: &mut prev,
                 lambda: &mut lambda,
+                ftl_correction: &mut [DVec3::ZERO; 2],
             },
         );
         let predicted = (x + DVec3::X * l * (k * h * h)) / (1.0 + k * h * h);
@@ -779,6 +786,7 @@ mod tests {
                 positions: &mut pos,
                 previous: &mut prev,
                 lambda: &mut lambda,
+                ftl_correction: &mut [DVec3::ZERO; 2],
             },
         );
         let kept = (-(d + ds) * h).exp();
@@ -807,6 +815,7 @@ mod tests {
             *p -= kick;
         }
         let mut lambda = vec![0.0; pos.len()];
+        let mut scratch = vec![DVec3::ZERO; pos.len()];
         step_strand(
             0,
             &rest,
@@ -817,6 +826,7 @@ mod tests {
                 positions: &mut pos,
                 previous: &mut prev,
                 lambda: &mut lambda,
+                ftl_correction: &mut scratch,
             },
         );
         let worst = (1..pos.len())

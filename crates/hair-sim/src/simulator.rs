@@ -118,6 +118,8 @@ impl Simulator64 {
     /// Runs the steps of a plan made by this simulator's clock.
     fn run_plan(&mut self, plan: &FramePlan) {
         let vps = self.strands.vertices_per_strand();
+        // One strand's DFTL scratch, reused by every strand and step.
+        let mut ftl_correction = vec![DVec3::ZERO; vps];
         for step in &plan.steps {
             let colliders: Vec<WorldCollider> = self
                 .colliders
@@ -140,6 +142,7 @@ impl Simulator64 {
                         positions,
                         previous,
                         lambda,
+                        ftl_correction: &mut ftl_correction,
                     },
                 );
             }
