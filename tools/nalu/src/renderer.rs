@@ -46,7 +46,7 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
-use hair_render::shadow::gpu::{OccluderDraw, OpacityMaps, OsmBuildPass, SLICE_TARGETS};
+use hair_render::shadow::gpu::{BuildTarget, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
@@ -119,23 +119,21 @@ struct Ids {
     depth: ResourceId,
     /// M, N0, N1.
     luts: [ResourceId; 3],
-    /// The four slice targets, the head occluder and its depth buffer.
-    osm_slices: [ResourceId; SLICE_TARGETS],
-    osm_occluder: ResourceId,
-    osm_depth: ResourceId,
+    /// The opacity maps' build targets, in `OpacityMaps::build_targets` order.
+    osm: [ResourceId; BUILD_TARGETS],
 }
 
 /// Names of the tables in the frame graph.
 const LUT_NAMES: [&str; 3] = ["lut M", "lut N0", "lut N1"];
-/// Names of the opacity-map slice targets in the frame graph.
-const OSM_SLICE_NAMES: [&str; SLICE_TARGETS] = [
-    "osm slices 0-3",
-    "osm slices 4-7",
-    "osm slices 8-11",
-    "osm slices 12-15",
-];
-/// The opacity maps are left sampled-readable from their creation on (OpacityMaps::new).
-const OSM_CREATED: AccessType = AccessType::FragmentShaderReadSampledImage;
+/// How a new opacity-map image was left: the sampled ones readable (OpacityMaps::new), the depth
+/// buffer untouched.
+fn osm_created(t: &BuildTarget) -> AccessType {
+    if t.sampled {
+        AccessType::FragmentShaderReadSampledImage
+    } else {
+        AccessType::Nothing
+    }
+}
 
 /// Whether a pass runs this frame, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -567,29 +565,9 @@ impl Renderer {
                     )
                 })
             },
-            osm_slices: {
-                let slices = osm.slice_images();
-                std::array::from_fn(|k| {
-                    graph.image(
-                        OSM_SLICE_NAMES[k],
-                        slices[k].raw(),
-                        slices[k].full_range(),
-                        OSM_CREATED,
-                    )
-                })
-            },
-            osm_occluder: graph.image(
-                "osm occluder",
-                osm.occluder_image().raw(),
-                osm.occluder_image().full_range(),
-                OSM_CREATED,
-            ),
-            osm_depth: graph.image(
-                "osm occluder depth",
-                osm.occluder_depth_image().raw(),
-                osm.occluder_depth_image().full_range(),
-                AccessType::Nothing,
-            ),
+            osm: osm
+                .build_targets()
+                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
         };
         let start = sim.download_positions().context("reading guide positions")?;
         let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
@@ -761,19 +739,10 @@ impl Renderer {
         if self.osm.map_size() != self.scene.shadows.map_size {
             self.osm = new_opacity_maps(&self.ctx, self.scene.shadows.map_size)?;
             self.osm_built = None;
-            for (id, image) in self.ids.osm_slices.iter().zip(self.osm.slice_images()) {
+            for (id, t) in self.ids.osm.iter().zip(self.osm.build_targets()) {
                 self.graph
-                    .rebind_image(*id, image.raw(), image.full_range(), OSM_CREATED);
+                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(&t));
             }
-            let (occ, depth) = (self.osm.occluder_image(), self.osm.occluder_depth_image());
-            self.graph
-                .rebind_image(self.ids.osm_occluder, occ.raw(), occ.full_range(), OSM_CREATED);
-            self.graph.rebind_image(
-                self.ids.osm_depth,
-                depth.raw(),
-                depth.full_range(),
-                AccessType::Nothing,
-            );
         }
         Ok(())
     }
@@ -1335,25 +1304,22 @@ impl Renderer {
                     model_to_world: pose_matrix(&self.pose),
                 };
                 let (osm_pass, osm) = (&self.osm_pass, &self.osm);
-                g.pass(
-                    &ctx,
-                    cmd,
-                    Some(prof),
-                    PASS_OSM,
-                    &[
-                        access(ids.vertices, AccessType::VertexBuffer),
-                        access(ids.hair_indices, AccessType::IndexBuffer),
-                        access(ids.head_vertices, AccessType::VertexBuffer),
-                        // Cleared and redrawn: the old contents are dropped.
-                        overwrite(ids.osm_slices[0], AccessType::ColorAttachmentReadWrite),
-                        overwrite(ids.osm_slices[1], AccessType::ColorAttachmentReadWrite),
-                        overwrite(ids.osm_slices[2], AccessType::ColorAttachmentReadWrite),
-                        overwrite(ids.osm_slices[3], AccessType::ColorAttachmentReadWrite),
-                        overwrite(ids.osm_occluder, AccessType::ColorAttachmentWrite),
-                        overwrite(ids.osm_depth, AccessType::DepthAttachmentWrite),
-                    ],
-                    |cmd| osm_pass.record_draws(&ctx, cmd, osm, &hair_draw, Some(&occluder)),
+                let mut osm_uses = vec![
+                    access(ids.vertices, AccessType::VertexBuffer),
+                    access(ids.hair_indices, AccessType::IndexBuffer),
+                    access(ids.head_vertices, AccessType::VertexBuffer),
+                ];
+                // Cleared and redrawn: the old contents are dropped.
+                let targets = osm.build_targets();
+                osm_uses.extend(
+                    ids.osm
+                        .iter()
+                        .zip(&targets)
+                        .map(|(id, t)| overwrite(*id, t.access)),
                 );
+                g.pass(&ctx, cmd, Some(prof), PASS_OSM, &osm_uses, |cmd| {
+                    osm_pass.record_draws(&ctx, cmd, osm, &hair_draw, Some(&occluder))
+                });
                 g.explain(why);
             }
             Need::Skip(why) => g.skip(PASS_OSM, why),
@@ -1385,37 +1351,33 @@ impl Renderer {
         };
         let (head_pass, hair_pass) = (&mut self.head_pass, &mut self.hair_pass);
         let mut draw_result = Ok(());
-        g.pass(
-            &ctx,
-            cmd,
-            Some(prof),
-            PASS_MAIN,
-            &[
-                overwrite(ids.color, AccessType::ColorAttachmentReadWrite),
-                overwrite(ids.depth, AccessType::DepthAttachmentWrite),
-                access(ids.vertices, AccessType::VertexBuffer),
-                access(ids.head_vertices, AccessType::VertexBuffer),
-                access(ids.luts[0], AccessType::FragmentShaderReadSampledImage),
-                access(ids.luts[1], AccessType::FragmentShaderReadSampledImage),
-                access(ids.luts[2], AccessType::FragmentShaderReadSampledImage),
-                access(ids.osm_slices[0], AccessType::FragmentShaderReadSampledImage),
-                access(ids.osm_slices[1], AccessType::FragmentShaderReadSampledImage),
-                access(ids.osm_slices[2], AccessType::FragmentShaderReadSampledImage),
-                access(ids.osm_slices[3], AccessType::FragmentShaderReadSampledImage),
-                access(ids.osm_occluder, AccessType::FragmentShaderReadSampledImage),
-            ],
-            |cmd| {
-                draw_result = record_main(&ctx, cmd, color, depth, width, height, |cmd| {
-                    ctx.cmd_begin_label(cmd, "head");
-                    head_pass.record(cmd, variant.shadows, &head)?;
-                    ctx.cmd_end_label(cmd);
-                    ctx.cmd_begin_label(cmd, "hair");
-                    hair_pass.record(cmd, variant, &hair)?;
-                    ctx.cmd_end_label(cmd);
-                    Ok(())
-                });
-            },
+        let mut main_uses = vec![
+            overwrite(ids.color, AccessType::ColorAttachmentReadWrite),
+            overwrite(ids.depth, AccessType::DepthAttachmentWrite),
+            access(ids.vertices, AccessType::VertexBuffer),
+            access(ids.head_vertices, AccessType::VertexBuffer),
+        ];
+        let sampled = AccessType::FragmentShaderReadSampledImage;
+        main_uses.extend(ids.luts.iter().map(|id| access(*id, sampled)));
+        let osm_targets = self.osm.build_targets();
+        main_uses.extend(
+            ids.osm
+                .iter()
+                .zip(&osm_targets)
+                .filter(|(_, t)| t.sampled)
+                .map(|(id, _)| access(*id, sampled)),
         );
+        g.pass(&ctx, cmd, Some(prof), PASS_MAIN, &main_uses, |cmd| {
+            draw_result = record_main(&ctx, cmd, color, depth, width, height, |cmd| {
+                ctx.cmd_begin_label(cmd, "head");
+                head_pass.record(cmd, variant.shadows, &head)?;
+                ctx.cmd_end_label(cmd);
+                ctx.cmd_begin_label(cmd, "hair");
+                hair_pass.record(cmd, variant, &hair)?;
+                ctx.cmd_end_label(cmd);
+                Ok(())
+            });
+        });
         if let Need::Run(why) = &plan.main {
             g.explain(why);
         }

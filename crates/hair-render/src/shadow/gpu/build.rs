@@ -190,61 +190,36 @@ impl OsmBuildPass {
         prev: AccessType,
         next: AccessType,
     ) {
-        for image in maps.slice_images() {
+        let targets = maps.build_targets();
+        for t in &targets {
+            // The depth buffer only ever serves this pass: ordered after its own last use.
+            let from = if t.sampled { prev } else { t.access };
+            let image = t.image;
             cmd_image_barrier(
                 ctx,
                 cmd,
                 image.raw(),
                 image.full_range(),
-                &[prev],
-                &[AccessType::ColorAttachmentReadWrite],
+                &[from],
+                &[t.access],
                 true,
             );
         }
-        let occ = maps.occluder_image();
-        cmd_image_barrier(
-            ctx,
-            cmd,
-            occ.raw(),
-            occ.full_range(),
-            &[prev],
-            &[AccessType::ColorAttachmentWrite],
-            true,
-        );
-        // The depth buffer only ever serves this pass: order after its last use, contents dropped.
-        let depth = maps.occluder_depth_image();
-        cmd_image_barrier(
-            ctx,
-            cmd,
-            depth.raw(),
-            depth.full_range(),
-            &[AccessType::DepthAttachmentWrite],
-            &[AccessType::DepthAttachmentWrite],
-            true,
-        );
 
         self.record_draws(ctx, cmd, maps, hair, occluder);
 
-        for image in maps.slice_images() {
+        for t in targets.iter().filter(|t| t.sampled) {
+            let image = t.image;
             cmd_image_barrier(
                 ctx,
                 cmd,
                 image.raw(),
                 image.full_range(),
-                &[AccessType::ColorAttachmentReadWrite],
+                &[t.access],
                 &[next],
                 false,
             );
         }
-        cmd_image_barrier(
-            ctx,
-            cmd,
-            occ.raw(),
-            occ.full_range(),
-            &[AccessType::ColorAttachmentWrite],
-            &[next],
-            false,
-        );
     }
 
     /// The build's two rendering scopes alone (clears and draws; see [`Self::record`]), for a

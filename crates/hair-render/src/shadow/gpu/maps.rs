@@ -20,6 +20,23 @@ pub const SLICE_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Number of slice targets (4 planes each).
 pub const SLICE_TARGETS: usize = 4;
 
+/// Images the build writes: the slice targets, the occluder map and its depth buffer.
+pub const BUILD_TARGETS: usize = SLICE_TARGETS + 2;
+
+/// One image the opacity-map build writes, with the access its rendering needs: the one list
+/// the build's own barriers and a frame graph's declared uses are both made from.
+#[derive(Clone, Copy)]
+pub struct BuildTarget<'a> {
+    /// A name for logs and graphs.
+    pub name: &'static str,
+    /// The image.
+    pub image: &'a Image,
+    /// Its access during the build (the contents are cleared, so the old ones can be dropped).
+    pub access: AccessType,
+    /// Whether later passes sample it (false: the depth buffer, which serves only the build).
+    pub sampled: bool,
+}
+
 /// Format of the occluder map: `depth01` of the nearest opaque surface per texel.
 pub const OCCLUDER_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
@@ -172,6 +189,36 @@ impl OpacityMaps {
     /// The occluder pass's depth buffer.
     pub fn occluder_depth_image(&self) -> &Image {
         &self.occluder_depth
+    }
+
+    /// Every image the build writes, slice targets first (see [`BuildTarget`]).
+    pub fn build_targets(&self) -> [BuildTarget<'_>; BUILD_TARGETS] {
+        const SLICE_NAMES: [&str; SLICE_TARGETS] = [
+            "osm slices 0-3",
+            "osm slices 4-7",
+            "osm slices 8-11",
+            "osm slices 12-15",
+        ];
+        std::array::from_fn(|k| match k {
+            k if k < SLICE_TARGETS => BuildTarget {
+                name: SLICE_NAMES[k],
+                image: &self.slices[k],
+                access: AccessType::ColorAttachmentReadWrite,
+                sampled: true,
+            },
+            k if k == SLICE_TARGETS => BuildTarget {
+                name: "osm occluder",
+                image: &self.occluder,
+                access: AccessType::ColorAttachmentWrite,
+                sampled: true,
+            },
+            _ => BuildTarget {
+                name: "osm occluder depth",
+                image: &self.occluder_depth,
+                access: AccessType::DepthAttachmentWrite,
+                sampled: false,
+            },
+        })
     }
 
     /// The uniform buffer (256 bytes, [`OsmUniforms`]).

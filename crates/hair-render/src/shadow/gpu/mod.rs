@@ -24,8 +24,8 @@ pub use build::{
 };
 pub use groom::{hair_vertices, GpuGroom, HairVertex};
 pub use maps::{
-    device_line_rule, OpacityMaps, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT,
-    SLICE_TARGETS,
+    device_line_rule, BuildTarget, OpacityMaps, BUILD_TARGETS, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT,
+    OCCLUDER_FORMAT, SLICE_FORMAT, SLICE_TARGETS,
 };
 pub use probe::{OsmProbe, OsmProbePush, PROBE_BINDINGS, PROBE_GROUP_SIZE};
 
