@@ -7,8 +7,15 @@
 //!
 //! with dω_i = cos θ_i dθ_i dφ, summed over RGB. Both integrals use the midpoint rule on
 //! `n_theta_i` × `n_phi` cells over θ_i ∈ [−π/2, π/2], φ ∈ [0, π] (S is even in φ). The LUT is
-//! fed exactly what a shader has: sin θ_i, sin θ_r, cos φ as f32. The result is the mean of
-//! e over the views and the worst view.
+//! fed exactly what a shader has: sin θ_i, sin θ_r, cos φ as f32.
+//!
+//! The result is the mean of e over view *directions* and the worst view. Views are a grid in
+//! θ_r, so the mean weights each by cos θ_r, the solid angle its band of directions covers:
+//! for fibres oriented at random, sin θ_r = dot(T, E) is uniform on [−1, 1], so this is the
+//! error a frame sees on average. The plain mean over the θ_r grid counts a grazing 80° view
+//! as often as a 0° one although it covers 1/6 of the directions; it is kept in
+//! [`LutAccuracy::mean_per_angle`] for comparison. The default views run from −80° to 80°:
+//! with α_R ≠ 0 the error is not symmetric in θ_r.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -30,27 +37,27 @@ pub struct MetricConfig {
 }
 
 impl MetricConfig {
-    /// Views θ_r = 0°, 5°, ..., 80° at the given resolution. SPEC's table reports positive θ_r
-    /// with its worst view at 80°, so its views stop there; an 85° view would dominate every
-    /// worst-view figure (sine layout, n = 128: 39 % at 85° against 14 % at 80°).
+    /// Views θ_r = −80°, −75°, ..., 80° at the given resolution. SPEC's table names its worst
+    /// view at 80°, so the views stop there; an 85° view would dominate every worst-view figure
+    /// (sine layout, n = 128: 39 % at 85° against 14 % at 80°).
     pub fn with_resolution(n_theta_i: usize, n_phi: usize) -> Self {
         Self {
             n_theta_i,
             n_phi,
-            views_theta_r_rad: (0..=16).map(|k| (5 * k) as f64 * PI / 180.0).collect(),
+            views_theta_r_rad: (-16..=16).map(|k| (5 * k) as f64 * PI / 180.0).collect(),
         }
     }
 
-    /// Quick resolution for tests (120 × 180, views every 10° from 0° to 80°).
+    /// Quick resolution for tests (120 × 180, views every 20° from −80° to 80°).
     pub fn coarse() -> Self {
         Self {
             n_theta_i: 120,
             n_phi: 180,
-            views_theta_r_rad: (0..=8).map(|k| (10 * k) as f64 * PI / 180.0).collect(),
+            views_theta_r_rad: (-4..=4).map(|k| (20 * k) as f64 * PI / 180.0).collect(),
         }
     }
 
-    /// Benchmark resolution (720 × 720, views every 5° from 0° to 80°).
+    /// Benchmark resolution (720 × 720, views every 5° from −80° to 80°).
     pub fn fine() -> Self {
         Self::with_resolution(720, 720)
     }
@@ -61,8 +68,11 @@ impl MetricConfig {
 pub struct LutAccuracy {
     /// (θ_r in radians, relative L1 error) per view.
     pub per_view: Vec<(f64, f64)>,
-    /// Mean relative error over the views.
+    /// Mean relative error over view directions: each view weighted by cos θ_r (see the
+    /// module docs).
     pub mean: f64,
+    /// Plain mean over the θ_r grid, every view weighted alike (over-counts grazing views).
+    pub mean_per_angle: f64,
     /// Worst view's relative error.
     pub worst: f64,
     /// θ_r of the worst view, radians.
@@ -76,8 +86,10 @@ pub struct LutAccuracyRow {
     pub variant: LutVariant,
     /// Table size n.
     pub size: usize,
-    /// Mean over views, percent.
+    /// Mean over view directions (cos θ_r-weighted), percent.
     pub mean_percent: f64,
+    /// Plain mean over the θ_r grid, percent.
+    pub mean_per_angle_percent: f64,
     /// Worst view, percent.
     pub worst_percent: f64,
     /// θ_r of the worst view, degrees.
@@ -205,9 +217,15 @@ impl ViewReference {
 }
 
 impl LutAccuracy {
-    /// Mean and worst view from (θ_r in radians, relative error) per view.
+    /// Means and worst view from (θ_r in radians, relative error) per view.
     pub fn from_views(per_view: Vec<(f64, f64)>) -> Self {
-        let mean = per_view.iter().map(|v| v.1).sum::<f64>() / per_view.len().max(1) as f64;
+        let mean_per_angle = per_view.iter().map(|v| v.1).sum::<f64>() / per_view.len().max(1) as f64;
+        let weight: f64 = per_view.iter().map(|v| v.0.cos()).sum();
+        let mean = if weight > 0.0 {
+            per_view.iter().map(|v| v.0.cos() * v.1).sum::<f64>() / weight
+        } else {
+            mean_per_angle
+        };
         let (worst_theta_r_rad, worst) =
             per_view
                 .iter()
@@ -216,6 +234,7 @@ impl LutAccuracy {
         LutAccuracy {
             per_view,
             mean,
+            mean_per_angle,
             worst: worst.max(0.0),
             worst_theta_r_rad,
         }
@@ -266,6 +285,7 @@ pub fn lut_accuracy_rows(
             variant,
             size,
             mean_percent: 100.0 * a.mean,
+            mean_per_angle_percent: 100.0 * a.mean_per_angle,
             worst_percent: 100.0 * a.worst,
             worst_theta_r_deg: a.worst_theta_r_rad.to_degrees(),
         })
@@ -298,6 +318,7 @@ pub fn lut_accuracy_bench(sizes: &[usize], config: &MetricConfig) -> Result<Vec<
             variant,
             size,
             mean_percent: 100.0 * a.mean,
+            mean_per_angle_percent: 100.0 * a.mean_per_angle,
             worst_percent: 100.0 * a.worst,
             worst_theta_r_deg: a.worst_theta_r_rad.to_degrees(),
         })
@@ -313,6 +334,15 @@ pub fn spec_metric_params() -> MarschnerParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn view_mean_weights_each_view_by_its_solid_angle() {
+        // Views at 0° and 60° cover directions in the ratio cos 0 : cos 60° = 2 : 1.
+        let a = LutAccuracy::from_views(vec![(0.0, 0.01), (PI / 3.0, 0.04)]);
+        assert!((a.mean - (0.01 + 0.5 * 0.04) / 1.5).abs() < 1e-15, "{a:?}");
+        assert!((a.mean_per_angle - 0.025).abs() < 1e-15);
+        assert_eq!((a.worst, a.worst_theta_r_rad), (0.04, PI / 3.0));
+    }
 
     #[test]
     fn exact_tables_score_zero_and_a_perturbed_table_does_not() {
@@ -364,10 +394,16 @@ mod tests {
         // Bilinear error falls roughly as 1/n²: doubling the size must cut the mean at least 2x.
         assert!(sine[1].mean_percent < 0.5 * sine[0].mean_percent);
         assert!(angle[1].mean_percent < 0.5 * angle[0].mean_percent);
-        // Same order as SPEC's independent prototype (its exact choices are unknown; see the
-        // report for the 1.4..1.8x gap).
+        // The mean over view directions agrees with SPEC's independent prototype within its
+        // 1.2x bar (its worst views are lower than ours; see the bench notes).
         for (r, spec) in sine.iter().zip(SPEC_IDEAL_SINE_LAYOUT) {
-            assert!(r.mean_percent > 0.5 * spec.1 && r.mean_percent < 2.0 * spec.1);
+            assert!(
+                r.mean_percent > spec.1 / 1.2 && r.mean_percent < 1.2 * spec.1,
+                "n = {}: {} % against SPEC's {} %",
+                r.size,
+                r.mean_percent,
+                spec.1
+            );
         }
         // Angle indexing has no grazing blow-up: its worst view stays near its mean.
         assert!(angle[1].worst_percent < 2.0 * angle[1].mean_percent);

@@ -102,8 +102,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             ("ideal mean % (SPEC metric)", "ideal_mean_percent"),
             ("ideal worst % (SPEC metric)", "ideal_worst_percent"),
             ("worst θ_r °", "ideal_worst_theta_r_deg"),
+            ("ideal plain θ_r mean %", "ideal_mean_per_angle_percent"),
             ("SPEC ideal mean %", "spec_mean_percent"),
             ("SPEC ideal worst %", "spec_worst_percent"),
+            ("ideal / SPEC mean", "ideal_over_spec_mean"),
+            ("ideal / SPEC worst", "ideal_over_spec_worst"),
         ],
     );
     let mut worst_ratio: f64 = 0.0;
@@ -124,8 +127,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::opt(spec.map(|s| s.mean_percent), 3),
             Cell::opt(spec.map(|s| s.worst_percent), 2),
             Cell::opt(spec.map(|s| s.worst_theta_r_deg), 0),
+            Cell::opt(spec.map(|s| s.mean_per_angle_percent), 3),
             Cell::opt(figures.map(|s| s.1), 2),
             Cell::opt(figures.map(|s| s.2), 2),
+            Cell::opt(spec.zip(figures).map(|(s, f)| s.mean_percent / f.1), 2),
+            Cell::opt(spec.zip(figures).map(|(s, f)| s.worst_percent / f.2), 2),
         ]);
     }
 
@@ -210,6 +216,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             }
         ),
     ];
+    notes.push(
+        "mean = over view directions (each θ_r view weighted by cos θ_r, the share of directions \
+         it stands for); the plain θ_r mean over-counts grazing views and is shown for comparison"
+            .into(),
+    );
     if env.quick {
         notes.push(
             "quick sweep: the SPEC-metric columns use the coarse metric, so they are not comparable \
