@@ -49,7 +49,7 @@ impl Default for CameraSettings {
         Self {
             target_m: [0.0, -0.03, 0.0],
             distance_m: 0.95,
-            yaw_deg: 32.0,
+            yaw_deg: 115.0,
             pitch_deg: 8.0,
             fov_y_deg: 30.0,
         }
@@ -74,8 +74,8 @@ impl Default for LightSettings {
     fn default() -> Self {
         Self {
             toward: [0.45, 0.75, 0.5],
-            radiance: [12.0, 12.0, 12.0],
-            ambient: [0.25, 0.25, 0.25],
+            radiance: [14.0, 14.0, 14.0],
+            ambient: [0.2, 0.2, 0.2],
             exposure: 1.0,
         }
     }
@@ -122,7 +122,7 @@ impl Default for MaterialSettings {
             lut_axes: "sine".into(),
             shading: "lut".into(),
             strand_width_m: 0.6e-3,
-            multiple_scattering: 0.5,
+            multiple_scattering: 0.3,
         }
     }
 }

@@ -67,6 +67,55 @@ fn default_scene_shows_shaded_hair() {
     assert!(spread > 10.0, "shading varies over the hair");
 }
 
+/// Light one lobe adds to the default scene: per pixel, the RGB difference between a render with
+/// only `strength` on and one with every lobe off (multiple scattering and ambient off in both,
+/// so the difference is the single-scattering lobe alone). Returns the summed added RGB over the
+/// pixels it brightens by more than 8/255 in luminance, and their count.
+fn lobe_light(strength: &str) -> ([f64; 3], usize) {
+    let scene = |s: &str| {
+        format!("[light]\nambient = [0.0, 0.0, 0.0]\n[material]\nmultiple_scattering = 0.0\nstrength = {s}\n")
+    };
+    let off = render("lobes-off", &scene("[0.0, 0.0, 0.0]"));
+    let on = render(
+        &format!("lobe-{}", strength.replace([' ', ',', '.', '[', ']'], "")),
+        &scene(strength),
+    );
+    let (mut sum, mut count) = ([0.0f64; 3], 0usize);
+    for (a, b) in on.pixels().zip(off.pixels()) {
+        let added = [0, 1, 2].map(|c| a[c] as f64 - b[c] as f64);
+        if luminance(a) - luminance(b) > 8.0 {
+            for c in 0..3 {
+                sum[c] += added[c];
+            }
+            count += 1;
+        }
+    }
+    (sum, count)
+}
+
+#[test]
+fn primary_highlight_is_white_and_secondary_is_coloured() {
+    // The seed's look: R (surface reflection, Fresnel only) adds white light, TRT (two passes
+    // through the absorbing fibre) adds the hair's colour.
+    let (r, r_px) = lobe_light("[1.0, 0.0, 0.0]");
+    let (trt, trt_px) = lobe_light("[0.0, 0.0, 1.0]");
+    let chroma = |s: [f64; 3]| (s[0] - s[2]) / s[1].max(1e-9);
+    println!(
+        "R highlight: {r_px} px, added RGB {:?}, (r - b) / g = {:.3}; TRT: {trt_px} px, added RGB {:?}, (r - b) / g = {:.3}",
+        r.map(|v| (v / r_px.max(1) as f64).round()),
+        chroma(r),
+        trt.map(|v| (v / trt_px.max(1) as f64).round()),
+        chroma(trt)
+    );
+    assert!(r_px > 100 && trt_px > 100, "both highlights are visible");
+    assert!(chroma(r).abs() < 0.08, "the R highlight is white");
+    assert!(chroma(trt) > 0.3, "the TRT highlight has the hair's warm colour");
+    assert!(
+        trt[0] > trt[1] && trt[1] > trt[2],
+        "TRT is blonde: red > green > blue"
+    );
+}
+
 #[test]
 fn table_shading_matches_analytic_shading_in_image_space() {
     let lut = render("lut", "[material]\nshading = \"lut\"\nlut_size = 128\n");
@@ -88,8 +137,11 @@ fn table_shading_matches_analytic_shading_in_image_space() {
 
 #[test]
 fn opacity_maps_darken_the_hair_underneath_and_shadow_the_skin() {
-    let lit = render("shadowed", "");
-    let unlit = render("unshadowed", "[shadows]\nenabled = false\n");
+    // A three-quarter front view, pinned so the check does not move with the default camera:
+    // the crown faces the light, the hair below it and the face are under the hair.
+    let camera = "[camera]\nyaw_deg = 32.0\n";
+    let lit = render("shadowed", camera);
+    let unlit = render("unshadowed", &format!("{camera}[shadows]\nenabled = false\n"));
     let fg = foreground(&unlit);
     let (h, mut darker, mut top, mut bottom) = (lit.height(), 0usize, (0.0f64, 0usize), (0.0f64, 0usize));
     for &(x, y) in &fg {
