@@ -16,7 +16,9 @@
 //   offset 16: vec3 tangent (unit) -> location 1, R32G32B32_SFLOAT
 //   offset 28: uint hair_id        (not read here)
 // Descriptors: set 0, binding 0: uniform buffer OsmBlock { OsmUniforms u; } osm (256 bytes,
-// osm_common.glsl). No push constants.
+// osm_common.glsl). Push constants: osm_build.frag's layer (not read here). Also the vertex
+// stage of the deep maps' first-depth pre-pass (with osm_first_depth.frag), so both passes
+// rasterise the same fragments.
 // No depth attachment, no culling; clip z is forced to 0.5 w so only w > 0 clips (hair never
 // falls outside the depth range); the viewport is R x R, depth 0..1.
 #include "osm_common.glsl"

@@ -6,8 +6,13 @@
 // depth D = -z_view. Light clip = Vulkan (NDC y down, depth 0..1). depth01 = (D - near_m) *
 // inv_depth_range_per_m is LINEAR for both light kinds (0 = front of the groom's bounding sphere,
 // 1 = back); the shaders carry it as a varying and never read gl_FragCoord.z. uv = ndc.xy * 0.5 +
-// 0.5, no flip. Plane k (k < slice_count) sits at depth01 (k + 1) / N in planes01[k / 4][k % 4];
-// unused plane slots hold 1e30 (weight 0); an implicit plane at depth 0 holds zero opacity.
+// 0.5, no flip. Uniform planes: plane k (k < slice_count <= 64) sits at depth01
+// float(k + 1) * plane_spacing01; the first 16 also in planes01[k / 4][k % 4] (the seed's one
+// pass); unused plane slots hold 1e30 (weight 0); an implicit plane at depth 0 holds zero
+// opacity. Deep planes (deep_spacing01 > 0): per texel at z0 + float(k + 1) * deep_spacing01,
+// z0 the texel's first hair depth; the last plane also takes everything behind it. Planes
+// 16 l .. 16 l + 15 live in array layer l of the 4 targets (target t channel c: plane
+// 16 l + 4 t + c).
 //
 // Uniform block layout (std140 == std430 here), 256 bytes: see the offsets below. Rust:
 // hair_render::shadow::OsmUniforms, built by hair_render::shadow::osm_uniforms().
@@ -32,15 +37,44 @@ struct OsmUniforms {
     uint map_size;               // offset 236: R
     uint is_perspective;         // offset 240: 1 for a point light
     uint line_rule;              // offset 244: OSM_LINE_MAJOR_AXIS or OSM_LINE_RECTANGULAR
-    uint pad0;                   // offset 248
-    uint pad1;                   // offset 252
+    float plane_spacing01;       // offset 248: 1 / N, uniform planes
+    float deep_spacing01;        // offset 252: 0 = uniform planes; > 0: deep planes this far apart
 };
+
+// Value the build gives plane slots that hold nothing read (k >= N) or everything (deep's last).
+const float OSM_UNUSED_PLANE01 = 1.0e30;
+
+// Depth01 of the 4 planes of target t in build layer `layer`, behind base z0 (0 for uniform
+// planes). Slots past the slice count hold OSM_UNUSED_PLANE01; `for_build` also gives deep's last
+// plane OSM_UNUSED_PLANE01, so the build adds every fragment to it. Mirrors osm_cpu.rs
+// build_plane01(). `precise` keeps z0 + (k + 1) s a rounded product then a rounded sum, as the
+// CPU model computes it.
+vec4 osm_layer_planes(OsmUniforms u, uint layer, uint t, float z0, bool for_build) {
+    bool deep = u.deep_spacing01 > 0.0;
+    float spacing = deep ? u.deep_spacing01 : u.plane_spacing01;
+    vec4 planes;
+    for (uint c = 0u; c < 4u; c++) {
+        uint k = 16u * layer + 4u * t + c;
+        precise float offset = float(k + 1u) * spacing;
+        precise float plane = (deep ? z0 : 0.0) + offset;
+        bool unused = k >= u.slice_count || (for_build && deep && k + 1u == u.slice_count);
+        planes[c] = unused ? OSM_UNUSED_PLANE01 : plane;
+    }
+    return planes;
+}
 
 // How the device rasterises a 1-pixel line, which sets how many fragments a segment makes:
 // one per major-axis pixel (Bresenham, or non-strictLines parallelograms), or the pixel centres
 // inside a 1-pixel-wide rectangle (strictLines; lavapipe), about one per pixel of projected length.
 const uint OSM_LINE_MAJOR_AXIS = 0u;
 const uint OSM_LINE_RECTANGULAR = 1u;
+
+// Depth-test value of the nearest-depth passes (occluder, first hair depth): a strictly
+// increasing map of the linear depth01 into (0, 1), so a LESS_OR_EQUAL test keeps the nearest
+// fragment for any depth01, inside the bounding sphere or not.
+float osm_nearest_depth(float depth01) {
+    return 0.5 + 0.5 * depth01 / (1.0 + abs(depth01));
+}
 
 float osm_light_depth_m(OsmUniforms u, vec3 world) {
     return -(u.light_view * vec4(world, 1.0)).z;

@@ -1,18 +1,21 @@
 // Opacity-shadow-map look-up, for the hair and skin shaders. Mirrors osm_cpu.rs transmittance()
-// with Lookup::Interpolated. Rust: hair_render::shadow::gpu::lookup_bindings(base) declares these
+// with Lookup::Interpolated (uniform planes) or Lookup::Deep (deep_spacing01 > 0). Rust: hair_render::shadow::gpu::lookup_bindings(base) declares these
 // bindings, OpacityMaps::lookup_bound() gives the resources in the same order.
 //
 // Descriptors: one push-descriptor set (vk-core), OSM_SET (default 0), descriptorCount 1 each, at
 // OSM_BINDING_BASE (default 0) + offset; define OSM_BINDING_BASE before including to move them,
-// e.g. `#define OSM_BINDING_BASE 8` puts them at 8..13:
+// e.g. `#define OSM_BINDING_BASE 8` puts them at 8..14:
 //   base + 0: uniform OsmLookupBlock { OsmUniforms u; } osm_lookup (std140, 256 bytes).
-//   base + 1..4: sampler2D osm_map0..osm_map3: the 4 RGBA32F build targets (map t channel c =
-//     plane 4 t + c); sampler: LINEAR min/mag, mipmap NEAREST, CLAMP_TO_BORDER with
+//   base + 1..4: sampler2DArray osm_map0..osm_map3: the 4 RGBA32F build targets, one array
+//     layer per 16 planes (map t layer l channel c = plane 16 l + 4 t + c); 2D-array views
+//     even for one layer; sampler: LINEAR min/mag, mipmap NEAREST, CLAMP_TO_BORDER with
 //     FLOAT_TRANSPARENT_BLACK (zero opacity outside the map), no anisotropy, normalised coords
 //     (vk_core::pipeline::Sampler::linear_border). R32G32B32A32_SFLOAT needs
 //     FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR; NVIDIA and lavapipe have it.
 //   base + 5: sampler2D osm_occluder: the R32F occluder depth target (depth01 of the nearest
 //     opaque surface, +inf where none), read with texelFetch (nearest texel, any sampler).
+//   base + 6: sampler2D osm_first_depth: the R32F first hair depth per texel (deep planes only;
+//     +inf where no hair), read with texelFetch.
 // All in SHADER_READ_ONLY_OPTIMAL (OsmBuildPass::record leaves them so).
 // Usage, seed style: call osm_coords() in the vertex shader, pass uv, depth01 and the 4 weight
 // vec4 as varyings, call osm_transmittance_at() in the fragment shader. At the vertices this is
@@ -34,11 +37,12 @@
 layout(std140, set = OSM_SET, binding = OSM_BINDING_BASE) uniform OsmLookupBlock {
     OsmUniforms u;
 } osm_lookup;
-layout(set = OSM_SET, binding = OSM_BINDING_BASE + 1) uniform sampler2D osm_map0;
-layout(set = OSM_SET, binding = OSM_BINDING_BASE + 2) uniform sampler2D osm_map1;
-layout(set = OSM_SET, binding = OSM_BINDING_BASE + 3) uniform sampler2D osm_map2;
-layout(set = OSM_SET, binding = OSM_BINDING_BASE + 4) uniform sampler2D osm_map3;
+layout(set = OSM_SET, binding = OSM_BINDING_BASE + 1) uniform sampler2DArray osm_map0;
+layout(set = OSM_SET, binding = OSM_BINDING_BASE + 2) uniform sampler2DArray osm_map1;
+layout(set = OSM_SET, binding = OSM_BINDING_BASE + 3) uniform sampler2DArray osm_map2;
+layout(set = OSM_SET, binding = OSM_BINDING_BASE + 4) uniform sampler2DArray osm_map3;
 layout(set = OSM_SET, binding = OSM_BINDING_BASE + 5) uniform sampler2D osm_occluder;
+layout(set = OSM_SET, binding = OSM_BINDING_BASE + 6) uniform sampler2D osm_first_depth;
 
 struct OsmCoords {
     vec2 uv;       // map coordinates, 0..1, v down
@@ -61,6 +65,74 @@ OsmCoords osm_coords(vec3 world) {
     return c;
 }
 
+// Hat weights of the 4 planes of target t in `layer` at depth d (planes behind base z0).
+vec4 osm_layer_hats(uint layer, uint t, float z0, float d, float inv_spacing) {
+    vec4 planes = osm_layer_planes(osm_lookup.u, layer, t, z0, false);
+    return clamp(1.0 - abs(d - planes) * inv_spacing, 0.0, 1.0);
+}
+
+// The build layers whose planes can weigh at depth d (planes behind z0): the one or two
+// holding the planes just before and after d, widened by a plane each way against rounding.
+uvec2 osm_layers_around(float z0, float d, float inv_spacing) {
+    int n = int(osm_lookup.u.slice_count);
+    int k = int(floor((d - z0) * inv_spacing)) - 1;
+    return uvec2(uint(clamp(k - 1, 0, n - 1)) / 16u, uint(clamp(k + 2, 0, n - 1)) / 16u);
+}
+
+// Uniform planes, bilinearly filtered at uv: sum over the layers around d of 4 fetches and
+// 4 dot4s each.
+float osm_uniform_opacity(vec2 uv, float d) {
+    float inv = osm_lookup.u.inv_plane_spacing01;
+    uvec2 layers = osm_layers_around(0.0, d, inv);
+    float sum = 0.0;
+    for (uint l = layers.x; l <= layers.y; l++) {
+        vec3 at = vec3(uv, float(l));
+        sum += dot(osm_layer_hats(l, 0u, 0.0, d, inv), textureLod(osm_map0, at, 0.0))
+             + dot(osm_layer_hats(l, 1u, 0.0, d, inv), textureLod(osm_map1, at, 0.0))
+             + dot(osm_layer_hats(l, 2u, 0.0, d, inv), textureLod(osm_map2, at, 0.0))
+             + dot(osm_layer_hats(l, 3u, 0.0, d, inv), textureLod(osm_map3, at, 0.0));
+    }
+    return sum;
+}
+
+// Deep planes: each of the 4 bilinear taps has its own first depth z0, so the taps are fetched
+// texel by texel and weighted by hand (clamp-to-border: zero outside the map and where a texel
+// holds no hair).
+float osm_deep_opacity(vec2 uv, float d) {
+    int r = int(osm_lookup.u.map_size);
+    float s = osm_lookup.u.deep_spacing01;
+    float inv = 1.0 / s;
+    float n = float(osm_lookup.u.slice_count);
+    vec2 x = uv * float(r) - 0.5;
+    vec2 i0 = floor(x);
+    vec2 f = x - i0;
+    float sum = 0.0;
+    for (int tap = 0; tap < 4; tap++) {
+        ivec2 o = ivec2(tap & 1, tap >> 1);
+        ivec2 texel = ivec2(i0) + o;
+        float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+        if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
+            continue;
+        }
+        float z0 = texelFetch(osm_first_depth, texel, 0).r;
+        if (isinf(z0)) {
+            continue;
+        }
+        float dc = min(d, z0 + n * s);
+        uvec2 layers = osm_layers_around(z0, dc, inv);
+        float per_texel = 0.0;
+        for (uint l = layers.x; l <= layers.y; l++) {
+            ivec3 at = ivec3(texel, int(l));
+            per_texel += dot(osm_layer_hats(l, 0u, z0, dc, inv), texelFetch(osm_map0, at, 0))
+                       + dot(osm_layer_hats(l, 1u, z0, dc, inv), texelFetch(osm_map1, at, 0))
+                       + dot(osm_layer_hats(l, 2u, z0, dc, inv), texelFetch(osm_map2, at, 0))
+                       + dot(osm_layer_hats(l, 3u, z0, dc, inv), texelFetch(osm_map3, at, 0));
+        }
+        sum += w * per_texel;
+    }
+    return sum;
+}
+
 float osm_transmittance_at(OsmCoords c) {
     if (c.valid < 0.5) {
         return 1.0;
@@ -73,12 +145,19 @@ float osm_transmittance_at(OsmCoords c) {
             return 0.0;
         }
     }
-    // 16 look-ups combined with 5 dot4s.
-    vec4 partial = vec4(dot(c.w0, textureLod(osm_map0, c.uv, 0.0)),
-                        dot(c.w1, textureLod(osm_map1, c.uv, 0.0)),
-                        dot(c.w2, textureLod(osm_map2, c.uv, 0.0)),
-                        dot(c.w3, textureLod(osm_map3, c.uv, 0.0)));
-    float opacity_m = dot(partial, vec4(1.0));
+    float opacity_m;
+    if (osm_lookup.u.deep_spacing01 > 0.0) {
+        opacity_m = osm_deep_opacity(c.uv, c.depth01);
+    } else if (osm_lookup.u.slice_count <= 16u) {
+        // The seed: 16 look-ups combined with 5 dot4s.
+        vec4 partial = vec4(dot(c.w0, textureLod(osm_map0, vec3(c.uv, 0.0), 0.0)),
+                            dot(c.w1, textureLod(osm_map1, vec3(c.uv, 0.0), 0.0)),
+                            dot(c.w2, textureLod(osm_map2, vec3(c.uv, 0.0), 0.0)),
+                            dot(c.w3, textureLod(osm_map3, vec3(c.uv, 0.0), 0.0)));
+        opacity_m = dot(partial, vec4(1.0));
+    } else {
+        opacity_m = osm_uniform_opacity(c.uv, min(c.depth01, osm_lookup.u.last_plane01));
+    }
     return exp(-osm_lookup.u.kappa_per_m * opacity_m);
 }
 

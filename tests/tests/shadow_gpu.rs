@@ -5,14 +5,15 @@
 use std::mem::{offset_of, size_of};
 
 use glam::{Mat4, Vec3};
-use hair_render::shadow::bench::{OsmErrorScene, BENCH_Z_BIAS_M};
+use hair_render::shadow::bench::{OsmErrorScene, BENCH_Z_BIAS_M, DEEP_SPAN01};
 use hair_render::shadow::gpu::{
     bench_gpu_osm_scene, format_gpu_rows, GpuBenchConfig, GpuGroom, HairVertex, OccluderDraw, OpacityMaps,
     OsmBuildPass, OsmProbe,
 };
 use hair_render::shadow::osm_cpu::{transmittance, Lookup, OccluderMap, OpacityFragments};
 use hair_render::shadow::{
-    error_stats, BoundingSphere, Light, OpaqueSphere, OsmParams, OsmSettings, OsmUniforms, Strands,
+    error_stats, gpu_layers, BoundingSphere, Light, OpaqueSphere, OsmMethod, OsmParams, OsmSettings,
+    OsmUniforms, Strands,
 };
 use nalu_tests::gpu;
 use vk_core::access::AccessType;
@@ -244,6 +245,97 @@ fn gpu_lookup_matches_the_cpu_model() {
     }
 }
 
+/// Beyond the seed's one pass: `slices` planes over several build layers, uniform or deep, on
+/// the GPU against the CPU model: the first-depth map (deep), every layer's slices, and the
+/// look-up through the probe. Asserts the same tolerances as the seed's 16-slice tests.
+fn layered_maps_match_the_cpu_model(label: &str, light: Light, slices: usize, method: OsmMethod) {
+    let gpu = gpu();
+    let map_size = 128;
+    let scene = OsmErrorScene::draped(150, 16, light).unwrap();
+    let mut maps = OpacityMaps::with_slice_capacity(&gpu, map_size, slices).unwrap();
+    let params = scene
+        .params_with(slices, map_size, BENCH_Z_BIAS_M, method)
+        .unwrap()
+        .with_line_rule(maps.line_rule());
+    let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
+    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+    let cpu = scene.rasterize(&params).unwrap();
+    assert_eq!(maps.layers_in_use() as usize, gpu_layers(slices));
+
+    if matches!(method, OsmMethod::Deep { .. }) {
+        let g = maps.download_first_depth(PROBED).unwrap();
+        let c = cpu.dense_first_depth();
+        let covered = c.iter().filter(|z| z.is_finite()).count();
+        let differ = g
+            .iter()
+            .zip(&c)
+            .filter(|(a, b)| a.is_finite() != b.is_finite() || (a.is_finite() && (**a - **b).abs() > 1e-5))
+            .count();
+        println!("{label}: first depth: {differ} of {covered} covered texels differ from the CPU model");
+        assert!(covered > 1000, "{covered}");
+        assert!(
+            (differ as f64) < TEXEL_FRACTION_TOLERANCE * covered as f64,
+            "{differ}"
+        );
+    }
+    for layer in 0..gpu_layers(slices) {
+        let g = maps.download_layer(layer as u32, PROBED).unwrap();
+        let c = cpu.dense_layer_targets(&params, layer);
+        let in_layer = (slices - 16 * layer).min(16);
+        let (mass, fraction) = compare_slices(&format!("{label} layer {layer}"), &g, &c, in_layer);
+        println!(
+            "{label} layer {layer}: worst slice mass diff {mass:.2e}, worst differing texels {fraction:.4}"
+        );
+        assert!(mass < MASS_TOLERANCE, "{mass}");
+        assert!(fraction < TEXEL_FRACTION_TOLERANCE, "{fraction}");
+    }
+
+    let probe = OsmProbe::new(&gpu).unwrap();
+    let tau_gpu: Vec<f64> = probe
+        .run(&gpu, &maps, &scene.groom.positions)
+        .unwrap()
+        .into_iter()
+        .map(f64::from)
+        .collect();
+    let tau_cpu = scene.map_tau(&cpu, None, &params, params.lookup());
+    let diff = error_stats(&tau_cpu, &tau_gpu).unwrap();
+    let reference = scene.reference_tau();
+    let (gpu_err, cpu_err) = (
+        error_stats(&reference, &tau_gpu).unwrap(),
+        error_stats(&reference, &tau_cpu).unwrap(),
+    );
+    println!(
+        "{label}: GPU - CPU model tau: max {:.2e}, p99 {:.2e}, RMS {:.2e}; vs reference: GPU RMS {:.4} bias {:+.4}, CPU model RMS {:.4} bias {:+.4}",
+        diff.max_abs, diff.p99_abs, diff.rms, gpu_err.rms, gpu_err.bias, cpu_err.rms, cpu_err.bias
+    );
+    // One fragment in the neighbouring texel (see gpu_lookup_matches_the_cpu_model) is ~0.4 of
+    // optical depth, so a vertex looking it up moves by at most 1 - exp(-0.4) = 0.33 in tau;
+    // finer planes resolve it more often, so the worst vertex reaches that bound, not 0.3.
+    assert!(diff.max_abs < 0.35, "{diff:?}");
+    assert!(diff.p99_abs < 0.06, "{diff:?}");
+    assert!(diff.rms < 0.02, "{diff:?}");
+    assert!(
+        (gpu_err.rms - cpu_err.rms).abs() < 0.02 * cpu_err.rms,
+        "{gpu_err:?} {cpu_err:?}"
+    );
+}
+
+#[test]
+fn gpu_32_and_64_slices_match_the_cpu_model() {
+    layered_maps_match_the_cpu_model("uniform 32", from_above_front(), 32, OsmMethod::Uniform);
+    layered_maps_match_the_cpu_model("uniform 64", from_above_front(), 64, OsmMethod::Uniform);
+}
+
+#[test]
+fn gpu_deep_opacity_maps_match_the_cpu_model() {
+    let deep = OsmMethod::Deep { span01: DEEP_SPAN01 };
+    layered_maps_match_the_cpu_model("deep 16", from_above_front(), 16, deep);
+    let point = Light::Point {
+        position: Vec3::new(0.25, 0.45, 0.3),
+    };
+    layered_maps_match_the_cpu_model("deep 32, point light", point, 32, deep);
+}
+
 #[test]
 fn kappa_zero_gives_full_transmittance_exactly() {
     let gpu = gpu();
@@ -283,6 +375,7 @@ fn empty_groom_clears_the_maps_and_shadows_nothing() {
             kappa_per_m: 1000.0,
             z_bias_m: 0.0,
             strand_radius_m: 4e-4,
+            method: Default::default(),
         },
     )
     .unwrap();
@@ -324,6 +417,7 @@ fn single_hair_matches_the_cpu_model() {
             kappa_per_m: 500.0,
             z_bias_m: 0.0,
             strand_radius_m: 4e-4,
+            method: Default::default(),
         },
     )
     .unwrap()

@@ -270,11 +270,13 @@ impl Drop for Buffer {
     }
 }
 
-/// A 2D image (optionally layered) with one mip level, its default view and memory.
+/// A 2D image (optionally layered) with one mip level, its default view and memory; an array
+/// image ([`Image::new_2d_array`]) also has a 2D view per layer, for rendering into one layer.
 pub struct Image {
     ctx: Arc<Context>,
     raw: vk::Image,
     view: vk::ImageView,
+    layer_views: Vec<vk::ImageView>,
     allocation: Option<Allocation>,
     format: vk::Format,
     extent: vk::Extent2D,
@@ -305,6 +307,45 @@ impl Image {
         height: u32,
         layers: u32,
         usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        Self::create(ctx, name, format, (width, height, layers), usage, layers > 1)
+    }
+
+    /// Creates a `width` x `height` array image of `layers` layers whose default view is a 2D
+    /// array even for one layer (so a shader's `sampler2DArray` binds whatever the count), with
+    /// a 2D view of each layer ([`Image::layer_view`]) to render into.
+    pub fn new_2d_array(
+        ctx: &Arc<Context>,
+        name: &str,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        layers: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        let mut image = Self::create(ctx, name, format, (width, height, layers), usage, true)?;
+        for layer in 0..layers {
+            let range = image.full_range().base_array_layer(layer).layer_count(1);
+            let info = vk::ImageViewCreateInfo::default()
+                .image(image.raw)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(range);
+            // SAFETY: the image is bound to memory; the one-layer range is within it.
+            let view = unsafe { ctx.device().create_image_view(&info, None) }.ctx("vkCreateImageView")?;
+            ctx.set_name(view, &format!("{name} layer {layer} view"));
+            image.layer_views.push(view);
+        }
+        Ok(image)
+    }
+
+    fn create(
+        ctx: &Arc<Context>,
+        name: &str,
+        format: vk::Format,
+        (width, height, layers): (u32, u32, u32),
+        usage: vk::ImageUsageFlags,
+        array_view: bool,
     ) -> Result<Self> {
         if width == 0 || height == 0 || layers == 0 {
             return Err(VkError::Usage(format!(
@@ -342,6 +383,7 @@ impl Image {
             ctx: Arc::clone(ctx),
             raw,
             view: vk::ImageView::null(),
+            layer_views: Vec::new(),
             allocation: None,
             format,
             extent: vk::Extent2D { width, height },
@@ -354,7 +396,7 @@ impl Image {
         image.allocation = Some(allocation);
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(if layers > 1 {
+            .view_type(if array_view {
                 vk::ImageViewType::TYPE_2D_ARRAY
             } else {
                 vk::ImageViewType::TYPE_2D
@@ -448,9 +490,14 @@ impl Image {
     pub fn raw(&self) -> vk::Image {
         self.raw
     }
-    /// The default view (2D, or 2D array when layered).
+    /// The default view (2D, or 2D array when layered or made by [`Image::new_2d_array`]).
     pub fn view(&self) -> vk::ImageView {
         self.view
+    }
+    /// The 2D view of one layer of an [`Image::new_2d_array`] image; `None` past the last layer
+    /// or for an image made by [`Image::new_2d`].
+    pub fn layer_view(&self, layer: u32) -> Option<vk::ImageView> {
+        self.layer_views.get(layer as usize).copied()
     }
     /// The format.
     pub fn format(&self) -> vk::Format {
@@ -474,6 +521,9 @@ impl Drop for Image {
     fn drop(&mut self) {
         // SAFETY: as for Buffer: the owner guarantees the GPU no longer uses the image.
         unsafe {
+            for &view in &self.layer_views {
+                self.ctx.device().destroy_image_view(view, None);
+            }
             self.ctx.device().destroy_image_view(self.view, None);
             self.ctx.device().destroy_image(self.raw, None);
         }

@@ -46,9 +46,11 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
-use hair_render::shadow::gpu::{BuildTarget, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS};
+use hair_render::shadow::gpu::{
+    BuildTarget, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS,
+};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
-use hair_render::shadow::uniforms::{osm_uniforms, OsmSettings, OsmUniforms};
+use hair_render::shadow::uniforms::{gpu_layers, osm_uniforms, OsmMethod, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
 use hair_sim::{Collider, EllipsoidCollider, HeadPose, SimParams, StrandSet};
@@ -86,16 +88,19 @@ pub const PASS_HOST_READ: &str = "host read bounds";
 pub const PASS_LUTS: &str = "marschner luts";
 /// Pass name: the opacity shadow maps.
 pub const PASS_OSM: &str = "opacity maps";
+/// Pass name: the deep opacity maps' first-depth pre-pass (skipped for uniform planes).
+pub const PASS_OSM_FIRST_DEPTH: &str = "opacity first depth";
 /// Pass name: head and hair into the colour target.
 pub const PASS_MAIN: &str = "main";
 /// Every pass, in frame order.
-pub const ALL_PASSES: [&str; 8] = [
+pub const ALL_PASSES: [&str; 9] = [
     PASS_SIM,
     PASS_TESSELLATE,
     PASS_INTERPOLATE,
     PASS_GUIDE_BOUNDS,
     PASS_HOST_READ,
     PASS_LUTS,
+    PASS_OSM_FIRST_DEPTH,
     PASS_OSM,
     PASS_MAIN,
 ];
@@ -121,6 +126,8 @@ struct Ids {
     luts: [ResourceId; 3],
     /// The opacity maps' build targets, in `OpacityMaps::build_targets` order.
     osm: [ResourceId; BUILD_TARGETS],
+    /// The deep maps' first-depth targets, in `OpacityMaps::first_depth_targets` order.
+    osm_first: [ResourceId; FIRST_DEPTH_TARGETS],
 }
 
 /// Names of the tables in the frame graph.
@@ -325,13 +332,27 @@ fn lut_variant_of(m: &MaterialSettings) -> LutVariant {
     }
 }
 
-/// Opacity maps whose images are already in the sampled layout (contents undefined), so the
-/// main pass may bind them before the first build (shadows off) and every build starts from
-/// the same state.
-fn new_opacity_maps(ctx: &Arc<Context>, map_size: u32) -> anyhow::Result<OpacityMaps> {
-    let osm = OpacityMaps::new(ctx, map_size as usize).context("opacity maps")?;
+/// Where the scene's opacity-map planes sit.
+fn osm_method_of(s: &crate::scene::ShadowSettings) -> OsmMethod {
+    if s.method == "deep" {
+        OsmMethod::Deep { span01: s.deep_span }
+    } else {
+        OsmMethod::Uniform
+    }
+}
+
+/// Opacity maps for `slices` planes whose images are already in the sampled layout (contents
+/// undefined), so the main pass may bind them before the first build (shadows off) and every
+/// build starts from the same state.
+fn new_opacity_maps(ctx: &Arc<Context>, map_size: u32, slices: u32) -> anyhow::Result<OpacityMaps> {
+    let osm =
+        OpacityMaps::with_slice_capacity(ctx, map_size as usize, slices as usize).context("opacity maps")?;
     ctx.submit_and_wait(|cmd| {
-        for image in osm.slice_images().iter().chain([osm.occluder_image()]) {
+        for image in osm
+            .slice_images()
+            .iter()
+            .chain([osm.occluder_image(), osm.first_depth_image()])
+        {
             vk_core::access::cmd_image_barrier(
                 ctx,
                 cmd,
@@ -450,7 +471,7 @@ impl Renderer {
             MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
 
         let osm_pass = OsmBuildPass::new(ctx).context("opacity-map pass")?;
-        let osm = new_opacity_maps(ctx, scene.shadows.map_size)?;
+        let osm = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
 
         let head_vertices_cpu: Vec<HeadVertex> = geometry
             .head
@@ -567,6 +588,9 @@ impl Renderer {
             },
             osm: osm
                 .build_targets()
+                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
+            osm_first: osm
+                .first_depth_targets()
                 .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
         };
         let start = sim.download_positions().context("reading guide positions")?;
@@ -736,12 +760,21 @@ impl Renderer {
                     .rebind_image(*id, image.raw(), image.full_range(), self.luts.current_access());
             }
         }
-        if self.osm.map_size() != self.scene.shadows.map_size {
-            self.osm = new_opacity_maps(&self.ctx, self.scene.shadows.map_size)?;
+        let s = &self.scene.shadows;
+        if self.osm.map_size() != s.map_size
+            || self.osm.slice_capacity() != gpu_layers(s.slices as usize) * 16
+        {
+            self.osm = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
             self.osm_built = None;
-            for (id, t) in self.ids.osm.iter().zip(self.osm.build_targets()) {
+            let targets = self.osm.build_targets();
+            let first = self.osm.first_depth_targets();
+            for (id, t) in self.ids.osm.iter().zip(&targets) {
                 self.graph
-                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(&t));
+                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(t));
+            }
+            for (id, t) in self.ids.osm_first.iter().zip(&first) {
+                self.graph
+                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(t));
             }
         }
         Ok(())
@@ -983,6 +1016,7 @@ impl Renderer {
             kappa_per_m: if shadows { s.kappa_per_m } else { 0.0 },
             z_bias_m: s.z_bias_m,
             strand_radius_m: self.scene.material.strand_width_m * 0.5,
+            method: osm_method_of(s),
         };
         let light = Light::Directional { toward_light };
         let want = osm_uniforms(&light, &self.sphere, &settings).context("opacity-map light frame")?;
@@ -1304,10 +1338,30 @@ impl Renderer {
                     model_to_world: pose_matrix(&self.pose),
                 };
                 let (osm_pass, osm) = (&self.osm_pass, &self.osm);
+                if osm.is_deep() {
+                    // Deep planes: the first hair depth per texel, before the slices.
+                    let mut uses = vec![
+                        access(ids.vertices, AccessType::VertexBuffer),
+                        access(ids.hair_indices, AccessType::IndexBuffer),
+                    ];
+                    uses.extend(
+                        ids.osm_first
+                            .iter()
+                            .zip(&osm.first_depth_targets())
+                            .map(|(id, t)| overwrite(*id, t.access)),
+                    );
+                    g.pass(&ctx, cmd, Some(prof), PASS_OSM_FIRST_DEPTH, &uses, |cmd| {
+                        osm_pass.record_first_depth(&ctx, cmd, osm, &hair_draw)
+                    });
+                    g.explain(why);
+                } else {
+                    g.skip(PASS_OSM_FIRST_DEPTH, "uniform planes");
+                }
                 let mut osm_uses = vec![
                     access(ids.vertices, AccessType::VertexBuffer),
                     access(ids.hair_indices, AccessType::IndexBuffer),
                     access(ids.head_vertices, AccessType::VertexBuffer),
+                    access(ids.osm_first[0], AccessType::FragmentShaderReadSampledImage),
                 ];
                 // Cleared and redrawn: the old contents are dropped.
                 let targets = osm.build_targets();
@@ -1322,7 +1376,10 @@ impl Renderer {
                 });
                 g.explain(why);
             }
-            Need::Skip(why) => g.skip(PASS_OSM, why),
+            Need::Skip(why) => {
+                g.skip(PASS_OSM_FIRST_DEPTH, why);
+                g.skip(PASS_OSM, why);
+            }
         }
 
         // 6. Main pass: head then hair.

@@ -133,8 +133,14 @@ impl Default for MaterialSettings {
 pub struct ShadowSettings {
     /// Shadows on.
     pub enabled: bool,
-    /// Slicing planes (4, 8 or 16).
+    /// Slicing planes (4, 8, 16, 32 or 64; one build pass per 16).
     pub slices: u32,
+    /// Where the planes sit: `"uniform"` (the seed's, spread through the hair's bounding sphere)
+    /// or `"deep"` (deep opacity maps: from the first hair depth in each texel).
+    pub method: String,
+    /// Depth the deep planes cover behind the first hair, as a fraction of the bounding
+    /// sphere's depth range, in (0, 1].
+    pub deep_span: f32,
     /// Map side (texels).
     pub map_size: u32,
     /// Extinction per metre of hair chord.
@@ -148,6 +154,8 @@ impl Default for ShadowSettings {
         Self {
             enabled: true,
             slices: 16,
+            method: "uniform".into(),
+            deep_span: 0.25,
             map_size: 512,
             kappa_per_m: 1500.0,
             z_bias_m: 0.01,
@@ -341,8 +349,17 @@ impl Scene {
         );
         let s = &self.shadows;
         anyhow::ensure!(
-            matches!(s.slices, 4 | 8 | 16),
-            "shadows.slices must be 4, 8 or 16"
+            matches!(s.slices, 4 | 8 | 16 | 32 | 64),
+            "shadows.slices must be 4, 8, 16, 32 or 64"
+        );
+        anyhow::ensure!(
+            matches!(s.method.as_str(), "uniform" | "deep"),
+            "shadows.method must be \"uniform\" or \"deep\", not {:?}",
+            s.method
+        );
+        anyhow::ensure!(
+            s.deep_span.is_finite() && s.deep_span > 0.0 && s.deep_span <= 1.0,
+            "shadows.deep_span must be in (0, 1]"
         );
         anyhow::ensure!(
             (16..=4096).contains(&s.map_size),

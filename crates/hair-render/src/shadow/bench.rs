@@ -6,8 +6,8 @@ use super::osm_cpu::{transmittance, Lookup, OccluderMap, OpacityFragments};
 use super::reference::{parallel_map, ray_line_profile, SegmentGrid};
 use super::test_groom::{draped_sphere_groom, TestGroom};
 use super::{
-    error_stats, reference_grid, BoundingSphere, ErrorStats, Light, OsmParams, OsmSettings, ReferenceSample,
-    ShadowError, Strands,
+    error_stats, reference_grid, BoundingSphere, ErrorStats, Light, OsmMethod, OsmParams, OsmSettings,
+    ReferenceSample, ShadowError, Strands,
 };
 
 /// Layer span of the deep-opacity-map rows, `depth01` units behind the first hair.
@@ -100,6 +100,17 @@ impl OsmErrorScene {
 
     /// Map parameters for this scene.
     pub fn params(&self, slices: usize, map_size: usize, z_bias_m: f32) -> Result<OsmParams, ShadowError> {
+        self.params_with(slices, map_size, z_bias_m, OsmMethod::Uniform)
+    }
+
+    /// As [`Self::params`], with the planes placed by `method`.
+    pub fn params_with(
+        &self,
+        slices: usize,
+        map_size: usize,
+        z_bias_m: f32,
+        method: OsmMethod,
+    ) -> Result<OsmParams, ShadowError> {
         OsmParams::new(
             &self.light,
             &self.sphere,
@@ -109,6 +120,7 @@ impl OsmErrorScene {
                 kappa_per_m: self.kappa_per_m,
                 z_bias_m,
                 strand_radius_m: self.groom.radius_m,
+                method,
             },
         )
     }

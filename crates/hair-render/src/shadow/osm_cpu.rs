@@ -31,7 +31,9 @@
 
 use glam::{Vec3, Vec4};
 
-use super::{LightProjection, LineRule, OpaqueSphere, OsmParams, ShadowError, Strands, MIN_TANGENT_TEXELS};
+use super::{
+    LightProjection, LineRule, OpaqueSphere, OsmMethod, OsmParams, ShadowError, Strands, MIN_TANGENT_TEXELS,
+};
 
 /// Output of the vertex stage of `osm_build.vert` for one hair vertex.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -213,6 +215,50 @@ impl OpacityFragments {
             }
             image
         })
+    }
+}
+
+impl OpacityFragments {
+    /// The 4 RGBA32F build targets of build layer `layer` as the GPU build writes them for
+    /// `params` (uniform or deep planes, [`build_plane01`]), row-major, row 0 at the top.
+    pub fn dense_layer_targets(&self, params: &OsmParams, layer: usize) -> [Vec<[f32; 4]>; 4] {
+        let r = self.map_size as i64;
+        std::array::from_fn(|target| {
+            let mut image = Vec::with_capacity((r * r) as usize);
+            for j in 0..r {
+                for i in 0..r {
+                    let z0 = self.first_depth01(i, j).unwrap_or(f32::INFINITY);
+                    image.push(std::array::from_fn(|c| {
+                        let k = super::GPU_SLICES_PER_PASS * layer + 4 * target + c;
+                        self.slice_value(i, j, build_plane01(params, k, z0))
+                    }));
+                }
+            }
+            image
+        })
+    }
+
+    /// The deep maps' first-depth pre-pass: the smallest fragment `depth01` per texel, +inf
+    /// where there is none (its clear value), row-major, row 0 at the top.
+    pub fn dense_first_depth(&self) -> Vec<f32> {
+        let r = self.map_size as i64;
+        (0..r)
+            .flat_map(|j| (0..r).map(move |i| (i, j)))
+            .map(|(i, j)| self.first_depth01(i, j).unwrap_or(f32::INFINITY))
+            .collect()
+    }
+}
+
+/// The plane the GPU build gives slot `k` in a texel whose first hair depth is `z0`
+/// (`osm_layer_planes` with `for_build`): uniform planes at `(k + 1) * spacing01`, deep planes at
+/// `z0 + (k + 1) * (span01 / N)`; slots past the slice count, and deep's last plane (which takes
+/// everything behind it), at [`super::UNUSED_PLANE01`].
+pub fn build_plane01(params: &OsmParams, k: usize, z0: f32) -> f32 {
+    let n = params.planes.count();
+    match params.method {
+        OsmMethod::Uniform if k < n => (k + 1) as f32 * params.planes.spacing01,
+        OsmMethod::Deep { .. } if k + 1 < n => z0 + (k + 1) as f32 * params.deep_spacing01(),
+        _ => super::UNUSED_PLANE01,
     }
 }
 

@@ -9,6 +9,31 @@ use super::{BoundingSphere, Light, LightFrame, LightProjection, ShadowError, Sli
 /// Slices one GPU build pass writes: 4 RGBA32F colour targets x 4 channels.
 pub const GPU_SLICES_PER_PASS: usize = 16;
 
+/// Most slices the GPU maps hold: 4 layers of [`GPU_SLICES_PER_PASS`], one build pass per layer.
+pub const MAX_GPU_SLICES: usize = 64;
+
+/// Build passes (array layers of each of the 4 targets) for `slices` planes.
+pub const fn gpu_layers(slices: usize) -> usize {
+    slices.div_ceil(GPU_SLICES_PER_PASS)
+}
+
+/// Where the slicing planes sit.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum OsmMethod {
+    /// The seed's opacity shadow maps: N planes spread uniformly through the groom's bounding
+    /// sphere, `depth01 = (k + 1) / N`, the same in every texel.
+    #[default]
+    Uniform,
+    /// Deep opacity maps (Yuksel & Keyser 2008): per texel the planes start at the first hair
+    /// depth `z0` (a depth pre-pass) and sit at `z0 + (k + 1) span01 / N`; the last one also
+    /// takes everything behind it. Spends the same N planes where the hair is.
+    Deep {
+        /// Depth the layers cover behind `z0`, `depth01` units (a fraction of the bounding
+        /// sphere's depth range), in (0, 1].
+        span01: f32,
+    },
+}
+
 /// Largest opacity map side the code accepts, texels.
 pub const MAX_MAP_SIZE: usize = 8192;
 
@@ -70,6 +95,8 @@ pub struct OsmSettings {
     pub z_bias_m: f32,
     /// Strand radius, metres: the cylinder whose cross-section `pi r^2` each fragment spreads.
     pub strand_radius_m: f32,
+    /// Where the planes sit.
+    pub method: OsmMethod,
 }
 
 /// Every number the build and look-up use, in f32 exactly as the shaders see them. The CPU model
@@ -95,6 +122,8 @@ pub struct OsmParams {
     /// How the build's lines rasterise ([`LineRule::MajorAxis`] unless set: the GPU side
     /// replaces it with the device's rule, see `shadow::gpu::OpacityMaps::line_rule`).
     pub line_rule: LineRule,
+    /// Where the planes sit.
+    pub method: OsmMethod,
 }
 
 impl OsmParams {
@@ -113,6 +142,9 @@ impl OsmParams {
             settings.strand_radius_m,
             settings.strand_radius_m > 0.0,
         )?;
+        if let OsmMethod::Deep { span01 } = settings.method {
+            check("deep span01", span01, span01 > 0.0 && span01 <= 1.0)?;
+        }
         let frame = LightFrame::new(light, sphere)?;
         let planes = frame.slice_planes(settings.slices)?;
         let (a, b) = frame.texel_size_coefficients(settings.map_size);
@@ -126,7 +158,25 @@ impl OsmParams {
             texel_m_at_zero_depth: a,
             texel_m_per_m_depth: b,
             line_rule: LineRule::default(),
+            method: settings.method,
         })
+    }
+
+    /// The CPU model's look-up that mirrors the GPU's for these parameters.
+    pub fn lookup(&self) -> super::osm_cpu::Lookup {
+        match self.method {
+            OsmMethod::Uniform => super::osm_cpu::Lookup::Interpolated,
+            OsmMethod::Deep { span01 } => super::osm_cpu::Lookup::Deep { span01 },
+        }
+    }
+
+    /// Spacing of deep planes, `depth01` (`span01 / N`, as the CPU model computes it); 0 for
+    /// uniform planes.
+    pub fn deep_spacing01(&self) -> f32 {
+        match self.method {
+            OsmMethod::Uniform => 0.0,
+            OsmMethod::Deep { span01 } => span01 / self.planes.count() as f32,
+        }
     }
 
     /// The same parameters for lines rasterised by `rule`.
@@ -166,11 +216,12 @@ fn check(name: &'static str, value: f32, sign_ok: bool) -> Result<(), ShadowErro
 /// | 220 | `float min_tangent_texels` | [`MIN_TANGENT_TEXELS`] |
 /// | 224 | `float texel_m_at_zero_depth` | texel side `a` in `a + b D` |
 /// | 228 | `float texel_m_per_m_depth` | texel side `b` in `a + b D` |
-/// | 232 | `uint slice_count` | `N` (<= 16) |
+/// | 232 | `uint slice_count` | `N` (<= 64; 16 per build layer) |
 /// | 236 | `uint map_size` | `R` |
 /// | 240 | `uint is_perspective` | 1 for a point light |
 /// | 244 | `uint line_rule` | [`LineRule::gpu_code`] |
-/// | 248 | `uint pad0, pad1` | zero |
+/// | 248 | `float plane_spacing01` | uniform plane spacing `1 / N` (plane `k` at `(k + 1)` times it) |
+/// | 252 | `float deep_spacing01` | 0: uniform planes; > 0: deep planes at `z0 + (k + 1)` times it |
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct OsmUniforms {
@@ -208,22 +259,31 @@ pub struct OsmUniforms {
     pub is_perspective: u32,
     /// [`LineRule::gpu_code`] of the device that builds the maps.
     pub line_rule: u32,
-    /// std140 tail padding to 256 bytes.
-    pub pad: [u32; 2],
+    /// Uniform plane spacing in `depth01` (`1 / N` as the CPU computes it).
+    pub plane_spacing01: f32,
+    /// Deep plane spacing in `depth01` ([`OsmParams::deep_spacing01`]); 0 for uniform planes.
+    pub deep_spacing01: f32,
 }
 
 impl OsmUniforms {
-    /// Packs `params`; refuses more slices than one GPU pass writes.
+    /// Packs `params`; refuses more slices than the GPU maps hold ([`MAX_GPU_SLICES`]).
+    /// `planes01` holds the first build layer's planes (the seed's single pass).
     pub fn from_params(params: &OsmParams) -> Result<Self, ShadowError> {
         let n = params.planes.count();
-        if n > GPU_SLICES_PER_PASS {
+        if n > MAX_GPU_SLICES {
             return Err(ShadowError::BadSliceCount {
                 count: n,
-                max: GPU_SLICES_PER_PASS,
+                max: MAX_GPU_SLICES,
             });
         }
         let mut planes01 = [[UNUSED_PLANE01; 4]; 4];
-        for (k, &d) in params.planes.depths01.iter().enumerate() {
+        for (k, &d) in params
+            .planes
+            .depths01
+            .iter()
+            .take(GPU_SLICES_PER_PASS)
+            .enumerate()
+        {
             planes01[k / 4][k % 4] = d;
         }
         let frame = &params.frame;
@@ -245,7 +305,8 @@ impl OsmUniforms {
             map_size: params.map_size as u32,
             is_perspective: u32::from(frame.projection == LightProjection::Perspective),
             line_rule: params.line_rule.gpu_code(),
-            pad: [0; 2],
+            plane_spacing01: params.planes.spacing01,
+            deep_spacing01: params.deep_spacing01(),
         })
     }
 }
@@ -285,7 +346,8 @@ mod tests {
         assert_eq!(offset_of!(OsmUniforms, map_size), 236);
         assert_eq!(offset_of!(OsmUniforms, is_perspective), 240);
         assert_eq!(offset_of!(OsmUniforms, line_rule), 244);
-        assert_eq!(offset_of!(OsmUniforms, pad), 248);
+        assert_eq!(offset_of!(OsmUniforms, plane_spacing01), 248);
+        assert_eq!(offset_of!(OsmUniforms, deep_spacing01), 252);
     }
 
     #[test]
@@ -303,6 +365,7 @@ mod tests {
             kappa_per_m: 100.0,
             z_bias_m: 0.004,
             strand_radius_m: 5e-5,
+            method: OsmMethod::Uniform,
         };
         let u = osm_uniforms(&light, &sphere, &s).unwrap();
         assert_eq!(u.planes01[0], [0.125, 0.25, 0.375, 0.5]);
@@ -313,11 +376,25 @@ mod tests {
         assert!((u.z_bias01 - 0.01).abs() < 1e-6);
         assert!((u.texel_m_at_zero_depth - 0.4 / 512.0).abs() < 1e-9);
         assert_eq!((u.slice_count, u.map_size, u.is_perspective), (8, 512, 0));
+        assert_eq!((u.plane_spacing01, u.deep_spacing01), (0.125, 0.0));
+        // 32 planes: two build layers; planes01 holds the first layer's 16.
         s.slices = 32;
+        let u = osm_uniforms(&light, &sphere, &s).unwrap();
+        assert_eq!(u.planes01[3], [13.0 / 32.0, 14.0 / 32.0, 15.0 / 32.0, 0.5]);
+        assert_eq!((u.slice_count, gpu_layers(32), gpu_layers(33)), (32, 2, 3));
+        s.slices = 65;
         assert!(matches!(
             osm_uniforms(&light, &sphere, &s),
-            Err(ShadowError::BadSliceCount { max: 16, .. })
+            Err(ShadowError::BadSliceCount { max: 64, .. })
         ));
+        // Deep planes: span / N apart; a span outside (0, 1] is refused.
+        s.slices = 16;
+        s.method = OsmMethod::Deep { span01: 0.25 };
+        let u = osm_uniforms(&light, &sphere, &s).unwrap();
+        assert_eq!(u.deep_spacing01, 0.25 / 16.0);
+        s.method = OsmMethod::Deep { span01: 0.0 };
+        assert!(osm_uniforms(&light, &sphere, &s).is_err());
+        s.method = OsmMethod::Uniform;
         s.slices = 16;
         s.kappa_per_m = f32::NAN;
         assert!(osm_uniforms(&light, &sphere, &s).is_err());

@@ -134,11 +134,14 @@ fn lit_pixels(p: &[u8]) -> usize {
 fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     r.set_force_all(true);
     r.frame(dt_s).unwrap();
-    // Everything but a simulation that is switched off.
+    // Everything but a simulation that is switched off, and the deep maps' pre-pass for
+    // uniform planes.
     let sim_on = r.scene.sim.enabled;
+    let deep = r.scene.shadows.method == "deep";
     let expect: Vec<&str> = ALL_PASSES
         .into_iter()
         .filter(|&p| sim_on || p != PASS_SIM)
+        .filter(|&p| deep || p != PASS_OSM_FIRST_DEPTH)
         .collect();
     assert_eq!(ran(r), names(&expect), "{}", r.graph().describe());
     let p = r.read_pixels().unwrap();
@@ -237,6 +240,24 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         s.shadows.slices = 8;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "shadow slices", &[PASS_OSM, PASS_MAIN]);
+
+        // Beyond the seed: 32 planes (two build layers, new maps), then deep planes (the
+        // first-depth pre-pass joins the build), then back to the seed's 16.
+        s.shadows.slices = 32;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "32 slices", &[PASS_OSM, PASS_MAIN]);
+        s.shadows.method = "deep".into();
+        r.apply_scene(s.clone()).unwrap();
+        check(
+            &mut r,
+            "deep planes",
+            &[PASS_OSM_FIRST_DEPTH, PASS_OSM, PASS_MAIN],
+        );
+        check(&mut r, "after deep planes", &[]);
+        s.shadows.method = "uniform".into();
+        s.shadows.slices = 16;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "16 uniform slices", &[PASS_OSM, PASS_MAIN]);
 
         s.camera.yaw_deg += 3.0;
         r.apply_scene(s.clone()).unwrap();

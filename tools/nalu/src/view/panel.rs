@@ -13,7 +13,7 @@ use std::ops::RangeInclusive;
 /// Head motion presets the panel offers (the scene's names).
 pub const MOTION_PRESETS: &[&str] = &["none", "nod", "shake", "spin", "dash", "wind", "drape"];
 /// Opacity-map slice counts the renderer supports.
-pub const SLICE_COUNTS: &[u32] = &[4, 8, 16];
+pub const SLICE_COUNTS: &[u32] = &[4, 8, 16, 32, 64];
 /// Opacity-map sizes offered (texels per side).
 pub const MAP_SIZES: &[u32] = &[128, 256, 512, 1024, 2048];
 /// Lookup-table sizes offered (texels per side).
@@ -163,6 +163,8 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             let s = &mut scene.shadows;
             ui.checkbox(&mut s.enabled, "shadows");
             combo(ui, "slices", &mut s.slices, SLICE_COUNTS);
+            combo_str(ui, "planes", &mut s.method, &["uniform", "deep"]);
+            slider(ui, &mut s.deep_span, 0.02..=1.0, "deep span (of depth range)");
             combo(ui, "map size", &mut s.map_size, MAP_SIZES);
             ui.add(
                 Slider::new(&mut s.kappa_per_m, 0.0..=20000.0)
@@ -295,6 +297,8 @@ mod tests {
         for &n in SLICE_COUNTS {
             let mut s = Scene::default();
             s.shadows.slices = n;
+            s.validate().unwrap();
+            s.shadows.method = "deep".into();
             s.validate().unwrap();
         }
         for (&m, &l) in MAP_SIZES.iter().zip(LUT_SIZES) {

@@ -1,6 +1,8 @@
-//! The build pass: the groom's lines into the 4 slice targets (additive), the opaque occluder
-//! (the head) into the occluder map (nearest depth). Shaders: `shaders/render/osm_build.vert`,
-//! `osm_build.frag`, `osm_occluder.vert`, `osm_occluder.frag`; CPU model:
+//! The build pass: the groom's lines into the 4 slice targets (additive, one rendering scope per
+//! array layer of 16 planes), the opaque occluder (the head) into the occluder map (nearest
+//! depth); for deep opacity maps first a pre-pass of the same lines into the first-depth map.
+//! Shaders: `shaders/render/osm_build.vert`, `osm_build.frag`, `osm_occluder.vert`,
+//! `osm_occluder.frag`, `osm_first_depth.frag` (the pre-pass, after `osm_build.vert`); CPU model:
 //! [`crate::shadow::osm_cpu::OpacityFragments::rasterize`] and
 //! [`crate::shadow::osm_cpu::OccluderMap`].
 
@@ -13,17 +15,42 @@ use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipel
 use vk_core::{vk, Context};
 
 use super::maps::{
-    OpacityMaps, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT, SLICE_TARGETS,
+    OpacityMaps, FIRST_DEPTH_FORMAT, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT,
+    SLICE_TARGETS,
 };
 use crate::shadow::ShadowError;
 
-/// The one binding of all four build shaders: set 0, binding 0, the uniform block
+/// The one binding of the occluder and first-depth passes: set 0, binding 0, the uniform block
 /// `OsmBlock { OsmUniforms u; } osm` (the maps' uniform buffer).
 pub const OSM_UNIFORM_BINDINGS: &[BindingDesc] = &[BindingDesc {
     binding: 0,
     kind: DescriptorKind::UniformBuffer,
     name: "osm",
 }];
+
+/// The bindings of the slice build (`osm_build.vert/.frag`): binding 0 the uniform block `osm`,
+/// binding 1 the first-depth map `osm_first_depth` (read by deep planes).
+pub const OSM_BUILD_BINDINGS: &[BindingDesc] = &[
+    BindingDesc {
+        binding: 0,
+        kind: DescriptorKind::UniformBuffer,
+        name: "osm",
+    },
+    BindingDesc {
+        binding: 1,
+        kind: DescriptorKind::CombinedImageSampler,
+        name: "osm_first_depth",
+    },
+];
+
+/// Push constants of the slice build, `OsmBuildPush` in `osm_build.frag` (4 bytes): the array
+/// layer (16 planes each) the scope renders into.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct OsmBuildPush {
+    /// Build layer.
+    pub layer: u32,
+}
 
 /// Stride of the hair vertex buffer, bytes: hair_geom's `RenderVertex` (position vec3 at 0,
 /// `s` f32 at 12, tangent vec3 at 16, `hair_id` u32 at 28).
@@ -116,10 +143,11 @@ pub struct OccluderDraw {
     pub model_to_world: Mat4,
 }
 
-/// The two pipelines of the build.
+/// The three pipelines of the build.
 pub struct OsmBuildPass {
     hair: GraphicsPipeline,
     occluder: GraphicsPipeline,
+    first_depth: GraphicsPipeline,
 }
 
 impl OsmBuildPass {
@@ -133,8 +161,8 @@ impl OsmBuildPass {
                 name: "opacity maps: hair",
                 vertex: crate::shaders::OSM_BUILD_VERT,
                 fragment: crate::shaders::OSM_BUILD_FRAG,
-                bindings: OSM_UNIFORM_BINDINGS,
-                push_size: 0,
+                bindings: OSM_BUILD_BINDINGS,
+                push_size: std::mem::size_of::<OsmBuildPush>() as u32,
                 vertex_bindings: &hair_bindings,
                 vertex_attributes: &hair_attributes,
                 topology: vk::PrimitiveTopology::LINE_LIST,
@@ -168,16 +196,43 @@ impl OsmBuildPass {
                 spec: &[],
             },
         )?;
-        Ok(Self { hair, occluder })
+        // The same lines as the slice build, keeping the nearest depth01 per texel exactly as
+        // the occluder pass does for the head.
+        let first_depth = GraphicsPipeline::new(
+            ctx,
+            &GraphicsPipelineDesc {
+                name: "opacity maps: first depth",
+                vertex: crate::shaders::OSM_BUILD_VERT,
+                fragment: crate::shaders::OSM_FIRST_DEPTH_FRAG,
+                bindings: OSM_UNIFORM_BINDINGS,
+                push_size: 0,
+                vertex_bindings: &hair_bindings,
+                vertex_attributes: &hair_attributes,
+                topology: vk::PrimitiveTopology::LINE_LIST,
+                primitive_restart: false,
+                color: &[(FIRST_DEPTH_FORMAT, Blend::Opaque)],
+                depth_format: Some(OCCLUDER_DEPTH_FORMAT),
+                depth_test: true,
+                depth_write: true,
+                cull: vk::CullModeFlags::NONE,
+                spec: &[],
+            },
+        )?;
+        Ok(Self {
+            hair,
+            occluder,
+            first_depth,
+        })
     }
 
-    /// Records the build: transitions the maps from `prev` (their last access; `Nothing` the
-    /// first time) to attachments, discarding the old contents; clears the slices to 0 and the
-    /// occluder to +inf; draws the hair lines (debug label "opacity maps: hair") and the occluder
-    /// ("opacity maps: occluder"); transitions the maps to `next`
-    /// (`FragmentShaderReadSampledImage` for the hair and head passes,
-    /// `ComputeShaderReadSampledImage` for [`super::OsmProbe`]). The uniform block must have been
-    /// written ([`OpacityMaps::write_uniforms`]) before the submission. Record outside a
+    /// Records the build: for deep planes ([`OpacityMaps::is_deep`]) first the first-depth
+    /// pre-pass (label "opacity maps: first depth"); then transitions the maps from `prev` (their
+    /// last access; `Nothing` the first time) to attachments, discarding the old contents; clears
+    /// the slices to 0 and the occluder to +inf; draws the hair lines once per build layer
+    /// (label "opacity maps: hair") and the occluder ("opacity maps: occluder"); transitions the
+    /// maps to `next` (`FragmentShaderReadSampledImage` for the hair and head passes,
+    /// `ComputeShaderReadSampledImage` for [`super::OsmProbe`]). The uniform block must have
+    /// been written ([`OpacityMaps::write_uniforms`]) before the submission. Record outside a
     /// rendering scope; wrap in a profiler scope ("opacity maps") to time it.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
@@ -190,97 +245,82 @@ impl OsmBuildPass {
         prev: AccessType,
         next: AccessType,
     ) {
+        let barrier = |image: &vk_core::Image, from: AccessType, to: AccessType, discard: bool| {
+            cmd_image_barrier(ctx, cmd, image.raw(), image.full_range(), &[from], &[to], discard);
+        };
+        // The slice build reads the first-depth map (statically, whatever the planes), so it is
+        // readable by then: written by the pre-pass, or just put in the read layout.
+        let first = maps.first_depth_image();
+        if maps.is_deep() {
+            for t in &maps.first_depth_targets() {
+                barrier(t.image, if t.sampled { prev } else { t.access }, t.access, true);
+            }
+            self.record_first_depth(ctx, cmd, maps, hair);
+            barrier(
+                first,
+                AccessType::ColorAttachmentWrite,
+                AccessType::FragmentShaderReadSampledImage,
+                false,
+            );
+        } else {
+            barrier(first, prev, AccessType::FragmentShaderReadSampledImage, true);
+        }
+
         let targets = maps.build_targets();
         for t in &targets {
             // The depth buffer only ever serves this pass: ordered after its own last use.
             let from = if t.sampled { prev } else { t.access };
-            let image = t.image;
-            cmd_image_barrier(
-                ctx,
-                cmd,
-                image.raw(),
-                image.full_range(),
-                &[from],
-                &[t.access],
-                true,
-            );
+            barrier(t.image, from, t.access, true);
         }
 
         self.record_draws(ctx, cmd, maps, hair, occluder);
 
         for t in targets.iter().filter(|t| t.sampled) {
-            let image = t.image;
-            cmd_image_barrier(
-                ctx,
-                cmd,
-                image.raw(),
-                image.full_range(),
-                &[t.access],
-                &[next],
-                false,
-            );
+            barrier(t.image, t.access, next, false);
         }
+        barrier(first, AccessType::FragmentShaderReadSampledImage, next, false);
     }
 
-    /// The build's two rendering scopes alone (clears and draws; see [`Self::record`]), for a
-    /// frame graph that derives the barriers: the slice targets must be in
-    /// [`AccessType::ColorAttachmentReadWrite`], the occluder in
-    /// [`AccessType::ColorAttachmentWrite`] and its depth buffer in
-    /// [`AccessType::DepthAttachmentWrite`] when it runs; the caller orders later reads after it.
-    pub fn record_draws(
+    /// The deep maps' first-depth pre-pass alone: the hair lines into the first-depth map
+    /// (cleared to +inf) under a depth test that keeps the nearest fragment. For a frame graph:
+    /// [`OpacityMaps::first_depth_targets`] must be in their listed accesses; the build
+    /// ([`Self::record_draws`]) then reads the map as `FragmentShaderReadSampledImage`.
+    pub fn record_first_depth(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
         maps: &OpacityMaps,
         hair: &HairDraw,
-        occluder: Option<&OccluderDraw>,
     ) {
-        let occ = maps.occluder_image();
-        let depth = maps.occluder_depth_image();
-        let r = maps.map_size();
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: vk::Extent2D { width: r, height: r },
-        };
-        let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: r as f32,
-            height: r as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
+        let (area, viewport) = map_area(maps);
         let device = ctx.device();
-        let uniforms = [Bound::Buffer(maps.uniform_buffer())];
-
-        ctx.cmd_begin_label(cmd, "opacity maps: hair");
-        let slice_attachments: Vec<_> = maps
-            .slice_images()
-            .iter()
-            .map(|image| {
-                vk::RenderingAttachmentInfo::default()
-                    .image_view(image.view())
-                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                    .load_op(vk::AttachmentLoadOp::CLEAR)
-                    .store_op(vk::AttachmentStoreOp::STORE)
-                    .clear_value(vk::ClearValue {
-                        color: vk::ClearColorValue { float32: [0.0; 4] },
-                    })
-            })
-            .collect();
+        ctx.cmd_begin_label(cmd, "opacity maps: first depth");
+        let colour = [vk::RenderingAttachmentInfo::default()
+            .image_view(maps.first_depth_image().view())
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: [f32::INFINITY, 0.0, 0.0, 0.0],
+                },
+            })];
+        let depth = depth_clear(maps.first_depth_depth_image().view());
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
-            .color_attachments(&slice_attachments);
-        // SAFETY: cmd is recording outside a rendering scope; the targets are in
-        // COLOR_ATTACHMENT_OPTIMAL after the barriers above.
+            .color_attachments(&colour)
+            .depth_attachment(&depth);
+        // SAFETY: cmd is recording outside a rendering scope; the targets are in their
+        // attachment layouts (the caller's barriers).
         unsafe {
             device.cmd_begin_rendering(cmd, &rendering);
             device.cmd_set_viewport(cmd, 0, &[viewport]);
             device.cmd_set_scissor(cmd, 0, &[area]);
         }
         if hair.index_count > 0 {
-            self.hair.bind(cmd, &uniforms, &[]);
+            self.first_depth
+                .bind(cmd, &[Bound::Buffer(maps.uniform_buffer())], &[]);
             // SAFETY: inside the rendering scope with the pipeline bound; the caller's buffers are
             // live and hold index_count u32 indices into the vertex buffer.
             unsafe {
@@ -292,6 +332,76 @@ impl OsmBuildPass {
         }
         // SAFETY: closes the scope begun above.
         unsafe { device.cmd_end_rendering(cmd) };
+        ctx.cmd_end_label(cmd);
+    }
+
+    /// The build's rendering scopes alone (clears and draws: one per build layer in use, then the
+    /// occluder; see [`Self::record`]), for a frame graph that derives the barriers: the slice
+    /// targets must be in [`AccessType::ColorAttachmentReadWrite`], the occluder in
+    /// [`AccessType::ColorAttachmentWrite`], its depth buffer in
+    /// [`AccessType::DepthAttachmentWrite`] and the first-depth map in
+    /// `FragmentShaderReadSampledImage` when it runs; the caller orders later reads after it.
+    pub fn record_draws(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        maps: &OpacityMaps,
+        hair: &HairDraw,
+        occluder: Option<&OccluderDraw>,
+    ) {
+        let occ = maps.occluder_image();
+        let depth = maps.occluder_depth_image();
+        let (area, viewport) = map_area(maps);
+        let device = ctx.device();
+        let uniforms = [Bound::Buffer(maps.uniform_buffer())];
+        let build_bound = [
+            Bound::Buffer(maps.uniform_buffer()),
+            Bound::Sampled(maps.first_depth_image().view(), maps.sampler()),
+        ];
+
+        ctx.cmd_begin_label(cmd, "opacity maps: hair");
+        for layer in 0..maps.layers_in_use() {
+            let slice_attachments: Vec<_> = maps
+                .slice_images()
+                .iter()
+                .map(|image| {
+                    vk::RenderingAttachmentInfo::default()
+                        .image_view(image.layer_view(layer).unwrap_or(vk::ImageView::null()))
+                        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                        .load_op(vk::AttachmentLoadOp::CLEAR)
+                        .store_op(vk::AttachmentStoreOp::STORE)
+                        .clear_value(vk::ClearValue {
+                            color: vk::ClearColorValue { float32: [0.0; 4] },
+                        })
+                })
+                .collect();
+            let rendering = vk::RenderingInfo::default()
+                .render_area(area)
+                .layer_count(1)
+                .color_attachments(&slice_attachments);
+            // SAFETY: cmd is recording outside a rendering scope; the targets are in
+            // COLOR_ATTACHMENT_OPTIMAL (the caller's barriers) and each layer view exists
+            // (layers_in_use never exceeds the allocated layers: write_uniforms checks).
+            unsafe {
+                device.cmd_begin_rendering(cmd, &rendering);
+                device.cmd_set_viewport(cmd, 0, &[viewport]);
+                device.cmd_set_scissor(cmd, 0, &[area]);
+            }
+            if hair.index_count > 0 {
+                let push = OsmBuildPush { layer };
+                self.hair.bind(cmd, &build_bound, bytemuck::bytes_of(&push));
+                // SAFETY: inside the rendering scope with the pipeline bound; the caller's
+                // buffers are live and hold index_count u32 indices into the vertex buffer.
+                unsafe {
+                    device.cmd_set_line_width(cmd, 1.0);
+                    device.cmd_bind_vertex_buffers(cmd, 0, &[hair.vertex_buffer], &[0]);
+                    device.cmd_bind_index_buffer(cmd, hair.index_buffer, 0, vk::IndexType::UINT32);
+                    device.cmd_draw_indexed(cmd, hair.index_count, 1, 0, 0, 0);
+                }
+            }
+            // SAFETY: closes the scope begun above.
+            unsafe { device.cmd_end_rendering(cmd) };
+        }
         ctx.cmd_end_label(cmd);
 
         ctx.cmd_begin_label(cmd, "opacity maps: occluder");
@@ -305,17 +415,7 @@ impl OsmBuildPass {
                     float32: [OCCLUDER_CLEAR, 0.0, 0.0, 0.0],
                 },
             })];
-        let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.view())
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
-                    stencil: 0,
-                },
-            });
+        let depth_attachment = depth_clear(depth.view());
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
@@ -344,4 +444,39 @@ impl OsmBuildPass {
         unsafe { device.cmd_end_rendering(cmd) };
         ctx.cmd_end_label(cmd);
     }
+}
+
+/// Render area and viewport of the maps (R x R, depth 0..1).
+fn map_area(maps: &OpacityMaps) -> (vk::Rect2D, vk::Viewport) {
+    let r = maps.map_size();
+    (
+        vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: vk::Extent2D { width: r, height: r },
+        },
+        vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: r as f32,
+            height: r as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        },
+    )
+}
+
+/// A depth attachment cleared to 1 and dropped after the scope (it only orders one pass's
+/// fragments).
+fn depth_clear(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        })
 }

@@ -1,5 +1,7 @@
-//! The GPU resources of one set of opacity maps: 4 RGBA32F slice targets, the R32F occluder map
-//! (with the depth buffer its pass needs), the uniform block and the look-up sampler.
+//! The GPU resources of one set of opacity maps: 4 RGBA32F slice targets (array images, one
+//! layer per 16 planes), the R32F occluder map (with the depth buffer its pass needs), the R32F
+//! first-hair-depth map of deep opacity maps (with its own depth buffer), the uniform block and
+//! the look-up sampler.
 
 use std::sync::Arc;
 
@@ -11,7 +13,7 @@ use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
 
 use super::LOOKUP_BINDING_COUNT;
 use crate::shadow::uniforms::MAX_MAP_SIZE;
-use crate::shadow::{LineRule, OsmUniforms, ShadowError, GPU_SLICES_PER_PASS};
+use crate::shadow::{gpu_layers, LineRule, OsmUniforms, ShadowError, GPU_SLICES_PER_PASS, MAX_GPU_SLICES};
 
 /// Format of the 4 slice targets: f32, since f16 additive blending stalls after ~2048 fragments'
 /// worth of opacity (SPEC section 3).
@@ -22,6 +24,12 @@ pub const SLICE_TARGETS: usize = 4;
 
 /// Images the build writes: the slice targets, the occluder map and its depth buffer.
 pub const BUILD_TARGETS: usize = SLICE_TARGETS + 2;
+
+/// Images the deep maps' first-depth pre-pass writes: the first-depth map and its depth buffer.
+pub const FIRST_DEPTH_TARGETS: usize = 2;
+
+/// Format of the first-depth map: the smallest hair `depth01` per texel (+inf where none).
+pub const FIRST_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
 /// One image the opacity-map build writes, with the access its rendering needs: the one list
 /// the build's own barriers and a frame graph's declared uses are both made from.
@@ -59,10 +67,13 @@ pub fn device_line_rule(ctx: &Context) -> LineRule {
 
 /// The opacity maps of one light: what the build pass writes and the look-up reads.
 ///
-/// - `slices[t]`: R x R [`SLICE_FORMAT`], usage COLOR_ATTACHMENT | SAMPLED | TRANSFER_SRC; channel
-///   `c` holds plane `4 t + c`.
+/// - `slices[t]`: R x R x L [`SLICE_FORMAT`] array images (L = capacity / 16 layers, 2D-array
+///   views even for one layer), usage COLOR_ATTACHMENT | SAMPLED | TRANSFER_SRC; layer `l`
+///   channel `c` holds plane `16 l + 4 t + c`.
 /// - `occluder`: R x R [`OCCLUDER_FORMAT`], same usage, cleared to [`OCCLUDER_CLEAR`].
 /// - `occluder_depth`: R x R [`OCCLUDER_DEPTH_FORMAT`], internal to the build pass.
+/// - `first_depth`: R x R [`FIRST_DEPTH_FORMAT`], same usage as the slices, written by the deep
+///   maps' pre-pass, cleared to +inf; `first_depth_depth` its depth buffer.
 /// - `uniforms`: a 256-byte host-visible uniform buffer holding [`OsmUniforms`] (one copy: write
 ///   it only while no submission that reads it is in flight).
 /// - `sampler`: linear, clamp-to-border transparent black (zero opacity outside the map).
@@ -70,6 +81,8 @@ pub struct OpacityMaps {
     slices: [Image; SLICE_TARGETS],
     occluder: Image,
     occluder_depth: Image,
+    first_depth: Image,
+    first_depth_depth: Image,
     uniforms: Buffer,
     sampler: Sampler,
     map_size: u32,
@@ -78,24 +91,69 @@ pub struct OpacityMaps {
 }
 
 impl OpacityMaps {
-    /// Allocates the maps for `map_size` x `map_size` texels (1..=8192).
+    /// Allocates the maps for `map_size` x `map_size` texels (1..=8192) and up to 16 slices.
     pub fn new(ctx: &Arc<Context>, map_size: usize) -> Result<Self, ShadowError> {
+        Self::with_slice_capacity(ctx, map_size, GPU_SLICES_PER_PASS)
+    }
+
+    /// Allocates the maps for `map_size` x `map_size` texels (1..=8192) and up to `slices`
+    /// planes (1..=[`MAX_GPU_SLICES`], rounded up to whole layers of 16).
+    pub fn with_slice_capacity(
+        ctx: &Arc<Context>,
+        map_size: usize,
+        slices: usize,
+    ) -> Result<Self, ShadowError> {
         if map_size == 0 || map_size > MAX_MAP_SIZE {
             return Err(ShadowError::BadMapSize {
                 size: map_size,
                 max: MAX_MAP_SIZE,
             });
         }
+        if slices == 0 || slices > MAX_GPU_SLICES {
+            return Err(ShadowError::BadSliceCount {
+                count: slices,
+                max: MAX_GPU_SLICES,
+            });
+        }
+        let layers = gpu_layers(slices) as u32;
         let r = map_size as u32;
         let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
             | vk::ImageUsageFlags::SAMPLED
             | vk::ImageUsageFlags::TRANSFER_SRC;
-        let slice = |t: usize| Image::new_2d(ctx, &format!("opacity map {t}"), SLICE_FORMAT, r, r, 1, usage);
+        let slice = |t: usize| {
+            Image::new_2d_array(
+                ctx,
+                &format!("opacity map {t}"),
+                SLICE_FORMAT,
+                r,
+                r,
+                layers,
+                usage,
+            )
+        };
         let slices = [slice(0)?, slice(1)?, slice(2)?, slice(3)?];
         let occluder = Image::new_2d(ctx, "opacity occluder map", OCCLUDER_FORMAT, r, r, 1, usage)?;
         let occluder_depth = Image::new_2d(
             ctx,
             "opacity occluder depth",
+            OCCLUDER_DEPTH_FORMAT,
+            r,
+            r,
+            1,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        )?;
+        let first_depth = Image::new_2d(
+            ctx,
+            "opacity first hair depth",
+            FIRST_DEPTH_FORMAT,
+            r,
+            r,
+            1,
+            usage,
+        )?;
+        let first_depth_depth = Image::new_2d(
+            ctx,
+            "opacity first hair depth buffer",
             OCCLUDER_DEPTH_FORMAT,
             r,
             r,
@@ -119,6 +177,8 @@ impl OpacityMaps {
             slices,
             occluder,
             occluder_depth,
+            first_depth,
+            first_depth_depth,
             uniforms,
             sampler: Sampler::linear_border(ctx, "opacity map sampler")?,
             map_size: r,
@@ -129,8 +189,8 @@ impl OpacityMaps {
 
     /// Stores the uniform block for the next submission, with `line_rule` set to this device's
     /// rule (the build's per-fragment opacity depends on it; see [`LineRule`]). Refuses a block
-    /// for another map size or with a slice count outside 1..=16. Call only while no submission
-    /// that reads the maps is in flight (one host-visible copy).
+    /// for another map size or with a slice count outside 1..=[`Self::slice_capacity`]. Call
+    /// only while no submission that reads the maps is in flight (one host-visible copy).
     pub fn write_uniforms(&mut self, uniforms: &OsmUniforms) -> Result<(), ShadowError> {
         if uniforms.map_size != self.map_size {
             return Err(ShadowError::LengthMismatch {
@@ -140,10 +200,10 @@ impl OpacityMaps {
             });
         }
         let slices = uniforms.slice_count as usize;
-        if slices == 0 || slices > GPU_SLICES_PER_PASS {
+        if slices == 0 || slices > self.slice_capacity() {
             return Err(ShadowError::BadSliceCount {
                 count: slices,
-                max: GPU_SLICES_PER_PASS,
+                max: self.slice_capacity(),
             });
         }
         let block = OsmUniforms {
@@ -169,6 +229,53 @@ impl OpacityMaps {
     /// Texels per side.
     pub fn map_size(&self) -> u32 {
         self.map_size
+    }
+
+    /// Most slices the maps hold (16 per array layer).
+    pub fn slice_capacity(&self) -> usize {
+        self.slices[0].layers() as usize * GPU_SLICES_PER_PASS
+    }
+
+    /// Build layers the last written block uses (1 before any write).
+    pub fn layers_in_use(&self) -> u32 {
+        self.written
+            .map_or(1, |u| gpu_layers(u.slice_count as usize) as u32)
+    }
+
+    /// Whether the last written block asks for deep planes (the build then runs the first-depth
+    /// pre-pass).
+    pub fn is_deep(&self) -> bool {
+        self.written.is_some_and(|u| u.deep_spacing01 > 0.0)
+    }
+
+    /// The first-depth map of deep opacity maps.
+    pub fn first_depth_image(&self) -> &Image {
+        &self.first_depth
+    }
+
+    /// The first-depth pre-pass's depth buffer.
+    pub fn first_depth_depth_image(&self) -> &Image {
+        &self.first_depth_depth
+    }
+
+    /// The images the deep maps' first-depth pre-pass writes (first-depth map, then its depth
+    /// buffer), as [`Self::build_targets`] lists the build's. The build itself then reads the
+    /// first-depth map as `FragmentShaderReadSampledImage`.
+    pub fn first_depth_targets(&self) -> [BuildTarget<'_>; FIRST_DEPTH_TARGETS] {
+        [
+            BuildTarget {
+                name: "osm first depth",
+                image: &self.first_depth,
+                access: AccessType::ColorAttachmentWrite,
+                sampled: true,
+            },
+            BuildTarget {
+                name: "osm first depth buffer",
+                image: &self.first_depth_depth,
+                access: AccessType::DepthAttachmentWrite,
+                sampled: false,
+            },
+        ]
     }
 
     /// Slice target `t` (0..4).
@@ -231,8 +338,9 @@ impl OpacityMaps {
         self.sampler.raw()
     }
 
-    /// The resources of [`super::lookup_bindings`], in its order: uniforms, maps 0..3, occluder.
-    /// The images must be in SHADER_READ_ONLY_OPTIMAL (what [`super::OsmBuildPass::record`] leaves).
+    /// The resources of [`super::lookup_bindings`], in its order: uniforms, maps 0..3, occluder,
+    /// first depth. The images must be in SHADER_READ_ONLY_OPTIMAL (what
+    /// [`super::OsmBuildPass::record`] leaves).
     pub fn lookup_bound(&self) -> [Bound; LOOKUP_BINDING_COUNT] {
         let s = self.sampler.raw();
         [
@@ -242,18 +350,36 @@ impl OpacityMaps {
             Bound::Sampled(self.slices[2].view(), s),
             Bound::Sampled(self.slices[3].view(), s),
             Bound::Sampled(self.occluder.view(), s),
+            Bound::Sampled(self.first_depth.view(), s),
         ]
     }
 
-    /// Reads the 4 slice targets back (row-major, row 0 at the top, as
+    /// Reads the 4 slice targets of build layer 0 back (row-major, row 0 at the top, as
     /// [`crate::shadow::osm_cpu::OpacityFragments::dense_targets`] lays them out). `last` is the
     /// maps' last access (the `next` given to the build); they are left in it.
     pub fn download_slices(&self, last: AccessType) -> Result<[Vec<[f32; 4]>; SLICE_TARGETS], ShadowError> {
+        self.download_layer(0, last)
+    }
+
+    /// Reads the 4 slice targets of build layer `layer` back, as [`Self::download_slices`]
+    /// ([`crate::shadow::osm_cpu::OpacityFragments::dense_layer_targets`] lays them out alike).
+    pub fn download_layer(
+        &self,
+        layer: u32,
+        last: AccessType,
+    ) -> Result<[Vec<[f32; 4]>; SLICE_TARGETS], ShadowError> {
         let read = |t: usize| -> Result<Vec<[f32; 4]>, ShadowError> {
-            let bytes = self.slices[t].download_layer(0, last, 16)?;
+            let bytes = self.slices[t].download_layer(layer, last, 16)?;
             Ok(bytemuck::pod_collect_to_vec(&bytes))
         };
         Ok([read(0)?, read(1)?, read(2)?, read(3)?])
+    }
+
+    /// Reads the first-depth map back (row-major, `depth01` or +inf), as
+    /// [`Self::download_slices`].
+    pub fn download_first_depth(&self, last: AccessType) -> Result<Vec<f32>, ShadowError> {
+        let bytes = self.first_depth.download_layer(0, last, 4)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// Reads the occluder map back (row-major, `depth01` or +inf), as [`OpacityMaps::download_slices`].

@@ -24,7 +24,7 @@ const PROBE_LOOKUP_BASE: u32 = 2;
 const LOOKUP: [BindingDesc; LOOKUP_BINDING_COUNT] = lookup_bindings(PROBE_LOOKUP_BASE);
 
 /// Bindings of `osm_probe.comp`: 0 `probe_points` (vec4 per point, xyz metres), 1
-/// `probe_results` (one float tau per point), 2..=7 the look-up ([`lookup_bindings`]`(2)`).
+/// `probe_results` (one float tau per point), 2..=8 the look-up ([`lookup_bindings`]`(2)`).
 pub const PROBE_BINDINGS: [BindingDesc; 2 + LOOKUP_BINDING_COUNT] = [
     BindingDesc {
         binding: 0,
@@ -42,6 +42,7 @@ pub const PROBE_BINDINGS: [BindingDesc; 2 + LOOKUP_BINDING_COUNT] = [
     LOOKUP[3],
     LOOKUP[4],
     LOOKUP[5],
+    LOOKUP[6],
 ];
 
 /// Push constants of `osm_probe.comp` (`OsmProbePush`, 4 bytes).

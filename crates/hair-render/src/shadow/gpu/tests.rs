@@ -5,20 +5,27 @@ use std::mem::{offset_of, size_of};
 use vk_core::reflect::{check_bindings, check_struct};
 
 use super::*;
-use crate::shaders::{OSM_BUILD_FRAG, OSM_BUILD_VERT, OSM_OCCLUDER_FRAG, OSM_OCCLUDER_VERT, OSM_PROBE_COMP};
+use crate::shaders::{
+    OSM_BUILD_FRAG, OSM_BUILD_VERT, OSM_FIRST_DEPTH_FRAG, OSM_OCCLUDER_FRAG, OSM_OCCLUDER_VERT,
+    OSM_PROBE_COMP,
+};
 use crate::shadow::OsmUniforms;
 
 #[test]
 fn build_and_occluder_bindings_match_the_shaders() {
+    // The occluder and first-depth passes bind the uniform block alone; the slice build also
+    // the first-depth map (fragment stage).
     for (name, spirv) in [
         ("osm_build.vert", OSM_BUILD_VERT),
-        ("osm_build.frag", OSM_BUILD_FRAG),
         ("osm_occluder.vert", OSM_OCCLUDER_VERT),
     ] {
         check_bindings(spirv, OSM_UNIFORM_BINDINGS).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
-    // The occluder fragment stage reads no descriptor.
+    check_bindings(OSM_BUILD_FRAG, OSM_BUILD_BINDINGS).unwrap();
+    assert_eq!(&OSM_BUILD_BINDINGS[..1], OSM_UNIFORM_BINDINGS);
+    // The occluder and first-depth fragment stages read no descriptor.
     check_bindings(OSM_OCCLUDER_FRAG, &[]).unwrap();
+    check_bindings(OSM_FIRST_DEPTH_FRAG, &[]).unwrap();
 }
 
 #[test]
@@ -28,7 +35,7 @@ fn probe_bindings_match_the_shader_and_the_lookup_base() {
     let at_two = lookup_bindings(2);
     assert_eq!(&PROBE_BINDINGS[2..], &at_two);
     let numbers: Vec<u32> = lookup_bindings(8).iter().map(|b| b.binding).collect();
-    assert_eq!(numbers, vec![8, 9, 10, 11, 12, 13]);
+    assert_eq!(numbers, vec![8, 9, 10, 11, 12, 13, 14]);
     // A wrong base is caught against the shader.
     let mut shifted = PROBE_BINDINGS;
     shifted[2..].copy_from_slice(&lookup_bindings(3)[..]);
@@ -55,8 +62,8 @@ fn uniform_members() -> Vec<(&'static str, usize)> {
         ("map_size", offset_of!(U, map_size)),
         ("is_perspective", offset_of!(U, is_perspective)),
         ("line_rule", offset_of!(U, line_rule)),
-        ("pad0", offset_of!(U, pad)),
-        ("pad1", offset_of!(U, pad) + 4),
+        ("plane_spacing01", offset_of!(U, plane_spacing01)),
+        ("deep_spacing01", offset_of!(U, deep_spacing01)),
     ]
 }
 
@@ -84,6 +91,13 @@ fn push_constant_layouts_match_the_shaders() {
     )
     .unwrap();
     assert_eq!(size_of::<OccluderPush>(), 64);
+    check_struct(
+        OSM_BUILD_FRAG,
+        "OsmBuildPush",
+        &[("layer", offset_of!(OsmBuildPush, layer))],
+        size_of::<OsmBuildPush>(),
+    )
+    .unwrap();
     check_struct(
         OSM_PROBE_COMP,
         "OsmProbePush",
