@@ -562,14 +562,22 @@ fn bench_rows_are_complete() {
     let gpu = gpu();
     let scene = OsmErrorScene::draped(40, 8, from_above_front()).unwrap();
     let config = GpuBenchConfig {
-        gpu_slices: vec![4, 16],
+        gpu_slices: vec![4, 32],
+        methods: vec![OsmMethod::Uniform, OsmMethod::Deep { span01: DEEP_SPAN01 }],
         cpu_slices: vec![32],
         map_sizes: vec![64],
         z_biases_m: vec![0.0, BENCH_Z_BIAS_M],
     };
     let rows = bench_gpu_osm_scene(&gpu, &scene, &config).unwrap();
     print!("{}", format_gpu_rows(&rows));
-    assert_eq!(rows.iter().filter(|r| r.source == "gpu").count(), 4);
+    // 2 slice counts x 2 placements x 2 biases on the GPU; 1 x 2 CPU-model rows.
+    assert_eq!(rows.iter().filter(|r| r.source == "gpu").count(), 8);
+    assert_eq!(
+        rows.iter()
+            .filter(|r| r.source == "gpu" && r.method == "deep")
+            .count(),
+        4
+    );
     assert_eq!(rows.iter().filter(|r| r.source == "cpu").count(), 2);
     assert!(rows
         .iter()

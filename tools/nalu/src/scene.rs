@@ -155,7 +155,7 @@ impl Default for ShadowSettings {
             enabled: true,
             slices: 16,
             method: "uniform".into(),
-            deep_span: 0.25,
+            deep_span: 0.5,
             map_size: 512,
             kappa_per_m: 1500.0,
             z_bias_m: 0.01,

@@ -135,13 +135,20 @@ fn table_shading_matches_analytic_shading_in_image_space() {
     assert!(p99 <= 24, "p99 difference {p99}");
 }
 
-#[test]
-fn opacity_maps_darken_the_hair_underneath_and_shadow_the_skin() {
+/// Renders the pinned view with and without shadows (`shadows` adds keys to `[shadows]`) and
+/// checks that the maps darken a good part of the frame, the lower half more than the top.
+fn check_shadowing(label: &str, shadows: &str) {
     // A three-quarter front view, pinned so the check does not move with the default camera:
     // the crown faces the light, the hair below it and the face are under the hair.
     let camera = "[camera]\nyaw_deg = 32.0\n";
-    let lit = render("shadowed", camera);
-    let unlit = render("unshadowed", &format!("{camera}[shadows]\nenabled = false\n"));
+    let lit = render(
+        &format!("shadowed-{label}"),
+        &format!("{camera}[shadows]\n{shadows}"),
+    );
+    let unlit = render(
+        &format!("unshadowed-{label}"),
+        &format!("{camera}[shadows]\n{shadows}enabled = false\n"),
+    );
     let fg = foreground(&unlit);
     let (h, mut darker, mut top, mut bottom) = (lit.height(), 0usize, (0.0f64, 0usize), (0.0f64, 0usize));
     for &(x, y) in &fg {
@@ -156,17 +163,28 @@ fn opacity_maps_darken_the_hair_underneath_and_shadow_the_skin() {
     let top_ratio = top.0 / top.1.max(1) as f64;
     let bottom_ratio = bottom.0 / bottom.1.max(1) as f64;
     println!(
-        "{} of {} foreground px darker with shadows; lit/unlit luminance: top half {top_ratio:.3}, bottom half {bottom_ratio:.3}",
+        "{label}: {} of {} foreground px darker with shadows; lit/unlit luminance: top half {top_ratio:.3}, bottom half {bottom_ratio:.3}",
         darker,
         fg.len()
     );
     assert!(
         darker * 5 > fg.len(),
-        "shadows must darken a good part of the head and hair"
+        "{label}: shadows must darken a good part of the head and hair"
     );
     assert!(
         bottom_ratio < top_ratio,
-        "hair underneath (lower in the frame) is darker than on top"
+        "{label}: hair underneath (lower in the frame) is darker than on top"
     );
-    assert!(top_ratio > 0.7, "the lit top stays bright");
+    assert!(top_ratio > 0.7, "{label}: the lit top stays bright");
+}
+
+#[test]
+fn opacity_maps_darken_the_hair_underneath_and_shadow_the_skin() {
+    check_shadowing("seed 16 slices", "");
+}
+
+#[test]
+fn deep_and_64_slice_maps_darken_the_hair_underneath_too() {
+    check_shadowing("deep 16 slices", "method = \"deep\"\n");
+    check_shadowing("uniform 64 slices", "slices = 64\n");
 }

@@ -10,8 +10,11 @@ use super::{
     ReferenceSample, ShadowError, Strands,
 };
 
-/// Layer span of the deep-opacity-map rows, `depth01` units behind the first hair.
-pub const DEEP_SPAN01: f32 = 0.25;
+/// Layer span of the deep-opacity-map rows, `depth01` units behind the first hair: half the
+/// bounding sphere's depth, enough to hold the hair behind the first strand (on the default
+/// groom a span of 0.25 lumps the hair below the crown into the last layer and loses to uniform
+/// planes; 0.5 wins, see `nalu bench shadows`).
+pub const DEEP_SPAN01: f32 = 0.5;
 
 /// z-bias of the biased bench rows, metres: about 0.7 of a slice at 16 slices for the bench groom
 /// (depth range 0.46 m), which keeps most of a strand's own mass out of its look-up.

@@ -9,7 +9,7 @@ use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BE
 use hair_render::shadow::gpu::{bench_gpu_osm, bench_gpu_osm_scene, GpuBenchConfig, GpuOsmRow};
 use hair_render::shadow::reference::OpaqueSphere;
 use hair_render::shadow::test_groom::TestGroom;
-use hair_render::shadow::{ErrorStats, Light};
+use hair_render::shadow::{ErrorStats, Light, OsmMethod};
 
 use super::output::{pareto_2d, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
@@ -46,10 +46,10 @@ const STATS_COLUMNS: [(&str, &str); 5] = [
 fn quick_rows(env: &BenchEnv) -> anyhow::Result<(Vec<GpuOsmRow>, Vec<OsmErrorRow>)> {
     let scene = OsmErrorScene::draped(QUICK_GROOM.0, QUICK_GROOM.1, bench_light())?;
     let config = GpuBenchConfig {
-        gpu_slices: vec![4, 16],
+        gpu_slices: vec![4, 16, 32],
         cpu_slices: vec![4, 16, 32],
         map_sizes: vec![256],
-        z_biases_m: vec![0.0, BENCH_Z_BIAS_M],
+        ..GpuBenchConfig::default()
     };
     let gpu = bench_gpu_osm_scene(&env.ctx, &scene, &config)?;
     let slices = [4, 16, 32];
@@ -105,23 +105,78 @@ fn default_groom_rows(env: &BenchEnv) -> anyhow::Result<(Vec<OsmErrorRow>, Vec<G
                 gpu_slices: vec![16],
                 cpu_slices: vec![16],
                 map_sizes: vec![256],
-                z_biases_m: vec![0.0, BENCH_Z_BIAS_M],
+                ..GpuBenchConfig::default()
             },
         )
     } else {
         (
             vec![4, 8, 16, 32, 64],
             GpuBenchConfig {
-                gpu_slices: vec![4, 16],
-                cpu_slices: vec![16, 32, 64],
+                gpu_slices: vec![4, 16, 32, 64],
+                cpu_slices: vec![],
                 map_sizes: vec![512, 1024],
                 z_biases_m: vec![0.0, 0.005, BENCH_Z_BIAS_M],
+                // The span axis: too short a span lumps the long hair behind the crown into the
+                // last layer (measured: 0.25 loses to uniform planes here, 0.5 wins).
+                methods: vec![
+                    OsmMethod::Uniform,
+                    OsmMethod::Deep { span01: 0.25 },
+                    OsmMethod::Deep { span01: 0.5 },
+                    OsmMethod::Deep { span01: 1.0 },
+                ],
             },
         )
     };
     let ideal = scene.ideal_rows(&slices, 0.0)?;
     let gpu = bench_gpu_osm_scene(&env.ctx, &scene, &config)?;
     Ok((ideal, gpu))
+}
+
+/// `source planes [span]`, e.g. `gpu deep 0.25`.
+fn plane_label(r: &GpuOsmRow) -> String {
+    if r.method == "deep" {
+        format!("{} deep {}", r.source, r.deep_span01)
+    } else {
+        format!("{} {}", r.source, r.method)
+    }
+}
+
+/// Which placement wins where: for every GPU (slices, map, z-bias) built both ways, whether
+/// deep planes give the lower RMS, summarised as one line.
+fn deep_vs_uniform(label: &str, rows: &[GpuOsmRow]) -> String {
+    let mut deep_wins = Vec::new();
+    let mut osm_wins = Vec::new();
+    for d in rows.iter().filter(|r| r.source == "gpu" && r.method == "deep") {
+        let Some(u) = rows.iter().find(|r| {
+            r.source == "gpu"
+                && r.method == "osm"
+                && r.slices == d.slices
+                && r.map_size == d.map_size
+                && r.z_bias_m == d.z_bias_m
+        }) else {
+            continue;
+        };
+        let name = format!(
+            "{} slices {}² z-bias {} span {} ({:.3} vs {:.3})",
+            d.slices, d.map_size, d.z_bias_m, d.deep_span01, d.stats.rms, u.stats.rms
+        );
+        if d.stats.rms < u.stats.rms {
+            deep_wins.push(name);
+        } else {
+            osm_wins.push(name);
+        }
+    }
+    format!(
+        "{label}: deep opacity maps beat uniform planes (lower RMS, same slices, map and z-bias, \
+         deep RMS vs uniform) in {} of {} GPU configurations; uniform wins at: {}",
+        deep_wins.len(),
+        deep_wins.len() + osm_wins.len(),
+        if osm_wins.is_empty() {
+            "none".to_string()
+        } else {
+            osm_wins.join("; ")
+        }
+    )
 }
 
 /// Runs the sweep.
@@ -157,6 +212,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
 
     let mut columns = vec![
         ("source", "source"),
+        ("planes", "method"),
+        ("deep span", "deep_span01"),
         ("slices", "slices"),
         ("map", "map_size"),
         ("z-bias m", "z_bias_m"),
@@ -176,6 +233,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     for (r, &f) in gpu.iter().zip(&front) {
         let mut row = vec![
             Cell::text(r.source),
+            Cell::text(r.method),
+            Cell::Fixed(f64::from(r.deep_span01), 2),
             Cell::count(r.slices),
             Cell::count(r.map_size),
             Cell::Fixed(f64::from(r.z_bias_m), 3),
@@ -247,7 +306,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     }
     for r in &own_gpu {
         let mut row = vec![
-            Cell::text(r.source),
+            Cell::text(plane_label(r)),
             Cell::count(r.slices),
             Cell::count(r.map_size),
             Cell::Fixed(f64::from(r.z_bias_m), 3),
@@ -266,8 +325,12 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                 .filter(|r| r.slices == 16 && r.source == "gpu")
                 .map(|r| {
                     format!(
-                        "GPU {}² z-bias {} m RMS {:.4}, bias {:+.4}",
-                        r.map_size, r.z_bias_m, r.stats.rms, r.stats.bias
+                        "GPU {} {}² z-bias {} m RMS {:.4}, bias {:+.4}",
+                        plane_label(r),
+                        r.map_size,
+                        r.z_bias_m,
+                        r.stats.rms,
+                        r.stats.bias
                     )
                 }),
         )
@@ -276,16 +339,17 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let mut biases: Vec<f32> = gpu.iter().map(|r| r.z_bias_m).collect();
     biases.sort_by(f32::total_cmp);
     biases.dedup();
-    let time_series = biases
+    let time_series = ["osm", "deep"]
         .iter()
-        .map(|&b| {
+        .flat_map(|&m| biases.iter().map(move |&b| (m, b)))
+        .map(|(m, b)| {
             let (pts, fr): (Vec<_>, Vec<_>) = gpu
                 .iter()
                 .zip(&front)
-                .filter(|(r, _)| r.z_bias_m == b)
+                .filter(|(r, _)| r.z_bias_m == b && r.method == m)
                 .filter_map(|(r, &f)| r.build_ms.map(|ms| ((ms, r.stats.rms), f)))
                 .unzip();
-            Series::new(format!("GPU, z-bias {b} m"), pts, SeriesStyle::Points).with_front(fr)
+            Series::new(format!("GPU {m}, z-bias {b} m"), pts, SeriesStyle::Points).with_front(fr)
         })
         .collect();
     let time_plot = Plot::Scatter(ScatterPlot {
@@ -323,12 +387,14 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     maps.sort_unstable();
     maps.dedup();
     for m in maps {
-        let pts = gpu
-            .iter()
-            .filter(|r| r.source == "gpu" && r.map_size == m && r.z_bias_m == 0.0)
-            .map(|r| (r.slices as f64, r.stats.rms))
-            .collect();
-        slice_series.push(Series::new(format!("GPU osm, {m}²"), pts, SeriesStyle::Line));
+        for method in ["osm", "deep"] {
+            let pts = gpu
+                .iter()
+                .filter(|r| r.source == "gpu" && r.method == method && r.map_size == m && r.z_bias_m == 0.0)
+                .map(|r| (r.slices as f64, r.stats.rms))
+                .collect();
+            slice_series.push(Series::new(format!("GPU {method}, {m}²"), pts, SeriesStyle::Line));
+        }
     }
     let slice_plot = Plot::Scatter(ScatterPlot {
         title: "RMS of tau vs slices (z-bias 0)".into(),
@@ -345,7 +411,12 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         .iter()
         .zip(&front)
         .filter(|(_, &f)| f)
-        .map(|(r, _)| format!("{} slices {}² z-bias {}", r.slices, r.map_size, r.z_bias_m))
+        .map(|(r, _)| {
+            format!(
+                "{} {} slices {}² z-bias {}",
+                r.method, r.slices, r.map_size, r.z_bias_m
+            )
+        })
         .collect();
     let spec16: Vec<String> = cpu
         .iter()
@@ -373,6 +444,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                 "default groom, 16 slices: {} (SPEC's prototype: RMS 0.04-0.09)",
                 own16.join("; ")
             ),
+            deep_vs_uniform("draped groom", &gpu),
+            deep_vs_uniform("default groom", &own_gpu),
         ],
     })
 }

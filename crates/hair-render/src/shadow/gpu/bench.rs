@@ -1,6 +1,6 @@
 //! GPU opacity-map benchmark for `nalu bench shadows`: build time and transmittance error of the
-//! GPU maps against the exact reference, next to the CPU model (with the device's line rule) at
-//! the slice counts one GPU pass cannot hold.
+//! GPU maps (uniform planes as the seed, and deep opacity maps, at every slice count) against the
+//! exact reference, next to the CPU model of the uniform maps (with the device's line rule).
 
 use std::sync::Arc;
 
@@ -11,15 +11,15 @@ use vk_core::Context;
 
 use super::groom::GpuGroom;
 use super::{OpacityMaps, OsmBuildPass, OsmProbe};
-use crate::shadow::bench::{OsmErrorScene, BENCH_Z_BIAS_M};
+use crate::shadow::bench::{OsmErrorScene, BENCH_Z_BIAS_M, DEEP_SPAN01};
 use crate::shadow::osm_cpu::Lookup;
-use crate::shadow::{error_stats, ErrorStats, Light, LineRule, OsmUniforms, ShadowError};
+use crate::shadow::{error_stats, ErrorStats, Light, LineRule, OsmMethod, OsmUniforms, ShadowError};
 
 /// Profiler scope (and debug label) of a timed build.
 pub const BUILD_SCOPE: &str = "opacity maps";
 
-/// Slice counts built on the GPU (one pass holds at most 16).
-pub const GPU_BENCH_SLICES: [usize; 3] = [4, 8, 16];
+/// Slice counts built on the GPU (one build layer per 16).
+pub const GPU_BENCH_SLICES: [usize; 5] = [4, 8, 16, 32, 64];
 
 /// Slice counts of the CPU-model rows.
 pub const CPU_BENCH_SLICES: [usize; 5] = [4, 8, 16, 32, 64];
@@ -35,14 +35,19 @@ pub const TIMED_BUILDS: usize = 3;
 pub struct GpuOsmRow {
     /// `gpu` (maps built and looked up on the device) or `cpu` (the CPU model, same line rule).
     pub source: &'static str,
+    /// `osm` (uniform planes, the seed) or `deep` (deep opacity maps, [`DEEP_SPAN01`] unless
+    /// configured otherwise).
+    pub method: &'static str,
+    /// Deep planes' span behind the first hair, `depth01` units; 0 for uniform planes.
+    pub deep_span01: f32,
     /// Slicing planes.
     pub slices: usize,
     /// Map side, texels.
     pub map_size: usize,
     /// z-bias, metres.
     pub z_bias_m: f32,
-    /// Median GPU time of the build (clears, hair, occluder, barriers), milliseconds; `None`
-    /// for CPU rows.
+    /// Median GPU time of the build (deep: the first-depth pre-pass too; clears, hair, occluder,
+    /// barriers), milliseconds; `None` for CPU rows.
     pub build_ms: Option<f64>,
     /// How the lines were rasterised.
     pub line_rule: LineRule,
@@ -53,8 +58,10 @@ pub struct GpuOsmRow {
 /// Options of [`bench_gpu_osm_scene`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuBenchConfig {
-    /// Slice counts built on the GPU (each 1..=16).
+    /// Slice counts built on the GPU (each 1..=64).
     pub gpu_slices: Vec<usize>,
+    /// Plane placements built on the GPU at every slice count.
+    pub methods: Vec<OsmMethod>,
     /// Slice counts of the CPU-model rows.
     pub cpu_slices: Vec<usize>,
     /// Map sizes.
@@ -67,6 +74,7 @@ impl Default for GpuBenchConfig {
     fn default() -> Self {
         Self {
             gpu_slices: GPU_BENCH_SLICES.to_vec(),
+            methods: vec![OsmMethod::Uniform, OsmMethod::Deep { span01: DEEP_SPAN01 }],
             cpu_slices: CPU_BENCH_SLICES.to_vec(),
             map_sizes: BENCH_MAP_SIZES.to_vec(),
             z_biases_m: vec![0.0, BENCH_Z_BIAS_M],
@@ -75,8 +83,9 @@ impl Default for GpuBenchConfig {
 }
 
 /// The benchmark `nalu bench shadows` runs: the CPU bench's scene (400 draped strands x 32
-/// vertices, directional light from above-front), GPU rows for 4/8/16 slices and CPU-model rows
-/// for 4..64 slices, at map sizes 256..2048 and z-bias 0 and [`BENCH_Z_BIAS_M`].
+/// vertices, directional light from above-front), GPU rows for 4..64 slices with uniform and deep
+/// planes and CPU-model rows (uniform) for 4..64 slices, at map sizes 256..2048 and z-bias 0 and
+/// [`BENCH_Z_BIAS_M`].
 pub fn bench_gpu_osm(ctx: &Arc<Context>) -> Result<Vec<GpuOsmRow>, ShadowError> {
     let scene = OsmErrorScene::draped(
         400,
@@ -101,14 +110,22 @@ pub fn bench_gpu_osm_scene(
     let probe = OsmProbe::new(ctx)?;
     let mut profiler = GpuProfiler::new(ctx, 1, 4)?;
     let mut rows = Vec::new();
+    let capacity = config.gpu_slices.iter().copied().max().unwrap_or(16);
+    let runs: Vec<(usize, OsmMethod)> = config
+        .gpu_slices
+        .iter()
+        .flat_map(|&n| config.methods.iter().map(move |&m| (n, m)))
+        .collect();
     for &map_size in &config.map_sizes {
-        let mut maps = OpacityMaps::new(ctx, map_size)?;
+        let mut maps = OpacityMaps::with_slice_capacity(ctx, map_size, capacity)?;
         let rule = maps.line_rule();
         let mut last = AccessType::Nothing;
-        for &slices in &config.gpu_slices {
+        for &(slices, method) in &runs {
             let mut timings = Vec::with_capacity(TIMED_BUILDS);
             for (i, &bias) in config.z_biases_m.iter().enumerate() {
-                let params = scene.params(slices, map_size, bias)?.with_line_rule(rule);
+                let params = scene
+                    .params_with(slices, map_size, bias, method)?
+                    .with_line_rule(rule);
                 maps.write_uniforms(&OsmUniforms::from_params(&params)?)?;
                 let builds = if i == 0 { 1 + TIMED_BUILDS } else { 1 };
                 for b in 0..builds {
@@ -144,6 +161,11 @@ pub fn bench_gpu_osm_scene(
                     .collect();
                 rows.push(GpuOsmRow {
                     source: "gpu",
+                    method: method_name(method),
+                    deep_span01: match method {
+                        OsmMethod::Uniform => 0.0,
+                        OsmMethod::Deep { span01 } => span01,
+                    },
                     slices,
                     map_size,
                     z_bias_m: bias,
@@ -178,6 +200,8 @@ fn cpu_rows(
             let tau = scene.map_tau(&maps, None, &params, Lookup::Interpolated);
             rows.push(GpuOsmRow {
                 source: "cpu",
+                method: "osm",
+                deep_span01: 0.0,
                 slices,
                 map_size,
                 z_bias_m: bias,
@@ -190,6 +214,14 @@ fn cpu_rows(
     Ok(rows)
 }
 
+/// The row name of a plane placement: `osm` or `deep`.
+pub fn method_name(method: OsmMethod) -> &'static str {
+    match method {
+        OsmMethod::Uniform => "osm",
+        OsmMethod::Deep { .. } => "deep",
+    }
+}
+
 fn median(values: &mut [f64]) -> Option<f64> {
     values.sort_by(f64::total_cmp);
     values.get(values.len() / 2).copied()
@@ -198,16 +230,18 @@ fn median(values: &mut [f64]) -> Option<f64> {
 /// Formats rows as a Markdown table.
 pub fn format_gpu_rows(rows: &[GpuOsmRow]) -> String {
     let mut out = String::from(
-        "| source | slices | map | z-bias m | lines | build ms | RMS | bias | worst 1 % (mean) | p99 | max |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| source | planes | deep span | slices | map | z-bias m | lines | build ms | RMS | bias | worst 1 % (mean) | p99 | max |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let ms = r
             .build_ms
             .map_or_else(|| "-".to_string(), |ms| format!("{ms:.3}"));
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {:?} | {} | {:.4} | {:+.4} | {:.4} | {:.4} | {:.4} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:?} | {} | {:.4} | {:+.4} | {:.4} | {:.4} | {:.4} |\n",
             r.source,
+            r.method,
+            r.deep_span01,
             r.slices,
             r.map_size,
             r.z_bias_m,
