@@ -5,7 +5,7 @@
 
 use anyhow::Context as _;
 use glam::Vec3;
-use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BENCH_Z_BIAS_M};
+use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BENCH_Z_BIAS_M, DEEP_SPAN01};
 use hair_render::shadow::gpu::{bench_gpu_osm, bench_gpu_osm_scene, GpuBenchConfig, GpuOsmRow};
 use hair_render::shadow::reference::OpaqueSphere;
 use hair_render::shadow::test_groom::TestGroom;
@@ -142,40 +142,74 @@ fn plane_label(r: &GpuOsmRow) -> String {
 }
 
 /// Which placement wins where: for every GPU (slices, map, z-bias) built both ways, whether
-/// deep planes give the lower RMS, summarised as one line.
+/// deep planes give the lower RMS, counted per deep span and per z-bias, with the best deep and
+/// uniform rows at 16 slices.
 fn deep_vs_uniform(label: &str, rows: &[GpuOsmRow]) -> String {
-    let mut deep_wins = Vec::new();
-    let mut osm_wins = Vec::new();
-    for d in rows.iter().filter(|r| r.source == "gpu" && r.method == "deep") {
-        let Some(u) = rows.iter().find(|r| {
-            r.source == "gpu"
-                && r.method == "osm"
-                && r.slices == d.slices
-                && r.map_size == d.map_size
-                && r.z_bias_m == d.z_bias_m
-        }) else {
-            continue;
-        };
-        let name = format!(
-            "{} slices {}² z-bias {} span {} ({:.3} vs {:.3})",
-            d.slices, d.map_size, d.z_bias_m, d.deep_span01, d.stats.rms, u.stats.rms
-        );
-        if d.stats.rms < u.stats.rms {
-            deep_wins.push(name);
-        } else {
-            osm_wins.push(name);
-        }
+    let gpu = |r: &&GpuOsmRow| r.source == "gpu";
+    let mut spans: Vec<f32> = rows
+        .iter()
+        .filter(gpu)
+        .map(|r| r.deep_span01)
+        .filter(|&s| s > 0.0)
+        .collect();
+    spans.sort_by(f32::total_cmp);
+    spans.dedup();
+    let mut biases: Vec<f32> = rows.iter().filter(gpu).map(|r| r.z_bias_m).collect();
+    biases.sort_by(f32::total_cmp);
+    biases.dedup();
+    let mut parts = Vec::new();
+    for &span in &spans {
+        let per_bias: Vec<String> = biases
+            .iter()
+            .map(|&b| {
+                let pairs: Vec<bool> = rows
+                    .iter()
+                    .filter(|d| gpu(d) && d.deep_span01 == span && d.z_bias_m == b)
+                    .filter_map(|d| {
+                        rows.iter()
+                            .find(|u| {
+                                gpu(u)
+                                    && u.method == "osm"
+                                    && u.slices == d.slices
+                                    && u.map_size == d.map_size
+                                    && u.z_bias_m == b
+                            })
+                            .map(|u| d.stats.rms < u.stats.rms)
+                    })
+                    .collect();
+                format!(
+                    "z-bias {b}: {} of {}",
+                    pairs.iter().filter(|&&w| w).count(),
+                    pairs.len()
+                )
+            })
+            .collect();
+        parts.push(format!("span {span}: {}", per_bias.join(", ")));
     }
+    let best = |method: &str| {
+        rows.iter()
+            .filter(|r| gpu(r) && r.method == method && r.slices == 16)
+            .min_by(|a, b| a.stats.rms.total_cmp(&b.stats.rms))
+            .map_or_else(
+                || "-".to_string(),
+                |r| {
+                    format!(
+                        "{} {}² z-bias {} RMS {:.4} in {} ms",
+                        plane_label(r),
+                        r.map_size,
+                        r.z_bias_m,
+                        r.stats.rms,
+                        r.build_ms.map_or("-".into(), |ms| format!("{ms:.1}"))
+                    )
+                },
+            )
+    };
     format!(
-        "{label}: deep opacity maps beat uniform planes (lower RMS, same slices, map and z-bias, \
-         deep RMS vs uniform) in {} of {} GPU configurations; uniform wins at: {}",
-        deep_wins.len(),
-        deep_wins.len() + osm_wins.len(),
-        if osm_wins.is_empty() {
-            "none".to_string()
-        } else {
-            osm_wins.join("; ")
-        }
+        "{label}: configurations where deep planes beat uniform ones (lower RMS at the same slices, \
+         map and z-bias): {}. Best at 16 slices: {}; {}",
+        parts.join("; "),
+        best("deep"),
+        best("osm")
     )
 }
 
@@ -322,10 +356,11 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         .chain(
             own_gpu
                 .iter()
-                .filter(|r| r.slices == 16 && r.source == "gpu")
+                .filter(|r| r.slices == 16 && r.source == "gpu" && r.z_bias_m == 0.0)
+                .filter(|r| r.method == "osm" || r.deep_span01 == DEEP_SPAN01)
                 .map(|r| {
                     format!(
-                        "GPU {} {}² z-bias {} m RMS {:.4}, bias {:+.4}",
+                        "{} {}² z-bias {} m RMS {:.4}, bias {:+.4}",
                         plane_label(r),
                         r.map_size,
                         r.z_bias_m,
