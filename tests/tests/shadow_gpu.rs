@@ -338,67 +338,88 @@ fn gpu_deep_opacity_maps_match_the_cpu_model() {
 
 #[test]
 fn kappa_zero_gives_full_transmittance_exactly() {
+    // The seed's 16 uniform planes, and 32 deep planes (two layers, the per-tap look-up).
     let gpu = gpu();
     let scene = OsmErrorScene::draped(60, 12, from_above_front()).unwrap();
-    let mut maps = OpacityMaps::new(&gpu, 64).unwrap();
-    let params = OsmParams {
-        kappa_per_m: 0.0,
-        ..scene.params(16, 64, 0.0).unwrap()
-    };
     let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
-    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
-    let mass: f32 = maps.download_slices(PROBED).unwrap()[3]
-        .iter()
-        .map(|v| v[3])
-        .sum();
-    assert!(mass > 0.0, "the maps hold the groom");
-    let tau = OsmProbe::new(&gpu)
-        .unwrap()
-        .run(&gpu, &maps, &scene.groom.positions)
-        .unwrap();
-    let not_one = tau.iter().filter(|t| **t != 1.0).count();
-    println!("kappa 0: {not_one} of {} vertices with tau != 1", tau.len());
-    assert_eq!(not_one, 0);
+    let deep = OsmMethod::Deep { span01: DEEP_SPAN01 };
+    for (slices, method) in [(16, OsmMethod::Uniform), (32, deep)] {
+        let mut maps = OpacityMaps::with_slice_capacity(&gpu, 64, slices).unwrap();
+        let params = OsmParams {
+            kappa_per_m: 0.0,
+            ..scene.params_with(slices, 64, 0.0, method).unwrap()
+        };
+        build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+        let mass: f32 = maps
+            .download_layer(gpu_layers(slices) as u32 - 1, PROBED)
+            .unwrap()[3]
+            .iter()
+            .map(|v| v[3])
+            .sum();
+        assert!(mass > 0.0, "the maps hold the groom");
+        let tau = OsmProbe::new(&gpu)
+            .unwrap()
+            .run(&gpu, &maps, &scene.groom.positions)
+            .unwrap();
+        let not_one = tau.iter().filter(|t| **t != 1.0).count();
+        println!(
+            "kappa 0, {slices} {method:?} planes: {not_one} of {} vertices with tau != 1",
+            tau.len()
+        );
+        assert_eq!(not_one, 0);
+    }
 }
 
 #[test]
 fn empty_groom_clears_the_maps_and_shadows_nothing() {
     let gpu = gpu();
     let strands = Strands::new(&[], 16, 4e-4).unwrap();
-    let mut maps = OpacityMaps::new(&gpu, 32).unwrap();
-    let params = OsmParams::new(
-        &from_above_front(),
-        &BoundingSphere::of_strands(&strands),
-        &OsmSettings {
-            slices: 16,
-            map_size: 32,
-            kappa_per_m: 1000.0,
-            z_bias_m: 0.0,
-            strand_radius_m: 4e-4,
-            method: Default::default(),
-        },
-    )
-    .unwrap();
     let groom = GpuGroom::upload(&gpu, &strands).unwrap();
     assert_eq!(groom.draw().index_count, 0);
-    // Twice: the second build discards the first one's (sampled) contents.
-    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
-    build(&gpu, &mut maps, &params, &groom, None, PROBED);
-    let targets = maps.download_slices(PROBED).unwrap();
-    assert!(targets.iter().flatten().all(|v| *v == [0.0; 4]));
-    assert!(maps
-        .download_occluder(PROBED)
-        .unwrap()
-        .iter()
-        .all(|d| *d == f32::INFINITY));
-    let points = [Vec3::ZERO, Vec3::new(5e-4, -5e-4, 0.0), Vec3::new(1.0, 2.0, 3.0)];
-    let tau = OsmProbe::new(&gpu).unwrap().run(&gpu, &maps, &points).unwrap();
-    println!("empty groom: tau {tau:?}");
-    assert_eq!(tau, vec![1.0; 3]);
+    let deep = OsmMethod::Deep { span01: DEEP_SPAN01 };
+    for method in [OsmMethod::Uniform, deep] {
+        let mut maps = OpacityMaps::new(&gpu, 32).unwrap();
+        let params = OsmParams::new(
+            &from_above_front(),
+            &BoundingSphere::of_strands(&strands),
+            &OsmSettings {
+                slices: 16,
+                map_size: 32,
+                kappa_per_m: 1000.0,
+                z_bias_m: 0.0,
+                strand_radius_m: 4e-4,
+                method,
+            },
+        )
+        .unwrap();
+        // Twice: the second build discards the first one's (sampled) contents.
+        build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+        build(&gpu, &mut maps, &params, &groom, None, PROBED);
+        let targets = maps.download_slices(PROBED).unwrap();
+        assert!(targets.iter().flatten().all(|v| *v == [0.0; 4]));
+        assert!(maps
+            .download_occluder(PROBED)
+            .unwrap()
+            .iter()
+            .all(|d| *d == f32::INFINITY));
+        if method != OsmMethod::Uniform {
+            // No hair: the first-depth map keeps its clear value everywhere.
+            assert!(maps
+                .download_first_depth(PROBED)
+                .unwrap()
+                .iter()
+                .all(|d| *d == f32::INFINITY));
+        }
+        let points = [Vec3::ZERO, Vec3::new(5e-4, -5e-4, 0.0), Vec3::new(1.0, 2.0, 3.0)];
+        let tau = OsmProbe::new(&gpu).unwrap().run(&gpu, &maps, &points).unwrap();
+        println!("empty groom, {method:?} planes: tau {tau:?}");
+        assert_eq!(tau, vec![1.0; 3]);
+    }
 }
 
 #[test]
 fn single_hair_matches_the_cpu_model() {
+    // A degenerate bounding sphere (one strand), with the seed's planes and with deep ones.
     let gpu = gpu();
     let hair: Vec<Vec3> = (0..16)
         .map(|i| {
@@ -407,50 +428,52 @@ fn single_hair_matches_the_cpu_model() {
         })
         .collect();
     let strands = Strands::new(&hair, 16, 4e-4).unwrap();
-    let mut maps = OpacityMaps::new(&gpu, 64).unwrap();
-    let params = OsmParams::new(
-        &from_above_front(),
-        &BoundingSphere::of_strands(&strands),
-        &OsmSettings {
-            slices: 8,
-            map_size: 64,
-            kappa_per_m: 500.0,
-            z_bias_m: 0.0,
-            strand_radius_m: 4e-4,
-            method: Default::default(),
-        },
-    )
-    .unwrap()
-    .with_line_rule(maps.line_rule());
     let groom = GpuGroom::upload(&gpu, &strands).unwrap();
-    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
-    let gpu_targets = maps.download_slices(PROBED).unwrap();
-    let cpu = OpacityFragments::rasterize(&strands, &strands.polyline_tangents(), &params).unwrap();
-    let (mass, _) = compare_slices(
-        "single hair",
-        &gpu_targets,
-        &cpu.dense_targets(&params.planes.depths01),
-        8,
-    );
-    let tau = OsmProbe::new(&gpu).unwrap().run(&gpu, &maps, &hair).unwrap();
-    let tau_cpu: Vec<f32> = hair
-        .iter()
-        .map(|&p| transmittance(&cpu, None, &params, p, Lookup::Interpolated))
-        .collect();
-    let max_diff = tau
-        .iter()
-        .zip(&tau_cpu)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f32::max);
-    println!(
-        "single hair: slice mass diff {mass:.2e}, tau GPU {tau:?}\n  max |GPU - CPU model| {max_diff:.2e}"
-    );
-    assert!(tau.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t)));
-    assert!(mass < MASS_TOLERANCE, "{mass}");
-    assert!(max_diff < 0.05, "{max_diff}");
+    let deep = OsmMethod::Deep { span01: DEEP_SPAN01 };
+    for method in [OsmMethod::Uniform, deep] {
+        let mut maps = OpacityMaps::new(&gpu, 64).unwrap();
+        let params = OsmParams::new(
+            &from_above_front(),
+            &BoundingSphere::of_strands(&strands),
+            &OsmSettings {
+                slices: 8,
+                map_size: 64,
+                kappa_per_m: 500.0,
+                z_bias_m: 0.0,
+                strand_radius_m: 4e-4,
+                method,
+            },
+        )
+        .unwrap()
+        .with_line_rule(maps.line_rule());
+        build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+        let gpu_targets = maps.download_slices(PROBED).unwrap();
+        let cpu = OpacityFragments::rasterize(&strands, &strands.polyline_tangents(), &params).unwrap();
+        let (mass, _) = compare_slices(
+            &format!("single hair, {method:?}"),
+            &gpu_targets,
+            &cpu.dense_layer_targets(&params, 0),
+            8,
+        );
+        let tau = OsmProbe::new(&gpu).unwrap().run(&gpu, &maps, &hair).unwrap();
+        let tau_cpu: Vec<f32> = hair
+            .iter()
+            .map(|&p| transmittance(&cpu, None, &params, p, params.lookup()))
+            .collect();
+        let max_diff = tau
+            .iter()
+            .zip(&tau_cpu)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f32::max);
+        println!(
+            "single hair, {method:?}: slice mass diff {mass:.2e}, tau GPU {tau:?}\n  max |GPU - CPU model| {max_diff:.2e}"
+        );
+        assert!(tau.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t)));
+        assert!(mass < MASS_TOLERANCE, "{mass}");
+        assert!(max_diff < 0.05, "{max_diff}");
+    }
 }
 
-/// A UV sphere with `HeadVertex` layout (position, normal; 24 bytes) around the origin.
 fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<[f32; 6]>, Vec<u32>) {
     let mut vertices = Vec::new();
     for i in 0..=rings {
