@@ -295,40 +295,21 @@ impl OsmBuildPass {
         let (area, viewport) = map_area(maps);
         let device = ctx.device();
         ctx.cmd_begin_label(cmd, "opacity maps: first depth");
-        let colour = [vk::RenderingAttachmentInfo::default()
-            .image_view(maps.first_depth_image().view())
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: [f32::INFINITY, 0.0, 0.0, 0.0],
-                },
-            })];
+        let colour = [colour_clear(
+            maps.first_depth_image().view(),
+            [f32::INFINITY, 0.0, 0.0, 0.0],
+        )];
         let depth = depth_clear(maps.first_depth_depth_image().view());
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
             .color_attachments(&colour)
             .depth_attachment(&depth);
-        // SAFETY: cmd is recording outside a rendering scope; the targets are in their
-        // attachment layouts (the caller's barriers).
-        unsafe {
-            device.cmd_begin_rendering(cmd, &rendering);
-            device.cmd_set_viewport(cmd, 0, &[viewport]);
-            device.cmd_set_scissor(cmd, 0, &[area]);
-        }
+        begin_map_scope(ctx, cmd, &rendering, area, viewport);
         if hair.index_count > 0 {
             self.first_depth
                 .bind(cmd, &[Bound::Buffer(maps.uniform_buffer())], &[]);
-            // SAFETY: inside the rendering scope with the pipeline bound; the caller's buffers are
-            // live and hold index_count u32 indices into the vertex buffer.
-            unsafe {
-                device.cmd_set_line_width(cmd, 1.0);
-                device.cmd_bind_vertex_buffers(cmd, 0, &[hair.vertex_buffer], &[0]);
-                device.cmd_bind_index_buffer(cmd, hair.index_buffer, 0, vk::IndexType::UINT32);
-                device.cmd_draw_indexed(cmd, hair.index_count, 1, 0, 0, 0);
-            }
+            draw_lines(ctx, cmd, hair);
         }
         // SAFETY: closes the scope begun above.
         unsafe { device.cmd_end_rendering(cmd) };
@@ -361,43 +342,22 @@ impl OsmBuildPass {
 
         ctx.cmd_begin_label(cmd, "opacity maps: hair");
         for layer in 0..maps.layers_in_use() {
+            // A missing layer view (past the allocated layers) is refused by write_uniforms, so
+            // the null fallback is never recorded.
             let slice_attachments: Vec<_> = maps
                 .slice_images()
                 .iter()
-                .map(|image| {
-                    vk::RenderingAttachmentInfo::default()
-                        .image_view(image.layer_view(layer).unwrap_or(vk::ImageView::null()))
-                        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                        .load_op(vk::AttachmentLoadOp::CLEAR)
-                        .store_op(vk::AttachmentStoreOp::STORE)
-                        .clear_value(vk::ClearValue {
-                            color: vk::ClearColorValue { float32: [0.0; 4] },
-                        })
-                })
+                .map(|image| colour_clear(image.layer_view(layer).unwrap_or(vk::ImageView::null()), [0.0; 4]))
                 .collect();
             let rendering = vk::RenderingInfo::default()
                 .render_area(area)
                 .layer_count(1)
                 .color_attachments(&slice_attachments);
-            // SAFETY: cmd is recording outside a rendering scope; the targets are in
-            // COLOR_ATTACHMENT_OPTIMAL (the caller's barriers) and each layer view exists
-            // (layers_in_use never exceeds the allocated layers: write_uniforms checks).
-            unsafe {
-                device.cmd_begin_rendering(cmd, &rendering);
-                device.cmd_set_viewport(cmd, 0, &[viewport]);
-                device.cmd_set_scissor(cmd, 0, &[area]);
-            }
+            begin_map_scope(ctx, cmd, &rendering, area, viewport);
             if hair.index_count > 0 {
                 let push = OsmBuildPush { layer };
                 self.hair.bind(cmd, &build_bound, bytemuck::bytes_of(&push));
-                // SAFETY: inside the rendering scope with the pipeline bound; the caller's
-                // buffers are live and hold index_count u32 indices into the vertex buffer.
-                unsafe {
-                    device.cmd_set_line_width(cmd, 1.0);
-                    device.cmd_bind_vertex_buffers(cmd, 0, &[hair.vertex_buffer], &[0]);
-                    device.cmd_bind_index_buffer(cmd, hair.index_buffer, 0, vk::IndexType::UINT32);
-                    device.cmd_draw_indexed(cmd, hair.index_count, 1, 0, 0, 0);
-                }
+                draw_lines(ctx, cmd, hair);
             }
             // SAFETY: closes the scope begun above.
             unsafe { device.cmd_end_rendering(cmd) };
@@ -405,28 +365,14 @@ impl OsmBuildPass {
         ctx.cmd_end_label(cmd);
 
         ctx.cmd_begin_label(cmd, "opacity maps: occluder");
-        let occ_attachment = [vk::RenderingAttachmentInfo::default()
-            .image_view(occ.view())
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: [OCCLUDER_CLEAR, 0.0, 0.0, 0.0],
-                },
-            })];
+        let occ_attachment = [colour_clear(occ.view(), [OCCLUDER_CLEAR, 0.0, 0.0, 0.0])];
         let depth_attachment = depth_clear(depth.view());
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
             .color_attachments(&occ_attachment)
             .depth_attachment(&depth_attachment);
-        // SAFETY: as for the hair scope; the depth buffer is in DEPTH_ATTACHMENT_OPTIMAL.
-        unsafe {
-            device.cmd_begin_rendering(cmd, &rendering);
-            device.cmd_set_viewport(cmd, 0, &[viewport]);
-            device.cmd_set_scissor(cmd, 0, &[area]);
-        }
+        begin_map_scope(ctx, cmd, &rendering, area, viewport);
         if let Some(o) = occluder.filter(|o| o.index_count > 0) {
             let push = OccluderPush {
                 model_to_world: o.model_to_world.to_cols_array_2d(),
@@ -463,6 +409,49 @@ fn map_area(maps: &OpacityMaps) -> (vk::Rect2D, vk::Viewport) {
             max_depth: 1.0,
         },
     )
+}
+
+/// A colour attachment cleared to `value` and stored.
+fn colour_clear(view: vk::ImageView, value: [f32; 4]) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            color: vk::ClearColorValue { float32: value },
+        })
+}
+
+/// Begins a rendering scope over the maps with the viewport and scissor set.
+fn begin_map_scope(
+    ctx: &Context,
+    cmd: vk::CommandBuffer,
+    rendering: &vk::RenderingInfo<'_>,
+    area: vk::Rect2D,
+    viewport: vk::Viewport,
+) {
+    let device = ctx.device();
+    // SAFETY: the callers record outside a rendering scope, with the attachments in the layouts
+    // `rendering` names (their barriers, or the frame graph's).
+    unsafe {
+        device.cmd_begin_rendering(cmd, rendering);
+        device.cmd_set_viewport(cmd, 0, &[viewport]);
+        device.cmd_set_scissor(cmd, 0, &[area]);
+    }
+}
+
+/// Draws the groom's lines with the bound pipeline.
+fn draw_lines(ctx: &Context, cmd: vk::CommandBuffer, hair: &HairDraw) {
+    let device = ctx.device();
+    // SAFETY: inside a rendering scope with a line-list pipeline bound; the caller's buffers are
+    // live and hold index_count u32 indices into the vertex buffer.
+    unsafe {
+        device.cmd_set_line_width(cmd, 1.0);
+        device.cmd_bind_vertex_buffers(cmd, 0, &[hair.vertex_buffer], &[0]);
+        device.cmd_bind_index_buffer(cmd, hair.index_buffer, 0, vk::IndexType::UINT32);
+        device.cmd_draw_indexed(cmd, hair.index_count, 1, 0, 0, 0);
+    }
 }
 
 /// A depth attachment cleared to 1 and dropped after the scope (it only orders one pass's
