@@ -41,15 +41,15 @@ struct OsmUniforms {
     float deep_spacing01;        // offset 252: 0 = uniform planes; > 0: deep planes this far apart
 };
 
-// Value the build gives plane slots that hold nothing read (k >= N) or everything (deep's last).
+// Depth01 of plane slots that hold nothing read (k >= N) or, in the build, everything (deep's last).
 const float OSM_UNUSED_PLANE01 = 1.0e30;
 
-// Depth01 of the 4 planes of target t in build layer `layer`, behind base z0 (0 for uniform
-// planes). Slots past the slice count hold OSM_UNUSED_PLANE01; `for_build` also gives deep's last
-// plane OSM_UNUSED_PLANE01, so the build adds every fragment to it. Mirrors osm_cpu.rs
-// build_plane01(). `precise` keeps z0 + (k + 1) s a rounded product then a rounded sum, as the
-// CPU model computes it.
-vec4 osm_layer_planes(OsmUniforms u, uint layer, uint t, float z0, bool for_build) {
+// Depth01 of the 4 planes of target t in build layer `layer` behind base z0 (0 for uniform
+// planes), as the look-up weighs them: slots past the slice count hold OSM_UNUSED_PLANE01 (weight
+// 0); deep's last plane sits at its nominal depth (its texels hold everything behind it). Mirrors
+// osm_cpu.rs lookup_opacity(). `precise` keeps z0 + (k + 1) s a rounded product then a rounded
+// sum, as the CPU model computes it.
+vec4 osm_layer_planes(OsmUniforms u, uint layer, uint t, float z0) {
     bool deep = u.deep_spacing01 > 0.0;
     float spacing = deep ? u.deep_spacing01 : u.plane_spacing01;
     vec4 planes;
@@ -57,8 +57,7 @@ vec4 osm_layer_planes(OsmUniforms u, uint layer, uint t, float z0, bool for_buil
         uint k = 16u * layer + 4u * t + c;
         precise float offset = float(k + 1u) * spacing;
         precise float plane = (deep ? z0 : 0.0) + offset;
-        bool unused = k >= u.slice_count || (for_build && deep && k + 1u == u.slice_count);
-        planes[c] = unused ? OSM_UNUSED_PLANE01 : plane;
+        planes[c] = k >= u.slice_count ? OSM_UNUSED_PLANE01 : plane;
     }
     return planes;
 }

@@ -67,7 +67,7 @@ OsmCoords osm_coords(vec3 world) {
 
 // Hat weights of the 4 planes of target t in `layer` at depth d (planes behind base z0).
 vec4 osm_layer_hats(uint layer, uint t, float z0, float d, float inv_spacing) {
-    vec4 planes = osm_layer_planes(osm_lookup.u, layer, t, z0, false);
+    vec4 planes = osm_layer_planes(osm_lookup.u, layer, t, z0);
     return clamp(1.0 - abs(d - planes) * inv_spacing, 0.0, 1.0);
 }
 

@@ -250,15 +250,17 @@ impl OpacityFragments {
 }
 
 /// The plane the GPU build gives slot `k` in a texel whose first hair depth is `z0`
-/// (`osm_layer_planes` with `for_build`): uniform planes at `(k + 1) * spacing01`, deep planes at
-/// `z0 + (k + 1) * (span01 / N)`; slots past the slice count, and deep's last plane (which takes
-/// everything behind it), at [`super::UNUSED_PLANE01`].
+/// ([`super::uniforms::build_plane_offset01`], behind `z0` for deep planes).
 pub fn build_plane01(params: &OsmParams, k: usize, z0: f32) -> f32 {
-    let n = params.planes.count();
+    let offset = super::uniforms::build_plane_offset01(
+        params.planes.count(),
+        params.planes.spacing01,
+        params.deep_spacing01(),
+        k,
+    );
     match params.method {
-        OsmMethod::Uniform if k < n => (k + 1) as f32 * params.planes.spacing01,
-        OsmMethod::Deep { .. } if k + 1 < n => z0 + (k + 1) as f32 * params.deep_spacing01(),
-        _ => super::UNUSED_PLANE01,
+        OsmMethod::Deep { .. } if offset != super::UNUSED_PLANE01 => z0 + offset,
+        _ => offset,
     }
 }
 

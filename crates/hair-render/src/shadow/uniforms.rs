@@ -17,6 +17,24 @@ pub const fn gpu_layers(slices: usize) -> usize {
     slices.div_ceil(GPU_SLICES_PER_PASS)
 }
 
+/// The plane the build gives slot `k` of `slice_count` planes, in `depth01`: uniform planes
+/// (`deep_spacing01 == 0`) at `(k + 1) * plane_spacing01`; deep planes at `(k + 1) *
+/// deep_spacing01` behind the texel's first hair depth (the caller adds it). Slots past the slice
+/// count, and deep's last plane (which takes everything behind it), get [`UNUSED_PLANE01`]: the
+/// build adds every fragment to them. The one formula of the CPU model
+/// ([`super::osm_cpu::build_plane01`]) and the GPU build's push constants
+/// ([`OsmUniforms::build_layer_planes01`]).
+pub fn build_plane_offset01(slice_count: usize, plane_spacing01: f32, deep_spacing01: f32, k: usize) -> f32 {
+    let deep = deep_spacing01 > 0.0;
+    if k >= slice_count || (deep && k + 1 == slice_count) {
+        UNUSED_PLANE01
+    } else if deep {
+        (k + 1) as f32 * deep_spacing01
+    } else {
+        (k + 1) as f32 * plane_spacing01
+    }
+}
+
 /// Where the slicing planes sit.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum OsmMethod {
@@ -307,6 +325,24 @@ impl OsmUniforms {
             line_rule: params.line_rule.gpu_code(),
             plane_spacing01: params.planes.spacing01,
             deep_spacing01: params.deep_spacing01(),
+        })
+    }
+}
+
+impl OsmUniforms {
+    /// The 16 planes of build layer `layer` (target `t` channel `c` in `[t][c]`), as
+    /// [`build_plane_offset01`] gives them: what one build scope pushes to `osm_build.frag`.
+    pub fn build_layer_planes01(&self, layer: u32) -> [[f32; 4]; 4] {
+        std::array::from_fn(|t| {
+            std::array::from_fn(|c| {
+                let k = GPU_SLICES_PER_PASS * layer as usize + 4 * t + c;
+                build_plane_offset01(
+                    self.slice_count as usize,
+                    self.plane_spacing01,
+                    self.deep_spacing01,
+                    k,
+                )
+            })
         })
     }
 }

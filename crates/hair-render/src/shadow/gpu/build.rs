@@ -18,7 +18,7 @@ use super::maps::{
     OpacityMaps, FIRST_DEPTH_FORMAT, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT,
     SLICE_TARGETS,
 };
-use crate::shadow::ShadowError;
+use crate::shadow::{OsmUniforms, ShadowError};
 
 /// The one binding of the occluder and first-depth passes: set 0, binding 0, the uniform block
 /// `OsmBlock { OsmUniforms u; } osm` (the maps' uniform buffer).
@@ -43,13 +43,15 @@ pub const OSM_BUILD_BINDINGS: &[BindingDesc] = &[
     },
 ];
 
-/// Push constants of the slice build, `OsmBuildPush` in `osm_build.frag` (4 bytes): the array
-/// layer (16 planes each) the scope renders into.
+/// Push constants of the slice build, `OsmBuildPush` in `osm_build.frag` (64 bytes): the 16
+/// planes of the layer a scope renders ([`OsmUniforms::build_layer_planes01`]), so the fragment
+/// stage computes none of them.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct OsmBuildPush {
-    /// Build layer.
-    pub layer: u32,
+    /// Plane `depth01` of target `t` channel `c` in `[t][c]`; behind the texel's first hair depth
+    /// for deep planes.
+    pub planes01: [[f32; 4]; 4],
 }
 
 /// Stride of the hair vertex buffer, bytes: hair_geom's `RenderVertex` (position vec3 at 0,
@@ -340,6 +342,9 @@ impl OsmBuildPass {
             Bound::Sampled(maps.first_depth_image().view(), maps.sampler()),
         ];
 
+        // Written before the submission (see `record`); an unwritten block marks every plane
+        // unused.
+        let block = maps.uniforms().copied().unwrap_or_else(OsmUniforms::zeroed);
         ctx.cmd_begin_label(cmd, "opacity maps: hair");
         for layer in 0..maps.layers_in_use() {
             // A missing layer view (past the allocated layers) is refused by write_uniforms, so
@@ -355,7 +360,9 @@ impl OsmBuildPass {
                 .color_attachments(&slice_attachments);
             begin_map_scope(ctx, cmd, &rendering, area, viewport);
             if hair.index_count > 0 {
-                let push = OsmBuildPush { layer };
+                let push = OsmBuildPush {
+                    planes01: block.build_layer_planes01(layer),
+                };
                 self.hair.bind(cmd, &build_bound, bytemuck::bytes_of(&push));
                 draw_lines(ctx, cmd, hair);
             }

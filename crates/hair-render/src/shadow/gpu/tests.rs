@@ -94,7 +94,7 @@ fn push_constant_layouts_match_the_shaders() {
     check_struct(
         OSM_BUILD_FRAG,
         "OsmBuildPush",
-        &[("layer", offset_of!(OsmBuildPush, layer))],
+        &[("planes01", offset_of!(OsmBuildPush, planes01))],
         size_of::<OsmBuildPush>(),
     )
     .unwrap();
