@@ -94,7 +94,7 @@ fn slices_against_cpu_model(label: &str, scene: &OsmErrorScene, map_size: usize)
     build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
     let gpu_targets = maps.download_slices(PROBED).unwrap();
     let cpu = scene.rasterize(&params).unwrap();
-    let cpu_targets = cpu.dense_targets(&params.planes.depths01);
+    let cpu_targets = cpu.dense_layer_targets(&params, 0);
     println!(
         "{label}: {} strands, map {map_size}, line rule {:?}, CPU model {} fragments",
         scene.groom.positions.len() / scene.groom.vertices_per_hair,

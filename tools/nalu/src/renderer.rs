@@ -50,7 +50,7 @@ use hair_render::shadow::gpu::{
     BuildTarget, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS,
 };
 use hair_render::shadow::light_space::{BoundingSphere, Light};
-use hair_render::shadow::uniforms::{gpu_layers, osm_uniforms, OsmMethod, OsmSettings, OsmUniforms};
+use hair_render::shadow::uniforms::{osm_uniforms, OsmMethod, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
 use hair_sim::{Collider, EllipsoidCollider, HeadPose, SimParams, StrandSet};
@@ -761,18 +761,13 @@ impl Renderer {
             }
         }
         let s = &self.scene.shadows;
-        if self.osm.map_size() != s.map_size
-            || self.osm.slice_capacity() != gpu_layers(s.slices as usize) * 16
-        {
+        if !self.osm.is_allocated_for(s.map_size, s.slices as usize) {
             self.osm = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
             self.osm_built = None;
+            let ids = self.ids.osm.iter().chain(&self.ids.osm_first);
             let targets = self.osm.build_targets();
             let first = self.osm.first_depth_targets();
-            for (id, t) in self.ids.osm.iter().zip(&targets) {
-                self.graph
-                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(t));
-            }
-            for (id, t) in self.ids.osm_first.iter().zip(&first) {
+            for (id, t) in ids.zip(targets.iter().chain(&first)) {
                 self.graph
                     .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(t));
             }

@@ -20,7 +20,7 @@
 //! The model keeps every fragment per texel rather than a dense R x R x N array, so one
 //! rasterisation serves every slice count and the deep-opacity variant; the slice value of a texel
 //! is the f32 sum of its fragments in rasterisation order, which is what blending produces (up to
-//! the GPU's order). [`OpacityFragments::dense_targets`] gives the 4 RGBA32F images for comparing
+//! the GPU's order). [`OpacityFragments::dense_layer_targets`] gives the 4 RGBA32F images for comparing
 //! against a GPU read-back.
 //!
 //! Look-up. `depth01` of the point minus the z-bias, clamped to the last plane; hat weights
@@ -195,30 +195,6 @@ impl OpacityFragments {
             .map_or(0.0, |range| self.opacity_m[range].iter().sum())
     }
 
-    /// The 4 RGBA32F build targets for up to 16 planes (`planes01[k]` in target `k / 4`, channel
-    /// `k % 4`; missing planes count as [`super::UNUSED_PLANE01`]): row-major texels, row 0 at
-    /// the top, as a GPU read-back lays them out.
-    pub fn dense_targets(&self, planes01: &[f32]) -> [Vec<[f32; 4]>; 4] {
-        let r = self.map_size as i64;
-        std::array::from_fn(|target| {
-            let mut image = Vec::with_capacity((r * r) as usize);
-            for j in 0..r {
-                for i in 0..r {
-                    image.push(std::array::from_fn(|c| {
-                        let plane = planes01
-                            .get(target * 4 + c)
-                            .copied()
-                            .unwrap_or(super::UNUSED_PLANE01);
-                        self.slice_value(i, j, plane)
-                    }));
-                }
-            }
-            image
-        })
-    }
-}
-
-impl OpacityFragments {
     /// The 4 RGBA32F build targets of build layer `layer` as the GPU build writes them for
     /// `params` (uniform or deep planes, [`build_plane01`]), row-major, row 0 at the top.
     pub fn dense_layer_targets(&self, params: &OsmParams, layer: usize) -> [Vec<[f32; 4]>; 4] {

@@ -236,6 +236,12 @@ impl OpacityMaps {
         self.slices[0].layers() as usize * GPU_SLICES_PER_PASS
     }
 
+    /// Whether these maps are the ones [`Self::with_slice_capacity`] would make for
+    /// `map_size` and `slices`: the same side and the same number of build layers.
+    pub fn is_allocated_for(&self, map_size: u32, slices: usize) -> bool {
+        self.map_size == map_size && self.slices[0].layers() as usize == gpu_layers(slices)
+    }
+
     /// Build layers the last written block uses (1 before any write).
     pub fn layers_in_use(&self) -> u32 {
         self.written
@@ -355,8 +361,8 @@ impl OpacityMaps {
     }
 
     /// Reads the 4 slice targets of build layer 0 back (row-major, row 0 at the top, as
-    /// [`crate::shadow::osm_cpu::OpacityFragments::dense_targets`] lays them out). `last` is the
-    /// maps' last access (the `next` given to the build); they are left in it.
+    /// [`crate::shadow::osm_cpu::OpacityFragments::dense_layer_targets`] lays them out). `last`
+    /// is the maps' last access (the `next` given to the build); they are left in it.
     pub fn download_slices(&self, last: AccessType) -> Result<[Vec<[f32; 4]>; SLICE_TARGETS], ShadowError> {
         self.download_layer(0, last)
     }
