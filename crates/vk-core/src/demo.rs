@@ -122,16 +122,7 @@ pub fn render_triangle(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Ve
             &[AccessType::ColorAttachmentWrite],
             true,
         );
-        let attachments = [vk::RenderingAttachmentInfo::default()
-            .image_view(target.view())
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: TRIANGLE_CLEAR,
-                },
-            })];
+        let attachments = [crate::rendering::cleared_colour(target.view(), TRIANGLE_CLEAR)];
         let area = vk::Rect2D {
             offset: vk::Offset2D::default(),
             extent: vk::Extent2D { width, height },

@@ -21,6 +21,7 @@ pub mod memory;
 pub mod pipeline;
 pub mod profiler;
 pub mod reflect;
+pub mod rendering;
 pub mod swapchain;
 pub mod validation;
 

@@ -1507,25 +1507,8 @@ fn record_main(
     height: u32,
     draw: impl FnOnce(vk::CommandBuffer) -> vk_core::Result<()>,
 ) -> vk_core::Result<()> {
-    let color_att = [vk::RenderingAttachmentInfo::default()
-        .image_view(color.view())
-        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(vk::ClearValue {
-            color: vk::ClearColorValue { float32: BACKGROUND },
-        })];
-    let depth_att = vk::RenderingAttachmentInfo::default()
-        .image_view(depth.view())
-        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .clear_value(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: 1.0,
-                stencil: 0,
-            },
-        });
+    let color_att = [vk_core::rendering::cleared_colour(color.view(), BACKGROUND)];
+    let depth_att = vk_core::rendering::cleared_depth(depth.view());
     let area = vk::Rect2D {
         offset: vk::Offset2D::default(),
         extent: vk::Extent2D { width, height },

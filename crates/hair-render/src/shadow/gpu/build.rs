@@ -12,6 +12,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 use vk_core::access::{cmd_image_barrier, AccessType};
 use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc};
+use vk_core::rendering::{cleared_colour, cleared_depth};
 use vk_core::{vk, Context};
 
 use super::maps::{
@@ -297,11 +298,11 @@ impl OsmBuildPass {
         let (area, viewport) = map_area(maps);
         let device = ctx.device();
         ctx.cmd_begin_label(cmd, "opacity maps: first depth");
-        let colour = [colour_clear(
+        let colour = [cleared_colour(
             maps.first_depth_image().view(),
             [f32::INFINITY, 0.0, 0.0, 0.0],
         )];
-        let depth = depth_clear(maps.first_depth_depth_image().view());
+        let depth = cleared_depth(maps.first_depth_depth_image().view());
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
@@ -352,7 +353,9 @@ impl OsmBuildPass {
             let slice_attachments: Vec<_> = maps
                 .slice_images()
                 .iter()
-                .map(|image| colour_clear(image.layer_view(layer).unwrap_or(vk::ImageView::null()), [0.0; 4]))
+                .map(|image| {
+                    cleared_colour(image.layer_view(layer).unwrap_or(vk::ImageView::null()), [0.0; 4])
+                })
                 .collect();
             let rendering = vk::RenderingInfo::default()
                 .render_area(area)
@@ -372,8 +375,8 @@ impl OsmBuildPass {
         ctx.cmd_end_label(cmd);
 
         ctx.cmd_begin_label(cmd, "opacity maps: occluder");
-        let occ_attachment = [colour_clear(occ.view(), [OCCLUDER_CLEAR, 0.0, 0.0, 0.0])];
-        let depth_attachment = depth_clear(depth.view());
+        let occ_attachment = [cleared_colour(occ.view(), [OCCLUDER_CLEAR, 0.0, 0.0, 0.0])];
+        let depth_attachment = cleared_depth(depth.view());
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
@@ -418,18 +421,6 @@ fn map_area(maps: &OpacityMaps) -> (vk::Rect2D, vk::Viewport) {
     )
 }
 
-/// A colour attachment cleared to `value` and stored.
-fn colour_clear(view: vk::ImageView, value: [f32; 4]) -> vk::RenderingAttachmentInfo<'static> {
-    vk::RenderingAttachmentInfo::default()
-        .image_view(view)
-        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(vk::ClearValue {
-            color: vk::ClearColorValue { float32: value },
-        })
-}
-
 /// Begins a rendering scope over the maps with the viewport and scissor set.
 fn begin_map_scope(
     ctx: &Context,
@@ -459,20 +450,4 @@ fn draw_lines(ctx: &Context, cmd: vk::CommandBuffer, hair: &HairDraw) {
         device.cmd_bind_index_buffer(cmd, hair.index_buffer, 0, vk::IndexType::UINT32);
         device.cmd_draw_indexed(cmd, hair.index_count, 1, 0, 0, 0);
     }
-}
-
-/// A depth attachment cleared to 1 and dropped after the scope (it only orders one pass's
-/// fragments).
-fn depth_clear(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
-    vk::RenderingAttachmentInfo::default()
-        .image_view(view)
-        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .clear_value(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: 1.0,
-                stencil: 0,
-            },
-        })
 }

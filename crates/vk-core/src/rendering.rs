@@ -1,0 +1,60 @@
+//! Attachments for dynamic rendering that every pass of the engine sets up the same way: a
+//! colour target cleared and stored, and a depth buffer cleared to the far plane and dropped.
+
+use ash::vk;
+
+/// A colour attachment in `COLOR_ATTACHMENT_OPTIMAL`, cleared to `rgba` and stored.
+pub fn cleared_colour(view: vk::ImageView, rgba: [f32; 4]) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            color: vk::ClearColorValue { float32: rgba },
+        })
+}
+
+/// A depth attachment in `DEPTH_ATTACHMENT_OPTIMAL`, cleared to 1 (the far plane) and not
+/// stored: it only orders one scope's fragments.
+pub fn cleared_depth(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colour_is_stored_and_depth_is_dropped() {
+        let c = cleared_colour(vk::ImageView::null(), [0.25, 0.5, 0.75, 1.0]);
+        assert_eq!(
+            (c.load_op, c.store_op),
+            (vk::AttachmentLoadOp::CLEAR, vk::AttachmentStoreOp::STORE)
+        );
+        assert_eq!(c.image_layout, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+        // SAFETY: the union was written as float32 just above.
+        assert_eq!(unsafe { c.clear_value.color.float32 }, [0.25, 0.5, 0.75, 1.0]);
+        let d = cleared_depth(vk::ImageView::null());
+        assert_eq!(
+            (d.load_op, d.store_op, d.image_layout),
+            (
+                vk::AttachmentLoadOp::CLEAR,
+                vk::AttachmentStoreOp::DONT_CARE,
+                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL
+            )
+        );
+        // SAFETY: the union was written as depth_stencil just above.
+        assert_eq!(unsafe { d.clear_value.depth_stencil.depth }, 1.0);
+    }
+}
