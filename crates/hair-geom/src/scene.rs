@@ -47,6 +47,22 @@ impl SceneGeometry {
     pub fn points_per_hair(&self) -> usize {
         (self.guides.vertices_per_guide - 1) * self.params.points_per_segment
     }
+
+    /// The f64 reference of the geometry passes for the scene's own guides: tessellated, then
+    /// interpolated into the render hairs (what the GPU passes are measured against).
+    pub fn render_hairs_ref(&self) -> Result<Vec<crate::interpolate::RenderVertex64>, GeomError> {
+        let smooth = crate::tessellate::tessellate_ref(
+            &crate::tessellate::guides_f64(&self.guides),
+            self.guides.vertices_per_guide,
+            self.params.points_per_segment,
+        )?;
+        crate::interpolate::interpolate_ref(
+            &smooth,
+            self.guides.guide_count(),
+            self.points_per_hair(),
+            &self.layout,
+        )
+    }
 }
 
 /// The repository's `assets/` folder (compile-time path).

@@ -7,9 +7,8 @@ use anyhow::Context as _;
 use glam::{DVec3, Vec3};
 use hair_geom::gpu::{guide_position_buffer, run_geometry, GeomBuffers, GeomPasses};
 use hair_geom::gpu_layout::RenderVertex;
-use hair_geom::interpolate::{interpolate_ref, RenderVertex64};
+use hair_geom::interpolate::RenderVertex64;
 use hair_geom::scene::{bench_default_geometry, default_assets_dir, default_scene_geometry, SceneParams};
-use hair_geom::tessellate::{guides_f64, tessellate_ref};
 
 use super::output::{BarChart, Cell, Plot, Scale, SweepReport, Table};
 use super::BenchEnv;
@@ -84,17 +83,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let guides = guide_position_buffer(&env.ctx, &scene.guides)?;
     run_geometry(&env.ctx, &passes, guides.raw(), &bufs)?;
     let verts: Vec<RenderVertex> = bufs.vertices().download()?;
-    let smooth = tessellate_ref(
-        &guides_f64(&scene.guides),
-        scene.guides.vertices_per_guide,
-        scene.params.points_per_segment,
-    )?;
-    let reference = interpolate_ref(
-        &smooth,
-        scene.guides.guide_count(),
-        scene.points_per_hair(),
-        &scene.layout,
-    )?;
+    let reference = scene.render_hairs_ref()?;
     let err = vertex_errors(&verts, &reference);
     pb.inc(1);
     pb.finish_and_clear();

@@ -63,23 +63,11 @@ fn quick_rows(env: &BenchEnv) -> anyhow::Result<(Vec<GpuOsmRow>, Vec<OsmErrorRow
 /// render-hair vertices. The strand radius is the scene's (half the strand width). The head is
 /// not drawn into these maps (hair-on-hair error, as for the draped groom).
 fn default_groom_scene() -> anyhow::Result<OsmErrorScene> {
-    use hair_geom::interpolate::interpolate_ref;
     use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
-    use hair_geom::tessellate::{guides_f64, tessellate_ref};
     let scene = crate::scene::Scene::default();
     let geometry = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
         .context("building the default scene")?;
-    let smooth = tessellate_ref(
-        &guides_f64(&geometry.guides),
-        geometry.guides.vertices_per_guide,
-        geometry.params.points_per_segment,
-    )?;
-    let hairs = interpolate_ref(
-        &smooth,
-        geometry.guides.guide_count(),
-        geometry.points_per_hair(),
-        &geometry.layout,
-    )?;
+    let hairs = geometry.render_hairs_ref()?;
     let groom = TestGroom {
         positions: hairs.iter().map(|v| v.position.as_vec3()).collect(),
         vertices_per_hair: geometry.points_per_hair(),
