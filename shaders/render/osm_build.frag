@@ -12,7 +12,12 @@
 // at this fragment's texel, only for deep planes; SHADER_READ_ONLY_OPTIMAL).
 // Push constants (64 bytes, both stages): the layer's 16 planes, computed once per draw on the
 // CPU (hair_render::shadow::uniforms::build_plane_offset01; unused slots 1e30).
+// Specialization constant 0, DEEP_PLANES: the maps hold deep planes (OsmBuildPass keeps one
+// pipeline per value; a branch on osm.u.deep_spacing01 made lavapipe recompile and leak the
+// shader on every bind, issue 18).
 #include "osm_common.glsl"
+
+layout(constant_id = 0) const bool DEEP_PLANES = false;
 
 layout(std140, set = 0, binding = 0) uniform OsmBlock {
     OsmUniforms u;
@@ -34,7 +39,7 @@ layout(location = 3) out vec4 out_planes3;
 void main() {
     vec4 z = vec4(v_depth01);
     vec4 p0 = pc.planes01[0], p1 = pc.planes01[1], p2 = pc.planes01[2], p3 = pc.planes01[3];
-    if (osm.u.deep_spacing01 > 0.0) {
+    if (DEEP_PLANES) {
         // One rounded sum per plane, as the CPU model adds z0 and the offset.
         vec4 z0 = vec4(texelFetch(osm_first_depth, ivec2(gl_FragCoord.xy), 0).r);
         p0 = z0 + p0;

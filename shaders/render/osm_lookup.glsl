@@ -21,11 +21,21 @@
 // vec4 as varyings, call osm_transmittance_at() in the fragment shader. At the vertices this is
 // exact; between them interpolated weights differ from the per-fragment hat where a plane is
 // crossed, so calling osm_transmittance(world_pos) in the fragment shader is the exact mirror.
-// Declares no specialization constants and no push constants.
+// Specialization constant OSM_LOOKUP (constant_id 8, hair_render::shadow::uniforms::
+// OSM_LOOKUP_CONSTANT_ID): which planes the maps hold, OsmLookupKind::spec_value() of the block
+// the maps were last written with (0 = uniform <= 16 slices, the seed's look-up; 1 = uniform in
+// several layers; 2 = deep). It is a constant, not a branch on the block: lavapipe (Mesa 22.3)
+// recompiles a shader on every bind whose big branches hang on uniform values, and leaks each
+// copy (issue 18: ~4 MB a frame). No push constants.
 #ifndef OSM_LOOKUP_GLSL
 #define OSM_LOOKUP_GLSL
 
 #include "osm_common.glsl"
+
+layout(constant_id = 8) const uint OSM_LOOKUP = 0u;
+const uint OSM_LOOKUP_SEED = 0u;
+const uint OSM_LOOKUP_LAYERED = 1u;
+const uint OSM_LOOKUP_DEEP = 2u;
 
 #ifndef OSM_SET
 #define OSM_SET 0
@@ -146,9 +156,9 @@ float osm_transmittance_at(OsmCoords c) {
         }
     }
     float opacity_m;
-    if (osm_lookup.u.deep_spacing01 > 0.0) {
+    if (OSM_LOOKUP == OSM_LOOKUP_DEEP) {
         opacity_m = osm_deep_opacity(c.uv, c.depth01);
-    } else if (osm_lookup.u.slice_count <= 16u) {
+    } else if (OSM_LOOKUP == OSM_LOOKUP_SEED) {
         // The seed: 16 look-ups combined with 5 dot4s.
         vec4 partial = vec4(dot(c.w0, textureLod(osm_map0, vec3(c.uv, 0.0), 0.0)),
                             dot(c.w1, textureLod(osm_map1, vec3(c.uv, 0.0), 0.0)),

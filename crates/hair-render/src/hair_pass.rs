@@ -5,6 +5,7 @@
 //! [`crate::shadow`]'s CPU model.
 
 use crate::marschner::LutVariant;
+use crate::shadow::OsmLookupKind;
 use std::collections::HashMap;
 use std::sync::Arc;
 use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc};
@@ -154,7 +155,7 @@ pub struct HairPass {
     ctx: Arc<Context>,
     color_format: vk::Format,
     depth_format: vk::Format,
-    pipelines: HashMap<HairVariant, GraphicsPipeline>,
+    pipelines: HashMap<(HairVariant, OsmLookupKind), GraphicsPipeline>,
 }
 
 impl HairPass {
@@ -168,8 +169,13 @@ impl HairPass {
         }
     }
 
-    fn pipeline(&mut self, variant: HairVariant) -> vk_core::Result<&GraphicsPipeline> {
-        if !self.pipelines.contains_key(&variant) {
+    fn pipeline(
+        &mut self,
+        variant: HairVariant,
+        lookup: OsmLookupKind,
+    ) -> vk_core::Result<&GraphicsPipeline> {
+        let key = (variant, lookup);
+        if !self.pipelines.contains_key(&key) {
             let (vb, va) = render_vertex_input();
             let spec = [
                 (0, u32::from(variant.shadows)),
@@ -188,6 +194,7 @@ impl HairPass {
                     },
                 ),
                 (3, variant.lobes & ALL_LOBES),
+                lookup.spec_constant(),
             ];
             let bindings = hair_bindings();
             let p = GraphicsPipeline::new(
@@ -210,9 +217,9 @@ impl HairPass {
                     spec: &spec,
                 },
             )?;
-            self.pipelines.insert(variant, p);
+            self.pipelines.insert(key, p);
         }
-        Ok(&self.pipelines[&variant])
+        Ok(&self.pipelines[&key])
     }
 
     /// Records the draw inside an active dynamic-rendering scope. Reads: the vertex buffer
@@ -231,7 +238,7 @@ impl HairPass {
         resources.extend(draw.luts.bound());
         resources.extend(draw.osm.lookup_bound());
         let ctx = Arc::clone(&self.ctx);
-        let p = self.pipeline(variant)?;
+        let p = self.pipeline(variant, draw.osm.lookup_kind())?;
         p.bind(cmd, &resources, &[]);
         // SAFETY: inside dynamic rendering with the pipeline bound; buffers are live.
         unsafe {

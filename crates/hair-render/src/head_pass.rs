@@ -2,6 +2,7 @@
 //! opacity maps. Shaders: `shaders/render/head.vert`, `head.frag`.
 
 use crate::hair_pass::{FRAME_BINDING, OSM_BINDING_BASE};
+use crate::shadow::OsmLookupKind;
 use std::collections::HashMap;
 use std::sync::Arc;
 use vk_core::pipeline::{BindingDesc, Blend, Bound, GraphicsPipeline, GraphicsPipelineDesc};
@@ -43,7 +44,7 @@ pub struct HeadPass {
     ctx: Arc<Context>,
     color_format: vk::Format,
     depth_format: vk::Format,
-    pipelines: HashMap<bool, GraphicsPipeline>,
+    pipelines: HashMap<(bool, OsmLookupKind), GraphicsPipeline>,
 }
 
 impl HeadPass {
@@ -65,7 +66,8 @@ impl HeadPass {
         shadows: bool,
         draw: &HeadDraw<'_>,
     ) -> vk_core::Result<()> {
-        if !self.pipelines.contains_key(&shadows) {
+        let key = (shadows, draw.osm.lookup_kind());
+        if !self.pipelines.contains_key(&key) {
             let vb = [vk::VertexInputBindingDescription {
                 binding: 0,
                 stride: 24,
@@ -103,14 +105,14 @@ impl HeadPass {
                     depth_test: true,
                     depth_write: true,
                     cull: vk::CullModeFlags::BACK,
-                    spec: &[(0, u32::from(shadows))],
+                    spec: &[(0, u32::from(shadows)), key.1.spec_constant()],
                 },
             )?;
-            self.pipelines.insert(shadows, p);
+            self.pipelines.insert(key, p);
         }
         let mut resources = vec![Bound::Buffer(draw.frame_ubo)];
         resources.extend(draw.osm.lookup_bound());
-        self.pipelines[&shadows].bind(cmd, &resources, &[]);
+        self.pipelines[&key].bind(cmd, &resources, &[]);
         // SAFETY: inside dynamic rendering with the pipeline bound; buffers are live.
         unsafe {
             let d = self.ctx.device();

@@ -52,6 +52,53 @@ pub enum OsmMethod {
     },
 }
 
+/// Specialization-constant id of `OSM_LOOKUP` in osm_lookup.glsl (checked by reflection in the
+/// pass tests).
+pub const OSM_LOOKUP_CONSTANT_ID: u32 = 8;
+
+/// Which of the three look-ups in osm_lookup.glsl a shader is specialised for: a pipeline
+/// constant chosen from the block the maps were written with, never a branch on that block.
+/// lavapipe (Mesa 22.3) recompiles a shader at every bind when large branches depend only on
+/// uniform values and never frees the copies: a branch on `deep_spacing01` or `slice_count` grew
+/// a viewer by ~4 MB a frame (issue 18).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum OsmLookupKind {
+    /// Uniform planes in one build layer (<= 16 slices): the seed's 16 look-ups and 5 dot4s.
+    #[default]
+    Seed,
+    /// Uniform planes over several build layers (> 16 slices).
+    Layered,
+    /// Deep planes, per-tap first depths.
+    Deep,
+}
+
+impl OsmLookupKind {
+    /// The look-up that reads maps built from `u`.
+    pub fn of(u: &OsmUniforms) -> Self {
+        if u.deep_spacing01 > 0.0 {
+            Self::Deep
+        } else if u.slice_count as usize <= GPU_SLICES_PER_PASS {
+            Self::Seed
+        } else {
+            Self::Layered
+        }
+    }
+
+    /// The value of `OSM_LOOKUP` (osm_lookup.glsl's `OSM_LOOKUP_SEED`, `_LAYERED`, `_DEEP`).
+    pub const fn spec_value(self) -> u32 {
+        match self {
+            Self::Seed => 0,
+            Self::Layered => 1,
+            Self::Deep => 2,
+        }
+    }
+
+    /// The `(constant_id, value)` pair a pipeline that includes osm_lookup.glsl is made with.
+    pub const fn spec_constant(self) -> (u32, u32) {
+        (OSM_LOOKUP_CONSTANT_ID, self.spec_value())
+    }
+}
+
 /// Largest opacity map side the code accepts, texels.
 pub const MAX_MAP_SIZE: usize = 8192;
 

@@ -146,9 +146,12 @@ pub struct OccluderDraw {
     pub model_to_world: Mat4,
 }
 
-/// The three pipelines of the build.
+/// The pipelines of the build.
 pub struct OsmBuildPass {
-    hair: GraphicsPipeline,
+    /// The slice build for uniform planes ([0]) and deep planes ([1]): osm_build.frag's
+    /// `DEEP_PLANES` constant, so no branch hangs on the uniform block (lavapipe recompiles and
+    /// leaks such shaders at every bind, issue 18).
+    hair: [GraphicsPipeline; 2],
     occluder: GraphicsPipeline,
     first_depth: GraphicsPipeline,
 }
@@ -158,26 +161,29 @@ impl OsmBuildPass {
     /// pipeline ([`OCCLUDER_FORMAT`] target written opaquely under a LESS_OR_EQUAL depth test).
     pub fn new(ctx: &Arc<Context>) -> Result<Self, ShadowError> {
         let (hair_bindings, hair_attributes) = hair_vertex_input();
-        let hair = GraphicsPipeline::new(
-            ctx,
-            &GraphicsPipelineDesc {
-                name: "opacity maps: hair",
-                vertex: crate::shaders::OSM_BUILD_VERT,
-                fragment: crate::shaders::OSM_BUILD_FRAG,
-                bindings: OSM_BUILD_BINDINGS,
-                push_size: std::mem::size_of::<OsmBuildPush>() as u32,
-                vertex_bindings: &hair_bindings,
-                vertex_attributes: &hair_attributes,
-                topology: vk::PrimitiveTopology::LINE_LIST,
-                primitive_restart: false,
-                color: &[(SLICE_FORMAT, Blend::Additive); SLICE_TARGETS],
-                depth_format: None,
-                depth_test: false,
-                depth_write: false,
-                cull: vk::CullModeFlags::NONE,
-                spec: &[],
-            },
-        )?;
+        let hair_pipeline = |deep: bool| {
+            GraphicsPipeline::new(
+                ctx,
+                &GraphicsPipelineDesc {
+                    name: "opacity maps: hair",
+                    vertex: crate::shaders::OSM_BUILD_VERT,
+                    fragment: crate::shaders::OSM_BUILD_FRAG,
+                    bindings: OSM_BUILD_BINDINGS,
+                    push_size: std::mem::size_of::<OsmBuildPush>() as u32,
+                    vertex_bindings: &hair_bindings,
+                    vertex_attributes: &hair_attributes,
+                    topology: vk::PrimitiveTopology::LINE_LIST,
+                    primitive_restart: false,
+                    color: &[(SLICE_FORMAT, Blend::Additive); SLICE_TARGETS],
+                    depth_format: None,
+                    depth_test: false,
+                    depth_write: false,
+                    cull: vk::CullModeFlags::NONE,
+                    spec: &[(0, u32::from(deep))],
+                },
+            )
+        };
+        let hair = [hair_pipeline(false)?, hair_pipeline(true)?];
         let (occ_bindings, occ_attributes) = occluder_vertex_input();
         let occluder = GraphicsPipeline::new(
             ctx,
@@ -366,7 +372,7 @@ impl OsmBuildPass {
                 let push = OsmBuildPush {
                     planes01: block.build_layer_planes01(layer),
                 };
-                self.hair.bind(cmd, &build_bound, bytemuck::bytes_of(&push));
+                self.hair[usize::from(maps.is_deep())].bind(cmd, &build_bound, bytemuck::bytes_of(&push));
                 draw_lines(ctx, cmd, hair);
             }
             // SAFETY: closes the scope begun above.

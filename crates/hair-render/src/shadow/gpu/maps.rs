@@ -13,7 +13,9 @@ use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
 
 use super::LOOKUP_BINDING_COUNT;
 use crate::shadow::uniforms::MAX_MAP_SIZE;
-use crate::shadow::{gpu_layers, LineRule, OsmUniforms, ShadowError, GPU_SLICES_PER_PASS, MAX_GPU_SLICES};
+use crate::shadow::{
+    gpu_layers, LineRule, OsmLookupKind, OsmUniforms, ShadowError, GPU_SLICES_PER_PASS, MAX_GPU_SLICES,
+};
 
 /// Format of the 4 slice targets: f32, since f16 additive blending stalls after ~2048 fragments'
 /// worth of opacity (SPEC section 3).
@@ -252,6 +254,14 @@ impl OpacityMaps {
     /// pre-pass).
     pub fn is_deep(&self) -> bool {
         self.written.is_some_and(|u| u.deep_spacing01 > 0.0)
+    }
+
+    /// The look-up that reads these maps as last written ([`OsmLookupKind::Seed`] before any
+    /// write): the `OSM_LOOKUP` constant of every pipeline that samples them.
+    pub fn lookup_kind(&self) -> OsmLookupKind {
+        self.written
+            .as_ref()
+            .map_or(OsmLookupKind::Seed, OsmLookupKind::of)
     }
 
     /// The first-depth map of deep opacity maps.

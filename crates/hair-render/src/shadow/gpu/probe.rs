@@ -12,7 +12,7 @@ use vk_core::{group_count, vk, Buffer, Context, MemoryLocation};
 
 use super::maps::OpacityMaps;
 use super::{lookup_bindings, LOOKUP_BINDING_COUNT};
-use crate::shadow::ShadowError;
+use crate::shadow::{OsmLookupKind, ShadowError};
 
 /// Workgroup size of `osm_probe.comp`.
 pub const PROBE_GROUP_SIZE: u32 = 64;
@@ -55,21 +55,29 @@ pub struct OsmProbePush {
 
 /// The probe pipeline.
 pub struct OsmProbe {
-    pipeline: ComputePipeline,
+    /// One per [`OsmLookupKind`], in [`OsmLookupKind::spec_value`] order.
+    pipelines: [ComputePipeline; 3],
 }
 
 impl OsmProbe {
-    /// Builds the pipeline.
+    /// Builds the pipelines, one per look-up kind.
     pub fn new(ctx: &Arc<Context>) -> Result<Self, ShadowError> {
-        Ok(Self {
-            pipeline: ComputePipeline::new(
+        let make = |kind: OsmLookupKind| {
+            ComputePipeline::new(
                 ctx,
                 "opacity map probe",
                 crate::shaders::OSM_PROBE_COMP,
                 &PROBE_BINDINGS,
                 std::mem::size_of::<OsmProbePush>() as u32,
-                &[],
-            )?,
+                &[kind.spec_constant()],
+            )
+        };
+        Ok(Self {
+            pipelines: [
+                make(OsmLookupKind::Seed)?,
+                make(OsmLookupKind::Layered)?,
+                make(OsmLookupKind::Deep)?,
+            ],
         })
     }
 
@@ -86,7 +94,7 @@ impl OsmProbe {
         let mut resources = vec![Bound::Buffer(points), Bound::Buffer(results)];
         resources.extend(maps.lookup_bound());
         let push = OsmProbePush { point_count: count };
-        self.pipeline.dispatch(
+        self.pipelines[maps.lookup_kind().spec_value() as usize].dispatch(
             cmd,
             &resources,
             bytemuck::bytes_of(&push),
