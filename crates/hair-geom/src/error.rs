@@ -5,8 +5,9 @@ use std::path::PathBuf;
 /// Errors from loading, generating or processing hair geometry.
 #[derive(Debug, thiserror::Error)]
 pub enum GeomError {
-    /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    /// A file could not be read or written. The message is the path alone: the I/O error is the
+    /// `source`, which `{:#}` (anyhow) prints after it, so it is not said twice.
+    #[error("{path}")]
     Io {
         /// The file concerned.
         path: PathBuf,

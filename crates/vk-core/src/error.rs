@@ -23,7 +23,7 @@ pub enum VkError {
     #[error("NALU_VALIDATION=1 but VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers, or run tools/setup.sh)")]
     ValidationLayerMissing,
     /// gpu-allocator failed.
-    #[error("allocating {name}: {source}")]
+    #[error("allocating {name}")]
     Allocation {
         /// Name of the allocation.
         name: String,

@@ -3,6 +3,10 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+/// Largest image or window side the flags accept, pixels (Vulkan's `maxImageDimension2D` on the
+/// devices we target is at least this).
+pub const MAX_IMAGE_SIDE: i64 = 16384;
+
 /// nalu-rs: a real-time strand-hair engine on Vulkan.
 #[derive(Debug, Parser)]
 #[command(name = "nalu", version, about)]
@@ -62,14 +66,14 @@ pub struct LobesArgs {
 /// `nalu profile` options.
 #[derive(Debug, clap::Args)]
 pub struct ProfileArgs {
-    /// Frames to measure (after settling).
-    #[arg(long, default_value_t = 20)]
+    /// Frames to measure (after settling), 1..=100000.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub frames: u32,
     /// Image width.
-    #[arg(long, default_value_t = 640)]
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub width: u32,
     /// Image height.
-    #[arg(long, default_value_t = 480)]
+    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub height: u32,
     /// Scene file.
     #[arg(long)]
@@ -89,16 +93,16 @@ pub struct RenderArgs {
     #[arg(long, default_value = "frame.png")]
     pub out: PathBuf,
     /// Image width in pixels.
-    #[arg(long, default_value_t = 640)]
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub width: u32,
     /// Image height in pixels.
-    #[arg(long, default_value_t = 480)]
+    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub height: u32,
     /// Scene file (TOML); the project's default head when omitted.
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Frames to simulate and render after settling (the last one is written).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub frames: u32,
     /// Head motion preset for the rendered frames, overriding the scene's `motion.preset`:
     /// none, shake, nod, dash, spin, wind or drape.
@@ -113,10 +117,10 @@ pub struct RenderArgs {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ViewArgs {
     /// Window width in pixels.
-    #[arg(long, default_value_t = 640)]
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub width: u32,
     /// Window height in pixels.
-    #[arg(long, default_value_t = 480)]
+    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub height: u32,
     /// Scene file (TOML); the project's default head when omitted.
     #[arg(long)]

@@ -109,6 +109,11 @@ fn render_hair_points(
 
 /// Runs the export.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
+    let ext = match args.format {
+        ExportFormat::Hair => "hair",
+        ExportFormat::Tfx => "tfx",
+    };
+    crate::output::check_output_file("--out", &args.out, &[ext])?;
     let scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default(),

@@ -349,6 +349,7 @@ pub fn run(args: &LobesArgs) -> anyhow::Result<()> {
     };
     let params = crate::renderer::material_params(&scene.material)?;
     let out = &args.out;
+    crate::output::check_output_file("--out", out, &["png"])?;
     // Name every file before computing, so a bad --out fails fast.
     let csvs = ["_m", "_n", "_s"]
         .iter()

@@ -6,6 +6,7 @@ mod cli;
 mod export;
 mod info;
 mod lobes;
+mod output;
 mod profile;
 mod render;
 mod renderer;

@@ -18,6 +18,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
+    crate::output::check_output_file("--out", &args.out, &["png"])?;
     let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default(),

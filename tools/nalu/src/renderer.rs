@@ -427,6 +427,8 @@ impl Renderer {
         }
         // The groom source of the scene: generated, or a head OBJ with .tfx / .hair guides.
         let geometry = scene.build_geometry()?;
+        let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;
+        scene.check_render_vertices(vertices, ctx.info())?;
 
         // Simulation state from the guides (head space == world at the identity pose).
         let positions: Vec<[f32; 3]> = geometry.guides.positions.iter().map(|p| p.to_array()).collect();

@@ -33,6 +33,7 @@ pub struct Scene {
 #[serde(deny_unknown_fields, default)]
 pub struct CameraSettings {
     /// Point looked at (m).
+    #[serde(deserialize_with = "exactly3")]
     pub target_m: [f32; 3],
     /// Distance from the target (m).
     pub distance_m: f32,
@@ -61,10 +62,13 @@ impl Default for CameraSettings {
 #[serde(deny_unknown_fields, default)]
 pub struct LightSettings {
     /// Direction toward the light (normalised on use).
+    #[serde(deserialize_with = "exactly3")]
     pub toward: [f32; 3],
     /// Irradiance (RGB).
+    #[serde(deserialize_with = "exactly3")]
     pub radiance: [f32; 3],
     /// Ambient radiance (RGB).
+    #[serde(deserialize_with = "exactly3")]
     pub ambient: [f32; 3],
     /// Exposure of the film curve.
     pub exposure: f32,
@@ -88,12 +92,14 @@ pub struct MaterialSettings {
     /// Index of refraction.
     pub eta: f64,
     /// Absorption coefficient per fibre radius (RGB).
+    #[serde(deserialize_with = "exactly3")]
     pub absorption: [f64; 3],
     /// R lobe shift (deg; TT and TRT follow the paper's relations).
     pub shift_r_deg: f64,
     /// R lobe width (deg).
     pub width_r_deg: f64,
     /// Strengths of R, TT, TRT.
+    #[serde(deserialize_with = "exactly3")]
     pub strength: [f64; 3],
     /// Lookup table size (texels per side).
     pub lut_size: u32,
@@ -215,6 +221,7 @@ pub struct HeadSettings {
     /// The asset's up axis: "y" or "z".
     pub up: String,
     /// Added after scaling (m): puts the skull centre at the origin, where head motion pivots.
+    #[serde(deserialize_with = "exactly3")]
     pub offset_m: [f64; 3],
 }
 
@@ -242,6 +249,7 @@ pub struct SimSettings {
     /// Velocity damping (1/s).
     pub damping_per_s: f64,
     /// Gravity (m/s^2).
+    #[serde(deserialize_with = "exactly3")]
     pub gravity_mps2: [f64; 3],
     /// Seconds simulated before the first rendered frame so the hair rests on the head.
     pub settle_s: f64,
@@ -296,61 +304,81 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Rejects values the engine cannot use, naming the key.
+    /// Rejects values the engine cannot use, naming the key and its unit as the file spells
+    /// them. Runs on the CPU alone, before any Vulkan device exists, so a bad scene costs no
+    /// device setup; every count and duration has a ceiling (see [`limits`]) so no value can
+    /// start an endless loop or an allocation the machine cannot hold.
     pub fn validate(&self) -> anyhow::Result<()> {
-        let finite = |name: &str, v: &[f64]| -> anyhow::Result<()> {
-            anyhow::ensure!(
-                v.iter().all(|x| x.is_finite()),
-                "{name} must be finite, got {v:?}"
-            );
-            Ok(())
-        };
         let c = &self.camera;
-        finite(
-            "camera",
-            &[c.distance_m, c.yaw_deg, c.pitch_deg, c.fov_y_deg].map(f64::from),
-        )?;
-        finite("camera.target_m", &c.target_m.map(f64::from))?;
-        anyhow::ensure!(c.distance_m > 0.0, "camera.distance_m must be > 0");
+        all_finite("camera.target_m", &c.target_m.map(f64::from))?;
+        in_range("camera.distance_m", c.distance_m.into(), 1e-3, 1e3, "m")?;
+        in_range("camera.yaw_deg", c.yaw_deg.into(), -1e4, 1e4, "deg")?;
+        in_range("camera.pitch_deg", c.pitch_deg.into(), -89.0, 89.0, "deg")?;
+        in_open_range("camera.fov_y_deg", c.fov_y_deg.into(), 1.0, 170.0, "deg")?;
+
+        let l = &self.light;
+        all_finite("light.toward", &l.toward.map(f64::from))?;
+        // The direction is normalised in f32: its length must neither vanish nor overflow there.
+        let len = l.toward.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>().sqrt();
         anyhow::ensure!(
-            c.fov_y_deg > 1.0 && c.fov_y_deg < 170.0,
-            "camera.fov_y_deg must be in 1..170"
+            (1e-6..=1e6).contains(&len),
+            "light.toward must be a direction of length 1e-6..1e6 (it is normalised), got {:?} (length {len:.3e})",
+            l.toward
         );
-        finite("light.toward", &self.light.toward.map(f64::from))?;
-        anyhow::ensure!(
-            self.light.toward.iter().any(|&x| x != 0.0),
-            "light.toward must not be zero"
-        );
-        finite("light.radiance", &self.light.radiance.map(f64::from))?;
-        finite("light.ambient", &self.light.ambient.map(f64::from))?;
+        for (key, v) in [("light.radiance", l.radiance), ("light.ambient", l.ambient)] {
+            for x in v {
+                in_range(key, x.into(), 0.0, 1e6, "(linear RGB)")?;
+            }
+        }
+        in_open_range("light.exposure", l.exposure.into(), 0.0, 1e3, "(film exposure)")?;
+
         let m = &self.material;
-        finite("material", &[m.eta, m.shift_r_deg, m.width_r_deg])?;
-        finite("material.absorption", &m.absorption)?;
-        finite("material.strength", &m.strength)?;
+        in_range("material.eta", m.eta, limits::ETA.0, limits::ETA.1, "(index of refraction)")?;
+        for &x in &m.absorption {
+            in_range("material.absorption", x, 0.0, limits::ABSORPTION_MAX, "(per fibre radius)")?;
+        }
+        in_range(
+            "material.shift_r_deg",
+            m.shift_r_deg,
+            -limits::SHIFT_R_MAX_DEG,
+            limits::SHIFT_R_MAX_DEG,
+            "deg",
+        )?;
+        in_range(
+            "material.width_r_deg",
+            m.width_r_deg,
+            limits::WIDTH_R_DEG.0,
+            limits::WIDTH_R_DEG.1,
+            "deg",
+        )?;
+        for &x in &m.strength {
+            in_range("material.strength", x, 0.0, limits::STRENGTH_MAX, "")?;
+        }
         anyhow::ensure!(
             matches!(m.lut_axes.as_str(), "sine" | "angle"),
-            "material.lut_axes must be \"sine\" or \"angle\""
+            "material.lut_axes must be \"sine\" or \"angle\", got {:?}",
+            m.lut_axes
         );
         anyhow::ensure!(
             matches!(m.shading.as_str(), "lut" | "analytic"),
-            "material.shading must be \"lut\" or \"analytic\""
+            "material.shading must be \"lut\" or \"analytic\", got {:?}",
+            m.shading
         );
         anyhow::ensure!(
             (8..=1024).contains(&m.lut_size),
-            "material.lut_size must be in 8..=1024"
+            "material.lut_size must be in 8..=1024 (texels per side), got {}",
+            m.lut_size
         );
-        anyhow::ensure!(
-            m.strand_width_m.is_finite() && m.strand_width_m > 0.0,
-            "material.strand_width_m must be > 0"
-        );
-        anyhow::ensure!(
-            m.multiple_scattering.is_finite() && m.multiple_scattering >= 0.0,
-            "material.multiple_scattering must be finite and >= 0"
-        );
+        in_open_range("material.strand_width_m", m.strand_width_m.into(), 0.0, 0.01, "m")?;
+        in_range("material.multiple_scattering", m.multiple_scattering.into(), 0.0, 100.0, "")?;
+        // Whatever the key ranges above let through must also make a valid Marschner model.
+        crate::renderer::material_params(m)?;
+
         let s = &self.shadows;
         anyhow::ensure!(
             matches!(s.slices, 4 | 8 | 16 | 32 | 64),
-            "shadows.slices must be 4, 8, 16, 32 or 64"
+            "shadows.slices must be 4, 8, 16, 32 or 64, got {}",
+            s.slices
         );
         anyhow::ensure!(
             matches!(s.method.as_str(), "uniform" | "deep"),
@@ -359,45 +387,154 @@ impl Scene {
         );
         anyhow::ensure!(
             s.deep_span.is_finite() && s.deep_span > 0.0 && s.deep_span <= 1.0,
-            "shadows.deep_span must be in (0, 1]"
+            "shadows.deep_span must be in (0, 1], got {}",
+            s.deep_span
         );
         anyhow::ensure!(
-            (16..=4096).contains(&s.map_size),
-            "shadows.map_size must be in 16..=4096"
+            (16..=limits::MAP_SIZE_MAX).contains(&s.map_size),
+            "shadows.map_size must be in 16..={} (texels per side), got {}",
+            limits::MAP_SIZE_MAX,
+            s.map_size
         );
-        anyhow::ensure!(
-            s.kappa_per_m.is_finite() && s.kappa_per_m >= 0.0,
-            "shadows.kappa_per_m must be >= 0"
-        );
-        anyhow::ensure!(s.z_bias_m.is_finite(), "shadows.z_bias_m must be finite");
+        in_range("shadows.kappa_per_m", s.kappa_per_m.into(), 0.0, 1e7, "per m")?;
+        in_range("shadows.z_bias_m", s.z_bias_m.into(), -1.0, 1.0, "m")?;
+
         let g = &self.groom;
-        anyhow::ensure!(g.guide_count >= 3, "groom.guide_count must be >= 3");
-        anyhow::ensure!(g.hair_count >= 1, "groom.hair_count must be >= 1");
         anyhow::ensure!(
-            g.length_m.is_finite() && g.length_m > 0.0,
-            "groom.length_m must be > 0"
+            (3..=limits::GENERATED_GUIDES_MAX).contains(&g.guide_count),
+            "groom.guide_count must be in 3..={} (generated guides), got {}",
+            limits::GENERATED_GUIDES_MAX,
+            g.guide_count
         );
+        anyhow::ensure!(
+            (1..=limits::RENDER_HAIRS_MAX).contains(&g.hair_count),
+            "groom.hair_count must be in 1..={} (render hairs), got {}",
+            limits::RENDER_HAIRS_MAX,
+            g.hair_count
+        );
+        in_open_range("groom.length_m", g.length_m, 0.0, 3.0, "m")?;
+
         let sim = &self.sim;
-        finite("sim", &[sim.damping_per_s, sim.settle_s])?;
-        finite("sim.gravity_mps2", &sim.gravity_mps2)?;
+        in_range("sim.damping_per_s", sim.damping_per_s, 0.0, 1e3, "per s")?;
+        all_finite("sim.gravity_mps2", &sim.gravity_mps2)?;
+        let g_len = sim.gravity_mps2.iter().map(|x| x * x).sum::<f64>().sqrt();
+        in_range("sim.gravity_mps2 (length)", g_len, 0.0, 1e3, "m/s^2")?;
+        in_range("sim.settle_s", sim.settle_s, 0.0, limits::SETTLE_S_MAX, "s")?;
         anyhow::ensure!(
             (1..=64).contains(&sim.iterations),
-            "sim.iterations must be in 1..=64"
+            "sim.iterations must be in 1..=64, got {}",
+            sim.iterations
         );
-        anyhow::ensure!((1..=16).contains(&sim.substeps), "sim.substeps must be in 1..=16");
+        anyhow::ensure!(
+            (1..=16).contains(&sim.substeps),
+            "sim.substeps must be in 1..=16, got {}",
+            sim.substeps
+        );
         anyhow::ensure!(
             matches!(
                 self.motion.preset.as_str(),
                 "none" | "shake" | "nod" | "dash" | "spin" | "wind" | "drape"
             ),
-            "motion.preset must be one of none, shake, nod, dash, spin, wind, drape"
+            "motion.preset must be one of none, shake, nod, dash, spin, wind, drape, got {:?}",
+            self.motion.preset
         );
-        anyhow::ensure!(
-            self.motion.dt_s.is_finite() && self.motion.dt_s >= 0.0,
-            "motion.dt_s must be >= 0"
-        );
+        in_range("motion.dt_s", self.motion.dt_s, 0.0, limits::DT_S_MAX, "s")?;
         self.validate_groom_source()
     }
+
+    /// The check that needs the device and the built (CPU) geometry: the render-vertex buffer
+    /// against the device's `maxStorageBufferRange`, made before any GPU resource.
+    pub fn check_render_vertices(
+        &self,
+        vertex_count: u64,
+        info: &vk_core::DeviceInfo,
+    ) -> anyhow::Result<()> {
+        let max = u64::from(info.max_storage_buffer_range);
+        let stride = std::mem::size_of::<hair_geom::gpu_layout::RenderVertex>() as u64;
+        let bytes = vertex_count * stride;
+        anyhow::ensure!(
+            bytes <= max,
+            "groom.hair_count = {} makes {vertex_count} render vertices, a {:.1} MiB buffer, over \
+             {}'s maxStorageBufferRange of {:.1} MiB: use fewer hairs or groom.points_per_segment",
+            self.groom.hair_count,
+            bytes as f64 / f64::from(1 << 20),
+            info.name,
+            max as f64 / f64::from(1 << 20),
+        );
+        Ok(())
+    }
+}
+
+/// Ceilings on the scene's counts and durations, each with the reason it sits where it does.
+pub mod limits {
+    /// `material.eta`, as `MarschnerParams::validate` accepts it.
+    pub const ETA: (f64, f64) = (1.01, 3.0);
+    /// `material.absorption`, per fibre radius (the model's own ceiling).
+    pub const ABSORPTION_MAX: f64 = 100.0;
+    /// `|material.shift_r_deg|`: TRT's shift is 1.5 times it and the model takes shifts up to
+    /// 30 deg.
+    pub const SHIFT_R_MAX_DEG: f64 = 20.0;
+    /// `material.width_r_deg`: TT's width is half of it (>= 0.5 deg) and TRT's twice it
+    /// (<= 45 deg), the model's range.
+    pub const WIDTH_R_DEG: (f64, f64) = (1.0, 22.5);
+    /// `material.strength`, per lobe.
+    pub const STRENGTH_MAX: f64 = 100.0;
+    /// `shadows.map_size`: 4 RGBA32F targets of up to 4 layers at 4096^2 are 1 GiB already.
+    pub const MAP_SIZE_MAX: u32 = 4096;
+    /// `groom.guide_count` of the generated groom. Generation, the guides' triangulation and
+    /// the interpolation set-up grow faster than linearly; 20,000 guides (26 times the seed's)
+    /// still build in seconds, while 100,000 took over 400 s without a word (issue 18).
+    pub const GENERATED_GUIDES_MAX: usize = 20_000;
+    /// `groom.hair_count`: the render vertices (~31 a hair, 32 bytes each) are held on the CPU
+    /// as well as the GPU, so 2 million hairs are ~2 GiB of each; the device's own
+    /// `maxStorageBufferRange` is checked as well once the groom is built
+    /// ([`super::Scene::check_render_vertices`]).
+    pub const RENDER_HAIRS_MAX: usize = 2_000_000;
+    /// `sim.settle_s`: one minute of simulated rest (600 GPU steps of 0.1 s), with progress.
+    pub const SETTLE_S_MAX: f64 = 60.0;
+    /// `motion.dt_s`: the frame time the simulation subdivides into `sim.substeps`; a second is
+    /// already far past what its constraints hold together.
+    pub const DT_S_MAX: f64 = 1.0;
+
+}
+
+/// `key` must hold only finite numbers.
+fn all_finite(key: &str, v: &[f64]) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        v.iter().all(|x| x.is_finite()),
+        "{key} must be finite, got {v:?}"
+    );
+    Ok(())
+}
+
+/// `key` must be a finite number in `[min, max]` (`unit` as the file spells it).
+fn in_range(key: &str, v: f64, min: f64, max: f64, unit: &str) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        v.is_finite() && (min..=max).contains(&v),
+        "{key} must be a finite number in {min}..={max} {unit}, got {v}"
+    );
+    Ok(())
+}
+
+/// `key` must be a finite number in `(min, max)`.
+fn in_open_range(key: &str, v: f64, min: f64, max: f64, unit: &str) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        v.is_finite() && v > min && v < max,
+        "{key} must be a finite number strictly between {min} and {max} {unit}, got {v}"
+    );
+    Ok(())
+}
+
+/// Serde helper for the scene's fixed-size triples: a list of exactly three numbers, so a fourth
+/// element is an error at its line instead of being dropped.
+fn exactly3<'de, D, T>(d: D) -> Result<[T; 3], D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    let v: Vec<T> = Vec::deserialize(d)?;
+    let n = v.len();
+    <[T; 3]>::try_from(v).map_err(|_| serde::de::Error::invalid_length(n, &"exactly 3 numbers"))
 }
 
 /// Groom sources: the keys `[groom] source / tfx / hair / points_per_segment` and `[head]`.

@@ -22,7 +22,7 @@ use anyhow::{bail, Context as _};
 use composite::{CompositeFrame, Compositor};
 use orbit::{DragMode, OrbitInput};
 use panel::{PanelAction, PanelInfo};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use timings::TimingAverages;
@@ -68,6 +68,9 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
     if args.exit_after == Some(0) {
         bail!("--exit-after must be at least 1");
     }
+    if let Some(path) = &args.screenshot {
+        crate::output::check_output_file("--screenshot", path, &["png"])?;
+    }
     let scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default(),
@@ -98,7 +101,8 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
         presented: 0,
         mean_frame_ms: None,
         started: Instant::now(),
-        shot_request: None,
+        shot_requests: Vec::new(),
+        shot_names: screenshot::ScreenshotNames::new(Path::new("."), args.screenshot.as_deref()),
         ctx,
     };
     event_loop.set_control_flow(ControlFlow::Poll);
@@ -150,8 +154,8 @@ struct Gpu {
     last_frame: Option<Instant>,
     resized_at: Option<Instant>,
     ui_visible: bool,
-    /// The screenshot whose readback is in the composite now in flight.
-    shot_in_flight: Option<ShotRequest>,
+    /// The screenshots whose readback is in the composite now in flight.
+    shot_in_flight: Vec<ShotRequest>,
     status: String,
 }
 
@@ -168,7 +172,9 @@ struct App {
     /// Mean frame time over the last frames, kept when the window goes.
     mean_frame_ms: Option<f64>,
     started: Instant,
-    shot_request: Option<ShotRequest>,
+    /// Screenshots asked for since the last frame, each with its own file.
+    shot_requests: Vec<ShotRequest>,
+    shot_names: screenshot::ScreenshotNames,
     ctx: Arc<Context>,
 }
 
@@ -229,18 +235,14 @@ impl App {
             last_frame: None,
             resized_at: None,
             ui_visible: !self.args.hide_ui,
-            shot_in_flight: None,
+            shot_in_flight: Vec::new(),
             status: String::new(),
         })
     }
 
     fn request_screenshot(&mut self) {
-        let path = self
-            .args
-            .screenshot
-            .clone()
-            .unwrap_or_else(|| screenshot::next_free_path(std::path::Path::new(".")));
-        self.shot_request = Some(ShotRequest { path });
+        let path = self.shot_names.next();
+        self.shot_requests.push(ShotRequest { path });
     }
 
     /// Finishes the previous composite; writes its screenshot, if it carried one.
@@ -249,16 +251,19 @@ impl App {
             return Ok(());
         };
         let image = gpu.compositor.wait()?;
-        if let (Some(image), Some(req)) = (image, gpu.shot_in_flight.take()) {
-            screenshot::write_png(&req.path, &image)?;
-            let msg = format!(
-                "screenshot: wrote {} ({}x{})",
-                req.path.display(),
-                image.width(),
-                image.height()
-            );
-            println!("{msg}");
-            gpu.status = msg;
+        let shots = std::mem::take(&mut gpu.shot_in_flight);
+        if let Some(image) = image {
+            for req in &shots {
+                screenshot::write_png(&req.path, &image)?;
+                let msg = format!(
+                    "screenshot: wrote {} ({}x{})",
+                    req.path.display(),
+                    image.width(),
+                    image.height()
+                );
+                println!("{msg}");
+                gpu.status = msg;
+            }
         }
         Ok(())
     }
@@ -348,10 +353,12 @@ impl App {
             return Ok(());
         };
         let last_frame = self.args.exit_after.is_some_and(|n| self.presented + 1 >= n);
-        if last_frame && self.args.screenshot.is_some() && self.shot_request.is_none() {
-            self.shot_request = self.args.screenshot.clone().map(|path| ShotRequest { path });
+        if last_frame {
+            if let Some(path) = self.args.screenshot.clone() {
+                self.shot_requests.push(ShotRequest { path });
+            }
         }
-        let shot = self.shot_request.take();
+        let shots = std::mem::take(&mut self.shot_requests);
         let copyable = gpu
             .target
             .swapchain
@@ -365,24 +372,26 @@ impl App {
             target_copyable: copyable,
             primitives: &primitives,
             pixels_per_point: output.pixels_per_point,
-            screenshot: shot.is_some(),
+            screenshot: !shots.is_empty(),
         })?;
         gpu.target.swapchain.present(&acquired)?;
         self.presented += 1;
-        if let Some(req) = shot {
+        if !shots.is_empty() {
             if copyable {
-                gpu.shot_in_flight = Some(req);
+                gpu.shot_in_flight = shots;
             } else {
                 // The surface cannot be read back: write the 3D view without the panel.
                 let (w, h) = gpu.renderer.size();
                 let pixels = gpu.renderer.read_pixels()?;
                 let image =
                     image::RgbaImage::from_raw(w, h, pixels).context("readback has the wrong size")?;
-                screenshot::write_png(&req.path, &image)?;
-                println!(
-                    "screenshot: wrote {} ({w}x{h}, render only: the surface has no TRANSFER_SRC)",
-                    req.path.display()
-                );
+                for req in &shots {
+                    screenshot::write_png(&req.path, &image)?;
+                    println!(
+                        "screenshot: wrote {} ({w}x{h}, render only: the surface has no TRANSFER_SRC)",
+                        req.path.display()
+                    );
+                }
             }
         }
         let mut all = passes;

@@ -117,12 +117,45 @@ pub fn write_png(path: &Path, image: &image::RgbaImage) -> anyhow::Result<()> {
         .with_context(|| format!("writing screenshot {}", path.display()))
 }
 
-/// The first `nalu-screenshot-NNN.png` in `dir` that does not exist yet.
-pub fn next_free_path(dir: &Path) -> PathBuf {
-    (1..10_000)
-        .map(|n| dir.join(format!("nalu-screenshot-{n:03}.png")))
-        .find(|p| !p.exists())
-        .unwrap_or_else(|| dir.join("nalu-screenshot.png"))
+/// Names for the viewer's screenshots: every request gets a file of its own, even two in one
+/// frame (P then F12 both wrote `nalu-screenshot-001.png` before, because the first file did not
+/// exist yet when the second name was chosen). Interactive shots are `nalu-screenshot-NNN.png`
+/// in `dir`, or `<stem>-NNN.<ext>` beside `--screenshot FILE` when one is given; NNN skips files
+/// on disk and names already handed out. The `--exit-after` shot is FILE itself.
+#[derive(Debug, Clone)]
+pub struct ScreenshotNames {
+    dir: PathBuf,
+    explicit: Option<PathBuf>,
+    handed_out: std::collections::HashSet<PathBuf>,
+}
+
+impl ScreenshotNames {
+    /// Names in `dir` (the current folder for the viewer), or beside `explicit`.
+    pub fn new(dir: &Path, explicit: Option<&Path>) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            explicit: explicit.map(Path::to_path_buf),
+            handed_out: Default::default(),
+        }
+    }
+
+    /// The next free name for an interactive screenshot.
+    pub fn next(&mut self) -> PathBuf {
+        let (dir, stem, ext) = match &self.explicit {
+            Some(p) => (
+                p.parent().map_or_else(|| self.dir.clone(), Path::to_path_buf),
+                p.file_stem().map_or("nalu-screenshot".into(), |s| s.to_string_lossy().into_owned()),
+                p.extension().map_or("png".into(), |s| s.to_string_lossy().into_owned()),
+            ),
+            None => (self.dir.clone(), "nalu-screenshot".to_string(), "png".to_string()),
+        };
+        let path = (1..)
+            .map(|n| dir.join(format!("{stem}-{n:03}.{ext}")))
+            .find(|p| !p.exists() && !self.handed_out.contains(p))
+            .expect("an unbounded range has a free name");
+        self.handed_out.insert(path.clone());
+        path
+    }
 }
 
 #[cfg(test)]
@@ -150,13 +183,21 @@ mod tests {
     }
 
     #[test]
-    fn next_free_path_skips_existing_files() {
+    fn every_request_gets_its_own_file() {
         let dir = std::env::temp_dir().join(format!("nalu-shot-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let first = next_free_path(&dir);
-        assert!(first.ends_with("nalu-screenshot-001.png"));
-        std::fs::write(&first, b"x").unwrap();
-        assert!(next_free_path(&dir).ends_with("nalu-screenshot-002.png"));
+        let mut names = ScreenshotNames::new(&dir, None);
+        // Two requests before either file is written (P then F12 in one frame).
+        let (a, b) = (names.next(), names.next());
+        assert!(a.ends_with("nalu-screenshot-001.png"), "{}", a.display());
+        assert!(b.ends_with("nalu-screenshot-002.png"), "{}", b.display());
+        // A file on disk is skipped as well.
+        std::fs::write(dir.join("nalu-screenshot-003.png"), b"x").unwrap();
+        assert!(names.next().ends_with("nalu-screenshot-004.png"));
+        // Beside an explicit --screenshot path.
+        let mut named = ScreenshotNames::new(&dir, Some(&dir.join("shot.png")));
+        assert_eq!(named.next(), dir.join("shot-001.png"));
+        assert_eq!(named.next(), dir.join("shot-002.png"));
         std::fs::remove_dir_all(&dir).ok();
     }
 }
