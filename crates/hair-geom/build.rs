@@ -1,9 +1,17 @@
-//! Compiles `shaders/geom` to SPIR-V (see the shader-build crate).
+//! Compiles `shaders/geom` to SPIR-V (see the shader-build crate), and sets
+//! `cfg(nalu_shared_sintel)` when the shared Sintel data sits beside the repository, so the
+//! tests that need it are `#[ignore]`d with the reason (shown by the test runner) without it.
 
 fn main() {
     // Read at run time, not baked in with env!: a build script binary reused from another
     // checkout (a shared target directory) would otherwise compile that checkout's shaders.
     let manifest_dir = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let sintel = std::path::Path::new(&manifest_dir).join("../../../shared/data/sintel");
+    println!("cargo::rustc-check-cfg=cfg(nalu_shared_sintel)");
+    println!("cargo::rerun-if-changed={}", sintel.display());
+    if sintel.join("sintel.obj").is_file() && sintel.join("sintel_hair.tfx").is_file() {
+        println!("cargo::rustc-cfg=nalu_shared_sintel");
+    }
     let root = std::path::Path::new(&manifest_dir).join("../../shaders");
     shader_build::compile_shaders(
         &root,

@@ -53,6 +53,7 @@ fn head_sdf_matches_brute_force() {
 }
 
 /// Fraction of free vertex-frames inside the head mesh and the deepest one, from `from_s`.
+#[derive(Debug, Clone, Copy)]
 struct MeshPenetration {
     inside_fraction: f64,
     max_depth_m: f64,
@@ -92,6 +93,7 @@ fn mesh_penetration(r: &mut SceneRunner, until_s: f64, from_s: f64) -> MeshPenet
 #[test]
 fn t15_collision_quality_against_the_head_mesh() {
     let h = head();
+    let mut nod = None;
     for scene in [SceneId::Drape, SceneId::Nod] {
         let mut r = SceneRunner::with_strands(
             scene,
@@ -111,8 +113,10 @@ fn t15_collision_quality_against_the_head_mesh() {
         );
         assert!(m.inside_fraction <= 0.005);
         assert!(m.max_depth_m <= 0.002);
+        nod = Some(m);
     }
-    // The inscribed spheres the app used before, for comparison (printed, not asserted).
+    // The inscribed spheres the app used before: the fitted ellipsoids exist because the hair
+    // sinks into the mesh between spheres, so they must do strictly better on both counts.
     let spheres: Vec<Collider> = h
         .geometry
         .colliders
@@ -128,6 +132,15 @@ fn t15_collision_quality_against_the_head_mesh() {
     println!(
         "B3-nod with the {} inscribed spheres instead: {:.3} % inside the mesh, max depth {:.2} mm",
         h.geometry.colliders.len(),
+        m.inside_fraction * 100.0,
+        m.max_depth_m * 1e3
+    );
+    let nod = nod.expect("the nod scene ran");
+    assert!(
+        nod.inside_fraction < m.inside_fraction && nod.max_depth_m < m.max_depth_m,
+        "fitted ellipsoids ({:.3} %, {:.2} mm) must beat the inscribed spheres ({:.3} %, {:.2} mm)",
+        nod.inside_fraction * 100.0,
+        nod.max_depth_m * 1e3,
         m.inside_fraction * 100.0,
         m.max_depth_m * 1e3
     );

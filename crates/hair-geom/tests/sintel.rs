@@ -1,6 +1,6 @@
 //! Sintel's real groom (shared/data/sintel: the bust OBJ and 228 x 32 TressFX guides) through the
-//! loaders, the root triangulation and the GPU geometry stage, with validation on. Skipped, with
-//! the reason printed, where the shared data folder is absent.
+//! loaders, the root triangulation and the GPU geometry stage, with validation on. Ignored, with
+//! the reason shown by the runner, where the build found no shared data folder.
 //!
 //! Expected values come from the data's README (counts, strand lengths in units) times the
 //! chosen scale, not from the code under test.
@@ -22,19 +22,19 @@ use hair_geom::scene::SceneParams;
 use hair_geom::tessellate::{guides_f64, tessellate_ref};
 use vk_core::{Context, ContextOptions};
 
-fn sintel() -> Option<PathBuf> {
-    let dir = shared_sintel_dir();
-    if dir.is_none() {
-        println!(
-            "skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there"
-        );
-    }
-    dir
+/// The shared Sintel folder. The tests below are ignored (with the reason) when the build found
+/// no data; when it did, data that cannot be found now is a failure, not a pass.
+fn sintel() -> PathBuf {
+    shared_sintel_dir().expect("the build saw ../shared/data/sintel but it is not readable now")
 }
 
 #[test]
+#[cfg_attr(
+    not(nalu_shared_sintel),
+    ignore = "needs ../shared/data/sintel beside the repository"
+)]
 fn sintel_tfx_rewrites_to_the_same_bytes() {
-    let Some(dir) = sintel() else { return };
+    let dir = sintel();
     let path = dir.join("sintel_hair.tfx");
     let bytes = std::fs::read(&path).unwrap();
     let t = TfxGroom::load(&path).unwrap();
@@ -59,8 +59,12 @@ fn sintel_tfx_rewrites_to_the_same_bytes() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nalu_shared_sintel),
+    ignore = "needs ../shared/data/sintel beside the repository"
+)]
 fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
-    let Some(dir) = sintel() else { return };
+    let dir = sintel();
     let t = std::time::Instant::now();
     let scene = build_scene_geometry(&sintel_source(&dir), &SceneParams::default()).unwrap();
     println!("sintel scene built in {:.0} ms", t.elapsed().as_secs_f64() * 1e3);

@@ -4,7 +4,17 @@
 
 use ash::vk;
 use std::ffi::CStr;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
+
+/// Messages recorded by every context of this process so far (allowlisted ones not counted).
+static PROCESS_MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+/// How many validation messages every [`crate::Context`] of this process has recorded so far,
+/// printed or not (`NALU_VALIDATION_PRINT`): what a tool's exit status rests on.
+pub fn process_message_count() -> usize {
+    PROCESS_MESSAGES.load(Ordering::Relaxed)
+}
 
 /// One message from the validation layer (or the loader/driver through debug utils).
 #[derive(Debug, Clone)]
@@ -44,6 +54,7 @@ impl ValidationLog {
         if ALLOWLIST.iter().any(|a| a.vuid == message.id_name) {
             return;
         }
+        PROCESS_MESSAGES.fetch_add(1, Ordering::Relaxed);
         self.lock().push(message);
     }
 

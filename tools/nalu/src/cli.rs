@@ -84,6 +84,11 @@ pub struct ProfileArgs {
     /// Print the frame graph (passes, resources, barriers, skips) of the last frame.
     #[arg(long)]
     pub print_graph: bool,
+    /// Settle for the scene's `sim.settle_s` only and measure the hair while it still moves.
+    /// By default a still scene (no head motion, no wind) is settled on until the hair is at
+    /// rest (at most 60 s simulated, with progress), so the frames measure a settled scene.
+    #[arg(long)]
+    pub moving: bool,
 }
 
 /// `nalu render` options.

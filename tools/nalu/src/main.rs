@@ -15,6 +15,9 @@ mod view;
 
 use clap::Parser;
 
+/// Exit status of a run that did its work but drew Vulkan validation messages.
+const VALIDATION_EXIT_CODE: u8 = 3;
+
 fn main() -> std::process::ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
@@ -26,10 +29,20 @@ fn main() -> std::process::ExitCode {
         cli::Command::Export(args) => export::run(&args),
         cli::Command::Lobes(args) => lobes::run(&args),
     };
+    // Validation messages fail the run whatever it did, so scripts and tests rest on the exit
+    // status rather than on how (or whether) the messages were printed.
+    let messages = vk_core::validation::process_message_count();
     match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        Ok(()) if messages == 0 => std::process::ExitCode::SUCCESS,
+        Ok(()) => {
+            eprintln!("nalu: error: the Vulkan validation layer reported {messages} message(s)");
+            std::process::ExitCode::from(VALIDATION_EXIT_CODE)
+        }
         Err(e) => {
             eprintln!("nalu: error: {e:#}");
+            if messages > 0 {
+                eprintln!("nalu: the Vulkan validation layer also reported {messages} message(s)");
+            }
             std::process::ExitCode::FAILURE
         }
     }

@@ -19,7 +19,10 @@ pub fn check_output_file(flag: &str, path: &Path, extensions: &[&str]) -> anyhow
             "{flag} {shown}: nalu cannot write .{e} files here; use {}",
             list(extensions)
         ),
-        None => bail!("{flag} {shown}: the file name needs an extension: {}", list(extensions)),
+        None => bail!(
+            "{flag} {shown}: the file name needs an extension: {}",
+            list(extensions)
+        ),
     }
     if path.is_dir() {
         bail!("{flag} {shown} is a folder; give a file name inside it");
@@ -73,15 +76,25 @@ mod tests {
         for (path, want) in cases {
             let err = check_output_file("--out", &path, &["png"]).unwrap_err();
             let text = format!("{err:#}");
-            assert!(text.contains(want) && text.contains("--out"), "{}: {text}", path.display());
+            assert!(
+                text.contains(want) && text.contains("--out"),
+                "{}: {text}",
+                path.display()
+            );
         }
         let dir_png = tmp.join("d.png");
         std::fs::create_dir_all(&dir_png).unwrap();
-        let text = format!("{:#}", check_output_file("--out", &dir_png, &["png"]).unwrap_err());
+        let text = format!(
+            "{:#}",
+            check_output_file("--out", &dir_png, &["png"]).unwrap_err()
+        );
         assert!(text.contains("is a folder"), "{text}");
         // A good path passes and leaves nothing behind.
         check_output_file("--out", &tmp.join("ok.PNG"), &["png"]).unwrap();
-        let left: Vec<_> = std::fs::read_dir(&tmp).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let left: Vec<_> = std::fs::read_dir(&tmp)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(left.len(), 2, "{left:?}");
         std::fs::remove_dir_all(&tmp).ok();
     }

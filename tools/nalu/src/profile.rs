@@ -61,13 +61,17 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
     let dt = scene.motion.dt_s;
     let settle = scene.sim.settle_s;
     let mut r = Renderer::new(&ctx, scene, args.width, args.height)?;
-    if r.scene.sim.enabled {
-        r.settle(settle)?;
-    }
+    let settled = settle_for_profile(&mut r, settle, args.moving)?;
+    let bar = progress_bar(u64::from(args.frames), "frames");
     let mut order: Vec<String> = Vec::new();
     let mut samples: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    // Resident memory after the first frame (pipelines made, every buffer allocated) and after
+    // the last: a long run must hold it flat.
+    let mut rss_first_mib = None;
     for _ in 0..args.frames {
         let timings = r.frame(dt)?;
+        rss_first_mib = rss_first_mib.or_else(resident_mib);
+        bar.inc(1);
         let total: f64 = timings.iter().map(|t| t.ms).sum();
         for t in timings
             .iter()
@@ -80,6 +84,8 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
             samples.entry(t.0).or_default().push(t.1);
         }
     }
+    bar.finish_and_clear();
+    let rss_last_mib = resident_mib();
     let stats = summarise(&order, &samples);
     let (w, h) = r.size();
     if args.json {
@@ -89,6 +95,8 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
             "height": h,
             "frames": args.frames,
             "hairs": r.geometry().layout.hairs.len(),
+            "settle": settled,
+            "rss_mib": { "after_first_frame": rss_first_mib, "after_last_frame": rss_last_mib },
             "passes": stats,
             "graph": r.graph().log().iter().map(|p| serde_json::json!({
                 "name": p.name,
@@ -106,6 +114,10 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
             args.frames,
             r.geometry().layout.hairs.len()
         );
+        println!("{}", settled.describe());
+        if let (Some(a), Some(b)) = (rss_first_mib, rss_last_mib) {
+            println!("resident memory: {a:.1} MiB after the first frame, {b:.1} MiB after the last");
+        }
         println!("| pass | frames | median ms | min ms | max ms |");
         println!("|---|---|---|---|---|");
         for s in &stats {
@@ -119,6 +131,94 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// What was simulated before the measured frames.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ProfileSettle {
+    /// The scene's `sim.settle_s`.
+    pub scene_settle_s: f64,
+    /// Seconds simulated after it until the hair came to rest (0 when not asked for).
+    pub until_rest_s: f64,
+    /// Whether the measured frames start from hair at rest; `None` when the simulation is off,
+    /// the head moves or the wind blows (no rest to wait for), or `--moving` was given.
+    pub at_rest: Option<bool>,
+}
+
+impl ProfileSettle {
+    /// One line for the table output: what the frames measure.
+    pub fn describe(&self) -> String {
+        match self.at_rest {
+            Some(true) => format!(
+                "settled {:.1} s + {:.1} s until at rest: the frames measure a scene at rest (a \
+                 settled frame skips the simulation and what follows it)",
+                self.scene_settle_s, self.until_rest_s
+            ),
+            Some(false) => format!(
+                "settled {:.1} s + {:.1} s without coming to rest: the frames measure moving hair",
+                self.scene_settle_s, self.until_rest_s
+            ),
+            None => format!(
+                "settled {:.1} s (sim.settle_s); the frames measure the hair as it moves",
+                self.scene_settle_s
+            ),
+        }
+    }
+}
+
+/// Settles for the scene's `sim.settle_s`, then, for a still scene, on until the hair is at
+/// rest (at most [`crate::scene::limits::SETTLE_S_MAX`] more, with progress): the first
+/// command a user runs then measures what a settled frame costs, not the last seconds of the
+/// hair falling. `moving` keeps the scene's settle alone.
+fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::Result<ProfileSettle> {
+    let mut out = ProfileSettle {
+        scene_settle_s: settle_s,
+        until_rest_s: 0.0,
+        at_rest: None,
+    };
+    if !r.scene.sim.enabled {
+        return Ok(out);
+    }
+    r.settle(settle_s)?;
+    if moving || !r.is_still() {
+        return Ok(out);
+    }
+    let max_s = crate::scene::limits::SETTLE_S_MAX;
+    let bar = progress_bar((max_s * 10.0).round() as u64, "settling");
+    let outcome = r.settle_until_rest(max_s, |t, speed| {
+        bar.set_position((t * 10.0).round() as u64);
+        bar.set_message(format!(
+            "{t:.1} s simulated, max speed {speed:.1e} m/s (rest below {:.0e})",
+            crate::renderer::REST_SPEED_MPS
+        ));
+    })?;
+    bar.finish_and_clear();
+    out.until_rest_s = outcome.simulated_s;
+    out.at_rest = Some(outcome.at_rest);
+    Ok(out)
+}
+
+/// A progress bar on stderr when it is a terminal (hidden otherwise, so logs stay clean).
+fn progress_bar(len: u64, prefix: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal as _;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let style = indicatif::ProgressStyle::with_template(
+        "{prefix:>8} [{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} {msg}",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    indicatif::ProgressBar::new(len)
+        .with_style(style)
+        .with_prefix(prefix.to_string())
+}
+
+/// This process's resident set size, MiB (Linux `/proc/self/status`; `None` elsewhere).
+pub fn resident_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 #[cfg(test)]

@@ -333,9 +333,21 @@ impl Scene {
         in_open_range("light.exposure", l.exposure.into(), 0.0, 1e3, "(film exposure)")?;
 
         let m = &self.material;
-        in_range("material.eta", m.eta, limits::ETA.0, limits::ETA.1, "(index of refraction)")?;
+        in_range(
+            "material.eta",
+            m.eta,
+            limits::ETA.0,
+            limits::ETA.1,
+            "(index of refraction)",
+        )?;
         for &x in &m.absorption {
-            in_range("material.absorption", x, 0.0, limits::ABSORPTION_MAX, "(per fibre radius)")?;
+            in_range(
+                "material.absorption",
+                x,
+                0.0,
+                limits::ABSORPTION_MAX,
+                "(per fibre radius)",
+            )?;
         }
         in_range(
             "material.shift_r_deg",
@@ -370,7 +382,13 @@ impl Scene {
             m.lut_size
         );
         in_open_range("material.strand_width_m", m.strand_width_m.into(), 0.0, 0.01, "m")?;
-        in_range("material.multiple_scattering", m.multiple_scattering.into(), 0.0, 100.0, "")?;
+        in_range(
+            "material.multiple_scattering",
+            m.multiple_scattering.into(),
+            0.0,
+            100.0,
+            "",
+        )?;
         // Whatever the key ranges above let through must also make a valid Marschner model.
         crate::renderer::material_params(m)?;
 
@@ -444,11 +462,7 @@ impl Scene {
 
     /// The check that needs the device and the built (CPU) geometry: the render-vertex buffer
     /// against the device's `maxStorageBufferRange`, made before any GPU resource.
-    pub fn check_render_vertices(
-        &self,
-        vertex_count: u64,
-        info: &vk_core::DeviceInfo,
-    ) -> anyhow::Result<()> {
+    pub fn check_render_vertices(&self, vertex_count: u64, info: &vk_core::DeviceInfo) -> anyhow::Result<()> {
         let max = u64::from(info.max_storage_buffer_range);
         let stride = std::mem::size_of::<hair_geom::gpu_layout::RenderVertex>() as u64;
         let bytes = vertex_count * stride;
@@ -495,15 +509,11 @@ pub mod limits {
     /// `motion.dt_s`: the frame time the simulation subdivides into `sim.substeps`; a second is
     /// already far past what its constraints hold together.
     pub const DT_S_MAX: f64 = 1.0;
-
 }
 
 /// `key` must hold only finite numbers.
 fn all_finite(key: &str, v: &[f64]) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        v.iter().all(|x| x.is_finite()),
-        "{key} must be finite, got {v:?}"
-    );
+    anyhow::ensure!(v.iter().all(|x| x.is_finite()), "{key} must be finite, got {v:?}");
     Ok(())
 }
 
@@ -749,11 +759,25 @@ mod groom_source_tests {
             "{}",
             obj.display()
         );
-        if let Some(dir) = hair_geom::groom_scene::shared_sintel_dir() {
-            assert_eq!(
-                obj.canonicalize().unwrap(),
-                dir.join("sintel.obj").canonicalize().unwrap()
-            );
-        }
+    }
+
+    #[test]
+    #[cfg_attr(
+        not(nalu_shared_sintel),
+        ignore = "needs ../shared/data/sintel beside the repository"
+    )]
+    fn the_sintel_scene_points_at_the_shared_bust() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/sintel.toml");
+        let obj = Scene::load(&path)
+            .unwrap()
+            .groom_source()
+            .unwrap()
+            .head_obj
+            .unwrap();
+        let dir = hair_geom::groom_scene::shared_sintel_dir().expect("the build saw the shared data");
+        assert_eq!(
+            obj.canonicalize().unwrap(),
+            dir.join("sintel.obj").canonicalize().unwrap()
+        );
     }
 }

@@ -161,16 +161,47 @@ fn bench_shading_quick_writes_tables_and_plots() {
         );
         assert!(mean(64.0) < mean(32.0));
     }
-    // The sine rows carry SPEC's figures.
-    let sine32 = rows
-        .iter()
-        .find(|r| r["variant"] == "sine" && num(r, "size") == 32.0)
-        .unwrap();
-    assert_eq!(num(sine32, "spec_mean_percent"), 13.9);
+    // The sine rows carry SPEC's printed prototype figures, and our ideal tables land near them
+    // (0.92-1.06x at every size when last measured; the prototype's setup differs, SPEC 2).
+    for r in rows.iter().filter(|r| r["variant"] == "sine") {
+        let ratio = num(r, "ideal_mean_percent") / num(r, "spec_mean_percent");
+        assert!(
+            (0.8..=1.25).contains(&ratio),
+            "ideal / SPEC mean {ratio:.3} in {r:?}"
+        );
+        #[cfg(nalu_shared_spec)]
+        {
+            let n = num(r, "size");
+            let printed = spec_printed_mean_percent(n as u32);
+            assert_eq!(
+                num(r, "spec_mean_percent"),
+                printed,
+                "size {n}: SPEC.md prints {printed} %"
+            );
+        }
+    }
     for png in ["shading_time_vs_error.png", "shading_error_vs_size.png"] {
         check_png(&out.join(png));
     }
     std::fs::remove_dir_all(&out).ok();
+}
+
+/// The mean of SPEC.md's LUT accuracy table (`| 32 | 13.9 % | 61 % |`) for table size `n`,
+/// read from ../shared/SPEC.md: the bench's copy is checked against the document, not itself.
+#[cfg(nalu_shared_spec)]
+fn spec_printed_mean_percent(n: u32) -> f64 {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/SPEC.md");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let prefix = format!("| {n} | ");
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&prefix) && l.contains('%'))
+        .unwrap_or_else(|| panic!("SPEC.md has no LUT row for size {n}"));
+    line[prefix.len()..]
+        .split('%')
+        .next()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("SPEC.md row {line:?}"))
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Real grooms through the `nalu` binary with validation on: Sintel's bust and TressFX guides
-//! rendered (skipped, with the reason printed, without the shared data), and `nalu export`
+//! rendered (ignored, with the reason shown by the runner, without the shared data), and `nalu export`
 //! files that load back bit-exactly and hold the render hairs the f64 chain predicts.
 
 use std::path::{Path, PathBuf};
@@ -23,11 +23,8 @@ fn nalu(args: &[&str], paths: &[&Path]) -> String {
     }
     let out = c.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
+    // The binary exits non-zero (3) on any validation message, printed or not.
     assert!(out.status.success(), "nalu {args:?} failed:\n{stderr}");
-    assert!(
-        !stderr.contains("[vulkan validation"),
-        "validation messages:\n{stderr}"
-    );
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
@@ -67,13 +64,15 @@ fn render_sintel(dir: &Path, name: &str, absorption: &str) -> image::RgbaImage {
 }
 
 #[test]
+#[cfg_attr(
+    not(nalu_shared_sintel),
+    ignore = "needs ../shared/data/sintel beside the repository"
+)]
 fn sintel_scene_shows_her_hair_on_her_bust() {
-    if hair_geom::groom_scene::shared_sintel_dir().is_none() {
-        println!(
-            "skipped: the shared Sintel data (../shared/data/sintel beside the repository) is not there"
-        );
-        return;
-    }
+    assert!(
+        hair_geom::groom_scene::shared_sintel_dir().is_some(),
+        "the build saw ../shared/data/sintel but it is not readable now"
+    );
     let dir = temp_dir();
     // The hair's colour comes only from its absorption: pixels that change colour between a red
     // and a blue absorption are hair; the rest of the foreground is the bust.

@@ -20,11 +20,8 @@ fn render(name: &str, scene: &str) -> image::RgbaImage {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr);
+    // The binary exits non-zero (3) on any validation message, printed or not.
     assert!(result.status.success(), "nalu render failed:\n{stderr}");
-    assert!(
-        !stderr.contains("[vulkan validation"),
-        "validation messages:\n{stderr}"
-    );
     image::open(&out).unwrap().to_rgba8()
 }
 

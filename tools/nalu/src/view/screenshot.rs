@@ -144,8 +144,10 @@ impl ScreenshotNames {
         let (dir, stem, ext) = match &self.explicit {
             Some(p) => (
                 p.parent().map_or_else(|| self.dir.clone(), Path::to_path_buf),
-                p.file_stem().map_or("nalu-screenshot".into(), |s| s.to_string_lossy().into_owned()),
-                p.extension().map_or("png".into(), |s| s.to_string_lossy().into_owned()),
+                p.file_stem()
+                    .map_or("nalu-screenshot".into(), |s| s.to_string_lossy().into_owned()),
+                p.extension()
+                    .map_or("png".into(), |s| s.to_string_lossy().into_owned()),
             ),
             None => (self.dir.clone(), "nalu-screenshot".to_string(), "png".to_string()),
         };

@@ -1,0 +1,363 @@
+//! Long runs and bad input through the `nalu` binary (issue 18): resident memory stays flat
+//! while the opacity maps are rebuilt every frame, the default scene is at rest in `nalu
+//! profile`, every bad scene value and flag is refused before a Vulkan device is made, and a bad
+//! output path is refused before any rendering.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn nalu(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_nalu"));
+    c.env("NALU_VALIDATION", "1").args(args);
+    c
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nalu-robustness-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// `nalu profile --json` with `extra` arguments, parsed.
+fn profile_json(extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["profile", "--json", "--width", "32", "--height", "24"];
+    args.extend_from_slice(extra);
+    let out = nalu(&args).output().unwrap();
+    // The binary exits non-zero (3) on any validation message, printed or not.
+    assert!(out.status.success(), "nalu {args:?} failed:\n{}", stderr(&out));
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)))
+}
+
+/// Frames a pass ran in, from the profile's pass table.
+fn frames_of(doc: &serde_json::Value, pass: &str) -> u64 {
+    doc["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == pass)
+        .map_or(0, |p| p["frames"].as_u64().unwrap())
+}
+
+#[test]
+fn memory_stays_flat_while_the_opacity_maps_are_rebuilt_every_frame() {
+    // A small groom whose head shakes: the simulation, the opacity maps and the main pass run
+    // in every frame. Before the fix each frame leaked a recompiled shader (~4 MB).
+    let dir = temp_dir("rss");
+    let scene = dir.join("shake.toml");
+    std::fs::write(
+        &scene,
+        "[groom]\nguide_count = 60\nhair_count = 200\n[shadows]\nmap_size = 64\n\
+         [motion]\npreset = \"shake\"\n[sim]\nsettle_s = 0.0\n",
+    )
+    .unwrap();
+    let frames = 300;
+    let doc = profile_json(&[
+        "--frames",
+        &frames.to_string(),
+        "--scene",
+        scene.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        frames_of(&doc, "opacity maps"),
+        frames,
+        "the maps must be rebuilt every frame"
+    );
+    let first = doc["rss_mib"]["after_first_frame"]
+        .as_f64()
+        .expect("RSS after the first frame");
+    let last = doc["rss_mib"]["after_last_frame"]
+        .as_f64()
+        .expect("RSS after the last frame");
+    println!("resident memory over {frames} frames: {first:.1} -> {last:.1} MiB");
+    assert!(
+        last - first <= 32.0,
+        "grew {:.1} MiB over {frames} frames",
+        last - first
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_default_scene_is_at_rest_in_profile() {
+    let doc = profile_json(&["--frames", "5"]);
+    assert_eq!(doc["settle"]["at_rest"], true, "{}", doc["settle"]);
+    let sim = doc["graph"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "sim")
+        .expect("the graph lists the simulation");
+    let status = sim["status"].as_str().unwrap();
+    assert!(
+        status.starts_with("Skipped") && status.contains("at rest"),
+        "last frame: {status}"
+    );
+    // The rest test needs a few frames of its own before the simulation sleeps.
+    assert!(frames_of(&doc, "sim") < 5, "{}", doc["passes"]);
+}
+
+/// One bad scene: its text, and what the error must name.
+struct BadScene {
+    text: &'static str,
+    key: &'static str,
+}
+
+#[test]
+fn every_bad_scene_value_is_refused_before_the_device_naming_its_key() {
+    let rows = [
+        BadScene {
+            text: "[light]\nexposure = nan",
+            key: "light.exposure",
+        },
+        BadScene {
+            text: "[light]\nexposure = inf",
+            key: "light.exposure",
+        },
+        BadScene {
+            text: "[light]\nexposure = 0.0",
+            key: "light.exposure",
+        },
+        BadScene {
+            text: "[light]\nexposure = -1.0",
+            key: "light.exposure",
+        },
+        BadScene {
+            text: "[light]\nradiance = [-1.0, 1.0, 1.0]",
+            key: "light.radiance",
+        },
+        BadScene {
+            text: "[light]\nambient = [0.1, -0.1, 0.1]",
+            key: "light.ambient",
+        },
+        BadScene {
+            text: "[light]\ntoward = [1.0, 0.0, 0.0, 5.0]",
+            key: "toward",
+        },
+        BadScene {
+            text: "[light]\ntoward = [1e-30, 0.0, 0.0]",
+            key: "light.toward",
+        },
+        BadScene {
+            text: "[light]\ntoward = [1e30, 1e30, 0.0]",
+            key: "light.toward",
+        },
+        BadScene {
+            text: "[light]\ntoward = [0.0, 0.0, 0.0]",
+            key: "light.toward",
+        },
+        BadScene {
+            text: "[material]\neta = 0.5",
+            key: "material.eta",
+        },
+        BadScene {
+            text: "[material]\nabsorption = [0.1, -1.0, 0.2]",
+            key: "material.absorption",
+        },
+        BadScene {
+            text: "[material]\nshift_r_deg = 45.0",
+            key: "material.shift_r_deg",
+        },
+        BadScene {
+            text: "[material]\nwidth_r_deg = 0.1",
+            key: "material.width_r_deg",
+        },
+        BadScene {
+            text: "[material]\nwidth_r_deg = 40.0",
+            key: "material.width_r_deg",
+        },
+        BadScene {
+            text: "[material]\nstrength = [1.0, -1.0, 1.0]",
+            key: "material.strength",
+        },
+        BadScene {
+            text: "[material]\nstrand_width_m = 0.0",
+            key: "material.strand_width_m",
+        },
+        BadScene {
+            text: "[material]\nlut_size = 4",
+            key: "material.lut_size",
+        },
+        BadScene {
+            text: "[shadows]\nmap_size = 100000",
+            key: "shadows.map_size",
+        },
+        BadScene {
+            text: "[shadows]\nkappa_per_m = -1.0",
+            key: "shadows.kappa_per_m",
+        },
+        BadScene {
+            text: "[groom]\nguide_count = 100000",
+            key: "groom.guide_count",
+        },
+        BadScene {
+            text: "[groom]\nhair_count = 1000000000000",
+            key: "groom.hair_count",
+        },
+        BadScene {
+            text: "[groom]\nhair_count = 0",
+            key: "groom.hair_count",
+        },
+        BadScene {
+            text: "[groom]\nlength_m = 1e9",
+            key: "groom.length_m",
+        },
+        BadScene {
+            text: "[sim]\nsettle_s = 1e9",
+            key: "sim.settle_s",
+        },
+        BadScene {
+            text: "[sim]\nsettle_s = -1.0",
+            key: "sim.settle_s",
+        },
+        BadScene {
+            text: "[sim]\ndamping_per_s = -1.0",
+            key: "sim.damping_per_s",
+        },
+        BadScene {
+            text: "[sim]\ndamping_per_s = nan",
+            key: "sim.damping_per_s",
+        },
+        BadScene {
+            text: "[sim]\ngravity_mps2 = [0.0, -1e9, 0.0]",
+            key: "sim.gravity_mps2",
+        },
+        BadScene {
+            text: "[motion]\ndt_s = 1e9",
+            key: "motion.dt_s",
+        },
+        BadScene {
+            text: "[camera]\ndistance_m = 0.0",
+            key: "camera.distance_m",
+        },
+        BadScene {
+            text: "[camera]\npitch_deg = 95.0",
+            key: "camera.pitch_deg",
+        },
+    ];
+    let dir = temp_dir("scenes");
+    let scene = dir.join("bad.toml");
+    for (i, row) in rows.iter().enumerate() {
+        std::fs::write(&scene, format!("{}\n", row.text)).unwrap();
+        for command in ["render", "profile"] {
+            // No device can be had: an error about the scene proves it came first.
+            let started = Instant::now();
+            let out = nalu(&[command, "--scene", scene.to_str().unwrap()])
+                .env("NALU_DEVICE", "no-such-device")
+                .output()
+                .unwrap();
+            let err = stderr(&out);
+            assert!(!out.status.success(), "row {i} {:?} was accepted", row.text);
+            assert!(
+                err.contains(row.key) && err.contains("bad.toml"),
+                "row {i} {:?}: the error must name {} and the file:\n{err}",
+                row.text,
+                row.key
+            );
+            assert!(
+                !err.contains("no-such-device") && !err.contains("panicked"),
+                "row {i}: {err}"
+            );
+            assert!(
+                started.elapsed() < Duration::from_secs(5),
+                "row {i} took {:?}",
+                started.elapsed()
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_flags_are_named() {
+    for (args, flag) in [
+        (&["profile", "--width", "0"][..], "--width"),
+        (&["profile", "--frames", "0"][..], "--frames"),
+        (&["render", "--height", "0"][..], "--height"),
+        (&["render", "--width", "100000"][..], "--width"),
+    ] {
+        let out = nalu(args).env("NALU_DEVICE", "no-such-device").output().unwrap();
+        let err = stderr(&out);
+        assert!(!out.status.success() && err.contains(flag), "{args:?}:\n{err}");
+    }
+}
+
+#[test]
+fn a_bad_output_path_fails_before_rendering() {
+    let dir = temp_dir("out");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let cases: [(Vec<&str>, PathBuf, &str); 5] = [
+        (
+            vec!["render"],
+            PathBuf::from("/no/such/dir/x.png"),
+            "does not exist",
+        ),
+        (vec!["render"], dir.join("x.jpg"), ".jpg"),
+        (vec!["render"], dir.clone(), "extension"),
+        (vec!["render"], file.join("x.png"), "is not a folder"),
+        (vec!["export", "--format", "tfx"], dir.join("x.hair"), ".hair"),
+    ];
+    for (command, path, want) in cases {
+        let started = Instant::now();
+        let mut args = command.clone();
+        args.push("--out");
+        let out = nalu(&args).arg(&path).output().unwrap();
+        let took = started.elapsed();
+        let err = stderr(&out);
+        assert!(
+            !out.status.success(),
+            "{command:?} {} was accepted",
+            path.display()
+        );
+        assert!(
+            err.contains(want) && err.contains("--out"),
+            "{}: {err}",
+            path.display()
+        );
+        assert!(
+            took < Duration::from_secs(1),
+            "{}: refused only after {took:?}",
+            path.display()
+        );
+        assert!(!dir.join("x.jpg").exists(), "a refused output must leave no file");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_missing_file_is_reported_once() {
+    let out = nalu(&["render", "--scene", "/no/such/scene.toml"])
+        .output()
+        .unwrap();
+    let err = stderr(&out);
+    assert!(!out.status.success());
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+    let dir = temp_dir("obj");
+    let scene = dir.join("s.toml");
+    std::fs::write(
+        &scene,
+        "[groom]\nsource = \"tfx\"\ntfx = \"missing.tfx\"\n[head]\nobj = \"missing.obj\"\n",
+    )
+    .unwrap();
+    let out = nalu(&[
+        "render",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--scene",
+        scene.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    let err = stderr(&out);
+    assert!(!out.status.success() && err.contains("missing."), "{err}");
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
