@@ -23,7 +23,7 @@ use hair_sim::gpu::SimGpu;
 use hair_sim::{HeadPose, StrandSet};
 use vk_core::{Context, ContextOptions};
 
-use crate::scene::Scene;
+use hair_engine::scene::Scene;
 
 /// File format of `nalu export`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -62,8 +62,8 @@ fn settled_guides(ctx: &Arc<Context>, scene: &Scene, geometry: &SceneGeometry) -
     let strands = StrandSet::from_positions_f32(&positions, rest.vertices_per_guide)
         .context("guide hairs for the simulation")?;
     // The renderer's parameters and colliders, so the exported guides are the ones it draws.
-    let colliders = crate::renderer::sim_colliders(scene, geometry)?;
-    let params = crate::renderer::sim_params_of(scene);
+    let colliders = hair_engine::renderer::sim_colliders(scene, geometry)?;
+    let params = hair_engine::renderer::sim_params_of(scene);
     let mut sim =
         SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
     let mut left = scene.sim.settle_s;

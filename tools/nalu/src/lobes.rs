@@ -27,7 +27,7 @@ use crate::bench::output::{
     render_stacked, significant, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, Table,
 };
 use crate::cli::LobesArgs;
-use crate::scene::Scene;
+use hair_engine::scene::Scene;
 
 /// Sampling step of every curve, degrees: a divisor of the default shifts (−7.5°, 3.75°,
 /// 11.25°), so the longitudinal peaks fall on samples.
@@ -347,7 +347,7 @@ pub fn run(args: &LobesArgs) -> anyhow::Result<()> {
         Some(path) => Scene::load(path)?,
         None => Scene::default(),
     };
-    let params = crate::renderer::material_params(&scene.material)?;
+    let params = hair_engine::renderer::material_params(&scene.material)?;
     let out = &args.out;
     crate::output::check_output_file("--out", out, &["png"])?;
     // Name every file before computing, so a bad --out fails fast.

@@ -9,8 +9,6 @@ mod lobes;
 mod output;
 mod profile;
 mod render;
-mod renderer;
-mod scene;
 mod view;
 
 use clap::Parser;

@@ -1,9 +1,9 @@
 //! `nalu profile`: per-pass GPU timestamps over N frames and the frame graph.
 
 use crate::cli::ProfileArgs;
-use crate::renderer::Renderer;
-use crate::scene::Scene;
 use anyhow::{bail, Context as _};
+use hair_engine::renderer::Renderer;
+use hair_engine::scene::Scene;
 use std::collections::BTreeMap;
 use vk_core::{Context, ContextOptions};
 
@@ -167,7 +167,7 @@ impl ProfileSettle {
 }
 
 /// Settles for the scene's `sim.settle_s`, then, for a still scene, on until the hair is at
-/// rest (at most [`crate::scene::limits::SETTLE_S_MAX`] more, with progress): the first
+/// rest (at most [`hair_engine::scene::limits::SETTLE_S_MAX`] more, with progress): the first
 /// command a user runs then measures what a settled frame costs, not the last seconds of the
 /// hair falling. `moving` keeps the scene's settle alone.
 fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::Result<ProfileSettle> {
@@ -183,13 +183,13 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
     if moving || !r.is_still() {
         return Ok(out);
     }
-    let max_s = crate::scene::limits::SETTLE_S_MAX;
+    let max_s = hair_engine::scene::limits::SETTLE_S_MAX;
     let bar = progress_bar((max_s * 10.0).round() as u64, "settling");
     let outcome = r.settle_until_rest(max_s, |t, speed| {
         bar.set_position((t * 10.0).round() as u64);
         bar.set_message(format!(
             "{t:.1} s simulated, max speed {speed:.1e} m/s (rest below {:.0e})",
-            crate::renderer::REST_SPEED_MPS
+            hair_engine::renderer::REST_SPEED_MPS
         ));
     })?;
     bar.finish_and_clear();

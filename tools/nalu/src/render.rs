@@ -1,9 +1,9 @@
 //! `nalu render`: headless, deterministic frames to PNG.
 
 use crate::cli::RenderArgs;
-use crate::renderer::Renderer;
-use crate::scene::Scene;
 use anyhow::{bail, Context as _};
+use hair_engine::renderer::Renderer;
+use hair_engine::scene::Scene;
 use vk_core::{Context, ContextOptions};
 
 /// Renders and writes the PNG.

@@ -146,11 +146,15 @@ fn bad_output_and_bad_material_are_clear_errors() {
         "{err}"
     );
 
-    // A NaN is stopped by the scene check, an out-of-range shift by MarschnerParams::validate
-    // (α_R within ±30°); either names what is wrong and writes nothing.
+    // A NaN and an out-of-range shift are both stopped by the scene check, in the file's own key
+    // and unit (not MarschnerParams' internal `alpha_rad.r`: issue 18), and nothing is written.
     for (name, material, words) in [
-        ("nan", "shift_r_deg = nan", ["material", "finite"]),
-        ("range", "shift_r_deg = 40.0", ["alpha_rad.r", "outside"]),
+        ("nan", "shift_r_deg = nan", ["material.shift_r_deg", "finite"]),
+        (
+            "range",
+            "shift_r_deg = 40.0",
+            ["material.shift_r_deg", "-20..=20 deg"],
+        ),
     ] {
         let scene = dir.join(format!("{name}.toml"));
         std::fs::write(&scene, format!("[material]\n{material}\n")).unwrap();

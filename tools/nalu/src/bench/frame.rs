@@ -17,8 +17,8 @@ use anyhow::Context as _;
 
 use super::output::{Cell, SweepReport, Table};
 use super::BenchEnv;
-use crate::renderer::{Renderer, ALL_PASSES, PASS_HOST_READ, PASS_MAIN};
-use crate::scene::Scene;
+use hair_engine::renderer::{Renderer, ALL_PASSES, PASS_HOST_READ, PASS_MAIN};
+use hair_engine::scene::Scene;
 
 /// The issue's bar on settled / dynamic frame time.
 pub const SETTLED_BAR: f64 = 0.25;
@@ -273,8 +273,8 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
              rest: below {:.0e} m/s for {} frames); {} of {} render hairs culled",
             bench.label,
             bench.last_speed_mps.unwrap_or(f64::NAN),
-            crate::renderer::REST_SPEED_MPS,
-            crate::renderer::REST_FRAMES,
+            hair_engine::renderer::REST_SPEED_MPS,
+            hair_engine::renderer::REST_FRAMES,
             bench.culled_hairs,
             bench.hairs
         ),
@@ -284,7 +284,7 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
              awake, so \"settled\" is a still head with moving hair",
             bench.label,
             bench.last_speed_mps.unwrap_or(f64::NAN),
-            crate::renderer::REST_SPEED_MPS
+            hair_engine::renderer::REST_SPEED_MPS
         ),
     });
     (table, notes)

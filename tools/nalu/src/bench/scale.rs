@@ -21,8 +21,8 @@ use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 
 use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
-use crate::renderer::{Renderer, PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
-use crate::scene::Scene;
+use hair_engine::renderer::{Renderer, PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
+use hair_engine::scene::Scene;
 
 /// A log-log slope above this is reported as worse than linear.
 pub const WORSE_THAN_LINEAR: f64 = 1.1;

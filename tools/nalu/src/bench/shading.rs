@@ -282,11 +282,11 @@ pub fn shading_mode_times(env: &BenchEnv) -> anyhow::Result<Vec<(&'static str, f
     let (w, h, frames) = mode_bench_size(env.quick);
     let mut out = Vec::new();
     for mode in ["lut", "analytic"] {
-        let mut scene = crate::scene::Scene::default();
+        let mut scene = hair_engine::scene::Scene::default();
         scene.material.shading = mode.into();
         // The groom as built: no settling, the timing does not depend on the pose.
         scene.sim.enabled = false;
-        let mut r = crate::renderer::Renderer::new(&env.ctx, scene, w, h)?;
+        let mut r = hair_engine::renderer::Renderer::new(&env.ctx, scene, w, h)?;
         r.set_force_all(true);
         r.frame(0.0)?;
         let mut ms = Vec::with_capacity(frames);
@@ -294,7 +294,7 @@ pub fn shading_mode_times(env: &BenchEnv) -> anyhow::Result<Vec<(&'static str, f
             let t = r.frame(0.0)?;
             ms.extend(
                 t.iter()
-                    .filter(|p| p.name == crate::renderer::PASS_MAIN)
+                    .filter(|p| p.name == hair_engine::renderer::PASS_MAIN)
                     .map(|p| p.ms),
             );
         }

@@ -64,7 +64,7 @@ fn quick_rows(env: &BenchEnv) -> anyhow::Result<(Vec<GpuOsmRow>, Vec<OsmErrorRow
 /// not drawn into these maps (hair-on-hair error, as for the draped groom).
 fn default_groom_scene() -> anyhow::Result<OsmErrorScene> {
     use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
-    let scene = crate::scene::Scene::default();
+    let scene = hair_engine::scene::Scene::default();
     let geometry = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
         .context("building the default scene")?;
     let hairs = geometry.render_hairs_ref()?;

@@ -16,10 +16,10 @@ pub mod timings;
 pub mod window;
 
 use crate::cli::ViewArgs;
-use crate::renderer::Renderer;
-use crate::scene::Scene;
 use anyhow::{bail, Context as _};
 use composite::{CompositeFrame, Compositor};
+use hair_engine::renderer::Renderer;
+use hair_engine::scene::Scene;
 use orbit::{DragMode, OrbitInput};
 use panel::{PanelAction, PanelInfo};
 use std::path::{Path, PathBuf};

@@ -3,8 +3,8 @@
 //! pans the target. Pure functions on the scene's camera and light settings, so the viewer's
 //! event code only maps window events to these calls.
 
-use crate::scene::{CameraSettings, LightSettings};
 use glam::Vec3;
+use hair_engine::scene::{CameraSettings, LightSettings};
 
 /// Degrees of yaw/pitch per pixel dragged.
 pub const ORBIT_DEG_PER_PX: f32 = 0.3;

@@ -5,9 +5,9 @@
 
 use super::orbit::{angles_of, direction_of, PITCH_LIMIT_DEG};
 use super::timings::TimingAverages;
-use crate::scene::Scene;
 use egui::emath::Numeric;
 use egui::{Align2, CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
+use hair_engine::scene::Scene;
 use std::ops::RangeInclusive;
 
 /// Head motion presets the panel offers (the scene's names).

@@ -496,8 +496,9 @@ pub mod limits {
     /// `shadows.map_size`: 4 RGBA32F targets of up to 4 layers at 4096^2 are 1 GiB already.
     pub const MAP_SIZE_MAX: u32 = 4096;
     /// `groom.guide_count` of the generated groom. Generation, the guides' triangulation and
-    /// the interpolation set-up grow faster than linearly; 20,000 guides (26 times the seed's)
-    /// still build in seconds, while 100,000 took over 400 s without a word (issue 18).
+    /// the interpolation set-up grow faster than linearly: 20,000 guides (26 times the seed's)
+    /// built and rendered a first frame in 8.5 s on lavapipe (2 cores), while 100,000 took over
+    /// 400 s without a word (issue 18).
     pub const GENERATED_GUIDES_MAX: usize = 20_000;
     /// `groom.hair_count`: the render vertices (~31 a hair, 32 bytes each) are held on the CPU
     /// as well as the GPU, so 2 million hairs are ~2 GiB of each; the device's own

@@ -1,0 +1,164 @@
+//! The scene's keys mapped to the passes' parameters: motion presets, simulation and material
+//! parameters, table and plane variants, colliders.
+
+use super::*;
+
+pub(super) fn to_f32_quat(q: DQuat) -> Quat {
+    Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32)
+}
+
+/// The head's rigid pose as a matrix.
+pub fn pose_matrix(pose: &HeadPose) -> Mat4 {
+    Mat4::from_rotation_translation(to_f32_quat(pose.rotation), pose.translation_m.as_vec3())
+}
+
+pub(super) fn motion_of(preset: &str) -> Option<SceneId> {
+    match preset {
+        "shake" => Some(SceneId::Shake),
+        "nod" => Some(SceneId::Nod),
+        "dash" => Some(SceneId::Dash),
+        "spin" => Some(SceneId::Spin),
+        "wind" => Some(SceneId::Wind),
+        "drape" => Some(SceneId::Drape),
+        _ => None,
+    }
+}
+
+/// The simulation parameters a scene asks for.
+pub fn sim_params_of(scene: &Scene) -> SimParams {
+    let defaults = SimParams::default();
+    SimParams {
+        iterations: scene.sim.iterations,
+        substeps: scene.sim.substeps,
+        damping_per_s: scene.sim.damping_per_s,
+        gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
+        wind: motion_of(&scene.motion.preset).map_or(defaults.wind, |m| m.wind()),
+        ..defaults
+    }
+}
+
+/// Wind that moves the hair (drag on, and air that moves or gusts).
+pub(super) fn wind_blows(params: &SimParams) -> bool {
+    let w = &params.wind;
+    w.drag_per_s > 0.0 && (w.velocity_mps != DVec3::ZERO || w.turbulence_mps != 0.0)
+}
+
+/// The Marschner parameters of a material, validated.
+pub fn material_params(m: &MaterialSettings) -> anyhow::Result<MarschnerParams> {
+    let mut material = MarschnerParams::from_r_lobe(
+        m.shift_r_deg.to_radians(),
+        m.width_r_deg.to_radians(),
+        m.absorption,
+    );
+    material.eta = m.eta;
+    material.strength.r = m.strength[0];
+    material.strength.tt = m.strength[1];
+    material.strength.trt = m.strength[2];
+    material.validate().context("material")?;
+    Ok(material)
+}
+
+pub(super) fn lut_variant_of(m: &MaterialSettings) -> LutVariant {
+    if m.lut_axes == "angle" {
+        LutVariant::Angle
+    } else {
+        LutVariant::Sine
+    }
+}
+
+/// Where the scene's opacity-map planes sit.
+pub(super) fn osm_method_of(s: &ShadowSettings) -> OsmMethod {
+    if s.method == "deep" {
+        OsmMethod::Deep { span01: s.deep_span }
+    } else {
+        OsmMethod::Uniform
+    }
+}
+
+/// Opacity maps for `slices` planes whose images are already in the sampled layout (contents
+/// undefined), so the main pass may bind them before the first build (shadows off) and every
+/// build starts from the same state.
+pub(super) fn new_opacity_maps(
+    ctx: &Arc<Context>,
+    map_size: u32,
+    slices: u32,
+) -> anyhow::Result<OpacityMaps> {
+    let osm =
+        OpacityMaps::with_slice_capacity(ctx, map_size as usize, slices as usize).context("opacity maps")?;
+    ctx.submit_and_wait(|cmd| {
+        for image in osm
+            .slice_images()
+            .iter()
+            .chain([osm.occluder_image(), osm.first_depth_image()])
+        {
+            vk_core::access::cmd_image_barrier(
+                ctx,
+                cmd,
+                image.raw(),
+                image.full_range(),
+                &[AccessType::Nothing],
+                &[AccessType::FragmentShaderReadSampledImage],
+                true,
+            );
+        }
+        Ok(())
+    })?;
+    Ok(osm)
+}
+
+/// The simulation's colliders. For the project's own head: the ellipsoids fitted to its mesh
+/// (what T15 measures against the mesh in tests/tests/sim_head.rs: 0 % of vertex-frames inside,
+/// where the inscribed spheres leave 4.3 % inside, up to 6 mm deep); fitted once per process,
+/// since the head is fixed. For a loaded head: the spheres placed for it (the fit's vertex
+/// weights assume the project's head frame).
+pub fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<Vec<EllipsoidCollider>> {
+    use hair_geom::collider::{default_ellipsoid_weight, fit_collision_ellipsoids, EllipsoidFitParams};
+    static OWN_HEAD: std::sync::OnceLock<Vec<EllipsoidCollider>> = std::sync::OnceLock::new();
+    let spheres = || {
+        geometry
+            .colliders
+            .iter()
+            .map(|c| {
+                EllipsoidCollider::from(Collider {
+                    centre_head_m: c.centre.as_dvec3(),
+                    radius_m: c.radius_m as f64,
+                })
+            })
+            .collect::<Vec<_>>()
+    };
+    if scene.head.obj.is_some() {
+        return Ok(spheres());
+    }
+    if let Some(c) = OWN_HEAD.get() {
+        return Ok(c.clone());
+    }
+    let fitted = fit_collision_ellipsoids(
+        &geometry.head,
+        &geometry.colliders,
+        &EllipsoidFitParams::default(),
+        default_ellipsoid_weight,
+    )
+    .context("fitting the collision ellipsoids to the head")?;
+    let colliders: Vec<EllipsoidCollider> = fitted
+        .iter()
+        .map(|e| EllipsoidCollider {
+            centre_head_m: e.centre.as_dvec3(),
+            rotation_head: e.rotation.as_dquat(),
+            radii_m: e.radii_m.as_dvec3(),
+        })
+        .collect();
+    Ok(OWN_HEAD.get_or_init(|| colliders).clone())
+}
+
+pub(super) fn points_of(positions: &[[f32; 4]]) -> Vec<Vec3> {
+    positions.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect()
+}
+
+/// The hair's ambient colour from its absorption: one pass through the fibre centre.
+pub(super) fn hair_ambient_colour(sigma_a: &[f64; 3]) -> Vec3 {
+    Vec3::new(
+        (-2.0 * sigma_a[0]).exp() as f32,
+        (-2.0 * sigma_a[1]).exp() as f32,
+        (-2.0 * sigma_a[2]).exp() as f32,
+    )
+}

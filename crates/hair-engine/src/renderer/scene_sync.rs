@@ -1,0 +1,107 @@
+//! Applying a changed scene: exactly the resources and passes that depend on what changed.
+
+use super::*;
+
+impl Renderer {
+    /// Applies a changed scene so that exactly the passes depending on what changed re-run next
+    /// frame: material -> lookup tables (and the lobe mask of the main pass); light direction,
+    /// strand width or shadow slices -> opacity maps; kappa, z-bias, exposure, radiance, camera
+    /// -> only the main pass (the camera may bring culled hairs back: interpolation for those);
+    /// simulation settings or wind -> the simulation wakes (its state is kept); motion preset ->
+    /// the head follows it from the next frame. A different groom or head rebuilds everything and
+    /// settles the new hair for `sim.settle_s`. Invalid scenes are refused before anything
+    /// changes.
+    pub fn apply_scene(&mut self, scene: Scene) -> anyhow::Result<()> {
+        scene.validate().context("scene")?;
+        material_params(&scene.material)?;
+        self.scene = scene;
+        self.sync_resources()
+    }
+
+    /// Brings the GPU resources in line with `self.scene` (sizes, variants, simulation
+    /// parameters); cheap when nothing structural changed.
+    pub(super) fn sync_resources(&mut self) -> anyhow::Result<()> {
+        if (&self.scene.groom, &self.scene.head) != (&self.built_from.0, &self.built_from.1) {
+            let (w, h, force) = (self.width, self.height, self.force_all);
+            let settle = self.scene.sim.settle_s;
+            let mut fresh =
+                Renderer::new(&self.ctx, self.scene.clone(), w, h).context("rebuilding the groom")?;
+            if fresh.scene.sim.enabled {
+                fresh.settle(settle)?;
+            }
+            fresh.force_all = force;
+            *self = fresh;
+            return Ok(());
+        }
+        let motion = motion_of(&self.scene.motion.preset);
+        if motion != self.motion {
+            self.motion = motion;
+            self.add_wake("motion preset changed");
+        }
+        let params = sim_params_of(&self.scene);
+        if params != *self.sim.params() {
+            self.rebuild_sim(&params)?;
+            self.add_wake("simulation settings changed");
+        }
+        if self.scene.sim.enabled && !self.sim_was_enabled {
+            self.add_wake("simulation switched on");
+        }
+        self.sim_was_enabled = self.scene.sim.enabled;
+
+        let m = &self.scene.material;
+        self.material = material_params(m)?;
+        let variant = lut_variant_of(m);
+        if self.luts.m_size() != m.lut_size || self.luts.variant() != variant {
+            self.luts =
+                MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
+            for (id, image) in self.ids.luts.iter().zip(self.luts.images()) {
+                self.graph
+                    .rebind_image(*id, image.raw(), image.full_range(), self.luts.current_access());
+            }
+        }
+        let s = &self.scene.shadows;
+        if !self.osm.is_allocated_for(s.map_size, s.slices as usize) {
+            self.osm = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
+            self.osm_built = None;
+            let ids = self.ids.osm.iter().chain(&self.ids.osm_first);
+            let targets = self.osm.build_targets();
+            let first = self.osm.first_depth_targets();
+            for (id, t) in ids.zip(targets.iter().chain(&first)) {
+                self.graph
+                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(t));
+            }
+        }
+        Ok(())
+    }
+
+    /// Notes a reason for the simulation to run next frame (reasons add up).
+    pub(super) fn add_wake(&mut self, why: &str) {
+        self.wake = Some(match self.wake.take() {
+            Some(w) => format!("{w}; {why}"),
+            None => why.into(),
+        });
+    }
+
+    /// A new simulation with `params` continuing from the current state (positions and
+    /// velocities kept; the frame clock restarts at the current pose).
+    fn rebuild_sim(&mut self, params: &SimParams) -> anyhow::Result<()> {
+        let pos = self.sim.download_positions()?;
+        let prev = self.sim.download_previous_positions()?;
+        let mut sim = SimGpu::new(
+            &self.ctx,
+            self.sim.strands(),
+            params,
+            self.sim.colliders(),
+            self.sim.clock().pose(),
+        )
+        .context("simulation settings")?;
+        sim.set_state(&hair_sim::gpu::xyz_m(&pos), &hair_sim::gpu::xyz_m(&prev))?;
+        self.graph.rebind_buffer(
+            self.ids.positions,
+            sim.positions_buffer().raw(),
+            AccessType::General,
+        );
+        self.sim = sim;
+        Ok(())
+    }
+}

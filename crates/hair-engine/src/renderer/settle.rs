@@ -1,0 +1,75 @@
+//! Settling the hair before the first frame: for the scene's `sim.settle_s`, or until rest.
+
+use super::*;
+
+impl Renderer {
+    /// Simulates `seconds` with the head still, in 0.1 s frames, without rendering.
+    pub fn settle(&mut self, seconds: f64) -> anyhow::Result<()> {
+        let mut left = seconds;
+        while left > 1e-9 {
+            let dt = left.min(SETTLE_STEP_S);
+            left -= dt;
+            self.settle_step(dt)?;
+        }
+        self.finish_settle()
+    }
+
+    /// Goes on settling (head still, no rendering, [`SETTLE_STEP_S`] steps) until the hair is at
+    /// rest by the renderer's own test (max vertex speed below [`REST_SPEED_MPS`] for
+    /// [`REST_FRAMES`] steps in a row) or `max_s` has been simulated. `progress` hears the
+    /// seconds simulated so far and the last step's max speed. The frames after it then find
+    /// the hair at rest within [`REST_FRAMES`] frames and skip the simulation.
+    pub fn settle_until_rest(
+        &mut self,
+        max_s: f64,
+        mut progress: impl FnMut(f64, f64),
+    ) -> anyhow::Result<SettleOutcome> {
+        let mut before: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
+        let (mut simulated_s, mut quiet) = (0.0, 0);
+        let mut max_speed_mps = f64::INFINITY;
+        while simulated_s < max_s - 1e-9 && quiet < REST_FRAMES {
+            let dt = (max_s - simulated_s).min(SETTLE_STEP_S);
+            self.settle_step(dt)?;
+            simulated_s += dt;
+            let now: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
+            max_speed_mps = rest::frame_motion(&before, &now, dt).max_speed_mps;
+            quiet = if max_speed_mps < REST_SPEED_MPS {
+                quiet + 1
+            } else {
+                0
+            };
+            progress(simulated_s, max_speed_mps);
+            before = now;
+        }
+        self.finish_settle()?;
+        Ok(SettleOutcome {
+            simulated_s,
+            max_speed_mps,
+            at_rest: quiet >= REST_FRAMES,
+        })
+    }
+
+    /// One settle step of `dt` seconds with the head still.
+    fn settle_step(&mut self, dt: f64) -> anyhow::Result<()> {
+        let pose = self.pose;
+        let sim = &mut self.sim;
+        let mut result = Ok(());
+        self.ctx.submit_and_wait(|cmd| {
+            result = sim.record_frame(cmd, dt, pose).map(|_| ());
+            Ok(())
+        })?;
+        result.context("settling the hair")
+    }
+
+    /// After settling: the frame state follows the settled guides.
+    fn finish_settle(&mut self) -> anyhow::Result<()> {
+        self.sim_pose = self.pose;
+        self.graph
+            .set_last(self.ids.positions, AccessType::ComputeShaderWrite);
+        let positions: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
+        self.sphere = BoundingSphere::from_points(&points_of(&positions), SPHERE_PAD_M);
+        self.rest.restart(positions);
+        self.smooth_stale = true;
+        Ok(())
+    }
+}
