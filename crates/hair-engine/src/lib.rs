@@ -11,6 +11,7 @@
 
 pub mod renderer;
 pub mod scene;
+pub mod scene_keys;
 
 pub use renderer::{Renderer, SettleOutcome};
 pub use scene::Scene;

@@ -4,6 +4,8 @@
 
 use anyhow::Context as _;
 use serde::Deserialize;
+
+pub use crate::scene_keys::{GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, Shading, UpAxisKey};
 use std::path::{Path, PathBuf};
 
 /// A whole scene.
@@ -104,9 +106,9 @@ pub struct MaterialSettings {
     /// Lookup table size (texels per side).
     pub lut_size: u32,
     /// "sine" (the seed's axes) or "angle".
-    pub lut_axes: String,
+    pub lut_axes: LutAxes,
     /// "lut" or "analytic".
-    pub shading: String,
+    pub shading: Shading,
     /// Rendered width of a render hair (m).
     pub strand_width_m: f32,
     /// Strength of the multiple-scattering stand-in (a diffuse lobe in the hair's colour, see
@@ -125,8 +127,8 @@ impl Default for MaterialSettings {
             width_r_deg: 7.5,
             strength: [1.0, 1.0, 1.0],
             lut_size: 128,
-            lut_axes: "sine".into(),
-            shading: "lut".into(),
+            lut_axes: LutAxes::Sine,
+            shading: Shading::Lut,
             strand_width_m: 0.6e-3,
             multiple_scattering: 0.3,
         }
@@ -143,7 +145,7 @@ pub struct ShadowSettings {
     pub slices: u32,
     /// Where the planes sit: `"uniform"` (the seed's, spread through the hair's bounding sphere)
     /// or `"deep"` (deep opacity maps: from the first hair depth in each texel).
-    pub method: String,
+    pub method: PlaneMethod,
     /// Depth the deep planes cover behind the first hair, as a fraction of the bounding
     /// sphere's depth range, in (0, 1].
     pub deep_span: f32,
@@ -160,7 +162,7 @@ impl Default for ShadowSettings {
         Self {
             enabled: true,
             slices: 16,
-            method: "uniform".into(),
+            method: PlaneMethod::Uniform,
             deep_span: 0.5,
             map_size: 512,
             kappa_per_m: 1500.0,
@@ -175,7 +177,7 @@ impl Default for ShadowSettings {
 pub struct GroomSettings {
     /// Where the guides come from: "generated" (grown on the project's head), "tfx" (TressFX
     /// 4 file `tfx`) or "hair" (Cem Yuksel .hair file `hair`); loaded guides need `[head] obj`.
-    pub source: String,
+    pub source: GroomSourceKind,
     /// TressFX `.tfx` guide file (relative paths: from the scene file's folder).
     pub tfx: Option<PathBuf>,
     /// `.hair` guide file (relative paths: from the scene file's folder).
@@ -196,7 +198,7 @@ pub struct GroomSettings {
 impl Default for GroomSettings {
     fn default() -> Self {
         Self {
-            source: "generated".into(),
+            source: GroomSourceKind::Generated,
             tfx: None,
             hair: None,
             points_per_segment: 0,
@@ -219,7 +221,7 @@ pub struct HeadSettings {
     /// Metres per asset unit.
     pub scale: f64,
     /// The asset's up axis: "y" or "z".
-    pub up: String,
+    pub up: UpAxisKey,
     /// Added after scaling (m): puts the skull centre at the origin, where head motion pivots.
     #[serde(deserialize_with = "exactly3")]
     pub offset_m: [f64; 3],
@@ -230,7 +232,7 @@ impl Default for HeadSettings {
         Self {
             obj: None,
             scale: 1.0,
-            up: "y".into(),
+            up: UpAxisKey::Y,
             offset_m: [0.0; 3],
         }
     }
@@ -272,8 +274,8 @@ impl Default for SimSettings {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct MotionSettings {
-    /// "none", "shake", "nod", "dash", "spin" or "wind".
-    pub preset: String,
+    /// "none", "shake", "nod", "dash", "spin", "wind" or "drape".
+    pub preset: MotionPreset,
     /// Frame time (s).
     pub dt_s: f64,
 }
@@ -281,7 +283,7 @@ pub struct MotionSettings {
 impl Default for MotionSettings {
     fn default() -> Self {
         Self {
-            preset: "none".into(),
+            preset: MotionPreset::None,
             dt_s: 1.0 / 60.0,
         }
     }
@@ -367,16 +369,6 @@ impl Scene {
             in_range("material.strength", x, 0.0, limits::STRENGTH_MAX, "")?;
         }
         anyhow::ensure!(
-            matches!(m.lut_axes.as_str(), "sine" | "angle"),
-            "material.lut_axes must be \"sine\" or \"angle\", got {:?}",
-            m.lut_axes
-        );
-        anyhow::ensure!(
-            matches!(m.shading.as_str(), "lut" | "analytic"),
-            "material.shading must be \"lut\" or \"analytic\", got {:?}",
-            m.shading
-        );
-        anyhow::ensure!(
             (8..=1024).contains(&m.lut_size),
             "material.lut_size must be in 8..=1024 (texels per side), got {}",
             m.lut_size
@@ -397,11 +389,6 @@ impl Scene {
             matches!(s.slices, 4 | 8 | 16 | 32 | 64),
             "shadows.slices must be 4, 8, 16, 32 or 64, got {}",
             s.slices
-        );
-        anyhow::ensure!(
-            matches!(s.method.as_str(), "uniform" | "deep"),
-            "shadows.method must be \"uniform\" or \"deep\", not {:?}",
-            s.method
         );
         anyhow::ensure!(
             s.deep_span.is_finite() && s.deep_span > 0.0 && s.deep_span <= 1.0,
@@ -447,14 +434,6 @@ impl Scene {
             (1..=16).contains(&sim.substeps),
             "sim.substeps must be in 1..=16, got {}",
             sim.substeps
-        );
-        anyhow::ensure!(
-            matches!(
-                self.motion.preset.as_str(),
-                "none" | "shake" | "nod" | "dash" | "spin" | "wind" | "drape"
-            ),
-            "motion.preset must be one of none, shake, nod, dash, spin, wind, drape, got {:?}",
-            self.motion.preset
         );
         in_range("motion.dt_s", self.motion.dt_s, 0.0, limits::DT_S_MAX, "s")?;
         self.validate_groom_source()
@@ -564,23 +543,22 @@ impl Scene {
 
     fn validate_groom_source(&self) -> anyhow::Result<()> {
         let (g, h) = (&self.groom, &self.head);
-        let loaded = match g.source.as_str() {
-            "generated" => false,
-            "tfx" => {
+        let loaded = match g.source {
+            GroomSourceKind::Generated => false,
+            GroomSourceKind::Tfx => {
                 anyhow::ensure!(
                     g.tfx.is_some(),
                     "groom.source = \"tfx\" needs groom.tfx = \"path\""
                 );
                 true
             }
-            "hair" => {
+            GroomSourceKind::Hair => {
                 anyhow::ensure!(
                     g.hair.is_some(),
                     "groom.source = \"hair\" needs groom.hair = \"path\""
                 );
                 true
             }
-            other => anyhow::bail!("groom.source must be \"generated\", \"tfx\" or \"hair\", got {other:?}"),
         };
         anyhow::ensure!(
             loaded == h.obj.is_some(),
@@ -594,8 +572,6 @@ impl Scene {
             h.scale.is_finite() && h.scale > 0.0 && h.offset_m.iter().all(|x| x.is_finite()),
             "head.scale must be > 0 and head.offset_m finite"
         );
-        h.up.parse::<hair_geom::groom_transform::UpAxis>()
-            .map_err(|e| anyhow::anyhow!("head.up: {e}"))?;
         Ok(())
     }
 
@@ -603,9 +579,9 @@ impl Scene {
     pub fn groom_source(&self) -> anyhow::Result<hair_geom::groom_scene::GroomSource> {
         use hair_geom::groom_scene::{GroomSource, GuideSource};
         let (g, h) = (&self.groom, &self.head);
-        let guides = match (g.source.as_str(), &g.tfx, &g.hair) {
-            ("tfx", Some(p), _) => GuideSource::Tfx(p.clone()),
-            ("hair", _, Some(p)) => GuideSource::CemHair(p.clone()),
+        let guides = match (g.source, &g.tfx, &g.hair) {
+            (GroomSourceKind::Tfx, Some(p), _) => GuideSource::Tfx(p.clone()),
+            (GroomSourceKind::Hair, _, Some(p)) => GuideSource::CemHair(p.clone()),
             _ => GuideSource::Generated,
         };
         Ok(GroomSource {
@@ -613,7 +589,7 @@ impl Scene {
             head_obj: h.obj.clone(),
             transform: hair_geom::groom_transform::GroomTransform {
                 scale: h.scale as f32,
-                up: h.up.parse().map_err(|e| anyhow::anyhow!("head.up: {e}"))?,
+                up: h.up.into(),
                 offset_m: glam::DVec3::from_array(h.offset_m).as_vec3(),
             },
         })
@@ -632,8 +608,8 @@ impl Scene {
 
     /// Builds the scene's head, guides, colliders and render-hair layout.
     pub fn build_geometry(&self) -> anyhow::Result<hair_geom::scene::SceneGeometry> {
-        let what = match self.groom.source.as_str() {
-            "generated" => "building the default groom".to_string(),
+        let what = match self.groom.source {
+            GroomSourceKind::Generated => "building the default groom".to_string(),
             s => format!("building the {s} groom"),
         };
         hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &self.scene_params())

@@ -24,7 +24,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         None => Scene::default(),
     };
     if let Some(preset) = &args.motion {
-        scene.motion.preset = preset.clone();
+        scene.motion.preset = preset
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--motion: {e}"))?;
         scene.validate().context("--motion")?;
     }
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;

@@ -43,7 +43,10 @@ use plan::{MainInputs, Need, OsmBuild, Plan};
 
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
-use crate::scene::{GroomSettings, HeadSettings, MaterialSettings, Scene, ShadowSettings};
+use crate::scene::{
+    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, Scene, Shading,
+    ShadowSettings,
+};
 use anyhow::{bail, Context as _};
 use cull::{Frustum, HairWritten};
 use glam::{DQuat, DVec3, Mat4, Quat, Vec3};
@@ -260,7 +263,7 @@ impl Renderer {
         let strands = StrandSet::from_positions_f32(&positions, geometry.guides.vertices_per_guide)
             .context("guide hairs for the simulation")?;
         let colliders = sim_colliders(&scene, &geometry)?;
-        let motion = motion_of(&scene.motion.preset);
+        let motion = motion_of(scene.motion.preset);
         let sim = SimGpu::new(
             ctx,
             &strands,

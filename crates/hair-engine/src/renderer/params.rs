@@ -12,15 +12,16 @@ pub fn pose_matrix(pose: &HeadPose) -> Mat4 {
     Mat4::from_rotation_translation(to_f32_quat(pose.rotation), pose.translation_m.as_vec3())
 }
 
-pub(super) fn motion_of(preset: &str) -> Option<SceneId> {
+/// The simulation's motion scene for a preset (`None`: the head stays still).
+pub(super) fn motion_of(preset: MotionPreset) -> Option<SceneId> {
     match preset {
-        "shake" => Some(SceneId::Shake),
-        "nod" => Some(SceneId::Nod),
-        "dash" => Some(SceneId::Dash),
-        "spin" => Some(SceneId::Spin),
-        "wind" => Some(SceneId::Wind),
-        "drape" => Some(SceneId::Drape),
-        _ => None,
+        MotionPreset::None => None,
+        MotionPreset::Shake => Some(SceneId::Shake),
+        MotionPreset::Nod => Some(SceneId::Nod),
+        MotionPreset::Dash => Some(SceneId::Dash),
+        MotionPreset::Spin => Some(SceneId::Spin),
+        MotionPreset::Wind => Some(SceneId::Wind),
+        MotionPreset::Drape => Some(SceneId::Drape),
     }
 }
 
@@ -32,7 +33,7 @@ pub fn sim_params_of(scene: &Scene) -> SimParams {
         substeps: scene.sim.substeps,
         damping_per_s: scene.sim.damping_per_s,
         gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
-        wind: motion_of(&scene.motion.preset).map_or(defaults.wind, |m| m.wind()),
+        wind: motion_of(scene.motion.preset).map_or(defaults.wind, |m| m.wind()),
         ..defaults
     }
 }
@@ -59,19 +60,17 @@ pub fn material_params(m: &MaterialSettings) -> anyhow::Result<MarschnerParams> 
 }
 
 pub(super) fn lut_variant_of(m: &MaterialSettings) -> LutVariant {
-    if m.lut_axes == "angle" {
-        LutVariant::Angle
-    } else {
-        LutVariant::Sine
+    match m.lut_axes {
+        LutAxes::Sine => LutVariant::Sine,
+        LutAxes::Angle => LutVariant::Angle,
     }
 }
 
 /// Where the scene's opacity-map planes sit.
 pub(super) fn osm_method_of(s: &ShadowSettings) -> OsmMethod {
-    if s.method == "deep" {
-        OsmMethod::Deep { span01: s.deep_span }
-    } else {
-        OsmMethod::Uniform
+    match s.method {
+        PlaneMethod::Uniform => OsmMethod::Uniform,
+        PlaneMethod::Deep => OsmMethod::Deep { span01: s.deep_span },
     }
 }
 

@@ -229,10 +229,9 @@ impl Renderer {
         let m = &self.scene.material;
         let variant = HairVariant {
             shadows,
-            shading: if m.shading == "analytic" {
-                ShadingMode::Analytic
-            } else {
-                ShadingMode::Lut
+            shading: match m.shading {
+                Shading::Lut => ShadingMode::Lut,
+                Shading::Analytic => ShadingMode::Analytic,
             },
             lut_variant: self.luts.variant(),
             lobes: if self.mask_lobes {

@@ -33,7 +33,7 @@ impl Renderer {
             *self = fresh;
             return Ok(());
         }
-        let motion = motion_of(&self.scene.motion.preset);
+        let motion = motion_of(self.scene.motion.preset);
         if motion != self.motion {
             self.motion = motion;
             self.add_wake("motion preset changed");

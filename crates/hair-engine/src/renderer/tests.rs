@@ -4,7 +4,6 @@
 //! change nothing on screen; a zero-strength lobe left out of the shader changes nothing.
 
 use super::*;
-use crate::scene::Scene;
 
 /// Small and quick on lavapipe.
 const W: u32 = 96;
@@ -137,7 +136,7 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // Everything but a simulation that is switched off, and the deep maps' pre-pass for
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
-    let deep = r.scene.shadows.method == "deep";
+    let deep = r.scene.shadows.method == PlaneMethod::Deep;
     let expect: Vec<&str> = ALL_PASSES
         .into_iter()
         .filter(|&p| sim_on || p != PASS_SIM)
@@ -246,7 +245,7 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         s.shadows.slices = 32;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "32 slices", &[PASS_OSM, PASS_MAIN]);
-        s.shadows.method = "deep".into();
+        s.shadows.method = PlaneMethod::Deep;
         r.apply_scene(s.clone()).unwrap();
         check(
             &mut r,
@@ -254,7 +253,7 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
             &[PASS_OSM_FIRST_DEPTH, PASS_OSM, PASS_MAIN],
         );
         check(&mut r, "after deep planes", &[]);
-        s.shadows.method = "uniform".into();
+        s.shadows.method = PlaneMethod::Uniform;
         s.shadows.slices = 16;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "16 uniform slices", &[PASS_OSM, PASS_MAIN]);
@@ -266,11 +265,11 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         // The head turns (one frame of the nod preset, then held where it is). With the
         // simulation off the guides stay: only the opacity maps' occluder (the head) moved.
         let before = r.pose;
-        s.motion.preset = "nod".into();
+        s.motion.preset = MotionPreset::Nod;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "head pose, sim off", &[PASS_OSM, PASS_MAIN]);
         assert_ne!(r.pose, before, "the nod moved the head");
-        s.motion.preset = "none".into();
+        s.motion.preset = MotionPreset::None;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "head held", &[]);
         let why = r.graph().entry(PASS_SIM).unwrap().status.clone();
@@ -292,7 +291,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
 
         // The head turns (one frame of the nod preset, then held where it is): everything
         // downstream of the guides, and the maps' occluder.
-        s.motion.preset = "nod".into();
+        s.motion.preset = MotionPreset::Nod;
         r.apply_scene(s.clone()).unwrap();
         let moved = [
             PASS_SIM,
@@ -304,7 +303,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
             PASS_MAIN,
         ];
         check(&mut r, "head pose", &moved);
-        s.motion.preset = "none".into();
+        s.motion.preset = MotionPreset::None;
         r.apply_scene(s.clone()).unwrap();
         // The hair swings after the turn: the simulation stays awake; fast-forwarded (simulated
         // without rendering), it comes to rest and sleeps again.
@@ -417,8 +416,8 @@ fn a_lobe_left_out_of_the_shader_changes_nothing() {
         let mut scene = test_scene();
         scene.sim.enabled = false;
         scene.material.strength = [0.0, 1.0, 0.0];
-        for shading in ["lut", "analytic"] {
-            scene.material.shading = shading.into();
+        for shading in [Shading::Lut, Shading::Analytic] {
+            scene.material.shading = shading;
             let mut r = Renderer::new(&ctx, scene.clone(), W, H).unwrap();
             r.frame(DT).unwrap();
             let masked = r.read_pixels().unwrap();

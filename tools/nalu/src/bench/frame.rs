@@ -150,7 +150,7 @@ pub fn frame_cases(
 ) -> anyhow::Result<FrameBench> {
     let dt = scene.motion.dt_s;
     let mut shake = scene.clone();
-    shake.motion.preset = "shake".into();
+    shake.motion.preset = hair_engine::scene::MotionPreset::Shake;
     let mut r = Renderer::new(ctx, shake, width, height).context("frame bench scene")?;
     r.settle(scene.sim.settle_s)?;
     // Warm-up: pipelines compiled, the head already moving.
@@ -161,7 +161,7 @@ pub fn frame_cases(
 
     // The head stops where it is; the hair swings out and comes to rest.
     let mut still = r.scene.clone();
-    still.motion.preset = "none".into();
+    still.motion.preset = hair_engine::scene::MotionPreset::None;
     r.apply_scene(still)?;
     r.settle(SETTLE_AFTER_SHAKE_S)?;
     let mut frames_to_rest = None;

@@ -281,9 +281,10 @@ fn mode_bench_size(quick: bool) -> (u32, u32, usize) {
 pub fn shading_mode_times(env: &BenchEnv) -> anyhow::Result<Vec<(&'static str, f64, f64)>> {
     let (w, h, frames) = mode_bench_size(env.quick);
     let mut out = Vec::new();
-    for mode in ["lut", "analytic"] {
+    for shading in hair_engine::scene::Shading::ALL {
+        let mode = shading.name();
         let mut scene = hair_engine::scene::Scene::default();
-        scene.material.shading = mode.into();
+        scene.material.shading = *shading;
         // The groom as built: no settling, the timing does not depend on the pose.
         scene.sim.enabled = false;
         let mut r = hair_engine::renderer::Renderer::new(&env.ctx, scene, w, h)?;

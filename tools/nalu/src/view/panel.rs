@@ -7,11 +7,11 @@ use super::orbit::{angles_of, direction_of, PITCH_LIMIT_DEG};
 use super::timings::TimingAverages;
 use egui::emath::Numeric;
 use egui::{Align2, CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
-use hair_engine::scene::Scene;
+use hair_engine::scene::{LutAxes, MotionPreset, PlaneMethod, Scene, Shading};
 use std::ops::RangeInclusive;
 
-/// Head motion presets the panel offers (the scene's names).
-pub const MOTION_PRESETS: &[&str] = &["none", "nod", "shake", "spin", "dash", "wind", "drape"];
+/// Head motion presets the panel offers.
+pub const MOTION_PRESETS: &[MotionPreset] = MotionPreset::ALL;
 /// Opacity-map slice counts the renderer supports.
 pub const SLICE_COUNTS: &[u32] = &[4, 8, 16, 32, 64];
 /// Opacity-map sizes offered (texels per side).
@@ -91,18 +91,6 @@ fn combo<T: PartialEq + Copy + std::fmt::Display>(ui: &mut Ui, label: &str, valu
         });
 }
 
-fn combo_str(ui: &mut Ui, label: &str, value: &mut String, options: &[&str]) {
-    ComboBox::from_label(label)
-        .selected_text(value.as_str())
-        .show_ui(ui, |ui| {
-            for &o in options {
-                if ui.selectable_label(value == o, o).clicked() {
-                    *value = o.to_string();
-                }
-            }
-        });
-}
-
 /// The controls; `expand` opens every section initially.
 pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<PanelAction>) {
     ui.horizontal(|ui| {
@@ -153,8 +141,8 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             slider(ui, &mut m.absorption[2], 0.0..=3.0, "absorption B");
             slider(ui, &mut m.eta, 1.2..=2.5, "index of refraction");
             combo(ui, "LUT size", &mut m.lut_size, LUT_SIZES);
-            combo_str(ui, "LUT axes", &mut m.lut_axes, &["sine", "angle"]);
-            combo_str(ui, "shading", &mut m.shading, &["lut", "analytic"]);
+            combo(ui, "LUT axes", &mut m.lut_axes, LutAxes::ALL);
+            combo(ui, "shading", &mut m.shading, Shading::ALL);
         });
 
     CollapsingHeader::new("Shadows (opacity maps)")
@@ -163,7 +151,7 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             let s = &mut scene.shadows;
             ui.checkbox(&mut s.enabled, "shadows");
             combo(ui, "slices", &mut s.slices, SLICE_COUNTS);
-            combo_str(ui, "planes", &mut s.method, &["uniform", "deep"]);
+            combo(ui, "planes", &mut s.method, PlaneMethod::ALL);
             slider(ui, &mut s.deep_span, 0.02..=1.0, "deep span (of depth range)");
             combo(ui, "map size", &mut s.map_size, MAP_SIZES);
             ui.add(
@@ -184,7 +172,7 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             slider(ui, &mut sim.substeps, 1..=16, "substeps");
             slider(ui, &mut sim.damping_per_s, 0.0..=20.0, "damping (1/s)");
             slider(ui, &mut sim.gravity_mps2[1], -20.0..=0.0, "gravity y (m/s^2)");
-            combo_str(ui, "head motion", &mut scene.motion.preset, MOTION_PRESETS);
+            combo(ui, "head motion", &mut scene.motion.preset, MOTION_PRESETS);
         });
 
     CollapsingHeader::new("Camera")
@@ -291,14 +279,14 @@ mod tests {
     fn every_offered_choice_is_a_valid_scene() {
         for &p in MOTION_PRESETS {
             let mut s = Scene::default();
-            s.motion.preset = p.into();
+            s.motion.preset = p;
             s.validate().unwrap_or_else(|e| panic!("preset {p}: {e:#}"));
         }
         for &n in SLICE_COUNTS {
             let mut s = Scene::default();
             s.shadows.slices = n;
             s.validate().unwrap();
-            s.shadows.method = "deep".into();
+            s.shadows.method = PlaneMethod::Deep;
             s.validate().unwrap();
         }
         for (&m, &l) in MAP_SIZES.iter().zip(LUT_SIZES) {
