@@ -13,5 +13,5 @@ pub mod renderer;
 pub mod scene;
 pub mod scene_keys;
 
-pub use renderer::{Renderer, SettleOutcome};
+pub use renderer::{FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};
 pub use scene::Scene;

@@ -150,6 +150,9 @@ struct Ids {
     bounds: ResourceId,
     color: ResourceId,
     depth: ResourceId,
+    /// The caller's colour and depth targets of [`Renderer::record_frame`] (rebound each call).
+    caller_color: ResourceId,
+    caller_depth: ResourceId,
     /// M, N0, N1.
     luts: [ResourceId; 3],
     /// The opacity maps' build targets, in `OpacityMaps::build_targets` order.
@@ -245,6 +248,66 @@ pub struct Renderer {
     osm_generation: u64,
     /// What the image in the colour target was drawn from (None: not drawn yet).
     main_drawn: Option<MainInputs>,
+    /// The frame [`Renderer::record_frame`] recorded and [`Renderer::finish_frame`] has not
+    /// finished yet.
+    pending: Option<Plan>,
+    /// This frame draws into the caller's targets (the main pass always runs then: they are
+    /// not known to hold the last image).
+    into_caller_targets: bool,
+}
+
+/// Colour and depth targets owned by the caller of [`Renderer::record_frame`]: at least the
+/// renderer's size ([`Renderer::size`]), in [`COLOR_FORMAT`] (with `COLOR_ATTACHMENT` usage) and
+/// [`DEPTH_FORMAT`] (`DEPTH_STENCIL_ATTACHMENT`), one mip level and layer each.
+#[derive(Debug, Clone, Copy)]
+pub struct FrameTargets {
+    /// The colour image.
+    pub color_image: vk::Image,
+    /// A 2D view of it.
+    pub color_view: vk::ImageView,
+    /// How the caller last used the colour image ([`AccessType::Nothing`] for a new one); its
+    /// contents are dropped: the main pass clears it.
+    pub color_last: AccessType,
+    /// The depth image.
+    pub depth_image: vk::Image,
+    /// A 2D view of it.
+    pub depth_view: vk::ImageView,
+    /// How the caller last used the depth image.
+    pub depth_last: AccessType,
+}
+
+/// What [`Renderer::record_frame`] recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedFrame {
+    /// Every pass in frame order, with whether it ran and why (or why not).
+    pub passes: Vec<PassReport>,
+    /// The access the colour target is left in (the main pass's attachment write): the
+    /// caller's next barrier starts from it.
+    pub color_access: AccessType,
+    /// The access the depth target is left in.
+    pub depth_access: AccessType,
+}
+
+/// One pass of a recorded frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassReport {
+    /// The pass name (its debug label and timestamp scope).
+    pub name: String,
+    /// Whether it was recorded.
+    pub ran: bool,
+    /// Why it ran or was skipped.
+    pub why: String,
+}
+
+impl RecordedFrame {
+    /// Names of the passes that ran.
+    pub fn ran(&self) -> Vec<&str> {
+        self.passes
+            .iter()
+            .filter(|p| p.ran)
+            .map(|p| p.name.as_str())
+            .collect()
+    }
 }
 
 impl Renderer {
@@ -405,6 +468,18 @@ impl Renderer {
                 AccessType::Nothing,
             ),
             depth: graph.image("main depth", depth.raw(), depth.full_range(), AccessType::Nothing),
+            caller_color: graph.image(
+                "caller colour",
+                color.raw(),
+                color.full_range(),
+                AccessType::Nothing,
+            ),
+            caller_depth: graph.image(
+                "caller depth",
+                depth.raw(),
+                depth.full_range(),
+                AccessType::Nothing,
+            ),
             luts: {
                 let images = luts.images();
                 std::array::from_fn(|k| {
@@ -458,6 +533,8 @@ impl Renderer {
             width,
             height,
             graph,
+            pending: None,
+            into_caller_targets: false,
             ids,
             profiler: GpuProfiler::new(ctx, 1, 32)?,
             motion,
@@ -541,10 +618,99 @@ impl Renderer {
         }
     }
 
-    /// Advances the scene by `dt_s` (head motion from the preset) and renders one frame; waits
-    /// for it. Returns the GPU timings of the passes that ran ([`Renderer::graph`] says which
-    /// were skipped and why).
+    /// Plans, records, submits and waits for one frame `dt_s` after the last into the
+    /// renderer's own colour target ([`Self::read_pixels`], [`Self::color_target`]); returns
+    /// the GPU time of each pass that ran.
     pub fn frame(&mut self, dt_s: f64) -> anyhow::Result<Vec<PassTiming>> {
+        anyhow::ensure!(
+            self.pending.is_none(),
+            "a frame from record_frame is not finished: call finish_frame after its submission"
+        );
+        self.into_caller_targets = false;
+        let plan = self.prepare_frame(dt_s)?;
+        let mut result: anyhow::Result<()> = Ok(());
+        let ctx = Arc::clone(&self.ctx);
+        ctx.submit_and_wait(|cmd| {
+            result = self.record(cmd, dt_s, &plan, None);
+            Ok(())
+        })?;
+        result?;
+        self.complete_frame(&plan)
+    }
+
+    /// Embedding: plans the frame `dt_s` after the last and records it into the caller's
+    /// command buffer `cmd` (recording, outside any rendering scope), drawing into the caller's
+    /// `targets`. Every barrier the frame needs is in `cmd`, including the transitions of the
+    /// targets from their `*_last` accesses; afterwards they are in the returned accesses. The
+    /// caller submits `cmd` to the context's queue and, once that submission has completed,
+    /// calls [`Self::finish_frame`] before the next frame (the renderer writes host-visible
+    /// buffers while planning, so one frame is in flight at a time).
+    pub fn record_frame(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        dt_s: f64,
+        targets: &FrameTargets,
+    ) -> anyhow::Result<RecordedFrame> {
+        anyhow::ensure!(
+            self.pending.is_none(),
+            "the last recorded frame is not finished: call finish_frame after its submission"
+        );
+        self.into_caller_targets = true;
+        let plan = self.prepare_frame(dt_s)?;
+        // The caller's targets have the shape of the renderer's own: one level, one layer.
+        let (colour_range, depth_range) = (self.color.full_range(), self.depth.full_range());
+        self.graph.rebind_image(
+            self.ids.caller_color,
+            targets.color_image,
+            colour_range,
+            targets.color_last,
+        );
+        self.graph.rebind_image(
+            self.ids.caller_depth,
+            targets.depth_image,
+            depth_range,
+            targets.depth_last,
+        );
+        self.record(cmd, dt_s, &plan, Some(targets))?;
+        self.pending = Some(plan);
+        let passes = self
+            .graph
+            .log()
+            .iter()
+            .map(|p| match &p.status {
+                vk_core::graph::PassStatus::Ran => PassReport {
+                    name: p.name.clone(),
+                    ran: true,
+                    why: p.why.clone().unwrap_or_default(),
+                },
+                vk_core::graph::PassStatus::Skipped(why) => PassReport {
+                    name: p.name.clone(),
+                    ran: false,
+                    why: why.clone(),
+                },
+            })
+            .collect();
+        Ok(RecordedFrame {
+            passes,
+            color_access: AccessType::ColorAttachmentReadWrite,
+            depth_access: AccessType::DepthAttachmentWrite,
+        })
+    }
+
+    /// Embedding: finishes the frame [`Self::record_frame`] recorded, once the caller's
+    /// submission of it has completed: reads back the guide bounds (rest detection, the
+    /// opacity maps' sphere) and returns the GPU time of each pass that ran.
+    pub fn finish_frame(&mut self) -> anyhow::Result<Vec<PassTiming>> {
+        let plan = self
+            .pending
+            .take()
+            .context("finish_frame without a recorded frame (call record_frame first)")?;
+        self.complete_frame(&plan)
+    }
+
+    /// The host side of a frame before recording: the clock and head pose, the uniform blocks
+    /// and the plan.
+    fn prepare_frame(&mut self, dt_s: f64) -> anyhow::Result<Plan> {
         self.sync_resources()?;
         self.time_s += dt_s.max(0.0);
         if let Some(m) = self.motion {
@@ -565,16 +731,11 @@ impl Renderer {
             .material
             .to_gpu(self.luts.m_size(), self.luts.n_size(), variant)?;
         self.marschner_ubo.write_pod(&[gpu_material])?;
+        self.plan(&camera, lighting.toward_light, uniforms, gpu_material)
+    }
 
-        let plan = self.plan(&camera, lighting.toward_light, uniforms, gpu_material)?;
-
-        let mut result: anyhow::Result<()> = Ok(());
-        let ctx = Arc::clone(&self.ctx);
-        ctx.submit_and_wait(|cmd| {
-            result = self.record(cmd, dt_s, &plan);
-            Ok(())
-        })?;
-        result?;
+    /// The host side of a frame after its submission completed: the read-back and timings.
+    fn complete_frame(&mut self, plan: &Plan) -> anyhow::Result<Vec<PassTiming>> {
         if plan.bounds.runs() {
             let positions: Vec<[f32; 4]> = self.bounds_readback.read_pod()?;
             self.update_sphere(&positions);

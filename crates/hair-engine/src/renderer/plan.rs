@@ -253,6 +253,8 @@ impl Renderer {
         };
         let main = if force {
             Need::Run("forced".into())
+        } else if self.into_caller_targets {
+            Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
         } else {
             match &self.main_drawn {
                 None => Need::Run("first frame".into()),
@@ -263,7 +265,9 @@ impl Renderer {
             }
         };
         if main.runs() {
-            self.main_drawn = Some(inputs);
+            // The renderer's own target holds what it drew; after drawing elsewhere it holds
+            // an older image, so the next own frame redraws.
+            self.main_drawn = (!self.into_caller_targets).then_some(inputs);
         }
         Ok(Plan {
             sim,

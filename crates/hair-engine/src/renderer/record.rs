@@ -4,7 +4,15 @@
 use super::*;
 
 impl Renderer {
-    pub(super) fn record(&mut self, cmd: vk::CommandBuffer, dt_s: f64, plan: &Plan) -> anyhow::Result<()> {
+    /// Records the planned frame into `cmd`; the main pass draws into `targets` when given, else
+    /// into the renderer's own colour and depth images.
+    pub(super) fn record(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        dt_s: f64,
+        plan: &Plan,
+        targets: Option<&FrameTargets>,
+    ) -> anyhow::Result<()> {
         let ctx = Arc::clone(&self.ctx);
         let ids = &self.ids;
         let g = &mut self.graph;
@@ -222,7 +230,10 @@ impl Renderer {
         }
         let variant = plan.variant;
         let (width, height) = (self.width, self.height);
-        let (color, depth) = (&self.color, &self.depth);
+        let (color_id, depth_id, color_view, depth_view) = match targets {
+            Some(t) => (ids.caller_color, ids.caller_depth, t.color_view, t.depth_view),
+            None => (ids.color, ids.depth, self.color.view(), self.depth.view()),
+        };
         let head = HeadDraw {
             frame_ubo: self.frame_ubo.raw(),
             osm: &self.osm,
@@ -242,8 +253,8 @@ impl Renderer {
         let (head_pass, hair_pass) = (&mut self.head_pass, &mut self.hair_pass);
         let mut draw_result = Ok(());
         let mut main_uses = vec![
-            overwrite(ids.color, AccessType::ColorAttachmentReadWrite),
-            overwrite(ids.depth, AccessType::DepthAttachmentWrite),
+            overwrite(color_id, AccessType::ColorAttachmentReadWrite),
+            overwrite(depth_id, AccessType::DepthAttachmentWrite),
             access(ids.vertices, AccessType::VertexBuffer),
             access(ids.head_vertices, AccessType::VertexBuffer),
         ];
@@ -258,7 +269,7 @@ impl Renderer {
                 .map(|(id, _)| access(*id, sampled)),
         );
         g.pass(&ctx, cmd, Some(prof), PASS_MAIN, &main_uses, |cmd| {
-            draw_result = record_main(&ctx, cmd, color, depth, width, height, |cmd| {
+            draw_result = record_main(&ctx, cmd, color_view, depth_view, width, height, |cmd| {
                 ctx.cmd_begin_label(cmd, "head");
                 head_pass.record(cmd, variant.shadows, &head)?;
                 ctx.cmd_end_label(cmd);
@@ -279,14 +290,14 @@ impl Renderer {
 fn record_main(
     ctx: &Context,
     cmd: vk::CommandBuffer,
-    color: &Image,
-    depth: &Image,
+    color_view: vk::ImageView,
+    depth_view: vk::ImageView,
     width: u32,
     height: u32,
     draw: impl FnOnce(vk::CommandBuffer) -> vk_core::Result<()>,
 ) -> vk_core::Result<()> {
-    let color_att = [vk_core::rendering::cleared_colour(color.view(), BACKGROUND)];
-    let depth_att = vk_core::rendering::cleared_depth(depth.view());
+    let color_att = [vk_core::rendering::cleared_colour(color_view, BACKGROUND)];
+    let depth_att = vk_core::rendering::cleared_depth(depth_view);
     let area = vk::Rect2D {
         offset: vk::Offset2D::default(),
         extent: vk::Extent2D { width, height },

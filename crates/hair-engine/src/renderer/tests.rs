@@ -12,27 +12,15 @@ const DT: f64 = 1.0 / 60.0;
 /// Frames a settled default scene may need to come to rest (measured: see the printout).
 const MAX_FRAMES_TO_REST: usize = 240;
 
-/// A validated context; [`finish`] fails the test on any validation message.
-fn gpu() -> Arc<Context> {
-    let mut options = vk_core::ContextOptions::from_env();
-    options.validation = true;
-    Context::new(&options).unwrap_or_else(|e| panic!("cannot create a Vulkan context: {e}"))
+/// The shared harness: validation and synchronization validation on, and the test fails on any
+/// message, those reported while the device is destroyed included ([`finish`]).
+fn gpu() -> nalu_tests::Gpu {
+    nalu_tests::gpu()
 }
 
-fn finish(ctx: Arc<Context>) {
-    let log = ctx.validation_log();
+/// Destroys the context; the harness fails the test if the layer reported anything.
+fn finish(ctx: nalu_tests::Gpu) {
     drop(ctx);
-    let messages = log.take();
-    let text: Vec<String> = messages
-        .iter()
-        .map(|m| format!("  [{:?}] {}: {}", m.severity, m.id_name, m.text))
-        .collect();
-    assert!(
-        messages.is_empty(),
-        "validation reported {} message(s):\n{}",
-        messages.len(),
-        text.join("\n")
-    );
 }
 
 fn test_scene() -> Scene {
