@@ -27,6 +27,7 @@
 
 mod cull;
 mod params;
+mod passes;
 mod plan;
 mod record;
 mod rest;
@@ -54,15 +55,13 @@ use hair_geom::gpu::{GeomBuffers, GeomPasses, INTERPOLATE_BINDINGS};
 use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
 use hair_render::frame_uniforms::{FrameLighting, FrameUniforms};
-use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode};
-use hair_render::head_pass::{HeadDraw, HeadPass, HeadVertex};
+use hair_render::hair_pass::{lobe_mask, HairPass, HairVariant, ShadingMode};
+use hair_render::head_pass::{HeadPass, HeadVertex};
 use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
-use hair_render::shadow::gpu::{
-    BuildTarget, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS,
-};
+use hair_render::shadow::gpu::{BuildTarget, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmMethod, OsmSettings, OsmUniforms};
 use hair_sim::gpu::SimGpu;
@@ -70,8 +69,8 @@ use hair_sim::scenes::SceneId;
 use hair_sim::{Collider, EllipsoidCollider, HeadPose, SimParams, StrandSet};
 use std::sync::Arc;
 use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, FrameGraph, ResourceId};
-use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
+use vk_core::graph::{FrameGraph, ResourceId};
+use vk_core::pipeline::{BindingDesc, ComputePipeline, DescriptorKind};
 use vk_core::profiler::{GpuProfiler, PassTiming};
 use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
 
@@ -79,7 +78,8 @@ use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
 /// Depth format.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-const BACKGROUND: [f32; 4] = [0.055, 0.06, 0.07, 1.0];
+/// The main pass's clear colour (linear).
+pub(crate) const BACKGROUND: [f32; 4] = [0.055, 0.06, 0.07, 1.0];
 /// Padding of the opacity maps' bounding sphere around last frame's guides (m): covers the
 /// hair's motion over one frame.
 const SPHERE_PAD_M: f32 = 0.03;
@@ -218,7 +218,8 @@ pub struct Renderer {
     height: u32,
     graph: FrameGraph,
     ids: Ids,
-    profiler: GpuProfiler,
+    /// Taken out while a frame is recorded (see `record.rs`).
+    profiler: Option<GpuProfiler>,
     motion: Option<SceneId>,
     time_s: f64,
     pose: HeadPose,
@@ -536,7 +537,7 @@ impl Renderer {
             pending: None,
             into_caller_targets: false,
             ids,
-            profiler: GpuProfiler::new(ctx, 1, 32)?,
+            profiler: Some(GpuProfiler::new(ctx, 1, 32)?),
             motion,
             time_s: 0.0,
             pose: HeadPose::IDENTITY,
@@ -743,7 +744,8 @@ impl Renderer {
                 self.rest.observe(positions, self.simulated_s);
             }
         }
-        Ok(self.profiler.resolve(0)?)
+        let profiler = self.profiler.as_mut().context("the profiler is in use")?;
+        Ok(profiler.resolve(0)?)
     }
 
     /// The opacity maps' sphere after a read-back: kept while it holds the hair with the full

@@ -1,0 +1,73 @@
+//! The guide positions copied to host memory (an 85 KB copy) for the next frame's bounds,
+//! culling and rest test, and the empty pass that makes the copy visible to the host.
+
+use super::{FrameInputs, FramePass};
+use crate::renderer::plan::{Need, Plan};
+use crate::renderer::{Renderer, PASS_GUIDE_BOUNDS, PASS_HOST_READ};
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, Use};
+use vk_core::vk;
+
+/// The copy.
+pub(super) struct GuideBounds;
+
+impl FramePass for GuideBounds {
+    fn name(&self) -> &'static str {
+        PASS_GUIDE_BOUNDS
+    }
+
+    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
+        plan.bounds.clone()
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        vec![
+            access(r.ids.positions, AccessType::TransferRead),
+            overwrite(r.ids.bounds, AccessType::TransferWrite),
+        ]
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+        let (src, dst, bytes) = (
+            r.sim.positions_buffer().raw(),
+            r.bounds_readback.raw(),
+            r.bounds_readback.size(),
+        );
+        // SAFETY: both buffers are live and `bytes` long; cmd is recording.
+        unsafe {
+            r.ctx
+                .device()
+                .cmd_copy_buffer(cmd, src, dst, &[vk::BufferCopy::default().size(bytes)])
+        };
+        Ok(())
+    }
+}
+
+/// The host read of the copy: no commands, only the barrier the graph derives.
+pub(super) struct HostReadBounds;
+
+impl FramePass for HostReadBounds {
+    fn name(&self) -> &'static str {
+        PASS_HOST_READ
+    }
+
+    fn timed(&self) -> bool {
+        false
+    }
+
+    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
+        if plan.bounds.runs() {
+            Need::Run("the guide bounds were copied".into())
+        } else {
+            Need::Skip("no guide bounds copied".into())
+        }
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        vec![access(r.ids.bounds, AccessType::HostRead)]
+    }
+
+    fn record(&self, _: &mut Renderer, _: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+        Ok(())
+    }
+}

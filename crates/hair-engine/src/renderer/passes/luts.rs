@@ -1,0 +1,44 @@
+//! The Marschner lookup tables (hair-render): M and N rebuilt from the material.
+
+use super::{FrameInputs, FramePass};
+use crate::renderer::plan::{Need, Plan};
+use crate::renderer::{Renderer, PASS_LUTS};
+use anyhow::Context as _;
+use vk_core::access::AccessType;
+use vk_core::graph::{overwrite, Use};
+use vk_core::vk;
+
+/// See the module docs.
+pub(super) struct Luts;
+
+impl FramePass for Luts {
+    fn name(&self) -> &'static str {
+        PASS_LUTS
+    }
+
+    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
+        plan.luts.clone()
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        // Every texel is rewritten: the old contents are dropped.
+        r.ids
+            .luts
+            .iter()
+            .map(|id| overwrite(*id, AccessType::ComputeShaderWrite))
+            .collect()
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+        let luts = &mut r.luts;
+        let gpu = r
+            .material
+            .to_gpu(luts.m_size(), luts.n_size(), luts.variant())
+            .context("lookup tables")?;
+        r.lut_pass
+            .record_dispatch(cmd, luts, &gpu)
+            .context("lookup tables")?;
+        luts.mark_built(&r.material);
+        Ok(())
+    }
+}

@@ -1,0 +1,75 @@
+//! The frame's passes, one file each, behind one interface ([`FramePass`]): a pass says whether
+//! it runs this frame (from the plan), declares what it reads and writes, and records itself.
+//! The frame ([`FRAME`]) is the list of them in order; the frame graph derives every barrier
+//! between them from the declared accesses and wraps each in a label and a timestamp scope.
+//!
+//! Adding a pass: a file here implementing [`FramePass`] and one line in [`FRAME`] (plus the
+//! decision in the plan, where it depends on what changed).
+
+mod guide_bounds;
+mod interpolate;
+mod luts;
+mod main_pass;
+mod opacity_maps;
+mod sim;
+mod tessellate;
+
+use super::plan::{Need, Plan};
+use super::{FrameTargets, Renderer};
+use vk_core::graph::Use;
+use vk_core::vk;
+
+/// What every pass of one frame sees besides the renderer.
+pub(super) struct FrameInputs<'a> {
+    /// Seconds since the last frame.
+    pub dt_s: f64,
+    /// This frame's decisions.
+    pub plan: &'a Plan,
+    /// The caller's targets ([`Renderer::record_frame`]), or `None` for the renderer's own.
+    pub targets: Option<&'a FrameTargets>,
+}
+
+/// One pass of the frame.
+pub(super) trait FramePass: Sync {
+    /// Its name: the graph entry, the debug label and the timestamp scope.
+    fn name(&self) -> &'static str;
+
+    /// Whether the GPU profiler times it (every pass with GPU work).
+    fn timed(&self) -> bool {
+        true
+    }
+
+    /// Whether it runs this frame, and why.
+    fn need(&self, r: &Renderer, plan: &Plan) -> Need;
+
+    /// What it reads and writes, with the accesses its own crate exports.
+    fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use>;
+
+    /// Records it into `cmd` (the graph has placed the barriers its uses need) and updates the
+    /// renderer's state that follows from it having run.
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()>;
+}
+
+/// The frame, in order (the names are [`super::ALL_PASSES`]).
+pub(super) const FRAME: [&dyn FramePass; 9] = [
+    &sim::Sim,
+    &tessellate::Tessellate,
+    &interpolate::Interpolate,
+    &guide_bounds::GuideBounds,
+    &guide_bounds::HostReadBounds,
+    &luts::Luts,
+    &opacity_maps::FirstDepth,
+    &opacity_maps::Build,
+    &main_pass::Main,
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_frame_lists_every_pass_once_in_order() {
+        let names: Vec<&str> = FRAME.iter().map(|p| p.name()).collect();
+        assert_eq!(names, super::super::ALL_PASSES);
+    }
+}

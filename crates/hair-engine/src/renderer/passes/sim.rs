@@ -1,0 +1,41 @@
+//! The guide simulation (hair-sim's `SimGpu`): Verlet, constraints and collisions for one
+//! frame, writing the guide positions.
+
+use super::{FrameInputs, FramePass};
+use crate::renderer::plan::{Need, Plan};
+use crate::renderer::{Renderer, PASS_SIM};
+use anyhow::Context as _;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, Use};
+use vk_core::vk;
+
+/// See the module docs.
+pub(super) struct Sim;
+
+impl FramePass for Sim {
+    fn name(&self) -> &'static str {
+        PASS_SIM
+    }
+
+    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
+        plan.sim.clone()
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        vec![access(r.ids.positions, AccessType::ComputeShaderWrite)]
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+        let frame_plan = r.sim.record_frame(cmd, f.dt_s, r.pose).context("simulation")?;
+        r.simulated_s = frame_plan
+            .steps
+            .iter()
+            .filter(|s| !s.teleport)
+            .map(|s| s.step_s)
+            .sum();
+        r.wake = None;
+        r.sim_pose = r.pose;
+        r.smooth_stale = true;
+        Ok(())
+    }
+}
