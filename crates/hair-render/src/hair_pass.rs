@@ -8,6 +8,7 @@ use crate::marschner::LutVariant;
 use crate::shadow::OsmLookupKind;
 use std::collections::HashMap;
 use std::sync::Arc;
+use vk_core::access::AccessType;
 use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc};
 use vk_core::{vk, Context};
 
@@ -159,6 +160,15 @@ pub struct HairPass {
 }
 
 impl HairPass {
+    /// How [`Self::record`] reads the render vertices.
+    pub const VERTICES_ACCESS: AccessType = AccessType::VertexBuffer;
+    /// How it reads the lookup tables and the opacity maps.
+    pub const SAMPLED_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
+    /// How it uses the colour attachment (blended over the head).
+    pub const COLOR_ACCESS: AccessType = AccessType::ColorAttachmentReadWrite;
+    /// How it uses the depth attachment (tested; the head wrote it).
+    pub const DEPTH_ACCESS: AccessType = AccessType::DepthAttachmentWrite;
+
     /// A pass drawing into `color_format` with a `depth_format` depth attachment (test only).
     pub fn new(ctx: &Arc<Context>, color_format: vk::Format, depth_format: vk::Format) -> Self {
         Self {

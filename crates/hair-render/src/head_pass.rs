@@ -5,6 +5,7 @@ use crate::hair_pass::{FRAME_BINDING, OSM_BINDING_BASE};
 use crate::shadow::OsmLookupKind;
 use std::collections::HashMap;
 use std::sync::Arc;
+use vk_core::access::AccessType;
 use vk_core::pipeline::{BindingDesc, Blend, Bound, GraphicsPipeline, GraphicsPipelineDesc};
 use vk_core::{vk, Context};
 
@@ -48,6 +49,9 @@ pub struct HeadPass {
 }
 
 impl HeadPass {
+    /// How [`Self::record`] reads the head vertices.
+    pub const VERTICES_ACCESS: AccessType = AccessType::VertexBuffer;
+
     /// A pass drawing into `color_format` with depth test and write on `depth_format`.
     pub fn new(ctx: &Arc<Context>, color_format: vk::Format, depth_format: vk::Format) -> Self {
         Self {

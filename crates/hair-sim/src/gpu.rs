@@ -58,6 +58,10 @@ fn to_u32(what: &'static str, count: usize) -> Result<u32, SimError> {
 }
 
 impl SimGpu {
+    /// How a frame ([`Self::record_frame`]) uses the guide positions (read and written by
+    /// every step), for a frame graph's declaration.
+    pub const POSITIONS_ACCESS: AccessType = AccessType::ComputeShaderWrite;
+
     /// Most internal steps one frame can plan with `params`: the fixed policy's cap (or the
     /// variable policies' substeps), plus one teleport step.
     pub fn step_capacity(params: &SimParams) -> usize {

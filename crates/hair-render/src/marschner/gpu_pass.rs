@@ -247,6 +247,9 @@ pub struct MarschnerLutPass {
 }
 
 impl MarschnerLutPass {
+    /// How [`Self::record_dispatch`] uses the table images (every texel rewritten).
+    pub const TABLES_ACCESS: AccessType = AccessType::ComputeShaderWrite;
+
     /// Builds the pipeline (bindings [`LUT_BINDINGS`], push constants [`MarschnerGpuParams`]).
     pub fn new(ctx: &Arc<Context>) -> Result<Self, MarschnerGpuError> {
         let pipeline = ComputePipeline::new(

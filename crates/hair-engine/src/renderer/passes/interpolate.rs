@@ -4,7 +4,7 @@
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_INTERPOLATE};
-use vk_core::access::AccessType;
+use hair_geom::gpu::InterpolatePass;
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::pipeline::Bound;
 use vk_core::vk;
@@ -23,9 +23,9 @@ impl FramePass for Interpolate {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.ids.smooth, AccessType::ComputeShaderReadOther),
-            access(r.ids.hair_params, AccessType::ComputeShaderReadOther),
-            overwrite(r.ids.vertices, AccessType::ComputeShaderWrite),
+            access(r.ids.smooth, InterpolatePass::SMOOTH_ACCESS),
+            access(r.ids.hair_params, InterpolatePass::HAIR_PARAMS_ACCESS),
+            overwrite(r.ids.vertices, InterpolatePass::VERTICES_ACCESS),
         ]
     }
 

@@ -4,7 +4,7 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_LUTS};
 use anyhow::Context as _;
-use vk_core::access::AccessType;
+use hair_render::marschner::gpu_pass::MarschnerLutPass;
 use vk_core::graph::{overwrite, Use};
 use vk_core::vk;
 
@@ -25,7 +25,7 @@ impl FramePass for Luts {
         r.ids
             .luts
             .iter()
-            .map(|id| overwrite(*id, AccessType::ComputeShaderWrite))
+            .map(|id| overwrite(*id, MarschnerLutPass::TABLES_ACCESS))
             .collect()
     }
 

@@ -5,9 +5,8 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, BACKGROUND, PASS_MAIN};
 use anyhow::Context as _;
-use hair_render::hair_pass::HairDraw;
-use hair_render::head_pass::HeadDraw;
-use vk_core::access::AccessType;
+use hair_render::hair_pass::{HairDraw, HairPass};
+use hair_render::head_pass::{HeadDraw, HeadPass};
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
 
@@ -28,12 +27,12 @@ impl FramePass for Main {
             Some(_) => (r.ids.caller_color, r.ids.caller_depth),
             None => (r.ids.color, r.ids.depth),
         };
-        let sampled = AccessType::FragmentShaderReadSampledImage;
+        let sampled = HairPass::SAMPLED_ACCESS;
         let mut uses = vec![
-            overwrite(color, AccessType::ColorAttachmentReadWrite),
-            overwrite(depth, AccessType::DepthAttachmentWrite),
-            access(r.ids.vertices, AccessType::VertexBuffer),
-            access(r.ids.head_vertices, AccessType::VertexBuffer),
+            overwrite(color, HairPass::COLOR_ACCESS),
+            overwrite(depth, HairPass::DEPTH_ACCESS),
+            access(r.ids.vertices, HairPass::VERTICES_ACCESS),
+            access(r.ids.head_vertices, HeadPass::VERTICES_ACCESS),
         ];
         uses.extend(r.ids.luts.iter().map(|id| access(*id, sampled)));
         uses.extend(

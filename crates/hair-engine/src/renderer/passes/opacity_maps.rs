@@ -4,8 +4,7 @@
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH};
-use hair_render::shadow::gpu::{HairDraw, OccluderDraw};
-use vk_core::access::AccessType;
+use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OsmBuildPass};
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
 
@@ -36,8 +35,8 @@ impl FramePass for FirstDepth {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.ids.vertices, AccessType::VertexBuffer),
-            access(r.ids.hair_indices, AccessType::IndexBuffer),
+            access(r.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(r.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
         ];
         uses.extend(
             r.ids
@@ -69,10 +68,10 @@ impl FramePass for Build {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.ids.vertices, AccessType::VertexBuffer),
-            access(r.ids.hair_indices, AccessType::IndexBuffer),
-            access(r.ids.head_vertices, AccessType::VertexBuffer),
-            access(r.ids.osm_first[0], AccessType::FragmentShaderReadSampledImage),
+            access(r.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(r.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(r.ids.head_vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(r.ids.osm_first[0], OsmBuildPass::FIRST_DEPTH_READ_ACCESS),
         ];
         // Cleared and redrawn: the old contents are dropped.
         uses.extend(

@@ -5,7 +5,7 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_SIM};
 use anyhow::Context as _;
-use vk_core::access::AccessType;
+use hair_sim::gpu::SimGpu;
 use vk_core::graph::{access, Use};
 use vk_core::vk;
 
@@ -22,7 +22,7 @@ impl FramePass for Sim {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![access(r.ids.positions, AccessType::ComputeShaderWrite)]
+        vec![access(r.ids.positions, SimGpu::POSITIONS_ACCESS)]
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {

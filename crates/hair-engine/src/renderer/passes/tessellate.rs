@@ -4,7 +4,7 @@
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_TESSELLATE};
-use vk_core::access::AccessType;
+use hair_geom::gpu::TessellatePass;
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
 
@@ -22,8 +22,8 @@ impl FramePass for Tessellate {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.ids.positions, AccessType::ComputeShaderReadOther),
-            overwrite(r.ids.smooth, AccessType::ComputeShaderWrite),
+            access(r.ids.positions, TessellatePass::GUIDE_POSITIONS_ACCESS),
+            overwrite(r.ids.smooth, TessellatePass::SMOOTH_ACCESS),
         ]
     }
 

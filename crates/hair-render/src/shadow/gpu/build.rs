@@ -157,6 +157,13 @@ pub struct OsmBuildPass {
 }
 
 impl OsmBuildPass {
+    /// How the build reads the hair's render vertices and the head's vertices.
+    pub const VERTICES_ACCESS: AccessType = AccessType::VertexBuffer;
+    /// How it reads the hair's line indices.
+    pub const INDICES_ACCESS: AccessType = AccessType::IndexBuffer;
+    /// How the slice build reads the first-depth map.
+    pub const FIRST_DEPTH_READ_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
+
     /// Builds the hair-lines pipeline (4 [`SLICE_FORMAT`] targets, additive) and the occluder
     /// pipeline ([`OCCLUDER_FORMAT`] target written opaquely under a LESS_OR_EQUAL depth test).
     pub fn new(ctx: &Arc<Context>) -> Result<Self, ShadowError> {
