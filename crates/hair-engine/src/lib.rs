@@ -9,6 +9,9 @@
 //! The `nalu` binary (tools/nalu) is a thin shell over this crate: its CLI, viewer, export and
 //! bench presentation.
 
+#[cfg(feature = "bench")]
+pub mod bench;
+pub mod export;
 pub mod renderer;
 pub mod scene;
 pub mod scene_keys;

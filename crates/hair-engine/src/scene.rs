@@ -299,6 +299,11 @@ impl Scene {
         Ok(scene)
     }
 
+    /// The scene file at `path`, or the project's default scene without one.
+    pub fn load_or_default(path: Option<&Path>) -> anyhow::Result<Self> {
+        path.map_or_else(|| Ok(Self::default()), Self::load)
+    }
+
     /// Parses and checks scene text.
     pub fn parse(text: &str) -> anyhow::Result<Self> {
         let scene: Scene = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -19,6 +19,7 @@ use crate::gpu_layout::{HairInterpParams, RenderVertex};
 use crate::scalp_triangulation::{layout_render_hairs, LayoutParams};
 use crate::scene::SceneGeometry;
 use crate::GeomError;
+use vk_core::profiler::median;
 
 /// The hair counts of the sweep: 1,024 doubling up to `max_hairs`.
 pub fn hair_counts(max_hairs: usize) -> Vec<usize> {
@@ -60,19 +61,6 @@ pub struct GeomScaleRow {
     /// Device bytes of the stage's per-hair buffers (render vertices and hair parameters) per
     /// render vertex.
     pub bytes_per_vertex: f64,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
 }
 
 /// Times the geometry stage of [`dense_groom`]`(scene, hairs)`: `iterations` submissions (after
@@ -120,9 +108,9 @@ pub fn geometry_scale_row(
     Ok(GeomScaleRow {
         hairs,
         vertices,
-        tessellate_ms: median(tess),
-        interpolate_ms: median(interp),
-        wall_ms: median(wall),
+        tessellate_ms: median(&tess).unwrap_or(0.0),
+        interpolate_ms: median(&interp).unwrap_or(0.0),
+        wall_ms: median(&wall).unwrap_or(0.0),
         bytes_per_vertex: per_hair_bytes as f64 / vertices as f64,
     })
 }

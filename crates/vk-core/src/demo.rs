@@ -123,33 +123,11 @@ pub fn render_triangle(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Ve
             true,
         );
         let attachments = [crate::rendering::cleared_colour(target.view(), TRIANGLE_CLEAR)];
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: vk::Extent2D { width, height },
-        };
-        let rendering = vk::RenderingInfo::default()
-            .render_area(area)
-            .layer_count(1)
-            .color_attachments(&attachments);
         let device = ctx.device();
         ctx.cmd_begin_label(cmd, "test triangle");
+        let extent = vk::Extent2D { width, height };
         // SAFETY: cmd is recording; the target is in COLOR_ATTACHMENT_OPTIMAL after the barrier.
-        unsafe {
-            device.cmd_begin_rendering(cmd, &rendering);
-            device.cmd_set_viewport(
-                cmd,
-                0,
-                &[vk::Viewport {
-                    x: 0.0,
-                    y: 0.0,
-                    width: width as f32,
-                    height: height as f32,
-                    min_depth: 0.0,
-                    max_depth: 1.0,
-                }],
-            );
-            device.cmd_set_scissor(cmd, 0, &[area]);
-        }
+        unsafe { crate::rendering::cmd_begin_full(ctx, cmd, extent, &attachments, None) };
         pipeline.bind(cmd, &[], &[]);
         // SAFETY: inside the rendering scope with the pipeline bound.
         unsafe {

@@ -191,9 +191,29 @@ impl Drop for GpuProfiler {
     }
 }
 
+/// The median of `values` (the mean of the middle two for an even count; `None` when empty):
+/// the one summary every timing table of the project uses, GPU or wall clock.
+pub fn median(values: &[f64]) -> Option<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    match v.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(v[m]),
+        _ => Some(0.5 * (v[m - 1] + v[m])),
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::ticks_to_ms;
+    use super::{median, ticks_to_ms};
+
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median(&[]), None);
+    }
 
     #[test]
     fn ticks_convert_with_period() {

@@ -1,5 +1,6 @@
 //! Attachments for dynamic rendering that every pass of the engine sets up the same way: a
-//! colour target cleared and stored, and a depth buffer cleared to the far plane and dropped.
+//! colour target cleared and stored, and a depth buffer cleared to the far plane and dropped;
+//! and a scope begun over a whole target with the viewport and scissor covering it.
 
 use ash::vk;
 
@@ -29,6 +30,47 @@ pub fn cleared_depth(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static
                 stencil: 0,
             },
         })
+}
+
+/// Begins a dynamic-rendering scope over the whole `extent` with `colour` and `depth`
+/// attachments, and sets the viewport (depth 0..1) and scissor to it.
+///
+/// # Safety
+/// `cmd` must be recording outside any rendering scope, and the attachments' images must be in
+/// the layouts the attachment infos name; the caller ends the scope with `cmd_end_rendering`.
+pub unsafe fn cmd_begin_full(
+    ctx: &crate::Context,
+    cmd: vk::CommandBuffer,
+    extent: vk::Extent2D,
+    colour: &[vk::RenderingAttachmentInfo<'_>],
+    depth: Option<&vk::RenderingAttachmentInfo<'_>>,
+) {
+    let area = vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent,
+    };
+    let mut info = vk::RenderingInfo::default()
+        .render_area(area)
+        .layer_count(1)
+        .color_attachments(colour);
+    if let Some(d) = depth {
+        info = info.depth_attachment(d);
+    }
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    let d = ctx.device();
+    // SAFETY: the caller's contract (recording, outside a scope, attachments in their layouts).
+    unsafe {
+        d.cmd_begin_rendering(cmd, &info);
+        d.cmd_set_viewport(cmd, 0, &[viewport]);
+        d.cmd_set_scissor(cmd, 0, &[area]);
+    }
 }
 
 #[cfg(test)]

@@ -343,10 +343,7 @@ pub fn run(args: &LobesArgs) -> anyhow::Result<()> {
     if !(args.theta_i_deg.is_finite() && (-90.0..=90.0).contains(&args.theta_i_deg)) {
         bail!("--theta-i-deg {} is outside -90..90", args.theta_i_deg);
     }
-    let scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::default(),
-    };
+    let scene = Scene::load_or_default(args.scene.as_deref())?;
     let params = hair_engine::renderer::material_params(&scene.material)?;
     let out = &args.out;
     crate::output::check_output_file("--out", out, &["png"])?;

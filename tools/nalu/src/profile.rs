@@ -1,10 +1,11 @@
 //! `nalu profile`: per-pass GPU timestamps over N frames and the frame graph.
 
 use crate::cli::ProfileArgs;
-use anyhow::{bail, Context as _};
+use anyhow::Context as _;
 use hair_engine::renderer::Renderer;
 use hair_engine::scene::Scene;
 use std::collections::BTreeMap;
+use std::io::IsTerminal as _;
 use vk_core::{Context, ContextOptions};
 
 /// Median, min and max of one pass over the measured frames.
@@ -28,15 +29,8 @@ pub fn summarise(order: &[String], samples: &BTreeMap<String, Vec<f64>>) -> Vec<
         .iter()
         .filter_map(|name| {
             let mut v = samples.get(name)?.clone();
-            if v.is_empty() {
-                return None;
-            }
+            let median = vk_core::profiler::median(&v)?;
             v.sort_by(f64::total_cmp);
-            let median = if v.len() % 2 == 1 {
-                v[v.len() / 2]
-            } else {
-                0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
-            };
             Some(PassStats {
                 name: name.clone(),
                 frames: v.len(),
@@ -50,19 +44,13 @@ pub fn summarise(order: &[String], samples: &BTreeMap<String, Vec<f64>>) -> Vec<
 
 /// Runs the profile.
 pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
-    if args.frames == 0 {
-        bail!("--frames must be at least 1");
-    }
-    let scene = match &args.scene {
-        Some(p) => Scene::load(p)?,
-        None => Scene::default(),
-    };
+    let scene = Scene::load_or_default(args.scene.as_deref())?;
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
     let dt = scene.motion.dt_s;
     let settle = scene.sim.settle_s;
     let mut r = Renderer::new(&ctx, scene, args.width, args.height)?;
     let settled = settle_for_profile(&mut r, settle, args.moving)?;
-    let bar = progress_bar(u64::from(args.frames), "frames");
+    let bar = crate::bench::progress_bar(u64::from(args.frames), "frames", std::io::stderr().is_terminal());
     let mut order: Vec<String> = Vec::new();
     let mut samples: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     // Resident memory after the first frame (pipelines made, every buffer allocated) and after
@@ -184,7 +172,11 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
         return Ok(out);
     }
     let max_s = hair_engine::scene::limits::SETTLE_S_MAX;
-    let bar = progress_bar((max_s * 10.0).round() as u64, "settling");
+    let bar = crate::bench::progress_bar(
+        (max_s * 10.0).round() as u64,
+        "settling",
+        std::io::stderr().is_terminal(),
+    );
     let outcome = r.settle_until_rest(max_s, |t, speed| {
         bar.set_position((t * 10.0).round() as u64);
         bar.set_message(format!(
@@ -196,21 +188,6 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
     out.until_rest_s = outcome.simulated_s;
     out.at_rest = Some(outcome.at_rest);
     Ok(out)
-}
-
-/// A progress bar on stderr when it is a terminal (hidden otherwise, so logs stay clean).
-fn progress_bar(len: u64, prefix: &str) -> indicatif::ProgressBar {
-    use std::io::IsTerminal as _;
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let style = indicatif::ProgressStyle::with_template(
-        "{prefix:>8} [{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} {msg}",
-    )
-    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-    indicatif::ProgressBar::new(len)
-        .with_style(style)
-        .with_prefix(prefix.to_string())
 }
 
 /// This process's resident set size, MiB (Linux `/proc/self/status`; `None` elsewhere).

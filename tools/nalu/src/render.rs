@@ -1,28 +1,16 @@
 //! `nalu render`: headless, deterministic frames to PNG.
 
 use crate::cli::RenderArgs;
-use anyhow::{bail, Context as _};
+use anyhow::Context as _;
 use hair_engine::renderer::Renderer;
 use hair_engine::scene::Scene;
 use vk_core::{Context, ContextOptions};
 
 /// Renders and writes the PNG.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
-    if args.width == 0 || args.height == 0 || args.width > 16384 || args.height > 16384 {
-        bail!(
-            "--width/--height must be within 1..=16384 (got {}x{})",
-            args.width,
-            args.height
-        );
-    }
-    if args.frames == 0 {
-        bail!("--frames must be at least 1");
-    }
+    // Sizes and frame counts are range-checked by clap (cli.rs), before this runs.
     crate::output::check_output_file("--out", &args.out, &["png"])?;
-    let mut scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::default(),
-    };
+    let mut scene = Scene::load_or_default(args.scene.as_deref())?;
     if let Some(preset) = &args.motion {
         scene.motion.preset = preset
             .parse()

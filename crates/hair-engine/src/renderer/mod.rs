@@ -36,10 +36,8 @@ mod settle;
 #[cfg(test)]
 mod tests;
 
-use params::{
-    hair_ambient_colour, lut_variant_of, motion_of, new_opacity_maps, osm_method_of, points_of, wind_blows,
-};
-pub use params::{material_params, pose_matrix, sim_colliders, sim_params_of};
+pub use params::{hair_ambient_colour, material_params, pose_matrix, sim_colliders, sim_params_of};
+use params::{lut_variant_of, motion_of, new_opacity_maps, osm_method_of, points_of, wind_blows};
 use plan::{MainInputs, Need, OsmBuild, Plan};
 
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};

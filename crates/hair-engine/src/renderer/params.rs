@@ -154,7 +154,7 @@ pub(super) fn points_of(positions: &[[f32; 4]]) -> Vec<Vec3> {
 }
 
 /// The hair's ambient colour from its absorption: one pass through the fibre centre.
-pub(super) fn hair_ambient_colour(sigma_a: &[f64; 3]) -> Vec3 {
+pub fn hair_ambient_colour(sigma_a: &[f64; 3]) -> Vec3 {
     Vec3::new(
         (-2.0 * sigma_a[0]).exp() as f32,
         (-2.0 * sigma_a[1]).exp() as f32,

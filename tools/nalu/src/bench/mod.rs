@@ -105,19 +105,25 @@ pub struct BenchEnv {
     show_progress: bool,
 }
 
+/// A progress bar over `len` steps on stderr, hidden unless `show` (the tools show it when
+/// stderr is a terminal, so logs stay clean).
+pub fn progress_bar(len: u64, prefix: &str, show: bool) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let style = ProgressStyle::with_template(
+        "{prefix:>8} [{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} (eta {eta}) {msg}",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    ProgressBar::new(len)
+        .with_style(style)
+        .with_prefix(prefix.to_string())
+}
+
 impl BenchEnv {
     /// A progress bar over `len` steps (hidden when progress is off).
     pub fn bar(&self, len: u64, prefix: &str) -> ProgressBar {
-        if !self.show_progress {
-            return ProgressBar::hidden();
-        }
-        let style = ProgressStyle::with_template(
-            "{prefix:>8} [{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} (eta {eta}) {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar());
-        ProgressBar::new(len)
-            .with_style(style)
-            .with_prefix(prefix.to_string())
+        progress_bar(len, prefix, self.show_progress)
     }
 
     /// A spinner for a step that reports no progress of its own (hidden when progress is off).

@@ -21,7 +21,8 @@ use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 
 use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
-use hair_engine::renderer::{Renderer, PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
+use hair_engine::bench::{forced_frame_timings, FrameRow};
+use hair_engine::renderer::{PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
 use hair_engine::scene::Scene;
 
 /// A log-log slope above this is reported as worse than linear.
@@ -38,16 +39,6 @@ const GEOM_ITERATIONS: (usize, usize) = (2, 10);
 const SIZE: (u32, u32) = (640, 480);
 /// Passes whose cost is fitted.
 const PASSES: [&str; 5] = [PASS_SIM, PASS_TESSELLATE, PASS_INTERPOLATE, PASS_OSM, PASS_MAIN];
-
-/// One size: render vertices, per-pass median ms (in [`PASSES`] order), frame total, device
-/// bytes of the renderer.
-struct FrameRow {
-    hairs: usize,
-    vertices: usize,
-    pass_ms: Vec<Option<f64>>,
-    total_ms: f64,
-    device_bytes: u64,
-}
 
 /// Below this a pass's GPU time is at the timer's noise floor on a software device.
 const NOISE_FLOOR_MS: f64 = 0.5;
@@ -76,58 +67,15 @@ fn super_linear_reason(name: &str, largest_ms: f64) -> String {
     }
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    Some(if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    })
-}
-
-fn allocated_bytes(env: &BenchEnv) -> u64 {
-    env.ctx.allocator().generate_report().total_allocated_bytes
-}
-
 fn frame_row(env: &BenchEnv, hairs: usize, frames: usize) -> anyhow::Result<FrameRow> {
     let mut scene = Scene::default();
     scene.groom.hair_count = hairs;
     frame_row_of(env, scene, frames)
 }
 
-/// Whole-frame timings of `scene` (settling skipped, every pass forced).
-fn frame_row_of(env: &BenchEnv, mut scene: Scene, frames: usize) -> anyhow::Result<FrameRow> {
-    scene.sim.settle_s = 0.0;
-    let hairs = scene.groom.hair_count;
-    let before = allocated_bytes(env);
-    let mut r = Renderer::new(&env.ctx, scene, SIZE.0, SIZE.1)?;
-    let device_bytes = allocated_bytes(env).saturating_sub(before);
-    r.set_force_all(true);
-    let dt = 1.0 / 60.0;
-    r.frame(dt)?;
-    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); PASSES.len()];
-    let mut totals = Vec::new();
-    for _ in 0..frames {
-        let timings = r.frame(dt)?;
-        totals.push(timings.iter().map(|t| t.ms).sum());
-        for t in &timings {
-            if let Some(k) = PASSES.iter().position(|p| *p == t.name) {
-                samples[k].push(t.ms);
-            }
-        }
-    }
-    let points = r.geometry().points_per_hair();
-    Ok(FrameRow {
-        hairs,
-        vertices: hairs * points,
-        pass_ms: samples.into_iter().map(median).collect(),
-        total_ms: median(totals).unwrap_or(0.0),
-        device_bytes,
-    })
+/// Whole-frame timings of `scene` (settling skipped, every pass forced) at [`SIZE`].
+fn frame_row_of(env: &BenchEnv, scene: Scene, frames: usize) -> anyhow::Result<FrameRow> {
+    forced_frame_timings(&env.ctx, scene, SIZE, frames, &PASSES)
 }
 
 fn verdict(slope: Option<f64>) -> &'static str {

@@ -275,34 +275,13 @@ fn mode_bench_size(quick: bool) -> (u32, u32, usize) {
     }
 }
 
-/// The main pass's GPU time (median and least over the timed frames, ms) with the hair shaded
-/// from the tables (`lut`) and analytically (`analytic`), on the default scene with every pass
-/// forced, after one warm-up frame each.
+/// [`hair_engine::bench::main_pass_ms_by_shading`] at the bench's size.
 pub fn shading_mode_times(env: &BenchEnv) -> anyhow::Result<Vec<(&'static str, f64, f64)>> {
     let (w, h, frames) = mode_bench_size(env.quick);
-    let mut out = Vec::new();
-    for shading in hair_engine::scene::Shading::ALL {
-        let mode = shading.name();
-        let mut scene = hair_engine::scene::Scene::default();
-        scene.material.shading = *shading;
-        // The groom as built: no settling, the timing does not depend on the pose.
-        scene.sim.enabled = false;
-        let mut r = hair_engine::renderer::Renderer::new(&env.ctx, scene, w, h)?;
-        r.set_force_all(true);
-        r.frame(0.0)?;
-        let mut ms = Vec::with_capacity(frames);
-        for _ in 0..frames {
-            let t = r.frame(0.0)?;
-            ms.extend(
-                t.iter()
-                    .filter(|p| p.name == hair_engine::renderer::PASS_MAIN)
-                    .map(|p| p.ms),
-            );
-        }
-        ms.sort_by(f64::total_cmp);
-        let median = ms.get(ms.len() / 2).copied().unwrap_or(f64::NAN);
-        let min = ms.first().copied().unwrap_or(f64::NAN);
-        out.push((mode, median, min));
-    }
-    Ok(out)
+    Ok(
+        hair_engine::bench::main_pass_ms_by_shading(&env.ctx, (w, h), frames)?
+            .into_iter()
+            .map(|(s, median, min)| (s.name(), median, min))
+            .collect(),
+    )
 }

@@ -53,13 +53,6 @@ pub fn render_size(window_px: vk::Extent2D, scale: f32) -> (u32, u32) {
 
 /// Runs the viewer until the window closes (or `--exit-after` frames were presented).
 pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
-    if args.width == 0 || args.height == 0 || args.width > 16384 || args.height > 16384 {
-        bail!(
-            "--width/--height must be within 1..=16384 (got {}x{})",
-            args.width,
-            args.height
-        );
-    }
     if let Some(s) = args.render_scale {
         if !(s.is_finite() && s > 0.0 && s <= 4.0) {
             bail!("--render-scale must be in (0, 4] (got {s})");
@@ -71,10 +64,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.screenshot {
         crate::output::check_output_file("--screenshot", path, &["png"])?;
     }
-    let scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::default(),
-    };
+    let scene = Scene::load_or_default(args.scene.as_deref())?;
     let event_loop = EventLoop::new().context(
         "opening the display for the viewer window (is DISPLAY set? headless machines can run it under Xvfb)",
     )?;

@@ -96,33 +96,10 @@ fn begin_main(
     width: u32,
     height: u32,
 ) {
-    let color_att = [vk_core::rendering::cleared_colour(color_view, BACKGROUND)];
-    let depth_att = vk_core::rendering::cleared_depth(depth_view);
-    let area = vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent: vk::Extent2D { width, height },
-    };
-    let info = vk::RenderingInfo::default()
-        .render_area(area)
-        .layer_count(1)
-        .color_attachments(&color_att)
-        .depth_attachment(&depth_att);
-    let d = ctx.device();
-    // SAFETY: cmd is recording; the graph transitioned colour and depth to attachment layouts.
-    unsafe {
-        d.cmd_begin_rendering(cmd, &info);
-        d.cmd_set_viewport(
-            cmd,
-            0,
-            &[vk::Viewport {
-                x: 0.0,
-                y: 0.0,
-                width: width as f32,
-                height: height as f32,
-                min_depth: 0.0,
-                max_depth: 1.0,
-            }],
-        );
-        d.cmd_set_scissor(cmd, 0, &[area]);
-    }
+    let colour = [vk_core::rendering::cleared_colour(color_view, BACKGROUND)];
+    let depth = vk_core::rendering::cleared_depth(depth_view);
+    let extent = vk::Extent2D { width, height };
+    // SAFETY: cmd is recording outside a scope; the graph transitioned colour and depth to
+    // their attachment layouts.
+    unsafe { vk_core::rendering::cmd_begin_full(ctx, cmd, extent, &colour, Some(&depth)) };
 }

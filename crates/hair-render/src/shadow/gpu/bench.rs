@@ -14,6 +14,7 @@ use super::{OpacityMaps, OsmBuildPass, OsmProbe};
 use crate::shadow::bench::{OsmErrorScene, BENCH_Z_BIAS_M, DEEP_SPAN01};
 use crate::shadow::osm_cpu::Lookup;
 use crate::shadow::{error_stats, ErrorStats, Light, LineRule, OsmMethod, OsmUniforms, ShadowError};
+use vk_core::profiler::median;
 
 /// Profiler scope (and debug label) of a timed build.
 pub const BUILD_SCOPE: &str = "opacity maps";
@@ -169,7 +170,7 @@ pub fn bench_gpu_osm_scene(
                     slices,
                     map_size,
                     z_bias_m: bias,
-                    build_ms: median(&mut timings),
+                    build_ms: median(&timings),
                     line_rule: rule,
                     stats: error_stats(&reference, &tau)?,
                 });
@@ -220,11 +221,6 @@ pub fn method_name(method: OsmMethod) -> &'static str {
         OsmMethod::Uniform => "osm",
         OsmMethod::Deep { .. } => "deep",
     }
-}
-
-fn median(values: &mut [f64]) -> Option<f64> {
-    values.sort_by(f64::total_cmp);
-    values.get(values.len() / 2).copied()
 }
 
 /// Formats rows as a Markdown table.

@@ -7,6 +7,8 @@
 //! [`CONVERGED_SUBSTEPS`] substeps). Strain alone cannot rank follow-the-leader, which is
 //! inextensible by construction at any step; the motion error shows what its substeps buy.
 
+pub mod pick;
+
 use std::sync::Arc;
 
 use glam::DVec3;
@@ -395,8 +397,7 @@ pub fn measure_config_gpu(
     let final_gpu = xyz_m(&gpu.download_positions()?);
     let mean = frame_ms.iter().sum::<f64>() / frame_ms.len().max(1) as f64;
     let max = frame_ms.iter().cloned().fold(0.0, f64::max);
-    frame_ms.sort_by(f64::total_cmp);
-    let median = frame_ms.get(frame_ms.len() / 2).copied().unwrap_or(0.0);
+    let median = vk_core::profiler::median(&frame_ms).unwrap_or(0.0);
     Ok(GpuSweepRow {
         cpu,
         gpu_ms_per_frame: mean,
@@ -407,13 +408,46 @@ pub fn measure_config_gpu(
     })
 }
 
+/// Where [`gpu_sweep`] is: about to measure configuration `index` of `count`.
+#[derive(Debug, Clone, Copy)]
+pub enum SweepProgress<'a> {
+    /// The converged runs the motion error is measured against are being made.
+    Converging,
+    /// Configuration `index` (0-based) of `count`: `scene` with `params`.
+    Measuring {
+        /// 0-based index of the configuration.
+        index: usize,
+        /// Configurations in the sweep.
+        count: usize,
+        /// Its scene.
+        scene: SceneId,
+        /// Its parameters.
+        params: &'a SimParams,
+    },
+}
+
 /// [`sweep`] with GPU timing: every configuration of `config` on the reference and on the GPU,
-/// with Pareto marks over CPU time (`cpu.pareto`) and over GPU time (`pareto_gpu`).
-pub fn gpu_sweep(ctx: &Arc<Context>, config: &SweepConfig) -> Result<Vec<GpuSweepRow>, SimError> {
+/// with Pareto marks over CPU time (`cpu.pareto`) and over GPU time (`pareto_gpu`). `progress`
+/// hears each step before it starts (a long sweep shows where it is).
+pub fn gpu_sweep(
+    ctx: &Arc<Context>,
+    config: &SweepConfig,
+    mut progress: impl FnMut(SweepProgress<'_>),
+) -> Result<Vec<GpuSweepRow>, SimError> {
+    progress(SweepProgress::Converging);
     let runs = converged_runs(config);
-    let mut rows = configurations(config)
+    let configs = configurations(config);
+    let count = configs.len();
+    let mut rows = configs
         .into_iter()
-        .map(|(scene, params)| {
+        .enumerate()
+        .map(|(index, (scene, params))| {
+            progress(SweepProgress::Measuring {
+                index,
+                count,
+                scene,
+                params: &params,
+            });
             let c = converged_of(&runs, scene);
             measure_config_gpu(ctx, scene, params, config.strands, config.motion_s, Some(c))
         })
