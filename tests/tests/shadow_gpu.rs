@@ -297,7 +297,7 @@ fn layered_maps_match_the_cpu_model(label: &str, light: Light, slices: usize, me
         .into_iter()
         .map(f64::from)
         .collect();
-    let tau_cpu = scene.map_tau(&cpu, None, &params, params.lookup());
+    let tau_cpu = scene.map_tau(&cpu, None, &params, Lookup::mirroring(&params));
     let diff = error_stats(&tau_cpu, &tau_gpu).unwrap();
     let reference = scene.reference_tau();
     let (gpu_err, cpu_err) = (
@@ -458,7 +458,7 @@ fn single_hair_matches_the_cpu_model() {
         let tau = OsmProbe::new(&gpu).unwrap().run(&gpu, &maps, &hair).unwrap();
         let tau_cpu: Vec<f32> = hair
             .iter()
-            .map(|&p| transmittance(&cpu, None, &params, p, params.lookup()))
+            .map(|&p| transmittance(&cpu, None, &params, p, Lookup::mirroring(&params)))
             .collect();
         let max_diff = tau
             .iter()

@@ -93,44 +93,14 @@ pub fn hair_bindings() -> Vec<BindingDesc> {
     b
 }
 
-/// Vertex input of hair_geom::RenderVertex (32 bytes: position, s, tangent, hair_id).
+/// Vertex input of the hair pass: every field of [`crate::hair_vertex::HairVertex`] (hair_geom's
+/// `RenderVertex`): position at location 0, `s` at 1, tangent at 2, `hair_id` at 3.
 pub fn render_vertex_input() -> (
     [vk::VertexInputBindingDescription; 1],
     [vk::VertexInputAttributeDescription; 4],
 ) {
-    (
-        [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: 32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }],
-        [
-            vk::VertexInputAttributeDescription {
-                location: 0,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 0,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 1,
-                binding: 0,
-                format: vk::Format::R32_SFLOAT,
-                offset: 12,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 2,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 16,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 3,
-                binding: 0,
-                format: vk::Format::R32_UINT,
-                offset: 28,
-            },
-        ],
-    )
+    use crate::hair_vertex::{hair_id_at, hair_vertex_input, position_at, s_at, tangent_at};
+    hair_vertex_input([position_at(0), s_at(1), tangent_at(2), hair_id_at(3)])
 }
 
 /// What one hair draw binds.

@@ -74,7 +74,7 @@ impl HeadPass {
         if !self.pipelines.contains_key(&key) {
             let vb = [vk::VertexInputBindingDescription {
                 binding: 0,
-                stride: 24,
+                stride: std::mem::size_of::<HeadVertex>() as u32,
                 input_rate: vk::VertexInputRate::VERTEX,
             }];
             let va = [
@@ -82,13 +82,13 @@ impl HeadPass {
                     location: 0,
                     binding: 0,
                     format: vk::Format::R32G32B32_SFLOAT,
-                    offset: 0,
+                    offset: std::mem::offset_of!(HeadVertex, position) as u32,
                 },
                 vk::VertexInputAttributeDescription {
                     location: 1,
                     binding: 0,
                     format: vk::Format::R32G32B32_SFLOAT,
-                    offset: 12,
+                    offset: std::mem::offset_of!(HeadVertex, normal) as u32,
                 },
             ];
             let bindings = head_bindings();

@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod frame_uniforms;
 pub mod hair_pass;
+pub mod hair_vertex;
 pub mod head_pass;
 pub mod marschner;
 pub mod shadow;

@@ -8,7 +8,7 @@
 //!
 //! Guides arrive as plain guide-major position arrays ([`StrandSet::from_positions`]); this crate
 //! depends on no other hair crate. Time policy, scenes B0..B6, metrics and the solver sweep live in
-//! [`clock`], [`scenes`], [`metrics`] and [`bench`].
+//! [`clock`], [`scenes`], [`metrics`] and [`bench`](mod@bench).
 
 mod error;
 mod gpu_buffers;

@@ -438,6 +438,17 @@ pub enum Lookup {
     },
 }
 
+impl Lookup {
+    /// The look-up that mirrors the GPU's for `params` (the seed's interpolation for uniform
+    /// planes, deep for deep planes).
+    pub fn mirroring(params: &OsmParams) -> Self {
+        match params.method {
+            OsmMethod::Uniform => Self::Interpolated,
+            OsmMethod::Deep { span01 } => Self::Deep { span01 },
+        }
+    }
+}
+
 /// Where a world point falls in the maps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapCoords {

@@ -22,7 +22,7 @@ pub const fn gpu_layers(slices: usize) -> usize {
 /// deep_spacing01` behind the texel's first hair depth (the caller adds it). Slots past the slice
 /// count, and deep's last plane (which takes everything behind it), get [`UNUSED_PLANE01`]: the
 /// build adds every fragment to them. The one formula of the CPU model
-/// ([`super::osm_cpu::build_plane01`]) and the GPU build's push constants
+/// (the CPU model's `osm_cpu::build_plane01`) and the GPU build's push constants
 /// ([`OsmUniforms::build_layer_planes01`]).
 pub fn build_plane_offset01(slice_count: usize, plane_spacing01: f32, deep_spacing01: f32, k: usize) -> f32 {
     let deep = deep_spacing01 > 0.0;
@@ -225,14 +225,6 @@ impl OsmParams {
             line_rule: LineRule::default(),
             method: settings.method,
         })
-    }
-
-    /// The CPU model's look-up that mirrors the GPU's for these parameters.
-    pub fn lookup(&self) -> super::osm_cpu::Lookup {
-        match self.method {
-            OsmMethod::Uniform => super::osm_cpu::Lookup::Interpolated,
-            OsmMethod::Deep { span01 } => super::osm_cpu::Lookup::Deep { span01 },
-        }
     }
 
     /// Spacing of deep planes, `depth01` (`span01 / N`, as the CPU model computes it); 0 for

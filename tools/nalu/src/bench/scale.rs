@@ -3,7 +3,7 @@
 //! on the full sweep), timed two ways:
 //! - the geometry stage alone ([`hair_geom::scale_bench::geometry_scale_row`]: tessellation and
 //!   interpolation, medians over several submissions);
-//! - whole frames through the [`Renderer`] with every pass forced on (no culling, no skipping),
+//! - whole frames through the [`hair_engine::Renderer`] with every pass forced on (no culling, no skipping),
 //!   640 x 480, median per pass over the timed frames: sim, tessellate, interpolate, opacity
 //!   maps, main.
 //!

@@ -55,13 +55,11 @@ pub struct OsmBuildPush {
     pub planes01: [[f32; 4]; 4],
 }
 
-/// Stride of the hair vertex buffer, bytes: hair_geom's `RenderVertex` (position vec3 at 0,
-/// `s` f32 at 12, tangent vec3 at 16, `hair_id` u32 at 28).
-pub const HAIR_VERTEX_STRIDE: u32 = 32;
+pub use crate::hair_vertex::HAIR_VERTEX_STRIDE;
 
 /// Stride of the occluder vertex buffer, bytes: the head pass's `HeadVertex` (position vec3 at
 /// 0, normal vec3 at 12); only the position is read.
-pub const OCCLUDER_VERTEX_STRIDE: u32 = 24;
+pub const OCCLUDER_VERTEX_STRIDE: u32 = std::mem::size_of::<crate::head_pass::HeadVertex>() as u32;
 
 /// Vertex input of `osm_build.vert`: binding 0, stride [`HAIR_VERTEX_STRIDE`]; location 0 the
 /// position (R32G32B32_SFLOAT at 0), location 1 the unit tangent (R32G32B32_SFLOAT at 16).
@@ -69,27 +67,8 @@ pub fn hair_vertex_input() -> (
     [vk::VertexInputBindingDescription; 1],
     [vk::VertexInputAttributeDescription; 2],
 ) {
-    (
-        [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: HAIR_VERTEX_STRIDE,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }],
-        [
-            vk::VertexInputAttributeDescription {
-                location: 0,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 0,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 1,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 16,
-            },
-        ],
-    )
+    use crate::hair_vertex::{position_at, tangent_at};
+    crate::hair_vertex::hair_vertex_input([position_at(0), tangent_at(1)])
 }
 
 /// Vertex input of `osm_occluder.vert`: binding 0, stride [`OCCLUDER_VERTEX_STRIDE`]; location 0

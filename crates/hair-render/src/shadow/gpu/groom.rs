@@ -3,27 +3,12 @@
 
 use std::sync::Arc;
 
-use bytemuck::{Pod, Zeroable};
 use vk_core::{vk, Buffer, Context};
 
 use super::build::HairDraw;
 use crate::shadow::{line_list_indices, ShadowError, Strands};
 
-/// One render-hair vertex, laid out as hair_geom's `RenderVertex` (32 bytes, std430): position
-/// at 0, `s` at 12, unit tangent at 16, `hair_id` at 28. (hair-render does not depend on
-/// hair-geom; the end-to-end tests check the two layouts agree.)
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct HairVertex {
-    /// Position, metres.
-    pub position: [f32; 3],
-    /// 0 at the root, 1 at the tip.
-    pub s: f32,
-    /// Unit tangent (zero for a degenerate hair).
-    pub tangent: [f32; 3],
-    /// Hair index.
-    pub hair_id: u32,
-}
+pub use crate::hair_vertex::HairVertex;
 
 /// Vertices of `strands` with [`Strands::polyline_tangents`].
 pub fn hair_vertices(strands: &Strands<'_>) -> Vec<HairVertex> {
