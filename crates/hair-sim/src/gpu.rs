@@ -28,8 +28,8 @@ use crate::{
 /// two frames recorded into one command buffer).
 pub const STEP_BUFFER_SLOTS: usize = 2;
 
-/// The state buffers every dispatch reads and writes.
-const STATE_BUFFERS: usize = 3;
+/// The state buffers every dispatch reads and writes ([`SimGpu::state_buffers`]).
+pub const STATE_BUFFERS: usize = 3;
 
 /// The GPU hair simulation of one guide set.
 pub struct SimGpu {
@@ -235,6 +235,34 @@ impl SimGpu {
         dt_s: f64,
         pose: HeadPose,
     ) -> Result<FramePlan, SimError> {
+        self.record(cmd, dt_s, pose, true)
+    }
+
+    /// [`Self::record_frame`] for a frame graph: the same dispatches and the barriers between
+    /// them, without the leading barrier. The graph orders the three state buffers
+    /// ([`Self::state_buffers`]) before the pass, each in [`Self::POSITIONS_ACCESS`].
+    pub fn record_frame_in_graph(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        dt_s: f64,
+        pose: HeadPose,
+    ) -> Result<FramePlan, SimError> {
+        self.record(cmd, dt_s, pose, false)
+    }
+
+    /// The buffers every step reads and writes: positions, previous positions and the XPBD
+    /// lambda scratch (a frame graph declares all three, see [`Self::record_frame_in_graph`]).
+    pub fn state_buffers(&self) -> [&Buffer; STATE_BUFFERS] {
+        [&self.positions, &self.prev_positions, &self.xpbd_lambda]
+    }
+
+    fn record(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        dt_s: f64,
+        pose: HeadPose,
+        leading_barrier: bool,
+    ) -> Result<FramePlan, SimError> {
         let pose = pose.validated()?;
         // The clock advances only once the frame is recorded, so a failed call changes nothing.
         let mut clock = self.clock.clone();
@@ -278,10 +306,12 @@ impl SimGpu {
         ];
         let groups = self.group_count();
         self.ctx.cmd_begin_label(cmd, "hair-sim frame");
-        self.state_barrier(
-            cmd,
-            &[AccessType::ComputeShaderWrite, AccessType::ComputeShaderReadOther],
-        );
+        if leading_barrier {
+            self.state_barrier(
+                cmd,
+                &[AccessType::ComputeShaderWrite, AccessType::ComputeShaderReadOther],
+            );
+        }
         for k in 0..plan.steps.len() {
             if k > 0 {
                 self.state_barrier(cmd, &[AccessType::ComputeShaderWrite]);
@@ -297,8 +327,8 @@ impl SimGpu {
 
     /// One barrier from `prev` to `ComputeShaderWrite` on the three state buffers.
     fn state_barrier(&self, cmd: vk::CommandBuffer, prev: &[AccessType]) {
-        let state: [&Buffer; STATE_BUFFERS] = [&self.positions, &self.prev_positions, &self.xpbd_lambda];
-        let barriers: Vec<_> = state
+        let barriers: Vec<_> = self
+            .state_buffers()
             .iter()
             .filter_map(|b| access::buffer_barrier(b.raw(), prev, &[AccessType::ComputeShaderWrite]))
             .collect();

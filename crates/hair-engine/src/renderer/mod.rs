@@ -140,6 +140,8 @@ const VISIBILITY_BINDING: BindingDesc = BindingDesc {
 
 struct Ids {
     positions: ResourceId,
+    /// The simulation's other state buffers: previous positions and the XPBD lambda scratch.
+    sim_scratch: [ResourceId; 2],
     smooth: ResourceId,
     hair_params: ResourceId,
     vertices: ResourceId,
@@ -450,6 +452,13 @@ impl Renderer {
                 sim.positions_buffer().raw(),
                 AccessType::General,
             ),
+            sim_scratch: {
+                let [_, prev, lambda] = sim.state_buffers();
+                [
+                    graph.buffer("previous guide positions", prev.raw(), AccessType::General),
+                    graph.buffer("xpbd lambda", lambda.raw(), AccessType::General),
+                ]
+            },
             smooth: graph.buffer("smooth guides", geom.smooth().raw(), AccessType::General),
             hair_params: graph.buffer("hair params", geom.hair_params().raw(), AccessType::General),
             vertices: graph.buffer("render vertices", geom.vertices().raw(), AccessType::General),

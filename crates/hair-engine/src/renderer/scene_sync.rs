@@ -96,11 +96,17 @@ impl Renderer {
         )
         .context("simulation settings")?;
         sim.set_state(&hair_sim::gpu::xyz_m(&pos), &hair_sim::gpu::xyz_m(&prev))?;
-        self.graph.rebind_buffer(
+        let [positions, prev, lambda] = sim.state_buffers();
+        for (id, buffer) in [
             self.ids.positions,
-            sim.positions_buffer().raw(),
-            AccessType::General,
-        );
+            self.ids.sim_scratch[0],
+            self.ids.sim_scratch[1],
+        ]
+        .into_iter()
+        .zip([positions, prev, lambda])
+        {
+            self.graph.rebind_buffer(id, buffer.raw(), AccessType::General);
+        }
         self.sim = sim;
         Ok(())
     }

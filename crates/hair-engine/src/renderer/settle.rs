@@ -64,8 +64,14 @@ impl Renderer {
     /// After settling: the frame state follows the settled guides.
     fn finish_settle(&mut self) -> anyhow::Result<()> {
         self.sim_pose = self.pose;
-        self.graph
-            .set_last(self.ids.positions, AccessType::ComputeShaderWrite);
+        // The settle steps were recorded outside the graph, each with its own leading barrier.
+        for id in [
+            self.ids.positions,
+            self.ids.sim_scratch[0],
+            self.ids.sim_scratch[1],
+        ] {
+            self.graph.set_last(id, SimGpu::POSITIONS_ACCESS);
+        }
         let positions: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
         self.sphere = BoundingSphere::from_points(&points_of(&positions), SPHERE_PAD_M);
         self.rest.restart(positions);

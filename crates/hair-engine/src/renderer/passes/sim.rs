@@ -22,11 +22,18 @@ impl FramePass for Sim {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![access(r.ids.positions, SimGpu::POSITIONS_ACCESS)]
+        // Every step reads and writes all three state buffers; the barriers between steps are
+        // the pass's own.
+        [r.ids.positions, r.ids.sim_scratch[0], r.ids.sim_scratch[1]]
+            .map(|id| access(id, SimGpu::POSITIONS_ACCESS))
+            .to_vec()
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let frame_plan = r.sim.record_frame(cmd, f.dt_s, r.pose).context("simulation")?;
+        let frame_plan = r
+            .sim
+            .record_frame_in_graph(cmd, f.dt_s, r.pose)
+            .context("simulation")?;
         r.simulated_s = frame_plan
             .steps
             .iter()
