@@ -134,8 +134,8 @@ pub struct ViewArgs {
     /// 1 on a GPU); the render is scaled to the window.
     #[arg(long)]
     pub render_scale: Option<f32>,
-    /// Present N frames, write --screenshot (if given) from the last one, and exit.
-    #[arg(long)]
+    /// Present N frames (at least 1), write --screenshot (if given) from the last one, and exit.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub exit_after: Option<u32>,
     /// Screenshot PNG path: written after --exit-after frames, and by F12/P (default
     /// nalu-screenshot-NNN.png in the current folder).

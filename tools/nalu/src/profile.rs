@@ -5,7 +5,6 @@ use anyhow::Context as _;
 use hair_engine::renderer::Renderer;
 use hair_engine::scene::Scene;
 use std::collections::BTreeMap;
-use std::io::IsTerminal as _;
 use vk_core::{Context, ContextOptions};
 
 /// Median, min and max of one pass over the measured frames.
@@ -50,7 +49,7 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
     let settle = scene.sim.settle_s;
     let mut r = Renderer::new(&ctx, scene, args.width, args.height)?;
     let settled = settle_for_profile(&mut r, settle, args.moving)?;
-    let bar = crate::bench::progress_bar(u64::from(args.frames), "frames", std::io::stderr().is_terminal());
+    let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames");
     let mut order: Vec<String> = Vec::new();
     let mut samples: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     // Resident memory after the first frame (pipelines made, every buffer allocated) and after
@@ -167,16 +166,12 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
     if !r.scene.sim.enabled {
         return Ok(out);
     }
-    r.settle(settle_s)?;
+    crate::bench::settle_with_bar(r, settle_s)?;
     if moving || !r.is_still() {
         return Ok(out);
     }
     let max_s = hair_engine::scene::limits::SETTLE_S_MAX;
-    let bar = crate::bench::progress_bar(
-        (max_s * 10.0).round() as u64,
-        "settling",
-        std::io::stderr().is_terminal(),
-    );
+    let bar = crate::bench::terminal_bar((max_s * 10.0).round() as u64, "settling");
     let outcome = r.settle_until_rest(max_s, |t, speed| {
         bar.set_position((t * 10.0).round() as u64);
         bar.set_message(format!(

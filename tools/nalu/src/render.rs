@@ -26,7 +26,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let settle = scene.sim.settle_s;
         let mut renderer = Renderer::new(&ctx, scene, args.width, args.height)?;
         if renderer.scene.sim.enabled {
-            renderer.settle(settle)?;
+            crate::bench::settle_with_bar(&mut renderer, settle)?;
         }
         let mut timings = Vec::new();
         for _ in 0..args.frames {

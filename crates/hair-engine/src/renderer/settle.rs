@@ -5,11 +5,23 @@ use super::*;
 impl Renderer {
     /// Simulates `seconds` with the head still, in 0.1 s frames, without rendering.
     pub fn settle(&mut self, seconds: f64) -> anyhow::Result<()> {
-        let mut left = seconds;
+        self.settle_with_progress(seconds, |_| {})
+    }
+
+    /// [`Self::settle`], telling `progress` the seconds simulated after every step (the scene
+    /// allows up to a minute of settling: a tool shows how far it is).
+    pub fn settle_with_progress(
+        &mut self,
+        seconds: f64,
+        mut progress: impl FnMut(f64),
+    ) -> anyhow::Result<()> {
+        let (mut simulated, mut left) = (0.0, seconds);
         while left > 1e-9 {
             let dt = left.min(SETTLE_STEP_S);
             left -= dt;
             self.settle_step(dt)?;
+            simulated += dt;
+            progress(simulated);
         }
         self.finish_settle()
     }

@@ -120,6 +120,20 @@ pub fn progress_bar(len: u64, prefix: &str, show: bool) -> ProgressBar {
         .with_prefix(prefix.to_string())
 }
 
+/// [`progress_bar`] shown when stderr is a terminal (the tools' own long steps).
+pub fn terminal_bar(len: u64, prefix: &str) -> ProgressBar {
+    progress_bar(len, prefix, std::io::IsTerminal::is_terminal(&std::io::stderr()))
+}
+
+/// Settles `r` for `seconds` (the scene's `sim.settle_s`, up to a minute) with a
+/// [`terminal_bar`] in tenths of a second simulated.
+pub fn settle_with_bar(r: &mut hair_engine::Renderer, seconds: f64) -> anyhow::Result<()> {
+    let bar = terminal_bar((seconds * 10.0).ceil() as u64, "settling");
+    r.settle_with_progress(seconds, |t| bar.set_position((t * 10.0).round() as u64))?;
+    bar.finish_and_clear();
+    Ok(())
+}
+
 impl BenchEnv {
     /// A progress bar over `len` steps (hidden when progress is off).
     pub fn bar(&self, len: u64, prefix: &str) -> ProgressBar {

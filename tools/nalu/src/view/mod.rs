@@ -58,9 +58,6 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
             bail!("--render-scale must be in (0, 4] (got {s})");
         }
     }
-    if args.exit_after == Some(0) {
-        bail!("--exit-after must be at least 1");
-    }
     if let Some(path) = &args.screenshot {
         crate::output::check_output_file("--screenshot", path, &["png"])?;
     }
@@ -171,7 +168,7 @@ struct App {
 fn build_renderer(ctx: &Arc<Context>, scene: &Scene, size: (u32, u32)) -> anyhow::Result<Renderer> {
     let mut r = Renderer::new(ctx, scene.clone(), size.0, size.1)?;
     if r.scene.sim.enabled {
-        r.settle(scene.sim.settle_s)?;
+        crate::bench::settle_with_bar(&mut r, scene.sim.settle_s)?;
     }
     Ok(r)
 }
