@@ -204,9 +204,46 @@ pub fn median(values: &[f64]) -> Option<f64> {
     }
 }
 
+/// The Pareto front of `points`, every coordinate to be minimised (time, errors): a point is on
+/// it when it is finite and no other finite point is no worse in every coordinate and better
+/// in one. Equal points do not dominate each other. The one front every sweep marks.
+pub fn pareto_front<const N: usize>(points: &[[f64; N]]) -> Vec<bool> {
+    let finite = |p: &[f64; N]| p.iter().all(|x| x.is_finite());
+    points
+        .iter()
+        .map(|a| {
+            finite(a)
+                && !points
+                    .iter()
+                    .filter(|b| finite(b))
+                    .any(|b| b.iter().zip(a).all(|(x, y)| x <= y) && b.iter().zip(a).any(|(x, y)| x < y))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{median, ticks_to_ms};
+    use super::{median, pareto_front, ticks_to_ms};
+
+    #[test]
+    fn pareto_front_by_hand() {
+        let pts = [
+            [1.0, 10.0],     // fastest: front
+            [2.0, 5.0],      // front
+            [2.0, 6.0],      // dominated by (2, 5)
+            [3.0, 5.0],      // dominated by (2, 5): slower, same error
+            [4.0, 1.0],      // most accurate: front
+            [f64::NAN, 0.1], // not finite: never on the front, dominates nothing
+        ];
+        assert_eq!(pareto_front(&pts), vec![true, true, false, false, true, false]);
+        // Equal points do not dominate each other.
+        assert_eq!(pareto_front(&[[1.0, 1.0], [1.0, 1.0]]), vec![true, true]);
+        // In more dimensions: better in one coordinate keeps a point on the front.
+        assert_eq!(
+            pareto_front(&[[1.0, 1.0, 2.0], [1.0, 1.0, 1.0], [2.0, 0.5, 3.0]]),
+            vec![false, true, true]
+        );
+    }
 
     #[test]
     fn median_of_odd_even_and_empty() {

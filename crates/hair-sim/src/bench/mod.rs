@@ -482,19 +482,13 @@ pub fn mark_pareto(rows: &mut [SweepRow]) {
         };
         [r.cpu_ms_per_frame, r.strain_max, r.strain_mean, motion]
     };
-    let flags: Vec<bool> = rows
-        .iter()
-        .map(|a| {
-            !rows.iter().any(|b| {
-                let (ka, kb) = (key(a), key(b));
-                b.scene == a.scene
-                    && kb.iter().zip(&ka).all(|(x, y)| x <= y)
-                    && kb.iter().zip(&ka).any(|(x, y)| x < y)
-            })
-        })
-        .collect();
-    for (r, f) in rows.iter_mut().zip(flags) {
-        r.pareto = f;
+    let scenes = pick::distinct(rows.iter().map(|r| r.scene));
+    for scene in scenes {
+        let members: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].scene == scene).collect();
+        let keys: Vec<[f64; 4]> = members.iter().map(|&i| key(&rows[i])).collect();
+        for (&i, on_front) in members.iter().zip(vk_core::profiler::pareto_front(&keys)) {
+            rows[i].pareto = on_front;
+        }
     }
 }
 

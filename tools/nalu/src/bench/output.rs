@@ -203,23 +203,6 @@ impl Table {
     }
 }
 
-/// Marks the points not dominated in (x, y), both minimised: a point is dominated when another is
-/// no worse in both and better in one. Points with a non-finite coordinate are never on the
-/// front and dominate nothing.
-pub fn pareto_2d(points: &[(f64, f64)]) -> Vec<bool> {
-    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    points
-        .iter()
-        .map(|a| {
-            finite(a)
-                && !points
-                    .iter()
-                    .filter(|b| finite(b))
-                    .any(|b| b.0 <= a.0 && b.1 <= a.1 && (b.0 < a.0 || b.1 < a.1))
-        })
-        .collect()
-}
-
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SeriesStyle {
@@ -713,21 +696,6 @@ impl SweepReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn pareto_front_by_hand() {
-        let pts = [
-            (1.0, 10.0),     // fastest: front
-            (2.0, 5.0),      // front
-            (2.0, 6.0),      // dominated by (2, 5)
-            (3.0, 5.0),      // dominated by (2, 5): slower, same error
-            (4.0, 1.0),      // most accurate: front
-            (f64::NAN, 0.1), // not finite: never on the front, dominates nothing
-        ];
-        assert_eq!(pareto_2d(&pts), vec![true, true, false, false, true, false]);
-        // Equal points do not dominate each other.
-        assert_eq!(pareto_2d(&[(1.0, 1.0), (1.0, 1.0)]), vec![true, true]);
-    }
 
     #[test]
     fn markdown_and_csv_of_a_table() {

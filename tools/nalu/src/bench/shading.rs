@@ -12,8 +12,9 @@ use hair_render::marschner::metric::{
     lut_accuracy_bench, LutAccuracyRow, MetricConfig, LUT_BENCH_SIZES, SPEC_IDEAL_SINE_LAYOUT,
 };
 
-use super::output::{pareto_2d, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
+use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
+use vk_core::profiler::pareto_front;
 
 /// Table sizes of a quick sweep.
 const QUICK_SIZES: [u32; 2] = [32, 64];
@@ -137,7 +138,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
 
     // Time against error: both variants on one front (the choice is which table to build).
     let points: Vec<(f64, f64)> = gpu.iter().map(|g| (g.gpu_ms, g.mean_percent)).collect();
-    let front = pareto_2d(&points);
+    let front = pareto_front(&points.iter().map(|p| [p.0, p.1]).collect::<Vec<_>>());
     let series_of = |v: LutVariant| {
         let (pts, fr): (Vec<_>, Vec<_>) = gpu
             .iter()

@@ -11,8 +11,9 @@ use hair_render::shadow::reference::OpaqueSphere;
 use hair_render::shadow::test_groom::TestGroom;
 use hair_render::shadow::{ErrorStats, Light, OsmMethod};
 
-use super::output::{pareto_2d, Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
+use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
+use vk_core::profiler::pareto_front;
 
 /// The quick sweep's groom (strands x vertices); the full one is the library's 400 x 32.
 const QUICK_GROOM: (usize, usize) = (120, 16);
@@ -226,7 +227,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         .enumerate()
         .filter_map(|(i, r)| r.build_ms.map(|ms| (i, (ms, r.stats.rms))))
         .collect();
-    let flags = pareto_2d(&gpu_points.iter().map(|p| p.1).collect::<Vec<_>>());
+    let flags = pareto_front(&gpu_points.iter().map(|p| [p.1 .0, p.1 .1]).collect::<Vec<_>>());
     let mut front = vec![false; gpu.len()];
     for (&(i, _), f) in gpu_points.iter().zip(flags) {
         front[i] = f;
