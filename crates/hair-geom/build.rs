@@ -6,12 +6,7 @@ fn main() {
     // Read at run time, not baked in with env!: a build script binary reused from another
     // checkout (a shared target directory) would otherwise compile that checkout's shaders.
     let manifest_dir = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
-    let sintel = std::path::Path::new(&manifest_dir).join("../../../shared/data/sintel");
-    println!("cargo::rustc-check-cfg=cfg(nalu_shared_sintel)");
-    println!("cargo::rerun-if-changed={}", sintel.display());
-    if sintel.join("sintel.obj").is_file() && sintel.join("sintel_hair.tfx").is_file() {
-        println!("cargo::rustc-cfg=nalu_shared_sintel");
-    }
+    shader_build::shared_data::emit_shared_data_cfgs(std::path::Path::new(&manifest_dir));
     let root = std::path::Path::new(&manifest_dir).join("../../shaders");
     shader_build::compile_shaders(
         &root,

@@ -121,6 +121,16 @@ pub struct HairDraw<'a> {
     pub index_count: u32,
 }
 
+/// The look-up a pipeline is specialised for: the maps' kind with shadows on; with them off the
+/// look-up is compiled out, so one kind keys every such pipeline (no copy per kind).
+pub(crate) fn lookup_kind_for(shadows: bool, osm: &crate::shadow::gpu::OpacityMaps) -> OsmLookupKind {
+    if shadows {
+        osm.lookup_kind()
+    } else {
+        OsmLookupKind::default()
+    }
+}
+
 /// The hair pass: one pipeline per variant, made on first use.
 pub struct HairPass {
     ctx: Arc<Context>,
@@ -218,7 +228,7 @@ impl HairPass {
         resources.extend(draw.luts.bound());
         resources.extend(draw.osm.lookup_bound());
         let ctx = Arc::clone(&self.ctx);
-        let p = self.pipeline(variant, draw.osm.lookup_kind())?;
+        let p = self.pipeline(variant, lookup_kind_for(variant.shadows, draw.osm))?;
         p.bind(cmd, &resources, &[]);
         // SAFETY: inside dynamic rendering with the pipeline bound; buffers are live.
         unsafe {

@@ -70,7 +70,7 @@ impl HeadPass {
         shadows: bool,
         draw: &HeadDraw<'_>,
     ) -> vk_core::Result<()> {
-        let key = (shadows, draw.osm.lookup_kind());
+        let key = (shadows, crate::hair_pass::lookup_kind_for(shadows, draw.osm));
         if !self.pipelines.contains_key(&key) {
             let vb = [vk::VertexInputBindingDescription {
                 binding: 0,

@@ -1,4 +1,5 @@
-//! Build-time GLSL -> SPIR-V compilation for the nalu-rs crates.
+//! Build-time GLSL -> SPIR-V compilation for the nalu-rs crates, and the other build-script
+//! helper they share ([`shared_data::emit_shared_data_cfgs`]).
 //!
 //! Each crate's `build.rs` calls [`compile_shaders`] for its folder under `shaders/`; every file
 //! there (`.comp`, `.vert`, `.frag`) becomes one SPIR-V blob, plus any [`Variant`]s compiled with
@@ -6,6 +7,8 @@
 //! constants that the crate pulls in with
 //! `include!(concat!(env!("OUT_DIR"), "/shaders.rs"))`. Compile errors abort the build with
 //! glslang's `file:line: message` text, so a broken shader names its file and line.
+
+pub mod shared_data;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

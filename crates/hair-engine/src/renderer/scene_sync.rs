@@ -12,8 +12,8 @@ impl Renderer {
     /// settles the new hair for `sim.settle_s`. Invalid scenes are refused before anything
     /// changes.
     pub fn apply_scene(&mut self, scene: Scene) -> anyhow::Result<()> {
+        // Includes the material's Marschner parameters (see Scene::validate).
         scene.validate().context("scene")?;
-        material_params(&scene.material)?;
         self.scene = scene;
         self.sync_resources()
     }

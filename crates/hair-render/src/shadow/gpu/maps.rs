@@ -253,7 +253,7 @@ impl OpacityMaps {
     /// Whether the last written block asks for deep planes (the build then runs the first-depth
     /// pre-pass).
     pub fn is_deep(&self) -> bool {
-        self.written.is_some_and(|u| u.deep_spacing01 > 0.0)
+        self.lookup_kind() == OsmLookupKind::Deep
     }
 
     /// The look-up that reads these maps as last written ([`OsmLookupKind::Seed`] before any
