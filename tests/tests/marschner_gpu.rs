@@ -39,7 +39,9 @@ fn gpu_tables(
     let mut luts = MarschnerLuts::new(ctx, m_size, n_size, variant).unwrap();
     let mut built = false;
     ctx.submit_and_wait(|cmd| {
-        built = pass.record_if_changed(ctx, cmd, &mut luts, params).unwrap();
+        built = pass
+            .record_with_barriers_if_changed(ctx, cmd, &mut luts, params)
+            .unwrap();
         Ok(())
     })
     .unwrap();
@@ -222,10 +224,16 @@ fn rebuild_only_when_parameters_change() {
     doubled.strength.r = 2.0;
     let mut recorded = Vec::new();
     gpu.submit_and_wait(|cmd| {
-        recorded.push(pass.record_if_changed(&gpu, cmd, &mut luts, &params).unwrap());
+        recorded.push(
+            pass.record_with_barriers_if_changed(&gpu, cmd, &mut luts, &params)
+                .unwrap(),
+        );
         // A changed strength rebuilds, from the sampled state (a WAR barrier under sync
         // validation).
-        recorded.push(pass.record_if_changed(&gpu, cmd, &mut luts, &doubled).unwrap());
+        recorded.push(
+            pass.record_with_barriers_if_changed(&gpu, cmd, &mut luts, &doubled)
+                .unwrap(),
+        );
         Ok(())
     })
     .unwrap();
@@ -248,10 +256,10 @@ fn rebuild_only_when_parameters_change() {
     bad.eta = f64::NAN;
     let mut result = None;
     gpu.submit_and_wait(|cmd| {
-        result = Some(pass.record_if_changed(&gpu, cmd, &mut luts, &bad));
+        result = Some(pass.record_with_barriers_if_changed(&gpu, cmd, &mut luts, &bad));
         // A parameter block for other sizes is refused instead of writing out of bounds.
         let wrong = doubled.to_gpu(32, 16, LutVariant::Sine).unwrap();
-        let mismatch = pass.record(&gpu, cmd, &luts, &wrong, luts.current_access());
+        let mismatch = pass.record_with_barriers(&gpu, cmd, &luts, &wrong, luts.current_access());
         assert!(
             matches!(mismatch, Err(MarschnerGpuError::Mismatch { .. })),
             "{mismatch:?}"

@@ -12,8 +12,7 @@ use hair_render::shadow::gpu::{
 };
 use hair_render::shadow::osm_cpu::{transmittance, Lookup, OccluderMap, OpacityFragments};
 use hair_render::shadow::{
-    error_stats, gpu_layers, BoundingSphere, Light, OpaqueSphere, OsmMethod, OsmParams, OsmSettings,
-    OsmUniforms, Strands,
+    error_stats, gpu_layers, BoundingSphere, Light, OsmMethod, OsmParams, OsmSettings, OsmUniforms, Strands,
 };
 use nalu_tests::gpu;
 use vk_core::access::AccessType;
@@ -42,7 +41,7 @@ fn build(
     maps.write_uniforms(&OsmUniforms::from_params(params).unwrap())
         .unwrap();
     ctx.submit_and_wait(|cmd| {
-        pass.record(ctx, cmd, maps, &groom.draw(), occluder, prev, PROBED);
+        pass.record_with_barriers(ctx, cmd, maps, &groom.draw(), occluder, prev, PROBED);
         Ok(())
     })
     .unwrap();
@@ -500,7 +499,7 @@ fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<[f32; 6]>, Vec<u32>
 fn occluder_pass_matches_the_cpu_model_and_blocks_the_light() {
     let gpu = gpu();
     let scene = OsmErrorScene::draped(40, 8, from_above_front()).unwrap();
-    let head = OpaqueSphere {
+    let head = BoundingSphere {
         center: Vec3::new(0.0, 0.01, 0.0),
         radius_m: 0.1,
     };

@@ -23,7 +23,7 @@ const FRAME_S: f64 = 1.0 / 60.0;
 fn gpu_frame(ctx: &Context, sim: &mut SimGpu, dt_s: f64, pose: HeadPose) -> FramePlan {
     let mut plan = None;
     ctx.submit_and_wait(|cmd| {
-        plan = Some(sim.record_frame(cmd, dt_s, pose));
+        plan = Some(sim.record_with_barriers(cmd, dt_s, pose));
         Ok(())
     })
     .unwrap();
@@ -531,7 +531,7 @@ fn two_frames_in_one_command_buffer_match_two_submissions() {
     let (_, mut b) = pair(&gpu, scene, 64, SimParams::default(), start);
     gpu.submit_and_wait(|cmd| {
         for pose in poses {
-            b.record_frame(cmd, FRAME_S, pose).unwrap();
+            b.record_with_barriers(cmd, FRAME_S, pose).unwrap();
         }
         Ok(())
     })

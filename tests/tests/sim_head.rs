@@ -117,15 +117,7 @@ fn t15_collision_quality_against_the_head_mesh() {
     }
     // The inscribed spheres the app used before: the fitted ellipsoids exist because the hair
     // sinks into the mesh between spheres, so they must do strictly better on both counts.
-    let spheres: Vec<Collider> = h
-        .geometry
-        .colliders
-        .iter()
-        .map(|c| Collider {
-            centre_head_m: c.centre.as_dvec3(),
-            radius_m: f64::from(c.radius_m),
-        })
-        .collect();
+    let spheres: Vec<Collider> = h.geometry.colliders.clone();
     let mut r =
         SceneRunner::with_strands(SceneId::Nod, SimParams::default(), h.strands.clone(), spheres).unwrap();
     let m = mesh_penetration(&mut r, 4.5, 0.5);

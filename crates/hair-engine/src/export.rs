@@ -41,7 +41,7 @@ pub fn settled_guides(
         left -= dt;
         let mut result = Ok(());
         ctx.submit_and_wait(|cmd| {
-            result = sim.record_frame(cmd, dt, HeadPose::IDENTITY).map(|_| ());
+            result = sim.record_with_barriers(cmd, dt, HeadPose::IDENTITY).map(|_| ());
             Ok(())
         })?;
         result.context("settling the hair")?;

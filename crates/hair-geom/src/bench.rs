@@ -8,7 +8,8 @@ use vk_core::profiler::GpuProfiler;
 use vk_core::Context;
 
 use crate::gpu::{
-    guide_position_buffer, record_geometry, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE, TESSELLATE_SCOPE,
+    guide_position_buffer, record_geometry_with_barriers, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE,
+    TESSELLATE_SCOPE,
 };
 use crate::interpolate::interpolate_ref;
 use crate::scene::SceneGeometry;
@@ -46,7 +47,7 @@ pub fn gpu_geometry_timings(
     for i in 0..=iterations {
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
-            record_geometry(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
+            record_geometry_with_barriers(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
             Ok(())
         })?;
         if i == 0 {

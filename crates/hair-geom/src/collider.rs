@@ -11,24 +11,16 @@
 pub mod ellipsoid;
 
 pub use ellipsoid::{
-    default_ellipsoid_weight, fit_collision_ellipsoids, measure_ellipsoid_fit, union_signed_distance_m,
-    CollisionEllipsoid, EllipsoidFit, EllipsoidFitParams,
+    default_ellipsoid_weight, fit_collision_ellipsoids, measure_ellipsoid_fit, EllipsoidFit,
+    EllipsoidFitParams,
 };
 
 use glam::Vec3;
+use hair_sim::Collider;
 
 use crate::kd_tree::{KdTree, KdVisitor};
 use crate::mesh::{distance_to_mesh, positive};
 use crate::{GeomError, TriMesh};
-
-/// One collision sphere.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CollisionSphere {
-    /// Centre in the head frame, metres.
-    pub centre: Vec3,
-    /// Radius, metres.
-    pub radius_m: f32,
-}
 
 /// Parameters of [`fit_collision_spheres`].
 #[derive(Clone, Debug)]
@@ -76,7 +68,7 @@ pub fn fit_collision_spheres(
     mesh: &TriMesh,
     params: &ColliderFitParams,
     weight_vertex: impl Fn(Vec3) -> f32,
-) -> Result<Vec<CollisionSphere>, GeomError> {
+) -> Result<Vec<Collider>, GeomError> {
     mesh.validate("collider mesh")?;
     if params.sphere_count == 0 || !positive(params.grid_step_m) {
         return Err(GeomError::InvalidParams {
@@ -145,9 +137,9 @@ pub fn fit_collision_spheres(
         for &i in &cover_lists[ci] {
             covered[i as usize] = true;
         }
-        spheres.push(CollisionSphere {
-            centre: c,
-            radius_m: r,
+        spheres.push(Collider {
+            centre_head_m: c.as_dvec3(),
+            radius_m: r.into(),
         });
     }
     Ok(spheres)
@@ -299,11 +291,7 @@ impl<'a> FitSearch<'a> {
 
 /// Measures how well `spheres` fit `mesh` over the vertices selected by `select` (all distances
 /// independent of the fit: vertex-to-union distances and exact sphere-to-surface distances).
-pub fn measure_fit(
-    mesh: &TriMesh,
-    spheres: &[CollisionSphere],
-    select: impl Fn(Vec3) -> bool,
-) -> ColliderFit {
+pub fn measure_fit(mesh: &TriMesh, spheres: &[Collider], select: impl Fn(Vec3) -> bool) -> ColliderFit {
     let mut outside: Vec<f32> = mesh
         .positions
         .iter()
@@ -311,7 +299,7 @@ pub fn measure_fit(
         .map(|p| {
             spheres
                 .iter()
-                .map(|s| p.distance(s.centre) - s.radius_m)
+                .map(|s| p.distance(s.centre_head_m.as_vec3()) - s.radius_m as f32)
                 .fold(f32::INFINITY, f32::min)
                 .max(0.0)
         })
@@ -320,7 +308,7 @@ pub fn measure_fit(
     let n = outside.len().max(1);
     let max_sphere_poke_m = spheres
         .iter()
-        .map(|s| (s.radius_m - distance_to_mesh(mesh, s.centre)).max(0.0))
+        .map(|s| (s.radius_m as f32 - distance_to_mesh(mesh, s.centre_head_m.as_vec3())).max(0.0))
         .fold(0.0, f32::max);
     ColliderFit {
         max_vertex_outside_m: outside.last().copied().unwrap_or(0.0),
@@ -354,7 +342,11 @@ mod tests {
         };
         let spheres = fit_collision_spheres(&head, &params, default_collider_weight).unwrap();
         for s in &spheres {
-            println!("sphere centre {:?} radius {:.1} mm", s.centre, s.radius_m * 1e3);
+            println!(
+                "sphere centre {:?} radius {:.1} mm",
+                s.centre_head_m,
+                s.radius_m * 1e3
+            );
         }
         let all = measure_fit(&head, &spheres, |_| true);
         // The scalp plus a 2 cm band around it: where guides lie.
@@ -385,7 +377,7 @@ mod tests {
             "scalp max {}",
             scalp.max_vertex_outside_m
         );
-        assert!(spheres.iter().all(|s| s.centre.length() < 0.25));
+        assert!(spheres.iter().all(|s| s.centre_head_m.length() < 0.25));
     }
 
     #[test]

@@ -21,10 +21,10 @@ use glam::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use crate::collider::CollisionSphere;
 use crate::kd_tree::{KdTree, KdVisitor};
 use crate::mesh::{positive, positive_f64};
 use crate::{GeomError, TriMesh};
+use hair_sim::Collider;
 
 /// Parameters of [`grow_guides`].
 #[derive(Clone, Debug, PartialEq)]
@@ -303,7 +303,7 @@ fn place_end(
     mut q: Vec3,
     seg_len: f32,
     surface: &ScalpSurface<'_>,
-    colliders: &[CollisionSphere],
+    colliders: &[Collider],
     params: &GroomParams,
     pressing: bool,
     lay_m: f32,
@@ -322,13 +322,15 @@ fn place_end(
             }
         }
         if push == Vec3::ZERO {
-            if let Some(s) = colliders
-                .iter()
-                .find(|s| q.distance_squared(s.centre) < (s.radius_m + params.collider_clearance_m).powi(2))
-            {
-                let out = (q - s.centre).normalize_or(fallback);
+            let reaches = |s: &&Collider| {
+                let r = s.radius_m as f32 + params.collider_clearance_m;
+                q.distance_squared(s.centre_head_m.as_vec3()) < r * r
+            };
+            if let Some(s) = colliders.iter().find(reaches) {
+                let (centre, radius_m) = (s.centre_head_m.as_vec3(), s.radius_m as f32);
+                let out = (q - centre).normalize_or(fallback);
                 // Aim a little beyond the clearance so the turn about p converges.
-                push = s.centre + out * (s.radius_m + params.collider_clearance_m + 1e-4) - q;
+                push = centre + out * (radius_m + params.collider_clearance_m + 1e-4) - q;
             }
         }
         if push == Vec3::ZERO {
@@ -349,7 +351,7 @@ pub fn grow_guides(scalp: &TriMesh, params: &GroomParams) -> Result<GuideHairs, 
 pub fn grow_guides_with_colliders(
     scalp: &TriMesh,
     params: &GroomParams,
-    colliders: &[CollisionSphere],
+    colliders: &[Collider],
 ) -> Result<GuideHairs, GeomError> {
     scalp.validate("scalp")?;
     let bad = |what: String| Err(GeomError::InvalidParams { what });
@@ -606,21 +608,25 @@ mod tests {
         let pick = (0..free.guide_count())
             .max_by(|&a, &b| far(a).total_cmp(&far(b)))
             .unwrap();
-        let sphere = CollisionSphere {
-            centre: free.guide(pick)[4],
-            radius_m: 0.03f32.min(far(pick) - p.collider_clearance_m - 0.005),
+        let (centre, radius_m) = (
+            free.guide(pick)[4],
+            0.03f32.min(far(pick) - p.collider_clearance_m - 0.005),
+        );
+        let sphere = Collider {
+            centre_head_m: centre.as_dvec3(),
+            radius_m: radius_m.into(),
         };
         println!(
             "sphere of radius {:.1} mm around guide {pick}'s vertex 4",
-            sphere.radius_m * 1e3
+            radius_m * 1e3
         );
-        assert!(sphere.radius_m > 0.01);
+        assert!(radius_m > 0.01);
         let g = grow_guides_with_colliders(&s, &p, &[sphere]).unwrap();
         let mut worst = f32::INFINITY;
         for i in 0..g.guide_count() {
-            assert!(sphere.centre.distance(g.root(i)) > sphere.radius_m + p.collider_clearance_m);
+            assert!(centre.distance(g.root(i)) > radius_m + p.collider_clearance_m);
             for q in &g.guide(i)[1..] {
-                worst = worst.min(q.distance(sphere.centre) - sphere.radius_m);
+                worst = worst.min(q.distance(centre) - radius_m);
             }
             // Segment lengths are those of the free guide.
             for (w, f) in g.guide(i).windows(2).zip(free.guide(i).windows(2)) {

@@ -16,10 +16,11 @@
 
 use glam::Vec3;
 
-use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams, CollisionSphere};
+use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams};
 use crate::mesh::{closest_point_on_triangle, distance_to_mesh};
 use crate::root_triangulation::fit_root_sphere;
 use crate::{GeomError, GuideHairs, TriMesh};
+use hair_sim::Collider;
 
 /// The cover fit sees the head within this many root-sphere radii of its centre.
 pub const COLLIDER_CROP_RADII: f32 = 2.0;
@@ -41,10 +42,10 @@ pub const HAIR_CONTACT_M: f32 = 0.015;
 pub const MAX_ROOT_SPHERES: usize = 48;
 
 /// How far `p` lies outside the union of `spheres` (negative inside), m.
-pub fn union_gap_m(spheres: &[CollisionSphere], p: Vec3) -> f32 {
+pub fn union_gap_m(spheres: &[Collider], p: Vec3) -> f32 {
     spheres
         .iter()
-        .map(|s| p.distance(s.centre) - s.radius_m)
+        .map(|s| p.distance(s.centre_head_m.as_vec3()) - s.radius_m as f32)
         .fold(f32::INFINITY, f32::min)
 }
 
@@ -70,7 +71,7 @@ pub fn fit_loaded_head_colliders(
     head: &TriMesh,
     guides: &GuideHairs,
     params: &ColliderFitParams,
-) -> Result<Vec<CollisionSphere>, GeomError> {
+) -> Result<Vec<Collider>, GeomError> {
     fit_with_contact_cap(head, guides, params, MAX_ROOT_SPHERES)
 }
 
@@ -79,7 +80,7 @@ fn fit_with_contact_cap(
     guides: &GuideHairs,
     params: &ColliderFitParams,
     max_contact_spheres: usize,
-) -> Result<Vec<CollisionSphere>, GeomError> {
+) -> Result<Vec<Collider>, GeomError> {
     let roots: Vec<Vec3> = (0..guides.guide_count()).map(|g| guides.root(g)).collect();
     let sphere = fit_root_sphere(&roots, Vec3::NEG_Y).ok_or_else(|| GeomError::InvalidInput {
         what: "colliders: no root sphere".into(),
@@ -101,10 +102,10 @@ fn fit_with_contact_cap(
     for p in &mut local.positions {
         *p -= sphere.centre;
     }
-    let mut spheres: Vec<CollisionSphere> = fit_collision_spheres(&local, params, default_collider_weight)?
+    let mut spheres: Vec<Collider> = fit_collision_spheres(&local, params, default_collider_weight)?
         .into_iter()
-        .map(|s| CollisionSphere {
-            centre: s.centre + sphere.centre,
+        .map(|s| Collider {
+            centre_head_m: (s.centre_head_m.as_vec3() + sphere.centre).as_dvec3(),
             ..s
         })
         .collect();
@@ -145,7 +146,7 @@ fn fit_with_contact_cap(
         // The full-size sphere first; smaller ones where the skin curves too tightly for it
         // (concave places: behind the ears, the nape): the first that reaches the skin, else the
         // one that comes closest.
-        let mut best: Option<(f32, CollisionSphere)> = None;
+        let mut best: Option<(f32, Collider)> = None;
         for depth in [
             ROOT_SPHERE_RADIUS_M,
             0.5 * ROOT_SPHERE_RADIUS_M,
@@ -153,7 +154,10 @@ fn fit_with_contact_cap(
         ] {
             let centre = q - outward * depth;
             let radius_m = distance_to_mesh(&local, centre) - params.skin_margin_m;
-            let s = CollisionSphere { centre, radius_m };
+            let s = Collider {
+                centre_head_m: centre.as_dvec3(),
+                radius_m: radius_m.into(),
+            };
             let gap = union_gap_m(&[s], q);
             if radius_m >= MIN_ROOT_SPHERE_RADIUS_M && best.is_none_or(|(g, _)| gap < g) {
                 best = Some((gap, s));
@@ -209,7 +213,7 @@ mod tests {
         let capped = fit_loaded_head_colliders(&head, &moved, &params).unwrap();
         assert!(capped.len() <= params.sphere_count + MAX_ROOT_SPHERES);
         // The union reaches the skin under every root (closest skin point, brute force).
-        let gaps_of = |spheres: &[CollisionSphere]| -> Vec<f32> {
+        let gaps_of = |spheres: &[Collider]| -> Vec<f32> {
             (0..200)
                 .map(|g| {
                     let p = moved.root(g);

@@ -13,7 +13,8 @@ use vk_core::profiler::GpuProfiler;
 use vk_core::Context;
 
 use crate::gpu::{
-    guide_position_buffer, record_geometry, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE, TESSELLATE_SCOPE,
+    guide_position_buffer, record_geometry_with_barriers, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE,
+    TESSELLATE_SCOPE,
 };
 use crate::gpu_layout::{HairInterpParams, RenderVertex};
 use crate::scalp_triangulation::{layout_render_hairs, LayoutParams};
@@ -86,7 +87,7 @@ pub fn geometry_scale_row(
         let start = std::time::Instant::now();
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
-            record_geometry(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
+            record_geometry_with_barriers(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
             Ok(())
         })?;
         if i == 0 {

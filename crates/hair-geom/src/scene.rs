@@ -3,10 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams, CollisionSphere};
+use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams};
 use crate::guides::grow_guides_with_colliders;
 use crate::scalp_triangulation::{layout_render_hairs, triangulate_roots, LayoutParams, TriangulationParams};
 use crate::{load_obj, GeomError, GroomParams, GuideHairs, RenderHairLayout, ScalpTriangulation, TriMesh};
+use hair_sim::Collider;
 
 /// All parameters of [`default_scene_geometry`].
 #[derive(Clone, Debug, Default)]
@@ -31,7 +32,7 @@ pub struct SceneGeometry {
     /// The scalp mesh.
     pub scalp: TriMesh,
     /// Collision spheres fitted inside the head.
-    pub colliders: Vec<CollisionSphere>,
+    pub colliders: Vec<Collider>,
     /// Guide hairs (rest pose).
     pub guides: GuideHairs,
     /// Root triangles.
@@ -174,7 +175,7 @@ mod tests {
             .map(|p| {
                 s.colliders
                     .iter()
-                    .map(|c| p.distance(c.centre) - c.radius_m)
+                    .map(|c| p.distance(c.centre_head_m.as_vec3()) - c.radius_m as f32)
                     .fold(f32::INFINITY, f32::min)
             })
             .fold(f32::INFINITY, f32::min);

@@ -78,6 +78,20 @@ impl EllipsoidCollider {
         self.radii_m.x == self.radii_m.y && self.radii_m.y == self.radii_m.z
     }
 
+    /// The first-order distance estimate `(g - 1) / |grad g|` (m, negative inside; see the module
+    /// docs) of a head-space point: the kernel's contact distance, in the form the collider fit
+    /// of hair-geom minimises. `rotation_head` is taken as given (unit). At the centre it is
+    /// minus the smallest radius.
+    pub fn first_order_distance_m(&self, point_head_m: DVec3) -> f64 {
+        let u = (self.rotation_head.conjugate() * (point_head_m - self.centre_head_m)) / self.radii_m;
+        let g = u.length();
+        let grad = (u / self.radii_m).length();
+        if g < 1e-12 || grad < 1e-300 {
+            return -self.radii_m.min_element();
+        }
+        (g - 1.0) * g / grad
+    }
+
     /// Exact signed distance (m) from a head-space point to the surface, negative inside.
     ///
     /// The closest surface point is `r^2 y / (t + r^2)` per axis (`y` the point in the ellipsoid

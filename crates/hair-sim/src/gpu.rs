@@ -22,7 +22,7 @@ use crate::{
     SimPush, SimStepUniforms, Simulator64, StrandSet, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 
-/// Step buffers in the ring. [`SimGpu::record_frame`] writes slot `n % STEP_BUFFER_SLOTS` for its
+/// Step buffers in the ring. [`SimGpu::record_with_barriers`] writes slot `n % STEP_BUFFER_SLOTS` for its
 /// n-th non-empty frame from the host while recording, so the GPU must have finished the frame
 /// recorded `STEP_BUFFER_SLOTS` non-empty frames earlier (two frames in flight at most; at most
 /// two frames recorded into one command buffer).
@@ -58,7 +58,7 @@ fn to_u32(what: &'static str, count: usize) -> Result<u32, SimError> {
 }
 
 impl SimGpu {
-    /// How a frame ([`Self::record_frame`]) uses the guide positions (read and written by
+    /// How a frame ([`Self::record_with_barriers`]) uses the guide positions (read and written by
     /// every step), for a frame graph's declaration.
     pub const POSITIONS_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
@@ -184,7 +184,7 @@ impl SimGpu {
     /// shape carried by the head at `pose`, zero velocity, no time pending, as
     /// [`crate::Simulator64::reset`]. Not recorded: uploads through its own submission and waits,
     /// ending with a barrier to every later access; call it between frames, not between a
-    /// `record_frame` and the submission of that command buffer.
+    /// `record_with_barriers` (or `record`) and the submission of that command buffer.
     pub fn reset(&mut self, pose: HeadPose) -> Result<(), SimError> {
         let pose = pose.validated()?;
         let rest = self.strands.rest_state_world_m(&pose);
@@ -229,34 +229,34 @@ impl SimGpu {
     ///
     /// The read-only buffers were uploaded before `new` returned; the step slot is written by the
     /// host before submission (see [`STEP_BUFFER_SLOTS`] for the frames-in-flight contract).
-    pub fn record_frame(
+    pub fn record_with_barriers(
         &mut self,
         cmd: vk::CommandBuffer,
         dt_s: f64,
         pose: HeadPose,
     ) -> Result<FramePlan, SimError> {
-        self.record(cmd, dt_s, pose, true)
+        self.record_steps(cmd, dt_s, pose, true)
     }
 
-    /// [`Self::record_frame`] for a frame graph: the same dispatches and the barriers between
+    /// [`Self::record_with_barriers`] for a frame graph: the same dispatches and the barriers between
     /// them, without the leading barrier. The graph orders the three state buffers
     /// ([`Self::state_buffers`]) before the pass, each in [`Self::POSITIONS_ACCESS`].
-    pub fn record_frame_in_graph(
+    pub fn record(
         &mut self,
         cmd: vk::CommandBuffer,
         dt_s: f64,
         pose: HeadPose,
     ) -> Result<FramePlan, SimError> {
-        self.record(cmd, dt_s, pose, false)
+        self.record_steps(cmd, dt_s, pose, false)
     }
 
     /// The buffers every step reads and writes: positions, previous positions and the XPBD
-    /// lambda scratch (a frame graph declares all three, see [`Self::record_frame_in_graph`]).
+    /// lambda scratch (a frame graph declares all three, see [`Self::record`]).
     pub fn state_buffers(&self) -> [&Buffer; STATE_BUFFERS] {
         [&self.positions, &self.prev_positions, &self.xpbd_lambda]
     }
 
-    fn record(
+    fn record_steps(
         &mut self,
         cmd: vk::CommandBuffer,
         dt_s: f64,
@@ -342,7 +342,7 @@ impl SimGpu {
 
     /// Positions, vec4 per vertex (xyz world m, w inverse mass), guide-major; usage STORAGE |
     /// TRANSFER_SRC | TRANSFER_DST. The geometry stage reads it directly; after
-    /// [`SimGpu::record_frame`] its last access is `ComputeShaderWrite`.
+    /// [`SimGpu::record_with_barriers`] its last access is `ComputeShaderWrite`.
     pub fn positions_buffer(&self) -> &Buffer {
         &self.positions
     }

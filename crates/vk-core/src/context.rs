@@ -102,6 +102,24 @@ pub struct Context {
     submitter: Mutex<Submitter>,
     validation_log: Arc<ValidationLog>,
     info: DeviceInfo,
+    /// Whether dropping the context destroys the device and instance (false for a caller's
+    /// device, [`Context::from_external`]).
+    owns_device: bool,
+}
+
+/// The Vulkan objects the context is made of, before its own allocator, pool and semaphore.
+pub(crate) struct ContextParts {
+    pub(crate) entry: ash::Entry,
+    pub(crate) instance: ash::Instance,
+    pub(crate) messenger: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    pub(crate) debug_utils: bool,
+    pub(crate) physical_device: vk::PhysicalDevice,
+    pub(crate) device: ash::Device,
+    pub(crate) queue_family: u32,
+    pub(crate) queue: vk::Queue,
+    pub(crate) validation_log: Arc<ValidationLog>,
+    pub(crate) info: DeviceInfo,
+    pub(crate) owns_device: bool,
 }
 
 fn has_extension(props: &[vk::ExtensionProperties], name: &CStr) -> bool {
@@ -213,11 +231,40 @@ impl Context {
         let (instance, messenger) = partial.into_parts();
         let mut info = info;
         info.validation = options.validation;
-
-        let debug_device = debug_utils.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
-        let push_descriptor = ash::khr::push_descriptor::Device::new(&instance, &device);
         // SAFETY: queue family index and queue index 0 were requested at device creation.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        Self::assemble(ContextParts {
+            entry,
+            instance,
+            messenger,
+            debug_utils,
+            physical_device,
+            device,
+            queue_family,
+            queue,
+            validation_log,
+            info,
+            owns_device: true,
+        })
+    }
+
+    /// The context's own objects (allocator, one-shot pool, timeline) on a device.
+    pub(crate) fn assemble(parts: ContextParts) -> Result<Arc<Self>> {
+        let ContextParts {
+            entry,
+            instance,
+            messenger,
+            debug_utils,
+            physical_device,
+            device,
+            queue_family,
+            queue,
+            validation_log,
+            info,
+            owns_device,
+        } = parts;
+        let debug_device = debug_utils.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        let push_descriptor = ash::khr::push_descriptor::Device::new(&instance, &device);
 
         let mut debug_settings = gpu_allocator::AllocatorDebugSettings::default();
         debug_settings.log_leaks_on_shutdown = true;
@@ -264,6 +311,7 @@ impl Context {
             }),
             validation_log,
             info,
+            owns_device,
         });
         ctx.set_name(queue, "main queue");
         ctx.set_name(pool, "one-shot command pool");
@@ -294,33 +342,35 @@ impl Context {
         let queue_infos = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let mut dev_exts = vec![ash::khr::push_descriptor::NAME.as_ptr()];
+        let mut dev_exts: Vec<_> = crate::external::REQUIRED_DEVICE_EXTENSIONS
+            .iter()
+            .map(|e| e.as_ptr())
+            .collect();
         if options.swapchain {
             dev_exts.push(ash::khr::swapchain::NAME.as_ptr());
         }
         // SAFETY: valid physical device.
         let supported = unsafe { instance.get_physical_device_features(pd) };
-        let features = vk::PhysicalDeviceFeatures::default()
-            .wide_lines(supported.wide_lines == vk::TRUE)
-            .fill_mode_non_solid(supported.fill_mode_non_solid == vk::TRUE)
-            .independent_blend(supported.independent_blend == vk::TRUE)
-            .vertex_pipeline_stores_and_atomics(supported.vertex_pipeline_stores_and_atomics == vk::TRUE)
-            .fragment_stores_and_atomics(supported.fragment_stores_and_atomics == vk::TRUE);
-        let mut f12 = vk::PhysicalDeviceVulkan12Features::default()
-            .timeline_semaphore(true)
-            .scalar_block_layout(false);
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
-            .synchronization2(true)
-            .dynamic_rendering(true);
+        let mut features = crate::external::device_features(&supported);
         let create = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_extension_names(&dev_exts)
-            .enabled_features(&features)
-            .push_next(&mut f12)
-            .push_next(&mut f13);
+            .enabled_features(&features.core)
+            .push_next(&mut features.vulkan12)
+            .push_next(&mut features.vulkan13);
         // SAFETY: all pointers refer to locals alive for the call; features were checked.
         let device = unsafe { instance.create_device(pd, &create, None) }.ctx("vkCreateDevice")?;
+        let info = Self::device_info(instance, pd, queue_family, supported.wide_lines == vk::TRUE);
+        Ok((pd, device, queue_family, info))
+    }
 
+    /// What the context reports of the device `pd` with its queue family `queue_family`.
+    pub(crate) fn device_info(
+        instance: &ash::Instance,
+        pd: vk::PhysicalDevice,
+        queue_family: u32,
+        wide_lines: bool,
+    ) -> DeviceInfo {
         // SAFETY: valid physical device; the chained structs are locals.
         let props = unsafe { instance.get_physical_device_properties(pd) };
         let mut driver = vk::PhysicalDeviceDriverProperties::default();
@@ -333,7 +383,7 @@ impl Context {
         // SAFETY: as above.
         let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
         let limits = props.limits;
-        let info = DeviceInfo {
+        DeviceInfo {
             name: props
                 .device_name_as_c_str()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -357,13 +407,15 @@ impl Context {
             max_storage_buffer_range: limits.max_storage_buffer_range,
             max_push_constants_size: limits.max_push_constants_size,
             subgroup_size: subgroup.subgroup_size,
-            line_width_range: (supported.wide_lines == vk::TRUE).then_some(limits.line_width_range),
+            line_width_range: wide_lines.then_some(limits.line_width_range),
             validation: false,
-        };
-        Ok((pd, device, queue_family, info))
+        }
     }
 
-    fn describe(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Result<(DeviceCandidate, Option<u32>)> {
+    pub(crate) fn describe(
+        instance: &ash::Instance,
+        pd: vk::PhysicalDevice,
+    ) -> Result<(DeviceCandidate, Option<u32>)> {
         // SAFETY: valid physical device handle from enumeration.
         let props = unsafe { instance.get_physical_device_properties(pd) };
         let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
@@ -593,6 +645,10 @@ impl Drop for Context {
             self.device.destroy_semaphore(s.timeline, None);
             self.device.destroy_command_pool(s.pool, None);
             ManuallyDrop::drop(&mut self.allocator);
+            if !self.owns_device {
+                // The caller's device and instance are the caller's to destroy.
+                return;
+            }
             self.device.destroy_device(None);
             if self.info.validation && std::env::var_os("NALU_VALIDATION_PRINT").is_none() {
                 // Tools run with NALU_VALIDATION=1 say what the layer found, so a script or

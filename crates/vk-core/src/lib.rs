@@ -16,6 +16,7 @@ pub mod access;
 mod context;
 pub mod device_select;
 mod error;
+pub mod external;
 pub mod graph;
 pub mod memory;
 pub mod pipeline;
@@ -29,6 +30,7 @@ pub use ash;
 pub use ash::vk;
 pub use context::{Context, ContextOptions, DeviceInfo};
 pub use error::{Result, VkError};
+pub use external::{device_features, DeviceFeatures, ExternalDevice, REQUIRED_DEVICE_EXTENSIONS};
 pub use memory::{Buffer, Image, MemoryLocation};
 
 /// SPIR-V of the foundation's own shaders (`shaders/core`).

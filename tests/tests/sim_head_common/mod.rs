@@ -7,9 +7,7 @@
 use std::sync::OnceLock;
 
 use glam::Vec3;
-use hair_geom::collider::{
-    default_ellipsoid_weight, fit_collision_ellipsoids, CollisionEllipsoid, EllipsoidFitParams,
-};
+use hair_geom::collider::{default_ellipsoid_weight, fit_collision_ellipsoids, EllipsoidFitParams};
 use hair_geom::mesh::closest_point_on_triangle;
 use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneGeometry, SceneParams};
 use hair_geom::TriMesh;
@@ -19,9 +17,7 @@ use hair_sim::{EllipsoidCollider, StrandSet};
 pub struct Head {
     /// Head and scalp meshes, guides.
     pub geometry: SceneGeometry,
-    /// The ellipsoids fitted to the head mesh (hair-geom's form).
-    pub ellipsoids: Vec<CollisionEllipsoid>,
-    /// The same as simulation colliders.
+    /// The ellipsoids fitted to the head mesh, the simulation's colliders.
     pub colliders: Vec<EllipsoidCollider>,
     /// The guides as simulation rest data.
     pub strands: StrandSet,
@@ -29,24 +25,12 @@ pub struct Head {
     pub sdf: MeshSdf,
 }
 
-/// The ellipsoids as the simulation's colliders (what the app does with them).
-pub fn sim_colliders(ellipsoids: &[CollisionEllipsoid]) -> Vec<EllipsoidCollider> {
-    ellipsoids
-        .iter()
-        .map(|e| EllipsoidCollider {
-            centre_head_m: e.centre.as_dvec3(),
-            rotation_head: e.rotation.as_dquat(),
-            radii_m: e.radii_m.as_dvec3(),
-        })
-        .collect()
-}
-
 /// Built once per test binary (the fit takes a few seconds in a debug build).
 pub fn head() -> &'static Head {
     static HEAD: OnceLock<Head> = OnceLock::new();
     HEAD.get_or_init(|| {
         let geometry = default_scene_geometry(&default_assets_dir(), &SceneParams::default()).unwrap();
-        let ellipsoids = fit_collision_ellipsoids(
+        let colliders = fit_collision_ellipsoids(
             &geometry.head,
             &geometry.colliders,
             &EllipsoidFitParams::default(),
@@ -57,9 +41,8 @@ pub fn head() -> &'static Head {
         let strands = StrandSet::from_positions_f32(&positions, geometry.guides.vertices_per_guide).unwrap();
         let sdf = MeshSdf::new(&geometry.head, 0.006);
         Head {
-            colliders: sim_colliders(&ellipsoids),
+            colliders,
             geometry,
-            ellipsoids,
             strands,
             sdf,
         }

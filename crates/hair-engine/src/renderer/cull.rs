@@ -23,6 +23,7 @@
 
 use glam::{Mat4, Vec3, Vec4};
 use hair_geom::scalp_triangulation::RenderHair;
+use hair_render::shadow::light_space::BoundingSphere;
 
 /// Extra padding of every triangle sphere, m: covers the rasterised line's half width at the
 /// screen edge together with [`Frustum::pixel_pad_m`] and f32 rounding of the positions.
@@ -34,15 +35,6 @@ pub const HAIR_INTERPOLATE: u32 = 0;
 pub const HAIR_COLLAPSE: u32 = 1;
 /// Leave the hair's vertices as they are (`HAIR_KEEP`).
 pub const HAIR_KEEP: u32 = 2;
-
-/// A sphere, world metres.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sphere {
-    /// Centre, m.
-    pub centre: Vec3,
-    /// Radius, m.
-    pub radius_m: f32,
-}
 
 /// What a render hair's vertices in the vertex buffer hold now.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,20 +88,20 @@ impl Frustum {
     /// Two pixels at the far side of `sphere`, m: a hair line is rasterised up to about 0.7
     /// pixel beyond its centre line, so a sphere that far outside the frustum can still light
     /// a pixel at the edge.
-    pub fn pixel_pad_m(&self, sphere: &Sphere) -> f32 {
-        2.0 * self.pixel_m_per_m * ((sphere.centre - self.eye_m).length() + sphere.radius_m)
+    pub fn pixel_pad_m(&self, sphere: &BoundingSphere) -> f32 {
+        2.0 * self.pixel_m_per_m * ((sphere.center - self.eye_m).length() + sphere.radius_m)
     }
 
     /// Whether one plane has every capsule (each sphere swept by `sweep_m`) wholly outside it.
     /// One plane for all: then every point of every sphere, and every line between two such
     /// points, is outside that plane, so a hair held by the spheres cannot be seen even where
     /// its lines run from one sphere to the next.
-    pub fn all_outside_one_plane(&self, spheres: &[Sphere], sweep_m: Vec3) -> bool {
+    pub fn all_outside_one_plane(&self, spheres: &[BoundingSphere], sweep_m: Vec3) -> bool {
         self.planes.iter().any(|p| {
             let n = p.truncate();
             spheres.iter().all(|s| {
                 let r = s.radius_m + self.pixel_pad_m(s);
-                let da = n.dot(s.centre) + p.w;
+                let da = n.dot(s.center) + p.w;
                 let db = da + n.dot(sweep_m);
                 da.max(db) < -r
             })
@@ -132,7 +124,7 @@ pub fn triangle_bounds(
     vertices_per_guide: usize,
     hairs: &[RenderHair],
     motion_pad_m: f32,
-) -> Vec<Option<Vec<Sphere>>> {
+) -> Vec<Option<Vec<BoundingSphere>>> {
     let triangles = hairs.iter().map(|h| h.triangle as usize + 1).max().unwrap_or(0);
     let mut offset = vec![0.0f32; triangles];
     let mut guides: Vec<Option<[u32; 3]>> = vec![None; triangles];
@@ -173,8 +165,8 @@ pub fn triangle_bounds(
                 );
                 let centre = 0.5 * (lo + hi);
                 let radius = points.iter().map(|p| p.distance(centre)).fold(0.0f32, f32::max);
-                spheres.push(Sphere {
-                    centre,
+                spheres.push(BoundingSphere {
+                    center: centre,
                     radius_m: radius + pad,
                 });
             }
@@ -188,7 +180,7 @@ pub fn triangle_bounds(
 /// it. A hair whose triangle has no bounds (non-finite guides) is kept.
 pub fn visible_hairs(
     hairs: &[RenderHair],
-    bounds: &[Option<Vec<Sphere>>],
+    bounds: &[Option<Vec<BoundingSphere>>],
     frustum: &Frustum,
     sweep_m: Vec3,
 ) -> Vec<bool> {
@@ -248,7 +240,7 @@ mod tests {
     use hair_render::camera::Camera;
 
     /// One sphere swept by `sweep` is outside a frustum plane.
-    fn outside(f: &Frustum, s: &Sphere, sweep: Vec3) -> bool {
+    fn outside(f: &Frustum, s: &BoundingSphere, sweep: Vec3) -> bool {
         f.all_outside_one_plane(std::slice::from_ref(s), sweep)
     }
 
@@ -262,8 +254,8 @@ mod tests {
     #[test]
     fn spheres_in_front_are_kept_behind_and_beside_are_culled() {
         let (_, f) = camera();
-        let s = |x: f32, y: f32, z: f32, r: f32| Sphere {
-            centre: Vec3::new(x, y, z),
+        let s = |x: f32, y: f32, z: f32, r: f32| BoundingSphere {
+            center: Vec3::new(x, y, z),
             radius_m: r,
         };
         assert!(!outside(&f, &s(0.0, 0.0, 0.0, 0.01), Vec3::ZERO));
@@ -281,8 +273,8 @@ mod tests {
     #[test]
     fn a_sphere_that_shadows_the_view_is_kept() {
         let (_, f) = camera();
-        let beside = Sphere {
-            centre: Vec3::new(0.45, 0.0, 0.0),
+        let beside = BoundingSphere {
+            center: Vec3::new(0.45, 0.0, 0.0),
             radius_m: 0.05,
         };
         assert!(outside(&f, &beside, Vec3::ZERO));
@@ -296,15 +288,15 @@ mod tests {
     fn pixel_pad_grows_with_distance() {
         let cam = Camera::orbit(Vec3::ZERO, 1.0, 0.0, 0.0);
         let f = Frustum::new(cam.view_proj(1.0), cam.eye_m, 0.01);
-        let s = Sphere {
-            centre: Vec3::ZERO,
+        let s = BoundingSphere {
+            center: Vec3::ZERO,
             radius_m: 0.1,
         };
         // Two pixels of 1 cm per metre at 1.1 m.
         assert!((f.pixel_pad_m(&s) - 0.022).abs() < 1e-6);
         // 0.268 + 0.05 + 0.022 = 0.34 m: a sphere at 0.33 m is kept with the pad only.
-        let edge = Sphere {
-            centre: Vec3::new(0.33, 0.0, 0.0),
+        let edge = BoundingSphere {
+            center: Vec3::new(0.33, 0.0, 0.0),
             radius_m: 0.05,
         };
         assert!(!outside(&f, &edge, Vec3::ZERO));
@@ -343,7 +335,7 @@ mod tests {
         let pad = 0.1 / 3.0 + 0.006 + CULL_PAD_M + 0.01;
         for (k, s) in spheres.iter().enumerate() {
             let centre = Vec3::new(0.1, 0.05 + 0.1 * k as f32, 0.1);
-            assert!((s.centre - centre).length() < 1e-6, "{k}: {s:?}");
+            assert!((s.center - centre).length() < 1e-6, "{k}: {s:?}");
             assert!((s.radius_m - (0.15 + pad)).abs() < 1e-6, "{k}: {s:?}");
         }
         // Every interpolated point of the hairs (barycentric blend + offset) is inside a sphere.
@@ -351,7 +343,7 @@ mod tests {
             for j in 0..=10 {
                 let y = 0.02 * j as f32;
                 let p = Vec3::new(0.2 * w[1], y, 0.2 * w[2]) + Vec3::new(0.006, 0.0, 0.0);
-                assert!(spheres.iter().any(|s| s.centre.distance(p) <= s.radius_m), "{p}");
+                assert!(spheres.iter().any(|s| s.center.distance(p) <= s.radius_m), "{p}");
             }
         }
         // A non-finite vertex gives no bounds, and such a triangle's hairs are kept even where
@@ -371,12 +363,12 @@ mod tests {
     fn a_hair_is_kept_when_any_of_its_spheres_is_in_view() {
         let (_, f) = camera();
         let hairs = [hair(0, [0, 1, 2], 0.0)];
-        let far = Sphere {
-            centre: Vec3::new(0.0, 0.0, 3.0),
+        let far = BoundingSphere {
+            center: Vec3::new(0.0, 0.0, 3.0),
             radius_m: 0.01,
         };
-        let near = Sphere {
-            centre: Vec3::ZERO,
+        let near = BoundingSphere {
+            center: Vec3::ZERO,
             radius_m: 0.01,
         };
         let b = vec![Some(vec![far, far])];
@@ -385,12 +377,12 @@ mod tests {
         assert_eq!(visible_hairs(&hairs, &b, &f, Vec3::ZERO), vec![true]);
         // One sphere left of the view, one right of it (each outside, but not the same plane):
         // a line between them crosses the view, so the hair is kept.
-        let left = Sphere {
-            centre: Vec3::new(-0.5, 0.0, 0.0),
+        let left = BoundingSphere {
+            center: Vec3::new(-0.5, 0.0, 0.0),
             radius_m: 0.01,
         };
-        let right = Sphere {
-            centre: Vec3::new(0.5, 0.0, 0.0),
+        let right = BoundingSphere {
+            center: Vec3::new(0.5, 0.0, 0.0),
             radius_m: 0.01,
         };
         assert!(outside(&f, &left, Vec3::ZERO) && outside(&f, &right, Vec3::ZERO));

@@ -37,34 +37,35 @@ mod settle;
 mod tests;
 
 pub use params::{hair_ambient_colour, material_params, pose_matrix, sim_colliders, sim_params_of};
-use params::{lut_variant_of, motion_of, new_opacity_maps, osm_method_of, points_of, wind_blows};
-use plan::{MainInputs, Need, OsmBuild, Plan};
+use params::{lut_variant_of, motion_of, new_opacity_maps, points_of, wind_blows};
+use passes::main_pass::MainInputs;
+use passes::opacity_maps::OsmBuild;
+use plan::{Plan, PlanInputs};
 
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
 use crate::scene::{
-    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, Scene, Shading,
-    ShadowSettings,
+    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, Scene, ShadowSettings,
 };
 use anyhow::{bail, Context as _};
-use cull::{Frustum, HairWritten};
+use cull::HairWritten;
 use glam::{DQuat, DVec3, Mat4, Quat, Vec3};
 use hair_geom::gpu::{GeomBuffers, GeomPasses, INTERPOLATE_BINDINGS};
 use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
 use hair_render::frame_uniforms::{FrameLighting, FrameUniforms};
-use hair_render::hair_pass::{lobe_mask, HairPass, HairVariant, ShadingMode};
+use hair_render::hair_pass::{HairPass, HairVariant, ShadingMode};
 use hair_render::head_pass::{HeadPass, HeadVertex};
 use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
 use hair_render::shadow::gpu::{BuildTarget, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS};
-use hair_render::shadow::light_space::{BoundingSphere, Light};
-use hair_render::shadow::uniforms::{osm_uniforms, OsmMethod, OsmSettings, OsmUniforms};
+use hair_render::shadow::light_space::BoundingSphere;
+use hair_render::shadow::uniforms::{OsmMethod, OsmUniforms};
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
-use hair_sim::{Collider, EllipsoidCollider, HeadPose, SimParams, StrandSet};
+use hair_sim::{EllipsoidCollider, HeadPose, SimParams, StrandSet};
 use std::sync::Arc;
 use vk_core::access::AccessType;
 use vk_core::graph::{FrameGraph, ResourceId};
@@ -234,8 +235,12 @@ pub struct Renderer {
     written: Vec<HairWritten>,
     flags: Vec<u32>,
     culled: usize,
+    /// This frame interpolates with the visibility flags (false: every hair, the plain shader).
+    culled_interpolation: bool,
     vertex_generation: u64,
     osm_built: Option<(OsmBuild, OsmUniforms)>,
+    /// The opacity-map block as written for this frame's look-up.
+    osm_lookup: OsmUniforms,
     /// Seconds simulated by the last frame that ran the simulation.
     simulated_s: f64,
     /// The head pose last handed to the simulation (its clock keeps a renormalised copy, so
@@ -244,6 +249,8 @@ pub struct Renderer {
     /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
     /// check the masked variants against it).
     mask_lobes: bool,
+    /// This frame's hair shader variant (planned by the main pass).
+    hair_variant: HairVariant,
     /// Table builds and opacity-map builds so far (see [`MainInputs`]).
     lut_generation: u64,
     osm_generation: u64,
@@ -511,6 +518,13 @@ impl Renderer {
         let mut rest = rest::RestDetector::default();
         rest.restart(start);
         let sim_enabled = scene.sim.enabled;
+        // Replaced by the main pass's plan every frame.
+        let hair_variant = HairVariant {
+            shadows: scene.shadows.enabled,
+            shading: ShadingMode::Lut,
+            lut_variant: luts.variant(),
+            lobes: hair_render::hair_pass::ALL_LOBES,
+        };
         Ok(Self {
             ctx: Arc::clone(ctx),
             built_from: (scene.groom.clone(), scene.head.clone()),
@@ -557,11 +571,14 @@ impl Renderer {
             written: vec![HairWritten::Stale; hair_count],
             flags: Vec::with_capacity(hair_count),
             culled: 0,
+            culled_interpolation: false,
             vertex_generation: 0,
             osm_built: None,
+            osm_lookup: bytemuck::Zeroable::zeroed(),
             simulated_s: 0.0,
             sim_pose: HeadPose::IDENTITY,
             mask_lobes: true,
+            hair_variant,
             lut_generation: 0,
             osm_generation: 0,
             main_drawn: None,
@@ -739,15 +756,20 @@ impl Renderer {
             .material
             .to_gpu(self.luts.m_size(), self.luts.n_size(), variant)?;
         self.marschner_ubo.write_pod(&[gpu_material])?;
-        self.plan(&camera, lighting.toward_light, uniforms, gpu_material)
+        self.plan(PlanInputs {
+            camera,
+            toward_light: lighting.toward_light,
+            frame: uniforms,
+            material: gpu_material,
+        })
     }
 
     /// The host side of a frame after its submission completed: the read-back and timings.
     fn complete_frame(&mut self, plan: &Plan) -> anyhow::Result<Vec<PassTiming>> {
-        if plan.bounds.runs() {
+        if plan.runs(PASS_GUIDE_BOUNDS) {
             let positions: Vec<[f32; 4]> = self.bounds_readback.read_pod()?;
             self.update_sphere(&positions);
-            if plan.sim.runs() {
+            if plan.runs(PASS_SIM) {
                 self.rest.observe(positions, self.simulated_s);
             }
         }

@@ -117,12 +117,7 @@ pub fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<
         geometry
             .colliders
             .iter()
-            .map(|c| {
-                EllipsoidCollider::from(Collider {
-                    centre_head_m: c.centre.as_dvec3(),
-                    radius_m: c.radius_m as f64,
-                })
-            })
+            .map(|c| EllipsoidCollider::from(*c))
             .collect::<Vec<_>>()
     };
     if scene.head.obj.is_some() {
@@ -131,21 +126,13 @@ pub fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<
     if let Some(c) = OWN_HEAD.get() {
         return Ok(c.clone());
     }
-    let fitted = fit_collision_ellipsoids(
+    let colliders = fit_collision_ellipsoids(
         &geometry.head,
         &geometry.colliders,
         &EllipsoidFitParams::default(),
         default_ellipsoid_weight,
     )
     .context("fitting the collision ellipsoids to the head")?;
-    let colliders: Vec<EllipsoidCollider> = fitted
-        .iter()
-        .map(|e| EllipsoidCollider {
-            centre_head_m: e.centre.as_dvec3(),
-            rotation_head: e.rotation.as_dquat(),
-            radii_m: e.radii_m.as_dvec3(),
-        })
-        .collect();
     Ok(OWN_HEAD.get_or_init(|| colliders).clone())
 }
 

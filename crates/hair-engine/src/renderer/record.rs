@@ -3,6 +3,7 @@
 //! declares, so the graph places every barrier and wraps each pass in a label and a timestamp.
 
 use super::passes::{self, FrameInputs};
+use super::plan::Need;
 use super::*;
 
 impl Renderer {
@@ -21,19 +22,22 @@ impl Renderer {
         let mut profiler = self.profiler.take().context("the profiler is in use")?;
         graph.begin_frame();
         profiler.begin_frame(cmd, 0);
-        let inputs = FrameInputs { dt_s, plan, targets };
+        let inputs = FrameInputs { dt_s, targets };
         let mut result = Ok(());
         for pass in passes::FRAME {
-            match pass.need(self, plan) {
-                Need::Skip(why) => graph.skip(pass.name(), &why),
-                Need::Run(why) => {
+            match plan.need(pass.name()) {
+                None => {
+                    result = Err(anyhow::anyhow!("pass {} was not planned", pass.name()));
+                }
+                Some(Need::Skip(why)) => graph.skip(pass.name(), why),
+                Some(Need::Run(why)) => {
                     let uses = pass.uses(self, &inputs);
                     let mut recorded = Ok(());
                     let timer = pass.timed().then_some(&mut profiler);
                     graph.pass(&ctx, cmd, timer, pass.name(), &uses, |cmd| {
                         recorded = pass.record(self, cmd, &inputs);
                     });
-                    graph.explain(&why);
+                    graph.explain(why);
                     result = recorded;
                 }
             }

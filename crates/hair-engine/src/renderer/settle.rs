@@ -67,7 +67,7 @@ impl Renderer {
         let sim = &mut self.sim;
         let mut result = Ok(());
         self.ctx.submit_and_wait(|cmd| {
-            result = sim.record_frame(cmd, dt, pose).map(|_| ());
+            result = sim.record_with_barriers(cmd, dt, pose).map(|_| ());
             Ok(())
         })?;
         result.context("settling the hair")

@@ -4,6 +4,7 @@
 //! change nothing on screen; a zero-strength lobe left out of the shader changes nothing.
 
 use super::*;
+use crate::scene::Shading;
 
 /// Small and quick on lavapipe.
 const W: u32 = 96;

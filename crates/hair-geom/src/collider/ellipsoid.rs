@@ -18,42 +18,10 @@
 //! block-diagonal and every iteration solves one 9x9 system per ellipsoid. [`measure_ellipsoid_fit`]
 //! reports the fit with exact point-to-ellipsoid distances (independent of the estimate).
 
-use glam::{DQuat, DVec3, Quat, Vec3};
+use glam::{DQuat, DVec3, Vec3};
+use hair_sim::{union_signed_distance_m, Collider, EllipsoidCollider};
 
-use super::CollisionSphere;
 use crate::{GeomError, TriMesh};
-
-/// One collision ellipsoid in the head frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CollisionEllipsoid {
-    /// Centre, metres.
-    pub centre: Vec3,
-    /// Rotation from the ellipsoid's own frame (its axes along X, Y, Z) to the head frame.
-    pub rotation: Quat,
-    /// Semi-axis lengths along the ellipsoid's own X, Y and Z, metres.
-    pub radii_m: Vec3,
-}
-
-impl CollisionEllipsoid {
-    /// A sphere as an ellipsoid.
-    pub fn from_sphere(s: &CollisionSphere) -> Self {
-        Self {
-            centre: s.centre,
-            rotation: Quat::IDENTITY,
-            radii_m: Vec3::splat(s.radius_m),
-        }
-    }
-
-    /// Exact signed distance (m) from `p` (head frame) to the surface: negative inside.
-    pub fn signed_distance_m(&self, p: Vec3) -> f64 {
-        Shape::from(self).exact_distance(p.as_dvec3())
-    }
-
-    /// The first-order distance estimate `(g - 1) / |grad g|` (m) the fit and the simulation use.
-    pub fn first_order_distance_m(&self, p: Vec3) -> f64 {
-        Shape::from(self).first_order_distance(p.as_dvec3())
-    }
-}
 
 /// Parameters of [`fit_collision_ellipsoids`].
 #[derive(Clone, Debug, PartialEq)]
@@ -97,105 +65,42 @@ pub struct EllipsoidFit {
     pub mean_signed_m: f64,
 }
 
-/// The working (f64) form of an ellipsoid.
-#[derive(Clone, Copy, Debug)]
-struct Shape {
-    centre: DVec3,
-    rotation: DQuat,
-    radii: DVec3,
-}
-
-impl From<&CollisionEllipsoid> for Shape {
-    fn from(e: &CollisionEllipsoid) -> Self {
-        Self {
-            centre: e.centre.as_dvec3(),
-            rotation: e.rotation.as_dquat().normalize(),
-            radii: e.radii_m.as_dvec3(),
-        }
+/// The fit's working form: the ellipsoid with its rotation normalised.
+fn working(e: EllipsoidCollider) -> EllipsoidCollider {
+    EllipsoidCollider {
+        rotation_head: e.rotation_head.normalize(),
+        ..e
     }
 }
 
-impl Shape {
-    fn to_ellipsoid(self) -> CollisionEllipsoid {
-        CollisionEllipsoid {
-            centre: self.centre.as_vec3(),
-            rotation: self.rotation.normalize().as_quat(),
-            radii_m: self.radii.as_vec3(),
-        }
+/// The shape moved by a parameter step `[centre (m), log radii, rotation vector (rad)]`.
+fn stepped(e: &EllipsoidCollider, step: &[f64; 9]) -> EllipsoidCollider {
+    let dc = DVec3::new(step[0], step[1], step[2]);
+    let dr = DVec3::new(step[3], step[4], step[5]);
+    let w = DVec3::new(step[6], step[7], step[8]);
+    EllipsoidCollider {
+        centre_head_m: e.centre_head_m + dc,
+        radii_m: e.radii_m * DVec3::new(dr.x.exp(), dr.y.exp(), dr.z.exp()),
+        rotation_head: (e.rotation_head * DQuat::from_scaled_axis(w)).normalize(),
     }
+}
 
-    fn local(&self, p: DVec3) -> DVec3 {
-        self.rotation.conjugate() * (p - self.centre)
-    }
-
-    fn first_order_distance(&self, p: DVec3) -> f64 {
-        let u = self.local(p) / self.radii;
-        let g = u.length();
-        let grad = (u / self.radii).length();
-        if g < 1e-12 || grad < 1e-300 {
-            return -self.radii.min_element();
-        }
-        (g - 1.0) * g / grad
-    }
-
-    /// Exact signed distance: the closest surface point is `r^2 y / (t + r^2)` (per axis, `y` the
-    /// point in the ellipsoid frame) for the largest root `t > -r_min^2` of
-    /// `F(t) = sum (r y / (t + r^2))^2 - 1`, which is decreasing there; found by bisection.
-    fn exact_distance(&self, p: DVec3) -> f64 {
-        let mut y = self.local(p);
-        let r = self.radii;
-        let scale = r.max_element();
-        // A zero coordinate along the shortest axis makes F bounded at -r_min^2 (the closest
-        // point then lies on a ridge); a tiny offset recovers it as the limit.
-        for k in 0..3 {
-            if y[k].abs() < 1e-9 * scale {
-                y[k] = 1e-9 * scale;
-            }
-        }
-        let inside = (y / r).length() < 1.0;
-        let f = |t: f64| ((r * y) / (DVec3::splat(t) + r * r)).length_squared() - 1.0;
-        let rmin = r.min_element();
-        let (mut lo, mut hi) = (-rmin * rmin, scale * y.length());
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if f(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let t = 0.5 * (lo + hi);
-        let x = (r * r * y) / (DVec3::splat(t) + r * r);
-        let d = (x - y).length();
-        if inside {
-            -d
-        } else {
-            d
-        }
-    }
-
-    /// The shape moved by a parameter step `[centre (m), log radii, rotation vector (rad)]`.
-    fn stepped(&self, step: &[f64; 9]) -> Shape {
-        let dc = DVec3::new(step[0], step[1], step[2]);
-        let dr = DVec3::new(step[3], step[4], step[5]);
-        let w = DVec3::new(step[6], step[7], step[8]);
-        Shape {
-            centre: self.centre + dc,
-            radii: self.radii * DVec3::new(dr.x.exp(), dr.y.exp(), dr.z.exp()),
-            rotation: (self.rotation * DQuat::from_scaled_axis(w)).normalize(),
-        }
+/// The fitted ellipsoid at f32 precision (what the GPU simulation stores; the optimiser's
+/// tolerance, 10 um, is far coarser), so the CPU and GPU simulations start from equal colliders.
+fn at_f32_precision(e: &EllipsoidCollider) -> EllipsoidCollider {
+    EllipsoidCollider {
+        centre_head_m: e.centre_head_m.as_vec3().as_dvec3(),
+        rotation_head: e.rotation_head.normalize().as_quat().as_dquat(),
+        radii_m: e.radii_m.as_vec3().as_dvec3(),
     }
 }
 
 /// Distance of `p` to the union of `shapes` (first-order) and the index of the nearest shape.
-fn union_distance(shapes: &[Shape], p: DVec3) -> (f64, usize) {
+fn union_distance(shapes: &[EllipsoidCollider], p: DVec3) -> (f64, usize) {
     shapes
         .iter()
         .enumerate()
-        .map(|(k, s)| (s.first_order_distance(p), k))
+        .map(|(k, s)| (s.first_order_distance_m(p), k))
         .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
 }
 
@@ -237,7 +142,7 @@ fn solve9(a: &[[f64; 9]; 9], b: &[f64; 9]) -> Option<[f64; 9]> {
 
 /// Weighted cost of a shape set: sum over vertices of `w a d^2` (`a` the below-skin weight for
 /// `d > 0`).
-fn cost(shapes: &[Shape], points: &[(DVec3, f64)], below_skin_weight: f64) -> f64 {
+fn cost(shapes: &[EllipsoidCollider], points: &[(DVec3, f64)], below_skin_weight: f64) -> f64 {
     points
         .iter()
         .map(|&(p, w)| {
@@ -252,10 +157,10 @@ fn cost(shapes: &[Shape], points: &[(DVec3, f64)], below_skin_weight: f64) -> f6
 /// `weight_vertex` gives each vertex's importance (0 leaves it out).
 pub fn fit_collision_ellipsoids(
     mesh: &TriMesh,
-    initial: &[CollisionSphere],
+    initial: &[Collider],
     params: &EllipsoidFitParams,
     weight_vertex: impl Fn(Vec3) -> f32,
-) -> Result<Vec<CollisionEllipsoid>, GeomError> {
+) -> Result<Vec<EllipsoidCollider>, GeomError> {
     mesh.validate("collider mesh")?;
     if initial.is_empty() {
         return Err(GeomError::InvalidParams {
@@ -272,7 +177,7 @@ pub fn fit_collision_ellipsoids(
     }
     if let Some(s) = initial
         .iter()
-        .find(|s| !(s.centre.is_finite() && s.radius_m.is_finite() && s.radius_m > 0.0))
+        .find(|s| !(s.centre_head_m.is_finite() && s.radius_m.is_finite() && s.radius_m > 0.0))
     {
         return Err(GeomError::InvalidInput {
             what: format!("ellipsoid fit: bad initial sphere {s:?}"),
@@ -284,9 +189,9 @@ pub fn fit_collision_ellipsoids(
         .map(|p| (p.as_dvec3(), f64::from(weight_vertex(*p))))
         .filter(|&(_, w)| w > 0.0)
         .collect();
-    let mut shapes: Vec<Shape> = initial
+    let mut shapes: Vec<EllipsoidCollider> = initial
         .iter()
-        .map(|s| Shape::from(&CollisionEllipsoid::from_sphere(s)))
+        .map(|s| working(EllipsoidCollider::from(*s)))
         .collect();
     let a_below = params.below_skin_weight;
     let mut current = cost(&shapes, &points, a_below);
@@ -303,9 +208,9 @@ pub fn fit_collision_ellipsoids(
             for (j, g) in grad.iter_mut().enumerate() {
                 let mut step = [0.0f64; 9];
                 step[j] = STEPS[j];
-                let plus = shapes[k].stepped(&step).first_order_distance(p);
+                let plus = stepped(&shapes[k], &step).first_order_distance_m(p);
                 step[j] = -STEPS[j];
-                let minus = shapes[k].stepped(&step).first_order_distance(p);
+                let minus = stepped(&shapes[k], &step).first_order_distance_m(p);
                 *g = (plus - minus) / (2.0 * STEPS[j]);
             }
             for i in 0..9 {
@@ -317,7 +222,7 @@ pub fn fit_collision_ellipsoids(
         }
         let mut improved = false;
         for _ in 0..8 {
-            let trial: Vec<Shape> = shapes
+            let trial: Vec<EllipsoidCollider> = shapes
                 .iter()
                 .enumerate()
                 .map(|(k, s)| {
@@ -330,8 +235,8 @@ pub fn fit_collision_ellipsoids(
                         b[i] = -jtr[k][i];
                     }
                     let step = solve9(&a, &b).unwrap_or([0.0; 9]);
-                    let mut t = s.stepped(&step);
-                    t.radii = t.radii.max(DVec3::splat(params.min_radius_m));
+                    let mut t = stepped(s, &step);
+                    t.radii_m = t.radii_m.max(DVec3::splat(params.min_radius_m));
                     t
                 })
                 .collect();
@@ -354,7 +259,7 @@ pub fn fit_collision_ellipsoids(
         for &(p, _) in &points {
             used[union_distance(&shapes, p).1] = true;
         }
-        let kept: Vec<Shape> = shapes
+        let kept: Vec<EllipsoidCollider> = shapes
             .iter()
             .zip(&used)
             .filter(|(_, u)| **u)
@@ -362,7 +267,7 @@ pub fn fit_collision_ellipsoids(
             .collect();
         shapes = kept;
     }
-    Ok(shapes.into_iter().map(Shape::to_ellipsoid).collect())
+    Ok(shapes.iter().map(at_f32_precision).collect())
 }
 
 /// The default vertex weighting of the ellipsoid fit: [`super::default_collider_weight`]
@@ -377,26 +282,18 @@ pub fn default_ellipsoid_weight(p: Vec3) -> f32 {
     }
 }
 
-/// Exact signed distance (m) from `p` to the union of `ellipsoids` (negative inside).
-pub fn union_signed_distance_m(ellipsoids: &[CollisionEllipsoid], p: Vec3) -> f64 {
-    ellipsoids
-        .iter()
-        .map(|e| e.signed_distance_m(p))
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Measures how closely `ellipsoids` follow `mesh` over the vertices selected by `select`, with
 /// exact distances (see [`EllipsoidFit`]).
 pub fn measure_ellipsoid_fit(
     mesh: &TriMesh,
-    ellipsoids: &[CollisionEllipsoid],
+    ellipsoids: &[EllipsoidCollider],
     select: impl Fn(Vec3) -> bool,
 ) -> EllipsoidFit {
     let d: Vec<f64> = mesh
         .positions
         .iter()
         .filter(|p| select(**p))
-        .map(|p| union_signed_distance_m(ellipsoids, *p))
+        .map(|p| union_signed_distance_m(ellipsoids, p.as_dvec3()))
         .collect();
     let n = d.len().max(1);
     let mut abs: Vec<f64> = d.iter().map(|x| x.abs()).collect();
@@ -418,14 +315,15 @@ mod tests {
     use crate::head_model::is_scalp_point;
 
     /// A latitude/longitude mesh of the ellipsoid `e` (normals from the triangles).
-    fn ellipsoid_mesh(e: &CollisionEllipsoid, bands: usize, cols: usize) -> TriMesh {
+    fn ellipsoid_mesh(e: &EllipsoidCollider, bands: usize, cols: usize) -> TriMesh {
         let mut positions = Vec::new();
         for i in 0..=bands {
             let th = std::f32::consts::PI * i as f32 / bands as f32;
             for j in 0..cols {
                 let ph = std::f32::consts::TAU * j as f32 / cols as f32;
                 let unit = Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin());
-                positions.push(e.centre + e.rotation * (unit * e.radii_m));
+                let p = e.centre_head_m + e.rotation_head * (unit.as_dvec3() * e.radii_m);
+                positions.push(p.as_vec3());
             }
         }
         let mut indices = Vec::new();
@@ -448,26 +346,26 @@ mod tests {
     #[test]
     fn recovers_a_known_ellipsoid_from_a_sphere() {
         // A mesh that *is* an ellipsoid: one sphere inside it must grow into it.
-        let truth = CollisionEllipsoid {
-            centre: Vec3::new(0.01, 0.02, -0.005),
-            rotation: Quat::from_rotation_x(0.3) * Quat::from_rotation_y(0.5),
-            radii_m: Vec3::new(0.07, 0.1, 0.09),
+        let truth = EllipsoidCollider {
+            centre_head_m: DVec3::new(0.01, 0.02, -0.005),
+            rotation_head: DQuat::from_rotation_x(0.3) * DQuat::from_rotation_y(0.5),
+            radii_m: DVec3::new(0.07, 0.1, 0.09),
         };
         let mesh = ellipsoid_mesh(&truth, 48, 64);
-        let start = CollisionSphere {
-            centre: Vec3::new(0.0, 0.0, 0.0),
+        let start = Collider {
+            centre_head_m: DVec3::ZERO,
             radius_m: 0.05,
         };
         let fit = fit_collision_ellipsoids(&mesh, &[start], &EllipsoidFitParams::default(), |_| 1.0).unwrap();
         assert_eq!(fit.len(), 1);
         let f = measure_ellipsoid_fit(&mesh, &fit, |_| true);
         let mut radii = fit[0].radii_m.to_array();
-        radii.sort_by(f32::total_cmp);
+        radii.sort_by(f64::total_cmp);
         println!(
             "fitted centre {:?} radii {:?} (truth {:?}, {:?}); vertex distances max {:.3} / {:.3} mm below / above, mean {:.4} mm",
-            fit[0].centre,
+            fit[0].centre_head_m,
             radii,
-            truth.centre,
+            truth.centre_head_m,
             truth.radii_m,
             f.max_below_skin_m * 1e3,
             f.max_above_skin_m * 1e3,
@@ -475,8 +373,8 @@ mod tests {
         );
         // The vertices lie on the true ellipsoid; the fit is exact up to the optimiser's
         // tolerance (10 um).
-        assert!(fit[0].centre.distance(truth.centre) < 1e-5);
-        for (r, t) in radii.iter().zip([0.07f32, 0.09, 0.1]) {
+        assert!(fit[0].centre_head_m.distance(truth.centre_head_m) < 1e-5);
+        for (r, t) in radii.iter().zip([0.07, 0.09, 0.1]) {
             assert!((r - t).abs() < 1e-5, "radius {r} vs {t}");
         }
         assert!(f.max_below_skin_m.max(f.max_above_skin_m) < 1e-5);
@@ -484,10 +382,10 @@ mod tests {
 
     #[test]
     fn exact_distance_matches_dense_sampling() {
-        let e = CollisionEllipsoid {
-            centre: Vec3::new(0.0, 0.01, 0.0),
-            rotation: Quat::from_rotation_z(0.4),
-            radii_m: Vec3::new(0.06, 0.1, 0.08),
+        let e = EllipsoidCollider {
+            centre_head_m: DVec3::new(0.0, 0.01, 0.0),
+            rotation_head: DQuat::from_rotation_z(0.4),
+            radii_m: DVec3::new(0.06, 0.1, 0.08),
         };
         let mesh = ellipsoid_mesh(&e, 400, 800);
         let mut worst = 0.0f64;
@@ -496,7 +394,7 @@ mod tests {
             Vec3::new(0.0, 0.0, 0.03),
             Vec3::new(-0.05, -0.12, 0.07),
         ] {
-            let exact = e.signed_distance_m(p);
+            let exact = e.signed_distance_m(p.as_dvec3());
             let sampled = mesh
                 .positions
                 .iter()
@@ -505,7 +403,7 @@ mod tests {
             println!("point {p}: exact {exact:.6e} m, nearest sample {sampled:.6e} m");
             worst = worst.max((exact.abs() - sampled).abs());
             // The first-order estimate agrees in sign.
-            assert_eq!(e.first_order_distance_m(p) < 0.0, exact < 0.0);
+            assert_eq!(e.first_order_distance_m(p.as_dvec3()) < 0.0, exact < 0.0);
         }
         // Samples 0.8 mm apart at most: the nearest is within (0.4 mm)^2 / (2 x 30 mm) = 2.7 um
         // of the true distance for points 30 mm or more from the surface, plus f32 rounding.
@@ -536,8 +434,8 @@ mod tests {
             fit.len(),
             t.elapsed().as_secs_f64()
         );
-        let as_ellipsoids: Vec<CollisionEllipsoid> =
-            spheres.iter().map(CollisionEllipsoid::from_sphere).collect();
+        let as_ellipsoids: Vec<EllipsoidCollider> =
+            spheres.iter().map(|s| EllipsoidCollider::from(*s)).collect();
         // The scalp plus a 2 cm band below it (where hair lies), and every vertex the fit weighs
         // fully (all but the face front and the neck's cut).
         let scalp = |p: Vec3| is_scalp_point(p + Vec3::new(0.0, 0.02, 0.0));
@@ -569,19 +467,11 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_error() {
-        let mesh = ellipsoid_mesh(
-            &CollisionEllipsoid {
-                centre: Vec3::ZERO,
-                rotation: Quat::IDENTITY,
-                radii_m: Vec3::splat(0.1),
-            },
-            8,
-            8,
-        );
+        let mesh = ellipsoid_mesh(&EllipsoidCollider::sphere(DVec3::ZERO, 0.1), 8, 8);
         let p = EllipsoidFitParams::default();
         assert!(fit_collision_ellipsoids(&mesh, &[], &p, |_| 1.0).is_err());
-        let nan = CollisionSphere {
-            centre: Vec3::NAN,
+        let nan = Collider {
+            centre_head_m: DVec3::NAN,
             radius_m: 0.1,
         };
         assert!(fit_collision_ellipsoids(&mesh, &[nan], &p, |_| 1.0).is_err());
@@ -589,8 +479,8 @@ mod tests {
             below_skin_weight: 0.0,
             ..p
         };
-        let ok = CollisionSphere {
-            centre: Vec3::ZERO,
+        let ok = Collider {
+            centre_head_m: DVec3::ZERO,
             radius_m: 0.05,
         };
         assert!(fit_collision_ellipsoids(&mesh, &[ok], &bad, |_| 1.0).is_err());

@@ -3,7 +3,7 @@
 //!
 //! The passes' `record` functions only bind and dispatch; whoever schedules them (the frame
 //! graph) places the barriers, using the access types documented on each `record` and given as
-//! the passes' `*_ACCESS` constants. [`record_geometry`] records both with every barrier, for
+//! the passes' `*_ACCESS` constants. [`record_geometry_with_barriers`] records both with every barrier, for
 //! tests and simple callers; [`run_geometry`] also submits and waits.
 
 mod buffers;
@@ -22,9 +22,9 @@ pub use tessellate_pass::{TessellatePass, TESSELLATE_BINDINGS};
 
 use crate::GeomError;
 
-/// Profiler scope name of the tessellation pass in [`record_geometry`].
+/// Profiler scope name of the tessellation pass in [`record_geometry_with_barriers`].
 pub const TESSELLATE_SCOPE: &str = "tessellate";
-/// Profiler scope name of the interpolation pass in [`record_geometry`].
+/// Profiler scope name of the interpolation pass in [`record_geometry_with_barriers`].
 pub const INTERPOLATE_SCOPE: &str = "interpolate";
 
 /// Both geometry pipelines.
@@ -62,7 +62,7 @@ fn barriers(ctx: &Context, cmd: vk::CommandBuffer, list: &[(vk::Buffer, AccessTy
 ///
 /// With a profiler (its frame already begun), the passes are timed in scopes named
 /// [`TESSELLATE_SCOPE`] and [`INTERPOLATE_SCOPE`].
-pub fn record_geometry(
+pub fn record_geometry_with_barriers(
     ctx: &Context,
     cmd: vk::CommandBuffer,
     passes: &GeomPasses,
@@ -117,7 +117,7 @@ pub fn record_geometry(
     );
 }
 
-/// [`record_geometry`] in a one-shot submission; returns when the GPU has finished.
+/// [`record_geometry_with_barriers`] in a one-shot submission; returns when the GPU has finished.
 pub fn run_geometry(
     ctx: &Context,
     passes: &GeomPasses,
@@ -125,7 +125,7 @@ pub fn run_geometry(
     bufs: &GeomBuffers,
 ) -> Result<(), GeomError> {
     ctx.submit_and_wait(|cmd| {
-        record_geometry(ctx, cmd, passes, guide_positions, bufs, None);
+        record_geometry_with_barriers(ctx, cmd, passes, guide_positions, bufs, None);
         Ok(())
     })?;
     Ok(())

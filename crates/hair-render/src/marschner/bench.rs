@@ -61,8 +61,9 @@ pub fn gpu_lut_build_bench(
                 profiler.begin_frame(cmd, 0);
                 for k in 0..BUILD_REPEATS {
                     let prev = luts.current_access();
-                    recorded =
-                        profiler.scope(cmd, LUT_BUILD_SCOPE, || pass.record(ctx, cmd, &luts, &gpu, prev));
+                    recorded = profiler.scope(cmd, LUT_BUILD_SCOPE, || {
+                        pass.record_with_barriers(ctx, cmd, &luts, &gpu, prev)
+                    });
                     if recorded.is_err() {
                         break;
                     }

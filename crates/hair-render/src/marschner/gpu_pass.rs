@@ -5,7 +5,7 @@
 //!
 //! The tables depend only on [`MarschnerParams`] (and the sizes and variant fixed at creation),
 //! so a frame records the build only when a parameter changed:
-//! [`MarschnerLutPass::record_if_changed`] checks [`MarschnerLuts::needs_rebuild`], records the
+//! [`MarschnerLutPass::record_with_barriers_if_changed`] checks [`MarschnerLuts::needs_rebuild`], records the
 //! dispatch with the right previous access and remembers the parameters.
 
 use std::sync::Arc;
@@ -138,7 +138,7 @@ impl MarschnerLuts {
     /// Whether the tables must be (re)built for `params`: true before the first build and
     /// whenever `params` differs in any field from the parameters of the last recorded build.
     /// Sizes and variant are fixed per [`MarschnerLuts`], so changing them means a new one.
-    /// [`MarschnerLutPass::record_if_changed`] uses this; after a plain
+    /// [`MarschnerLutPass::record_with_barriers_if_changed`] uses this; after a plain
     /// [`MarschnerLutPass::record`] call [`MarschnerLuts::mark_built`].
     pub fn needs_rebuild(&self, params: &MarschnerParams) -> bool {
         self.built.as_ref() != Some(params)
@@ -247,7 +247,7 @@ pub struct MarschnerLutPass {
 }
 
 impl MarschnerLutPass {
-    /// How [`Self::record_dispatch`] uses the table images (every texel rewritten).
+    /// How [`Self::record`] uses the table images (every texel rewritten).
     pub const TABLES_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
     /// Builds the pipeline (bindings [`LUT_BINDINGS`], push constants [`MarschnerGpuParams`]).
@@ -278,9 +278,9 @@ impl MarschnerLutPass {
     ///
     /// `params.lut` must be `[m_size, n_size, variant code, _]` of `luts`
     /// ([`MarschnerParams::to_gpu`] with [`MarschnerLuts::m_size`] etc.). This does not update
-    /// [`MarschnerLuts::needs_rebuild`]; use [`Self::record_if_changed`] or
+    /// [`MarschnerLuts::needs_rebuild`]; use [`Self::record_with_barriers_if_changed`] or
     /// [`MarschnerLuts::mark_built`].
-    pub fn record(
+    pub fn record_with_barriers(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
@@ -301,7 +301,7 @@ impl MarschnerLutPass {
                 true,
             );
         }
-        self.record_dispatch(cmd, luts, params)?;
+        self.record(cmd, luts, params)?;
         for image in images {
             cmd_image_barrier(
                 ctx,
@@ -318,8 +318,8 @@ impl MarschnerLutPass {
 
     /// The build's dispatch alone, for a frame graph that derives the barriers: the three images
     /// must be in [`AccessType::ComputeShaderWrite`] (GENERAL layout) when it runs, and the
-    /// caller orders later reads after it. Same parameter check as [`Self::record`].
-    pub fn record_dispatch(
+    /// caller orders later reads after it. Same parameter check as [`Self::record_with_barriers`].
+    pub fn record(
         &self,
         cmd: vk::CommandBuffer,
         luts: &MarschnerLuts,
@@ -352,7 +352,7 @@ impl MarschnerLutPass {
     /// `prev` from [`MarschnerLuts::current_access`], and marks the tables built. Returns
     /// whether a build was recorded. Invalid parameters are an error and leave `luts` as they
     /// were.
-    pub fn record_if_changed(
+    pub fn record_with_barriers_if_changed(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
@@ -363,7 +363,7 @@ impl MarschnerLutPass {
             return Ok(false);
         }
         let gpu = params.to_gpu(luts.m_size, luts.n_size, luts.variant)?;
-        self.record(ctx, cmd, luts, &gpu, luts.current_access())?;
+        self.record_with_barriers(ctx, cmd, luts, &gpu, luts.current_access())?;
         luts.mark_built(params);
         Ok(true)
     }

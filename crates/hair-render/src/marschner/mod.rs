@@ -1,12 +1,14 @@
 //! Marschner et al. 2003 hair scattering: f64 reference, factored lookup tables, accuracy metric,
 //! and the GPU build and sampling of the tables.
 
+#[cfg(feature = "bench")]
 pub mod bench;
 pub mod gpu;
 pub mod gpu_pass;
 pub mod lut;
 pub mod metric;
 pub mod params;
+#[cfg(any(test, feature = "bench"))]
 pub mod probe;
 pub mod reference;
 pub mod sampler;

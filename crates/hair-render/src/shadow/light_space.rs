@@ -35,7 +35,8 @@ pub const MIN_NEAR_FRACTION: f32 = 1e-3;
 /// Most slicing planes the CPU model accepts.
 pub const MAX_SLICES: usize = 256;
 
-/// A sphere enclosing the whole groom (cylinders included).
+/// A sphere, world metres: the bounds of a groom (cylinders included) or of part of one, or an
+/// opaque occluder such as the head (any ray through it is blocked) in the shadow reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundingSphere {
     /// Centre, world metres.

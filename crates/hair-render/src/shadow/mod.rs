@@ -3,6 +3,7 @@
 //! opacity maps, Yuksel & Keyser 2008), error metrics, the uniform block the shaders in
 //! `shaders/render/osm_*.glsl|vert|frag|comp` read, and the GPU passes ([`gpu`]).
 
+#[cfg(feature = "bench")]
 pub mod bench;
 pub mod error;
 pub mod error_stats;
@@ -20,7 +21,7 @@ mod tests;
 pub use error::ShadowError;
 pub use error_stats::{error_stats, ErrorStats};
 pub use light_space::{BoundingSphere, Light, LightFrame, LightProjection, SlicePlanes};
-pub use reference::{reference_brute_force, reference_grid, OpaqueSphere, ReferenceSample};
+pub use reference::{reference_brute_force, reference_grid, ReferenceSample};
 pub use strands::{line_list_indices, Strands};
 pub use uniforms::{
     gpu_layers, osm_uniforms, LineRule, OsmLookupKind, OsmMethod, OsmParams, OsmSettings, OsmUniforms,

@@ -32,7 +32,7 @@
 use glam::{Vec3, Vec4};
 
 use super::{
-    LightProjection, LineRule, OpaqueSphere, OsmMethod, OsmParams, ShadowError, Strands, MIN_TANGENT_TEXELS,
+    BoundingSphere, LightProjection, LineRule, OsmMethod, OsmParams, ShadowError, Strands, MIN_TANGENT_TEXELS,
 };
 
 /// Output of the vertex stage of `osm_build.vert` for one hair vertex.
@@ -363,7 +363,7 @@ impl OccluderMap {
 
     /// Model of drawing a finely tessellated opaque sphere (the head) into the occluder target:
     /// the first hit of each texel-centre ray from the light.
-    pub fn from_sphere(sphere: &OpaqueSphere, params: &OsmParams) -> Self {
+    pub fn from_sphere(sphere: &BoundingSphere, params: &OsmParams) -> Self {
         let frame = &params.frame;
         let r = params.map_size;
         let c = frame.view.transform_point3(sphere.center);

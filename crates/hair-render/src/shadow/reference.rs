@@ -12,18 +12,9 @@
 //!
 //! An optional opaque sphere (the head) blocks a ray completely: the sample is `occluded`.
 
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
-use super::{Light, ShadowError, Strands};
-
-/// An opaque sphere, e.g. the head: any ray through it is fully blocked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OpaqueSphere {
-    /// Centre, world metres.
-    pub center: Vec3,
-    /// Radius, metres.
-    pub radius_m: f32,
-}
+use super::{BoundingSphere, Light, ShadowError, Strands};
 
 /// Exact shadowing of one sample point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,7 +98,7 @@ pub fn chord_interval(
 
 /// Whether the ray `origin + t dir`, `0 < t <= t_max`, passes through `sphere` (a ray that only
 /// grazes it, or starts on its surface and leaves, is not blocked).
-pub fn ray_hits_sphere(origin: DVec3, dir: DVec3, t_max: f64, sphere: &OpaqueSphere) -> bool {
+pub fn ray_hits_sphere(origin: DVec3, dir: DVec3, t_max: f64, sphere: &BoundingSphere) -> bool {
     let r = f64::from(sphere.radius_m);
     let w = origin - sphere.center.as_dvec3();
     let half_b = w.dot(dir);
@@ -154,7 +145,7 @@ fn validate_light(light: &Light) -> Result<(), ShadowError> {
 fn sample_depth(
     strands: &Strands<'_>,
     light: &Light,
-    occluder: Option<&OpaqueSphere>,
+    occluder: Option<&BoundingSphere>,
     vertex: usize,
     candidates: impl Iterator<Item = usize>,
 ) -> ReferenceSample {
@@ -193,7 +184,7 @@ fn sample_depth(
 pub fn reference_brute_force(
     strands: &Strands<'_>,
     light: &Light,
-    occluder: Option<&OpaqueSphere>,
+    occluder: Option<&BoundingSphere>,
 ) -> Result<Vec<ReferenceSample>, ShadowError> {
     validate_light(light)?;
     let segments = strands.segment_count();
@@ -419,7 +410,7 @@ impl SegmentGrid {
 pub fn reference_grid(
     strands: &Strands<'_>,
     light: &Light,
-    occluder: Option<&OpaqueSphere>,
+    occluder: Option<&BoundingSphere>,
 ) -> Result<Vec<ReferenceSample>, ShadowError> {
     let grid = SegmentGrid::new(strands, light)?;
     Ok(parallel_map(strands.positions().len(), |v| {
@@ -553,6 +544,7 @@ pub(super) fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(count: usize, f: F
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     const R: f64 = 1e-3;
 
@@ -591,7 +583,7 @@ mod tests {
 
     #[test]
     fn sphere_blocks_rays_through_it_only() {
-        let s = OpaqueSphere {
+        let s = BoundingSphere {
             center: Vec3::ZERO,
             radius_m: 0.1,
         };

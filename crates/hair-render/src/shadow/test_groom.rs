@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::OpaqueSphere;
+use super::BoundingSphere;
 
 /// Head radius of [`draped_sphere_groom`], metres.
 pub const TEST_HEAD_RADIUS_M: f32 = 0.1;
@@ -23,7 +23,7 @@ pub struct TestGroom {
     /// Strand radius, metres.
     pub radius_m: f32,
     /// The head (centre at the origin).
-    pub head: OpaqueSphere,
+    pub head: BoundingSphere,
 }
 
 /// splitmix64: a tiny deterministic generator, so the groom needs no RNG dependency.
@@ -84,7 +84,7 @@ pub fn draped_sphere_groom(hairs: usize, vertices_per_hair: usize, seed: u64) ->
         positions,
         vertices_per_hair: n,
         radius_m: TEST_STRAND_RADIUS_M,
-        head: OpaqueSphere {
+        head: BoundingSphere {
             center: Vec3::ZERO,
             radius_m: r_head,
         },

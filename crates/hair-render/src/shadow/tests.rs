@@ -36,7 +36,7 @@ fn osm_tau_at_vertices(
     strands: &Strands<'_>,
     light: &Light,
     s: &OsmSettings,
-    occluder: Option<&OpaqueSphere>,
+    occluder: Option<&BoundingSphere>,
     lookup: Lookup,
 ) -> Vec<f32> {
     let mut sphere = BoundingSphere::of_strands(strands);
@@ -312,7 +312,7 @@ fn point_light_inside_the_hair_stays_finite() {
 
 #[test]
 fn hair_behind_an_opaque_head_is_black() {
-    let head = OpaqueSphere {
+    let head = BoundingSphere {
         center: Vec3::ZERO,
         radius_m: 0.1,
     };

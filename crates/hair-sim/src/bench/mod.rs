@@ -351,7 +351,7 @@ pub struct GpuSweepRow {
 
 /// Runs one scene on the reference ([`measure_config`]) and on the GPU from the same initial
 /// state, the GPU one submission per frame with a `"sim"` [`GpuProfiler`] scope around
-/// [`SimGpu::record_frame`].
+/// [`SimGpu::record_with_barriers`].
 pub fn measure_config_gpu(
     ctx: &Arc<Context>,
     scene: SceneId,
@@ -382,7 +382,7 @@ pub fn measure_config_gpu(
         let mut recorded = Ok(());
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
-            recorded = profiler.scope(cmd, "sim", || gpu.record_frame(cmd, dt, pose).map(|_| ()));
+            recorded = profiler.scope(cmd, "sim", || gpu.record_with_barriers(cmd, dt, pose).map(|_| ()));
             Ok(())
         })?;
         recorded?;

@@ -7,7 +7,7 @@ use anyhow::Context as _;
 use glam::Vec3;
 use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BENCH_Z_BIAS_M, DEEP_SPAN01};
 use hair_render::shadow::gpu::{bench_gpu_osm, bench_gpu_osm_scene, GpuBenchConfig, GpuOsmRow};
-use hair_render::shadow::reference::OpaqueSphere;
+use hair_render::shadow::light_space::BoundingSphere;
 use hair_render::shadow::test_groom::TestGroom;
 use hair_render::shadow::{ErrorStats, Light, OsmMethod};
 
@@ -73,7 +73,7 @@ fn default_groom_scene() -> anyhow::Result<OsmErrorScene> {
         positions: hairs.iter().map(|v| v.position.as_vec3()).collect(),
         vertices_per_hair: geometry.points_per_hair(),
         radius_m: scene.material.strand_width_m * 0.5,
-        head: OpaqueSphere {
+        head: BoundingSphere {
             center: Vec3::ZERO,
             radius_m: 0.08,
         },

@@ -3,7 +3,7 @@
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
-use crate::renderer::{Renderer, PASS_GUIDE_BOUNDS, PASS_HOST_READ};
+use crate::renderer::{Renderer, PASS_GUIDE_BOUNDS, PASS_HOST_READ, PASS_SIM};
 use vk_core::access::AccessType;
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
@@ -16,8 +16,14 @@ impl FramePass for GuideBounds {
         PASS_GUIDE_BOUNDS
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        plan.bounds.clone()
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        Ok(Need::forced_or(r.force_all, || {
+            if plan.runs(PASS_SIM) {
+                Need::Run("guides simulated this frame".into())
+            } else {
+                Need::Skip("guides unchanged".into())
+            }
+        }))
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
@@ -55,12 +61,12 @@ impl FramePass for HostReadBounds {
         false
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        if plan.bounds.runs() {
+    fn plan(&self, _: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        Ok(if plan.runs(PASS_GUIDE_BOUNDS) {
             Need::Run("the guide bounds were copied".into())
         } else {
             Need::Skip("no guide bounds copied".into())
-        }
+        })
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {

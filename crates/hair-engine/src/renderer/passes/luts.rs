@@ -16,8 +16,20 @@ impl FramePass for Luts {
         PASS_LUTS
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        plan.luts.clone()
+    fn plan(&self, r: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
+        let need = Need::forced_or(r.force_all, || {
+            if !r.luts.needs_rebuild(&r.material) {
+                Need::Skip("material unchanged".into())
+            } else if r.luts.built_params().is_some() {
+                Need::Run("material changed".into())
+            } else {
+                Need::Run("first build".into())
+            }
+        });
+        if need.runs() {
+            r.lut_generation += 1;
+        }
+        Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
@@ -35,9 +47,7 @@ impl FramePass for Luts {
             .material
             .to_gpu(luts.m_size(), luts.n_size(), luts.variant())
             .context("lookup tables")?;
-        r.lut_pass
-            .record_dispatch(cmd, luts, &gpu)
-            .context("lookup tables")?;
+        r.lut_pass.record(cmd, luts, &gpu).context("lookup tables")?;
         luts.mark_built(&r.material);
         Ok(())
     }

@@ -4,22 +4,114 @@
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, BACKGROUND, PASS_MAIN};
+use crate::scene::Shading;
 use anyhow::Context as _;
-use hair_render::hair_pass::{HairDraw, HairPass};
+use hair_render::frame_uniforms::FrameUniforms;
+use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode, ALL_LOBES};
 use hair_render::head_pass::{HeadDraw, HeadPass};
+use hair_render::marschner::gpu::MarschnerGpuParams;
+use hair_render::shadow::uniforms::OsmUniforms;
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
 
 /// See the module docs.
 pub(super) struct Main;
 
+/// Everything the main pass reads that can change between frames: the image is redrawn only
+/// when this differs from the last drawn frame's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(in crate::renderer) struct MainInputs {
+    frame: FrameUniforms,
+    material: MarschnerGpuParams,
+    osm_lookup: OsmUniforms,
+    variant: HairVariant,
+    /// Bumped by every interpolation, table build and opacity-map build.
+    vertex_generation: u64,
+    lut_generation: u64,
+    osm_generation: u64,
+}
+
+/// The hair shader variant the scene asks for.
+fn hair_variant(r: &Renderer) -> HairVariant {
+    let m = &r.scene.material;
+    HairVariant {
+        shadows: r.scene.shadows.enabled,
+        shading: match m.shading {
+            Shading::Lut => ShadingMode::Lut,
+            Shading::Analytic => ShadingMode::Analytic,
+        },
+        lut_variant: r.luts.variant(),
+        lobes: if r.mask_lobes {
+            lobe_mask(m.strength)
+        } else {
+            ALL_LOBES
+        },
+    }
+}
+
+/// Why the main pass redraws: the inputs that differ from the drawn image's.
+fn changes(drawn: &MainInputs, now: &MainInputs) -> String {
+    let mut why = Vec::new();
+    if drawn.frame != now.frame {
+        why.push("camera, light or exposure changed");
+    }
+    if drawn.material != now.material {
+        why.push("material changed");
+    }
+    if drawn.osm_lookup != now.osm_lookup {
+        why.push("shadow look-up changed");
+    }
+    if drawn.variant != now.variant {
+        why.push("shader variant changed");
+    }
+    if drawn.vertex_generation != now.vertex_generation {
+        why.push("hair vertices rewritten");
+    }
+    if drawn.lut_generation != now.lut_generation {
+        why.push("tables rebuilt");
+    }
+    if drawn.osm_generation != now.osm_generation {
+        why.push("opacity maps rebuilt");
+    }
+    why.join(", ")
+}
+
 impl FramePass for Main {
     fn name(&self) -> &'static str {
         PASS_MAIN
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        plan.main.clone()
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        r.hair_variant = hair_variant(r);
+        // Redrawn only when one of its inputs differs from the drawn image's.
+        let inputs = MainInputs {
+            frame: plan.inputs.frame,
+            material: plan.inputs.material,
+            osm_lookup: r.osm_lookup,
+            variant: r.hair_variant,
+            vertex_generation: r.vertex_generation,
+            lut_generation: r.lut_generation,
+            osm_generation: r.osm_generation,
+        };
+        let need = Need::forced_or(r.force_all, || {
+            if r.into_caller_targets {
+                Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
+            } else {
+                match &r.main_drawn {
+                    None => Need::Run("first frame".into()),
+                    Some(drawn) if *drawn == inputs => {
+                        Need::Skip("image unchanged: its inputs are those of the last drawn frame".into())
+                    }
+                    Some(drawn) => Need::Run(changes(drawn, &inputs)),
+                }
+            }
+        });
+        if need.runs() {
+            // The renderer's own target holds what it drew; after drawing elsewhere it holds
+            // an older image, so the next own frame redraws.
+            r.main_drawn = (!r.into_caller_targets).then_some(inputs);
+        }
+        Ok(need)
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
@@ -51,7 +143,7 @@ impl FramePass for Main {
             Some(t) => (t.color_view, t.depth_view),
             None => (r.color.view(), r.depth.view()),
         };
-        let variant = f.plan.variant;
+        let variant = r.hair_variant;
         let head = HeadDraw {
             frame_ubo: r.frame_ubo.raw(),
             osm: &r.osm,

@@ -1,20 +1,21 @@
-//! The frame's passes, one file each, behind one interface ([`FramePass`]): a pass says whether
-//! it runs this frame (from the plan), declares what it reads and writes, and records itself.
-//! The frame ([`FRAME`]) is the list of them in order; the frame graph derives every barrier
-//! between them from the declared accesses and wraps each in a label and a timestamp scope.
+//! The frame's passes, one file each, behind one interface ([`FramePass`]): a pass decides
+//! whether it runs this frame, declares what it reads and writes, and records itself. The frame
+//! ([`FRAME`]) is the list of them in order; the frame graph derives every barrier between them
+//! from the declared accesses and wraps each in a label and a timestamp scope.
 //!
-//! Adding a pass: a file here implementing [`FramePass`] and one line in [`FRAME`] (plus the
-//! decision in the plan, where it depends on what changed).
+//! Adding a pass: a file here implementing [`FramePass`] and one line in [`FRAME`]. Its decision
+//! may read those of the passes before it ([`Plan::runs`]).
 
 mod guide_bounds;
 mod interpolate;
 mod luts;
-mod main_pass;
-mod opacity_maps;
+pub(super) mod main_pass;
+pub(super) mod opacity_maps;
 mod sim;
 mod tessellate;
 
 use super::plan::{Need, Plan};
+
 use super::{FrameTargets, Renderer};
 use vk_core::graph::Use;
 use vk_core::vk;
@@ -23,8 +24,6 @@ use vk_core::vk;
 pub(super) struct FrameInputs<'a> {
     /// Seconds since the last frame.
     pub dt_s: f64,
-    /// This frame's decisions.
-    pub plan: &'a Plan,
     /// The caller's targets ([`Renderer::record_frame`]), or `None` for the renderer's own.
     pub targets: Option<&'a FrameTargets>,
 }
@@ -39,8 +38,11 @@ pub(super) trait FramePass: Sync {
         true
     }
 
-    /// Whether it runs this frame, and why.
-    fn need(&self, r: &Renderer, plan: &Plan) -> Need;
+    /// Whether it runs this frame, and why: decided on the CPU before anything is recorded, from
+    /// the renderer's state, the frame's inputs ([`Plan::inputs`]) and the decisions of the
+    /// passes before it. It may update the state it owns (e.g. write a uniform block the GPU
+    /// reads when it runs).
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need>;
 
     /// What it reads and writes, with the accesses its own crate exports.
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use>;

@@ -2,9 +2,14 @@
 //! the build: the head as occluder and the hair lines into the slice targets.
 
 use super::{FrameInputs, FramePass};
+use crate::renderer::params::osm_method_of;
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH};
+use anyhow::Context as _;
+use glam::{Mat4, Vec3};
 use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OsmBuildPass};
+use hair_render::shadow::light_space::Light;
+use hair_render::shadow::uniforms::{osm_uniforms, OsmLookupKind, OsmSettings, OsmUniforms};
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
 
@@ -17,6 +22,66 @@ fn hair_draw(r: &Renderer) -> HairDraw {
     }
 }
 
+/// What the opacity maps were last built from. `uniforms` holds the block as written for the
+/// build, with the look-up-only members (kappa, z-bias) zeroed.
+#[derive(Debug, Clone, PartialEq)]
+pub(in crate::renderer) struct OsmBuild {
+    pub(in crate::renderer) uniforms: OsmUniforms,
+    pub(in crate::renderer) head_model: Mat4,
+    pub(in crate::renderer) vertex_generation: u64,
+}
+
+/// Whether the maps are rebuilt this frame (the same for both passes), with the build key and
+/// the uniform block the scene asks for now. Rebuilt only when the hair's vertices, the light
+/// frame or the head pose changed: kappa and the z-bias enter the look-up alone.
+fn rebuild(r: &Renderer, toward_light: Vec3) -> anyhow::Result<(Need, OsmBuild, OsmUniforms)> {
+    let shadows = r.scene.shadows.enabled;
+    let s = &r.scene.shadows;
+    let settings = OsmSettings {
+        slices: s.slices as usize,
+        map_size: s.map_size as usize,
+        kappa_per_m: if shadows { s.kappa_per_m } else { 0.0 },
+        z_bias_m: s.z_bias_m,
+        strand_radius_m: r.scene.material.strand_width_m * 0.5,
+        method: osm_method_of(s),
+    };
+    let light = Light::Directional { toward_light };
+    let want = osm_uniforms(&light, &r.sphere, &settings).context("opacity-map light frame")?;
+    let key = OsmBuild {
+        uniforms: OsmUniforms {
+            kappa_per_m: 0.0,
+            z_bias01: 0.0,
+            ..want
+        },
+        head_model: pose_matrix(&r.pose),
+        vertex_generation: r.vertex_generation,
+    };
+    let need = if !shadows {
+        Need::Skip("shadows switched off".into())
+    } else if r.force_all {
+        Need::Run("forced".into())
+    } else {
+        match &r.osm_built {
+            None => Need::Run("first build".into()),
+            Some((built, _)) if *built == key => Need::Skip("hair, light and head unchanged".into()),
+            Some((built, _)) => {
+                let mut why = Vec::new();
+                if built.vertex_generation != key.vertex_generation {
+                    why.push("hair moved");
+                }
+                if built.uniforms != key.uniforms {
+                    why.push("light frame changed");
+                }
+                if built.head_model != key.head_model {
+                    why.push("head moved");
+                }
+                Need::Run(why.join(", "))
+            }
+        }
+    };
+    Ok((need, key, want))
+}
+
 /// Deep planes: the first hair depth per texel, before the slices.
 pub(super) struct FirstDepth;
 
@@ -25,12 +90,15 @@ impl FramePass for FirstDepth {
         PASS_OSM_FIRST_DEPTH
     }
 
-    fn need(&self, r: &Renderer, plan: &Plan) -> Need {
-        match &plan.osm {
-            Need::Run(why) if r.osm.is_deep() => Need::Run(why.clone()),
-            Need::Run(_) => Need::Skip("uniform planes".into()),
-            skip => skip.clone(),
-        }
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        // Deep or not as the block this frame writes (the build's plan writes it afterwards).
+        let (need, _, want) = rebuild(r, plan.inputs.toward_light)?;
+        Ok(match need {
+            Need::Run(_) if OsmLookupKind::of(&want) != OsmLookupKind::Deep => {
+                Need::Skip("uniform planes".into())
+            }
+            need => need,
+        })
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
@@ -62,8 +130,25 @@ impl FramePass for Build {
         PASS_OSM
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        plan.osm.clone()
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        let (need, key, want) = rebuild(r, plan.inputs.toward_light)?;
+        let lookup = if need.runs() {
+            r.osm_generation += 1;
+            r.osm_built = Some((key, want));
+            want
+        } else if let Some((_, built)) = &r.osm_built {
+            // The maps stay as built; only the look-up's own numbers follow the scene.
+            OsmUniforms {
+                kappa_per_m: want.kappa_per_m,
+                z_bias01: want.z_bias01,
+                ..*built
+            }
+        } else {
+            want
+        };
+        r.osm.write_uniforms(&lookup)?;
+        r.osm_lookup = lookup;
+        Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
@@ -92,7 +177,7 @@ impl FramePass for Build {
             model_to_world: pose_matrix(&r.pose),
         };
         r.osm_pass
-            .record_draws(&r.ctx, cmd, &r.osm, &hair_draw(r), Some(&occluder));
+            .record(&r.ctx, cmd, &r.osm, &hair_draw(r), Some(&occluder));
         Ok(())
     }
 }

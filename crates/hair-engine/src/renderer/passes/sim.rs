@@ -2,8 +2,9 @@
 //! frame, writing the guide positions.
 
 use super::{FrameInputs, FramePass};
+use crate::renderer::params::wind_blows;
 use crate::renderer::plan::{Need, Plan};
-use crate::renderer::{Renderer, PASS_SIM};
+use crate::renderer::{Renderer, PASS_SIM, REST_FRAMES, REST_SPEED_MPS};
 use anyhow::Context as _;
 use hair_sim::gpu::SimGpu;
 use vk_core::graph::{access, Use};
@@ -17,8 +18,39 @@ impl FramePass for Sim {
         PASS_SIM
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        plan.sim.clone()
+    fn plan(&self, r: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
+        // `wakes`: something other than the hair's own motion moves it, so the rest count
+        // starts over.
+        let (need, wakes) = if !r.scene.sim.enabled {
+            (Need::Skip("simulation switched off".into()), false)
+        } else if r.force_all {
+            (Need::Run("forced".into()), false)
+        } else if let Some(why) = r.wake.clone() {
+            (Need::Run(why), true)
+        } else if r.pose != r.sim_pose {
+            (Need::Run("head moved".into()), true)
+        } else if wind_blows(r.sim.params()) {
+            (Need::Run("wind".into()), true)
+        } else if !r.rest.at_rest() {
+            let why = match r.rest.last() {
+                Some(m) => format!(
+                    "hair moving (max speed {:.2e} m/s; rest: below {REST_SPEED_MPS:.0e} m/s for {REST_FRAMES} frames)",
+                    m.max_speed_mps
+                ),
+                None => "hair released (rest not measured yet)".into(),
+            };
+            (Need::Run(why), false)
+        } else {
+            let why = format!(
+                "hair at rest (max speed {:.2e} m/s < {REST_SPEED_MPS:.0e} m/s for {REST_FRAMES} frames)",
+                r.rest.last().map_or(0.0, |m| m.max_speed_mps)
+            );
+            (Need::Skip(why), false)
+        };
+        if wakes {
+            r.rest.wake();
+        }
+        Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
@@ -30,10 +62,7 @@ impl FramePass for Sim {
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let frame_plan = r
-            .sim
-            .record_frame_in_graph(cmd, f.dt_s, r.pose)
-            .context("simulation")?;
+        let frame_plan = r.sim.record(cmd, f.dt_s, r.pose).context("simulation")?;
         r.simulated_s = frame_plan
             .steps
             .iter()

@@ -3,7 +3,7 @@
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
-use crate::renderer::{Renderer, PASS_TESSELLATE};
+use crate::renderer::{Renderer, PASS_SIM, PASS_TESSELLATE};
 use hair_geom::gpu::TessellatePass;
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
@@ -16,8 +16,17 @@ impl FramePass for Tessellate {
         PASS_TESSELLATE
     }
 
-    fn need(&self, _: &Renderer, plan: &Plan) -> Need {
-        plan.tessellate.clone()
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        // It follows the guides.
+        Ok(Need::forced_or(r.force_all, || {
+            if plan.runs(PASS_SIM) {
+                Need::Run("guides simulated this frame".into())
+            } else if r.smooth_stale {
+                Need::Run("guides changed since the last tessellation".into())
+            } else {
+                Need::Skip("guides unchanged".into())
+            }
+        }))
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {

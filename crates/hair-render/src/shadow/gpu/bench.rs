@@ -133,7 +133,7 @@ pub fn bench_gpu_osm_scene(
                     ctx.submit_and_wait(|cmd| {
                         profiler.begin_frame(cmd, 0);
                         profiler.scope(cmd, BUILD_SCOPE, || {
-                            build.record(
+                            build.record_with_barriers(
                                 ctx,
                                 cmd,
                                 &maps,

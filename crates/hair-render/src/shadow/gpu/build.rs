@@ -230,7 +230,7 @@ impl OsmBuildPass {
     /// been written ([`OpacityMaps::write_uniforms`]) before the submission. Record outside a
     /// rendering scope; wrap in a profiler scope ("opacity maps") to time it.
     #[allow(clippy::too_many_arguments)]
-    pub fn record(
+    pub fn record_with_barriers(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
@@ -268,7 +268,7 @@ impl OsmBuildPass {
             barrier(t.image, from, t.access, true);
         }
 
-        self.record_draws(ctx, cmd, maps, hair, occluder);
+        self.record(ctx, cmd, maps, hair, occluder);
 
         for t in targets.iter().filter(|t| t.sampled) {
             barrier(t.image, t.access, next, false);
@@ -279,7 +279,7 @@ impl OsmBuildPass {
     /// The deep maps' first-depth pre-pass alone: the hair lines into the first-depth map
     /// (cleared to +inf) under a depth test that keeps the nearest fragment. For a frame graph:
     /// [`OpacityMaps::first_depth_targets`] must be in their listed accesses; the build
-    /// ([`Self::record_draws`]) then reads the map as `FragmentShaderReadSampledImage`.
+    /// ([`Self::record`]) then reads the map as `FragmentShaderReadSampledImage`.
     pub fn record_first_depth(
         &self,
         ctx: &Context,
@@ -312,12 +312,12 @@ impl OsmBuildPass {
     }
 
     /// The build's rendering scopes alone (clears and draws: one per build layer in use, then the
-    /// occluder; see [`Self::record`]), for a frame graph that derives the barriers: the slice
+    /// occluder; see [`Self::record_with_barriers`]), for a frame graph that derives the barriers: the slice
     /// targets must be in [`AccessType::ColorAttachmentReadWrite`], the occluder in
     /// [`AccessType::ColorAttachmentWrite`], its depth buffer in
     /// [`AccessType::DepthAttachmentWrite`] and the first-depth map in
     /// `FragmentShaderReadSampledImage` when it runs; the caller orders later reads after it.
-    pub fn record_draws(
+    pub fn record(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,

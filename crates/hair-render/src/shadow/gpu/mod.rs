@@ -8,15 +8,18 @@
 //! [`lookup_bindings`] and the resources of [`OpacityMaps::lookup_bound`]. The CPU model of
 //! every step is [`super::osm_cpu`].
 
+#[cfg(feature = "bench")]
 pub mod bench;
 pub mod build;
 pub mod groom;
 pub mod maps;
+#[cfg(any(test, feature = "bench"))]
 pub mod probe;
 
 #[cfg(test)]
 mod tests;
 
+#[cfg(feature = "bench")]
 pub use bench::{bench_gpu_osm, bench_gpu_osm_scene, format_gpu_rows, GpuBenchConfig, GpuOsmRow};
 pub use build::{
     hair_vertex_input, occluder_vertex_input, HairDraw, OccluderDraw, OccluderPush, OsmBuildPass,
@@ -27,6 +30,7 @@ pub use maps::{
     device_line_rule, BuildTarget, OpacityMaps, BUILD_TARGETS, FIRST_DEPTH_FORMAT, FIRST_DEPTH_TARGETS,
     OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT, SLICE_TARGETS,
 };
+#[cfg(any(test, feature = "bench"))]
 pub use probe::{OsmProbe, OsmProbePush, PROBE_BINDINGS, PROBE_GROUP_SIZE};
 
 use vk_core::pipeline::{BindingDesc, DescriptorKind};
