@@ -1,20 +1,193 @@
-//! Hair in an application's own Vulkan frame: the application owns the command pool, the
-//! command buffer, the fence and the colour and depth targets; hair-engine records its frame
-//! (simulation, geometry, tables, opacity maps, the hair and head draws, and every barrier
-//! between them) into that command buffer, and reports which passes ran. The application then
-//! records its own work after it (here: a copy of the colour target to host memory), submits,
-//! waits, and lets the engine finish the frame.
+//! Hair in an application's own Vulkan frame: the application owns the instance, the device and
+//! its queue ([`AppDevice`], plain ash), the command pool, the command buffer, the fence and the
+//! colour and depth targets; hair-engine gets a [`Context`] on that device
+//! ([`Context::from_external`]), records its frame (simulation, geometry, tables, opacity maps,
+//! the hair and head draws, and every barrier between them) into the application's command
+//! buffer, and reports which passes ran. The application then records its own work after it
+//! (here: a copy of the colour target to host memory), submits, waits, and lets the engine finish
+//! the frame.
 //!
-//! `cargo run -p hair-engine --example embed -- [OUT.png]` (with `NALU_VALIDATION=1`, any
-//! validation message makes it fail). `crates/hair-engine/tests/embed.rs` runs [`run`] under
-//! the test harness's validation.
+//! `cargo run -p hair-engine --example embed -- [OUT.png]` (with `NALU_VALIDATION=1` the
+//! application enables the validation layer with synchronization validation on its instance, and
+//! any message makes it fail). `crates/hair-engine/tests/embed.rs` runs it with validation on.
 
 use anyhow::Context as _;
 use hair_engine::renderer::{COLOR_FORMAT, DEPTH_FORMAT};
 use hair_engine::{FrameTargets, Renderer, Scene};
+use std::ffi::c_void;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use vk_core::access::{cmd_buffer_barrier, cmd_image_barrier, AccessType};
-use vk_core::{vk, Buffer, Context, ContextOptions, Image, MemoryLocation};
+use vk_core::{ash, vk, Buffer, Context, ExternalDevice, Image, MemoryLocation};
+
+/// Validation messages the application's messenger has seen.
+static VALIDATION_MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+/// Validation messages (warnings and errors) reported to the application so far.
+pub fn validation_messages() -> usize {
+    VALIDATION_MESSAGES.load(Ordering::SeqCst)
+}
+
+/// The application's debug messenger callback: prints and counts.
+unsafe extern "system" fn on_validation_message(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _types: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    _user: *mut c_void,
+) -> vk::Bool32 {
+    VALIDATION_MESSAGES.fetch_add(1, Ordering::SeqCst);
+    // SAFETY: the layer passes a valid callback-data struct for the duration of the call.
+    let text = unsafe { data.as_ref() }
+        .and_then(|d| unsafe { d.message_as_c_str() })
+        .map(|m| m.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    eprintln!("[app validation {severity:?}] {text}");
+    vk::FALSE
+}
+
+/// The application's own instance, device and queue, and the engine's context on them.
+pub struct AppDevice {
+    instance: ash::Instance,
+    messenger: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    device: ash::Device,
+    /// The engine's context on the device (dropped before the device is destroyed).
+    ctx: Option<Arc<Context>>,
+    /// The loader, kept until the instance is destroyed (the context holds a clone).
+    _entry: ash::Entry,
+}
+
+impl AppDevice {
+    /// Creates a Vulkan 1.3 instance (with the validation layer and synchronization validation
+    /// when `validation`), picks the first device with a graphics + compute queue with
+    /// timestamps, creates it with what the engine needs, and wraps it for the engine.
+    pub fn new(validation: bool) -> anyhow::Result<Self> {
+        // SAFETY: loading libvulkan runs its initialisers; the loader is a trusted library.
+        let entry = unsafe { ash::Entry::load() }.context("loading the Vulkan loader")?;
+        let app = vk::ApplicationInfo::default()
+            .application_name(c"embed example")
+            .api_version(vk::API_VERSION_1_3);
+        let layers = [c"VK_LAYER_KHRONOS_validation".as_ptr()];
+        let extensions = [
+            ash::ext::debug_utils::NAME.as_ptr(),
+            ash::ext::validation_features::NAME.as_ptr(),
+        ];
+        let sync = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&sync);
+        let mut create = vk::InstanceCreateInfo::default().application_info(&app);
+        if validation {
+            create = create
+                .enabled_layer_names(&layers)
+                .enabled_extension_names(&extensions)
+                .push_next(&mut features);
+        }
+        // SAFETY: every pointer in `create` refers to locals alive for the call.
+        let instance = unsafe { entry.create_instance(&create, None) }.context("vkCreateInstance")?;
+        let messenger = if validation {
+            let du = ash::ext::debug_utils::Instance::new(&entry, &instance);
+            let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+                .message_severity(
+                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                )
+                .message_type(
+                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+                )
+                .pfn_user_callback(Some(on_validation_message));
+            // SAFETY: valid create info; the callback is a plain function.
+            let m = unsafe { du.create_debug_utils_messenger(&info, None) }
+                .context("vkCreateDebugUtilsMessengerEXT")?;
+            Some((du, m))
+        } else {
+            None
+        };
+
+        // SAFETY: valid instance.
+        let physicals =
+            unsafe { instance.enumerate_physical_devices() }.context("vkEnumeratePhysicalDevices")?;
+        let (physical_device, queue_family) = physicals
+            .iter()
+            .find_map(|&pd| {
+                // SAFETY: valid physical device of this instance.
+                let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
+                families
+                    .iter()
+                    .position(|f| {
+                        f.queue_flags
+                            .contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE)
+                            && f.timestamp_valid_bits > 0
+                    })
+                    .map(|family| (pd, family as u32))
+            })
+            .context("no device with a graphics + compute queue with timestamps")?;
+        // SAFETY: valid physical device.
+        let supported = unsafe { instance.get_physical_device_features(physical_device) };
+        let mut needs = vk_core::device_features(&supported);
+        let extensions: Vec<_> = vk_core::REQUIRED_DEVICE_EXTENSIONS
+            .iter()
+            .map(|e| e.as_ptr())
+            .collect();
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let create = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .enabled_extension_names(&extensions)
+            .enabled_features(&needs.core)
+            .push_next(&mut needs.vulkan12)
+            .push_next(&mut needs.vulkan13);
+        // SAFETY: every pointer in `create` refers to locals alive for the call.
+        let device =
+            unsafe { instance.create_device(physical_device, &create, None) }.context("vkCreateDevice")?;
+        // SAFETY: queue 0 of this family was requested above.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        let external = ExternalDevice {
+            entry: entry.clone(),
+            instance: instance.clone(),
+            debug_utils: validation,
+            physical_device,
+            device: device.clone(),
+            queue_family,
+            queue,
+            wide_lines: supported.wide_lines == vk::TRUE,
+        };
+        // SAFETY: the device was made above with the engine's extensions and features on this
+        // instance; both outlive the context (Drop destroys them after it); this application
+        // submits from one thread only.
+        let ctx = unsafe { Context::from_external(external) }
+            .context("the engine's context on the app's device")?;
+        Ok(Self {
+            instance,
+            messenger,
+            device,
+            ctx: Some(ctx),
+            _entry: entry,
+        })
+    }
+
+    /// The engine's context on the application's device.
+    pub fn ctx(&self) -> &Arc<Context> {
+        self.ctx.as_ref().expect("alive until drop")
+    }
+}
+
+impl Drop for AppDevice {
+    fn drop(&mut self) {
+        // The engine's objects first: everything made from the context holds it.
+        drop(self.ctx.take());
+        // SAFETY: nothing made from the device or instance is alive any more.
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            self.device.destroy_device(None);
+            if let Some((du, m)) = self.messenger.take() {
+                du.destroy_debug_utils_messenger(m, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
 
 /// What the embedding run saw.
 pub struct EmbedReport {
@@ -197,9 +370,10 @@ pub fn run(ctx: &Arc<Context>, width: u32, height: u32, frames: u32) -> anyhow::
 fn main() -> anyhow::Result<()> {
     let out = std::env::args().nth(1).unwrap_or_else(|| "embed.png".into());
     let (width, height) = (320, 240);
+    let validation = std::env::var("NALU_VALIDATION").is_ok_and(|v| v != "0" && !v.is_empty());
     let report = {
-        let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
-        run(&ctx, width, height, 3)?
+        let app = AppDevice::new(validation)?;
+        run(app.ctx(), width, height, 3)?
     };
     for (i, passes) in report.ran.iter().enumerate() {
         println!("frame {i}: {}", passes.join(", "));
@@ -207,7 +381,7 @@ fn main() -> anyhow::Result<()> {
     let image = image::RgbaImage::from_raw(width, height, report.pixels).context("readback size")?;
     image.save(&out).with_context(|| format!("writing {out}"))?;
     println!("wrote {out}");
-    let messages = vk_core::validation::process_message_count();
+    let messages = validation_messages();
     anyhow::ensure!(
         messages == 0,
         "the validation layer reported {messages} message(s)"

@@ -1,7 +1,7 @@
-//! The embedding example (examples/embed.rs) under the test harness's validation and
-//! synchronization validation: the application's own command buffer and targets, every pass of
-//! the first frame recorded into them, the settled frames after it skipping what did not change,
-//! and hair on the application's colour target.
+//! The embedding example (examples/embed.rs) with validation and synchronization validation on
+//! the application's own instance: the application's device, queue, command buffer and targets,
+//! every pass of the first frame recorded into them, the settled frames after it skipping what
+//! did not change, hair on the application's colour target, and no validation message.
 
 #[path = "../examples/embed.rs"]
 #[allow(dead_code)]
@@ -9,9 +9,9 @@ mod embed;
 
 #[test]
 fn the_engine_records_its_frame_into_the_callers_command_buffer_and_targets() {
-    let ctx = nalu_tests::gpu();
+    let app = embed::AppDevice::new(true).unwrap();
     let (width, height) = (96, 72);
-    let report = embed::run(&ctx, width, height, 3).unwrap();
+    let report = embed::run(app.ctx(), width, height, 3).unwrap();
     for (i, ran) in report.ran.iter().enumerate() {
         println!("frame {i}: {}", ran.join(", "));
     }
@@ -54,5 +54,10 @@ fn the_engine_records_its_frame_into_the_callers_command_buffer_and_targets() {
     let fraction = covered as f64 / px.len() as f64;
     println!("{:.1} % of the caller's target covered", 100.0 * fraction);
     assert!((0.05..0.9).contains(&fraction), "{fraction}");
-    drop(ctx);
+    drop(app);
+    assert_eq!(
+        embed::validation_messages(),
+        0,
+        "validation messages on the application's instance"
+    );
 }

@@ -84,24 +84,6 @@ pub(super) fn new_opacity_maps(
 ) -> anyhow::Result<OpacityMaps> {
     let osm =
         OpacityMaps::with_slice_capacity(ctx, map_size as usize, slices as usize).context("opacity maps")?;
-    ctx.submit_and_wait(|cmd| {
-        for image in osm
-            .slice_images()
-            .iter()
-            .chain([osm.occluder_image(), osm.first_depth_image()])
-        {
-            vk_core::access::cmd_image_barrier(
-                ctx,
-                cmd,
-                image.raw(),
-                image.full_range(),
-                &[AccessType::Nothing],
-                &[AccessType::FragmentShaderReadSampledImage],
-                true,
-            );
-        }
-        Ok(())
-    })?;
     Ok(osm)
 }
 

@@ -99,7 +99,10 @@ impl OpacityMaps {
     }
 
     /// Allocates the maps for `map_size` x `map_size` texels (1..=8192) and up to `slices`
-    /// planes (1..=[`MAX_GPU_SLICES`], rounded up to whole layers of 16).
+    /// planes (1..=[`MAX_GPU_SLICES`], rounded up to whole layers of 16). The sampled images
+    /// (slices, occluder, first depth) are left in `FragmentShaderReadSampledImage`, contents
+    /// undefined until the first build, so the hair and head pipelines, which bind them whether or
+    /// not shadows are on, can draw before any build.
     pub fn with_slice_capacity(
         ctx: &Arc<Context>,
         map_size: usize,
@@ -175,6 +178,20 @@ impl OpacityMaps {
             ..OsmUniforms::zeroed()
         };
         uniforms.write_pod(&[blank])?;
+        ctx.submit_and_wait(|cmd| {
+            for image in slices.iter().chain([&occluder, &first_depth]) {
+                vk_core::access::cmd_image_barrier(
+                    ctx,
+                    cmd,
+                    image.raw(),
+                    image.full_range(),
+                    &[AccessType::Nothing],
+                    &[AccessType::FragmentShaderReadSampledImage],
+                    true,
+                );
+            }
+            Ok(())
+        })?;
         Ok(Self {
             slices,
             occluder,
