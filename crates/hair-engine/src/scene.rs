@@ -5,7 +5,9 @@
 use anyhow::Context as _;
 use serde::Deserialize;
 
-pub use crate::scene_keys::{GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, Shading, UpAxisKey};
+pub use crate::scene_keys::{
+    GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RenderPath, Shading, UpAxisKey,
+};
 use std::path::{Path, PathBuf};
 
 /// A whole scene.
@@ -28,6 +30,31 @@ pub struct Scene {
     pub sim: SimSettings,
     /// Head motion.
     pub motion: MotionSettings,
+    /// How the main pass draws the hair.
+    pub render: RenderSettings,
+}
+
+/// The main pass.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderSettings {
+    /// "forward", "resolve" or "vertex-unsorted".
+    pub path: RenderPath,
+    /// Fragments per pixel the resolve composites in exact depth order (the rest approximated).
+    pub resolve_k: u32,
+    /// Room in the fragment pool, per pixel on average (16 bytes each); fragments past it are
+    /// dropped and counted.
+    pub fragments_per_pixel: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            path: RenderPath::Forward,
+            resolve_k: 8,
+            fragments_per_pixel: 16,
+        }
+    }
 }
 
 /// Orbit camera.
@@ -441,6 +468,22 @@ impl Scene {
             sim.substeps
         );
         in_range("motion.dt_s", self.motion.dt_s, 0.0, limits::DT_S_MAX, "s")?;
+        let r = &self.render;
+        let k_max = hair_render::resolve::MAX_RESOLVE_K;
+        in_range(
+            "render.resolve_k",
+            r.resolve_k.into(),
+            1.0,
+            k_max.into(),
+            "fragments",
+        )?;
+        in_range(
+            "render.fragments_per_pixel",
+            r.fragments_per_pixel.into(),
+            1.0,
+            limits::FRAGMENTS_PER_PIXEL_MAX.into(),
+            "fragments",
+        )?;
         self.validate_groom_source()
     }
 
@@ -494,6 +537,8 @@ pub mod limits {
     /// `motion.dt_s`: the frame time the simulation subdivides into `sim.substeps`; a second is
     /// already far past what its constraints hold together.
     pub const DT_S_MAX: f64 = 1.0;
+    /// `render.fragments_per_pixel`: 64 at 1920x1080 is a 2 GiB pool already.
+    pub const FRAGMENTS_PER_PIXEL_MAX: u32 = 64;
 }
 
 /// `key` must hold only finite numbers.

@@ -79,6 +79,20 @@ scene_enum! {
 }
 
 scene_enum! {
+    /// `render.path`: how the main pass draws the hair.
+    RenderPath, key = "render.path", {
+        /// Every fragment shaded, blended unsorted in draw order (the baseline).
+        Forward = "forward",
+        /// Shaded once per render vertex, every fragment listed per pixel, the K nearest
+        /// composited in depth order and the rest approximated (`hair_render::resolve`).
+        Resolve = "resolve",
+        /// The resolve path's colours blended unsorted in draw order: what the sort changes
+        /// (a measurement baseline).
+        VertexUnsorted = "vertex-unsorted",
+    }
+}
+
+scene_enum! {
     /// `shadows.method`: where the opacity maps' planes sit.
     PlaneMethod, key = "shadows.method", {
         /// The seed's planes, spread through the hair's bounding sphere.

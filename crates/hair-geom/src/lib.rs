@@ -14,7 +14,7 @@
 //! [`groom_scene`] builds the scene geometry from any groom source; [`scale_bench`] sweeps the
 //! render-hair count for `nalu bench scale`.
 
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod collider;
 pub mod error;
@@ -31,7 +31,7 @@ mod kd_tree;
 pub mod mesh;
 pub mod obj;
 pub mod root_triangulation;
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub mod scale_bench;
 pub mod scalp_triangulation;
 pub mod scene;

@@ -131,6 +131,29 @@ pub(crate) fn lookup_kind_for(shadows: bool, osm: &crate::shadow::gpu::OpacityMa
     }
 }
 
+/// The specialization constants of `hair_shading.glsl` for `variant` reading maps of `lookup`.
+pub(crate) fn shading_spec(variant: HairVariant, lookup: OsmLookupKind) -> [(u32, u32); 5] {
+    [
+        (0, u32::from(variant.shadows)),
+        (
+            1,
+            match variant.shading {
+                ShadingMode::Lut => 0,
+                ShadingMode::Analytic => 1,
+            },
+        ),
+        (
+            2,
+            match variant.lut_variant {
+                LutVariant::Sine => 0,
+                LutVariant::Angle => 1,
+            },
+        ),
+        (3, variant.lobes & ALL_LOBES),
+        lookup.spec_constant(),
+    ]
+}
+
 /// The hair pass: one pipeline per variant, made on first use.
 pub struct HairPass {
     ctx: Arc<Context>,
@@ -167,25 +190,7 @@ impl HairPass {
         let key = (variant, lookup);
         if !self.pipelines.contains_key(&key) {
             let (vb, va) = render_vertex_input();
-            let spec = [
-                (0, u32::from(variant.shadows)),
-                (
-                    1,
-                    match variant.shading {
-                        ShadingMode::Lut => 0,
-                        ShadingMode::Analytic => 1,
-                    },
-                ),
-                (
-                    2,
-                    match variant.lut_variant {
-                        LutVariant::Sine => 0,
-                        LutVariant::Angle => 1,
-                    },
-                ),
-                (3, variant.lobes & ALL_LOBES),
-                lookup.spec_constant(),
-            ];
+            let spec = shading_spec(variant, lookup);
             let bindings = hair_bindings();
             let p = GraphicsPipeline::new(
                 &self.ctx,

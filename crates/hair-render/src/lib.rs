@@ -2,11 +2,13 @@
 //! Kim & Neumann opacity shadow maps.
 
 pub mod camera;
+pub mod fragment_list;
 pub mod frame_uniforms;
 pub mod hair_pass;
 pub mod hair_vertex;
 pub mod head_pass;
 pub mod marschner;
+pub mod resolve;
 pub mod shadow;
 
 /// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.

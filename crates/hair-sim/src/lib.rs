@@ -18,7 +18,7 @@ mod simulator;
 mod strands;
 mod synthetic;
 
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod clock;
 pub mod collider;

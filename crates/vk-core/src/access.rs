@@ -28,6 +28,8 @@ pub enum AccessType {
     FragmentShaderReadSampledImage,
     /// Storage buffer/image read by a fragment shader.
     FragmentShaderReadOther,
+    /// Storage buffer/image written (and possibly read, atomics included) by a fragment shader.
+    FragmentShaderWrite,
     /// Colour attachment read (blending reads the destination).
     ColorAttachmentRead,
     /// Colour attachment write.
@@ -95,6 +97,11 @@ pub const fn access_info(access: AccessType) -> AccessInfo {
             L::SHADER_READ_ONLY_OPTIMAL,
         ),
         AccessType::FragmentShaderReadOther => (S::FRAGMENT_SHADER, A::SHADER_STORAGE_READ, L::GENERAL),
+        AccessType::FragmentShaderWrite => (
+            S::FRAGMENT_SHADER,
+            A::from_raw(A::SHADER_STORAGE_READ.as_raw() | A::SHADER_STORAGE_WRITE.as_raw()),
+            L::GENERAL,
+        ),
         AccessType::ColorAttachmentRead => (
             S::COLOR_ATTACHMENT_OUTPUT,
             A::COLOR_ATTACHMENT_READ,
@@ -160,6 +167,7 @@ pub const fn is_write(access: AccessType) -> bool {
             | AccessType::ColorAttachmentReadWrite
             | AccessType::DepthAttachmentWrite
             | AccessType::ComputeShaderWrite
+            | AccessType::FragmentShaderWrite
             | AccessType::TransferWrite
             | AccessType::HostWrite
             | AccessType::General
@@ -400,6 +408,12 @@ mod tests {
                 S::ALL_TRANSFER,
                 A::TRANSFER_READ,
                 L::TRANSFER_SRC_OPTIMAL,
+            ),
+            (
+                AccessType::FragmentShaderWrite,
+                S::FRAGMENT_SHADER,
+                A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE,
+                L::GENERAL,
             ),
             (AccessType::Present, S::NONE, A::NONE, L::PRESENT_SRC_KHR),
         ];

@@ -242,6 +242,12 @@ impl FrameGraph {
                             r.name, prev, next, bar.old_layout, bar.new_layout
                         ));
                         images.push(bar);
+                    } else if let Some(bar) = new_reader_barrier(i, range, &prev, &next) {
+                        // Read after read in the same layout, by a stage the last barrier did
+                        // not reach: the layout transition (or write) before the earlier reads
+                        // must be ordered before this stage too, through them.
+                        text.push(format!("{}: {:?} -> {:?} (new reader)", r.name, prev, next));
+                        images.push(bar);
                     }
                 }
             }
@@ -362,6 +368,47 @@ impl FrameGraph {
     }
 }
 
+/// For `prev` -> `next`, both only reads in one layout (the caller checked: no transition, no
+/// write): an execution dependency from `prev`'s
+/// stages to the stages of the reads in `next` that `prev` lacks (with their access made
+/// visible), so those readers are ordered after whatever preceded `prev`; `None` when every
+/// reader in `next` was in `prev`.
+fn new_reader_barrier(
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    prev: &[AccessType],
+    next: &[AccessType],
+) -> Option<vk::ImageMemoryBarrier2<'static>> {
+    let new: Vec<AccessType> = next.iter().copied().filter(|a| !prev.contains(a)).collect();
+    if new.is_empty() || prev.iter().all(|&a| a == AccessType::Nothing) {
+        return None;
+    }
+    let (p, n) = (
+        prev.iter()
+            .map(|&a| crate::access::access_info(a))
+            .collect::<Vec<_>>(),
+        new.iter()
+            .map(|&a| crate::access::access_info(a))
+            .collect::<Vec<_>>(),
+    );
+    let src_stage = p.iter().fold(vk::PipelineStageFlags2::NONE, |s, i| s | i.stage);
+    let dst_stage = n.iter().fold(vk::PipelineStageFlags2::NONE, |s, i| s | i.stage);
+    let dst_access = n.iter().fold(vk::AccessFlags2::NONE, |s, i| s | i.access);
+    let layout = n.first()?.layout;
+    Some(
+        vk::ImageMemoryBarrier2::default()
+            .src_stage_mask(src_stage)
+            .dst_stage_mask(dst_stage)
+            .dst_access_mask(dst_access)
+            .old_layout(layout)
+            .new_layout(layout)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image)
+            .subresource_range(range),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -369,6 +416,33 @@ mod tests {
 
     fn fake_buffer(n: u64) -> vk::Buffer {
         vk::Buffer::from_raw(n)
+    }
+
+    #[test]
+    fn a_new_kind_of_reader_after_a_transition_is_ordered_after_it() {
+        let mut g = FrameGraph::new();
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(1)
+            .layer_count(1);
+        let map = g.image(
+            "map",
+            vk::Image::from_raw(9),
+            range,
+            AccessType::ColorAttachmentWrite,
+        );
+        // Transitioned for a compute reader...
+        let (_, i, _) = g.derive(&[access(map, AccessType::ComputeShaderReadSampledImage)]);
+        assert_eq!(i.len(), 1);
+        // ...then read by a fragment shader in the same layout: ordered after the compute read.
+        let (_, i, t) = g.derive(&[access(map, AccessType::FragmentShaderReadSampledImage)]);
+        assert_eq!(i.len(), 1, "{t:?}");
+        assert_eq!(i[0].src_stage_mask, vk::PipelineStageFlags2::COMPUTE_SHADER);
+        assert_eq!(i[0].dst_stage_mask, vk::PipelineStageFlags2::FRAGMENT_SHADER);
+        assert_eq!(i[0].old_layout, i[0].new_layout);
+        // The same reader again needs nothing.
+        let (_, i, _) = g.derive(&[access(map, AccessType::FragmentShaderReadSampledImage)]);
+        assert!(i.is_empty());
     }
 
     #[test]

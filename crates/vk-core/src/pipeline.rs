@@ -337,6 +337,8 @@ pub enum Blend {
     Additive,
     /// Premultiplied-alpha "over".
     PremultipliedOver,
+    /// Not written (write mask 0): a pass in the scope that writes storage instead.
+    NoWrite,
 }
 
 /// Everything a graphics pipeline needs (dynamic rendering, dynamic viewport and scissor).
@@ -430,6 +432,7 @@ impl GraphicsPipeline {
                     .color_write_mask(vk::ColorComponentFlags::RGBA);
                 match blend {
                     Blend::Opaque => a,
+                    Blend::NoWrite => a.color_write_mask(vk::ColorComponentFlags::empty()),
                     Blend::Additive => a
                         .blend_enable(true)
                         .src_color_blend_factor(vk::BlendFactor::ONE)

@@ -16,6 +16,15 @@ pub fn cleared_colour(view: vk::ImageView, rgba: [f32; 4]) -> vk::RenderingAttac
         })
 }
 
+/// A colour attachment in `COLOR_ATTACHMENT_OPTIMAL`, loaded (drawn over) and stored.
+pub fn loaded_colour(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::LOAD)
+        .store_op(vk::AttachmentStoreOp::STORE)
+}
+
 /// A depth attachment in `DEPTH_ATTACHMENT_OPTIMAL`, cleared to 1 (the far plane) and not
 /// stored: it only orders one scope's fragments.
 pub fn cleared_depth(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {

@@ -119,8 +119,14 @@ pub const PASS_OSM: &str = "opacity maps";
 pub const PASS_OSM_FIRST_DEPTH: &str = "opacity first depth";
 /// Pass name: head and hair into the colour target.
 pub const PASS_MAIN: &str = "main";
+/// Pass name: the resolve path's shading once per render vertex.
+pub const PASS_SHADE: &str = "hair shade";
+/// Pass name: the resolve path's fragment lists emptied.
+pub const PASS_LIST_CLEAR: &str = "fragment lists clear";
+/// Pass name: the resolve path's per-pixel composite of the lists.
+pub const PASS_RESOLVE: &str = "hair resolve";
 /// Every pass, in frame order.
-pub const ALL_PASSES: [&str; 9] = [
+pub const ALL_PASSES: [&str; 12] = [
     PASS_SIM,
     PASS_TESSELLATE,
     PASS_INTERPOLATE,
@@ -129,7 +135,10 @@ pub const ALL_PASSES: [&str; 9] = [
     PASS_LUTS,
     PASS_OSM_FIRST_DEPTH,
     PASS_OSM,
+    PASS_SHADE,
+    PASS_LIST_CLEAR,
     PASS_MAIN,
+    PASS_RESOLVE,
 ];
 
 /// Binding of the per-hair visibility flags of `interpolate.comp` built with `HAIR_VISIBILITY`.
@@ -205,6 +214,8 @@ pub struct Renderer {
     osm: OpacityMaps,
     hair_pass: HairPass,
     head_pass: HeadPass,
+    /// The resolve path's pipelines and buffers (`render.path`).
+    resolve: passes::resolve::ResolveState,
     head_vertices: Buffer,
     head_indices: Buffer,
     head_index_count: u32,
@@ -513,6 +524,8 @@ impl Renderer {
                 .first_depth_targets()
                 .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
         };
+        let resolve =
+            passes::resolve::ResolveState::new(ctx, &mut graph, vertices, COLOR_FORMAT, DEPTH_FORMAT)?;
         let start = sim.download_positions().context("reading guide positions")?;
         let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
         let mut rest = rest::RestDetector::default();
@@ -542,6 +555,7 @@ impl Renderer {
             osm,
             hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
             head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
+            resolve,
             head_vertices,
             head_indices,
             head_index_count,

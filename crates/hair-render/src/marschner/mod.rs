@@ -1,7 +1,7 @@
 //! Marschner et al. 2003 hair scattering: f64 reference, factored lookup tables, accuracy metric,
 //! and the GPU build and sampling of the tables.
 
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod gpu;
 pub mod gpu_pass;

@@ -3,7 +3,7 @@
 //! opacity maps, Yuksel & Keyser 2008), error metrics, the uniform block the shaders in
 //! `shaders/render/osm_*.glsl|vert|frag|comp` read, and the GPU passes ([`gpu`]).
 
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod error;
 pub mod error_stats;

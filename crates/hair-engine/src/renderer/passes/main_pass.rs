@@ -4,12 +4,13 @@
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, BACKGROUND, PASS_MAIN};
-use crate::scene::Shading;
+use crate::scene::{RenderPath, Shading};
 use anyhow::Context as _;
 use hair_render::frame_uniforms::FrameUniforms;
 use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode, ALL_LOBES};
 use hair_render::head_pass::{HeadDraw, HeadPass};
 use hair_render::marschner::gpu::MarschnerGpuParams;
+use hair_render::resolve::{HairListDraw, HairListPass};
 use hair_render::shadow::uniforms::OsmUniforms;
 use vk_core::graph::{access, overwrite, Use};
 use vk_core::vk;
@@ -25,6 +26,9 @@ pub(in crate::renderer) struct MainInputs {
     material: MarschnerGpuParams,
     osm_lookup: OsmUniforms,
     variant: HairVariant,
+    /// `render.path` and `render.resolve_k`.
+    path: RenderPath,
+    resolve_k: u32,
     /// Bumped by every interpolation, table build and opacity-map build.
     vertex_generation: u64,
     lut_generation: u64,
@@ -32,7 +36,7 @@ pub(in crate::renderer) struct MainInputs {
 }
 
 /// The hair shader variant the scene asks for.
-fn hair_variant(r: &Renderer) -> HairVariant {
+pub(super) fn hair_variant(r: &Renderer) -> HairVariant {
     let m = &r.scene.material;
     HairVariant {
         shadows: r.scene.shadows.enabled,
@@ -49,6 +53,37 @@ fn hair_variant(r: &Renderer) -> HairVariant {
     }
 }
 
+/// Whether the main pass redraws this frame and what it would draw from, without changing
+/// anything (the resolve path's passes, planned before it, follow the same decision): only when
+/// one of its inputs differs from the drawn image's.
+pub(super) fn decide(r: &Renderer, plan: &Plan) -> (Need, MainInputs) {
+    let inputs = MainInputs {
+        frame: plan.inputs.frame,
+        material: plan.inputs.material,
+        osm_lookup: r.osm_lookup,
+        variant: hair_variant(r),
+        path: r.scene.render.path,
+        resolve_k: r.scene.render.resolve_k,
+        vertex_generation: r.vertex_generation,
+        lut_generation: r.lut_generation,
+        osm_generation: r.osm_generation,
+    };
+    let need = Need::forced_or(r.force_all, || {
+        if r.into_caller_targets {
+            Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
+        } else {
+            match &r.main_drawn {
+                None => Need::Run("first frame".into()),
+                Some(drawn) if *drawn == inputs => {
+                    Need::Skip("image unchanged: its inputs are those of the last drawn frame".into())
+                }
+                Some(drawn) => Need::Run(changes(drawn, &inputs)),
+            }
+        }
+    });
+    (need, inputs)
+}
+
 /// Why the main pass redraws: the inputs that differ from the drawn image's.
 fn changes(drawn: &MainInputs, now: &MainInputs) -> String {
     let mut why = Vec::new();
@@ -63,6 +98,9 @@ fn changes(drawn: &MainInputs, now: &MainInputs) -> String {
     }
     if drawn.variant != now.variant {
         why.push("shader variant changed");
+    }
+    if (drawn.path, drawn.resolve_k) != (now.path, now.resolve_k) {
+        why.push("render path changed");
     }
     if drawn.vertex_generation != now.vertex_generation {
         why.push("hair vertices rewritten");
@@ -82,30 +120,8 @@ impl FramePass for Main {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        r.hair_variant = hair_variant(r);
-        // Redrawn only when one of its inputs differs from the drawn image's.
-        let inputs = MainInputs {
-            frame: plan.inputs.frame,
-            material: plan.inputs.material,
-            osm_lookup: r.osm_lookup,
-            variant: r.hair_variant,
-            vertex_generation: r.vertex_generation,
-            lut_generation: r.lut_generation,
-            osm_generation: r.osm_generation,
-        };
-        let need = Need::forced_or(r.force_all, || {
-            if r.into_caller_targets {
-                Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
-            } else {
-                match &r.main_drawn {
-                    None => Need::Run("first frame".into()),
-                    Some(drawn) if *drawn == inputs => {
-                        Need::Skip("image unchanged: its inputs are those of the last drawn frame".into())
-                    }
-                    Some(drawn) => Need::Run(changes(drawn, &inputs)),
-                }
-            }
-        });
+        let (need, inputs) = decide(r, plan);
+        r.hair_variant = inputs.variant;
         if need.runs() {
             // The renderer's own target holds what it drew; after drawing elsewhere it holds
             // an older image, so the next own frame redraws.
@@ -126,6 +142,17 @@ impl FramePass for Main {
             access(r.ids.vertices, HairPass::VERTICES_ACCESS),
             access(r.ids.head_vertices, HeadPass::VERTICES_ACCESS),
         ];
+        match r.scene.render.path {
+            RenderPath::Forward => {}
+            RenderPath::Resolve => {
+                uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS));
+                let build = hair_render::fragment_list::FragmentLists::BUILD_ACCESS;
+                uses.extend(r.resolve.ids.lists.iter().map(|id| access(*id, build)));
+            }
+            RenderPath::VertexUnsorted => {
+                uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
+            }
+        }
         uses.extend(r.ids.luts.iter().map(|id| access(*id, sampled)));
         uses.extend(
             r.ids
@@ -160,6 +187,20 @@ impl FramePass for Main {
             index_buffer: r.hair_indices.raw(),
             index_count: r.hair_index_count,
         };
+        let list = HairListDraw {
+            frame_ubo: r.frame_ubo.raw(),
+            vertices: r.geom.vertices().raw(),
+            shaded: r.resolve.shaded.raw(),
+            index_buffer: r.hair_indices.raw(),
+            index_count: r.hair_index_count,
+            _resources: std::marker::PhantomData,
+        };
+        let path = r.scene.render.path;
+        let lists = r.resolve.lists.as_ref();
+        if path == RenderPath::Resolve && lists.is_none() {
+            anyhow::bail!("fragment lists not allocated");
+        }
+        let list_pass = &r.resolve.list_pass;
         let ctx = &r.ctx;
         let (head_pass, hair_pass) = (&mut r.head_pass, &mut r.hair_pass);
         begin_main(ctx, cmd, color_view, depth_view, r.width, r.height);
@@ -168,7 +209,11 @@ impl FramePass for Main {
             head_pass.record(cmd, variant.shadows, &head)?;
             ctx.cmd_end_label(cmd);
             ctx.cmd_begin_label(cmd, "hair");
-            hair_pass.record(cmd, variant, &hair)?;
+            match path {
+                RenderPath::Forward => hair_pass.record(cmd, variant, &hair)?,
+                RenderPath::Resolve => list_pass.record(cmd, &list, lists.expect("checked above")),
+                RenderPath::VertexUnsorted => list_pass.record_unsorted(cmd, &list),
+            }
             ctx.cmd_end_label(cmd);
             Ok::<_, vk_core::VkError>(())
         })();

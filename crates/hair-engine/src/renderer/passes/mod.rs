@@ -11,6 +11,7 @@ mod interpolate;
 mod luts;
 pub(super) mod main_pass;
 pub(super) mod opacity_maps;
+pub(super) mod resolve;
 mod sim;
 mod tessellate;
 
@@ -53,7 +54,7 @@ pub(super) trait FramePass: Sync {
 }
 
 /// The frame, in order (the names are [`super::ALL_PASSES`]).
-pub(super) const FRAME: [&dyn FramePass; 9] = [
+pub(super) const FRAME: [&dyn FramePass; 12] = [
     &sim::Sim,
     &tessellate::Tessellate,
     &interpolate::Interpolate,
@@ -62,7 +63,10 @@ pub(super) const FRAME: [&dyn FramePass; 9] = [
     &luts::Luts,
     &opacity_maps::FirstDepth,
     &opacity_maps::Build,
+    &resolve::ShadeVertices,
+    &resolve::ClearLists,
     &main_pass::Main,
+    &resolve::Resolve,
 ];
 
 #[cfg(test)]

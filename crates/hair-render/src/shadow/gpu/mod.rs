@@ -8,7 +8,7 @@
 //! [`lookup_bindings`] and the resources of [`OpacityMaps::lookup_bound`]. The CPU model of
 //! every step is [`super::osm_cpu`].
 
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod build;
 pub mod groom;
@@ -19,7 +19,7 @@ pub mod probe;
 #[cfg(test)]
 mod tests;
 
-#[cfg(feature = "bench")]
+#[cfg(any(test, feature = "bench"))]
 pub use bench::{bench_gpu_osm, bench_gpu_osm_scene, format_gpu_rows, GpuBenchConfig, GpuOsmRow};
 pub use build::{
     hair_vertex_input, occluder_vertex_input, HairDraw, OccluderDraw, OccluderPush, OsmBuildPass,

@@ -1,0 +1,271 @@
+//! The resolve path's own passes (hair-render's `resolve`): the shading once per render vertex,
+//! the fragment lists' clear, and after the main pass (which builds the lists, or blends the
+//! same colours unsorted for `render.path = "vertex-unsorted"`) the per-pixel resolve. All
+//! three follow the main pass's decision: they run when it redraws on a path that needs them.
+
+use super::main_pass;
+use super::{FrameInputs, FramePass};
+use crate::renderer::plan::{Need, Plan};
+use crate::renderer::{Renderer, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE, PASS_SHADE};
+use crate::scene::RenderPath;
+use anyhow::Context as _;
+use hair_render::fragment_list::FragmentLists;
+use hair_render::resolve::{
+    HairListPass, HairResolvePass, HairShadeDispatch, HairShadePass, SHADED_VERTEX_BYTES,
+};
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::{vk, Buffer, Context, MemoryLocation};
+
+/// The resolve path's pipelines and buffers. The fragment pool is allocated on first use
+/// (it is the one large buffer: 16 bytes x `render.fragments_per_pixel` per pixel).
+pub(in crate::renderer) struct ResolveState {
+    shade_pass: HairShadePass,
+    pub(in crate::renderer) list_pass: HairListPass,
+    resolve_pass: HairResolvePass,
+    /// One premultiplied colour per render vertex.
+    pub(in crate::renderer) shaded: Buffer,
+    pub(in crate::renderer) lists: Option<FragmentLists>,
+    pub(in crate::renderer) ids: ResolveIds,
+}
+
+/// The graph's names for the resolve path's resources.
+pub(in crate::renderer) struct ResolveIds {
+    pub(in crate::renderer) shaded: ResourceId,
+    /// The lists' counter, pool and heads image (null handles until allocated).
+    pub(in crate::renderer) lists: [ResourceId; 3],
+}
+
+impl ResolveState {
+    /// Pipelines and the shaded-colour buffer for `vertex_count` render vertices.
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        graph: &mut FrameGraph,
+        vertex_count: u64,
+        color_format: vk::Format,
+        depth_format: vk::Format,
+    ) -> anyhow::Result<Self> {
+        let shaded = Buffer::new(
+            ctx,
+            "shaded render vertices",
+            vertex_count.max(1) * SHADED_VERTEX_BYTES,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::VERTEX_BUFFER,
+            MemoryLocation::GpuOnly,
+        )?;
+        let colour_range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(1)
+            .layer_count(1);
+        let ids = ResolveIds {
+            shaded: graph.buffer("shaded render vertices", shaded.raw(), AccessType::Nothing),
+            lists: [
+                graph.buffer("fragment count", vk::Buffer::null(), AccessType::Nothing),
+                graph.buffer("fragment nodes", vk::Buffer::null(), AccessType::Nothing),
+                graph.image(
+                    "fragment heads",
+                    vk::Image::null(),
+                    colour_range,
+                    AccessType::Nothing,
+                ),
+            ],
+        };
+        Ok(Self {
+            shade_pass: HairShadePass::new(ctx),
+            list_pass: HairListPass::new(ctx, color_format, depth_format)
+                .context("fragment-list pipelines")?,
+            resolve_pass: HairResolvePass::new(ctx, color_format),
+            shaded,
+            lists: None,
+            ids,
+        })
+    }
+
+    /// The lists for a `width` x `height` target with `fragments_per_pixel` of room, allocated
+    /// (and bound in the graph) when missing or of another size.
+    fn ensure_lists(
+        &mut self,
+        ctx: &Arc<Context>,
+        graph: &mut FrameGraph,
+        width: u32,
+        height: u32,
+        fragments_per_pixel: u32,
+    ) -> anyhow::Result<()> {
+        let capacity = u64::from(width) * u64::from(height) * u64::from(fragments_per_pixel);
+        let fits = self
+            .lists
+            .as_ref()
+            .is_some_and(|l| l.size() == (width, height) && u64::from(l.capacity()) == capacity);
+        if fits {
+            return Ok(());
+        }
+        // The old pool (if any) may still be read by a frame in flight: the caller finished it.
+        let lists = FragmentLists::new(ctx, width, height, fragments_per_pixel).context("fragment lists")?;
+        let (count, nodes, heads) = lists.resources();
+        graph.rebind_buffer(self.ids.lists[0], count.raw(), AccessType::Nothing);
+        graph.rebind_buffer(self.ids.lists[1], nodes.raw(), AccessType::Nothing);
+        graph.rebind_image(
+            self.ids.lists[2],
+            heads.raw(),
+            heads.full_range(),
+            AccessType::Nothing,
+        );
+        self.lists = Some(lists);
+        Ok(())
+    }
+}
+
+/// Whether the main pass redraws this frame on a path that uses the pass (`path` among
+/// `paths`), from its own pure decision.
+fn with_main(r: &Renderer, plan: &Plan, paths: &[RenderPath]) -> anyhow::Result<Need> {
+    let path = r.scene.render.path;
+    if !paths.contains(&path) {
+        return Ok(Need::Skip(format!("render.path is {path}")));
+    }
+    Ok(match main_pass::decide(r, plan).0 {
+        Need::Run(_) => Need::Run("the main pass redraws".into()),
+        Need::Skip(_) => Need::Skip("the main pass keeps its image".into()),
+    })
+}
+
+/// Pass 1: the shading once per render vertex.
+pub(super) struct ShadeVertices;
+
+impl FramePass for ShadeVertices {
+    fn name(&self) -> &'static str {
+        PASS_SHADE
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        with_main(r, plan, &[RenderPath::Resolve, RenderPath::VertexUnsorted])
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        let mut uses = vec![
+            access(r.ids.vertices, HairShadePass::VERTICES_ACCESS),
+            overwrite(r.resolve.ids.shaded, HairShadePass::SHADED_ACCESS),
+        ];
+        let sampled = HairShadePass::SAMPLED_ACCESS;
+        uses.extend(r.ids.luts.iter().map(|id| access(*id, sampled)));
+        uses.extend(
+            r.ids
+                .osm
+                .iter()
+                .zip(&r.osm.build_targets())
+                .filter(|(_, t)| t.sampled)
+                .map(|(id, _)| access(*id, sampled)),
+        );
+        uses
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+        let dispatch = HairShadeDispatch {
+            frame_ubo: r.frame_ubo.raw(),
+            marschner_ubo: r.marschner_ubo.raw(),
+            luts: &r.luts,
+            osm: &r.osm,
+            vertices: r.geom.vertices().raw(),
+            shaded: r.resolve.shaded.raw(),
+            vertex_count: r.geom.counts().vertex_count(),
+        };
+        let variant = main_pass::hair_variant(r);
+        r.resolve
+            .shade_pass
+            .record(cmd, variant, &dispatch)
+            .context("vertex shading")
+    }
+}
+
+/// Pass 2: the lists emptied before the main pass appends to them.
+pub(super) struct ClearLists;
+
+impl FramePass for ClearLists {
+    fn name(&self) -> &'static str {
+        PASS_LIST_CLEAR
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        let need = with_main(r, plan, &[RenderPath::Resolve])?;
+        if need.runs() {
+            let (w, h, fpp) = (r.width, r.height, r.scene.render.fragments_per_pixel);
+            let ctx = Arc::clone(&r.ctx);
+            r.resolve.ensure_lists(&ctx, &mut r.graph, w, h, fpp)?;
+        }
+        Ok(need)
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        r.resolve
+            .ids
+            .lists
+            .iter()
+            .map(|id| overwrite(*id, FragmentLists::CLEAR_ACCESS))
+            .collect()
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+        let lists = r.resolve.lists.as_ref().context("fragment lists not allocated")?;
+        lists.record_clear(&r.ctx, cmd);
+        Ok(())
+    }
+}
+
+/// Pass 3 (after the main pass): each pixel's list composited over the head.
+pub(super) struct Resolve;
+
+impl FramePass for Resolve {
+    fn name(&self) -> &'static str {
+        PASS_RESOLVE
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        let path = r.scene.render.path;
+        Ok(if path != RenderPath::Resolve {
+            Need::Skip(format!("render.path is {path}"))
+        } else if plan.runs(PASS_MAIN) {
+            Need::Run(format!(
+                "the main pass built the lists (K = {})",
+                r.scene.render.resolve_k
+            ))
+        } else {
+            Need::Skip("the main pass keeps its image".into())
+        })
+    }
+
+    fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
+        let color = match f.targets {
+            Some(_) => r.ids.caller_color,
+            None => r.ids.color,
+        };
+        let mut uses = vec![access(color, HairResolvePass::COLOR_ACCESS)];
+        uses.extend(
+            r.resolve
+                .ids
+                .lists
+                .iter()
+                .map(|id| access(*id, FragmentLists::RESOLVE_ACCESS)),
+        );
+        uses
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+        let color_view = match f.targets {
+            Some(t) => t.color_view,
+            None => r.color.view(),
+        };
+        let colour = [vk_core::rendering::loaded_colour(color_view)];
+        let extent = vk::Extent2D {
+            width: r.width,
+            height: r.height,
+        };
+        // SAFETY: cmd is recording outside a scope; the graph put the colour target in its
+        // attachment layout.
+        unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, None) };
+        let k = r.scene.render.resolve_k;
+        let lists = r.resolve.lists.as_ref().context("fragment lists not allocated");
+        let recorded = lists.and_then(|l| r.resolve.resolve_pass.record(cmd, k, l).context("resolve"));
+        // SAFETY: pairs with cmd_begin_full above.
+        unsafe { r.ctx.device().cmd_end_rendering(cmd) };
+        recorded
+    }
+}
