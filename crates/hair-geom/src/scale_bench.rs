@@ -116,6 +116,20 @@ pub fn geometry_scale_row(
     })
 }
 
+/// A log-log slope above this is reported as worse than linear.
+pub const WORSE_THAN_LINEAR: f64 = 1.1;
+
+/// What a log-log slope of cost against count says, in words.
+pub fn slope_verdict(slope: Option<f64>) -> &'static str {
+    match slope {
+        None => "-",
+        Some(s) if s < 0.2 => "flat (independent of the count)",
+        Some(s) if s < 0.9 => "sublinear (fixed costs still large)",
+        Some(s) if s <= WORSE_THAN_LINEAR => "linear",
+        Some(_) => "worse than linear",
+    }
+}
+
 /// Least-squares slope of `ln y` against `ln x` over the points with `x, y > 0`; `None` with
 /// fewer than two such points or no spread in x.
 pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {

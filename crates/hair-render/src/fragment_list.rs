@@ -333,6 +333,59 @@ fn over_front_to_back(colours: impl Iterator<Item = [f64; 4]>, behind: [f64; 4])
     [rgb[0], rgb[1], rgb[2], 1.0 - t]
 }
 
+/// sRGB 8-bit level to linear.
+fn linear(level: u8) -> f64 {
+    let x = f64::from(level) / 255.0;
+    if x <= 0.04045 {
+        x / 12.92
+    } else {
+        ((x + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Linear to sRGB, 0..255 (unrounded).
+fn srgb_level(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    255.0
+        * if x <= 0.003_130_8 {
+            12.92 * x
+        } else {
+            1.055 * x.powf(1.0 / 2.4) - 0.055
+        }
+}
+
+/// `hair` composited over the RGBA8 sRGB image `under` (in linear light, as the blend into an
+/// sRGB target does), as unrounded sRGB levels per channel.
+pub fn over_srgb8(hair: &[Composite], under: &[u8]) -> Vec<[f64; 3]> {
+    hair.iter()
+        .zip(under.chunks_exact(4))
+        .map(|(h, u)| std::array::from_fn(|c| srgb_level(h[c] + (1.0 - h[3]) * linear(u[c]))))
+        .collect()
+}
+
+/// Mean and p99 over the `hair` pixels of the largest channel difference between `image`
+/// (RGBA8 sRGB) and `exact` (sRGB levels).
+pub fn srgb8_error(image: &[u8], exact: &[[f64; 3]], hair: &[bool]) -> (f64, f64) {
+    let mut d: Vec<f64> = image
+        .chunks_exact(4)
+        .zip(exact)
+        .zip(hair)
+        .filter(|(_, &h)| h)
+        .map(|((px, e), _)| {
+            (0..3)
+                .map(|c| (f64::from(px[c]) - e[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    if d.is_empty() {
+        return (0.0, 0.0);
+    }
+    d.sort_by(f64::total_cmp);
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    let p99 = d[((d.len() - 1) as f64 * 0.99).round() as usize];
+    (mean, p99)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -404,5 +457,15 @@ mod tests {
         let mut l = one_pixel(&[([0.5, 0.5, 0.5, 0.5], 0.3)]);
         l.nodes[0].next = 7; // past the pool
         assert_eq!(l.fragments(0, 0).len(), 1);
+    }
+
+    #[test]
+    fn srgb_round_trips_and_the_error_counts_only_hair_pixels() {
+        for level in [0u8, 1, 10, 128, 200, 255] {
+            assert!((srgb_level(linear(level)) - f64::from(level)).abs() < 1e-9);
+        }
+        let image = [10u8, 20, 30, 255, 100, 100, 100, 255];
+        let exact = [[10.0, 20.0, 33.0], [0.0, 0.0, 0.0]];
+        assert_eq!(srgb8_error(&image, &exact, &[true, false]), (3.0, 3.0));
     }
 }

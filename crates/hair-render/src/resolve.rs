@@ -27,7 +27,7 @@ use vk_core::{vk, Context};
 
 /// Bytes of one shaded vertex (`vec4`: premultiplied colour through the film curve, coverage).
 pub const SHADED_VERTEX_BYTES: u64 = 16;
-/// Most fragments the resolve keeps sorted (`MAX_K` in hair_resolve.frag).
+/// Most fragments the resolve keeps sorted (its `K`; the insertion unrolls K steps).
 pub const MAX_RESOLVE_K: u32 = 32;
 /// Vertex attribute location of the shaded colour in hair_list.vert.
 const SHADED_LOCATION: u32 = 4;

@@ -30,6 +30,8 @@ mod params;
 mod passes;
 mod plan;
 mod record;
+#[cfg(test)]
+mod resolve_tests;
 mod rest;
 mod scene_sync;
 mod settle;
@@ -216,6 +218,9 @@ pub struct Renderer {
     head_pass: HeadPass,
     /// The resolve path's pipelines and buffers (`render.path`).
     resolve: passes::resolve::ResolveState,
+    /// Leave the resolve out (the benchmark's reference reads the target under the hair).
+    #[cfg_attr(not(any(test, feature = "bench")), allow(dead_code))]
+    pub(crate) skip_resolve: bool,
     head_vertices: Buffer,
     head_indices: Buffer,
     head_index_count: u32,
@@ -556,6 +561,7 @@ impl Renderer {
             hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
             head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
             resolve,
+            skip_resolve: false,
             head_vertices,
             head_indices,
             head_index_count,
@@ -817,6 +823,19 @@ impl Renderer {
     /// write), for a caller that copies it: put it back in that access afterwards.
     pub fn color_target(&self) -> (&Image, AccessType) {
         (&self.color, AccessType::ColorAttachmentReadWrite)
+    }
+
+    /// The resolve path's fragment lists as the last frame left them (`None` before that path
+    /// drew).
+    #[cfg_attr(not(any(test, feature = "bench")), allow(dead_code))]
+    pub(crate) fn fragment_lists(
+        &self,
+    ) -> anyhow::Result<Option<hair_render::fragment_list::CpuFragmentLists>> {
+        match &self.resolve.lists {
+            // Any earlier access: read-back barriers start from all commands.
+            Some(l) => Ok(Some(l.read_back(&self.ctx, AccessType::General)?)),
+            None => Ok(None),
+        }
     }
 
     /// The frame graph's log of the last frame.

@@ -3,6 +3,7 @@
 
 #[cfg(any(test, feature = "bench"))]
 pub mod bench;
+pub mod curves;
 pub mod gpu;
 pub mod gpu_pass;
 pub mod lut;

@@ -8,6 +8,7 @@
 
 pub mod frame;
 pub mod geom;
+pub mod main_pass;
 pub mod output;
 pub mod scale;
 pub mod shading;
@@ -42,6 +43,9 @@ pub enum BenchKind {
     /// Frame: dynamic (head shaking) vs settled (hair at rest) vs every-pass-forced frame, per
     /// pass GPU ms and the ratios (the frame graph's skipping).
     Frame,
+    /// Main: the main pass's paths (forward, vertex-shaded unsorted, resolve at each K) with the
+    /// head shaking, per-pass GPU ms, wall clock and the error against the exact sort.
+    Main,
     /// Scale: GPU cost per pass and device memory against render-hair count (1k to 128k and
     /// beyond where the device allows), log-log slopes. Not part of `all` (minutes on a CPU).
     Scale,
@@ -67,6 +71,7 @@ impl BenchKind {
             BenchKind::Shading => "shading",
             BenchKind::Shadows => "shadows",
             BenchKind::Frame => "frame",
+            BenchKind::Main => "main",
             BenchKind::Scale => "scale",
             BenchKind::All => "all",
         }
@@ -164,6 +169,7 @@ pub fn run_sweep(kind: BenchKind, env: &BenchEnv) -> anyhow::Result<SweepReport>
         BenchKind::Shading => shading::run(env),
         BenchKind::Shadows => shadows::run(env),
         BenchKind::Frame => frame::run(env),
+        BenchKind::Main => main_pass::run(env),
         BenchKind::Scale => scale::run(env),
         BenchKind::All => bail!("`all` is a list of sweeps, not one sweep"),
     }

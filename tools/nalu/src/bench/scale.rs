@@ -16,17 +16,17 @@
 //! count, 1 linear, above [`WORSE_THAN_LINEAR`] worse than linear.
 
 use anyhow::Context as _;
-use hair_geom::scale_bench::{geometry_scale_row, hair_counts, linear_fit, log_log_slope};
+use hair_geom::scale_bench::{
+    geometry_scale_row, hair_counts, linear_fit, log_log_slope, slope_verdict as verdict, WORSE_THAN_LINEAR,
+};
 use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 
 use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
-use hair_engine::bench::{forced_frame_timings, FrameRow};
+use hair_engine::bench::{forced_frame_timings, super_linear_reason, FrameRow};
 use hair_engine::renderer::{PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
 use hair_engine::scene::Scene;
 
-/// A log-log slope above this is reported as worse than linear.
-pub const WORSE_THAN_LINEAR: f64 = 1.1;
 /// Largest hair count of the quick and the full sweep (the full one goes on doubling past
 /// 128k until a size does not fit the device).
 const MAX_HAIRS: (usize, usize) = (4096, 131_072);
@@ -40,33 +40,6 @@ const SIZE: (u32, u32) = (640, 480);
 /// Passes whose cost is fitted.
 const PASSES: [&str; 5] = [PASS_SIM, PASS_TESSELLATE, PASS_INTERPOLATE, PASS_OSM, PASS_MAIN];
 
-/// Below this a pass's GPU time is at the timer's noise floor on a software device.
-const NOISE_FLOOR_MS: f64 = 0.5;
-
-/// Why a measurement of `name` can grow faster than the hair count, from what its work depends
-/// on: the simulation and the tessellation work on the guides (fixed at the default 762 x 7),
-/// interpolation writes a fixed 30 vertices per hair, and the maps and the main pass draw
-/// a fixed number of line segments per hair.
-fn super_linear_reason(name: &str, largest_ms: f64) -> String {
-    let per_guide = name.contains(PASS_SIM) || name.contains(PASS_TESSELLATE);
-    if largest_ms < NOISE_FLOOR_MS {
-        format!(
-            "not a real trend: every timing is under {NOISE_FLOOR_MS} ms (largest {largest_ms:.3} ms), the \
-             timer's noise floor here"
-        )
-    } else if per_guide {
-        format!(
-            "not a real trend: its work is fixed by the 762 guides and does not change with the hair \
-             count, so the slope is timing noise (largest {largest_ms:.3} ms)"
-        )
-    } else {
-        format!(
-            "not explained by the work, which is a fixed amount per hair: look for a device limit \
-             at the largest sizes (largest {largest_ms:.3} ms)"
-        )
-    }
-}
-
 fn frame_row(env: &BenchEnv, hairs: usize, frames: usize) -> anyhow::Result<FrameRow> {
     let mut scene = Scene::default();
     scene.groom.hair_count = hairs;
@@ -76,16 +49,6 @@ fn frame_row(env: &BenchEnv, hairs: usize, frames: usize) -> anyhow::Result<Fram
 /// Whole-frame timings of `scene` (settling skipped, every pass forced) at [`SIZE`].
 fn frame_row_of(env: &BenchEnv, scene: Scene, frames: usize) -> anyhow::Result<FrameRow> {
     forced_frame_timings(&env.ctx, scene, SIZE, frames, &PASSES)
-}
-
-fn verdict(slope: Option<f64>) -> &'static str {
-    match slope {
-        None => "-",
-        Some(s) if s < 0.2 => "flat (independent of the count)",
-        Some(s) if s < 0.9 => "sublinear (fixed costs still large)",
-        Some(s) if s <= WORSE_THAN_LINEAR => "linear",
-        Some(_) => "worse than linear",
-    }
 }
 
 /// Runs the sweep.
@@ -336,16 +299,4 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         plots: vec![plot],
         notes,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn super_linear_reasons_follow_what_the_work_depends_on() {
-        assert!(super_linear_reason("frame: tessellate", 0.1).contains("noise floor"));
-        assert!(super_linear_reason("frame: sim", 3.0).contains("fixed by the 762 guides"));
-        assert!(super_linear_reason("frame: main", 40.0).contains("device limit"));
-    }
 }

@@ -222,6 +222,8 @@ impl FramePass for Resolve {
         let path = r.scene.render.path;
         Ok(if path != RenderPath::Resolve {
             Need::Skip(format!("render.path is {path}"))
+        } else if r.skip_resolve {
+            Need::Skip("left out for a reference of what lies under the hair".into())
         } else if plan.runs(PASS_MAIN) {
             Need::Run(format!(
                 "the main pass built the lists (K = {})",

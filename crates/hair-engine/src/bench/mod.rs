@@ -9,6 +9,10 @@
 //! - **forced**: the same settled scene with every pass forced (`Renderer::set_force_all`), the
 //!   cost the skipping avoids.
 
+mod main_pass;
+
+pub use main_pass::{main_pass_bench, MainPassBench, MainPathRow, MAIN_PATH_PASSES};
+
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -177,6 +181,34 @@ pub fn frame_cases(
     })
 }
 
+/// Below this a pass's GPU time is at the timer's noise floor on a software device.
+const NOISE_FLOOR_MS: f64 = 0.5;
+
+/// `nalu bench scale`: why a measurement of `name` can grow faster than the hair count, from what its work depends
+/// on: the simulation and the tessellation work on the guides (fixed at the default 762 x 7),
+/// interpolation writes a fixed 30 vertices per hair, and the maps and the main pass draw
+/// a fixed number of line segments per hair.
+pub fn super_linear_reason(name: &str, largest_ms: f64) -> String {
+    let per_guide =
+        name.contains(crate::renderer::PASS_SIM) || name.contains(crate::renderer::PASS_TESSELLATE);
+    if largest_ms < NOISE_FLOOR_MS {
+        format!(
+            "not a real trend: every timing is under {NOISE_FLOOR_MS} ms (largest {largest_ms:.3} ms), the \
+             timer's noise floor here"
+        )
+    } else if per_guide {
+        format!(
+            "not a real trend: its work is fixed by the 762 guides and does not change with the hair \
+             count, so the slope is timing noise (largest {largest_ms:.3} ms)"
+        )
+    } else {
+        format!(
+            "not explained by the work, which is a fixed amount per hair: look for a device limit \
+             at the largest sizes (largest {largest_ms:.3} ms)"
+        )
+    }
+}
+
 /// One size of the scale sweep: render vertices, per-pass median ms (in the order asked for),
 /// frame total and the device bytes the renderer allocated.
 #[derive(Debug, Clone, PartialEq)]
@@ -262,4 +294,16 @@ pub fn main_pass_ms_by_shading(
         out.push((shading, median(&ms).unwrap_or(f64::NAN), min));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn super_linear_reasons_follow_what_the_work_depends_on() {
+        assert!(super_linear_reason("frame: tessellate", 0.1).contains("noise floor"));
+        assert!(super_linear_reason("frame: sim", 3.0).contains("fixed by the 762 guides"));
+        assert!(super_linear_reason("frame: main", 40.0).contains("device limit"));
+    }
 }

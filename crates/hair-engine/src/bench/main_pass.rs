@@ -1,0 +1,158 @@
+//! `nalu bench main`: the main pass's paths side by side on one scene with the head shaking,
+//! each measured from the same simulated state (the GPU simulation is deterministic, so frame N
+//! of every path draws the same hair):
+//! - **forward**: every fragment shaded, blended unsorted in draw order (today's path);
+//! - **vertex-unsorted**: shaded once per render vertex, blended unsorted: the shading's change;
+//! - **resolve K**: shaded once per render vertex, per-pixel lists, K nearest in depth order.
+//!
+//! Per path: the GPU ms of each main-path pass (median over the frames), their sum (the main
+//! pass in the sense), the frame's GPU total and its wall clock; and its image error
+//! against the exact reference: the last frame's fragment lists read back, every fragment of
+//! every pixel sorted and composited in f64 over the head and background as the target holds
+//! them (`CpuFragmentLists::resolve_exact`), in 8-bit sRGB levels, mean and p99 over the hair
+//! pixels (those with a fragment).
+
+use std::time::Instant;
+
+use crate::renderer::{Renderer, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE, PASS_SHADE};
+use crate::scene::{MotionPreset, RenderPath, Scene};
+use anyhow::Context as _;
+use hair_render::fragment_list::{over_srgb8, srgb8_error};
+use vk_core::profiler::median;
+
+/// Median of a list (0 for none: `frames` is at least 1).
+fn mid(v: &[f64]) -> f64 {
+    median(v).unwrap_or(0.0)
+}
+
+/// The passes a main path may run, in frame order.
+pub const MAIN_PATH_PASSES: [&str; 4] = [PASS_SHADE, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE];
+
+/// One path of [`main_pass_bench`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MainPathRow {
+    /// `forward`, `vertex-unsorted` or `resolve K=k`.
+    pub path: String,
+    /// Median GPU ms of each of [`MAIN_PATH_PASSES`] (0 where it did not run).
+    pub pass_ms: [f64; 4],
+    /// Median over frames of their sum.
+    pub main_ms: f64,
+    /// Median GPU ms of the whole frame.
+    pub frame_ms: f64,
+    /// Median wall-clock ms of `Renderer::frame`.
+    pub wall_ms: f64,
+    /// Mean and 99th percentile over hair pixels of the largest channel difference from the
+    /// exact sort, 8-bit sRGB levels.
+    pub error_mean: f64,
+    /// See `error_mean`.
+    pub error_p99: f64,
+}
+
+/// What [`main_pass_bench`] measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MainPassBench {
+    /// One row per path.
+    pub rows: Vec<MainPathRow>,
+    /// Hair pixels (with at least one fragment).
+    pub hair_pixels: usize,
+    /// Fragments of the reference frame, and how many the pool dropped.
+    pub fragments: u64,
+    /// See `fragments`.
+    pub dropped: u64,
+}
+
+/// Measures the forward path, the vertex-shaded unsorted blend and the resolve at each of `ks`
+/// on `scene` (its head shaking) at `width` x `height`: `frames` timed frames after settling.
+pub fn main_pass_bench(
+    ctx: &std::sync::Arc<vk_core::Context>,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    frames: usize,
+    ks: &[u32],
+) -> anyhow::Result<MainPassBench> {
+    let mut base = scene.clone();
+    base.motion.preset = MotionPreset::Shake;
+    let dt = base.motion.dt_s;
+    let with_path = |path: RenderPath, k: u32| {
+        let mut s = base.clone();
+        s.render.path = path;
+        s.render.resolve_k = k;
+        s
+    };
+    let start = |s: Scene| -> anyhow::Result<Renderer> {
+        let settle = s.sim.settle_s;
+        let mut r = Renderer::new(ctx, s, width, height).context("renderer for bench main")?;
+        r.settle(settle)?;
+        Ok(r)
+    };
+
+    // The reference: the last frame's lists composited exactly over the head as drawn.
+    let (exact, hair, fragments, dropped) = {
+        let mut r = start(with_path(RenderPath::Resolve, ks.first().copied().unwrap_or(8)))?;
+        for _ in 0..frames {
+            r.frame(dt)?;
+        }
+        r.skip_resolve = true;
+        r.set_force_all(true);
+        r.frame(0.0)?;
+        let under = r.read_pixels()?;
+        let lists = r
+            .fragment_lists()?
+            .context("the resolve path kept no fragment lists")?;
+        let exact = over_srgb8(&lists.resolve_exact(), &under);
+        let hair: Vec<bool> = lists
+            .heads
+            .iter()
+            .map(|&h| h != hair_render::fragment_list::LIST_END)
+            .collect();
+        (exact, hair, u64::from(lists.count), u64::from(lists.dropped()))
+    };
+
+    let mut configs = vec![
+        ("forward".to_string(), with_path(RenderPath::Forward, 8)),
+        (
+            "vertex-unsorted".to_string(),
+            with_path(RenderPath::VertexUnsorted, 8),
+        ),
+    ];
+    configs.extend(
+        ks.iter()
+            .map(|&k| (format!("resolve K={k}"), with_path(RenderPath::Resolve, k))),
+    );
+    let mut rows = Vec::new();
+    for (name, s) in configs {
+        let mut r = start(s)?;
+        let (mut per_pass, mut main, mut total, mut wall) =
+            (vec![Vec::new(); 4], Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..frames {
+            let t0 = Instant::now();
+            let timings = r.frame(dt)?;
+            wall.push(t0.elapsed().as_secs_f64() * 1e3);
+            let ms = |p: &str| timings.iter().find(|t| t.name == p).map_or(0.0, |t| t.ms);
+            let here: Vec<f64> = MAIN_PATH_PASSES.iter().map(|p| ms(p)).collect();
+            for (k, v) in here.iter().enumerate() {
+                per_pass[k].push(*v);
+            }
+            main.push(here.iter().sum());
+            total.push(timings.iter().map(|t| t.ms).sum());
+        }
+        let image = r.read_pixels()?;
+        let (error_mean, error_p99) = srgb8_error(&image, &exact, &hair);
+        rows.push(MainPathRow {
+            path: name,
+            pass_ms: std::array::from_fn(|k| mid(&per_pass[k])),
+            main_ms: mid(&main),
+            frame_ms: mid(&total),
+            wall_ms: mid(&wall),
+            error_mean,
+            error_p99,
+        });
+    }
+    Ok(MainPassBench {
+        rows,
+        hair_pixels: hair.iter().filter(|&&h| h).count(),
+        fragments,
+        dropped,
+    })
+}
