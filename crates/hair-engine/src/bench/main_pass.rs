@@ -90,12 +90,12 @@ pub fn main_pass_bench(
     // The reference: the last frame's lists composited exactly over the head as drawn.
     let (exact, hair, fragments, dropped) = {
         let mut r = start(with_path(RenderPath::Resolve, ks.first().copied().unwrap_or(8)))?;
-        for _ in 0..frames {
+        // The measured paths' last frame, with the resolve left out: the target holds what lies
+        // under the hair, and the lists that frame's fragments.
+        for i in 0..frames {
+            r.skip_resolve = i + 1 == frames;
             r.frame(dt)?;
         }
-        r.skip_resolve = true;
-        r.set_force_all(true);
-        r.frame(0.0)?;
         let under = r.read_pixels()?;
         let lists = r
             .fragment_lists()?

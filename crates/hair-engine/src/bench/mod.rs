@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 
-use crate::renderer::{Renderer, ALL_PASSES, PASS_HOST_READ};
+use crate::renderer::{all_passes, Renderer, PASS_HOST_READ};
 use crate::scene::{MotionPreset, Scene};
 use vk_core::profiler::median;
 
@@ -39,7 +39,7 @@ pub const SETTLE_AFTER_SHAKE_S: f64 = 10.0;
 pub struct FrameCase {
     /// `dynamic`, `settled`, `orbit` or `forced`.
     pub name: &'static str,
-    /// Median GPU ms per pass, in [`ALL_PASSES`] order without the untimed host-read pass.
+    /// Median GPU ms per pass, in [`all_passes`] order without the untimed host-read pass.
     pub pass_ms: Vec<f64>,
     /// How many of the measured frames ran each pass.
     pub pass_ran: Vec<usize>,
@@ -51,9 +51,8 @@ pub struct FrameCase {
 
 /// The timed passes (every pass but the empty host-read barrier pass).
 pub fn timed_passes() -> Vec<&'static str> {
-    ALL_PASSES
-        .iter()
-        .copied()
+    all_passes()
+        .into_iter()
         .filter(|&p| p != PASS_HOST_READ)
         .collect()
 }

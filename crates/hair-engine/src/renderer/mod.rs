@@ -127,21 +127,10 @@ pub const PASS_SHADE: &str = "hair shade";
 pub const PASS_LIST_CLEAR: &str = "fragment lists clear";
 /// Pass name: the resolve path's per-pixel composite of the lists.
 pub const PASS_RESOLVE: &str = "hair resolve";
-/// Every pass, in frame order.
-pub const ALL_PASSES: [&str; 12] = [
-    PASS_SIM,
-    PASS_TESSELLATE,
-    PASS_INTERPOLATE,
-    PASS_GUIDE_BOUNDS,
-    PASS_HOST_READ,
-    PASS_LUTS,
-    PASS_OSM_FIRST_DEPTH,
-    PASS_OSM,
-    PASS_SHADE,
-    PASS_LIST_CLEAR,
-    PASS_MAIN,
-    PASS_RESOLVE,
-];
+/// Every pass's name, in frame order.
+pub fn all_passes() -> Vec<&'static str> {
+    passes::FRAME.iter().map(|p| p.name()).collect()
+}
 
 /// Binding of the per-hair visibility flags of `interpolate.comp` built with `HAIR_VISIBILITY`.
 const VISIBILITY_BINDING: BindingDesc = BindingDesc {

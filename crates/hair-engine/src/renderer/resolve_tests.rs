@@ -21,12 +21,15 @@ fn scene(path: RenderPath, k: u32) -> Scene {
     s
 }
 
-/// Two frames of `path` from the same settled state; the image and the renderer.
-fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32) -> (Vec<u8>, Renderer) {
+/// Two frames of `path` from the same settled state (the GPU simulation is deterministic, so
+/// every renderer draws the same hair), the last without the resolve when `skip_resolve`; the
+/// image and the renderer.
+fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32, skip_resolve: bool) -> (Vec<u8>, Renderer) {
     let s = scene(path, k);
     let mut r = Renderer::new(ctx, s.clone(), W, H).unwrap();
     r.settle(s.sim.settle_s).unwrap();
     r.frame(DT).unwrap();
+    r.skip_resolve = skip_resolve;
     r.frame(DT).unwrap();
     (r.read_pixels().unwrap(), r)
 }
@@ -36,14 +39,12 @@ fn the_gpu_resolve_is_its_cpu_model_and_beats_the_unsorted_blend() {
     let ctx = nalu_tests::gpu();
     // 133 fragments per hair pixel at this size: 16 kept exactly.
     let k = 16;
-    let (resolved, mut r) = drawn(&ctx, RenderPath::Resolve, k);
+    let (resolved, r) = drawn(&ctx, RenderPath::Resolve, k, false);
     assert!(r.graph().ran().contains(&PASS_RESOLVE), "{:?}", r.graph().ran());
-    // What lies under the hair, and the lists of the same hair (the frame again, resolve left
-    // out; the simulation does not move for dt = 0).
-    r.skip_resolve = true;
-    r.set_force_all(true);
-    r.frame(0.0).unwrap();
-    let under = r.read_pixels().unwrap();
+    drop(r);
+    // What lies under the hair in the same frame, and its lists.
+    let (under, r) = drawn(&ctx, RenderPath::Resolve, k, true);
+    assert!(!r.graph().ran().contains(&PASS_RESOLVE), "{:?}", r.graph().ran());
     let lists = r.fragment_lists().unwrap().unwrap();
     assert_eq!(lists.dropped(), 0);
     let hair: Vec<bool> = lists.heads.iter().map(|&h| h != LIST_END).collect();
@@ -61,7 +62,7 @@ fn the_gpu_resolve_is_its_cpu_model_and_beats_the_unsorted_blend() {
             .fold(0.0, f64::max);
         (mean, max)
     };
-    let (unsorted, _) = drawn(&ctx, RenderPath::VertexUnsorted, k);
+    let (unsorted, _) = drawn(&ctx, RenderPath::VertexUnsorted, k, false);
     let resolve_err = srgb8_error(&resolved, &exact, &hair);
     let unsorted_err = srgb8_error(&unsorted, &exact, &hair);
     println!(

@@ -126,10 +126,13 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
-    let expect: Vec<&str> = ALL_PASSES
+    let forward = r.scene.render.path == crate::scene::RenderPath::Forward;
+    let resolve_only = [PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE];
+    let expect: Vec<&str> = all_passes()
         .into_iter()
         .filter(|&p| sim_on || p != PASS_SIM)
         .filter(|&p| deep || p != PASS_OSM_FIRST_DEPTH)
+        .filter(|p| !forward || !resolve_only.contains(p))
         .collect();
     assert_eq!(ran(r), names(&expect), "{}", r.graph().describe());
     let p = r.read_pixels().unwrap();
@@ -146,7 +149,7 @@ fn settled_frame_runs_nothing_and_matches_a_forced_frame() {
         assert_eq!(ran(&r), names(&[]), "{}", r.graph().describe());
         // Every pass is logged as skipped with a reason.
         let skipped: Vec<&str> = r.graph().skipped().iter().map(|s| s.0).collect();
-        assert_eq!(skipped.len(), ALL_PASSES.len(), "{skipped:?}");
+        assert_eq!(skipped.len(), all_passes().len(), "{skipped:?}");
         let main_why = r.graph().entry(PASS_MAIN).unwrap().status.clone();
         assert!(
             matches!(&main_why, vk_core::graph::PassStatus::Skipped(w) if w.contains("image unchanged")),

@@ -53,7 +53,7 @@ pub(super) trait FramePass: Sync {
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()>;
 }
 
-/// The frame, in order (the names are [`super::ALL_PASSES`]).
+/// The frame, in order ([`super::all_passes`] names them).
 pub(super) const FRAME: [&dyn FramePass; 12] = [
     &sim::Sim,
     &tessellate::Tessellate,
@@ -75,7 +75,22 @@ mod tests {
 
     #[test]
     fn the_frame_lists_every_pass_once_in_order() {
+        use crate::renderer::*;
         let names: Vec<&str> = FRAME.iter().map(|p| p.name()).collect();
-        assert_eq!(names, super::super::ALL_PASSES);
+        let expect = [
+            PASS_SIM,
+            PASS_TESSELLATE,
+            PASS_INTERPOLATE,
+            PASS_GUIDE_BOUNDS,
+            PASS_HOST_READ,
+            PASS_LUTS,
+            PASS_OSM_FIRST_DEPTH,
+            PASS_OSM,
+            PASS_SHADE,
+            PASS_LIST_CLEAR,
+            PASS_MAIN,
+            PASS_RESOLVE,
+        ];
+        assert_eq!(names, expect);
     }
 }
