@@ -121,9 +121,7 @@ impl AppDevice {
                     .map(|family| (pd, family as u32))
             })
             .context("no device with a graphics + compute queue with timestamps")?;
-        // SAFETY: valid physical device.
-        let supported = unsafe { instance.get_physical_device_features(physical_device) };
-        let mut needs = vk_core::device_features(&supported);
+        let mut needs = vk_core::device_features(&instance, physical_device);
         let extensions: Vec<_> = vk_core::REQUIRED_DEVICE_EXTENSIONS
             .iter()
             .map(|e| e.as_ptr())
@@ -151,7 +149,8 @@ impl AppDevice {
             device: device.clone(),
             queue_family,
             queue,
-            wide_lines: supported.wide_lines == vk::TRUE,
+            wide_lines: needs.wide_lines,
+            int64_atomics: needs.int64_atomics,
         };
         // SAFETY: the device was made above with the engine's extensions and features on this
         // instance; both outlive the context (Drop destroys them after it); this application

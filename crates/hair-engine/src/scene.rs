@@ -38,9 +38,10 @@ pub struct Scene {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderSettings {
-    /// "forward", "resolve" or "vertex-unsorted".
+    /// "forward", "resolve", "kbuffer" or "vertex-unsorted".
     pub path: RenderPath,
-    /// Fragments per pixel the resolve composites in exact depth order (the rest approximated).
+    /// Fragments per pixel the resolve and the k-buffer composite in exact depth order (the
+    /// rest approximated); at most 32 for the resolve, 16 for the k-buffer.
     pub resolve_k: u32,
     /// Room in the fragment pool, per pixel on average (16 bytes each); fragments past it are
     /// dropped and counted.
@@ -477,6 +478,14 @@ impl Scene {
             k_max.into(),
             "fragments",
         )?;
+        if r.path == RenderPath::KBuffer {
+            let kb_max = hair_render::kbuffer::MAX_K;
+            anyhow::ensure!(
+                r.resolve_k <= kb_max,
+                "render.resolve_k must be in 1..={kb_max} for render.path = \"kbuffer\" (got {})",
+                r.resolve_k
+            );
+        }
         in_range(
             "render.fragments_per_pixel",
             r.fragments_per_pixel.into(),

@@ -89,6 +89,10 @@ scene_enum! {
         /// The resolve path's colours blended unsorted in draw order: what the sort changes
         /// (a measurement baseline).
         VertexUnsorted = "vertex-unsorted",
+        /// Shaded once per render vertex, the K nearest fragments of each pixel kept sorted by
+        /// 64-bit atomics and the rest blended order-independently: a fixed resolve cost per
+        /// pixel (`hair_render::kbuffer`; needs 64-bit storage-buffer atomics).
+        KBuffer = "kbuffer",
     }
 }
 

@@ -322,7 +322,7 @@ impl CpuFragmentLists {
 }
 
 /// `c_0 over c_1 over ... over behind`, premultiplied.
-fn over_front_to_back(colours: impl Iterator<Item = [f64; 4]>, behind: [f64; 4]) -> Composite {
+pub(crate) fn over_front_to_back(colours: impl Iterator<Item = [f64; 4]>, behind: [f64; 4]) -> Composite {
     let (mut rgb, mut t) = ([0.0f64; 3], 1.0f64);
     for c in colours.chain(std::iter::once(behind)) {
         for ch in 0..3 {

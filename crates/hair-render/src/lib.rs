@@ -7,6 +7,7 @@ pub mod frame_uniforms;
 pub mod hair_pass;
 pub mod hair_vertex;
 pub mod head_pass;
+pub mod kbuffer;
 pub mod marschner;
 pub mod resolve;
 pub mod shadow;

@@ -64,6 +64,9 @@ pub struct DeviceInfo {
     pub subgroup_size: u32,
     /// `lineWidthRange` when `wideLines` is supported.
     pub line_width_range: Option<[f32; 2]>,
+    /// Whether `shaderInt64` and `shaderBufferInt64Atomics` are enabled (the k-buffer path of
+    /// the main pass needs them).
+    pub int64_atomics: bool,
     /// Whether validation is on for this context.
     pub validation: bool,
 }
@@ -349,9 +352,7 @@ impl Context {
         if options.swapchain {
             dev_exts.push(ash::khr::swapchain::NAME.as_ptr());
         }
-        // SAFETY: valid physical device.
-        let supported = unsafe { instance.get_physical_device_features(pd) };
-        let mut features = crate::external::device_features(&supported);
+        let mut features = crate::external::device_features(instance, pd);
         let create = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_extension_names(&dev_exts)
@@ -360,7 +361,13 @@ impl Context {
             .push_next(&mut features.vulkan13);
         // SAFETY: all pointers refer to locals alive for the call; features were checked.
         let device = unsafe { instance.create_device(pd, &create, None) }.ctx("vkCreateDevice")?;
-        let info = Self::device_info(instance, pd, queue_family, supported.wide_lines == vk::TRUE);
+        let info = Self::device_info(
+            instance,
+            pd,
+            queue_family,
+            features.wide_lines,
+            features.int64_atomics,
+        );
         Ok((pd, device, queue_family, info))
     }
 
@@ -370,6 +377,7 @@ impl Context {
         pd: vk::PhysicalDevice,
         queue_family: u32,
         wide_lines: bool,
+        int64_atomics: bool,
     ) -> DeviceInfo {
         // SAFETY: valid physical device; the chained structs are locals.
         let props = unsafe { instance.get_physical_device_properties(pd) };
@@ -408,6 +416,7 @@ impl Context {
             max_push_constants_size: limits.max_push_constants_size,
             subgroup_size: subgroup.subgroup_size,
             line_width_range: wide_lines.then_some(limits.line_width_range),
+            int64_atomics,
             validation: false,
         }
     }

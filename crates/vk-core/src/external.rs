@@ -12,31 +12,52 @@ use std::sync::Arc;
 /// Device extensions every pass needs enabled: descriptors are pushed, not allocated.
 pub const REQUIRED_DEVICE_EXTENSIONS: [&CStr; 1] = [ash::khr::push_descriptor::NAME];
 
-/// The device features a context uses: required ones set, optional core ones set where
-/// `supported` has them (wide lines, non-solid fill, independent blend, stores and atomics in
-/// vertex and fragment stages). Chain `vulkan12` and `vulkan13` into the `VkDeviceCreateInfo`.
+/// The device features a context uses: required ones set, optional ones set where the device
+/// has them (wide lines, non-solid fill, independent blend, stores and atomics in vertex and
+/// fragment stages, 64-bit integers and storage-buffer atomics for the k-buffer path). Chain
+/// `vulkan12` and `vulkan13` into the `VkDeviceCreateInfo`.
 pub struct DeviceFeatures {
     /// Core 1.0 features.
     pub core: vk::PhysicalDeviceFeatures,
-    /// `timelineSemaphore` (required).
+    /// `timelineSemaphore` (required), `shaderBufferInt64Atomics` (optional).
     pub vulkan12: vk::PhysicalDeviceVulkan12Features<'static>,
     /// `synchronization2` and `dynamicRendering` (required).
     pub vulkan13: vk::PhysicalDeviceVulkan13Features<'static>,
+    /// Whether `wideLines` is set (for [`ExternalDevice::wide_lines`]).
+    pub wide_lines: bool,
+    /// Whether `shaderInt64` and `shaderBufferInt64Atomics` are set (for
+    /// [`ExternalDevice::int64_atomics`]).
+    pub int64_atomics: bool,
 }
 
-/// See [`DeviceFeatures`].
-pub fn device_features(supported: &vk::PhysicalDeviceFeatures) -> DeviceFeatures {
+/// See [`DeviceFeatures`]: what to enable on `physical_device` of `instance`.
+pub fn device_features(instance: &ash::Instance, physical_device: vk::PhysicalDevice) -> DeviceFeatures {
+    // SAFETY: a valid physical device of this instance (the caller's), the chained struct a local.
+    let supported = unsafe { instance.get_physical_device_features(physical_device) };
+    let mut supported12 = vk::PhysicalDeviceVulkan12Features::default();
+    {
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut supported12);
+        // SAFETY: as above; Vulkan 1.1+ instances have vkGetPhysicalDeviceFeatures2.
+        unsafe { instance.get_physical_device_features2(physical_device, &mut f2) };
+    }
+    let int64_atomics =
+        supported.shader_int64 == vk::TRUE && supported12.shader_buffer_int64_atomics == vk::TRUE;
     DeviceFeatures {
         core: vk::PhysicalDeviceFeatures::default()
             .wide_lines(supported.wide_lines == vk::TRUE)
             .fill_mode_non_solid(supported.fill_mode_non_solid == vk::TRUE)
             .independent_blend(supported.independent_blend == vk::TRUE)
             .vertex_pipeline_stores_and_atomics(supported.vertex_pipeline_stores_and_atomics == vk::TRUE)
-            .fragment_stores_and_atomics(supported.fragment_stores_and_atomics == vk::TRUE),
-        vulkan12: vk::PhysicalDeviceVulkan12Features::default().timeline_semaphore(true),
+            .fragment_stores_and_atomics(supported.fragment_stores_and_atomics == vk::TRUE)
+            .shader_int64(int64_atomics),
+        vulkan12: vk::PhysicalDeviceVulkan12Features::default()
+            .timeline_semaphore(true)
+            .shader_buffer_int64_atomics(int64_atomics),
         vulkan13: vk::PhysicalDeviceVulkan13Features::default()
             .synchronization2(true)
             .dynamic_rendering(true),
+        wide_lines: supported.wide_lines == vk::TRUE,
+        int64_atomics,
     }
 }
 
@@ -59,6 +80,8 @@ pub struct ExternalDevice {
     pub queue: vk::Queue,
     /// Whether `wideLines` was enabled.
     pub wide_lines: bool,
+    /// Whether `shaderInt64` and `shaderBufferInt64Atomics` were enabled (the k-buffer path).
+    pub int64_atomics: bool,
 }
 
 impl Context {
@@ -102,6 +125,7 @@ impl Context {
             external.physical_device,
             external.queue_family,
             external.wide_lines,
+            external.int64_atomics,
         );
         Self::assemble(ContextParts {
             entry: external.entry,

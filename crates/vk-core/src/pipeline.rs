@@ -339,6 +339,8 @@ pub enum Blend {
     PremultipliedOver,
     /// Not written (write mask 0): a pass in the scope that writes storage instead.
     NoWrite,
+    /// `dst * src` on all channels (a transmittance accumulated as a product).
+    Multiply,
 }
 
 /// Everything a graphics pipeline needs (dynamic rendering, dynamic viewport and scissor).
@@ -441,6 +443,14 @@ impl GraphicsPipeline {
                         .src_alpha_blend_factor(vk::BlendFactor::ONE)
                         .dst_alpha_blend_factor(vk::BlendFactor::ONE)
                         .alpha_blend_op(vk::BlendOp::ADD),
+                    Blend::Multiply => a
+                        .blend_enable(true)
+                        .src_color_blend_factor(vk::BlendFactor::ZERO)
+                        .dst_color_blend_factor(vk::BlendFactor::SRC_COLOR)
+                        .color_blend_op(vk::BlendOp::ADD)
+                        .src_alpha_blend_factor(vk::BlendFactor::ZERO)
+                        .dst_alpha_blend_factor(vk::BlendFactor::SRC_ALPHA)
+                        .alpha_blend_op(vk::BlendOp::ADD),
                     Blend::PremultipliedOver => a
                         .blend_enable(true)
                         .src_color_blend_factor(vk::BlendFactor::ONE)
@@ -525,6 +535,26 @@ impl Sampler {
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(vk::Filter::LINEAR)
             .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .anisotropy_enable(false)
+            .max_lod(0.0);
+        // SAFETY: valid create info.
+        let raw = unsafe { ctx.device().create_sampler(&info, None) }.ctx("vkCreateSampler")?;
+        ctx.set_name(raw, name);
+        Ok(Self {
+            ctx: Arc::clone(ctx),
+            raw,
+        })
+    }
+
+    /// Nearest, clamp-to-edge, no anisotropy: render targets read texel by texel.
+    pub fn nearest_clamp(ctx: &Arc<Context>, name: &str) -> Result<Self> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
             .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
             .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)

@@ -41,6 +41,21 @@ pub fn cleared_depth(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static
         })
 }
 
+/// [`cleared_depth`], stored: a later scope tests against it ([`loaded_depth`]).
+pub fn cleared_depth_stored(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    cleared_depth(view).store_op(vk::AttachmentStoreOp::STORE)
+}
+
+/// A depth attachment in `DEPTH_ATTACHMENT_OPTIMAL` as an earlier scope stored it, tested
+/// against and not written back (the scope's pipelines do not write depth).
+pub fn loaded_depth(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::LOAD)
+        .store_op(vk::AttachmentStoreOp::NONE)
+}
+
 /// Begins a dynamic-rendering scope over the whole `extent` with `colour` and `depth`
 /// attachments, and sets the viewport (depth 0..1) and scissor to it.
 ///

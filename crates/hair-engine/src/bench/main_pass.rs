@@ -3,7 +3,9 @@
 //! of every path draws the same hair):
 //! - **forward**: every fragment shaded, blended unsorted in draw order (today's path);
 //! - **vertex-unsorted**: shaded once per render vertex, blended unsorted: the shading's change;
-//! - **resolve K**: shaded once per render vertex, per-pixel lists, K nearest in depth order.
+//! - **resolve K**: shaded once per render vertex, per-pixel lists, K nearest in depth order;
+//! - **kbuffer K**: shaded once per render vertex, the K nearest kept by 64-bit atomics and the
+//!   tail blended order-independently (K up to `hair_render::kbuffer::MAX_K`).
 //!
 //! Per path: the GPU ms of each main-path pass (median over the frames), their sum (the main
 //! pass in the sense), the frame's GPU total and its wall clock; and its image error
@@ -14,7 +16,10 @@
 
 use std::time::Instant;
 
-use crate::renderer::{Renderer, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE, PASS_SHADE};
+use crate::renderer::{
+    Renderer, PASS_KBUFFER, PASS_KBUFFER_CLEAR, PASS_KBUFFER_RESOLVE, PASS_LIST_CLEAR, PASS_MAIN,
+    PASS_RESOLVE, PASS_SHADE,
+};
 use crate::scene::{MotionPreset, RenderPath, Scene};
 use anyhow::Context as _;
 use hair_render::fragment_list::{over_srgb8, srgb8_error};
@@ -26,15 +31,23 @@ fn mid(v: &[f64]) -> f64 {
 }
 
 /// The passes a main path may run, in frame order.
-pub const MAIN_PATH_PASSES: [&str; 4] = [PASS_SHADE, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE];
+pub const MAIN_PATH_PASSES: [&str; 7] = [
+    PASS_SHADE,
+    PASS_LIST_CLEAR,
+    PASS_KBUFFER_CLEAR,
+    PASS_MAIN,
+    PASS_RESOLVE,
+    PASS_KBUFFER,
+    PASS_KBUFFER_RESOLVE,
+];
 
 /// One path of [`main_pass_bench`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MainPathRow {
-    /// `forward`, `vertex-unsorted` or `resolve K=k`.
+    /// `forward`, `vertex-unsorted`, `resolve K=k` or `kbuffer K=k`.
     pub path: String,
     /// Median GPU ms of each of [`MAIN_PATH_PASSES`] (0 where it did not run).
-    pub pass_ms: [f64; 4],
+    pub pass_ms: [f64; 7],
     /// Median over frames of their sum.
     pub main_ms: f64,
     /// Median GPU ms of the whole frame.
@@ -61,8 +74,9 @@ pub struct MainPassBench {
     pub dropped: u64,
 }
 
-/// Measures the forward path, the vertex-shaded unsorted blend and the resolve at each of `ks`
-/// on `scene` (its head shaking) at `width` x `height`: `frames` timed frames after settling.
+/// Measures the forward path, the vertex-shaded unsorted blend, the resolve at each of `ks` and
+/// the k-buffer at each of `ks` it allows (all of them when the device has 64-bit atomics) on
+/// `scene` (its head shaking) at `width` x `height`: `frames` timed frames after settling.
 pub fn main_pass_bench(
     ctx: &std::sync::Arc<vk_core::Context>,
     scene: &Scene,
@@ -120,11 +134,22 @@ pub fn main_pass_bench(
         ks.iter()
             .map(|&k| (format!("resolve K={k}"), with_path(RenderPath::Resolve, k))),
     );
+    if ctx.info().int64_atomics {
+        configs.extend(
+            ks.iter()
+                .filter(|&&k| k <= hair_render::kbuffer::MAX_K)
+                .map(|&k| (format!("kbuffer K={k}"), with_path(RenderPath::KBuffer, k))),
+        );
+    }
     let mut rows = Vec::new();
     for (name, s) in configs {
         let mut r = start(s)?;
-        let (mut per_pass, mut main, mut total, mut wall) =
-            (vec![Vec::new(); 4], Vec::new(), Vec::new(), Vec::new());
+        let (mut per_pass, mut main, mut total, mut wall) = (
+            vec![Vec::new(); MAIN_PATH_PASSES.len()],
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+        );
         for _ in 0..frames {
             let t0 = Instant::now();
             let timings = r.frame(dt)?;

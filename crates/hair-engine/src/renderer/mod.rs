@@ -26,6 +26,8 @@
 //! skipping is tested against.
 
 mod cull;
+#[cfg(test)]
+mod kbuffer_tests;
 mod params;
 mod passes;
 mod plan;
@@ -127,6 +129,12 @@ pub const PASS_SHADE: &str = "hair shade";
 pub const PASS_LIST_CLEAR: &str = "fragment lists clear";
 /// Pass name: the resolve path's per-pixel composite of the lists.
 pub const PASS_RESOLVE: &str = "hair resolve";
+/// Pass name: the k-buffer path's slots emptied.
+pub const PASS_KBUFFER_CLEAR: &str = "k-buffer clear";
+/// Pass name: the k-buffer path's K nearest and tail, drawn over the head's depth.
+pub const PASS_KBUFFER: &str = "hair k-buffer";
+/// Pass name: the k-buffer path's per-pixel composite.
+pub const PASS_KBUFFER_RESOLVE: &str = "k-buffer resolve";
 /// Every pass's name, in frame order.
 pub fn all_passes() -> Vec<&'static str> {
     passes::FRAME.iter().map(|p| p.name()).collect()
@@ -207,6 +215,8 @@ pub struct Renderer {
     head_pass: HeadPass,
     /// The resolve path's pipelines and buffers (`render.path`).
     resolve: passes::resolve::ResolveState,
+    /// The k-buffer path's pipelines and storage.
+    kbuffer: passes::kbuffer::KBufferState,
     /// Leave the resolve out (the benchmark's reference reads the target under the hair).
     #[cfg_attr(not(any(test, feature = "bench")), allow(dead_code))]
     pub(crate) skip_resolve: bool,
@@ -520,6 +530,7 @@ impl Renderer {
         };
         let resolve =
             passes::resolve::ResolveState::new(ctx, &mut graph, vertices, COLOR_FORMAT, DEPTH_FORMAT)?;
+        let kbuffer = passes::kbuffer::KBufferState::new(ctx, &mut graph, COLOR_FORMAT, DEPTH_FORMAT);
         let start = sim.download_positions().context("reading guide positions")?;
         let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
         let mut rest = rest::RestDetector::default();
@@ -550,6 +561,7 @@ impl Renderer {
             hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
             head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
             resolve,
+            kbuffer,
             skip_resolve: false,
             head_vertices,
             head_indices,

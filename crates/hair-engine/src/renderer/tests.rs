@@ -126,13 +126,27 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
-    let forward = r.scene.render.path == crate::scene::RenderPath::Forward;
-    let resolve_only = [PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE];
+    // The passes only some render paths have, and those of this one.
+    use crate::scene::RenderPath;
+    let path_only = [
+        PASS_SHADE,
+        PASS_LIST_CLEAR,
+        PASS_RESOLVE,
+        PASS_KBUFFER_CLEAR,
+        PASS_KBUFFER,
+        PASS_KBUFFER_RESOLVE,
+    ];
+    let this_path: &[&str] = match r.scene.render.path {
+        RenderPath::Forward => &[],
+        RenderPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE],
+        RenderPath::VertexUnsorted => &[PASS_SHADE],
+        RenderPath::KBuffer => &[PASS_SHADE, PASS_KBUFFER_CLEAR, PASS_KBUFFER, PASS_KBUFFER_RESOLVE],
+    };
     let expect: Vec<&str> = all_passes()
         .into_iter()
         .filter(|&p| sim_on || p != PASS_SIM)
         .filter(|&p| deep || p != PASS_OSM_FIRST_DEPTH)
-        .filter(|p| !forward || !resolve_only.contains(p))
+        .filter(|p| !path_only.contains(p) || this_path.contains(p))
         .collect();
     assert_eq!(ran(r), names(&expect), "{}", r.graph().describe());
     let p = r.read_pixels().unwrap();

@@ -1,5 +1,6 @@
 //! `nalu bench main`: the main pass's paths side by side (`hair_engine::bench::main_pass_bench`,
-//! which says what is measured): forward, vertex-shaded unsorted and the resolve at each K, at
+//! which says what is measured): forward, vertex-shaded unsorted, the resolve and the k-buffer
+//! at each K, at
 //! 640x480 and 1280x720 (`--quick`: 320x240), on the default scene and, where the data is, Sintel.
 
 use super::output::{Cell, SweepReport, Table};

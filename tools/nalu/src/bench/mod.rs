@@ -43,7 +43,7 @@ pub enum BenchKind {
     /// Frame: dynamic (head shaking) vs settled (hair at rest) vs every-pass-forced frame, per
     /// pass GPU ms and the ratios (the frame graph's skipping).
     Frame,
-    /// Main: the main pass's paths (forward, vertex-shaded unsorted, resolve at each K) with the
+    /// Main: the main pass's paths (forward, vertex-shaded unsorted, resolve and k-buffer at each K) with the
     /// head shaking, per-pass GPU ms, wall clock and the error against the exact sort.
     Main,
     /// Scale: GPU cost per pass and device memory against render-hair count (1k to 128k and

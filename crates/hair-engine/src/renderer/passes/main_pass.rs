@@ -152,6 +152,8 @@ impl FramePass for Main {
             RenderPath::VertexUnsorted => {
                 uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
             }
+            // The head only: the k-buffer passes draw the hair over its stored depth.
+            RenderPath::KBuffer => {}
         }
         uses.extend(r.ids.luts.iter().map(|id| access(*id, sampled)));
         uses.extend(
@@ -203,7 +205,8 @@ impl FramePass for Main {
         let list_pass = &r.resolve.list_pass;
         let ctx = &r.ctx;
         let (head_pass, hair_pass) = (&mut r.head_pass, &mut r.hair_pass);
-        begin_main(ctx, cmd, color_view, depth_view, r.width, r.height);
+        let keep_depth = path == RenderPath::KBuffer;
+        begin_main(ctx, cmd, color_view, depth_view, r.width, r.height, keep_depth);
         let drawn = (|| {
             ctx.cmd_begin_label(cmd, "head");
             head_pass.record(cmd, variant.shadows, &head)?;
@@ -213,6 +216,7 @@ impl FramePass for Main {
                 RenderPath::Forward => hair_pass.record(cmd, variant, &hair)?,
                 RenderPath::Resolve => list_pass.record(cmd, &list, lists.expect("checked above")),
                 RenderPath::VertexUnsorted => list_pass.record_unsorted(cmd, &list),
+                RenderPath::KBuffer => {}
             }
             ctx.cmd_end_label(cmd);
             Ok::<_, vk_core::VkError>(())
@@ -223,8 +227,9 @@ impl FramePass for Main {
     }
 }
 
-/// Begins the main pass's rendering scope: colour cleared to [`BACKGROUND`], depth to 1, the
-/// whole `width` x `height` viewport and scissor.
+/// Begins the main pass's rendering scope: colour cleared to [`BACKGROUND`], depth to 1 (and
+/// stored when `keep_depth`, for a later pass to test against), the whole `width` x `height`
+/// viewport and scissor.
 fn begin_main(
     ctx: &vk_core::Context,
     cmd: vk::CommandBuffer,
@@ -232,9 +237,14 @@ fn begin_main(
     depth_view: vk::ImageView,
     width: u32,
     height: u32,
+    keep_depth: bool,
 ) {
     let colour = [vk_core::rendering::cleared_colour(color_view, BACKGROUND)];
-    let depth = vk_core::rendering::cleared_depth(depth_view);
+    let depth = if keep_depth {
+        vk_core::rendering::cleared_depth_stored(depth_view)
+    } else {
+        vk_core::rendering::cleared_depth(depth_view)
+    };
     let extent = vk::Extent2D { width, height };
     // SAFETY: cmd is recording outside a scope; the graph transitioned colour and depth to
     // their attachment layouts.

@@ -8,6 +8,7 @@
 
 mod guide_bounds;
 mod interpolate;
+pub(super) mod kbuffer;
 mod luts;
 pub(super) mod main_pass;
 pub(super) mod opacity_maps;
@@ -54,7 +55,7 @@ pub(super) trait FramePass: Sync {
 }
 
 /// The frame, in order ([`super::all_passes`] names them).
-pub(super) const FRAME: [&dyn FramePass; 12] = [
+pub(super) const FRAME: [&dyn FramePass; 15] = [
     &sim::Sim,
     &tessellate::Tessellate,
     &interpolate::Interpolate,
@@ -65,8 +66,11 @@ pub(super) const FRAME: [&dyn FramePass; 12] = [
     &opacity_maps::Build,
     &resolve::ShadeVertices,
     &resolve::ClearLists,
+    &kbuffer::ClearKBuffer,
     &main_pass::Main,
     &resolve::Resolve,
+    &kbuffer::BuildKBuffer,
+    &kbuffer::ResolveKBuffer,
 ];
 
 #[cfg(test)]
@@ -88,8 +92,11 @@ mod tests {
             PASS_OSM,
             PASS_SHADE,
             PASS_LIST_CLEAR,
+            PASS_KBUFFER_CLEAR,
             PASS_MAIN,
             PASS_RESOLVE,
+            PASS_KBUFFER,
+            PASS_KBUFFER_RESOLVE,
         ];
         assert_eq!(names, expect);
     }

@@ -117,7 +117,7 @@ impl ResolveState {
 
 /// Whether the main pass redraws this frame on a path that uses the pass (`path` among
 /// `paths`), from its own pure decision.
-fn with_main(r: &Renderer, plan: &Plan, paths: &[RenderPath]) -> anyhow::Result<Need> {
+pub(super) fn with_main(r: &Renderer, plan: &Plan, paths: &[RenderPath]) -> anyhow::Result<Need> {
     let path = r.scene.render.path;
     if !paths.contains(&path) {
         return Ok(Need::Skip(format!("render.path is {path}")));
@@ -137,7 +137,15 @@ impl FramePass for ShadeVertices {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        with_main(r, plan, &[RenderPath::Resolve, RenderPath::VertexUnsorted])
+        with_main(
+            r,
+            plan,
+            &[
+                RenderPath::Resolve,
+                RenderPath::VertexUnsorted,
+                RenderPath::KBuffer,
+            ],
+        )
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {

@@ -1,0 +1,119 @@
+//! The k-buffer path on a device (validation and synchronization validation on): the GPU
+//! k-buffer and its resolve equal their CPU model (`hair_render::kbuffer::resolve_model`) on the
+//! read-back fragment lists of the same frame, and come closer to every fragment sorted exactly
+//! than the same colours blended unsorted.
+
+use super::*;
+use crate::scene::RenderPath;
+use hair_render::fragment_list::{over_srgb8, srgb8_error, LIST_END};
+
+const W: u32 = 96;
+const H: u32 = 72;
+const DT: f64 = 1.0 / 60.0;
+
+fn scene(path: RenderPath, k: u32) -> Scene {
+    let mut s = Scene::default();
+    s.shadows.map_size = 128;
+    s.sim.settle_s = 0.5;
+    s.render.path = path;
+    s.render.resolve_k = k;
+    // The whole groom in 96 x 72 pixels: the lists hold every fragment.
+    s.render.fragments_per_pixel = 64;
+    s
+}
+
+/// Two frames of `path` from the same settled state (the GPU simulation is deterministic, so
+/// every renderer draws the same hair), the last without the resolve when `skip_resolve`.
+fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32, skip_resolve: bool) -> (Vec<u8>, Renderer) {
+    let s = scene(path, k);
+    let mut r = Renderer::new(ctx, s.clone(), W, H).unwrap();
+    r.settle(s.sim.settle_s).unwrap();
+    r.frame(DT).unwrap();
+    r.skip_resolve = skip_resolve;
+    r.frame(DT).unwrap();
+    (r.read_pixels().unwrap(), r)
+}
+
+/// Largest channel difference over `hair` pixels, in levels.
+fn max_error(image: &[u8], model: &[[f64; 3]], hair: &[bool]) -> f64 {
+    image
+        .chunks_exact(4)
+        .zip(model)
+        .zip(hair)
+        .filter(|(_, &h)| h)
+        .map(|((p, m), _)| (0..3).map(|c| (f64::from(p[c]) - m[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_gpu_kbuffer_is_its_cpu_model_and_beats_the_unsorted_blend() {
+    let ctx = nalu_tests::gpu();
+    if !ctx.info().int64_atomics {
+        panic!(
+            "{} lacks 64-bit buffer atomics: the k-buffer path cannot be tested here",
+            ctx.info().name
+        );
+    }
+    // About 130 fragments per hair pixel at this size: the most slots the path has.
+    let k = hair_render::kbuffer::MAX_K;
+    let (kbuffer, r) = drawn(&ctx, RenderPath::KBuffer, k, false);
+    let ran = r.graph().ran();
+    for pass in [
+        PASS_SHADE,
+        PASS_KBUFFER_CLEAR,
+        PASS_MAIN,
+        PASS_KBUFFER,
+        PASS_KBUFFER_RESOLVE,
+    ] {
+        assert!(ran.contains(&pass), "{pass} did not run: {ran:?}");
+    }
+    assert!(
+        !ran.contains(&PASS_RESOLVE) && !ran.contains(&PASS_LIST_CLEAR),
+        "{ran:?}"
+    );
+    drop(r);
+    // What lies under the hair in the same frame, and every fragment of it.
+    let (under, r) = drawn(&ctx, RenderPath::Resolve, k, true);
+    let lists = r.fragment_lists().unwrap().unwrap();
+    assert_eq!(lists.dropped(), 0);
+    let hair: Vec<bool> = lists.heads.iter().map(|&h| h != LIST_END).collect();
+    let hair_pixels = hair.iter().filter(|&&h| h).count();
+    let model = over_srgb8(&hair_render::kbuffer::resolve_model(&lists, k as usize), &under);
+    let exact = over_srgb8(&lists.resolve_exact(), &under);
+    let (model_mean, _) = srgb8_error(&kbuffer, &model, &hair);
+    let model_max = max_error(&kbuffer, &model, &hair);
+    // Pixels without hair keep what lies under it.
+    let untouched = kbuffer
+        .chunks_exact(4)
+        .zip(under.chunks_exact(4))
+        .zip(&hair)
+        .filter(|(_, &h)| !h)
+        .all(|((a, b), _)| a == b);
+    let (unsorted, _) = drawn(&ctx, RenderPath::VertexUnsorted, k, false);
+    let kbuffer_err = srgb8_error(&kbuffer, &exact, &hair);
+    let unsorted_err = srgb8_error(&unsorted, &exact, &hair);
+    println!(
+        "{hair_pixels} hair pixels, {} fragments; GPU k-buffer (K = {k}) vs its CPU model: mean {model_mean:.3}, \
+         max {model_max:.2} levels; vs the exact sort: k-buffer mean {:.3} p99 {:.2}, unsorted mean {:.3} p99 {:.2}",
+        lists.count, kbuffer_err.0, kbuffer_err.1, unsorted_err.0, unsorted_err.1
+    );
+    assert!(hair_pixels > 500, "{hair_pixels}");
+    assert!(untouched, "a pixel without hair changed");
+    // 8-bit rounding alone is up to half a level (a quarter on average); besides, the model
+    // codes the lists' half-float colours and the GPU the f32 ones (a key's colour code may
+    // differ by one step), and the GPU sums the tail in f32 blending.
+    assert!(
+        model_mean <= 0.5,
+        "GPU k-buffer differs from its model by {model_mean} levels on average"
+    );
+    assert!(
+        model_max <= 1.5,
+        "GPU k-buffer differs from its model by {model_max} levels"
+    );
+    assert!(
+        kbuffer_err.0 * 4.0 < unsorted_err.0,
+        "the k-buffer ({kbuffer_err:?}) must be at least 4x closer to the exact sort than the unsorted blend ({unsorted_err:?})"
+    );
+    drop(r);
+    drop(ctx);
+}

@@ -1,0 +1,250 @@
+//! The k-buffer path's own passes (hair-render's `kbuffer`): the slots' clear before the main
+//! pass (which then draws only the head, keeping its depth), the build of the K nearest and the
+//! tail over that depth, and the resolve over the colour target. The shading once per render
+//! vertex is the resolve path's pass. All three follow the main pass's decision.
+
+use super::resolve::with_main;
+use super::{FrameInputs, FramePass};
+use crate::renderer::plan::{Need, Plan};
+use crate::renderer::{Renderer, PASS_KBUFFER, PASS_KBUFFER_CLEAR, PASS_KBUFFER_RESOLVE, PASS_MAIN};
+use crate::scene::RenderPath;
+use anyhow::Context as _;
+use hair_render::kbuffer::{HairKBufferPass, KBuffer, KBufferResolvePass};
+use hair_render::resolve::{HairListDraw, HairListPass};
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::{vk, Context};
+
+/// The k-buffer path's pipelines and storage (allocated on first use, and again when the
+/// target size or K changes).
+pub(in crate::renderer) struct KBufferState {
+    build_pass: HairKBufferPass,
+    resolve_pass: KBufferResolvePass,
+    pub(in crate::renderer) kbuffer: Option<KBuffer>,
+    /// The graph's names for the slots and the two tail targets (null until allocated).
+    ids: [ResourceId; 3],
+}
+
+impl KBufferState {
+    /// The pipelines (made on first use) for `color_format` and `depth_format` targets.
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        graph: &mut FrameGraph,
+        color_format: vk::Format,
+        depth_format: vk::Format,
+    ) -> Self {
+        let colour_range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(1)
+            .layer_count(1);
+        let ids = [
+            graph.buffer("k-buffer slots", vk::Buffer::null(), AccessType::Nothing),
+            graph.image(
+                "k-buffer tail sum",
+                vk::Image::null(),
+                colour_range,
+                AccessType::Nothing,
+            ),
+            graph.image(
+                "k-buffer tail keep",
+                vk::Image::null(),
+                colour_range,
+                AccessType::Nothing,
+            ),
+        ];
+        Self {
+            build_pass: HairKBufferPass::new(ctx, depth_format),
+            resolve_pass: KBufferResolvePass::new(ctx, color_format),
+            kbuffer: None,
+            ids,
+        }
+    }
+
+    /// The storage for `width` x `height` with `k` slots, allocated (and bound in the graph)
+    /// when missing or of another shape.
+    fn ensure(
+        &mut self,
+        ctx: &Arc<Context>,
+        graph: &mut FrameGraph,
+        width: u32,
+        height: u32,
+        k: u32,
+    ) -> anyhow::Result<()> {
+        if self
+            .kbuffer
+            .as_ref()
+            .is_some_and(|kb| kb.shape() == (width, height, k))
+        {
+            return Ok(());
+        }
+        // The old storage (if any) may still be read by a frame in flight: the caller finished it.
+        let kb = KBuffer::new(ctx, width, height, k).context("k-buffer")?;
+        let (slots, sum, keep) = kb.resources();
+        graph.rebind_buffer(self.ids[0], slots.raw(), AccessType::Nothing);
+        graph.rebind_image(self.ids[1], sum.raw(), sum.full_range(), AccessType::Nothing);
+        graph.rebind_image(self.ids[2], keep.raw(), keep.full_range(), AccessType::Nothing);
+        self.kbuffer = Some(kb);
+        Ok(())
+    }
+
+    fn get(&self) -> anyhow::Result<&KBuffer> {
+        self.kbuffer.as_ref().context("k-buffer not allocated")
+    }
+}
+
+/// Pass 1 (before the main pass): every slot emptied.
+pub(super) struct ClearKBuffer;
+
+impl FramePass for ClearKBuffer {
+    fn name(&self) -> &'static str {
+        PASS_KBUFFER_CLEAR
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        let need = with_main(r, plan, &[RenderPath::KBuffer])?;
+        if need.runs() {
+            let (w, h, k) = (r.width, r.height, r.scene.render.resolve_k);
+            let ctx = Arc::clone(&r.ctx);
+            r.kbuffer.ensure(&ctx, &mut r.graph, w, h, k)?;
+        }
+        Ok(need)
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)]
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+        r.kbuffer.get()?.record_clear(&r.ctx, cmd);
+        Ok(())
+    }
+}
+
+/// Pass 2 (after the main pass drew the head): the K nearest and the tail.
+pub(super) struct BuildKBuffer;
+
+impl FramePass for BuildKBuffer {
+    fn name(&self) -> &'static str {
+        PASS_KBUFFER
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        Ok(if r.scene.render.path != RenderPath::KBuffer {
+            Need::Skip(format!("render.path is {}", r.scene.render.path))
+        } else if plan.runs(PASS_MAIN) {
+            Need::Run(format!(
+                "the main pass drew the head (K = {})",
+                r.scene.render.resolve_k
+            ))
+        } else {
+            Need::Skip("the main pass keeps its image".into())
+        })
+    }
+
+    fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
+        let depth = match f.targets {
+            Some(_) => r.ids.caller_depth,
+            None => r.ids.depth,
+        };
+        let ids = &r.kbuffer.ids;
+        vec![
+            access(depth, HairKBufferPass::DEPTH_ACCESS),
+            access(r.ids.vertices, HairKBufferPass::VERTICES_ACCESS),
+            access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS),
+            access(ids[0], KBuffer::BUILD_ACCESS),
+            overwrite(ids[1], KBuffer::TAIL_BUILD_ACCESS),
+            overwrite(ids[2], KBuffer::TAIL_BUILD_ACCESS),
+        ]
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+        let depth_view = match f.targets {
+            Some(t) => t.depth_view,
+            None => r.depth.view(),
+        };
+        let kb = r.kbuffer.kbuffer.as_ref().context("k-buffer not allocated")?;
+        let (_, sum, keep) = kb.resources();
+        let colour = [
+            vk_core::rendering::cleared_colour(sum.view(), [0.0; 4]),
+            vk_core::rendering::cleared_colour(keep.view(), [1.0; 4]),
+        ];
+        let depth = vk_core::rendering::loaded_depth(depth_view);
+        let extent = vk::Extent2D {
+            width: r.width,
+            height: r.height,
+        };
+        let draw = HairListDraw {
+            frame_ubo: r.frame_ubo.raw(),
+            vertices: r.geom.vertices().raw(),
+            shaded: r.resolve.shaded.raw(),
+            index_buffer: r.hair_indices.raw(),
+            index_count: r.hair_index_count,
+            _resources: std::marker::PhantomData,
+        };
+        // SAFETY: cmd is recording outside a scope; the graph put the tail targets in their
+        // attachment layout and the depth in its (read) attachment layout.
+        unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, Some(&depth)) };
+        let recorded = r
+            .kbuffer
+            .build_pass
+            .record(cmd, &draw, kb)
+            .context("k-buffer build");
+        // SAFETY: pairs with cmd_begin_full above.
+        unsafe { r.ctx.device().cmd_end_rendering(cmd) };
+        recorded
+    }
+}
+
+/// Pass 3: each pixel's K nearest and tail composited over the head.
+pub(super) struct ResolveKBuffer;
+
+impl FramePass for ResolveKBuffer {
+    fn name(&self) -> &'static str {
+        PASS_KBUFFER_RESOLVE
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        Ok(if r.scene.render.path != RenderPath::KBuffer {
+            Need::Skip(format!("render.path is {}", r.scene.render.path))
+        } else if plan.runs(PASS_KBUFFER) {
+            Need::Run("the k-buffer was built".into())
+        } else {
+            Need::Skip("the main pass keeps its image".into())
+        })
+    }
+
+    fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
+        let color = match f.targets {
+            Some(_) => r.ids.caller_color,
+            None => r.ids.color,
+        };
+        let ids = &r.kbuffer.ids;
+        vec![
+            access(color, KBufferResolvePass::COLOR_ACCESS),
+            access(ids[0], KBuffer::RESOLVE_ACCESS),
+            access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS),
+            access(ids[2], KBuffer::TAIL_RESOLVE_ACCESS),
+        ]
+    }
+
+    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+        let color_view = match f.targets {
+            Some(t) => t.color_view,
+            None => r.color.view(),
+        };
+        let colour = [vk_core::rendering::loaded_colour(color_view)];
+        let extent = vk::Extent2D {
+            width: r.width,
+            height: r.height,
+        };
+        let kb = r.kbuffer.kbuffer.as_ref().context("k-buffer not allocated")?;
+        // SAFETY: cmd is recording outside a scope; the graph put the colour target in its
+        // attachment layout.
+        unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, None) };
+        let recorded = r.kbuffer.resolve_pass.record(cmd, kb).context("k-buffer resolve");
+        // SAFETY: pairs with cmd_begin_full above.
+        unsafe { r.ctx.device().cmd_end_rendering(cmd) };
+        recorded
+    }
+}

@@ -1,0 +1,426 @@
+//! The k-buffer path of the main pass (hybrid transparency, Maule et al. 2013): per pixel the
+//! K nearest hair fragments as 64-bit keys kept sorted by an `atomicMin` cascade, and the tail
+//! behind them accumulated order-independently by fixed-function blending; the resolve is a
+//! fixed cost per pixel (K loads and two texel fetches) instead of a list walk.
+//! 1. [`KBuffer::record_clear`]: every slot to [`KB_EMPTY`];
+//! 2. [`HairKBufferPass`] (`hair_list.vert`, `hair_kbuffer.frag`): the hair lines with the
+//!    colours [`crate::resolve::HairShadePass`] shaded per vertex, each fragment offered to its
+//!    pixel's K nearest; what falls out blends into the tail targets;
+//! 3. [`KBufferResolvePass`] (`fullscreen.vert`, `hair_kbuffer_resolve.frag`): the K nearest
+//!    front to back, then the tail as one layer, "over" the colour target.
+//!
+//! Layout and key format: `shaders/render/kbuffer.glsl`; [`pack_fragment`] and
+//! [`unpack_fragment`] are its Rust mirror, and [`resolve_model`] the CPU model of the whole
+//! path on read-back fragment lists (its device test compares the two).
+
+use crate::fragment_list::{over_front_to_back, Composite, CpuFragmentLists};
+use crate::hair_pass::FRAME_BINDING;
+use crate::hair_vertex::{hair_vertex_input, position_at, HAIR_VERTEX_STRIDE};
+use crate::resolve::{HairListDraw, SHADED_VERTEX_BYTES};
+use std::collections::HashMap;
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::pipeline::{
+    BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc, Sampler,
+};
+use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
+
+/// The empty slot (`KB_EMPTY`): behind every key.
+pub const KB_EMPTY: u64 = u64::MAX;
+/// Most slots per pixel (the cascade and the resolve unroll K steps).
+pub const MAX_K: u32 = 16;
+/// Largest depth code (`KB_DEPTH_MAX`): 2^24 - 2, so no key is [`KB_EMPTY`].
+const DEPTH_MAX: f64 = 16_777_214.0;
+/// Binding of the slots (`KB_BINDING_BASE`).
+pub const KB_BINDING_BASE: u32 = 1;
+/// Format of the tail's sums (premultiplied rgb, alpha), blended additively.
+pub const TAIL_SUM_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// Format of the tail's transmittance (red), blended multiplicatively.
+pub const TAIL_KEEP_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
+/// Vertex attribute location of the shaded colour in hair_list.vert.
+const SHADED_LOCATION: u32 = 4;
+
+fn unorm10(x: f64) -> u64 {
+    (x.clamp(0.0, 1.0) * 1023.0 + 0.5) as u64
+}
+
+/// The key of a premultiplied colour at window depth `depth` (`kb_pack`): depth in the top 24
+/// bits, then sqrt of the unpremultiplied r, g, b and the alpha, 10 bits each.
+pub fn pack_fragment(premultiplied: [f64; 4], depth: f64) -> u64 {
+    let a = premultiplied[3].clamp(0.0, 1.0);
+    let c = |i: usize| {
+        if a > 0.0 {
+            unorm10((premultiplied[i] / a).clamp(0.0, 1.0).sqrt())
+        } else {
+            0
+        }
+    };
+    let d = (depth.clamp(0.0, 1.0) * DEPTH_MAX + 0.5) as u64;
+    (d << 40) | (c(0) << 30) | (c(1) << 20) | (c(2) << 10) | unorm10(a)
+}
+
+/// The premultiplied colour of a key (`kb_colour`).
+pub fn unpack_fragment(key: u64) -> [f64; 4] {
+    let field = |shift: u32| ((key >> shift) & 1023) as f64 / 1023.0;
+    let a = field(0);
+    let c = |shift: u32| field(shift).powi(2) * a;
+    [c(30), c(20), c(10), a]
+}
+
+/// What the k-buffer path composites with `k` slots from every fragment of `lists`, in f64
+/// from the same keys: per pixel the `k` smallest keys front to back, then the rest as one
+/// layer of coverage `1 - prod(1 - a)` and colour `sum c / sum a` (`hair_kbuffer_resolve.frag`).
+pub fn resolve_model(lists: &CpuFragmentLists, k: usize) -> Vec<Composite> {
+    let k = k.max(1);
+    (0..lists.height)
+        .flat_map(|y| (0..lists.width).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let mut keys: Vec<u64> = lists
+                .fragments(x, y)
+                .iter()
+                .map(|(c, d)| pack_fragment(*c, f64::from(*d)))
+                .collect();
+            keys.sort_unstable();
+            let split = keys.len().min(k);
+            let (mut sum, mut keep) = ([0.0f64; 4], 1.0f64);
+            for c in keys[split..].iter().map(|&key| unpack_fragment(key)) {
+                for ch in 0..4 {
+                    sum[ch] += c[ch];
+                }
+                keep *= 1.0 - c[3];
+            }
+            let tail_a = 1.0 - keep;
+            let tail = if sum[3] > 0.0 {
+                let s = tail_a / sum[3];
+                [sum[0] * s, sum[1] * s, sum[2] * s, tail_a]
+            } else {
+                [0.0; 4]
+            };
+            over_front_to_back(keys[..split].iter().map(|&key| unpack_fragment(key)), tail)
+        })
+        .collect()
+}
+
+/// The slots' binding (`KSlots` in kbuffer.glsl).
+pub fn kbuffer_bindings() -> [BindingDesc; 1] {
+    [BindingDesc {
+        binding: KB_BINDING_BASE,
+        kind: DescriptorKind::StorageBuffer,
+        name: "kb",
+    }]
+}
+
+/// Bindings of the k-buffer build (hair_list.vert + hair_kbuffer.frag).
+pub fn hair_kbuffer_bindings() -> Vec<BindingDesc> {
+    let mut b = vec![FRAME_BINDING];
+    b.extend(kbuffer_bindings());
+    b
+}
+
+/// Bindings of the resolve (hair_kbuffer_resolve.frag): the slots and the two tail targets.
+pub fn kbuffer_resolve_bindings() -> Vec<BindingDesc> {
+    let mut b = kbuffer_bindings().to_vec();
+    b.push(BindingDesc {
+        binding: 2,
+        kind: DescriptorKind::CombinedImageSampler,
+        name: "tail_sum",
+    });
+    b.push(BindingDesc {
+        binding: 3,
+        kind: DescriptorKind::CombinedImageSampler,
+        name: "tail_keep",
+    });
+    b
+}
+
+/// The per-pixel storage of one `width` x `height` target with `k` slots per pixel: the slots
+/// (8 bytes each) and the tail targets.
+pub struct KBuffer {
+    slots: Buffer,
+    tail_sum: Image,
+    tail_keep: Image,
+    sampler: Sampler,
+    width: u32,
+    height: u32,
+    k: u32,
+}
+
+impl KBuffer {
+    /// How [`Self::record_clear`] writes the slots.
+    pub const CLEAR_ACCESS: AccessType = AccessType::TransferWrite;
+    /// How the build reads and writes the slots (atomics).
+    pub const BUILD_ACCESS: AccessType = AccessType::FragmentShaderWrite;
+    /// How the build uses the tail targets (cleared, then blended).
+    pub const TAIL_BUILD_ACCESS: AccessType = AccessType::ColorAttachmentReadWrite;
+    /// How the resolve reads the slots.
+    pub const RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
+    /// How the resolve reads the tail targets.
+    pub const TAIL_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
+
+    /// Storage for `k` (1..=[`MAX_K`]) slots per pixel.
+    pub fn new(ctx: &Arc<Context>, width: u32, height: u32, k: u32) -> vk_core::Result<Self> {
+        if !(1..=MAX_K).contains(&k) {
+            return Err(vk_core::VkError::Usage(format!(
+                "k-buffer with {k} slots per pixel: K must lie in 1..={MAX_K}"
+            )));
+        }
+        if !ctx.info().int64_atomics {
+            return Err(vk_core::VkError::Usage(format!(
+                "the k-buffer needs 64-bit storage-buffer atomics (shaderInt64 and shaderBufferInt64Atomics), which {} lacks",
+                ctx.info().name
+            )));
+        }
+        let slots = Buffer::new(
+            ctx,
+            "k-buffer slots",
+            u64::from(width) * u64::from(height) * u64::from(k) * 8,
+            vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::TRANSFER_DST
+                | vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        )?;
+        let target = |name: &str, format: vk::Format| {
+            Image::new_2d(
+                ctx,
+                name,
+                format,
+                width,
+                height,
+                1,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
+            )
+        };
+        Ok(Self {
+            slots,
+            tail_sum: target("k-buffer tail sum", TAIL_SUM_FORMAT)?,
+            tail_keep: target("k-buffer tail keep", TAIL_KEEP_FORMAT)?,
+            sampler: Sampler::nearest_clamp(ctx, "k-buffer tail sampler")?,
+            width,
+            height,
+            k,
+        })
+    }
+
+    /// Target size and slots per pixel the storage was made for.
+    pub fn shape(&self) -> (u32, u32, u32) {
+        (self.width, self.height, self.k)
+    }
+
+    /// The slots and the two tail targets, for a frame graph.
+    pub fn resources(&self) -> (&Buffer, &Image, &Image) {
+        (&self.slots, &self.tail_sum, &self.tail_keep)
+    }
+
+    /// Every slot to [`KB_EMPTY`] (written as [`Self::CLEAR_ACCESS`]); outside a rendering scope.
+    pub fn record_clear(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        // SAFETY: cmd is recording outside a rendering scope; the graph put the slots in
+        // TransferWrite.
+        unsafe {
+            ctx.device()
+                .cmd_fill_buffer(cmd, self.slots.raw(), 0, vk::WHOLE_SIZE, u32::MAX)
+        };
+    }
+
+    /// The slots as the last submitted frame left them: K keys per pixel, row-major, nearest
+    /// first.
+    pub fn read_slots(&self) -> vk_core::Result<Vec<u64>> {
+        self.slots.download()
+    }
+}
+
+/// Pass 2: the k-buffer build (one pipeline per K, made on first use).
+pub struct HairKBufferPass {
+    ctx: Arc<Context>,
+    depth_format: vk::Format,
+    pipelines: HashMap<u32, GraphicsPipeline>,
+}
+
+impl HairKBufferPass {
+    /// How it reads the render vertices and the shaded colours.
+    pub const VERTICES_ACCESS: AccessType = AccessType::VertexBuffer;
+    /// How it uses the depth attachment (the head's depth, tested, not written).
+    pub const DEPTH_ACCESS: AccessType = AccessType::DepthAttachmentRead;
+
+    /// The pass for `depth_format` depth targets.
+    pub fn new(ctx: &Arc<Context>, depth_format: vk::Format) -> Self {
+        Self {
+            ctx: Arc::clone(ctx),
+            depth_format,
+            pipelines: HashMap::new(),
+        }
+    }
+
+    /// Records the build with `kb`'s K into it (cleared before) inside an active rendering
+    /// scope whose colour attachments are `kb`'s tail targets (sum cleared to 0, keep to 1)
+    /// and whose depth is the head's, loaded.
+    pub fn record(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        d: &HairListDraw<'_>,
+        kb: &KBuffer,
+    ) -> vk_core::Result<()> {
+        if d.index_count == 0 {
+            return Ok(());
+        }
+        let k = kb.k;
+        if !self.pipelines.contains_key(&k) {
+            let vb = [
+                vk::VertexInputBindingDescription {
+                    binding: 0,
+                    stride: HAIR_VERTEX_STRIDE,
+                    input_rate: vk::VertexInputRate::VERTEX,
+                },
+                vk::VertexInputBindingDescription {
+                    binding: 1,
+                    stride: SHADED_VERTEX_BYTES as u32,
+                    input_rate: vk::VertexInputRate::VERTEX,
+                },
+            ];
+            let (_, [pos]) = hair_vertex_input([position_at(0)]);
+            let va = [
+                pos,
+                vk::VertexInputAttributeDescription {
+                    location: SHADED_LOCATION,
+                    binding: 1,
+                    format: vk::Format::R32G32B32A32_SFLOAT,
+                    offset: 0,
+                },
+            ];
+            let p = GraphicsPipeline::new(
+                &self.ctx,
+                &GraphicsPipelineDesc {
+                    name: "hair k-buffer",
+                    vertex: crate::shaders::HAIR_LIST_VERT,
+                    fragment: crate::shaders::HAIR_KBUFFER_FRAG,
+                    bindings: &hair_kbuffer_bindings(),
+                    push_size: 4,
+                    vertex_bindings: &vb,
+                    vertex_attributes: &va,
+                    topology: vk::PrimitiveTopology::LINE_LIST,
+                    primitive_restart: false,
+                    color: &[
+                        (TAIL_SUM_FORMAT, Blend::Additive),
+                        (TAIL_KEEP_FORMAT, Blend::Multiply),
+                    ],
+                    depth_format: Some(self.depth_format),
+                    depth_test: true,
+                    depth_write: false,
+                    cull: vk::CullModeFlags::NONE,
+                    spec: &[(0, k)],
+                },
+            )?;
+            self.pipelines.insert(k, p);
+        }
+        let resources = [Bound::Buffer(d.frame_ubo), Bound::Buffer(kb.slots.raw())];
+        self.pipelines[&k].bind(cmd, &resources, bytemuck::bytes_of(&kb.width));
+        // SAFETY: inside dynamic rendering with the pipeline bound; buffers are live.
+        unsafe {
+            let dev = self.ctx.device();
+            dev.cmd_set_line_width(cmd, 1.0);
+            dev.cmd_bind_vertex_buffers(cmd, 0, &[d.vertices, d.shaded], &[0, 0]);
+            dev.cmd_bind_index_buffer(cmd, d.index_buffer, 0, vk::IndexType::UINT32);
+            dev.cmd_draw_indexed(cmd, d.index_count, 1, 0, 0, 0);
+        }
+        Ok(())
+    }
+}
+
+/// Pass 3: the resolve (one pipeline per K, made on first use).
+pub struct KBufferResolvePass {
+    ctx: Arc<Context>,
+    color_format: vk::Format,
+    pipelines: HashMap<u32, GraphicsPipeline>,
+}
+
+impl KBufferResolvePass {
+    /// How it uses the colour attachment (blended over what is there).
+    pub const COLOR_ACCESS: AccessType = AccessType::ColorAttachmentReadWrite;
+
+    /// A resolve into `color_format` targets.
+    pub fn new(ctx: &Arc<Context>, color_format: vk::Format) -> Self {
+        Self {
+            ctx: Arc::clone(ctx),
+            color_format,
+            pipelines: HashMap::new(),
+        }
+    }
+
+    /// Records the full-screen resolve of `kb` inside an active rendering scope over the colour
+    /// target (loaded, no depth); the slots are read as [`KBuffer::RESOLVE_ACCESS`] and the tail
+    /// targets as [`KBuffer::TAIL_RESOLVE_ACCESS`].
+    pub fn record(&mut self, cmd: vk::CommandBuffer, kb: &KBuffer) -> vk_core::Result<()> {
+        let k = kb.k;
+        if !self.pipelines.contains_key(&k) {
+            let p = GraphicsPipeline::new(
+                &self.ctx,
+                &GraphicsPipelineDesc {
+                    name: "k-buffer resolve",
+                    vertex: crate::shaders::FULLSCREEN_VERT,
+                    fragment: crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
+                    bindings: &kbuffer_resolve_bindings(),
+                    push_size: 4,
+                    vertex_bindings: &[],
+                    vertex_attributes: &[],
+                    topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                    primitive_restart: false,
+                    color: &[(self.color_format, Blend::PremultipliedOver)],
+                    depth_format: None,
+                    depth_test: false,
+                    depth_write: false,
+                    cull: vk::CullModeFlags::NONE,
+                    spec: &[(0, k)],
+                },
+            )?;
+            self.pipelines.insert(k, p);
+        }
+        let s = kb.sampler.raw();
+        let resources = [
+            Bound::Buffer(kb.slots.raw()),
+            Bound::Sampled(kb.tail_sum.view(), s),
+            Bound::Sampled(kb.tail_keep.view(), s),
+        ];
+        self.pipelines[&k].bind(cmd, &resources, bytemuck::bytes_of(&kb.width));
+        // SAFETY: inside dynamic rendering with the pipeline bound; no vertex buffers needed.
+        unsafe { self.ctx.device().cmd_draw(cmd, 3, 1, 0, 0) };
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vk_core::reflect::check_bindings;
+
+    #[test]
+    fn bindings_match_the_shaders() {
+        check_bindings(crate::shaders::HAIR_KBUFFER_FRAG, &kbuffer_bindings()).unwrap();
+        check_bindings(
+            crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
+            &kbuffer_resolve_bindings(),
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn keys_sort_by_depth_and_round_trip_the_colour() {
+        let c = [0.02, 0.1, 0.3, 0.4];
+        let near = pack_fragment(c, 0.25);
+        let far = pack_fragment([0.0, 0.0, 0.0, 0.01], 0.2500001);
+        assert!(near < far, "depth decides before colour");
+        assert!(pack_fragment([1.0; 4], 1.0) < KB_EMPTY);
+        assert_eq!(near >> 40, (0.25 * DEPTH_MAX + 0.5) as u64);
+        let back = unpack_fragment(near);
+        // sqrt coding: a dark channel keeps a relative precision of about 1/500.
+        for ch in 0..3 {
+            assert!(
+                (back[ch] - c[ch]).abs() <= c[ch] * 4e-3 + 1e-6,
+                "{back:?} vs {c:?}"
+            );
+        }
+        assert!((back[3] - 0.4).abs() <= 0.5 / 1023.0 + 1e-12);
+        assert_eq!(
+            unpack_fragment(pack_fragment([0.3, 0.3, 0.3, 0.0], 0.5)),
+            [0.0; 4]
+        );
+    }
+}

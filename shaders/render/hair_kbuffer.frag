@@ -1,0 +1,50 @@
+#version 450
+// K-buffer path, build (kbuffer.glsl): every hair fragment in front of the head (early depth test
+// against the head's depth, no depth write) offered to its pixel's K nearest by an atomicMin
+// cascade; what falls out (the fragment itself when it is behind the K, or the one it displaced)
+// goes to the tail targets, blended order-independently:
+//   location 0, additive:       (sum of the tail's premultiplied rgb, sum of its alpha)
+//   location 1, multiplicative: product of (1 - alpha) (red channel)
+// Bindings: 0 Frame UBO (vertex stage), 1 the slots. Push constants (4 bytes): the target's
+// width in pixels. Specialization constant 0 K: slots per pixel (1..=hair_render::kbuffer::MAX_K).
+#extension GL_GOOGLE_include_directive : require
+#define KB_BINDING_BASE 1
+#include "kbuffer.glsl"
+
+layout(early_fragment_tests) in;
+
+layout(constant_id = 0) const uint K = 4u;
+
+layout(push_constant) uniform HairKBufferPush {
+    uint width;
+} pc;
+
+layout(location = 0) in vec4 v_colour;
+
+layout(location = 0) out vec4 out_tail_sum;
+layout(location = 1) out vec4 out_tail_keep;
+
+void main() {
+    uint64_t key = kb_pack(v_colour, gl_FragCoord.z);
+    uint base = (uint(gl_FragCoord.y) * pc.width + uint(gl_FragCoord.x)) * K;
+    // Slots only ever decrease, so a key behind a (possibly stale) read of the K-th is behind
+    // the final K: most fragments of a deep pixel go straight to the tail without an atomic.
+    if (key < kb.slots[base + K - 1u]) {
+        for (uint j = 0u; j < K; j++) {
+            uint64_t old = atomicMin(kb.slots[base + j], key);
+            if (old == KB_EMPTY) {
+                key = KB_EMPTY;
+                break;
+            }
+            key = max(old, key);
+        }
+    }
+    if (key == KB_EMPTY) {
+        out_tail_sum = vec4(0.0);
+        out_tail_keep = vec4(1.0);
+        return;
+    }
+    vec4 c = kb_colour(key);
+    out_tail_sum = c;
+    out_tail_keep = vec4(1.0 - c.a);
+}

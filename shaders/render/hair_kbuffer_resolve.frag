@@ -1,0 +1,46 @@
+#version 450
+// K-buffer path, resolve: each pixel's K nearest fragments (kbuffer.glsl) composited front to
+// back, then the tail as one layer (coverage 1 - prod(1 - a_j), the tail's average colour
+// sum c_j / sum a_j: hair_resolve.frag's tail), blended premultiplied "over" the colour target.
+// A fixed cost per pixel: no list to walk. CPU reference: hair_render::kbuffer::resolve_model.
+// Bindings: 1 the slots, 2 tail sum, 3 tail keep (the build's targets, sampled with texelFetch).
+// Push constants (4 bytes): the target's width. Specialization constant 0 K.
+#extension GL_GOOGLE_include_directive : require
+#define KB_BINDING_BASE 1
+#include "kbuffer.glsl"
+
+layout(constant_id = 0) const uint K = 4u;
+
+layout(binding = 2) uniform sampler2D tail_sum;
+layout(binding = 3) uniform sampler2D tail_keep;
+
+layout(push_constant) uniform KBufferResolvePush {
+    uint width;
+} pc;
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    uint base = (uint(p.y) * pc.width + uint(p.x)) * K;
+    // The tail fills only once the K slots are full: an empty first slot is a pixel without hair.
+    if (kb.slots[base] == KB_EMPTY) {
+        discard;
+    }
+    vec3 rgb = vec3(0.0);
+    float t = 1.0;
+    for (uint j = 0u; j < K; j++) {
+        uint64_t key = kb.slots[base + j];
+        if (key != KB_EMPTY) {
+            vec4 c = kb_colour(key);
+            rgb += t * c.rgb;
+            t *= 1.0 - c.a;
+        }
+    }
+    vec4 sum = texelFetch(tail_sum, p, 0);
+    float keep = clamp(texelFetch(tail_keep, p, 0).r, 0.0, 1.0);
+    float tail_a = 1.0 - keep;
+    rgb += t * (sum.a > 0.0 ? sum.rgb * (tail_a / sum.a) : vec3(0.0));
+    t *= keep;
+    out_color = vec4(rgb, 1.0 - t);
+}

@@ -1,0 +1,56 @@
+// kbuffer.glsl: the k-buffer path's per-pixel storage (hybrid transparency, Maule et al. 2013):
+// the K nearest hair fragments of each pixel as 64-bit keys, kept sorted by 64-bit atomicMin
+// (no list, no global counter, no interlock), and the tail (every fragment behind them)
+// accumulated order-independently by fixed-function blending into two colour targets.
+// Rust mirror: hair_render::kbuffer (pack_fragment / unpack_fragment, KB_EMPTY, the bindings),
+// checked against this code by the device test of the path.
+//
+// A key sorts by depth first: bits 63..40 window depth as 24-bit unorm (clamped below the
+// empty key's), then the colour, unpremultiplied, each of r g b as sqrt(c) in 10 bits (so dark
+// colours keep their precision in sRGB) and alpha linear in 10 bits.
+//   binding KB_BINDING_BASE + 0: buffer KSlots { uint64_t slots[]; } (K per pixel, row-major,
+//     nearest first; KB_EMPTY where a pixel has fewer than K fragments)
+#ifndef KBUFFER_GLSL
+#define KBUFFER_GLSL
+
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
+
+#ifndef KB_BINDING_BASE
+#define KB_BINDING_BASE 1
+#endif
+
+const uint64_t KB_EMPTY = 0xffffffffffffffffUL;
+const float KB_DEPTH_MAX = 16777214.0;  // 2^24 - 2: a key is never KB_EMPTY
+
+layout(std430, binding = KB_BINDING_BASE + 0) buffer KSlots {
+    uint64_t slots[];
+} kb;
+
+uint kb_unorm10(float x) {
+    return uint(clamp(x, 0.0, 1.0) * 1023.0 + 0.5);
+}
+
+// The key of a premultiplied colour at window depth `depth`.
+uint64_t kb_pack(vec4 premultiplied, float depth) {
+    float a = clamp(premultiplied.a, 0.0, 1.0);
+    vec3 c = a > 0.0 ? premultiplied.rgb / a : vec3(0.0);
+    uint d = uint(clamp(depth, 0.0, 1.0) * KB_DEPTH_MAX + 0.5);
+    uint lo = (kb_unorm10(sqrt(clamp(c.g, 0.0, 1.0))) << 20) | (kb_unorm10(sqrt(clamp(c.b, 0.0, 1.0))) << 10)
+        | kb_unorm10(a);
+    uint hi = (d << 8) | (kb_unorm10(sqrt(clamp(c.r, 0.0, 1.0))) >> 2);
+    lo |= (kb_unorm10(sqrt(clamp(c.r, 0.0, 1.0))) & 3u) << 30;
+    return (uint64_t(hi) << 32) | uint64_t(lo);
+}
+
+// The premultiplied colour of a key.
+vec4 kb_colour(uint64_t key) {
+    uint lo = uint(key & 0xffffffffUL);
+    uint hi = uint(key >> 32);
+    uint r = ((hi & 0xffu) << 2) | (lo >> 30);
+    vec3 s = vec3(float(r), float((lo >> 20) & 1023u), float((lo >> 10) & 1023u)) / 1023.0;
+    float a = float(lo & 1023u) / 1023.0;
+    return vec4(s * s * a, a);
+}
+
+#endif // KBUFFER_GLSL
