@@ -5,5 +5,10 @@ fn main() {
     // checkout (a shared target directory) would otherwise compile that checkout's shaders.
     let manifest_dir = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
     let root = std::path::Path::new(&manifest_dir).join("../../shaders");
-    shader_build::compile_shaders(&root, &["render"], &[]);
+    let variants = [shader_build::Variant {
+        source: "render/hair_kbuffer_resolve.frag",
+        name: "HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL",
+        defines: &[("TAIL_IN_BUFFER", "1")],
+    }];
+    shader_build::compile_shaders(&root, &["render"], &variants);
 }

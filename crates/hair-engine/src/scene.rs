@@ -6,7 +6,7 @@ use anyhow::Context as _;
 use serde::Deserialize;
 
 pub use crate::scene_keys::{
-    GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RenderPath, Shading, UpAxisKey,
+    GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RasterKey, RenderPath, Shading, UpAxisKey,
 };
 use std::path::{Path, PathBuf};
 
@@ -43,6 +43,8 @@ pub struct RenderSettings {
     /// Fragments per pixel the resolve and the k-buffer composite in exact depth order (the
     /// rest approximated); at most 32 for the resolve, 16 for the k-buffer.
     pub resolve_k: u32,
+    /// Who rasterizes the hair for `path = "kbuffer"`: "hardware" or "compute".
+    pub raster: RasterKey,
     /// Room in the fragment pool, per pixel on average (16 bytes each); fragments past it are
     /// dropped and counted.
     pub fragments_per_pixel: u32,
@@ -53,6 +55,7 @@ impl Default for RenderSettings {
         Self {
             path: RenderPath::Forward,
             resolve_k: 8,
+            raster: RasterKey::Hardware,
             fragments_per_pixel: 16,
         }
     }
@@ -478,6 +481,11 @@ impl Scene {
             k_max.into(),
             "fragments",
         )?;
+        anyhow::ensure!(
+            r.raster == RasterKey::Hardware || r.path == RenderPath::KBuffer,
+            "render.raster = \"compute\" needs render.path = \"kbuffer\" (got \"{}\")",
+            r.path
+        );
         if r.path == RenderPath::KBuffer {
             let kb_max = hair_render::kbuffer::MAX_K;
             anyhow::ensure!(

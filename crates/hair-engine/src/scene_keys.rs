@@ -97,6 +97,17 @@ scene_enum! {
 }
 
 scene_enum! {
+    /// `render.raster`: who rasterizes the hair lines of the k-buffer path.
+    RasterKey, key = "render.raster", {
+        /// The device's line rasterizer.
+        Hardware = "hardware",
+        /// A compute pass stepping each segment pixel by pixel
+        /// (`hair_render::kbuffer_raster`): the thin lines' cost spread over every core.
+        Compute = "compute",
+    }
+}
+
+scene_enum! {
     /// `shadows.method`: where the opacity maps' planes sit.
     PlaneMethod, key = "shadows.method", {
         /// The seed's planes, spread through the hair's bounding sphere.

@@ -133,12 +133,37 @@ pub fn kbuffer_resolve_bindings() -> Vec<BindingDesc> {
     b
 }
 
+/// Who rasterizes the hair into the k-buffer, and so where its tail is summed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum KRaster {
+    /// The hardware's lines ([`HairKBufferPass`]): the tail blended into two colour targets.
+    Hardware,
+    /// [`crate::kbuffer_raster::HairRasterPass`]: the tail summed by atomics into a buffer.
+    Compute,
+}
+
+/// Bytes per pixel of the tail buffer (`KTail` in hair_raster.comp: three 64-bit sums).
+pub const TAIL_BUFFER_PIXEL_BYTES: u64 = 24;
+
+/// Bindings of the resolve of a compute-rasterized k-buffer: the slots and the tail buffer.
+pub fn kbuffer_buffer_tail_resolve_bindings() -> Vec<BindingDesc> {
+    let mut b = kbuffer_bindings().to_vec();
+    b.push(BindingDesc {
+        binding: 2,
+        kind: DescriptorKind::StorageBuffer,
+        name: "tail",
+    });
+    b
+}
+
 /// The per-pixel storage of one `width` x `height` target with `k` slots per pixel: the slots
-/// (8 bytes each) and the tail targets.
+/// (8 bytes each) and the tail (two targets, or one buffer for the compute rasterizer).
 pub struct KBuffer {
     slots: Buffer,
     tail_sum: Image,
     tail_keep: Image,
+    tail_buffer: Option<Buffer>,
+    raster: KRaster,
     sampler: Sampler,
     width: u32,
     height: u32,
@@ -157,8 +182,18 @@ impl KBuffer {
     /// How the resolve reads the tail targets.
     pub const TAIL_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
 
-    /// Storage for `k` (1..=[`MAX_K`]) slots per pixel.
-    pub fn new(ctx: &Arc<Context>, width: u32, height: u32, k: u32) -> vk_core::Result<Self> {
+    /// How the resolve reads the tail buffer.
+    pub const TAIL_BUFFER_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
+
+    /// Storage for `k` (1..=[`MAX_K`]) slots per pixel, its tail where `raster` sums it (the
+    /// targets are made either way, 1 x 1 when unused, so the graph always has them).
+    pub fn new(
+        ctx: &Arc<Context>,
+        width: u32,
+        height: u32,
+        k: u32,
+        raster: KRaster,
+    ) -> vk_core::Result<Self> {
         if !(1..=MAX_K).contains(&k) {
             return Err(vk_core::VkError::Usage(format!(
                 "k-buffer with {k} slots per pixel: K must lie in 1..={MAX_K}"
@@ -179,21 +214,37 @@ impl KBuffer {
                 | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
+        let (tw, th) = match raster {
+            KRaster::Hardware => (width, height),
+            KRaster::Compute => (1, 1),
+        };
         let target = |name: &str, format: vk::Format| {
             Image::new_2d(
                 ctx,
                 name,
                 format,
-                width,
-                height,
+                tw,
+                th,
                 1,
                 vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
             )
+        };
+        let tail_buffer = match raster {
+            KRaster::Hardware => None,
+            KRaster::Compute => Some(Buffer::new(
+                ctx,
+                "k-buffer tail sums",
+                u64::from(width) * u64::from(height) * TAIL_BUFFER_PIXEL_BYTES,
+                vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuOnly,
+            )?),
         };
         Ok(Self {
             slots,
             tail_sum: target("k-buffer tail sum", TAIL_SUM_FORMAT)?,
             tail_keep: target("k-buffer tail keep", TAIL_KEEP_FORMAT)?,
+            tail_buffer,
+            raster,
             sampler: Sampler::nearest_clamp(ctx, "k-buffer tail sampler")?,
             width,
             height,
@@ -206,19 +257,34 @@ impl KBuffer {
         (self.width, self.height, self.k)
     }
 
+    /// Who it was made for.
+    pub fn raster(&self) -> KRaster {
+        self.raster
+    }
+
+    /// The tail buffer of a [`KRaster::Compute`] k-buffer.
+    pub fn tail_buffer(&self) -> Option<&Buffer> {
+        self.tail_buffer.as_ref()
+    }
+
     /// The slots and the two tail targets, for a frame graph.
     pub fn resources(&self) -> (&Buffer, &Image, &Image) {
         (&self.slots, &self.tail_sum, &self.tail_keep)
     }
 
-    /// Every slot to [`KB_EMPTY`] (written as [`Self::CLEAR_ACCESS`]); outside a rendering scope.
+    /// Every slot to [`KB_EMPTY`] and the tail buffer (if any) to 0, written as
+    /// [`Self::CLEAR_ACCESS`]; outside a rendering scope.
     pub fn record_clear(&self, ctx: &Context, cmd: vk::CommandBuffer) {
-        // SAFETY: cmd is recording outside a rendering scope; the graph put the slots in
+        // SAFETY: cmd is recording outside a rendering scope; the graph put both buffers in
         // TransferWrite.
         unsafe {
             ctx.device()
-                .cmd_fill_buffer(cmd, self.slots.raw(), 0, vk::WHOLE_SIZE, u32::MAX)
-        };
+                .cmd_fill_buffer(cmd, self.slots.raw(), 0, vk::WHOLE_SIZE, u32::MAX);
+            if let Some(tail) = &self.tail_buffer {
+                ctx.device()
+                    .cmd_fill_buffer(cmd, tail.raw(), 0, vk::WHOLE_SIZE, 0);
+            }
+        }
     }
 
     /// The slots as the last submitted frame left them: K keys per pixel, row-major, nearest
@@ -329,7 +395,7 @@ impl HairKBufferPass {
 pub struct KBufferResolvePass {
     ctx: Arc<Context>,
     color_format: vk::Format,
-    pipelines: HashMap<u32, GraphicsPipeline>,
+    pipelines: HashMap<(u32, KRaster), GraphicsPipeline>,
 }
 
 impl KBufferResolvePass {
@@ -350,14 +416,25 @@ impl KBufferResolvePass {
     /// targets as [`KBuffer::TAIL_RESOLVE_ACCESS`].
     pub fn record(&mut self, cmd: vk::CommandBuffer, kb: &KBuffer) -> vk_core::Result<()> {
         let k = kb.k;
-        if !self.pipelines.contains_key(&k) {
+        let key = (k, kb.raster);
+        if !self.pipelines.contains_key(&key) {
+            let (fragment, bindings) = match kb.raster {
+                KRaster::Hardware => (
+                    crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
+                    kbuffer_resolve_bindings(),
+                ),
+                KRaster::Compute => (
+                    crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
+                    kbuffer_buffer_tail_resolve_bindings(),
+                ),
+            };
             let p = GraphicsPipeline::new(
                 &self.ctx,
                 &GraphicsPipelineDesc {
                     name: "k-buffer resolve",
                     vertex: crate::shaders::FULLSCREEN_VERT,
-                    fragment: crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
-                    bindings: &kbuffer_resolve_bindings(),
+                    fragment,
+                    bindings: &bindings,
                     push_size: 4,
                     vertex_bindings: &[],
                     vertex_attributes: &[],
@@ -371,15 +448,18 @@ impl KBufferResolvePass {
                     spec: &[(0, k)],
                 },
             )?;
-            self.pipelines.insert(k, p);
+            self.pipelines.insert(key, p);
         }
         let s = kb.sampler.raw();
-        let resources = [
-            Bound::Buffer(kb.slots.raw()),
-            Bound::Sampled(kb.tail_sum.view(), s),
-            Bound::Sampled(kb.tail_keep.view(), s),
-        ];
-        self.pipelines[&k].bind(cmd, &resources, bytemuck::bytes_of(&kb.width));
+        let resources = match &kb.tail_buffer {
+            None => vec![
+                Bound::Buffer(kb.slots.raw()),
+                Bound::Sampled(kb.tail_sum.view(), s),
+                Bound::Sampled(kb.tail_keep.view(), s),
+            ],
+            Some(tail) => vec![Bound::Buffer(kb.slots.raw()), Bound::Buffer(tail.raw())],
+        };
+        self.pipelines[&key].bind(cmd, &resources, bytemuck::bytes_of(&kb.width));
         // SAFETY: inside dynamic rendering with the pipeline bound; no vertex buffers needed.
         unsafe { self.ctx.device().cmd_draw(cmd, 3, 1, 0, 0) };
         Ok(())
@@ -397,6 +477,11 @@ mod tests {
         check_bindings(
             crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
             &kbuffer_resolve_bindings(),
+        )
+        .unwrap();
+        check_bindings(
+            crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
+            &kbuffer_buffer_tail_resolve_bindings(),
         )
         .unwrap();
     }

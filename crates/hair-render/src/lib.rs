@@ -8,6 +8,7 @@ pub mod hair_pass;
 pub mod hair_vertex;
 pub mod head_pass;
 pub mod kbuffer;
+pub mod kbuffer_raster;
 pub mod marschner;
 pub mod resolve;
 pub mod shadow;

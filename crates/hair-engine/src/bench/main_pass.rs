@@ -5,14 +5,18 @@
 //! - **vertex-unsorted**: shaded once per render vertex, blended unsorted: the shading's change;
 //! - **resolve K**: shaded once per render vertex, per-pixel lists, K nearest in depth order;
 //! - **kbuffer K**: shaded once per render vertex, the K nearest kept by 64-bit atomics and the
-//!   tail blended order-independently (K up to `hair_render::kbuffer::MAX_K`).
+//!   tail blended order-independently (K up to `hair_render::kbuffer::MAX_K`);
+//! - **kbuffer-compute K**: the same with the lines stepped by the compute rasterizer.
 //!
 //! Per path: the GPU ms of each main-path pass (median over the frames), their sum (the main
 //! pass in the sense), the frame's GPU total and its wall clock; and its image error
 //! against the exact reference: the last frame's fragment lists read back, every fragment of
 //! every pixel sorted and composited in f64 over the head and background as the target holds
 //! them (`CpuFragmentLists::resolve_exact`), in 8-bit sRGB levels, mean and p99 over the hair
-//! pixels (those with a fragment).
+//! pixels (those with a fragment). The compute rasterizer picks its pixels by its own rule, so
+//! its reference is its own fragments sorted exactly (its CPU model with every fragment kept,
+//! on the last frame's read-back inputs); its difference from the hardware lines' reference is
+//! reported beside it ([`MainPassBench::compute_vs_lines`]).
 
 use std::time::Instant;
 
@@ -20,7 +24,7 @@ use crate::renderer::{
     Renderer, PASS_KBUFFER, PASS_KBUFFER_CLEAR, PASS_KBUFFER_RESOLVE, PASS_LIST_CLEAR, PASS_MAIN,
     PASS_RESOLVE, PASS_SHADE,
 };
-use crate::scene::{MotionPreset, RenderPath, Scene};
+use crate::scene::{MotionPreset, RasterKey, RenderPath, Scene};
 use anyhow::Context as _;
 use hair_render::fragment_list::{over_srgb8, srgb8_error};
 use vk_core::profiler::median;
@@ -72,6 +76,9 @@ pub struct MainPassBench {
     pub fragments: u64,
     /// See `fragments`.
     pub dropped: u64,
+    /// Per compute-rasterized row: its name and its image's mean and p99 error against the
+    /// hardware lines' exact reference (a difference of rasterization rule, not of sorting).
+    pub compute_vs_lines: Vec<(String, f64, f64)>,
 }
 
 /// Measures the forward path, the vertex-shaded unsorted blend, the resolve at each of `ks` and
@@ -92,6 +99,11 @@ pub fn main_pass_bench(
         let mut s = base.clone();
         s.render.path = path;
         s.render.resolve_k = k;
+        s
+    };
+    let compute = |k: u32| {
+        let mut s = with_path(RenderPath::KBuffer, k);
+        s.render.raster = RasterKey::Compute;
         s
     };
     let start = |s: Scene| -> anyhow::Result<Renderer> {
@@ -134,13 +146,40 @@ pub fn main_pass_bench(
         ks.iter()
             .map(|&k| (format!("resolve K={k}"), with_path(RenderPath::Resolve, k))),
     );
-    if ctx.info().int64_atomics {
-        configs.extend(
-            ks.iter()
-                .filter(|&&k| k <= hair_render::kbuffer::MAX_K)
-                .map(|&k| (format!("kbuffer K={k}"), with_path(RenderPath::KBuffer, k))),
-        );
-    }
+    let kb_ks: Vec<u32> = if ctx.info().int64_atomics {
+        ks.iter()
+            .copied()
+            .filter(|&k| k <= hair_render::kbuffer::MAX_K)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    configs.extend(
+        kb_ks
+            .iter()
+            .map(|&k| (format!("kbuffer K={k}"), with_path(RenderPath::KBuffer, k))),
+    );
+    configs.extend(
+        kb_ks
+            .iter()
+            .map(|&k| (format!("kbuffer-compute K={k}"), compute(k))),
+    );
+    // The compute rasterizer's own reference, from the same frame.
+    let compute_exact = match kb_ks.first() {
+        None => None,
+        Some(&k) => {
+            let mut r = start(compute(k))?;
+            for i in 0..frames {
+                r.skip_resolve = i + 1 == frames;
+                r.frame(dt)?;
+            }
+            let under = r.read_pixels()?;
+            let (composite, _) = r.compute_raster_model(None)?;
+            let hair: Vec<bool> = composite.iter().map(|c| c[3] > 0.0).collect();
+            Some((over_srgb8(&composite, &under), hair))
+        }
+    };
+    let mut compute_vs_lines = Vec::new();
     let mut rows = Vec::new();
     for (name, s) in configs {
         let mut r = start(s)?;
@@ -163,7 +202,14 @@ pub fn main_pass_bench(
             total.push(timings.iter().map(|t| t.ms).sum());
         }
         let image = r.read_pixels()?;
-        let (error_mean, error_p99) = srgb8_error(&image, &exact, &hair);
+        let (error_mean, error_p99) = match (&compute_exact, r.scene.render.raster) {
+            (Some((own, own_hair)), RasterKey::Compute) => {
+                let (m, p) = srgb8_error(&image, &exact, &hair);
+                compute_vs_lines.push((name.clone(), m, p));
+                srgb8_error(&image, own, own_hair)
+            }
+            _ => srgb8_error(&image, &exact, &hair),
+        };
         rows.push(MainPathRow {
             path: name,
             pass_ms: std::array::from_fn(|k| mid(&per_pass[k])),
@@ -179,5 +225,6 @@ pub fn main_pass_bench(
         hair_pixels: hair.iter().filter(|&&h| h).count(),
         fragments,
         dropped,
+        compute_vs_lines,
     })
 }

@@ -117,3 +117,46 @@ fn the_gpu_kbuffer_is_its_cpu_model_and_beats_the_unsorted_blend() {
     drop(r);
     drop(ctx);
 }
+
+/// The compute rasterizer's frame against its CPU model on the frame's read-back inputs
+/// (`Renderer::compute_raster_model`), composited over what the frame drew under the hair.
+#[test]
+fn the_compute_rasterizer_is_its_cpu_model() {
+    let ctx = nalu_tests::gpu();
+    let k = 4;
+    let compute = |skip_resolve: bool| {
+        let mut s = scene(RenderPath::KBuffer, k);
+        s.render.raster = crate::scene::RasterKey::Compute;
+        let mut r = Renderer::new(&ctx, s.clone(), W, H).unwrap();
+        r.settle(s.sim.settle_s).unwrap();
+        r.frame(DT).unwrap();
+        r.skip_resolve = skip_resolve;
+        r.frame(DT).unwrap();
+        (r.read_pixels().unwrap(), r)
+    };
+    let (image, r) = compute(false);
+    let ran = r.graph().ran();
+    assert!(
+        ran.contains(&PASS_KBUFFER) && ran.contains(&PASS_KBUFFER_RESOLVE),
+        "{ran:?}"
+    );
+    drop(r);
+    let (under, r) = compute(true);
+    let (composite, fragments) = r.compute_raster_model(Some(k as usize)).unwrap();
+    let model = over_srgb8(&composite, &under);
+    let hair: Vec<bool> = composite.iter().map(|c| c[3] > 0.0).collect();
+    let hair_pixels = hair.iter().filter(|&&h| h).count();
+    let (mean, p99) = srgb8_error(&image, &model, &hair);
+    let max = max_error(&image, &model, &hair);
+    println!(
+        "{hair_pixels} hair pixels, {} fragments: GPU compute rasterizer (K = {k}) vs its CPU model: mean {mean:.3}, p99 {p99:.2}, max {max:.1} levels",
+        fragments
+    );
+    assert!(hair_pixels > 500, "{hair_pixels}");
+    // f32 against f64 ends may put a fragment on the other side of a pixel boundary: a few
+    // pixels may differ by a fragment, the mean and the 99th percentile may not.
+    assert!(mean <= 0.5, "mean {mean}");
+    assert!(p99 <= 2.0, "p99 {p99}");
+    drop(r);
+    drop(ctx);
+}

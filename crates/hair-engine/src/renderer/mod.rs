@@ -31,6 +31,8 @@ mod kbuffer_tests;
 mod params;
 mod passes;
 mod plan;
+#[cfg(any(test, feature = "bench"))]
+mod raster_model;
 mod record;
 #[cfg(test)]
 mod resolve_tests;
@@ -418,7 +420,8 @@ impl Renderer {
         let hair_indices = Buffer::from_slice(
             ctx,
             "hair line indices",
-            vk::BufferUsageFlags::INDEX_BUFFER,
+            // Read as storage by the k-buffer's compute rasterizer.
+            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
             &indices,
         )?;
         let hair_index_count = indices.len() as u32;
@@ -464,7 +467,10 @@ impl Renderer {
             width,
             height,
             1,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            // Sampled by the k-buffer's compute rasterizer (read back by its test).
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::SAMPLED
+                | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
 
         let mut graph = FrameGraph::new();
@@ -530,7 +536,7 @@ impl Renderer {
         };
         let resolve =
             passes::resolve::ResolveState::new(ctx, &mut graph, vertices, COLOR_FORMAT, DEPTH_FORMAT)?;
-        let kbuffer = passes::kbuffer::KBufferState::new(ctx, &mut graph, COLOR_FORMAT, DEPTH_FORMAT);
+        let kbuffer = passes::kbuffer::KBufferState::new(ctx, &mut graph, COLOR_FORMAT, DEPTH_FORMAT)?;
         let start = sim.download_positions().context("reading guide positions")?;
         let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
         let mut rest = rest::RestDetector::default();

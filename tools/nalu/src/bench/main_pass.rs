@@ -63,6 +63,12 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                 t.push(row);
             }
             tables.push(t);
+            for (path, mean, p99) in &b.compute_vs_lines {
+                notes.push(format!(
+                    "{name} {w}x{h}: {path} against the hardware lines' exact sort (another rasterization rule, \
+                     not a sorting error): mean {mean:.3}, p99 {p99:.2} levels"
+                ));
+            }
             notes.push(format!(
                 "{name} {w}x{h}: {} hair pixels, {} fragments in the reference frame ({:.1} per hair pixel), {} dropped",
                 b.hair_pixels,
@@ -75,7 +81,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     bar.finish_and_clear();
     notes.push(
         "error: largest channel difference from every fragment sorted exactly (f64, over the head and \
-         background as drawn), 8-bit sRGB levels over hair pixels; forward's includes its per-pixel shading"
+         background as drawn), 8-bit sRGB levels over hair pixels; forward's includes its per-pixel shading; \
+         the kbuffer-compute rows against their own fragments sorted exactly (the rasterizer's CPU model)"
             .into(),
     );
     Ok(SweepReport {

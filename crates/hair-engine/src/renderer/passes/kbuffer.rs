@@ -1,15 +1,17 @@
 //! The k-buffer path's own passes (hair-render's `kbuffer`): the slots' clear before the main
 //! pass (which then draws only the head, keeping its depth), the build of the K nearest and the
-//! tail over that depth, and the resolve over the colour target. The shading once per render
-//! vertex is the resolve path's pass. All three follow the main pass's decision.
+//! tail over that depth (drawn as lines, or stepped by the compute rasterizer for
+//! `render.raster = "compute"`), and the resolve over the colour target. The shading once per
+//! render vertex is the resolve path's pass. All three follow the main pass's decision.
 
 use super::resolve::with_main;
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_KBUFFER, PASS_KBUFFER_CLEAR, PASS_KBUFFER_RESOLVE, PASS_MAIN};
-use crate::scene::RenderPath;
+use crate::scene::{RasterKey, RenderPath};
 use anyhow::Context as _;
-use hair_render::kbuffer::{HairKBufferPass, KBuffer, KBufferResolvePass};
+use hair_render::kbuffer::{HairKBufferPass, KBuffer, KBufferResolvePass, KRaster};
+use hair_render::kbuffer_raster::{HairRasterDispatch, HairRasterPass};
 use hair_render::resolve::{HairListDraw, HairListPass};
 use std::sync::Arc;
 use vk_core::access::AccessType;
@@ -20,10 +22,20 @@ use vk_core::{vk, Context};
 /// target size or K changes).
 pub(in crate::renderer) struct KBufferState {
     build_pass: HairKBufferPass,
+    raster_pass: HairRasterPass,
     resolve_pass: KBufferResolvePass,
     pub(in crate::renderer) kbuffer: Option<KBuffer>,
-    /// The graph's names for the slots and the two tail targets (null until allocated).
-    ids: [ResourceId; 3],
+    /// The graph's names for the slots, the two tail targets and the tail buffer (null until
+    /// allocated; the tail buffer stays null for the hardware rasterizer).
+    ids: [ResourceId; 4],
+}
+
+/// The k-buffer's rasterizer for the scene's `render.raster`.
+fn raster_of(r: &Renderer) -> KRaster {
+    match r.scene.render.raster {
+        RasterKey::Hardware => KRaster::Hardware,
+        RasterKey::Compute => KRaster::Compute,
+    }
 }
 
 impl KBufferState {
@@ -33,7 +45,7 @@ impl KBufferState {
         graph: &mut FrameGraph,
         color_format: vk::Format,
         depth_format: vk::Format,
-    ) -> Self {
+    ) -> anyhow::Result<Self> {
         let colour_range = vk::ImageSubresourceRange::default()
             .aspect_mask(vk::ImageAspectFlags::COLOR)
             .level_count(1)
@@ -52,17 +64,19 @@ impl KBufferState {
                 colour_range,
                 AccessType::Nothing,
             ),
+            graph.buffer("k-buffer tail sums", vk::Buffer::null(), AccessType::Nothing),
         ];
-        Self {
+        Ok(Self {
             build_pass: HairKBufferPass::new(ctx, depth_format),
+            raster_pass: HairRasterPass::new(ctx).context("hair raster pass")?,
             resolve_pass: KBufferResolvePass::new(ctx, color_format),
             kbuffer: None,
             ids,
-        }
+        })
     }
 
-    /// The storage for `width` x `height` with `k` slots, allocated (and bound in the graph)
-    /// when missing or of another shape.
+    /// The storage for `width` x `height` with `k` slots for `raster`, allocated (and bound in
+    /// the graph) when missing or of another shape.
     fn ensure(
         &mut self,
         ctx: &Arc<Context>,
@@ -70,20 +84,20 @@ impl KBufferState {
         width: u32,
         height: u32,
         k: u32,
+        raster: KRaster,
     ) -> anyhow::Result<()> {
-        if self
-            .kbuffer
-            .as_ref()
-            .is_some_and(|kb| kb.shape() == (width, height, k))
-        {
+        let fits = |kb: &KBuffer| kb.shape() == (width, height, k) && kb.raster() == raster;
+        if self.kbuffer.as_ref().is_some_and(fits) {
             return Ok(());
         }
         // The old storage (if any) may still be read by a frame in flight: the caller finished it.
-        let kb = KBuffer::new(ctx, width, height, k).context("k-buffer")?;
+        let kb = KBuffer::new(ctx, width, height, k, raster).context("k-buffer")?;
         let (slots, sum, keep) = kb.resources();
         graph.rebind_buffer(self.ids[0], slots.raw(), AccessType::Nothing);
         graph.rebind_image(self.ids[1], sum.raw(), sum.full_range(), AccessType::Nothing);
         graph.rebind_image(self.ids[2], keep.raw(), keep.full_range(), AccessType::Nothing);
+        let tail = kb.tail_buffer().map_or(vk::Buffer::null(), |b| b.raw());
+        graph.rebind_buffer(self.ids[3], tail, AccessType::Nothing);
         self.kbuffer = Some(kb);
         Ok(())
     }
@@ -106,13 +120,18 @@ impl FramePass for ClearKBuffer {
         if need.runs() {
             let (w, h, k) = (r.width, r.height, r.scene.render.resolve_k);
             let ctx = Arc::clone(&r.ctx);
-            r.kbuffer.ensure(&ctx, &mut r.graph, w, h, k)?;
+            let raster = raster_of(r);
+            r.kbuffer.ensure(&ctx, &mut r.graph, w, h, k, raster)?;
         }
         Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)]
+        let mut uses = vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)];
+        if raster_of(r) == KRaster::Compute {
+            uses.push(overwrite(r.kbuffer.ids[3], KBuffer::CLEAR_ACCESS));
+        }
+        uses
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
@@ -148,6 +167,16 @@ impl FramePass for BuildKBuffer {
             None => r.ids.depth,
         };
         let ids = &r.kbuffer.ids;
+        if raster_of(r) == KRaster::Compute {
+            let read = HairRasterPass::VERTICES_ACCESS;
+            return vec![
+                access(depth, HairRasterPass::DEPTH_ACCESS),
+                access(r.ids.vertices, read),
+                access(r.resolve.ids.shaded, read),
+                access(ids[0], HairRasterPass::KBUFFER_ACCESS),
+                access(ids[3], HairRasterPass::KBUFFER_ACCESS),
+            ];
+        }
         vec![
             access(depth, HairKBufferPass::DEPTH_ACCESS),
             access(r.ids.vertices, HairKBufferPass::VERTICES_ACCESS),
@@ -164,6 +193,21 @@ impl FramePass for BuildKBuffer {
             None => r.depth.view(),
         };
         let kb = r.kbuffer.kbuffer.as_ref().context("k-buffer not allocated")?;
+        if kb.raster() == KRaster::Compute {
+            let dispatch = HairRasterDispatch {
+                frame_ubo: r.frame_ubo.raw(),
+                vertices: r.geom.vertices().raw(),
+                shaded: r.resolve.shaded.raw(),
+                index_buffer: r.hair_indices.raw(),
+                index_count: r.hair_index_count,
+                head_depth: depth_view,
+            };
+            return r
+                .kbuffer
+                .raster_pass
+                .record(cmd, &dispatch, kb)
+                .context("hair raster");
+        }
         let (_, sum, keep) = kb.resources();
         let colour = [
             vk_core::rendering::cleared_colour(sum.view(), [0.0; 4]),
@@ -207,6 +251,8 @@ impl FramePass for ResolveKBuffer {
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
         Ok(if r.scene.render.path != RenderPath::KBuffer {
             Need::Skip(format!("render.path is {}", r.scene.render.path))
+        } else if r.skip_resolve {
+            Need::Skip("left out for a reference of what lies under the hair".into())
         } else if plan.runs(PASS_KBUFFER) {
             Need::Run("the k-buffer was built".into())
         } else {
@@ -220,12 +266,18 @@ impl FramePass for ResolveKBuffer {
             None => r.ids.color,
         };
         let ids = &r.kbuffer.ids;
-        vec![
+        let mut uses = vec![
             access(color, KBufferResolvePass::COLOR_ACCESS),
             access(ids[0], KBuffer::RESOLVE_ACCESS),
-            access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS),
-            access(ids[2], KBuffer::TAIL_RESOLVE_ACCESS),
-        ]
+        ];
+        match raster_of(r) {
+            KRaster::Hardware => uses.extend([
+                access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS),
+                access(ids[2], KBuffer::TAIL_RESOLVE_ACCESS),
+            ]),
+            KRaster::Compute => uses.push(access(ids[3], KBuffer::TAIL_BUFFER_RESOLVE_ACCESS)),
+        }
+        uses
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {

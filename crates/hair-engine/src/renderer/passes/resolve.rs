@@ -50,7 +50,9 @@ impl ResolveState {
             ctx,
             "shaded render vertices",
             vertex_count.max(1) * SHADED_VERTEX_BYTES,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::VERTEX_BUFFER,
+            vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::VERTEX_BUFFER
+                | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
         let colour_range = vk::ImageSubresourceRange::default()

@@ -1,0 +1,134 @@
+#version 450
+// K-buffer path, compute rasterizer (render.raster = "compute"): one invocation per hair line
+// segment (a pair of the hair pass's line-list indices) steps along its major axis, one pixel per
+// pixel centre crossed (a Bresenham line, as the hardware's one-pixel lines), and offers each
+// fragment to the pixel's K nearest exactly as hair_kbuffer.frag does; what falls out is added to
+// the pixel's tail with 64-bit fixed-point atomics (a compute pass cannot blend). Thin lines keep
+// a rasterizer's 2x2 / 4x4 fragment groups nearly empty, and on a CPU device one thread sets up
+// every primitive: stepping them here spreads that over every core.
+// CPU reference: hair_render::kbuffer_raster::raster_segments (the same rule, in f64).
+//
+// Descriptors (set 0, push descriptors):
+//   binding 0: Frame UBO (frame_common.glsl: view_proj)
+//   binding 1: KSlots (kbuffer.glsl)
+//   binding 2: buffer KTail { uint64_t t[]; } 3 per pixel: r | g << 32, b | a << 32 (premultiplied
+//              colour sums, 20 fraction bits each), sum of -log2(1 - a) (32 fraction bits)
+//   binding 3: sampler2D head_depth (the main pass's depth; a fragment behind it is hidden)
+//   binding 4: buffer RenderVertices (hair_render::hair_vertex, 32 bytes: position first)
+//   binding 5: buffer ShadedVertices { vec4 c[]; } (hair_shade.comp)
+//   binding 6: buffer LineIndices { uint i[]; } (two per segment)
+// Push constants (12 bytes): uint width, height, segment_count. Specialization constant 0 K.
+#extension GL_GOOGLE_include_directive : require
+#define KB_BINDING_BASE 1
+#include "kbuffer.glsl"
+#include "frame_common.glsl"
+
+layout(local_size_x = 64) in;
+
+layout(constant_id = 0) const uint K = 4u;
+
+layout(push_constant) uniform HairRasterPush {
+    uint width;
+    uint height;
+    uint segment_count;
+} pc;
+
+layout(std430, binding = 2) buffer KTail {
+    uint64_t t[];
+} tail;
+
+layout(binding = 3) uniform sampler2D head_depth;
+
+struct RenderVertex {
+    vec3 position;
+    float s;
+    vec3 tangent;
+    uint hair_id;
+};
+
+layout(std430, binding = 4) readonly buffer RenderVertices {
+    RenderVertex v[];
+} vertices;
+
+layout(std430, binding = 5) readonly buffer ShadedVertices {
+    vec4 c[];
+} shaded;
+
+layout(std430, binding = 6) readonly buffer LineIndices {
+    uint i[];
+} indices;
+
+const float TAIL_COLOUR_SCALE = 1048576.0;    // 2^20
+const float TAIL_LOG_SCALE = 4294967296.0;    // 2^32
+const float MAX_ALPHA = 0.99999;              // -log2(1 - a) stays finite
+
+void fragment(ivec2 p, float z, vec4 colour) {
+    if (z < 0.0 || z > 1.0 || z > texelFetch(head_depth, p, 0).r) {
+        return;
+    }
+    uint pixel = uint(p.y) * pc.width + uint(p.x);
+    uint64_t key = kb_pack(colour, z);
+    uint base = pixel * K;
+    if (key < kb.slots[base + K - 1u]) {
+        for (uint j = 0u; j < K; j++) {
+            uint64_t old = atomicMin(kb.slots[base + j], key);
+            if (old == KB_EMPTY) {
+                return;
+            }
+            key = max(old, key);
+        }
+    }
+    vec4 c = kb_colour(key);
+    uvec4 q = uvec4(c * TAIL_COLOUR_SCALE + 0.5);
+    uint t0 = pixel * 3u;
+    atomicAdd(tail.t[t0], uint64_t(q.r) | (uint64_t(q.g) << 32));
+    atomicAdd(tail.t[t0 + 1u], uint64_t(q.b) | (uint64_t(q.a) << 32));
+    float od = -log2(1.0 - min(c.a, MAX_ALPHA));
+    atomicAdd(tail.t[t0 + 2u], uint64_t(od * TAIL_LOG_SCALE + 0.5));
+}
+
+void main() {
+    uint seg = gl_GlobalInvocationID.x;
+    if (seg >= pc.segment_count) {
+        return;
+    }
+    uint i0 = indices.i[2u * seg];
+    uint i1 = indices.i[2u * seg + 1u];
+    vec4 h0 = frame.u.view_proj * vec4(vertices.v[i0].position, 1.0);
+    vec4 h1 = frame.u.view_proj * vec4(vertices.v[i1].position, 1.0);
+    // Hair in front of the eye only (a segment crossing the eye plane is dropped whole).
+    if (h0.w <= 1e-6 || h1.w <= 1e-6) {
+        return;
+    }
+    vec2 size = vec2(pc.width, pc.height);
+    vec3 a = vec3((h0.xy / h0.w * 0.5 + 0.5) * size, h0.z / h0.w);
+    vec3 b = vec3((h1.xy / h1.w * 0.5 + 0.5) * size, h1.z / h1.w);
+    vec4 ca = shaded.c[i0];
+    vec4 cb = shaded.c[i1];
+    vec2 d = b.xy - a.xy;
+    bool x_major = abs(d.x) >= abs(d.y);
+    float am = x_major ? a.x : a.y;
+    float bm = x_major ? b.x : b.y;
+    float an = x_major ? a.y : a.x;
+    float bn = x_major ? b.y : b.x;
+    float extent = x_major ? size.x : size.y;
+    float minor_extent = x_major ? size.y : size.x;
+    if (am == bm) {
+        return;
+    }
+    // Pixel centres c = i + 0.5 with min <= c < max: a shared end is drawn by one segment only.
+    float lo = min(am, bm);
+    float hi = max(am, bm);
+    int first = max(int(ceil(lo - 0.5)), 0);
+    int last = min(int(ceil(hi - 0.5)), int(extent));
+    float inv = 1.0 / (bm - am);
+    for (int i = first; i < last; i++) {
+        float t = (float(i) + 0.5 - am) * inv;
+        float m = mix(an, bn, t);
+        if (m < 0.0 || m >= minor_extent) {
+            continue;
+        }
+        ivec2 p = x_major ? ivec2(i, int(m)) : ivec2(int(m), i);
+        fragment(p, mix(a.z, b.z, t), mix(ca, cb, t));
+    }
+}
