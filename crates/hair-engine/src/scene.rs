@@ -715,6 +715,16 @@ mod tests {
         assert!(err.contains("shadows.slices"), "{err}");
         let err = Scene::parse("[material]\neta = nan\n").unwrap_err().to_string();
         assert!(err.contains("material"), "{err}");
+        // The compute rasterizer is the k-buffer's; the k-buffer holds at most 16 slots.
+        let err = Scene::parse("[render]\nraster = \"compute\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("render.raster") && err.contains("kbuffer"), "{err}");
+        let err = Scene::parse("[render]\npath = \"kbuffer\"\nresolve_k = 24\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("render.resolve_k") && err.contains("16"), "{err}");
+        Scene::parse("[render]\npath = \"kbuffer\"\nraster = \"compute\"\nresolve_k = 16\n").unwrap();
     }
 
     #[test]

@@ -148,11 +148,7 @@ pub struct RasterFragment {
 /// z window depth) with colours `(ca, cb)` gives one fragment per pixel centre `i + 0.5` of its
 /// major axis with `min <= centre < max`, in the row (or column) the segment crosses there;
 /// fragments outside the `width` x `height` target or outside depth 0..1 are dropped.
-pub fn raster_segments(
-    segments: &[WindowSegment],
-    width: u32,
-    height: u32,
-) -> Vec<RasterFragment> {
+pub fn raster_segments(segments: &[WindowSegment], width: u32, height: u32) -> Vec<RasterFragment> {
     let mut out = Vec::new();
     for &(a, b, ca, cb) in segments {
         let x_major = (b[0] - a[0]).abs() >= (b[1] - a[1]).abs();
