@@ -293,7 +293,8 @@ pub struct FrameTargets {
     /// How the caller last used the colour image ([`AccessType::Nothing`] for a new one); its
     /// contents are dropped: the main pass clears it.
     pub color_last: AccessType,
-    /// The depth image.
+    /// The depth image ([`DEPTH_FORMAT`]; with `render.raster = "compute"` it must also have
+    /// SAMPLED usage: the compute rasterizer reads the head's depth from it).
     pub depth_image: vk::Image,
     /// A 2D view of it.
     pub depth_view: vk::ImageView,
