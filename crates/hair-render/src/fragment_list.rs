@@ -334,7 +334,7 @@ pub(crate) fn over_front_to_back(colours: impl Iterator<Item = [f64; 4]>, behind
 }
 
 /// sRGB 8-bit level to linear.
-fn linear(level: u8) -> f64 {
+pub fn linear(level: u8) -> f64 {
     let x = f64::from(level) / 255.0;
     if x <= 0.04045 {
         x / 12.92
@@ -344,7 +344,7 @@ fn linear(level: u8) -> f64 {
 }
 
 /// Linear to sRGB, 0..255 (unrounded).
-fn srgb_level(x: f64) -> f64 {
+pub fn srgb_level(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     255.0
         * if x <= 0.003_130_8 {

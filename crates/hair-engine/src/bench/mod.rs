@@ -10,8 +10,10 @@
 //!   cost the skipping avoids.
 
 mod main_pass;
+mod strand_aa;
 
 pub use main_pass::{main_pass_bench, MainPassBench, MainPathRow, MAIN_PATH_PASSES};
+pub use strand_aa::{strand_aa_bench, StrandAaBench, StrandAaRow, SLOW_ORBIT_DEG_PER_FRAME};
 
 use std::time::Instant;
 

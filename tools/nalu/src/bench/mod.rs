@@ -14,6 +14,7 @@ pub mod scale;
 pub mod shading;
 pub mod shadows;
 pub mod sim;
+pub mod strand_aa;
 
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -46,6 +47,9 @@ pub enum BenchKind {
     /// Main: the main pass's paths (forward, vertex-shaded unsorted, resolve and k-buffer at each K) with the
     /// head shaking, per-pass GPU ms, wall clock and the error against the exact sort.
     Main,
+    /// AA: strand anti-aliasing of the forward and k-buffer paths against a supersampled
+    /// reference under a slow orbit, with the frame-to-frame shimmer. Not part of `all`.
+    Aa,
     /// Scale: GPU cost per pass and device memory against render-hair count (1k to 128k and
     /// beyond where the device allows), log-log slopes. Not part of `all` (minutes on a CPU).
     Scale,
@@ -72,6 +76,7 @@ impl BenchKind {
             BenchKind::Shadows => "shadows",
             BenchKind::Frame => "frame",
             BenchKind::Main => "main",
+            BenchKind::Aa => "aa",
             BenchKind::Scale => "scale",
             BenchKind::All => "all",
         }
@@ -170,6 +175,7 @@ pub fn run_sweep(kind: BenchKind, env: &BenchEnv) -> anyhow::Result<SweepReport>
         BenchKind::Shadows => shadows::run(env),
         BenchKind::Frame => frame::run(env),
         BenchKind::Main => main_pass::run(env),
+        BenchKind::Aa => strand_aa::run(env),
         BenchKind::Scale => scale::run(env),
         BenchKind::All => bail!("`all` is a list of sweeps, not one sweep"),
     }
