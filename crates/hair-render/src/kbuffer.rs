@@ -15,8 +15,7 @@
 
 use crate::fragment_list::{over_front_to_back, Composite, CpuFragmentLists};
 use crate::hair_pass::FRAME_BINDING;
-use crate::hair_vertex::{hair_vertex_input, position_at, HAIR_VERTEX_STRIDE};
-use crate::resolve::{HairListDraw, SHADED_VERTEX_BYTES};
+use crate::resolve::HairListDraw;
 use std::collections::HashMap;
 use std::sync::Arc;
 use vk_core::access::AccessType;
@@ -37,8 +36,6 @@ pub const KB_BINDING_BASE: u32 = 1;
 pub const TAIL_SUM_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Format of the tail's transmittance (red), blended multiplicatively.
 pub const TAIL_KEEP_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
-/// Vertex attribute location of the shaded colour in hair_list.vert.
-const SHADED_LOCATION: u32 = 4;
 
 fn unorm10(x: f64) -> u64 {
     (x.clamp(0.0, 1.0) * 1023.0 + 0.5) as u64
@@ -67,36 +64,42 @@ pub fn unpack_fragment(key: u64) -> [f64; 4] {
     [c(30), c(20), c(10), a]
 }
 
+/// A pixel's composite from all its keys (sorted here) with `k` slots: the `k` smallest front
+/// to back, then the rest as one layer of coverage `1 - prod(1 - a)` and colour `sum c / sum a`
+/// (`hair_kbuffer_resolve.frag`).
+pub fn composite_keys(mut keys: Vec<u64>, k: usize) -> Composite {
+    keys.sort_unstable();
+    let split = keys.len().min(k.max(1));
+    let (mut sum, mut keep) = ([0.0f64; 4], 1.0f64);
+    for c in keys[split..].iter().map(|&key| unpack_fragment(key)) {
+        for ch in 0..4 {
+            sum[ch] += c[ch];
+        }
+        keep *= 1.0 - c[3];
+    }
+    let tail_a = 1.0 - keep;
+    let tail = if sum[3] > 0.0 {
+        let s = tail_a / sum[3];
+        [sum[0] * s, sum[1] * s, sum[2] * s, tail_a]
+    } else {
+        [0.0; 4]
+    };
+    over_front_to_back(keys[..split].iter().map(|&key| unpack_fragment(key)), tail)
+}
+
 /// What the k-buffer path composites with `k` slots from every fragment of `lists`, in f64
 /// from the same keys: per pixel the `k` smallest keys front to back, then the rest as one
 /// layer of coverage `1 - prod(1 - a)` and colour `sum c / sum a` (`hair_kbuffer_resolve.frag`).
 pub fn resolve_model(lists: &CpuFragmentLists, k: usize) -> Vec<Composite> {
-    let k = k.max(1);
     (0..lists.height)
         .flat_map(|y| (0..lists.width).map(move |x| (x, y)))
         .map(|(x, y)| {
-            let mut keys: Vec<u64> = lists
+            let keys = lists
                 .fragments(x, y)
                 .iter()
                 .map(|(c, d)| pack_fragment(*c, f64::from(*d)))
                 .collect();
-            keys.sort_unstable();
-            let split = keys.len().min(k);
-            let (mut sum, mut keep) = ([0.0f64; 4], 1.0f64);
-            for c in keys[split..].iter().map(|&key| unpack_fragment(key)) {
-                for ch in 0..4 {
-                    sum[ch] += c[ch];
-                }
-                keep *= 1.0 - c[3];
-            }
-            let tail_a = 1.0 - keep;
-            let tail = if sum[3] > 0.0 {
-                let s = tail_a / sum[3];
-                [sum[0] * s, sum[1] * s, sum[2] * s, tail_a]
-            } else {
-                [0.0; 4]
-            };
-            over_front_to_back(keys[..split].iter().map(|&key| unpack_fragment(key)), tail)
+            composite_keys(keys, k)
         })
         .collect()
 }
@@ -330,28 +333,7 @@ impl HairKBufferPass {
         }
         let k = kb.k;
         if !self.pipelines.contains_key(&k) {
-            let vb = [
-                vk::VertexInputBindingDescription {
-                    binding: 0,
-                    stride: HAIR_VERTEX_STRIDE,
-                    input_rate: vk::VertexInputRate::VERTEX,
-                },
-                vk::VertexInputBindingDescription {
-                    binding: 1,
-                    stride: SHADED_VERTEX_BYTES as u32,
-                    input_rate: vk::VertexInputRate::VERTEX,
-                },
-            ];
-            let (_, [pos]) = hair_vertex_input([position_at(0)]);
-            let va = [
-                pos,
-                vk::VertexInputAttributeDescription {
-                    location: SHADED_LOCATION,
-                    binding: 1,
-                    format: vk::Format::R32G32B32A32_SFLOAT,
-                    offset: 0,
-                },
-            ];
+            let (vb, va) = crate::resolve::shaded_line_inputs();
             let p = GraphicsPipeline::new(
                 &self.ctx,
                 &GraphicsPipelineDesc {

@@ -8,9 +8,9 @@
 //! [`raster_segments`] is the rasterization rule in f64 (the pass's CPU reference) and
 //! [`resolve_raster_model`] the whole path's CPU model from the same inputs.
 
-use crate::fragment_list::{over_front_to_back, Composite};
+use crate::fragment_list::Composite;
 use crate::hair_pass::FRAME_BINDING;
-use crate::kbuffer::{pack_fragment, unpack_fragment, KBuffer};
+use crate::kbuffer::{composite_keys, pack_fragment, KBuffer};
 use std::collections::HashMap;
 use std::sync::Arc;
 use vk_core::access::AccessType;
@@ -201,27 +201,7 @@ pub fn resolve_raster_model(
             keys[at].push(pack_fragment(f.colour, f.depth));
         }
     }
-    keys.into_iter()
-        .map(|mut keys| {
-            keys.sort_unstable();
-            let split = keys.len().min(k.max(1));
-            let (mut sum, mut keep) = ([0.0f64; 4], 1.0f64);
-            for c in keys[split..].iter().map(|&key| unpack_fragment(key)) {
-                for ch in 0..4 {
-                    sum[ch] += c[ch];
-                }
-                keep *= 1.0 - c[3];
-            }
-            let tail_a = 1.0 - keep;
-            let tail = if sum[3] > 0.0 {
-                let s = tail_a / sum[3];
-                [sum[0] * s, sum[1] * s, sum[2] * s, tail_a]
-            } else {
-                [0.0; 4]
-            };
-            over_front_to_back(keys[..split].iter().map(|&key| unpack_fragment(key)), tail)
-        })
-        .collect()
+    keys.into_iter().map(|keys| composite_keys(keys, k)).collect()
 }
 
 #[cfg(test)]

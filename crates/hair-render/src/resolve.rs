@@ -129,6 +129,33 @@ impl HairShadePass {
     }
 }
 
+/// The vertex inputs of `hair_list.vert` (the list build, the unsorted blend and the k-buffer
+/// build): positions from the render vertices at binding 0, the shaded colour at binding 1.
+pub fn shaded_line_inputs() -> (
+    [vk::VertexInputBindingDescription; 2],
+    [vk::VertexInputAttributeDescription; 2],
+) {
+    let per_vertex = |binding, stride| vk::VertexInputBindingDescription {
+        binding,
+        stride,
+        input_rate: vk::VertexInputRate::VERTEX,
+    };
+    let (_, [pos]) = hair_vertex_input([position_at(0)]);
+    let colour = vk::VertexInputAttributeDescription {
+        location: SHADED_LOCATION,
+        binding: 1,
+        format: vk::Format::R32G32B32A32_SFLOAT,
+        offset: 0,
+    };
+    (
+        [
+            per_vertex(0, HAIR_VERTEX_STRIDE),
+            per_vertex(1, SHADED_VERTEX_BYTES as u32),
+        ],
+        [pos, colour],
+    )
+}
+
 /// Bindings of the list build (hair_list.vert + hair_list.frag): the frame block and the lists.
 pub fn hair_list_bindings() -> Vec<BindingDesc> {
     let mut b = vec![FRAME_BINDING];
@@ -174,28 +201,7 @@ impl HairListPass {
         color_format: vk::Format,
         depth_format: vk::Format,
     ) -> vk_core::Result<Self> {
-        let vb = [
-            vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: HAIR_VERTEX_STRIDE,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-            vk::VertexInputBindingDescription {
-                binding: 1,
-                stride: SHADED_VERTEX_BYTES as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-        ];
-        let (_, [pos]) = hair_vertex_input([position_at(0)]);
-        let va = [
-            pos,
-            vk::VertexInputAttributeDescription {
-                location: SHADED_LOCATION,
-                binding: 1,
-                format: vk::Format::R32G32B32A32_SFLOAT,
-                offset: 0,
-            },
-        ];
+        let (vb, va) = shaded_line_inputs();
         let make = |name: &str, fragment: &[u32], bindings: &[BindingDesc], push: u32, blend: Blend| {
             GraphicsPipeline::new(
                 ctx,

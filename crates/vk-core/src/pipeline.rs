@@ -532,29 +532,18 @@ impl Sampler {
     /// Bilinear, clamp-to-edge, no anisotropy (anisotropy has crashed llvmpipe's compiler),
     /// unnormalised off: the lookup tables use texel centres at (i + 0.5) / n.
     pub fn linear_clamp(ctx: &Arc<Context>, name: &str) -> Result<Self> {
-        let info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::LINEAR)
-            .min_filter(vk::Filter::LINEAR)
-            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .anisotropy_enable(false)
-            .max_lod(0.0);
-        // SAFETY: valid create info.
-        let raw = unsafe { ctx.device().create_sampler(&info, None) }.ctx("vkCreateSampler")?;
-        ctx.set_name(raw, name);
-        Ok(Self {
-            ctx: Arc::clone(ctx),
-            raw,
-        })
+        Self::clamp_to_edge(ctx, name, vk::Filter::LINEAR)
     }
 
     /// Nearest, clamp-to-edge, no anisotropy: render targets read texel by texel.
     pub fn nearest_clamp(ctx: &Arc<Context>, name: &str) -> Result<Self> {
+        Self::clamp_to_edge(ctx, name, vk::Filter::NEAREST)
+    }
+
+    fn clamp_to_edge(ctx: &Arc<Context>, name: &str, filter: vk::Filter) -> Result<Self> {
         let info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::NEAREST)
-            .min_filter(vk::Filter::NEAREST)
+            .mag_filter(filter)
+            .min_filter(filter)
             .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
             .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)

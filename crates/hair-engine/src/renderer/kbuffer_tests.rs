@@ -7,32 +7,7 @@ use super::*;
 use crate::scene::RenderPath;
 use hair_render::fragment_list::{over_srgb8, srgb8_error, LIST_END};
 
-const W: u32 = 96;
-const H: u32 = 72;
-const DT: f64 = 1.0 / 60.0;
-
-fn scene(path: RenderPath, k: u32) -> Scene {
-    let mut s = Scene::default();
-    s.shadows.map_size = 128;
-    s.sim.settle_s = 0.5;
-    s.render.path = path;
-    s.render.resolve_k = k;
-    // The whole groom in 96 x 72 pixels: the lists hold every fragment.
-    s.render.fragments_per_pixel = 64;
-    s
-}
-
-/// Two frames of `path` from the same settled state (the GPU simulation is deterministic, so
-/// every renderer draws the same hair), the last without the resolve when `skip_resolve`.
-fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32, skip_resolve: bool) -> (Vec<u8>, Renderer) {
-    let s = scene(path, k);
-    let mut r = Renderer::new(ctx, s.clone(), W, H).unwrap();
-    r.settle(s.sim.settle_s).unwrap();
-    r.frame(DT).unwrap();
-    r.skip_resolve = skip_resolve;
-    r.frame(DT).unwrap();
-    (r.read_pixels().unwrap(), r)
-}
+use super::resolve_tests::{drawn, scene, DT, H, W};
 
 /// Largest channel difference over `hair` pixels, in levels.
 fn max_error(image: &[u8], model: &[[f64; 3]], hair: &[bool]) -> f64 {

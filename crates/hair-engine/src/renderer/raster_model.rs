@@ -9,18 +9,42 @@ use hair_render::frame_uniforms::FrameUniforms;
 use hair_render::hair_vertex::HairVertex;
 use hair_render::kbuffer_raster::{raster_segments, resolve_raster_model};
 
+/// The last frame's inputs of the compute rasterizer, read back.
+struct RasterInputs {
+    frame: FrameUniforms,
+    vertices: Vec<HairVertex>,
+    colours: Vec<[f32; 4]>,
+    /// The head's depth, row-major.
+    depth: Vec<f32>,
+    per_hair: usize,
+}
+
 impl Renderer {
+    /// Reads back [`RasterInputs`]; the last frame must have run the compute rasterizer (its
+    /// depth is then in the rasterizer's read access).
+    fn raster_inputs(&self) -> anyhow::Result<RasterInputs> {
+        let last = hair_render::kbuffer_raster::HairRasterPass::DEPTH_ACCESS;
+        Ok(RasterInputs {
+            frame: self.frame_ubo.read_pod()?[0],
+            vertices: self.geom.vertices().download()?,
+            colours: self.resolve.shaded.download()?,
+            depth: bytemuck::pod_collect_to_vec(&self.depth.download_layer(0, last, 4)?),
+            per_hair: self.geometry.points_per_hair(),
+        })
+    }
+
     /// What the compute-rasterized k-buffer path composites from the last frame's inputs with
     /// `k` slots (`None`: every fragment sorted, the path's exact reference), and the number of
     /// fragments. The last frame must have run the compute rasterizer (its depth is then in
     /// the rasterizer's read access).
     pub(crate) fn compute_raster_model(&self, k: Option<usize>) -> anyhow::Result<(Vec<Composite>, usize)> {
-        let frame: FrameUniforms = self.frame_ubo.read_pod()?[0];
-        let vertices: Vec<HairVertex> = self.geom.vertices().download()?;
-        let colours: Vec<[f32; 4]> = self.resolve.shaded.download()?;
-        let last = hair_render::kbuffer_raster::HairRasterPass::DEPTH_ACCESS;
-        let depth: Vec<f32> = bytemuck::pod_collect_to_vec(&self.depth.download_layer(0, last, 4)?);
-        let per_hair = self.geometry.points_per_hair();
+        let RasterInputs {
+            frame,
+            vertices,
+            colours,
+            depth,
+            per_hair,
+        } = self.raster_inputs()?;
         let indices =
             hair_render::shadow::line_list_indices((vertices.len() / per_hair) as u32, per_hair as u32);
         let (w, h) = (self.width, self.height);
@@ -74,12 +98,13 @@ impl Renderer {
         under: &[u8],
     ) -> anyhow::Result<SupersampledReference> {
         use hair_render::fragment_list::{linear, srgb_level};
-        let frame: FrameUniforms = self.frame_ubo.read_pod()?[0];
-        let vertices: Vec<HairVertex> = self.geom.vertices().download()?;
-        let colours: Vec<[f32; 4]> = self.resolve.shaded.download()?;
-        let last = hair_render::kbuffer_raster::HairRasterPass::DEPTH_ACCESS;
-        let depth: Vec<f32> = bytemuck::pod_collect_to_vec(&self.depth.download_layer(0, last, 4)?);
-        let per_hair = self.geometry.points_per_hair();
+        let RasterInputs {
+            frame,
+            vertices,
+            colours,
+            depth,
+            per_hair,
+        } = self.raster_inputs()?;
         let (w, h) = (self.width as usize, self.height as usize);
         let (sw, sh) = (w * ss as usize, h * ss as usize);
         let m = frame.view_proj.map(|c| c.map(f64::from));

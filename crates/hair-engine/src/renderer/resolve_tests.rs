@@ -1,16 +1,17 @@
 //! The resolve path on a device (validation and synchronization validation on): the GPU
 //! resolve equals the CPU model of its algorithm on the read-back fragment lists, and comes
-//! closer to every fragment sorted exactly than the same colours blended unsorted.
+//! closer to every fragment sorted exactly than the same colours blended unsorted. Its scene and
+//! frames are the k-buffer tests' too.
 
 use super::*;
 use crate::scene::RenderPath;
 use hair_render::fragment_list::{over_srgb8, srgb8_error, LIST_END};
 
-const W: u32 = 96;
-const H: u32 = 72;
-const DT: f64 = 1.0 / 60.0;
+pub(super) const W: u32 = 96;
+pub(super) const H: u32 = 72;
+pub(super) const DT: f64 = 1.0 / 60.0;
 
-fn scene(path: RenderPath, k: u32) -> Scene {
+pub(super) fn scene(path: RenderPath, k: u32) -> Scene {
     let mut s = Scene::default();
     s.shadows.map_size = 128;
     s.sim.settle_s = 0.5;
@@ -24,7 +25,7 @@ fn scene(path: RenderPath, k: u32) -> Scene {
 /// Two frames of `path` from the same settled state (the GPU simulation is deterministic, so
 /// every renderer draws the same hair), the last without the resolve when `skip_resolve`; the
 /// image and the renderer.
-fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32, skip_resolve: bool) -> (Vec<u8>, Renderer) {
+pub(super) fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32, skip_resolve: bool) -> (Vec<u8>, Renderer) {
     let s = scene(path, k);
     let mut r = Renderer::new(ctx, s.clone(), W, H).unwrap();
     r.settle(s.sim.settle_s).unwrap();
