@@ -410,25 +410,13 @@ impl KBufferResolvePass {
                     kbuffer_buffer_tail_resolve_bindings(),
                 ),
             };
-            let p = GraphicsPipeline::new(
+            let p = crate::resolve::fullscreen_over_pipeline(
                 &self.ctx,
-                &GraphicsPipelineDesc {
-                    name: "k-buffer resolve",
-                    vertex: crate::shaders::FULLSCREEN_VERT,
-                    fragment,
-                    bindings: &bindings,
-                    push_size: 4,
-                    vertex_bindings: &[],
-                    vertex_attributes: &[],
-                    topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                    primitive_restart: false,
-                    color: &[(self.color_format, Blend::PremultipliedOver)],
-                    depth_format: None,
-                    depth_test: false,
-                    depth_write: false,
-                    cull: vk::CullModeFlags::NONE,
-                    spec: &[(0, k)],
-                },
+                "k-buffer resolve",
+                fragment,
+                &bindings,
+                self.color_format,
+                k,
             )?;
             self.pipelines.insert(key, p);
         }

@@ -279,6 +279,39 @@ impl HairListPass {
     }
 }
 
+/// A full-screen pass (`fullscreen.vert` + `fragment`, 4 bytes of push constants,
+/// specialization constant 0 = `k`) blended premultiplied "over" a `color_format` target: the
+/// resolves of the list and k-buffer paths.
+pub(crate) fn fullscreen_over_pipeline(
+    ctx: &Arc<Context>,
+    name: &str,
+    fragment: &[u32],
+    bindings: &[BindingDesc],
+    color_format: vk::Format,
+    k: u32,
+) -> vk_core::Result<GraphicsPipeline> {
+    GraphicsPipeline::new(
+        ctx,
+        &GraphicsPipelineDesc {
+            name,
+            vertex: crate::shaders::FULLSCREEN_VERT,
+            fragment,
+            bindings,
+            push_size: 4,
+            vertex_bindings: &[],
+            vertex_attributes: &[],
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+            primitive_restart: false,
+            color: &[(color_format, Blend::PremultipliedOver)],
+            depth_format: None,
+            depth_test: false,
+            depth_write: false,
+            cull: vk::CullModeFlags::NONE,
+            spec: &[(0, k)],
+        },
+    )
+}
+
 /// Pass 3: the per-pixel resolve (one pipeline per K, made on first use).
 pub struct HairResolvePass {
     ctx: Arc<Context>,
@@ -305,26 +338,13 @@ impl HairResolvePass {
     pub fn record(&mut self, cmd: vk::CommandBuffer, k: u32, lists: &FragmentLists) -> vk_core::Result<()> {
         let k = k.clamp(1, MAX_RESOLVE_K);
         if !self.pipelines.contains_key(&k) {
-            let bindings = fragment_list_bindings();
-            let p = GraphicsPipeline::new(
+            let p = fullscreen_over_pipeline(
                 &self.ctx,
-                &GraphicsPipelineDesc {
-                    name: "hair resolve",
-                    vertex: crate::shaders::FULLSCREEN_VERT,
-                    fragment: crate::shaders::HAIR_RESOLVE_FRAG,
-                    bindings: &bindings,
-                    push_size: 4,
-                    vertex_bindings: &[],
-                    vertex_attributes: &[],
-                    topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                    primitive_restart: false,
-                    color: &[(self.color_format, Blend::PremultipliedOver)],
-                    depth_format: None,
-                    depth_test: false,
-                    depth_write: false,
-                    cull: vk::CullModeFlags::NONE,
-                    spec: &[(0, k)],
-                },
+                "hair resolve",
+                crate::shaders::HAIR_RESOLVE_FRAG,
+                &fragment_list_bindings(),
+                self.color_format,
+                k,
             )?;
             self.pipelines.insert(k, p);
         }
