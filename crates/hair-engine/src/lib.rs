@@ -14,6 +14,7 @@ pub mod bench;
 pub mod export;
 pub mod renderer;
 pub mod scene;
+pub mod scene_controls;
 pub mod scene_keys;
 
 pub use renderer::{FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};
