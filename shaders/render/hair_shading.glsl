@@ -48,18 +48,9 @@ vec3 hair_lut_masked(float sin_ti, float sin_tr, float cos_phi) {
     if (LOBES == 0u) {
         return vec3(0.0);
     }
-    float si = clamp(sin_ti, -1.0, 1.0);
-    float sr = clamp(sin_tr, -1.0, 1.0);
-    float c = clamp(cos_phi, -1.0, 1.0);
     vec2 m_uv;
     float n_u;
-    if (LUT_VARIANT == 1u) {
-        m_uv = vec2(marschner_asin(si), marschner_asin(sr)) * MARSCHNER_LUT_INV_PI + 0.5;
-        n_u = marschner_acos(c) * MARSCHNER_LUT_INV_PI;
-    } else {
-        m_uv = vec2(si, sr) * 0.5 + 0.5;
-        n_u = c * 0.5 + 0.5;
-    }
+    marschner_lut_coords(LUT_VARIANT, sin_ti, sin_tr, cos_phi, m_uv, n_u);
     vec4 m = texture(m_table, m_uv);
     vec2 n_uv = vec2(n_u, m.a);
     vec3 s = vec3(0.0);

@@ -34,22 +34,21 @@ uint kb_unorm10(float x) {
 // The key of a premultiplied colour at window depth `depth`.
 uint64_t kb_pack(vec4 premultiplied, float depth) {
     float a = clamp(premultiplied.a, 0.0, 1.0);
-    vec3 c = a > 0.0 ? premultiplied.rgb / a : vec3(0.0);
+    vec3 c = a > 0.0 ? sqrt(clamp(premultiplied.rgb / a, 0.0, 1.0)) : vec3(0.0);
     uint d = uint(clamp(depth, 0.0, 1.0) * KB_DEPTH_MAX + 0.5);
-    uint lo = (kb_unorm10(sqrt(clamp(c.g, 0.0, 1.0))) << 20) | (kb_unorm10(sqrt(clamp(c.b, 0.0, 1.0))) << 10)
-        | kb_unorm10(a);
-    uint hi = (d << 8) | (kb_unorm10(sqrt(clamp(c.r, 0.0, 1.0))) >> 2);
-    lo |= (kb_unorm10(sqrt(clamp(c.r, 0.0, 1.0))) & 3u) << 30;
-    return (uint64_t(hi) << 32) | uint64_t(lo);
+    return (uint64_t(d) << 40) | (uint64_t(kb_unorm10(c.r)) << 30) | (uint64_t(kb_unorm10(c.g)) << 20)
+        | (uint64_t(kb_unorm10(c.b)) << 10) | uint64_t(kb_unorm10(a));
+}
+
+// The 10-bit field of `key` at `shift`, as 0..1.
+float kb_field(uint64_t key, uint shift) {
+    return float(uint((key >> shift) & 1023UL)) / 1023.0;
 }
 
 // The premultiplied colour of a key.
 vec4 kb_colour(uint64_t key) {
-    uint lo = uint(key & 0xffffffffUL);
-    uint hi = uint(key >> 32);
-    uint r = ((hi & 0xffu) << 2) | (lo >> 30);
-    vec3 s = vec3(float(r), float((lo >> 20) & 1023u), float((lo >> 10) & 1023u)) / 1023.0;
-    float a = float(lo & 1023u) / 1023.0;
+    vec3 s = vec3(kb_field(key, 30u), kb_field(key, 20u), kb_field(key, 10u));
+    float a = kb_field(key, 0u);
     return vec4(s * s * a, a);
 }
 

@@ -15,14 +15,13 @@
 
 const float MARSCHNER_LUT_INV_PI = 0.318309886183791;
 
-// S (RGB) from sin(theta_i) = dot(T, L), sin(theta_r) = dot(T, E) and cos(phi).
-vec3 marschner_lut_sample(sampler2D m_table, sampler2D n0_table, sampler2D n1_table, uint variant,
-                          float sin_ti, float sin_tr, float cos_phi) {
+// The M table's coordinates and the N tables' u for sin(theta_i), sin(theta_r) and cos(phi)
+// (the N tables' v is the M texel's alpha).
+void marschner_lut_coords(uint variant, float sin_ti, float sin_tr, float cos_phi, out vec2 m_uv,
+                          out float n_u) {
     float si = clamp(sin_ti, -1.0, 1.0);
     float sr = clamp(sin_tr, -1.0, 1.0);
     float c = clamp(cos_phi, -1.0, 1.0);
-    vec2 m_uv;
-    float n_u;
     if (variant == 1u) {
         m_uv = vec2(marschner_asin(si), marschner_asin(sr)) * MARSCHNER_LUT_INV_PI + 0.5;
         n_u = marschner_acos(c) * MARSCHNER_LUT_INV_PI;
@@ -30,6 +29,14 @@ vec3 marschner_lut_sample(sampler2D m_table, sampler2D n0_table, sampler2D n1_ta
         m_uv = vec2(si, sr) * 0.5 + 0.5;
         n_u = c * 0.5 + 0.5;
     }
+}
+
+// S (RGB) from sin(theta_i) = dot(T, L), sin(theta_r) = dot(T, E) and cos(phi).
+vec3 marschner_lut_sample(sampler2D m_table, sampler2D n0_table, sampler2D n1_table, uint variant,
+                          float sin_ti, float sin_tr, float cos_phi) {
+    vec2 m_uv;
+    float n_u;
+    marschner_lut_coords(variant, sin_ti, sin_tr, cos_phi, m_uv, n_u);
     vec4 m = texture(m_table, m_uv);
     vec2 n_uv = vec2(n_u, m.a);
     vec4 n0 = texture(n0_table, n_uv);

@@ -9,6 +9,20 @@ use hair_render::frame_uniforms::FrameUniforms;
 use hair_render::hair_vertex::HairVertex;
 use hair_render::kbuffer_raster::{raster_segments, resolve_raster_model};
 
+/// World point `p` in window space of a `width` x `height` target (x, y in pixels, z window
+/// depth) through the column-major world-to-clip matrix `m` (as hair_raster.comp), and its clip w.
+fn to_window(m: &[[f64; 4]; 4], p: [f64; 3], width: f64, height: f64) -> ([f64; 3], f64) {
+    let clip: [f64; 4] = std::array::from_fn(|row| (0..3).map(|c| m[c][row] * p[c]).sum::<f64>() + m[3][row]);
+    (
+        [
+            (clip[0] / clip[3] * 0.5 + 0.5) * width,
+            (clip[1] / clip[3] * 0.5 + 0.5) * height,
+            clip[2] / clip[3],
+        ],
+        clip[3],
+    )
+}
+
 /// The last frame's inputs of the compute rasterizer, read back.
 struct RasterInputs {
     frame: FrameUniforms,
@@ -49,16 +63,7 @@ impl Renderer {
             hair_render::shadow::line_list_indices((vertices.len() / per_hair) as u32, per_hair as u32);
         let (w, h) = (self.width, self.height);
         let m = frame.view_proj.map(|c| c.map(f64::from));
-        let window = |p: [f32; 3]| {
-            let clip: [f64; 4] = std::array::from_fn(|row| {
-                (0..3).map(|c| m[c][row] * f64::from(p[c])).sum::<f64>() + m[3][row]
-            });
-            [
-                (clip[0] / clip[3] * 0.5 + 0.5) * f64::from(w),
-                (clip[1] / clip[3] * 0.5 + 0.5) * f64::from(h),
-                clip[2] / clip[3],
-            ]
-        };
+        let window = |p: [f32; 3]| to_window(&m, p.map(f64::from), f64::from(w), f64::from(h)).0;
         let segments: Vec<_> = indices
             .chunks_exact(2)
             .map(|s| {
@@ -114,19 +119,10 @@ impl Renderer {
         // Window position in samples, depth, and the ribbon's half width in samples.
         let project = |v: &HairVertex| {
             let p = v.position.map(f64::from);
-            let clip: [f64; 4] =
-                std::array::from_fn(|row| (0..3).map(|c| m[c][row] * p[c]).sum::<f64>() + m[3][row]);
+            let (window, clip_w) = to_window(&m, p, sw as f64, sh as f64);
             let dist = (0..3).map(|c| (p[c] - eye[c]).powi(2)).sum::<f64>().sqrt();
             let width_px = width_m / (pixel_at_1m * dist).max(1e-12);
-            (
-                [
-                    (clip[0] / clip[3] * 0.5 + 0.5) * sw as f64,
-                    (clip[1] / clip[3] * 0.5 + 0.5) * sh as f64,
-                    clip[2] / clip[3],
-                ],
-                0.5 * width_px * s,
-                clip[3] > 1e-6,
-            )
+            (window, 0.5 * width_px * s, clip_w > 1e-6)
         };
         let unpremultiplied = |c: [f32; 4]| -> [f64; 3] {
             let a = f64::from(c[3]).max(1e-12);

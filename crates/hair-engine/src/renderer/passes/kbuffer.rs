@@ -162,10 +162,7 @@ impl FramePass for BuildKBuffer {
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
-        let depth = match f.targets {
-            Some(_) => r.ids.caller_depth,
-            None => r.ids.depth,
-        };
+        let (_, depth) = f.target_ids(r);
         let ids = &r.kbuffer.ids;
         if raster_of(r) == KRaster::Compute {
             let read = HairRasterPass::VERTICES_ACCESS;
@@ -188,10 +185,7 @@ impl FramePass for BuildKBuffer {
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let depth_view = match f.targets {
-            Some(t) => t.depth_view,
-            None => r.depth.view(),
-        };
+        let (_, depth_view) = f.target_views(r);
         let kb = r.kbuffer.kbuffer.as_ref().context("k-buffer not allocated")?;
         if kb.raster() == KRaster::Compute {
             let dispatch = HairRasterDispatch {
@@ -261,13 +255,9 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
-        let color = match f.targets {
-            Some(_) => r.ids.caller_color,
-            None => r.ids.color,
-        };
         let ids = &r.kbuffer.ids;
         let mut uses = vec![
-            access(color, KBufferResolvePass::COLOR_ACCESS),
+            access(f.target_ids(r).0, KBufferResolvePass::COLOR_ACCESS),
             access(ids[0], KBuffer::RESOLVE_ACCESS),
         ];
         match raster_of(r) {
@@ -281,22 +271,10 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let color_view = match f.targets {
-            Some(t) => t.color_view,
-            None => r.color.view(),
-        };
-        let colour = [vk_core::rendering::loaded_colour(color_view)];
-        let extent = vk::Extent2D {
-            width: r.width,
-            height: r.height,
-        };
-        let kb = r.kbuffer.kbuffer.as_ref().context("k-buffer not allocated")?;
-        // SAFETY: cmd is recording outside a scope; the graph put the colour target in its
-        // attachment layout.
-        unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, None) };
-        let recorded = r.kbuffer.resolve_pass.record(cmd, kb).context("k-buffer resolve");
-        // SAFETY: pairs with cmd_begin_full above.
-        unsafe { r.ctx.device().cmd_end_rendering(cmd) };
-        recorded
+        super::record_over_colour(r, cmd, f, |r, cmd| {
+            let state = &mut r.kbuffer;
+            let kb = state.kbuffer.as_ref().context("k-buffer not allocated")?;
+            state.resolve_pass.record(cmd, kb).context("k-buffer resolve")
+        })
     }
 }

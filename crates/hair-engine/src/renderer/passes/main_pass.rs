@@ -131,10 +131,7 @@ impl FramePass for Main {
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
-        let (color, depth) = match f.targets {
-            Some(_) => (r.ids.caller_color, r.ids.caller_depth),
-            None => (r.ids.color, r.ids.depth),
-        };
+        let (color, depth) = f.target_ids(r);
         let sampled = HairPass::SAMPLED_ACCESS;
         let mut uses = vec![
             overwrite(color, HairPass::COLOR_ACCESS),
@@ -155,23 +152,12 @@ impl FramePass for Main {
             // The head only: the k-buffer passes draw the hair over its stored depth.
             RenderPath::KBuffer => {}
         }
-        uses.extend(r.ids.luts.iter().map(|id| access(*id, sampled)));
-        uses.extend(
-            r.ids
-                .osm
-                .iter()
-                .zip(&r.osm.build_targets())
-                .filter(|(_, t)| t.sampled)
-                .map(|(id, _)| access(*id, sampled)),
-        );
+        uses.extend(super::shading_reads(r, sampled));
         uses
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let (color_view, depth_view) = match f.targets {
-            Some(t) => (t.color_view, t.depth_view),
-            None => (r.color.view(), r.depth.view()),
-        };
+        let (color_view, depth_view) = f.target_views(r);
         let variant = r.hair_variant;
         let head = HeadDraw {
             frame_ubo: r.frame_ubo.raw(),

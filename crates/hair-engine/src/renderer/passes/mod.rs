@@ -19,7 +19,8 @@ mod tessellate;
 use super::plan::{Need, Plan};
 
 use super::{FrameTargets, Renderer};
-use vk_core::graph::Use;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, ResourceId, Use};
 use vk_core::vk;
 
 /// What every pass of one frame sees besides the renderer.
@@ -28,6 +29,61 @@ pub(super) struct FrameInputs<'a> {
     pub dt_s: f64,
     /// The caller's targets ([`Renderer::record_frame`]), or `None` for the renderer's own.
     pub targets: Option<&'a FrameTargets>,
+}
+
+impl FrameInputs<'_> {
+    /// The graph's colour and depth targets of this frame: the caller's, or the renderer's own.
+    pub fn target_ids(&self, r: &Renderer) -> (ResourceId, ResourceId) {
+        match self.targets {
+            Some(_) => (r.ids.caller_color, r.ids.caller_depth),
+            None => (r.ids.color, r.ids.depth),
+        }
+    }
+
+    /// The views of [`Self::target_ids`].
+    pub fn target_views(&self, r: &Renderer) -> (vk::ImageView, vk::ImageView) {
+        match self.targets {
+            Some(t) => (t.color_view, t.depth_view),
+            None => (r.color.view(), r.depth.view()),
+        }
+    }
+}
+
+/// What the hair shading reads, as `sampled`: the lookup tables and the opacity maps it samples.
+fn shading_reads(r: &Renderer, sampled: AccessType) -> impl Iterator<Item = Use> + '_ {
+    let maps = r
+        .ids
+        .osm
+        .iter()
+        .zip(r.osm.build_targets())
+        .filter(|(_, t)| t.sampled);
+    r.ids
+        .luts
+        .iter()
+        .map(move |id| access(*id, sampled))
+        .chain(maps.map(move |(id, _)| access(*id, sampled)))
+}
+
+/// Records `draw` in a rendering scope over this frame's colour target, loaded, without depth:
+/// the resolves' full-screen composite "over" what the main pass drew.
+fn record_over_colour(
+    r: &mut Renderer,
+    cmd: vk::CommandBuffer,
+    f: &FrameInputs,
+    draw: impl FnOnce(&mut Renderer, vk::CommandBuffer) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let colour = [vk_core::rendering::loaded_colour(f.target_views(r).0)];
+    let extent = vk::Extent2D {
+        width: r.width,
+        height: r.height,
+    };
+    // SAFETY: cmd is recording outside a scope; the graph put the colour target in its
+    // attachment layout.
+    unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, None) };
+    let recorded = draw(r, cmd);
+    // SAFETY: pairs with cmd_begin_full above.
+    unsafe { r.ctx.device().cmd_end_rendering(cmd) };
+    recorded
 }
 
 /// One pass of the frame.

@@ -155,16 +155,7 @@ impl FramePass for ShadeVertices {
             access(r.ids.vertices, HairShadePass::VERTICES_ACCESS),
             overwrite(r.resolve.ids.shaded, HairShadePass::SHADED_ACCESS),
         ];
-        let sampled = HairShadePass::SAMPLED_ACCESS;
-        uses.extend(r.ids.luts.iter().map(|id| access(*id, sampled)));
-        uses.extend(
-            r.ids
-                .osm
-                .iter()
-                .zip(&r.osm.build_targets())
-                .filter(|(_, t)| t.sampled)
-                .map(|(id, _)| access(*id, sampled)),
-        );
+        uses.extend(super::shading_reads(r, HairShadePass::SAMPLED_ACCESS));
         uses
     }
 
@@ -245,11 +236,7 @@ impl FramePass for Resolve {
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
-        let color = match f.targets {
-            Some(_) => r.ids.caller_color,
-            None => r.ids.color,
-        };
-        let mut uses = vec![access(color, HairResolvePass::COLOR_ACCESS)];
+        let mut uses = vec![access(f.target_ids(r).0, HairResolvePass::COLOR_ACCESS)];
         uses.extend(
             r.resolve
                 .ids
@@ -261,23 +248,11 @@ impl FramePass for Resolve {
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let color_view = match f.targets {
-            Some(t) => t.color_view,
-            None => r.color.view(),
-        };
-        let colour = [vk_core::rendering::loaded_colour(color_view)];
-        let extent = vk::Extent2D {
-            width: r.width,
-            height: r.height,
-        };
-        // SAFETY: cmd is recording outside a scope; the graph put the colour target in its
-        // attachment layout.
-        unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, None) };
-        let k = r.scene.render.resolve_k;
-        let lists = r.resolve.lists.as_ref().context("fragment lists not allocated");
-        let recorded = lists.and_then(|l| r.resolve.resolve_pass.record(cmd, k, l).context("resolve"));
-        // SAFETY: pairs with cmd_begin_full above.
-        unsafe { r.ctx.device().cmd_end_rendering(cmd) };
-        recorded
+        super::record_over_colour(r, cmd, f, |r, cmd| {
+            let k = r.scene.render.resolve_k;
+            let state = &mut r.resolve;
+            let lists = state.lists.as_ref().context("fragment lists not allocated")?;
+            state.resolve_pass.record(cmd, k, lists).context("resolve")
+        })
     }
 }
