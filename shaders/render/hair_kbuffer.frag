@@ -2,9 +2,7 @@
 // K-buffer path, build (kbuffer.glsl): every hair fragment in front of the head (early depth test
 // against the head's depth, no depth write) offered to its pixel's K nearest by an atomicMin
 // cascade; what falls out (the fragment itself when it is behind the K, or the one it displaced)
-// goes to the tail targets, blended order-independently:
-//   location 0, additive:       (sum of the tail's premultiplied rgb, sum of its alpha)
-//   location 1, multiplicative: product of (1 - alpha) (red channel)
+// goes to the tail target, blended additively: location 0, the sums of kb_tail_term.
 // Bindings: 0 Frame UBO (vertex stage), 1 the slots. Push constants (4 bytes): the target's
 // width in pixels. Specialization constant 0 K: slots per pixel (1..=hair_render::kbuffer::MAX_K).
 #extension GL_GOOGLE_include_directive : require
@@ -22,7 +20,6 @@ layout(push_constant) uniform HairKBufferPush {
 layout(location = 0) in vec4 v_colour;
 
 layout(location = 0) out vec4 out_tail_sum;
-layout(location = 1) out vec4 out_tail_keep;
 
 void main() {
     uint64_t key = kb_pack(v_colour, gl_FragCoord.z);
@@ -39,12 +36,5 @@ void main() {
             key = max(old, key);
         }
     }
-    if (key == KB_EMPTY) {
-        out_tail_sum = vec4(0.0);
-        out_tail_keep = vec4(1.0);
-        return;
-    }
-    vec4 c = kb_colour(key);
-    out_tail_sum = c;
-    out_tail_keep = vec4(1.0 - c.a);
+    out_tail_sum = key == KB_EMPTY ? vec4(0.0) : kb_tail_term(key);
 }

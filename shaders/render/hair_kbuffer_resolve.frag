@@ -1,11 +1,11 @@
 #version 450
 // K-buffer path, resolve: each pixel's K nearest fragments (kbuffer.glsl) composited front to
-// back, then the tail as one layer (coverage 1 - prod(1 - a_j), the tail's average colour
-// sum c_j / sum a_j: hair_resolve.frag's tail), blended premultiplied "over" the colour target.
+// back, then the tail as one layer (kbuffer.glsl's kb_tail_layer: coverage 1 - prod(1 - a_j),
+// the od-weighted mean colour), blended premultiplied "over" the colour target.
 // A fixed cost per pixel: no list to walk. CPU reference: hair_render::kbuffer::resolve_model.
-// Bindings: 1 the slots, 2 tail sum, 3 tail keep (the build's targets, sampled with texelFetch);
-// built with TAIL_IN_BUFFER (HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL, the compute rasterizer's
-// resolve): 2 the tail's fixed-point sums instead (KTail in hair_raster.comp), no binding 3.
+// Bindings: 1 the slots, 2 the tail's sums (the build's target, sampled with texelFetch); built
+// with TAIL_IN_BUFFER (HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL, the compute rasterizer's resolve):
+// 2 the tail buffer instead (kbuffer_tail.glsl), drawn over its bounds by kbuffer_rect.vert.
 // Push constants (4 bytes): the target's width. Specialization constant 0 K.
 #extension GL_GOOGLE_include_directive : require
 #define KB_BINDING_BASE 1
@@ -14,12 +14,10 @@
 layout(constant_id = 0) const uint K = 4u;
 
 #ifdef TAIL_IN_BUFFER
-layout(std430, binding = 2) readonly buffer KTail {
-    uint64_t t[];
-} tail;
+#define KB_TAIL_READONLY
+#include "kbuffer_tail.glsl"
 #else
 layout(binding = 2) uniform sampler2D tail_sum;
-layout(binding = 3) uniform sampler2D tail_keep;
 #endif
 
 layout(push_constant) uniform KBufferResolvePush {
@@ -46,18 +44,16 @@ void main() {
         }
     }
 #ifdef TAIL_IN_BUFFER
-    uint t0 = (uint(p.y) * pc.width + uint(p.x)) * 3u;
+    uint t0 = (uint(p.y) * pc.width + uint(p.x)) * 2u;
     uint64_t rg = tail.t[t0];
     uint64_t ba = tail.t[t0 + 1u];
-    vec4 sum = vec4(float(uint(rg & 0xffffffffUL)), float(uint(rg >> 32)), float(uint(ba & 0xffffffffUL)),
-                    float(uint(ba >> 32))) / 1048576.0;
-    float keep = exp2(-float(tail.t[t0 + 2u]) / 4294967296.0);
+    vec4 sums = vec4(float(uint(rg & 0xffffffffUL)), float(uint(rg >> 32)), float(uint(ba & 0xffffffffUL)),
+                     float(uint(ba >> 32))) / KB_TAIL_FIXED_ONE;
 #else
-    vec4 sum = texelFetch(tail_sum, p, 0);
-    float keep = clamp(texelFetch(tail_keep, p, 0).r, 0.0, 1.0);
+    vec4 sums = texelFetch(tail_sum, p, 0);
 #endif
-    float tail_a = 1.0 - keep;
-    rgb += t * (sum.a > 0.0 ? sum.rgb * (tail_a / sum.a) : vec3(0.0));
-    t *= keep;
+    vec4 tail_layer = kb_tail_layer(sums);
+    rgb += t * tail_layer.rgb;
+    t *= 1.0 - tail_layer.a;
     out_color = vec4(rgb, 1.0 - t);
 }

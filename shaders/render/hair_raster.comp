@@ -3,7 +3,7 @@
 // segment (a pair of the hair pass's line-list indices) steps along its major axis, one pixel per
 // pixel centre crossed (a Bresenham line, as the hardware's one-pixel lines), and offers each
 // fragment to the pixel's K nearest exactly as hair_kbuffer.frag does; what falls out is added to
-// the pixel's tail with 64-bit fixed-point atomics (a compute pass cannot blend). Thin lines keep
+// the pixel's tail with two 64-bit fixed-point atomics (a compute pass cannot blend). Thin lines keep
 // a rasterizer's 2x2 / 4x4 fragment groups nearly empty, and on a CPU device one thread sets up
 // every primitive: stepping them here spreads that over every core.
 // CPU reference: hair_render::kbuffer_raster::raster_segments (the same rule, in f64).
@@ -11,8 +11,8 @@
 // Descriptors (set 0, push descriptors):
 //   binding 0: Frame UBO (frame_common.glsl: view_proj)
 //   binding 1: KSlots (kbuffer.glsl)
-//   binding 2: buffer KTail { uint64_t t[]; } 3 per pixel: r | g << 32, b | a << 32 (premultiplied
-//              colour sums, 20 fraction bits each), sum of -log2(1 - a) (32 fraction bits)
+//   binding 2: KTail (kbuffer_tail.glsl): the tail's sums, and the bounds of the pixels written
+//              (reduced per workgroup in shared memory, then 4 atomics a group)
 //   binding 3: sampler2D head_depth (the main pass's depth; a fragment behind it is hidden)
 //   binding 4: buffer RenderVertices (hair_render::hair_vertex, 32 bytes: position first)
 //   binding 5: buffer ShadedVertices { vec4 c[]; } (hair_shade.comp)
@@ -21,6 +21,7 @@
 #extension GL_GOOGLE_include_directive : require
 #define KB_BINDING_BASE 1
 #include "kbuffer.glsl"
+#include "kbuffer_tail.glsl"
 #include "frame_common.glsl"
 
 layout(local_size_x = 64) in;
@@ -32,10 +33,6 @@ layout(push_constant) uniform HairRasterPush {
     uint height;
     uint segment_count;
 } pc;
-
-layout(std430, binding = 2) buffer KTail {
-    uint64_t t[];
-} tail;
 
 layout(binding = 3) uniform sampler2D head_depth;
 
@@ -58,13 +55,12 @@ layout(std430, binding = 6) readonly buffer LineIndices {
     uint i[];
 } indices;
 
-const float TAIL_COLOUR_SCALE = 1048576.0;    // 2^20
-const float TAIL_LOG_SCALE = 4294967296.0;    // 2^32
-const float MAX_ALPHA = 0.99999;              // -log2(1 - a) stays finite
+shared uvec4 group_bounds;
 
-void fragment(ivec2 p, float z, vec4 colour) {
+// Offers a fragment; true when it reached the k-buffer (in front of the head).
+bool fragment(ivec2 p, float z, vec4 colour) {
     if (z < 0.0 || z > 1.0 || z > texelFetch(head_depth, p, 0).r) {
-        return;
+        return false;
     }
     uint pixel = uint(p.y) * pc.width + uint(p.x);
     uint64_t key = kb_pack(colour, z);
@@ -73,25 +69,20 @@ void fragment(ivec2 p, float z, vec4 colour) {
         for (uint j = 0u; j < K; j++) {
             uint64_t old = atomicMin(kb.slots[base + j], key);
             if (old == KB_EMPTY) {
-                return;
+                return true;
             }
             key = max(old, key);
         }
     }
-    vec4 c = kb_colour(key);
-    uvec4 q = uvec4(c * TAIL_COLOUR_SCALE + 0.5);
-    uint t0 = pixel * 3u;
+    uvec4 q = uvec4(kb_tail_term(key) * KB_TAIL_FIXED_ONE + 0.5);
+    uint t0 = pixel * 2u;
     atomicAdd(tail.t[t0], uint64_t(q.r) | (uint64_t(q.g) << 32));
     atomicAdd(tail.t[t0 + 1u], uint64_t(q.b) | (uint64_t(q.a) << 32));
-    float od = -log2(1.0 - min(c.a, MAX_ALPHA));
-    atomicAdd(tail.t[t0 + 2u], uint64_t(od * TAIL_LOG_SCALE + 0.5));
+    return true;
 }
 
-void main() {
-    uint seg = gl_GlobalInvocationID.x;
-    if (seg >= pc.segment_count) {
-        return;
-    }
+// Steps segment `seg`, widening [written_lo, written_hi] to every pixel it wrote.
+void segment(uint seg, inout uvec2 written_lo, inout uvec2 written_hi) {
     uint i0 = indices.i[2u * seg];
     uint i1 = indices.i[2u * seg + 1u];
     vec4 h0 = frame.u.view_proj * vec4(vertices.v[i0].position, 1.0);
@@ -129,6 +120,35 @@ void main() {
             continue;
         }
         ivec2 p = x_major ? ivec2(i, int(m)) : ivec2(int(m), i);
-        fragment(p, mix(a.z, b.z, t), mix(ca, cb, t));
+        if (fragment(p, mix(a.z, b.z, t), mix(ca, cb, t))) {
+            written_lo = min(written_lo, uvec2(p));
+            written_hi = max(written_hi, uvec2(p));
+        }
+    }
+}
+
+void main() {
+    if (gl_LocalInvocationIndex == 0u) {
+        group_bounds = uvec4(0xffffffffu, 0xffffffffu, 0u, 0u);
+    }
+    barrier();
+    uvec2 lo = uvec2(0xffffffffu);
+    uvec2 hi = uvec2(0u);
+    uint seg = gl_GlobalInvocationID.x;
+    if (seg < pc.segment_count) {
+        segment(seg, lo, hi);
+    }
+    if (lo.x <= hi.x) {
+        atomicMin(group_bounds.x, lo.x);
+        atomicMin(group_bounds.y, lo.y);
+        atomicMax(group_bounds.z, hi.x);
+        atomicMax(group_bounds.w, hi.y);
+    }
+    barrier();
+    if (gl_LocalInvocationIndex == 0u && group_bounds.x <= group_bounds.z) {
+        atomicMin(tail.bounds.x, group_bounds.x);
+        atomicMin(tail.bounds.y, group_bounds.y);
+        atomicMax(tail.bounds.z, group_bounds.z);
+        atomicMax(tail.bounds.w, group_bounds.w);
     }
 }

@@ -1,7 +1,8 @@
 // kbuffer.glsl: the k-buffer path's per-pixel storage (hybrid transparency, Maule et al. 2013):
 // the K nearest hair fragments of each pixel as 64-bit keys, kept sorted by 64-bit atomicMin
 // (no list, no global counter, no interlock), and the tail (every fragment behind them)
-// accumulated order-independently by fixed-function blending into two colour targets.
+// accumulated order-independently (blended into one colour target, or summed by atomics) as the
+// sums of kb_tail_term and composited as one layer by kb_tail_layer.
 // Rust mirror: hair_render::kbuffer (pack_fragment / unpack_fragment, KB_EMPTY, the bindings),
 // checked against this code by the device test of the path.
 //
@@ -50,6 +51,25 @@ vec4 kb_colour(uint64_t key) {
     vec3 s = vec3(kb_field(key, 30u), kb_field(key, 20u), kb_field(key, 10u));
     float a = kb_field(key, 0u);
     return vec4(s * s * a, a);
+}
+
+// A tail fragment's share of its pixel's tail sums: its optical depth od = -log2(1 - a) (alpha
+// capped so it stays finite) in w, and its unpremultiplied colour weighted by od in rgb. Summed
+// in any order, they give the tail's transmittance exactly (2^-sum od = prod(1 - a)) and its
+// colour as an od-weighted mean; four sums, so the compute rasterizer's atomics fit two 64-bit
+// words.
+const float KB_TAIL_MAX_ALPHA = 0.99999;
+vec4 kb_tail_term(uint64_t key) {
+    float od = -log2(1.0 - min(kb_field(key, 0u), KB_TAIL_MAX_ALPHA));
+    vec3 s = vec3(kb_field(key, 30u), kb_field(key, 20u), kb_field(key, 10u));
+    return vec4(s * s * od, od);
+}
+
+// The tail as one premultiplied layer from its sums: coverage 1 - 2^-sum od, colour the od-weighted
+// mean.
+vec4 kb_tail_layer(vec4 sums) {
+    float a = 1.0 - exp2(-sums.w);
+    return sums.w > 0.0 ? vec4(sums.rgb * (a / sums.w), a) : vec4(0.0);
 }
 
 #endif // KBUFFER_GLSL

@@ -1,11 +1,11 @@
 //! The k-buffer path of the main pass (hybrid transparency, Maule et al. 2013): per pixel the
 //! K nearest hair fragments as 64-bit keys kept sorted by an `atomicMin` cascade, and the tail
-//! behind them accumulated order-independently by fixed-function blending; the resolve is a
-//! fixed cost per pixel (K loads and two texel fetches) instead of a list walk.
+//! behind them accumulated order-independently ([`tail_term`]'s four sums, blended additively);
+//! the resolve is a fixed cost per pixel (K loads and one texel fetch) instead of a list walk.
 //! 1. [`KBuffer::record_clear`]: every slot to [`KB_EMPTY`];
 //! 2. [`HairKBufferPass`] (`hair_list.vert`, `hair_kbuffer.frag`): the hair lines with the
 //!    colours [`crate::resolve::HairShadePass`] shaded per vertex, each fragment offered to its
-//!    pixel's K nearest; what falls out blends into the tail targets;
+//!    pixel's K nearest; what falls out blends into the tail target;
 //! 3. [`KBufferResolvePass`] (`fullscreen.vert`, `hair_kbuffer_resolve.frag`): the K nearest
 //!    front to back, then the tail as one layer, "over" the colour target.
 //!
@@ -32,10 +32,12 @@ pub const MAX_K: u32 = 16;
 const DEPTH_MAX: f64 = 16_777_214.0;
 /// Binding of the slots (`KB_BINDING_BASE`).
 pub const KB_BINDING_BASE: u32 = 1;
-/// Format of the tail's sums (premultiplied rgb, alpha), blended additively.
+/// Format of the tail's sums ([`tail_term`]), blended additively.
 pub const TAIL_SUM_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
-/// Format of the tail's transmittance (red), blended multiplicatively.
-pub const TAIL_KEEP_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
+/// Alpha cap of a tail fragment's optical depth (`KB_TAIL_MAX_ALPHA`): -log2(1 - a) <= 16.6.
+pub const TAIL_MAX_ALPHA: f64 = 0.99999;
+/// One in the compute rasterizer's 16.16 fixed-point tail sums (`KB_TAIL_FIXED_ONE`).
+pub const TAIL_FIXED_ONE: f64 = 65536.0;
 
 fn unorm10(x: f64) -> u64 {
     (x.clamp(0.0, 1.0) * 1023.0 + 0.5) as u64
@@ -64,32 +66,51 @@ pub fn unpack_fragment(key: u64) -> [f64; 4] {
     [c(30), c(20), c(10), a]
 }
 
+/// A tail fragment's share of its pixel's tail sums (`kb_tail_term`): its optical depth
+/// `od = -log2(1 - a)` (alpha capped at [`TAIL_MAX_ALPHA`]) last, its unpremultiplied colour
+/// times `od` first. Added in any order they give the tail's transmittance exactly
+/// (`2^-sum od = prod(1 - a)`) and its colour as the od-weighted mean, in four sums: the
+/// compute rasterizer's atomics fit two 64-bit words and the hardware build one target.
+pub fn tail_term(key: u64) -> [f64; 4] {
+    let field = |shift: u32| ((key >> shift) & 1023) as f64 / 1023.0;
+    let od = -(1.0 - field(0).min(TAIL_MAX_ALPHA)).log2();
+    let c = |shift: u32| field(shift).powi(2) * od;
+    [c(30), c(20), c(10), od]
+}
+
+/// The tail as one premultiplied layer from its sums (`kb_tail_layer`): coverage
+/// `1 - 2^-sum od`, colour the od-weighted mean.
+pub fn tail_layer(sums: [f64; 4]) -> [f64; 4] {
+    if sums[3] > 0.0 {
+        let a = 1.0 - (-sums[3]).exp2();
+        let s = a / sums[3];
+        [sums[0] * s, sums[1] * s, sums[2] * s, a]
+    } else {
+        [0.0; 4]
+    }
+}
+
 /// A pixel's composite from all its keys (sorted here) with `k` slots: the `k` smallest front
-/// to back, then the rest as one layer of coverage `1 - prod(1 - a)` and colour `sum c / sum a`
-/// (`hair_kbuffer_resolve.frag`).
+/// to back, then the rest as one layer ([`tail_layer`] of the sum of their [`tail_term`]s:
+/// `hair_kbuffer_resolve.frag`).
 pub fn composite_keys(mut keys: Vec<u64>, k: usize) -> Composite {
     keys.sort_unstable();
     let split = keys.len().min(k.max(1));
-    let (mut sum, mut keep) = ([0.0f64; 4], 1.0f64);
-    for c in keys[split..].iter().map(|&key| unpack_fragment(key)) {
+    let mut sums = [0.0f64; 4];
+    for term in keys[split..].iter().map(|&key| tail_term(key)) {
         for ch in 0..4 {
-            sum[ch] += c[ch];
+            sums[ch] += term[ch];
         }
-        keep *= 1.0 - c[3];
     }
-    let tail_a = 1.0 - keep;
-    let tail = if sum[3] > 0.0 {
-        let s = tail_a / sum[3];
-        [sum[0] * s, sum[1] * s, sum[2] * s, tail_a]
-    } else {
-        [0.0; 4]
-    };
-    over_front_to_back(keys[..split].iter().map(|&key| unpack_fragment(key)), tail)
+    over_front_to_back(
+        keys[..split].iter().map(|&key| unpack_fragment(key)),
+        tail_layer(sums),
+    )
 }
 
 /// What the k-buffer path composites with `k` slots from every fragment of `lists`, in f64
 /// from the same keys: per pixel the `k` smallest keys front to back, then the rest as one
-/// layer of coverage `1 - prod(1 - a)` and colour `sum c / sum a` (`hair_kbuffer_resolve.frag`).
+/// layer ([`composite_keys`]).
 pub fn resolve_model(lists: &CpuFragmentLists, k: usize) -> Vec<Composite> {
     (0..lists.height)
         .flat_map(|y| (0..lists.width).map(move |x| (x, y)))
@@ -120,7 +141,7 @@ pub fn hair_kbuffer_bindings() -> Vec<BindingDesc> {
     b
 }
 
-/// Bindings of the resolve (hair_kbuffer_resolve.frag): the slots and the two tail targets.
+/// Bindings of the resolve (hair_kbuffer_resolve.frag): the slots and the tail target.
 pub fn kbuffer_resolve_bindings() -> Vec<BindingDesc> {
     let mut b = kbuffer_bindings().to_vec();
     b.push(BindingDesc {
@@ -128,43 +149,47 @@ pub fn kbuffer_resolve_bindings() -> Vec<BindingDesc> {
         kind: DescriptorKind::CombinedImageSampler,
         name: "tail_sum",
     });
-    b.push(BindingDesc {
-        binding: 3,
-        kind: DescriptorKind::CombinedImageSampler,
-        name: "tail_keep",
-    });
     b
 }
 
 /// Who rasterizes the hair into the k-buffer, and so where its tail is summed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum KRaster {
-    /// The hardware's lines ([`HairKBufferPass`]): the tail blended into two colour targets.
+    /// The hardware's lines ([`HairKBufferPass`]): the tail blended into a colour target.
     Hardware,
     /// [`crate::kbuffer_raster::HairRasterPass`]: the tail summed by atomics into a buffer.
     Compute,
 }
 
-/// Bytes per pixel of the tail buffer (`KTail` in hair_raster.comp: three 64-bit sums).
-pub const TAIL_BUFFER_PIXEL_BYTES: u64 = 24;
+/// Bytes before the tail buffer's pixels (`KTail` in kbuffer_tail.glsl: `uvec4 bounds`, the
+/// inclusive min x, min y, max x, max y of the pixels the rasterizer wrote).
+pub const TAIL_BUFFER_HEADER_BYTES: u64 = 16;
+/// Bytes per pixel of the tail buffer (`KTail`: the four [`tail_term`] sums in 16.16 fixed
+/// point, two to a 64-bit word).
+pub const TAIL_BUFFER_PIXEL_BYTES: u64 = 16;
+
+/// The tail buffer's binding in the resolve of a compute-rasterized k-buffer (`KTail`, all
+/// that `kbuffer_rect.vert` binds).
+pub fn tail_buffer_binding() -> BindingDesc {
+    BindingDesc {
+        binding: 2,
+        kind: DescriptorKind::StorageBuffer,
+        name: "tail",
+    }
+}
 
 /// Bindings of the resolve of a compute-rasterized k-buffer: the slots and the tail buffer.
 pub fn kbuffer_buffer_tail_resolve_bindings() -> Vec<BindingDesc> {
     let mut b = kbuffer_bindings().to_vec();
-    b.push(BindingDesc {
-        binding: 2,
-        kind: DescriptorKind::StorageBuffer,
-        name: "tail",
-    });
+    b.push(tail_buffer_binding());
     b
 }
 
 /// The per-pixel storage of one `width` x `height` target with `k` slots per pixel: the slots
-/// (8 bytes each) and the tail (two targets, or one buffer for the compute rasterizer).
+/// (8 bytes each) and the tail (a target, or a buffer for the compute rasterizer).
 pub struct KBuffer {
     slots: Buffer,
     tail_sum: Image,
-    tail_keep: Image,
     tail_buffer: Option<Buffer>,
     raster: KRaster,
     sampler: Sampler,
@@ -178,18 +203,20 @@ impl KBuffer {
     pub const CLEAR_ACCESS: AccessType = AccessType::TransferWrite;
     /// How the build reads and writes the slots (atomics).
     pub const BUILD_ACCESS: AccessType = AccessType::FragmentShaderWrite;
-    /// How the build uses the tail targets (cleared, then blended).
+    /// How the build uses the tail target (cleared, then blended).
     pub const TAIL_BUILD_ACCESS: AccessType = AccessType::ColorAttachmentReadWrite;
     /// How the resolve reads the slots.
     pub const RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
-    /// How the resolve reads the tail targets.
+    /// How the resolve reads the tail target.
     pub const TAIL_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
 
     /// How the resolve reads the tail buffer.
     pub const TAIL_BUFFER_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
+    /// How the resolve's rectangle (`kbuffer_rect.vert`) reads the tail buffer's bounds.
+    pub const TAIL_BUFFER_RECT_ACCESS: AccessType = AccessType::VertexShaderReadOther;
 
     /// Storage for `k` (1..=[`MAX_K`]) slots per pixel, its tail where `raster` sums it (the
-    /// targets are made either way, 1 x 1 when unused, so the graph always has them).
+    /// target is made either way, 1 x 1 when unused, so the graph always has it).
     pub fn new(
         ctx: &Arc<Context>,
         width: u32,
@@ -221,31 +248,30 @@ impl KBuffer {
             KRaster::Hardware => (width, height),
             KRaster::Compute => (1, 1),
         };
-        let target = |name: &str, format: vk::Format| {
-            Image::new_2d(
-                ctx,
-                name,
-                format,
-                tw,
-                th,
-                1,
-                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
-            )
-        };
+        let tail_sum = Image::new_2d(
+            ctx,
+            "k-buffer tail sum",
+            TAIL_SUM_FORMAT,
+            tw,
+            th,
+            1,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
+        )?;
         let tail_buffer = match raster {
             KRaster::Hardware => None,
             KRaster::Compute => Some(Buffer::new(
                 ctx,
                 "k-buffer tail sums",
-                u64::from(width) * u64::from(height) * TAIL_BUFFER_PIXEL_BYTES,
-                vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+                TAIL_BUFFER_HEADER_BYTES + u64::from(width) * u64::from(height) * TAIL_BUFFER_PIXEL_BYTES,
+                vk::BufferUsageFlags::STORAGE_BUFFER
+                    | vk::BufferUsageFlags::TRANSFER_DST
+                    | vk::BufferUsageFlags::TRANSFER_SRC,
                 MemoryLocation::GpuOnly,
             )?),
         };
         Ok(Self {
             slots,
-            tail_sum: target("k-buffer tail sum", TAIL_SUM_FORMAT)?,
-            tail_keep: target("k-buffer tail keep", TAIL_KEEP_FORMAT)?,
+            tail_sum,
             tail_buffer,
             raster,
             sampler: Sampler::nearest_clamp(ctx, "k-buffer tail sampler")?,
@@ -270,13 +296,13 @@ impl KBuffer {
         self.tail_buffer.as_ref()
     }
 
-    /// The slots and the two tail targets, for a frame graph.
-    pub fn resources(&self) -> (&Buffer, &Image, &Image) {
-        (&self.slots, &self.tail_sum, &self.tail_keep)
+    /// The slots and the tail target, for a frame graph.
+    pub fn resources(&self) -> (&Buffer, &Image) {
+        (&self.slots, &self.tail_sum)
     }
 
-    /// Every slot to [`KB_EMPTY`] and the tail buffer (if any) to 0, written as
-    /// [`Self::CLEAR_ACCESS`]; outside a rendering scope.
+    /// Every slot to [`KB_EMPTY`] and the tail buffer (if any) to 0 with empty bounds (min
+    /// 0xffffffff, max 0), written as [`Self::CLEAR_ACCESS`]; outside a rendering scope.
     pub fn record_clear(&self, ctx: &Context, cmd: vk::CommandBuffer) {
         // SAFETY: cmd is recording outside a rendering scope; the graph put both buffers in
         // TransferWrite.
@@ -284,8 +310,9 @@ impl KBuffer {
             ctx.device()
                 .cmd_fill_buffer(cmd, self.slots.raw(), 0, vk::WHOLE_SIZE, u32::MAX);
             if let Some(tail) = &self.tail_buffer {
-                ctx.device()
-                    .cmd_fill_buffer(cmd, tail.raw(), 0, vk::WHOLE_SIZE, 0);
+                let dev = ctx.device();
+                dev.cmd_fill_buffer(cmd, tail.raw(), 0, 8, u32::MAX);
+                dev.cmd_fill_buffer(cmd, tail.raw(), 8, vk::WHOLE_SIZE, 0);
             }
         }
     }
@@ -294,6 +321,18 @@ impl KBuffer {
     /// first.
     pub fn read_slots(&self) -> vk_core::Result<Vec<u64>> {
         self.slots.download()
+    }
+
+    /// The bounds the compute rasterizer left in the tail buffer after the last submitted
+    /// frame: `Some([min x, min y, max x, max y])` (inclusive) of the pixels it wrote, `None`
+    /// when it wrote none or the k-buffer has no tail buffer.
+    pub fn read_bounds(&self) -> vk_core::Result<Option<[u32; 4]>> {
+        let Some(tail) = &self.tail_buffer else {
+            return Ok(None);
+        };
+        let words: Vec<u32> = tail.download()?;
+        let b = [words[0], words[1], words[2], words[3]];
+        Ok((b[0] <= b[2] && b[1] <= b[3]).then_some(b))
     }
 }
 
@@ -320,8 +359,8 @@ impl HairKBufferPass {
     }
 
     /// Records the build with `kb`'s K into it (cleared before) inside an active rendering
-    /// scope whose colour attachments are `kb`'s tail targets (sum cleared to 0, keep to 1)
-    /// and whose depth is the head's, loaded.
+    /// scope whose colour attachment is `kb`'s tail target (cleared to 0) and whose depth is
+    /// the head's, loaded.
     pub fn record(
         &mut self,
         cmd: vk::CommandBuffer,
@@ -346,10 +385,7 @@ impl HairKBufferPass {
                     vertex_attributes: &va,
                     topology: vk::PrimitiveTopology::LINE_LIST,
                     primitive_restart: false,
-                    color: &[
-                        (TAIL_SUM_FORMAT, Blend::Additive),
-                        (TAIL_KEEP_FORMAT, Blend::Multiply),
-                    ],
+                    color: &[(TAIL_SUM_FORMAT, Blend::Additive)],
                     depth_format: Some(self.depth_format),
                     depth_test: true,
                     depth_write: false,
@@ -395,25 +431,30 @@ impl KBufferResolvePass {
 
     /// Records the full-screen resolve of `kb` inside an active rendering scope over the colour
     /// target (loaded, no depth); the slots are read as [`KBuffer::RESOLVE_ACCESS`] and the tail
-    /// targets as [`KBuffer::TAIL_RESOLVE_ACCESS`].
+    /// target as [`KBuffer::TAIL_RESOLVE_ACCESS`].
     pub fn record(&mut self, cmd: vk::CommandBuffer, kb: &KBuffer) -> vk_core::Result<()> {
         let k = kb.k;
         let key = (k, kb.raster);
         if !self.pipelines.contains_key(&key) {
-            let (fragment, bindings) = match kb.raster {
+            // The compute rasterizer's resolve covers only the pixels it wrote.
+            let (vertex, fragment, bindings) = match kb.raster {
                 KRaster::Hardware => (
+                    crate::shaders::FULLSCREEN_VERT,
                     crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
                     kbuffer_resolve_bindings(),
                 ),
                 KRaster::Compute => (
+                    crate::shaders::KBUFFER_RECT_VERT,
                     crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
                     kbuffer_buffer_tail_resolve_bindings(),
                 ),
             };
-            let p = crate::resolve::fullscreen_over_pipeline(
+            let p = crate::resolve::screen_over_pipeline(
                 &self.ctx,
                 "k-buffer resolve",
+                vertex,
                 fragment,
+                8,
                 &bindings,
                 self.color_format,
                 k,
@@ -425,13 +466,15 @@ impl KBufferResolvePass {
             None => vec![
                 Bound::Buffer(kb.slots.raw()),
                 Bound::Sampled(kb.tail_sum.view(), s),
-                Bound::Sampled(kb.tail_keep.view(), s),
             ],
             Some(tail) => vec![Bound::Buffer(kb.slots.raw()), Bound::Buffer(tail.raw())],
         };
-        self.pipelines[&key].bind(cmd, &resources, bytemuck::bytes_of(&kb.width));
+        let push = [kb.width, kb.height];
+        self.pipelines[&key].bind(cmd, &resources, bytemuck::bytes_of(&push));
+        // One triangle over the target, or kbuffer_rect.vert's two over the written pixels.
+        let vertices = if kb.tail_buffer.is_some() { 6 } else { 3 };
         // SAFETY: inside dynamic rendering with the pipeline bound; no vertex buffers needed.
-        unsafe { self.ctx.device().cmd_draw(cmd, 3, 1, 0, 0) };
+        unsafe { self.ctx.device().cmd_draw(cmd, vertices, 1, 0, 0) };
         Ok(())
     }
 }
@@ -454,6 +497,37 @@ mod tests {
             &kbuffer_buffer_tail_resolve_bindings(),
         )
         .unwrap();
+        check_bindings(crate::shaders::KBUFFER_RECT_VERT, &[tail_buffer_binding()]).unwrap();
+    }
+
+    #[test]
+    fn the_tail_sums_give_the_product_of_transmittances_and_a_depth_weighted_colour() {
+        // Alphas 0.5 and 0.75 (exact in 10 bits? 0.5 -> 512/1023, so read them back): optical
+        // depths -log2(1 - a), about 1 and 2.
+        let a = pack_fragment([0.5 * 0.25, 0.0, 0.0, 0.5], 0.3);
+        let b = pack_fragment([0.0, 0.75 * 0.64, 0.0, 0.75], 0.4);
+        let (ca, cb) = (unpack_fragment(a), unpack_fragment(b));
+        let (ta, tb) = (tail_term(a), tail_term(b));
+        let sums: [f64; 4] = std::array::from_fn(|i| ta[i] + tb[i]);
+        let layer = tail_layer(sums);
+        let keep = (1.0 - ca[3]) * (1.0 - cb[3]);
+        assert!((layer[3] - (1.0 - keep)).abs() < 1e-12, "{layer:?}");
+        assert!(
+            (ta[3] - 1.0).abs() < 2e-3 && (tb[3] - 2.0).abs() < 4e-3,
+            "{ta:?} {tb:?}"
+        );
+        // Colour: the unpremultiplied colours averaged with weights od, times the coverage.
+        let (ua, ub) = (ca[0] / ca[3], cb[1] / cb[3]);
+        let w = ta[3] + tb[3];
+        assert!((layer[0] - ua * ta[3] / w * layer[3]).abs() < 1e-12);
+        assert!((layer[1] - ub * tb[3] / w * layer[3]).abs() < 1e-12);
+        assert_eq!(layer[2], 0.0);
+        // The order of the fragments does not matter, an opaque one stays finite, none is empty.
+        let sums_ba: [f64; 4] = std::array::from_fn(|i| tb[i] + ta[i]);
+        assert_eq!(tail_layer(sums_ba), layer);
+        let opaque = tail_term(pack_fragment([1.0; 4], 0.5));
+        assert!(opaque[3].is_finite() && opaque[3] <= 16.7, "{opaque:?}");
+        assert_eq!(tail_layer([0.0; 4]), [0.0; 4]);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The k-buffer path's compute rasterizer (`render.raster = "compute"`): the hair lines stepped
 //! one pixel per pixel centre along their major axis by `shaders/render/hair_raster.comp`, each
 //! fragment offered to its pixel's K nearest as the hardware path's fragment shader does, the
-//! tail summed with 64-bit fixed-point atomics into [`KBuffer`]'s tail buffer. A CPU device
+//! tail summed with two 64-bit fixed-point atomics into [`KBuffer`]'s tail buffer. A CPU device
 //! rasterizes thin lines poorly (mostly empty fragment groups, one thread setting up every
 //! primitive); the dispatch spreads the stepping over every core.
 //!
@@ -108,7 +108,7 @@ impl HairRasterPass {
             )?;
             self.pipelines.insert(k, p);
         }
-        let (slots, _, _) = kb.resources();
+        let (slots, _) = kb.resources();
         let resources = [
             Bound::Buffer(d.frame_ubo),
             Bound::Buffer(slots.raw()),

@@ -279,13 +279,17 @@ impl HairListPass {
     }
 }
 
-/// A full-screen pass (`fullscreen.vert` + `fragment`, 4 bytes of push constants,
-/// specialization constant 0 = `k`) blended premultiplied "over" a `color_format` target: the
-/// resolves of the list and k-buffer paths.
-pub(crate) fn fullscreen_over_pipeline(
+/// A screen pass (`vertex` + `fragment`: `fullscreen.vert`'s one triangle, or
+/// `kbuffer_rect.vert`'s rectangle, with `push_size` bytes of push constants and specialization
+/// constant 0 = `k`) blended premultiplied "over" a `color_format` target: the resolves of the
+/// list and k-buffer paths.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn screen_over_pipeline(
     ctx: &Arc<Context>,
     name: &str,
+    vertex: &[u32],
     fragment: &[u32],
+    push_size: u32,
     bindings: &[BindingDesc],
     color_format: vk::Format,
     k: u32,
@@ -294,10 +298,10 @@ pub(crate) fn fullscreen_over_pipeline(
         ctx,
         &GraphicsPipelineDesc {
             name,
-            vertex: crate::shaders::FULLSCREEN_VERT,
+            vertex,
             fragment,
             bindings,
-            push_size: 4,
+            push_size,
             vertex_bindings: &[],
             vertex_attributes: &[],
             topology: vk::PrimitiveTopology::TRIANGLE_LIST,
@@ -338,10 +342,12 @@ impl HairResolvePass {
     pub fn record(&mut self, cmd: vk::CommandBuffer, k: u32, lists: &FragmentLists) -> vk_core::Result<()> {
         let k = k.clamp(1, MAX_RESOLVE_K);
         if !self.pipelines.contains_key(&k) {
-            let p = fullscreen_over_pipeline(
+            let p = screen_over_pipeline(
                 &self.ctx,
                 "hair resolve",
+                crate::shaders::FULLSCREEN_VERT,
                 crate::shaders::HAIR_RESOLVE_FRAG,
+                4,
                 &fragment_list_bindings(),
                 self.color_format,
                 k,

@@ -339,8 +339,6 @@ pub enum Blend {
     PremultipliedOver,
     /// Not written (write mask 0): a pass in the scope that writes storage instead.
     NoWrite,
-    /// `dst * src` on all channels (a transmittance accumulated as a product).
-    Multiply,
 }
 
 /// Everything a graphics pipeline needs (dynamic rendering, dynamic viewport and scissor).
@@ -442,14 +440,6 @@ impl GraphicsPipeline {
                         .color_blend_op(vk::BlendOp::ADD)
                         .src_alpha_blend_factor(vk::BlendFactor::ONE)
                         .dst_alpha_blend_factor(vk::BlendFactor::ONE)
-                        .alpha_blend_op(vk::BlendOp::ADD),
-                    Blend::Multiply => a
-                        .blend_enable(true)
-                        .src_color_blend_factor(vk::BlendFactor::ZERO)
-                        .dst_color_blend_factor(vk::BlendFactor::SRC_COLOR)
-                        .color_blend_op(vk::BlendOp::ADD)
-                        .src_alpha_blend_factor(vk::BlendFactor::ZERO)
-                        .dst_alpha_blend_factor(vk::BlendFactor::SRC_ALPHA)
                         .alpha_blend_op(vk::BlendOp::ADD),
                     Blend::PremultipliedOver => a
                         .blend_enable(true)

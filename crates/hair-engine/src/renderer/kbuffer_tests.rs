@@ -132,6 +132,19 @@ fn the_compute_rasterizer_is_its_cpu_model() {
     // pixels may differ by a fragment, the mean and the 99th percentile may not.
     assert!(mean <= 0.5, "mean {mean}");
     assert!(p99 <= 2.0, "p99 {p99}");
+    // The resolve covers only the rectangle the rasterizer reports: it must hold every hair
+    // pixel of the model, and no more than a pixel's rounding beyond them.
+    let bounds = r.kbuffer.kbuffer.as_ref().unwrap().read_bounds().unwrap();
+    let (mut lo, mut hi) = ([u32::MAX; 2], [0u32; 2]);
+    for (i, _) in hair.iter().enumerate().filter(|(_, &h)| h) {
+        let p = [i as u32 % W, i as u32 / W];
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+    }
+    let b = bounds.expect("the rasterizer wrote pixels");
+    println!("rasterizer bounds {b:?}, the model's hair pixels span {lo:?}..={hi:?}");
+    assert!(b[0] <= lo[0] && b[1] <= lo[1] && b[2] >= hi[0] && b[3] >= hi[1]);
+    assert!(b[0] + 1 >= lo[0] && b[1] + 1 >= lo[1] && b[2] <= hi[0] + 1 && b[3] <= hi[1] + 1);
     drop(r);
     drop(ctx);
 }

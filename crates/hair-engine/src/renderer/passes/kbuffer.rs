@@ -25,9 +25,9 @@ pub(in crate::renderer) struct KBufferState {
     raster_pass: HairRasterPass,
     resolve_pass: KBufferResolvePass,
     pub(in crate::renderer) kbuffer: Option<KBuffer>,
-    /// The graph's names for the slots, the two tail targets and the tail buffer (null until
+    /// The graph's names for the slots, the tail target and the tail buffer (null until
     /// allocated; the tail buffer stays null for the hardware rasterizer).
-    ids: [ResourceId; 4],
+    ids: [ResourceId; 3],
 }
 
 /// The k-buffer's rasterizer for the scene's `render.raster`.
@@ -54,12 +54,6 @@ impl KBufferState {
             graph.buffer("k-buffer slots", vk::Buffer::null(), AccessType::Nothing),
             graph.image(
                 "k-buffer tail sum",
-                vk::Image::null(),
-                colour_range,
-                AccessType::Nothing,
-            ),
-            graph.image(
-                "k-buffer tail keep",
                 vk::Image::null(),
                 colour_range,
                 AccessType::Nothing,
@@ -92,12 +86,11 @@ impl KBufferState {
         }
         // The old storage (if any) may still be read by a frame in flight: the caller finished it.
         let kb = KBuffer::new(ctx, width, height, k, raster).context("k-buffer")?;
-        let (slots, sum, keep) = kb.resources();
+        let (slots, sum) = kb.resources();
         graph.rebind_buffer(self.ids[0], slots.raw(), AccessType::Nothing);
         graph.rebind_image(self.ids[1], sum.raw(), sum.full_range(), AccessType::Nothing);
-        graph.rebind_image(self.ids[2], keep.raw(), keep.full_range(), AccessType::Nothing);
         let tail = kb.tail_buffer().map_or(vk::Buffer::null(), |b| b.raw());
-        graph.rebind_buffer(self.ids[3], tail, AccessType::Nothing);
+        graph.rebind_buffer(self.ids[2], tail, AccessType::Nothing);
         self.kbuffer = Some(kb);
         Ok(())
     }
@@ -129,7 +122,7 @@ impl FramePass for ClearKBuffer {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)];
         if raster_of(r) == KRaster::Compute {
-            uses.push(overwrite(r.kbuffer.ids[3], KBuffer::CLEAR_ACCESS));
+            uses.push(overwrite(r.kbuffer.ids[2], KBuffer::CLEAR_ACCESS));
         }
         uses
     }
@@ -171,7 +164,7 @@ impl FramePass for BuildKBuffer {
                 access(r.ids.vertices, read),
                 access(r.resolve.ids.shaded, read),
                 access(ids[0], HairRasterPass::KBUFFER_ACCESS),
-                access(ids[3], HairRasterPass::KBUFFER_ACCESS),
+                access(ids[2], HairRasterPass::KBUFFER_ACCESS),
             ];
         }
         vec![
@@ -180,7 +173,6 @@ impl FramePass for BuildKBuffer {
             access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS),
             access(ids[0], KBuffer::BUILD_ACCESS),
             overwrite(ids[1], KBuffer::TAIL_BUILD_ACCESS),
-            overwrite(ids[2], KBuffer::TAIL_BUILD_ACCESS),
         ]
     }
 
@@ -202,11 +194,8 @@ impl FramePass for BuildKBuffer {
                 .record(cmd, &dispatch, kb)
                 .context("hair raster");
         }
-        let (_, sum, keep) = kb.resources();
-        let colour = [
-            vk_core::rendering::cleared_colour(sum.view(), [0.0; 4]),
-            vk_core::rendering::cleared_colour(keep.view(), [1.0; 4]),
-        ];
+        let (_, sum) = kb.resources();
+        let colour = [vk_core::rendering::cleared_colour(sum.view(), [0.0; 4])];
         let depth = vk_core::rendering::loaded_depth(depth_view);
         let extent = vk::Extent2D {
             width: r.width,
@@ -261,11 +250,11 @@ impl FramePass for ResolveKBuffer {
             access(ids[0], KBuffer::RESOLVE_ACCESS),
         ];
         match raster_of(r) {
-            KRaster::Hardware => uses.extend([
-                access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS),
-                access(ids[2], KBuffer::TAIL_RESOLVE_ACCESS),
+            KRaster::Hardware => uses.push(access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS)),
+            KRaster::Compute => uses.extend([
+                access(ids[2], KBuffer::TAIL_BUFFER_RECT_ACCESS),
+                access(ids[2], KBuffer::TAIL_BUFFER_RESOLVE_ACCESS),
             ]),
-            KRaster::Compute => uses.push(access(ids[3], KBuffer::TAIL_BUFFER_RESOLVE_ACCESS)),
         }
         uses
     }
