@@ -8,7 +8,7 @@ fn main() {
     let variants = [shader_build::Variant {
         source: "render/hair_kbuffer_resolve.frag",
         name: "HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL",
-        defines: &[("TAIL_IN_BUFFER", "1")],
+        defines: &[("KB_TAIL_IN_RECORD", "1")],
     }];
     shader_build::compile_shaders(&root, &["render"], &variants);
 }

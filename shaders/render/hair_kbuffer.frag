@@ -11,8 +11,6 @@
 
 layout(early_fragment_tests) in;
 
-layout(constant_id = 0) const uint K = 4u;
-
 layout(push_constant) uniform HairKBufferPush {
     uint width;
 } pc;
@@ -23,7 +21,7 @@ layout(location = 0) out vec4 out_tail_sum;
 
 void main() {
     uint64_t key = kb_pack(v_colour, gl_FragCoord.z);
-    uint base = (uint(gl_FragCoord.y) * pc.width + uint(gl_FragCoord.x)) * K;
+    uint base = (uint(gl_FragCoord.y) * pc.width + uint(gl_FragCoord.x)) * KB_RECORD;
     // Slots only ever decrease, so a key behind a (possibly stale) read of the K-th is behind
     // the final K: most fragments of a deep pixel go straight to the tail without an atomic.
     if (key < kb.slots[base + K - 1u]) {

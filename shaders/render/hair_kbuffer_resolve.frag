@@ -4,19 +4,16 @@
 // the od-weighted mean colour), blended premultiplied "over" the colour target.
 // A fixed cost per pixel: no list to walk. CPU reference: hair_render::kbuffer::resolve_model.
 // Bindings: 1 the slots, 2 the tail's sums (the build's target, sampled with texelFetch); built
-// with TAIL_IN_BUFFER (HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL, the compute rasterizer's resolve):
-// 2 the tail buffer instead (kbuffer_tail.glsl), drawn over its bounds by kbuffer_rect.vert.
+// with KB_TAIL_IN_RECORD (HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL, the compute rasterizer's
+// resolve, drawn over the pixels it wrote by kbuffer_rect.vert): the tail from each pixel's
+// record instead, no binding 2.
 // Push constants (4 bytes): the target's width. Specialization constant 0 K.
 #extension GL_GOOGLE_include_directive : require
 #define KB_BINDING_BASE 1
+#define KB_READONLY
 #include "kbuffer.glsl"
 
-layout(constant_id = 0) const uint K = 4u;
-
-#ifdef TAIL_IN_BUFFER
-#define KB_TAIL_READONLY
-#include "kbuffer_tail.glsl"
-#else
+#ifndef KB_TAIL_IN_RECORD
 layout(binding = 2) uniform sampler2D tail_sum;
 #endif
 
@@ -28,7 +25,7 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    uint base = (uint(p.y) * pc.width + uint(p.x)) * K;
+    uint base = (uint(p.y) * pc.width + uint(p.x)) * KB_RECORD;
     // The tail fills only once the K slots are full: an empty first slot is a pixel without hair.
     if (kb.slots[base] == KB_EMPTY) {
         discard;
@@ -43,10 +40,9 @@ void main() {
             t *= 1.0 - c.a;
         }
     }
-#ifdef TAIL_IN_BUFFER
-    uint t0 = (uint(p.y) * pc.width + uint(p.x)) * 2u;
-    uint64_t rg = tail.t[t0];
-    uint64_t ba = tail.t[t0 + 1u];
+#ifdef KB_TAIL_IN_RECORD
+    uint64_t rg = ~kb.slots[base + K];
+    uint64_t ba = ~kb.slots[base + K + 1u];
     vec4 sums = vec4(float(uint(rg & 0xffffffffUL)), float(uint(rg >> 32)), float(uint(ba & 0xffffffffUL)),
                      float(uint(ba >> 32))) / KB_TAIL_FIXED_ONE;
 #else

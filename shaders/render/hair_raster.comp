@@ -3,30 +3,28 @@
 // segment (a pair of the hair pass's line-list indices) steps along its major axis, one pixel per
 // pixel centre crossed (a Bresenham line, as the hardware's one-pixel lines), and offers each
 // fragment to the pixel's K nearest exactly as hair_kbuffer.frag does; what falls out is added to
-// the pixel's tail with two 64-bit fixed-point atomics (a compute pass cannot blend). Thin lines keep
+// the tail sums in the pixel's record with two 64-bit fixed-point atomics (a compute pass cannot
+// blend; the record holds slots and tail together, so a fragment touches one place). Thin lines keep
 // a rasterizer's 2x2 / 4x4 fragment groups nearly empty, and on a CPU device one thread sets up
 // every primitive: stepping them here spreads that over every core.
 // CPU reference: hair_render::kbuffer_raster::raster_segments (the same rule, in f64).
 //
 // Descriptors (set 0, push descriptors):
 //   binding 0: Frame UBO (frame_common.glsl: view_proj)
-//   binding 1: KSlots (kbuffer.glsl)
-//   binding 2: KTail (kbuffer_tail.glsl): the tail's sums, and the bounds of the pixels written
-//              (reduced per workgroup in shared memory, then 4 atomics a group)
-//   binding 3: sampler2D head_depth (the main pass's depth; a fragment behind it is hidden)
-//   binding 4: buffer RenderVertices (hair_render::hair_vertex, 32 bytes: position first)
-//   binding 5: buffer ShadedVertices { vec4 c[]; } (hair_shade.comp)
-//   binding 6: buffer LineIndices { uint i[]; } (two per segment)
+//   binding 1: KSlots (kbuffer.glsl, with KB_TAIL_IN_RECORD): the records, and the bounds of
+//              the pixels written (reduced per workgroup in shared memory, 4 atomics a group)
+//   binding 2: sampler2D head_depth (the main pass's depth; a fragment behind it is hidden)
+//   binding 3: buffer RenderVertices (hair_render::hair_vertex, 32 bytes: position first)
+//   binding 4: buffer ShadedVertices { vec4 c[]; } (hair_shade.comp)
+//   binding 5: buffer LineIndices { uint i[]; } (two per segment)
 // Push constants (12 bytes): uint width, height, segment_count. Specialization constant 0 K.
 #extension GL_GOOGLE_include_directive : require
 #define KB_BINDING_BASE 1
+#define KB_TAIL_IN_RECORD
 #include "kbuffer.glsl"
-#include "kbuffer_tail.glsl"
 #include "frame_common.glsl"
 
 layout(local_size_x = 64) in;
-
-layout(constant_id = 0) const uint K = 4u;
 
 layout(push_constant) uniform HairRasterPush {
     uint width;
@@ -34,7 +32,7 @@ layout(push_constant) uniform HairRasterPush {
     uint segment_count;
 } pc;
 
-layout(binding = 3) uniform sampler2D head_depth;
+layout(binding = 2) uniform sampler2D head_depth;
 
 struct RenderVertex {
     vec3 position;
@@ -43,15 +41,15 @@ struct RenderVertex {
     uint hair_id;
 };
 
-layout(std430, binding = 4) readonly buffer RenderVertices {
+layout(std430, binding = 3) readonly buffer RenderVertices {
     RenderVertex v[];
 } vertices;
 
-layout(std430, binding = 5) readonly buffer ShadedVertices {
+layout(std430, binding = 4) readonly buffer ShadedVertices {
     vec4 c[];
 } shaded;
 
-layout(std430, binding = 6) readonly buffer LineIndices {
+layout(std430, binding = 5) readonly buffer LineIndices {
     uint i[];
 } indices;
 
@@ -64,7 +62,7 @@ bool fragment(ivec2 p, float z, vec4 colour) {
     }
     uint pixel = uint(p.y) * pc.width + uint(p.x);
     uint64_t key = kb_pack(colour, z);
-    uint base = pixel * K;
+    uint base = pixel * KB_RECORD;
     if (key < kb.slots[base + K - 1u]) {
         for (uint j = 0u; j < K; j++) {
             uint64_t old = atomicMin(kb.slots[base + j], key);
@@ -75,9 +73,9 @@ bool fragment(ivec2 p, float z, vec4 colour) {
         }
     }
     uvec4 q = uvec4(kb_tail_term(key) * KB_TAIL_FIXED_ONE + 0.5);
-    uint t0 = pixel * 2u;
-    atomicAdd(tail.t[t0], uint64_t(q.r) | (uint64_t(q.g) << 32));
-    atomicAdd(tail.t[t0 + 1u], uint64_t(q.b) | (uint64_t(q.a) << 32));
+    // The words hold the sums complemented (cleared to all ones): subtracting adds.
+    atomicAdd(kb.slots[base + K], 0UL - (uint64_t(q.r) | (uint64_t(q.g) << 32)));
+    atomicAdd(kb.slots[base + K + 1u], 0UL - (uint64_t(q.b) | (uint64_t(q.a) << 32)));
     return true;
 }
 
@@ -146,9 +144,9 @@ void main() {
     }
     barrier();
     if (gl_LocalInvocationIndex == 0u && group_bounds.x <= group_bounds.z) {
-        atomicMin(tail.bounds.x, group_bounds.x);
-        atomicMin(tail.bounds.y, group_bounds.y);
-        atomicMax(tail.bounds.z, group_bounds.z);
-        atomicMax(tail.bounds.w, group_bounds.w);
+        atomicMin(kb.bounds.x, group_bounds.x);
+        atomicMin(kb.bounds.y, group_bounds.y);
+        atomicMin(kb.bounds.z, ~group_bounds.z);
+        atomicMin(kb.bounds.w, ~group_bounds.w);
     }
 }

@@ -1,16 +1,27 @@
 // kbuffer.glsl: the k-buffer path's per-pixel storage (hybrid transparency, Maule et al. 2013):
 // the K nearest hair fragments of each pixel as 64-bit keys, kept sorted by 64-bit atomicMin
 // (no list, no global counter, no interlock), and the tail (every fragment behind them)
-// accumulated order-independently (blended into one colour target, or summed by atomics) as the
-// sums of kb_tail_term and composited as one layer by kb_tail_layer.
-// Rust mirror: hair_render::kbuffer (pack_fragment / unpack_fragment, KB_EMPTY, the bindings),
-// checked against this code by the device test of the path.
+// accumulated order-independently as the sums of kb_tail_term (blended into a colour target by
+// the hardware lines, or summed by atomics into the pixel's record by the compute rasterizer)
+// and composited as one layer by kb_tail_layer.
+// Rust mirror: hair_render::kbuffer (pack_fragment / unpack_fragment, KB_EMPTY, the layout
+// constants, tail_term / tail_layer, the bindings), checked by the path's device tests.
 //
 // A key sorts by depth first: bits 63..40 window depth as 24-bit unorm (clamped below the
 // empty key's), then the colour, unpremultiplied, each of r g b as sqrt(c) in 10 bits (so dark
 // colours keep their precision in sRGB) and alpha linear in 10 bits.
-//   binding KB_BINDING_BASE + 0: buffer KSlots { uint64_t slots[]; } (K per pixel, row-major,
-//     nearest first; KB_EMPTY where a pixel has fewer than K fragments)
+//   binding KB_BINDING_BASE + 0: buffer KSlots {
+//     uvec4 bounds;     the pixels the compute rasterizer wrote: min x, min y, ~max x, ~max y
+//                       (maxima stored complemented so every field is an atomicMin)
+//     uint64_t slots[]; one record of KB_RECORD words per pixel, row-major: the K keys nearest
+//                       first (KB_EMPTY where a pixel has fewer than K fragments), then with
+//                       KB_TAIL_IN_RECORD the tail's sums in 16.16 fixed point, complemented,
+//                       ~(r | g << 32) and ~(b | od << 32) (od <= 16.6 a fragment: a field
+//                       overflows only past ~3,900 opaque tail fragments in one pixel)
+//   }
+// All ones is the cleared state of every field (one fill). A pixel's record is one or two
+// cache lines, so a fragment touches one place for its slots and its tail.
+// Specialization constant 0 is K, declared here for every user.
 #ifndef KBUFFER_GLSL
 #define KBUFFER_GLSL
 
@@ -24,9 +35,31 @@
 const uint64_t KB_EMPTY = 0xffffffffffffffffUL;
 const float KB_DEPTH_MAX = 16777214.0;  // 2^24 - 2: a key is never KB_EMPTY
 
-layout(std430, binding = KB_BINDING_BASE + 0) buffer KSlots {
+layout(constant_id = 0) const uint K = 4u;
+
+#ifdef KB_TAIL_IN_RECORD
+const uint KB_TAIL_WORDS = 2u;
+#else
+const uint KB_TAIL_WORDS = 0u;
+#endif
+// Words per pixel record.
+const uint KB_RECORD = K + KB_TAIL_WORDS;
+
+// A reader defines KB_READONLY (a vertex shader may not declare a writable buffer without
+// vertexPipelineStoresAndAtomics).
+#ifdef KB_READONLY
+#define KB_QUALIFIER readonly
+#else
+#define KB_QUALIFIER
+#endif
+
+layout(std430, binding = KB_BINDING_BASE + 0) KB_QUALIFIER buffer KSlots {
+    uvec4 bounds;
     uint64_t slots[];
 } kb;
+
+// One in the record's 16.16 fixed-point tail sums.
+const float KB_TAIL_FIXED_ONE = 65536.0;
 
 uint kb_unorm10(float x) {
     return uint(clamp(x, 0.0, 1.0) * 1023.0 + 0.5);

@@ -1,12 +1,13 @@
 #version 450
 // K-buffer path, compute rasterizer's resolve: two triangles (vertices 0..5, no buffers) over
-// the rectangle of pixels the rasterizer wrote (kbuffer_tail.glsl's bounds), so the resolve's
+// the rectangle of pixels the rasterizer wrote (kbuffer.glsl's bounds), so the resolve's
 // fragment shader runs over the hair's screen rectangle instead of the whole target (a hair
 // covers a tenth of a 1280x720 frame). An empty rectangle gives degenerate triangles.
-// Bindings: 2 the tail buffer (its bounds). Push constants (8 bytes): target width, height.
+// Bindings: 1 the slots (their bounds). Push constants (8 bytes): target width, height.
 #extension GL_GOOGLE_include_directive : require
-#define KB_TAIL_READONLY
-#include "kbuffer_tail.glsl"
+#define KB_BINDING_BASE 1
+#define KB_READONLY
+#include "kbuffer.glsl"
 
 layout(push_constant) uniform KBufferRectPush {
     uint width;
@@ -14,7 +15,7 @@ layout(push_constant) uniform KBufferRectPush {
 } pc;
 
 void main() {
-    uvec4 b = tail.bounds;
+    uvec4 b = uvec4(kb.bounds.xy, ~kb.bounds.zw);
     // Corners (0,0) (1,0) (0,1) and (0,1) (1,0) (1,1).
     const vec2 corners[6] = vec2[6](vec2(0.0, 0.0), vec2(1.0, 0.0), vec2(0.0, 1.0), vec2(0.0, 1.0),
                                     vec2(1.0, 0.0), vec2(1.0, 1.0));

@@ -36,8 +36,6 @@ pub const KB_BINDING_BASE: u32 = 1;
 pub const TAIL_SUM_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// Alpha cap of a tail fragment's optical depth (`KB_TAIL_MAX_ALPHA`): -log2(1 - a) <= 16.6.
 pub const TAIL_MAX_ALPHA: f64 = 0.99999;
-/// One in the compute rasterizer's 16.16 fixed-point tail sums (`KB_TAIL_FIXED_ONE`).
-pub const TAIL_FIXED_ONE: f64 = 65536.0;
 
 fn unorm10(x: f64) -> u64 {
     (x.clamp(0.0, 1.0) * 1023.0 + 0.5) as u64
@@ -157,40 +155,38 @@ pub fn kbuffer_resolve_bindings() -> Vec<BindingDesc> {
 pub enum KRaster {
     /// The hardware's lines ([`HairKBufferPass`]): the tail blended into a colour target.
     Hardware,
-    /// [`crate::kbuffer_raster::HairRasterPass`]: the tail summed by atomics into a buffer.
+    /// [`crate::kbuffer_raster::HairRasterPass`]: the tail summed by atomics into each pixel's
+    /// record beside its slots.
     Compute,
 }
 
-/// Bytes before the tail buffer's pixels (`KTail` in kbuffer_tail.glsl: `uvec4 bounds`, the
-/// inclusive min x, min y, max x, max y of the pixels the rasterizer wrote).
-pub const TAIL_BUFFER_HEADER_BYTES: u64 = 16;
-/// Bytes per pixel of the tail buffer (`KTail`: the four [`tail_term`] sums in 16.16 fixed
-/// point, two to a 64-bit word).
-pub const TAIL_BUFFER_PIXEL_BYTES: u64 = 16;
-
-/// The tail buffer's binding in the resolve of a compute-rasterized k-buffer (`KTail`, all
-/// that `kbuffer_rect.vert` binds).
-pub fn tail_buffer_binding() -> BindingDesc {
-    BindingDesc {
-        binding: 2,
-        kind: DescriptorKind::StorageBuffer,
-        name: "tail",
+impl KRaster {
+    /// Words (u64) of a pixel's record with `k` slots: the slots, then for
+    /// [`KRaster::Compute`] the tail's two words (`KB_RECORD` in kbuffer.glsl).
+    pub fn record_words(self, k: u32) -> u32 {
+        match self {
+            KRaster::Hardware => k,
+            KRaster::Compute => k + 2,
+        }
     }
 }
 
-/// Bindings of the resolve of a compute-rasterized k-buffer: the slots and the tail buffer.
-pub fn kbuffer_buffer_tail_resolve_bindings() -> Vec<BindingDesc> {
-    let mut b = kbuffer_bindings().to_vec();
-    b.push(tail_buffer_binding());
-    b
+/// Bytes before the slots' records (`KSlots` in kbuffer.glsl: `uvec4 bounds`, the min x, min
+/// y, complemented max x, complemented max y of the pixels the compute rasterizer wrote).
+pub const SLOTS_HEADER_BYTES: u64 = 16;
+
+/// Bindings of the resolve of a compute-rasterized k-buffer (its fragment shader and
+/// `kbuffer_rect.vert`): the slots alone, the tail being in each pixel's record.
+pub fn kbuffer_record_tail_resolve_bindings() -> Vec<BindingDesc> {
+    kbuffer_bindings().to_vec()
 }
 
 /// The per-pixel storage of one `width` x `height` target with `k` slots per pixel: the slots
-/// (8 bytes each) and the tail (a target, or a buffer for the compute rasterizer).
+/// (8 bytes each; with the tail's sums for the compute rasterizer) and, for the hardware lines,
+/// the tail target.
 pub struct KBuffer {
     slots: Buffer,
     tail_sum: Image,
-    tail_buffer: Option<Buffer>,
     raster: KRaster,
     sampler: Sampler,
     width: u32,
@@ -210,10 +206,9 @@ impl KBuffer {
     /// How the resolve reads the tail target.
     pub const TAIL_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
 
-    /// How the resolve reads the tail buffer.
-    pub const TAIL_BUFFER_RESOLVE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
-    /// How the resolve's rectangle (`kbuffer_rect.vert`) reads the tail buffer's bounds.
-    pub const TAIL_BUFFER_RECT_ACCESS: AccessType = AccessType::VertexShaderReadOther;
+    /// How the compute rasterizer's resolve rectangle (`kbuffer_rect.vert`) reads the slots'
+    /// bounds.
+    pub const RECT_ACCESS: AccessType = AccessType::VertexShaderReadOther;
 
     /// Storage for `k` (1..=[`MAX_K`]) slots per pixel, its tail where `raster` sums it (the
     /// target is made either way, 1 x 1 when unused, so the graph always has it).
@@ -238,7 +233,7 @@ impl KBuffer {
         let slots = Buffer::new(
             ctx,
             "k-buffer slots",
-            u64::from(width) * u64::from(height) * u64::from(k) * 8,
+            SLOTS_HEADER_BYTES + u64::from(width) * u64::from(height) * u64::from(raster.record_words(k)) * 8,
             vk::BufferUsageFlags::STORAGE_BUFFER
                 | vk::BufferUsageFlags::TRANSFER_DST
                 | vk::BufferUsageFlags::TRANSFER_SRC,
@@ -257,22 +252,9 @@ impl KBuffer {
             1,
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
         )?;
-        let tail_buffer = match raster {
-            KRaster::Hardware => None,
-            KRaster::Compute => Some(Buffer::new(
-                ctx,
-                "k-buffer tail sums",
-                TAIL_BUFFER_HEADER_BYTES + u64::from(width) * u64::from(height) * TAIL_BUFFER_PIXEL_BYTES,
-                vk::BufferUsageFlags::STORAGE_BUFFER
-                    | vk::BufferUsageFlags::TRANSFER_DST
-                    | vk::BufferUsageFlags::TRANSFER_SRC,
-                MemoryLocation::GpuOnly,
-            )?),
-        };
         Ok(Self {
             slots,
             tail_sum,
-            tail_buffer,
             raster,
             sampler: Sampler::nearest_clamp(ctx, "k-buffer tail sampler")?,
             width,
@@ -291,47 +273,29 @@ impl KBuffer {
         self.raster
     }
 
-    /// The tail buffer of a [`KRaster::Compute`] k-buffer.
-    pub fn tail_buffer(&self) -> Option<&Buffer> {
-        self.tail_buffer.as_ref()
-    }
-
     /// The slots and the tail target, for a frame graph.
     pub fn resources(&self) -> (&Buffer, &Image) {
         (&self.slots, &self.tail_sum)
     }
 
-    /// Every slot to [`KB_EMPTY`] and the tail buffer (if any) to 0 with empty bounds (min
-    /// 0xffffffff, max 0), written as [`Self::CLEAR_ACCESS`]; outside a rendering scope.
+    /// Every word of the slots buffer to all ones, written as [`Self::CLEAR_ACCESS`], outside a
+    /// rendering scope: empty bounds, every slot [`KB_EMPTY`] and every tail sum 0 (they are
+    /// stored complemented).
     pub fn record_clear(&self, ctx: &Context, cmd: vk::CommandBuffer) {
-        // SAFETY: cmd is recording outside a rendering scope; the graph put both buffers in
+        // SAFETY: cmd is recording outside a rendering scope; the graph put the buffer in
         // TransferWrite.
         unsafe {
             ctx.device()
                 .cmd_fill_buffer(cmd, self.slots.raw(), 0, vk::WHOLE_SIZE, u32::MAX);
-            if let Some(tail) = &self.tail_buffer {
-                let dev = ctx.device();
-                dev.cmd_fill_buffer(cmd, tail.raw(), 0, 8, u32::MAX);
-                dev.cmd_fill_buffer(cmd, tail.raw(), 8, vk::WHOLE_SIZE, 0);
-            }
         }
     }
 
-    /// The slots as the last submitted frame left them: K keys per pixel, row-major, nearest
-    /// first.
-    pub fn read_slots(&self) -> vk_core::Result<Vec<u64>> {
-        self.slots.download()
-    }
-
-    /// The bounds the compute rasterizer left in the tail buffer after the last submitted
-    /// frame: `Some([min x, min y, max x, max y])` (inclusive) of the pixels it wrote, `None`
-    /// when it wrote none or the k-buffer has no tail buffer.
+    /// The bounds the compute rasterizer left after the last submitted frame:
+    /// `Some([min x, min y, max x, max y])` (inclusive) of the pixels it wrote, `None` when it
+    /// wrote none (or the lines were the hardware's).
     pub fn read_bounds(&self) -> vk_core::Result<Option<[u32; 4]>> {
-        let Some(tail) = &self.tail_buffer else {
-            return Ok(None);
-        };
-        let words: Vec<u32> = tail.download()?;
-        let b = [words[0], words[1], words[2], words[3]];
+        let words: Vec<u32> = self.slots.download()?;
+        let b = [words[0], words[1], !words[2], !words[3]];
         Ok((b[0] <= b[2] && b[1] <= b[3]).then_some(b))
     }
 }
@@ -446,7 +410,7 @@ impl KBufferResolvePass {
                 KRaster::Compute => (
                     crate::shaders::KBUFFER_RECT_VERT,
                     crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
-                    kbuffer_buffer_tail_resolve_bindings(),
+                    kbuffer_record_tail_resolve_bindings(),
                 ),
             };
             let p = crate::resolve::screen_over_pipeline(
@@ -462,17 +426,20 @@ impl KBufferResolvePass {
             self.pipelines.insert(key, p);
         }
         let s = kb.sampler.raw();
-        let resources = match &kb.tail_buffer {
-            None => vec![
+        let resources = match kb.raster {
+            KRaster::Hardware => vec![
                 Bound::Buffer(kb.slots.raw()),
                 Bound::Sampled(kb.tail_sum.view(), s),
             ],
-            Some(tail) => vec![Bound::Buffer(kb.slots.raw()), Bound::Buffer(tail.raw())],
+            KRaster::Compute => vec![Bound::Buffer(kb.slots.raw())],
         };
         let push = [kb.width, kb.height];
         self.pipelines[&key].bind(cmd, &resources, bytemuck::bytes_of(&push));
         // One triangle over the target, or kbuffer_rect.vert's two over the written pixels.
-        let vertices = if kb.tail_buffer.is_some() { 6 } else { 3 };
+        let vertices = match kb.raster {
+            KRaster::Hardware => 3,
+            KRaster::Compute => 6,
+        };
         // SAFETY: inside dynamic rendering with the pipeline bound; no vertex buffers needed.
         unsafe { self.ctx.device().cmd_draw(cmd, vertices, 1, 0, 0) };
         Ok(())
@@ -494,10 +461,14 @@ mod tests {
         .unwrap();
         check_bindings(
             crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
-            &kbuffer_buffer_tail_resolve_bindings(),
+            &kbuffer_record_tail_resolve_bindings(),
         )
         .unwrap();
-        check_bindings(crate::shaders::KBUFFER_RECT_VERT, &[tail_buffer_binding()]).unwrap();
+        check_bindings(
+            crate::shaders::KBUFFER_RECT_VERT,
+            &kbuffer_record_tail_resolve_bindings(),
+        )
+        .unwrap();
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The k-buffer path's compute rasterizer (`render.raster = "compute"`): the hair lines stepped
 //! one pixel per pixel centre along their major axis by `shaders/render/hair_raster.comp`, each
 //! fragment offered to its pixel's K nearest as the hardware path's fragment shader does, the
-//! tail summed with two 64-bit fixed-point atomics into [`KBuffer`]'s tail buffer. A CPU device
+//! tail summed with two 64-bit fixed-point atomics into the pixel's record in [`KBuffer`]. A CPU device
 //! rasterizes thin lines poorly (mostly empty fragment groups, one thread setting up every
 //! primitive); the dispatch spreads the stepping over every core.
 //!
@@ -10,7 +10,7 @@
 
 use crate::fragment_list::Composite;
 use crate::hair_pass::FRAME_BINDING;
-use crate::kbuffer::{composite_keys, pack_fragment, KBuffer};
+use crate::kbuffer::{composite_keys, pack_fragment, KBuffer, KRaster};
 use std::collections::HashMap;
 use std::sync::Arc;
 use vk_core::access::AccessType;
@@ -27,15 +27,14 @@ pub fn hair_raster_bindings() -> Vec<BindingDesc> {
     vec![
         FRAME_BINDING,
         storage(1, "kb"),
-        storage(2, "tail"),
         BindingDesc {
-            binding: 3,
+            binding: 2,
             kind: DescriptorKind::CombinedImageSampler,
             name: "head_depth",
         },
-        storage(4, "vertices"),
-        storage(5, "shaded"),
-        storage(6, "indices"),
+        storage(3, "vertices"),
+        storage(4, "shaded"),
+        storage(5, "indices"),
     ]
 }
 
@@ -67,7 +66,7 @@ impl HairRasterPass {
     pub const VERTICES_ACCESS: AccessType = AccessType::ComputeShaderReadOther;
     /// How it reads the head's depth.
     pub const DEPTH_ACCESS: AccessType = AccessType::ComputeShaderReadSampledImage;
-    /// How it reads and writes the slots and the tail buffer (atomics).
+    /// How it reads and writes the slots' records and bounds (atomics).
     pub const KBUFFER_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
     /// The pass.
@@ -79,8 +78,8 @@ impl HairRasterPass {
         })
     }
 
-    /// Records the dispatch into `kb` (cleared before; made with a tail buffer), 64 segments a
-    /// group; the caller's graph orders its accesses.
+    /// Records the dispatch into `kb` (cleared before; made for [`KRaster::Compute`]), 64
+    /// segments a group; the caller's graph orders its accesses.
     pub fn record(
         &mut self,
         cmd: vk::CommandBuffer,
@@ -88,11 +87,11 @@ impl HairRasterPass {
         kb: &KBuffer,
     ) -> vk_core::Result<()> {
         let segments = d.index_count / 2;
-        let Some(tail) = kb.tail_buffer() else {
+        if kb.raster() != KRaster::Compute {
             return Err(vk_core::VkError::Usage(
-                "the compute rasterizer needs a k-buffer made with a tail buffer".into(),
+                "the compute rasterizer needs a k-buffer made for it (KRaster::Compute)".into(),
             ));
-        };
+        }
         if segments == 0 {
             return Ok(());
         }
@@ -112,7 +111,6 @@ impl HairRasterPass {
         let resources = [
             Bound::Buffer(d.frame_ubo),
             Bound::Buffer(slots.raw()),
-            Bound::Buffer(tail.raw()),
             Bound::Sampled(d.head_depth, self.sampler.raw()),
             Bound::Buffer(d.vertices),
             Bound::Buffer(d.shaded),

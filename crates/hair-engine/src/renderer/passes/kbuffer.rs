@@ -25,9 +25,8 @@ pub(in crate::renderer) struct KBufferState {
     raster_pass: HairRasterPass,
     resolve_pass: KBufferResolvePass,
     pub(in crate::renderer) kbuffer: Option<KBuffer>,
-    /// The graph's names for the slots, the tail target and the tail buffer (null until
-    /// allocated; the tail buffer stays null for the hardware rasterizer).
-    ids: [ResourceId; 3],
+    /// The graph's names for the slots and the tail target (null until allocated).
+    ids: [ResourceId; 2],
 }
 
 /// The k-buffer's rasterizer for the scene's `render.raster`.
@@ -58,7 +57,6 @@ impl KBufferState {
                 colour_range,
                 AccessType::Nothing,
             ),
-            graph.buffer("k-buffer tail sums", vk::Buffer::null(), AccessType::Nothing),
         ];
         Ok(Self {
             build_pass: HairKBufferPass::new(ctx, depth_format),
@@ -89,8 +87,6 @@ impl KBufferState {
         let (slots, sum) = kb.resources();
         graph.rebind_buffer(self.ids[0], slots.raw(), AccessType::Nothing);
         graph.rebind_image(self.ids[1], sum.raw(), sum.full_range(), AccessType::Nothing);
-        let tail = kb.tail_buffer().map_or(vk::Buffer::null(), |b| b.raw());
-        graph.rebind_buffer(self.ids[2], tail, AccessType::Nothing);
         self.kbuffer = Some(kb);
         Ok(())
     }
@@ -120,11 +116,7 @@ impl FramePass for ClearKBuffer {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        let mut uses = vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)];
-        if raster_of(r) == KRaster::Compute {
-            uses.push(overwrite(r.kbuffer.ids[2], KBuffer::CLEAR_ACCESS));
-        }
-        uses
+        vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)]
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
@@ -164,7 +156,6 @@ impl FramePass for BuildKBuffer {
                 access(r.ids.vertices, read),
                 access(r.resolve.ids.shaded, read),
                 access(ids[0], HairRasterPass::KBUFFER_ACCESS),
-                access(ids[2], HairRasterPass::KBUFFER_ACCESS),
             ];
         }
         vec![
@@ -251,10 +242,7 @@ impl FramePass for ResolveKBuffer {
         ];
         match raster_of(r) {
             KRaster::Hardware => uses.push(access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS)),
-            KRaster::Compute => uses.extend([
-                access(ids[2], KBuffer::TAIL_BUFFER_RECT_ACCESS),
-                access(ids[2], KBuffer::TAIL_BUFFER_RESOLVE_ACCESS),
-            ]),
+            KRaster::Compute => uses.push(access(ids[0], KBuffer::RECT_ACCESS)),
         }
         uses
     }
