@@ -9,7 +9,8 @@
 //
 // Bindings (set 0, std430, instance names as in hair_sim::SIM_BINDINGS), guide-major: vertex v of
 // strand s is element s * vertices_per_strand + v.
-//   0 SSBO rw  positions.data[]       vec4: xyz m (world), w inverse mass (0 at the pinned root)
+//   0 SSBO rw  positions.data[]       vec4: xyz m (world), w inverse mass (0 pinned: every root,
+//                                     and any other vertex the groom pins, carried by the head)
 //   1 SSBO rw  prev_positions.data[]  vec4: xyz m, one step earlier; w 0
 //   2 SSBO r   rest_lengths.data[]    float: m, to the previous vertex; 0 at roots
 //   3 SSBO r   roots.data[]           RootRest per strand (32 bytes, = hair_sim::GpuRootRest)
@@ -21,7 +22,7 @@
 //                                     = hair_sim::SimStepUniforms, member offsets below)
 //   7 SSBO r   rest_positions.data[]  vec4: xyz rest position in head space m (shape target), w 0
 //
-// Order within a step (as kernel.rs): pin the root; head-motion transfer; Verlet prediction with
+// Order within a step (as kernel.rs): pin the root (and the pinned vertices); head-motion transfer; Verlet prediction with
 // damping, shape damping, gravity and wind drag, then the implicit global shape blend; distance
 // constraints; ellipsoid contacts (quick sphere reject first); the DFTL velocity correction
 // (after the contacts); velocity clamp. The DFTL path fuses constraints and contacts one vertex
@@ -285,9 +286,15 @@ void main() {
     vec3 air = air_velocity(u, s);
     float k_span = u.shape_stiffness_tip_per_s2 - u.shape_stiffness_root_per_s2;
     for (uint i = 1u; i < vcount; ++i) {
+        vec3 rest_i = rest_positions.data[base + i].xyz;
+        if (positions.data[base + i].w == 0.0) {
+            // A pinned vertex (inverse mass 0): kinematic like the root.
+            prev_positions.data[base + i].xyz = positions.data[base + i].xyz;
+            positions.data[base + i].xyz = xform_point(u.head_end, rest_i);
+            continue;
+        }
         vec3 x = xform_point(u.transfer, positions.data[base + i].xyz);
         vec3 p = xform_point(u.transfer, prev_positions.data[base + i].xyz);
-        vec3 rest_i = rest_positions.data[base + i].xyz;
         vec3 disp = x - p;
         if (u.shape_velocity_scale < 1.0) {
             // Shape damping of the velocity relative to the head-carried rest point.
@@ -320,6 +327,9 @@ void main() {
             for (uint i = 1u; i < vcount; ++i) {
                 float w0 = positions.data[base + i - 1u].w;
                 float w1 = positions.data[base + i].w;
+                if (w0 + w1 == 0.0) {
+                    continue;  // two pins hold their segment
+                }
                 vec3 d = positions.data[base + i].xyz - positions.data[base + i - 1u].xyz;
                 float len = length(d);
                 vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
@@ -331,31 +341,41 @@ void main() {
             }
         }
         for (uint i = 1u; i < vcount; ++i) {
-            finalize_vertex(u, base, i, positions.data[base + i].xyz,
-                            prev_positions.data[base + i].xyz, vec3(0.0), root_world, fallback_dir);
+            if (positions.data[base + i].w != 0.0) {
+                finalize_vertex(u, base, i, positions.data[base + i].xyz,
+                                prev_positions.data[base + i].xyz, vec3(0.0), root_world,
+                                fallback_dir);
+            }
         }
     } else {
         // Follow the leader, finalizing each vertex once its child's correction is known. The
         // constraint chain runs on the constrained (not yet pushed out) positions, as in the
         // reference, where every contact comes after the whole chain.
+        // A pinned vertex keeps its place and the chain continues from it as from a root.
         vec3 parent = positions.data[base].xyz;
         vec3 pending_x = parent;
         vec3 pending_p = parent;
+        bool pending_free = false;  // vertex i - 1 is free and waits for its child's correction
         for (uint i = 1u; i < vcount; ++i) {
+            bool pin = positions.data[base + i].w == 0.0;
             vec3 xi = positions.data[base + i].xyz;
-            vec3 d = xi - parent;
-            float len = length(d);
-            vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
-            vec3 target_pos = parent + n * rest_lengths.data[base + i];
-            if (i >= 2u) {
+            vec3 target_pos = xi;
+            if (!pin) {
+                vec3 d = xi - parent;
+                float len = length(d);
+                vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
+                target_pos = parent + n * rest_lengths.data[base + i];
+            }
+            if (pending_free) {
                 finalize_vertex(u, base, i - 1u, pending_x, pending_p, target_pos - xi, root_world,
                                 fallback_dir);
             }
             pending_x = target_pos;
             pending_p = prev_positions.data[base + i].xyz;
+            pending_free = !pin;
             parent = target_pos;
         }
-        if (vcount >= 2u) {
+        if (pending_free) {
             finalize_vertex(u, base, vcount - 1u, pending_x, pending_p, vec3(0.0), root_world,
                             fallback_dir);
         }

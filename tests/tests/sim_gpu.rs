@@ -544,3 +544,85 @@ fn two_frames_in_one_command_buffer_match_two_submissions() {
     );
     assert_eq!(pa, pb);
 }
+
+/// Every strand of the synthetic cap with its first two vertices pinned (as TressFX files pin
+/// them).
+fn pinned_cap(strands: usize) -> (hair_sim::StrandSet, SyntheticGuides) {
+    let guides = SyntheticGuides::with_strands(strands);
+    let set = guides.strand_set();
+    let vps = set.vertices_per_strand();
+    let masses: Vec<f64> = (0..set.vertex_count())
+        .map(|i| if i % vps <= 1 { 0.0 } else { 1.0 })
+        .collect();
+    (set.with_inverse_masses(&masses).unwrap(), guides)
+}
+
+#[test]
+fn pinned_vertices_follow_the_reference_on_gpu() {
+    for solver in [SolverKind::FollowTheLeader, SolverKind::GaussSeidel] {
+        let (strands, guides) = pinned_cap(256);
+        let params = SimParams {
+            solver,
+            iterations: 4,
+            ..SimParams::default()
+        };
+        let r = SceneRunner::with_strands(SceneId::Shake, params, strands, guides.colliders()).unwrap();
+        assert_smooth(&compare_runner(r, "pinned cap", 60));
+    }
+}
+
+/// A TressFX groom whose files pin vertex 1 of every strand (written here from the project's
+/// groom, loaded back on the project's head): under gravity those vertices stay at their rest
+/// positions while the free ones fall.
+#[test]
+fn a_tfx_files_vertex_1_pins_hold_under_gravity() {
+    use hair_geom::formats::tfx::TfxGroom;
+    use hair_geom::groom_scene::{build_scene_geometry, GroomSource, GuideSource};
+    use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
+    let assets = default_assets_dir();
+    let own = default_scene_geometry(&assets, &SceneParams::default()).unwrap();
+    let mut tfx = TfxGroom::from_guides(&own.guides);
+    let n = tfx.vertices_per_strand;
+    for (i, w) in tfx.inverse_mass.iter_mut().enumerate() {
+        *w = if i % n <= 1 { 0.0 } else { 1.0 };
+    }
+    let path = std::env::temp_dir().join(format!("nalu-pins-{}.tfx", std::process::id()));
+    tfx.write(&path).unwrap();
+    let source = GroomSource {
+        guides: GuideSource::Tfx(path.clone()),
+        head_obj: Some(assets.join("head.obj")),
+        ..Default::default()
+    };
+    let geometry = build_scene_geometry(&source, &SceneParams::default()).unwrap();
+    std::fs::remove_file(&path).ok();
+    let strands = geometry.sim_strands().unwrap();
+    assert!(
+        (0..strands.strand_count()).all(|s| strands.is_pinned(s * n + 1) && !strands.is_pinned(s * n + 2))
+    );
+
+    let ctx = gpu();
+    let mut sim = SimGpu::new(
+        &ctx,
+        &strands,
+        &SimParams::default(),
+        &geometry.colliders,
+        HeadPose::IDENTITY,
+    )
+    .unwrap();
+    for _ in 0..30 {
+        gpu_frame(&ctx, &mut sim, FRAME_S, HeadPose::IDENTITY);
+    }
+    let pos = xyz_m(&sim.download_positions().unwrap());
+    let rest = strands.rest_positions_head_m();
+    let (mut pinned_max, mut free_max) = (0.0f64, 0.0f64);
+    for s in 0..strands.strand_count() {
+        pinned_max = pinned_max.max(pos[s * n + 1].distance(rest[s * n + 1]));
+        free_max = free_max.max(pos[s * n + n - 1].distance(rest[s * n + n - 1]));
+    }
+    println!(
+        "after 0.5 s of gravity: pinned vertex 1 moved at most {pinned_max:e} m, the tips {free_max:e} m"
+    );
+    // Pinned: exactly the rest position (f32 rounding of the identity pose); the tips fall.
+    assert!(pinned_max <= 1e-6, "{pinned_max}");
+    assert!(free_max >= 1e-3, "{free_max}");
+}

@@ -10,7 +10,7 @@ use hair_geom::gpu_layout::RenderVertex;
 use hair_geom::scene::SceneGeometry;
 use hair_geom::GuideHairs;
 use hair_sim::gpu::SimGpu;
-use hair_sim::{HeadPose, StrandSet};
+use hair_sim::HeadPose;
 use vk_core::Context;
 
 use crate::renderer::SETTLE_STEP_S;
@@ -27,9 +27,7 @@ pub fn settled_guides(
     if !scene.sim.enabled || scene.sim.settle_s <= 0.0 {
         return Ok(rest.clone());
     }
-    let positions: Vec<[f32; 3]> = rest.positions.iter().map(|p| p.to_array()).collect();
-    let strands = StrandSet::from_positions_f32(&positions, rest.vertices_per_guide)
-        .context("guide hairs for the simulation")?;
+    let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
     // The renderer's parameters and colliders, so the exported guides are the ones it draws.
     let colliders = crate::renderer::sim_colliders(scene, geometry)?;
     let params = crate::renderer::sim_params_of(scene);

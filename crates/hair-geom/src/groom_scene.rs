@@ -95,8 +95,84 @@ pub fn auto_points_per_segment(vertices_per_guide: usize) -> usize {
     ((TARGET_POINTS_PER_HAIR + segments / 2) / segments).max(1)
 }
 
-/// Loads guides from a file source and applies `transform` (positions and normals).
-pub fn load_guides(source: &GuideSource, transform: &GroomTransform) -> Result<GuideHairs, GeomError> {
+/// Most a loaded groom's or head's coordinates may reach after the transform (m): a head is a
+/// fraction of a metre; anything past this is the wrong units or a broken exporter.
+pub const MAX_ASSET_COORDINATE_M: f32 = 100.0;
+/// The median root must lie within this of the head's surface (m): hair grows from the skin
+/// (Sintel's median is under a millimetre); farther means the groom misses the head.
+pub const MAX_MEDIAN_ROOT_SKIN_M: f32 = 0.05;
+/// The render hairs interpolate three guides at a time over a triangulation of the roots.
+pub const MIN_LOADED_STRANDS: usize = 3;
+
+/// Why a loaded groom cannot be used with its head, naming the groom file (and the head where
+/// the two disagree); `Ok` for a usable one. Checks: at least [`MIN_LOADED_STRANDS`] strands of
+/// two or more points, not every strand of zero length, coordinates within
+/// [`MAX_ASSET_COORDINATE_M`], and the median root within [`MAX_MEDIAN_ROOT_SKIN_M`] of the head.
+pub fn check_loaded_groom(
+    guides: &GuideHairs,
+    groom_path: &std::path::Path,
+    head: &crate::TriMesh,
+    head_path: &std::path::Path,
+) -> Result<(), GeomError> {
+    let bad = |what: String| GeomError::BadFile {
+        path: groom_path.to_path_buf(),
+        what,
+    };
+    let strands = guides.guide_count();
+    if strands < MIN_LOADED_STRANDS {
+        return Err(bad(format!(
+            "{strands} strand(s): the render hairs interpolate three guides at a time, so a groom needs at least {MIN_LOADED_STRANDS}"
+        )));
+    }
+    let far = |points: &[Vec3]| {
+        points
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(0.0f32, f32::max)
+    };
+    let reach = far(&guides.positions);
+    if reach.is_nan() || reach > MAX_ASSET_COORDINATE_M {
+        return Err(bad(format!(
+            "coordinates reach {reach:e} m after the groom transform (at most {MAX_ASSET_COORDINATE_M} m): wrong units or a broken file"
+        )));
+    }
+    let head_reach = far(&head.positions);
+    if head_reach.is_nan() || head_reach > MAX_ASSET_COORDINATE_M {
+        return Err(GeomError::BadFile {
+            path: head_path.to_path_buf(),
+            what: format!(
+                "head coordinates reach {head_reach:e} m after the groom transform (at most {MAX_ASSET_COORDINATE_M} m)"
+            ),
+        });
+    }
+    let n = guides.vertices_per_guide;
+    let length = |g: usize| -> f32 { guides.guide(g).windows(2).map(|w| w[0].distance(w[1])).sum() };
+    if (0..strands).all(|g| length(g) <= 1e-7) {
+        return Err(bad(format!(
+            "every one of its {strands} strands has zero length (all {n} points of each strand are equal)"
+        )));
+    }
+    let index = crate::skin_index::SkinIndex::new(head);
+    let mut d: Vec<f32> = (0..strands).map(|g| index.distance_m(guides.root(g))).collect();
+    d.sort_by(f32::total_cmp);
+    let median = d[strands / 2];
+    if median.is_nan() || median > MAX_MEDIAN_ROOT_SKIN_M {
+        return Err(bad(format!(
+            "the strands miss the head {}: the median root lies {median:.3} m from its surface (at most {MAX_MEDIAN_ROOT_SKIN_M} m); check the groom transform (scale, offset, up axis) or that the two files belong together",
+            head_path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Loads guides from a file source and applies `transform` (positions and normals), with
+/// their per-vertex inverse masses: a TressFX file's own (0 = pinned), else roots pinned and
+/// every other vertex 1.
+pub fn load_guides(
+    source: &GuideSource,
+    transform: &GroomTransform,
+) -> Result<(GuideHairs, Vec<f32>), GeomError> {
+    let mut masses = None;
     let (mut positions, n, name) = match source {
         GuideSource::Generated => {
             return Err(GeomError::InvalidParams {
@@ -105,6 +181,7 @@ pub fn load_guides(source: &GuideSource, transform: &GroomTransform) -> Result<G
         }
         GuideSource::Tfx(path) => {
             let t = TfxGroom::load(path)?;
+            masses = Some(t.inverse_mass);
             (t.positions, t.vertices_per_strand, path)
         }
         GuideSource::CemHair(path) => {
@@ -119,7 +196,12 @@ pub fn load_guides(source: &GuideSource, transform: &GroomTransform) -> Result<G
         }
     };
     transform.apply_points(&mut positions, &name.display().to_string())?;
-    guides_from_strands(positions, n)
+    let guides = guides_from_strands(positions, n).map_err(|e| GeomError::BadFile {
+        path: name.clone(),
+        what: e.to_string(),
+    })?;
+    let masses = masses.unwrap_or_else(|| crate::scene::root_pinned_inverse_masses(&guides));
+    Ok((guides, masses))
 }
 
 /// Builds the scene geometry for `source` with `params` (the groom growth parameters apply to
@@ -137,21 +219,33 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         what: "loaded guides need a head OBJ (for the head pass, shadows and colliders)".into(),
     })?;
     let head = load_obj_transformed(head_path, &source.transform)?;
-    let guides = load_guides(&source.guides, &source.transform)?;
+    let (guides, guide_inverse_masses) = load_guides(&source.guides, &source.transform)?;
+    if let GuideSource::Tfx(path) | GuideSource::CemHair(path) = &source.guides {
+        check_loaded_groom(&guides, path, &head, head_path)?;
+    }
     let mut params = params.clone();
     if params.points_per_segment == 0 {
         params.points_per_segment = auto_points_per_segment(guides.vertices_per_guide);
     }
     params.triangulation.max_edge_factor = LOADED_MAX_EDGE_FACTOR;
-    let colliders = fit_loaded_head_colliders(&head, &guides, &params.colliders)?;
-    let triangulation = triangulate_loaded_guides(&guides, &params.triangulation)?;
-    let layout = layout_render_hairs(&guides, &triangulation, &params.layout)?;
+    // What fails from here on fails for this groom on this head: say so.
+    let in_groom = |e: GeomError| match &source.guides {
+        GuideSource::Tfx(path) | GuideSource::CemHair(path) => GeomError::BadFile {
+            path: path.clone(),
+            what: format!("on the head {}: {e}", head_path.display()),
+        },
+        GuideSource::Generated => e,
+    };
+    let colliders = fit_loaded_head_colliders(&head, &guides, &params.colliders).map_err(in_groom)?;
+    let triangulation = triangulate_loaded_guides(&guides, &params.triangulation).map_err(in_groom)?;
+    let layout = layout_render_hairs(&guides, &triangulation, &params.layout).map_err(in_groom)?;
     let scalp = root_mesh(&guides, &triangulation);
     Ok(SceneGeometry {
         head,
         scalp,
         colliders,
         guides,
+        guide_inverse_masses,
         triangulation,
         layout,
         params,

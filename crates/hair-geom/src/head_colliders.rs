@@ -17,8 +17,8 @@
 use glam::Vec3;
 
 use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams};
-use crate::mesh::{closest_point_on_triangle, distance_to_mesh};
 use crate::root_triangulation::fit_root_sphere;
+use crate::skin_index::SkinIndex;
 use crate::{GeomError, GuideHairs, TriMesh};
 use hair_sim::Collider;
 
@@ -49,21 +49,16 @@ pub fn union_gap_m(spheres: &[Collider], p: Vec3) -> f32 {
         .fold(f32::INFINITY, f32::min)
 }
 
-/// The closest skin point to `p` and the mesh's (vertex-normal) outward direction there.
-fn closest_skin(mesh: &TriMesh, p: Vec3) -> (Vec3, Vec3) {
-    let mut best = (f32::INFINITY, Vec3::ZERO, Vec3::Y);
-    for t in 0..mesh.triangle_count() {
-        let [a, b, c] = mesh.triangle(t);
-        let q = closest_point_on_triangle(p, a, b, c);
-        let d = q.distance_squared(p);
-        if d < best.0 {
-            let idx = &mesh.indices[3 * t..3 * t + 3];
-            let n: Vec3 = idx.iter().map(|&i| mesh.normals[i as usize]).sum();
-            let face = (b - a).cross(c - a);
-            best = (d, q, n.try_normalize().unwrap_or(face.normalize_or(Vec3::Y)));
-        }
-    }
-    (best.1, best.2)
+/// The closest skin point to `p` (through `index`, built on `mesh`) and the mesh's
+/// (vertex-normal) outward direction there; `None` where nothing is indexed.
+fn closest_skin(mesh: &TriMesh, index: &SkinIndex, p: Vec3) -> Option<(Vec3, Vec3)> {
+    let s = index.closest(p)?;
+    let t = s.triangle;
+    let [a, b, c] = mesh.triangle(t);
+    let idx = &mesh.indices[3 * t..3 * t + 3];
+    let n: Vec3 = idx.iter().map(|&i| mesh.normals[i as usize]).sum();
+    let face = (b - a).cross(c - a);
+    Some((s.point, n.try_normalize().unwrap_or(face.normalize_or(Vec3::Y))))
 }
 
 /// Collision spheres for `head` under `guides`' roots (see the module docs).
@@ -112,6 +107,7 @@ fn fit_with_contact_cap(
     for p in &mut local.positions {
         *p += sphere.centre;
     }
+    let index = SkinIndex::new(&local);
     // Where hair meets the skin at rest: under every root, and under every other guide vertex
     // (every second one: neighbours are millimetres apart) lying within HAIR_CONTACT_M of it.
     let n = guides.vertices_per_guide;
@@ -121,7 +117,7 @@ fn fit_with_contact_cap(
         .enumerate()
         .filter(|(i, _)| i % n == 0 || (i % n) % 2 == 1)
         .filter_map(|(i, p)| {
-            let (q, normal) = closest_skin(&local, *p);
+            let (q, normal) = closest_skin(&local, &index, *p)?;
             (i % n == 0 || q.distance(*p) < HAIR_CONTACT_M).then(|| {
                 // Mis-wound normals must not put a sphere outside the head.
                 let outward = if normal.dot(q - sphere.centre) < 0.0 {
@@ -153,7 +149,7 @@ fn fit_with_contact_cap(
             0.25 * ROOT_SPHERE_RADIUS_M,
         ] {
             let centre = q - outward * depth;
-            let radius_m = distance_to_mesh(&local, centre) - params.skin_margin_m;
+            let radius_m = index.distance_m(centre) - params.skin_margin_m;
             let s = Collider {
                 centre_head_m: centre.as_dvec3(),
                 radius_m: radius_m.into(),
@@ -185,6 +181,7 @@ mod tests {
     use crate::collider::measure_fit;
     use crate::guides::grow_guides;
     use crate::head_model::{generate_head, scalp_from_head};
+    use crate::mesh::closest_point_on_triangle;
     use crate::GroomParams;
 
     #[test]

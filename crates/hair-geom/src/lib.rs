@@ -35,6 +35,7 @@ pub mod root_triangulation;
 pub mod scale_bench;
 pub mod scalp_triangulation;
 pub mod scene;
+pub mod skin_index;
 pub mod tessellate;
 
 pub use error::GeomError;

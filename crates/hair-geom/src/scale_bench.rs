@@ -212,3 +212,61 @@ mod tests {
             .all(|h| (h.triangle as usize) < scene.triangulation.triangles.len()));
     }
 }
+
+/// One size of the groom-load sweep ([`groom_load_row`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroomLoadRow {
+    /// Strands in the file.
+    pub strands: usize,
+    /// Points per strand.
+    pub vertices_per_strand: usize,
+    /// Wall seconds of [`crate::groom_scene::build_scene_geometry`] on the file and the
+    /// project's head: parse, transform, checks, collider fit, root triangulation and the
+    /// render-hair layout (all single-threaded: CPU seconds too).
+    pub load_s: f64,
+    /// Colliders fitted.
+    pub colliders: usize,
+    /// Render hairs laid out.
+    pub render_hairs: usize,
+}
+
+/// A synthetic groom of `strands` x `vertices_per_strand` grown on the project's scalp (the
+/// default groom's growth with that many guides), written as a `.tfx` under `dir` (generated,
+/// never committed), then loaded back on the project's head and timed.
+pub fn groom_load_row(
+    strands: usize,
+    vertices_per_strand: usize,
+    dir: &std::path::Path,
+) -> Result<GroomLoadRow, GeomError> {
+    use crate::formats::tfx::TfxGroom;
+    use crate::groom_scene::{build_scene_geometry, GroomSource, GuideSource};
+    let assets = crate::scene::default_assets_dir();
+    let scalp = crate::load_obj(&assets.join("scalp.obj"))?;
+    let guides = crate::guides::grow_guides(
+        &scalp,
+        &crate::GroomParams {
+            guide_count: strands,
+            vertices_per_guide: vertices_per_strand,
+            ..crate::GroomParams::default()
+        },
+    )?;
+    let path = dir.join(format!("synthetic_{strands}x{vertices_per_strand}.tfx"));
+    TfxGroom::from_guides(&guides).write(&path)?;
+    let source = GroomSource {
+        guides: GuideSource::Tfx(path.clone()),
+        head_obj: Some(assets.join("head.obj")),
+        ..Default::default()
+    };
+    let t = std::time::Instant::now();
+    let geometry = build_scene_geometry(&source, &crate::scene::SceneParams::default());
+    let load_s = t.elapsed().as_secs_f64();
+    std::fs::remove_file(&path).ok();
+    let geometry = geometry?;
+    Ok(GroomLoadRow {
+        strands,
+        vertices_per_strand,
+        load_s,
+        colliders: geometry.colliders.len(),
+        render_hairs: geometry.layout.hairs.len(),
+    })
+}

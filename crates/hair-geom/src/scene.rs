@@ -35,6 +35,10 @@ pub struct SceneGeometry {
     pub colliders: Vec<Collider>,
     /// Guide hairs (rest pose).
     pub guides: GuideHairs,
+    /// Per guide vertex (guide-major) its inverse mass: 0 pinned to the head (every root, and
+    /// what a TressFX file pins, such as the second vertex of every strand), else its weight in
+    /// the simulation's constraints (1 unless the file says otherwise).
+    pub guide_inverse_masses: Vec<f32>,
     /// Root triangles.
     pub triangulation: ScalpTriangulation,
     /// Render hairs.
@@ -43,7 +47,24 @@ pub struct SceneGeometry {
     pub params: SceneParams,
 }
 
+/// The default inverse masses of `guides`: roots pinned (0), every other vertex 1.
+pub fn root_pinned_inverse_masses(guides: &GuideHairs) -> Vec<f32> {
+    let n = guides.vertices_per_guide.max(1);
+    (0..guides.positions.len())
+        .map(|i| if i % n == 0 { 0.0 } else { 1.0 })
+        .collect()
+}
+
 impl SceneGeometry {
+    /// The guides' rest shape and pins for the simulation (positions and
+    /// [`Self::guide_inverse_masses`]).
+    pub fn sim_strands(&self) -> Result<hair_sim::StrandSet, hair_sim::SimError> {
+        let positions: Vec<[f32; 3]> = self.guides.positions.iter().map(|p| p.to_array()).collect();
+        let masses: Vec<f64> = self.guide_inverse_masses.iter().map(|&w| f64::from(w)).collect();
+        hair_sim::StrandSet::from_positions_f32(&positions, self.guides.vertices_per_guide)?
+            .with_inverse_masses(&masses)
+    }
+
     /// Samples per tessellated guide and per render hair.
     pub fn points_per_hair(&self) -> usize {
         (self.guides.vertices_per_guide - 1) * self.params.points_per_segment
@@ -87,6 +108,7 @@ pub fn default_scene_geometry(assets_dir: &Path, params: &SceneParams) -> Result
         head,
         scalp,
         colliders,
+        guide_inverse_masses: root_pinned_inverse_masses(&guides),
         guides,
         triangulation,
         layout,

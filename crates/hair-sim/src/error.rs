@@ -30,6 +30,12 @@ pub enum SimError {
         /// The offending position.
         value: [f64; 3],
     },
+    /// Per-vertex inverse masses that do not fit the guide set.
+    #[error("inverse masses: {what}")]
+    BadInverseMass {
+        /// What is wrong (count, or which vertex holds what).
+        what: String,
+    },
     /// A simulation parameter is out of its documented range.
     #[error("parameter {name} = {value} is invalid: {reason}")]
     BadParameter {

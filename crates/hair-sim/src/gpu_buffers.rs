@@ -38,12 +38,11 @@ impl StrandSet {
     /// Bindings 0 and 1 for a state given in world space (m): positions with w = inverse mass,
     /// previous positions with w = 0. The slices must hold one entry per vertex.
     pub fn gpu_state(&self, positions: &[DVec3], previous: &[DVec3]) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
-        let vps = self.vertices_per_strand();
         let pos = positions
             .iter()
             .enumerate()
             .map(|(i, p)| {
-                let w = self.inverse_mass(i % vps);
+                let w = self.inverse_mass(i);
                 [p.x as f32, p.y as f32, p.z as f32, w as f32]
             })
             .collect();

@@ -7,6 +7,11 @@
 //! with Coulomb and viscous friction; the DFTL velocity correction (after the contacts, see
 //! below); linear velocity clamp.
 //!
+//! Pins: a vertex past the root with inverse mass 0 ([`StrandSet::is_pinned`], e.g. the second
+//! vertex of every TressFX strand) is kinematic like the root: carried by the head to its rest
+//! position, its previous position where it was; no force, constraint, contact, correction or
+//! clamp moves it. Follow-the-leader continues from it as from a root.
+//!
 //! Global shape force (TressFX-style global shape constraint, written as a force): every free
 //! vertex `i` of `V` is pulled toward its rest position carried by the head at the step end,
 //! `t_i = head_end * rest_i`, with acceleration `k_i (t_i - x_i)`, where the stiffness per unit
@@ -123,7 +128,13 @@ pub fn step_strand(
 
     let air = air_velocity(&params.wind, strand as u32, step.gust);
     let rest_pos = &rest.rest_positions_head_m()[base..base + vcount];
+    let pinned = |i: usize| rest.is_pinned(base + i);
     for i in 1..vcount {
+        if pinned(i) {
+            prev[i] = pos[i];
+            pos[i] = step.head_end.transform_point(rest_pos[i]);
+            continue;
+        }
         let x = step.transfer.transform_point3(pos[i]);
         let p = step.transfer.transform_point3(prev[i]);
         let mut disp = x - p;
@@ -165,8 +176,11 @@ pub fn step_strand(
             lambda.fill(0.0);
             for _ in 0..params.iterations {
                 for i in 1..vcount {
-                    let w0 = rest.inverse_mass(i - 1);
-                    let w1 = rest.inverse_mass(i);
+                    let w0 = rest.inverse_mass(base + i - 1);
+                    let w1 = rest.inverse_mass(base + i);
+                    if w0 + w1 == 0.0 {
+                        continue;
+                    }
                     let d = pos[i] - pos[i - 1];
                     let len = d.length();
                     let n = if len > DEGENERATE_LENGTH_M {
@@ -175,7 +189,7 @@ pub fn step_strand(
                         fallback_dir
                     };
                     let c = len - rest_len[i];
-                    // w1 = 1 for every free vertex, so the denominator is >= 1.
+                    // Two pins hold their segment; otherwise the denominator is > 0.
                     let dl = (-c - alpha * lambda[i]) / (w0 + w1 + alpha);
                     lambda[i] += dl;
                     pos[i - 1] -= n * (w0 * dl);
@@ -185,6 +199,10 @@ pub fn step_strand(
         }
         SolverKind::FollowTheLeader => {
             for i in 1..vcount {
+                if pinned(i) {
+                    ftl_correction[i] = DVec3::ZERO;
+                    continue;
+                }
                 let d = pos[i] - pos[i - 1];
                 let len = d.length();
                 let n = if len > DEGENERATE_LENGTH_M {
@@ -199,7 +217,7 @@ pub fn step_strand(
         }
     }
 
-    for i in 1..vcount {
+    for i in (1..vcount).filter(|&i| !pinned(i)) {
         // The first-order push out of an ellipsoid is not exact far inside it; a second pass
         // settles it.
         for _ in 0..COLLISION_PASSES {
@@ -213,12 +231,12 @@ pub fn step_strand(
     // back) flipped contacts between approaching and leaving, and resting hair never settled
     // (2.4e-4 m second difference after 10 s on the head, 494 vertices above 1e-4 m/s).
     if params.solver == SolverKind::FollowTheLeader {
-        for i in 2..vcount {
+        for i in (2..vcount).filter(|&i| !pinned(i - 1)) {
             prev[i - 1] += ftl_correction[i] * params.ftl_velocity_correction;
         }
     }
 
-    for i in 1..vcount {
+    for i in (1..vcount).filter(|&i| !pinned(i)) {
         let v = pos[i] - prev[i];
         let len = v.length();
         if len > step.max_step_displacement_m {
@@ -439,6 +457,53 @@ mod tests {
         println!("one step: {:?} expected {:?}", pos[1], expect);
         assert!((pos[1] - expect).length() < 1e-15);
         assert_eq!(prev[1], DVec3::X);
+    }
+
+    #[test]
+    fn a_pinned_vertex_stays_at_rest_and_its_child_hangs_from_it() {
+        // Root at the origin, vertex 1 pinned 1 m along +X, vertex 2 free 1 m beyond: under
+        // gravity vertex 1 never moves and vertex 2 swings down on its 1 m segment from it,
+        // whichever solver runs.
+        for solver in [
+            SolverKind::FollowTheLeader,
+            SolverKind::GaussSeidel,
+            SolverKind::Xpbd,
+        ] {
+            let params = SimParams {
+                solver,
+                iterations: 4,
+                shape_stiffness_root_per_s2: 0.0,
+                shape_stiffness_tip_per_s2: 0.0,
+                ..SimParams::default()
+            };
+            let step = one_step(params);
+            let rest = StrandSet::from_positions(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], 3)
+                .unwrap()
+                .with_inverse_masses(&[0.0, 0.0, 1.0])
+                .unwrap();
+            let mut pos = [DVec3::ZERO, DVec3::X, 2.0 * DVec3::X];
+            let mut prev = pos;
+            for _ in 0..200 {
+                step_strand(
+                    0,
+                    &rest,
+                    &params,
+                    &step,
+                    &[],
+                    StrandState {
+                        positions: &mut pos,
+                        previous: &mut prev,
+                        lambda: &mut [0.0; 3],
+                        ftl_correction: &mut [DVec3::ZERO; 3],
+                    },
+                );
+            }
+            println!("{solver:?}: vertex 1 at {:?}, vertex 2 at {:?}", pos[1], pos[2]);
+            assert_eq!(pos[1], DVec3::X, "{solver:?}");
+            assert_eq!(prev[1], DVec3::X, "{solver:?}");
+            assert!(pos[2].y < -0.1, "{solver:?}: vertex 2 fell");
+            assert!(((pos[2] - pos[1]).length() - 1.0).abs() < 1e-3, "{solver:?}");
+        }
     }
 
     #[test]

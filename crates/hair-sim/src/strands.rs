@@ -9,7 +9,9 @@ use crate::SimError;
 pub const DEGENERATE_LENGTH_M: f64 = 1e-9;
 
 /// The rest shape of a guide set, in head space. Vertex `v` of strand `s` is at index
-/// `s * vertices_per_strand + v`; vertex 0 is the root, pinned to the head.
+/// `s * vertices_per_strand + v`; vertex 0 is the root, pinned to the head, and any other vertex
+/// of inverse mass 0 ([`StrandSet::with_inverse_masses`], e.g. a TressFX file's pins) is pinned
+/// too: carried by the head at its rest position.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StrandSet {
     strand_count: usize,
@@ -17,6 +19,8 @@ pub struct StrandSet {
     rest_positions_head_m: Vec<DVec3>,
     rest_lengths_m: Vec<f64>,
     root_directions_head: Vec<DVec3>,
+    /// Per vertex: 0 pinned, else the weight in the Gauss-Seidel / XPBD constraints.
+    inverse_masses: Vec<f64>,
 }
 
 impl StrandSet {
@@ -64,13 +68,50 @@ impl StrandSet {
                 rest[base],
             ));
         }
+        let inverse_masses = (0..rest.len())
+            .map(|i| if i % vertices_per_strand == 0 { 0.0 } else { 1.0 })
+            .collect();
         Ok(Self {
             strand_count,
             vertices_per_strand,
             rest_positions_head_m: rest,
             rest_lengths_m,
             root_directions_head,
+            inverse_masses,
         })
+    }
+
+    /// The same set with per-vertex inverse masses (guide-major, one per vertex): 0 pins a
+    /// vertex to the head, a positive value is its weight in the Gauss-Seidel and XPBD
+    /// constraints (follow-the-leader moves every free vertex alike). Roots stay pinned
+    /// whatever their entry says. Finite values >= 0 only.
+    pub fn with_inverse_masses(mut self, inverse_masses: &[f64]) -> Result<Self, SimError> {
+        if inverse_masses.len() != self.vertex_count() {
+            return Err(SimError::BadInverseMass {
+                what: format!(
+                    "{} values for {} vertices",
+                    inverse_masses.len(),
+                    self.vertex_count()
+                ),
+            });
+        }
+        if let Some(i) = inverse_masses.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(SimError::BadInverseMass {
+                what: format!(
+                    "strand {} vertex {} has {} (need a finite value >= 0)",
+                    i / self.vertices_per_strand,
+                    i % self.vertices_per_strand,
+                    inverse_masses[i]
+                ),
+            });
+        }
+        let n = self.vertices_per_strand;
+        self.inverse_masses = inverse_masses
+            .iter()
+            .enumerate()
+            .map(|(i, &w)| if i % n == 0 { 0.0 } else { w })
+            .collect();
+        Ok(self)
     }
 
     /// Same as [`StrandSet::from_positions`] for single-precision input.
@@ -116,13 +157,15 @@ impl StrandSet {
         &self.root_directions_head
     }
 
-    /// Inverse mass of a vertex: 0 for the pinned root, 1 (unit mass) elsewhere.
-    pub fn inverse_mass(&self, vertex_in_strand: usize) -> f64 {
-        if vertex_in_strand == 0 {
-            0.0
-        } else {
-            1.0
-        }
+    /// Inverse mass of vertex `vertex` (guide-major index): 0 for a pinned one (every root),
+    /// 1 (unit mass) elsewhere unless set by [`Self::with_inverse_masses`].
+    pub fn inverse_mass(&self, vertex: usize) -> f64 {
+        self.inverse_masses[vertex]
+    }
+
+    /// Whether vertex `vertex` (guide-major index) is pinned to the head.
+    pub fn is_pinned(&self, vertex: usize) -> bool {
+        self.inverse_masses[vertex] == 0.0
     }
 }
 
@@ -156,6 +199,26 @@ mod tests {
         // The first segment has zero length, so the direction comes from the second: (0.6, 0.8, 0).
         let d = s.root_directions_head()[0];
         assert!((d - DVec3::new(0.6, 0.8, 0.0)).length() < 1e-15);
+    }
+
+    #[test]
+    fn inverse_masses_pin_vertices_but_never_free_a_root() {
+        let p = [[0.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, -2.0, 0.0]];
+        let s = StrandSet::from_positions(&p, 3).unwrap();
+        assert_eq!(
+            (0..3).map(|i| s.inverse_mass(i)).collect::<Vec<_>>(),
+            [0.0, 1.0, 1.0]
+        );
+        let s = s.with_inverse_masses(&[1.0, 0.0, 0.5]).unwrap();
+        assert_eq!(
+            (0..3).map(|i| s.inverse_mass(i)).collect::<Vec<_>>(),
+            [0.0, 0.0, 0.5]
+        );
+        assert!(s.is_pinned(0) && s.is_pinned(1) && !s.is_pinned(2));
+        let e = s.clone().with_inverse_masses(&[0.0, 1.0]).unwrap_err();
+        assert!(e.to_string().contains("2 values for 3 vertices"), "{e}");
+        let e = s.with_inverse_masses(&[0.0, -1.0, 1.0]).unwrap_err();
+        assert!(e.to_string().contains("strand 0 vertex 1 has -1"), "{e}");
     }
 
     #[test]

@@ -85,7 +85,12 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
                 root_normals: vec![Vec3::Y; strands],
                 positions: points,
             };
-            TfxGroom::from_guides(&as_guides).write(&args.out)?;
+            let mut tfx = TfxGroom::from_guides(&as_guides);
+            if args.guides {
+                // The guides keep the groom's pins (a TressFX file's inverse masses).
+                tfx.inverse_mass = geometry.guide_inverse_masses.clone();
+            }
+            tfx.write(&args.out)?;
         }
     }
     println!(

@@ -71,7 +71,7 @@ use hair_render::shadow::light_space::BoundingSphere;
 use hair_render::shadow::uniforms::{OsmMethod, OsmUniforms};
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
-use hair_sim::{EllipsoidCollider, HeadPose, SimParams, StrandSet};
+use hair_sim::{EllipsoidCollider, HeadPose, SimParams};
 use std::sync::Arc;
 use vk_core::access::AccessType;
 use vk_core::graph::{FrameGraph, ResourceId};
@@ -348,9 +348,7 @@ impl Renderer {
         scene.check_render_vertices(vertices, ctx.info())?;
 
         // Simulation state from the guides (head space == world at the identity pose).
-        let positions: Vec<[f32; 3]> = geometry.guides.positions.iter().map(|p| p.to_array()).collect();
-        let strands = StrandSet::from_positions_f32(&positions, geometry.guides.vertices_per_guide)
-            .context("guide hairs for the simulation")?;
+        let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
         let colliders = sim_colliders(&scene, &geometry)?;
         let motion = motion_of(scene.motion.preset);
         let sim = SimGpu::new(

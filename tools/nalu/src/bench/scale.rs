@@ -11,13 +11,19 @@
 //! building it) and the linear fit of those bytes against render vertices: its slope is the
 //! marginal device memory per render vertex, to compare with the per-vertex buffers (32-byte
 //! vertex, 2 x 4-byte line indices per segment, hair parameters and visibility per hair).
+//! Loading: synthetic `.tfx` grooms of 1k strands up (x 32 points, grown on the project's
+//! scalp, generated into a temporary folder) loaded on the project's head
+//! ([`hair_geom::scale_bench::groom_load_row`]: parse, checks, collider fit, root
+//! triangulation, layout), with the log-log slope of load time against strand count.
+//!
 //! Each pass's cost gets a log-log slope against the hair count (over all sizes and over the
 //! sizes from 16k up, where fixed costs no longer dominate): about 0 means independent of the
 //! count, 1 linear, above [`WORSE_THAN_LINEAR`] worse than linear.
 
 use anyhow::Context as _;
 use hair_geom::scale_bench::{
-    geometry_scale_row, hair_counts, linear_fit, log_log_slope, slope_verdict as verdict, WORSE_THAN_LINEAR,
+    geometry_scale_row, groom_load_row, hair_counts, linear_fit, log_log_slope, slope_verdict as verdict,
+    WORSE_THAN_LINEAR,
 };
 use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 
@@ -37,6 +43,10 @@ const FRAMES: (usize, usize) = (1, 3);
 const GEOM_ITERATIONS: (usize, usize) = (2, 10);
 /// Image size of the frame timings.
 const SIZE: (u32, u32) = (640, 480);
+/// Strand counts of the groom-load sweep (x [`LOAD_POINTS`] points), quick and full.
+const LOAD_STRANDS: (&[usize], &[usize]) = (&[1_000, 4_000], &[1_000, 4_000, 16_000, 64_000, 100_000]);
+/// Points per strand of the groom-load sweep.
+const LOAD_POINTS: usize = 32;
 /// Passes whose cost is fitted.
 const PASSES: [&str; 5] = [PASS_SIM, PASS_TESSELLATE, PASS_INTERPOLATE, PASS_OSM, PASS_MAIN];
 
@@ -132,7 +142,37 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         sintel_rows.push(("frame: total (GPU ms)".into(), f.total_ms));
         sintel_rows.push(("device MB".into(), f.device_bytes as f64 / 1e6));
     }
+    pb.set_message("groom loads");
+    let load_dir = std::env::temp_dir().join(format!("nalu-bench-load-{}", std::process::id()));
+    std::fs::create_dir_all(&load_dir).with_context(|| format!("creating {}", load_dir.display()))?;
+    let mut load_rows = Vec::new();
+    for &n in if env.quick { LOAD_STRANDS.0 } else { LOAD_STRANDS.1 } {
+        pb.set_message(format!("groom load, {n} strands"));
+        load_rows
+            .push(groom_load_row(n, LOAD_POINTS, &load_dir).with_context(|| format!("{n}-strand groom"))?);
+    }
+    std::fs::remove_dir_all(&load_dir).ok();
     pb.finish_and_clear();
+    let mut load = Table::new(
+        format!("groom load on the project's head: synthetic .tfx, strands x {LOAD_POINTS} points (CPU, one thread)"),
+        "scale_load",
+        &[
+            ("strands", "strands"),
+            ("load s", "load_s"),
+            ("us / strand", "us_per_strand"),
+            ("colliders", "colliders"),
+            ("render hairs", "render_hairs"),
+        ],
+    );
+    for l in &load_rows {
+        load.push(vec![
+            Cell::count(l.strands),
+            Cell::Fixed(l.load_s, 3),
+            Cell::Fixed(l.load_s * 1e6 / l.strands as f64, 1),
+            Cell::count(l.colliders),
+            Cell::count(l.render_hairs),
+        ]);
+    }
     let mut sintel = Table::new(
         "Sintel: 228 x 32 TressFX guides on her bust (assets/scenes/sintel.toml)",
         "scale_sintel",
@@ -224,6 +264,14 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         series.push(Series::new(name, points, SeriesStyle::Line));
     };
     fit(
+        "groom load (against strands)".into(),
+        load_rows
+            .iter()
+            .map(|l| (l.strands as f64, l.load_s * 1e3))
+            .collect(),
+        &mut series,
+    );
+    fit(
         "geometry only: tessellate".into(),
         geom_rows
             .iter()
@@ -295,7 +343,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     });
     Ok(SweepReport {
         name: "scale".into(),
-        tables: vec![geom, frame, slopes, sintel],
+        tables: vec![geom, frame, slopes, load, sintel],
         plots: vec![plot],
         notes,
     })
