@@ -21,6 +21,10 @@
 //   6 SSBO r   steps.data[]           SimStep per internal step of the frame (384 bytes,
 //                                     = hair_sim::SimStepUniforms, member offsets below)
 //   7 SSBO r   rest_positions.data[]  vec4: xyz rest position in head space m (shape target), w 0
+//   8 SSBO r   grid                   the collision broadphase (= hair_sim::broadphase::ColliderGrid
+//                                     gpu_words): lo_cell (xyz lower corner m, w cell size m),
+//                                     dims (xyz cells), data[]: per cell start, count; then the
+//                                     collider indices of each cell, increasing
 //
 // Order within a step (as kernel.rs): pin the root (and the pinned vertices); head-motion transfer; Verlet prediction with
 // damping, shape damping, gravity and wind drag, then the implicit global shape blend; distance
@@ -83,6 +87,11 @@ layout(std430, set = 0, binding = 4) readonly buffer Colliders { Collider data[]
 layout(std430, set = 0, binding = 5) buffer XpbdLambda { float data[]; } xpbd_lambda;
 layout(std430, set = 0, binding = 6) readonly buffer Steps { SimStep data[]; } steps;
 layout(std430, set = 0, binding = 7) readonly buffer RestPositions { vec4 data[]; } rest_positions;
+layout(std430, set = 0, binding = 8) readonly buffer ColliderGrid {
+    vec4 lo_cell;
+    uvec4 dims;
+    uint data[];
+} grid;
 
 layout(push_constant) uniform SimPush {
     uint step_index;
@@ -92,6 +101,9 @@ const uint SOLVER_GAUSS_SEIDEL = 0u;
 const uint SOLVER_XPBD = 1u;
 const uint SOLVER_DFTL = 2u;
 const uint FLAG_TELEPORT = 1u;
+// Test every collider instead of the point's grid cell (the baseline the broadphase is timed
+// against; the same result).
+const uint FLAG_ALL_COLLIDERS = 2u;
 const uint COLLISION_PASSES = 2u;
 // Same threshold as DEGENERATE_LENGTH_M in f64; in f32 it only catches exact coincidences.
 const float DEGENERATE_LENGTH_M = 1e-9;
@@ -167,25 +179,41 @@ bool union_distance(SimStep u, vec3 x, vec3 root_world, vec3 fallback_dir, out f
     float m = u.collision_margin_m;
     float shell = u.contact_shell_m;
     float cutoff = m + UNION_CUTOFF_SHELLS * shell;
-    bool any = false;
+    bool hit = false;
     float top = 0.0;
     float sum = 0.0;
     vec3 sum_n = vec3(0.0);
-    for (uint k = 0u; k < u.collider_count; ++k) {
+    // The point's cell in head space (the head is rigid: the inverse rotation is the transpose).
+    uint first = 0u;
+    uint count = u.collider_count;
+    bool listed = (u.flags & FLAG_ALL_COLLIDERS) == 0u;
+    if (listed) {
+        vec3 x_head = transpose(mat3(u.head_end)) * (x - u.head_end[3].xyz);
+        vec3 f = (x_head - grid.lo_cell.xyz) / grid.lo_cell.w;
+        if (any(lessThan(f, vec3(0.0))) || any(greaterThanEqual(f, vec3(grid.dims.xyz)))) {
+            return false;
+        }
+        uvec3 c = uvec3(f);
+        uint cell = (c.z * grid.dims.y + c.y) * grid.dims.x + c.x;
+        first = grid.data[2u * cell];
+        count = grid.data[2u * cell + 1u];
+    }
+    for (uint j = 0u; j < count; ++j) {
+        uint k = listed ? grid.data[first + j] : j;
         float d;
         vec3 nk;
         if (!ellipsoid_distance(u, k, x, cutoff, root_world, fallback_dir, d, nk) || d >= cutoff) {
             continue;
         }
         if (shell <= 0.0) {
-            if (!any || d < top) {
+            if (!hit || d < top) {
                 top = d;
                 sum = 1.0;
                 sum_n = nk;
             }
         } else {
             float e = -(d - m) / shell;
-            if (!any) {
+            if (!hit) {
                 top = e;
                 sum = 1.0;
                 sum_n = nk;
@@ -200,9 +228,9 @@ bool union_distance(SimStep u, vec3 x, vec3 root_world, vec3 fallback_dir, out f
                 sum_n += nk * f;
             }
         }
-        any = true;
+        hit = true;
     }
-    if (!any) {
+    if (!hit) {
         return false;
     }
     dist = (shell <= 0.0) ? top : m - shell * (top + log(sum));

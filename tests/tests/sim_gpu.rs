@@ -626,3 +626,56 @@ fn a_tfx_files_vertex_1_pins_hold_under_gravity() {
     assert!(pinned_max <= 1e-6, "{pinned_max}");
     assert!(free_max >= 1e-3, "{free_max}");
 }
+
+/// The broadphase only prunes: on the own head (16 ellipsoids) and on the synthetic cap with 62
+/// bumps on its scalp (64 spheres), nodding for 40 frames with and without it, the GPU states are bit-identical.
+#[test]
+fn the_collider_broadphase_changes_nothing() {
+    let ctx = gpu();
+    let h = sim_head_common::head();
+    let run = |strands: &hair_sim::StrandSet, colliders: &[hair_sim::EllipsoidCollider], broadphase: bool| {
+        // No shape force: the hair falls onto the colliders and rests there.
+        let params = SimParams {
+            shape_stiffness_root_per_s2: 0.0,
+            shape_stiffness_tip_per_s2: 0.0,
+            ..SimParams::default()
+        };
+        let mut sim = SimGpu::new(&ctx, strands, &params, colliders, HeadPose::IDENTITY).unwrap();
+        sim.set_broadphase(broadphase);
+        let mut contacts = 0;
+        for f in 0..40 {
+            let pose = SceneId::Nod.head_pose(f as f64 * FRAME_S);
+            gpu_frame(&ctx, &mut sim, FRAME_S, pose);
+            if f == 39 {
+                let pos = xyz_m(&sim.download_positions().unwrap());
+                let n = strands.vertices_per_strand();
+                contacts = pos
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, p)| {
+                        i % n != 0
+                            && union_signed_distance_m(colliders, pose.inverse().transform_point(**p)) < 0.006
+                    })
+                    .count();
+            }
+        }
+        (sim.download_positions().unwrap(), contacts)
+    };
+    // The cap's two spheres and 62 bumps on its scalp.
+    let cap = SyntheticGuides::with_strands(256);
+    let crowd: Vec<hair_sim::EllipsoidCollider> =
+        cap.colliders_with_bumps(62).into_iter().map(Into::into).collect();
+    for (label, strands, colliders) in [
+        ("own head", &h.strands, h.colliders.clone()),
+        ("cap with 64 spheres", &cap.strand_set(), crowd),
+    ] {
+        let (with, contacts) = run(strands, &colliders, true);
+        let (without, _) = run(strands, &colliders, false);
+        println!(
+            "{label}: {} colliders, {contacts} non-root vertices within 6 mm of them at the end",
+            colliders.len()
+        );
+        assert!(contacts > 20, "{label}: the test needs contacts ({contacts})");
+        assert!(with == without, "{label}: the broadphase changed the result");
+    }
+}

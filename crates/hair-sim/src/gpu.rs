@@ -16,10 +16,11 @@ use vk_core::access::{self, AccessType};
 use vk_core::pipeline::{Bound, ComputePipeline};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
+use crate::broadphase::ColliderGrid;
 use crate::simulator::check_state;
 use crate::{
     gpu_colliders, EllipsoidCollider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimParams,
-    SimPush, SimStepUniforms, Simulator64, StrandSet, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
+    SimPush, SimStepUniforms, Simulator64, StrandSet, FLAG_ALL_COLLIDERS, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 
 /// Step buffers in the ring. [`SimGpu::record_with_barriers`] writes slot `n % STEP_BUFFER_SLOTS` for its
@@ -45,6 +46,9 @@ pub struct SimGpu {
     roots: Buffer,
     rest_positions: Buffer,
     collider_buffer: Buffer,
+    grid_buffer: Buffer,
+    /// Whether the contacts test only the vertex's broadphase cell (else every collider).
+    broadphase: bool,
     xpbd_lambda: Buffer,
     steps: Vec<Buffer>,
     next_slot: usize,
@@ -115,6 +119,10 @@ impl SimGpu {
             packed.push(GpuCollider::zeroed());
         }
         let collider_buffer = Buffer::from_slice(ctx, "hair-sim colliders", storage, &packed)?;
+        // The quick reject's reach: margin plus the smooth union's cutoff (step.comp).
+        let reach_m = params.collision_margin_m + crate::kernel::UNION_CUTOFF_SHELLS * params.contact_shell_m;
+        let grid = ColliderGrid::new(&colliders, reach_m);
+        let grid_buffer = Buffer::from_slice(ctx, "hair-sim collider grid", storage, &grid.gpu_words())?;
         let xpbd_lambda = Buffer::new(
             ctx,
             "hair-sim lambda scratch",
@@ -155,6 +163,8 @@ impl SimGpu {
             roots,
             rest_positions,
             collider_buffer,
+            grid_buffer,
+            broadphase: true,
             xpbd_lambda,
             steps,
             next_slot: 0,
@@ -281,13 +291,17 @@ impl SimGpu {
             .steps
             .iter()
             .map(|s| {
-                SimStepUniforms::from_step(
+                let mut u = SimStepUniforms::from_step(
                     &self.params,
                     s,
                     self.strand_count,
                     self.vertices_per_strand,
                     collider_count,
-                )
+                );
+                if !self.broadphase {
+                    u.flags |= FLAG_ALL_COLLIDERS;
+                }
+                u
             })
             .collect();
         let slot = self.next_slot;
@@ -303,6 +317,7 @@ impl SimGpu {
             Bound::Buffer(self.xpbd_lambda.raw()),
             Bound::Buffer(self.steps[slot].raw()),
             Bound::Buffer(self.rest_positions.raw()),
+            Bound::Buffer(self.grid_buffer.raw()),
         ];
         let groups = self.group_count();
         self.ctx.cmd_begin_label(cmd, "hair-sim frame");
@@ -333,6 +348,12 @@ impl SimGpu {
             .filter_map(|b| access::buffer_barrier(b.raw(), prev, &[AccessType::ComputeShaderWrite]))
             .collect();
         access::cmd_barriers(&self.ctx, cmd, &barriers, &[]);
+    }
+
+    /// Whether contacts test only each vertex's broadphase cell (`true`, the default) or every
+    /// collider (the baseline it is timed against; the same result).
+    pub fn set_broadphase(&mut self, enabled: bool) {
+        self.broadphase = enabled;
     }
 
     /// Workgroups per dispatch: strand count over 64, rounded up.

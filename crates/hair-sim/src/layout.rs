@@ -13,6 +13,7 @@
 //! | 5 | SSBO rw | `xpbd_lambda.data[]`: float (scratch per vertex; Gauss-Seidel/XPBD) | `f32` |
 //! | 6 | SSBO r | `steps.data[]`: `SimStep` (one per internal step of the frame) | [`SimStepUniforms`] |
 //! | 7 | SSBO r | `rest_positions.data[]`: vec4 (xyz rest position in head space m, w 0) | `[f32; 4]` |
+//! | 8 | SSBO r | `grid`: the collision broadphase (header, per-cell ranges, collider indices) | `u32` words of [`crate::broadphase::ColliderGrid::gpu_words`] |
 //! | push | 4 bytes | `SimPush { uint step_index; }` | [`SimPush`] |
 //!
 //! Vertex `v` of strand `s` is element `s * vertices_per_strand + v` (guide-major). One
@@ -32,6 +33,9 @@ pub const SIM_WORKGROUP_SIZE: u32 = 64;
 
 /// `SimStepUniforms::flags` bit: this step is a teleport (rigid move of every vertex only).
 pub const FLAG_TELEPORT: u32 = 1;
+/// `SimStepUniforms::flags` bit: test every collider, not the vertex's broadphase cell (the
+/// baseline [`crate::SimGpu::set_broadphase`] selects; the same result).
+pub const FLAG_ALL_COLLIDERS: u32 = 2;
 
 /// The descriptor bindings of `step.comp` (set 0, push descriptors), in binding order; the
 /// names are the GLSL instance names.
@@ -75,6 +79,11 @@ pub const SIM_BINDINGS: &[BindingDesc] = &[
         binding: 7,
         kind: DescriptorKind::StorageBuffer,
         name: "rest_positions",
+    },
+    BindingDesc {
+        binding: 8,
+        kind: DescriptorKind::StorageBuffer,
+        name: "grid",
     },
 ];
 

@@ -20,6 +20,7 @@ mod synthetic;
 
 #[cfg(any(test, feature = "bench"))]
 pub mod bench;
+pub mod broadphase;
 pub mod clock;
 pub mod collider;
 pub mod gpu;
@@ -35,8 +36,8 @@ pub use error::SimError;
 pub use gpu::{SimGpu, STEP_BUFFER_SLOTS};
 pub use gpu_buffers::gpu_colliders;
 pub use layout::{
-    dispatch_group_count, GpuCollider, GpuRootRest, SimPush, SimStepUniforms, FLAG_TELEPORT, SIM_BINDINGS,
-    SIM_WORKGROUP_SIZE,
+    dispatch_group_count, GpuCollider, GpuRootRest, SimPush, SimStepUniforms, FLAG_ALL_COLLIDERS,
+    FLAG_TELEPORT, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 pub use params::{SimParams, SolverKind, TimePolicy, WindParams};
 pub use pose::{Collider, HeadPose};

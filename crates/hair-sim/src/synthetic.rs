@@ -91,6 +91,25 @@ impl SyntheticGuides {
             },
         ]
     }
+
+    /// [`Self::colliders`] and `bumps` more small spheres (radius 15 mm) centred on the head
+    /// sphere over the cap (a golden spiral, like the roots): a bumpy scalp for measuring how
+    /// collision cost grows with the collider count.
+    pub fn colliders_with_bumps(&self, bumps: usize) -> Vec<Collider> {
+        let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+        let cos_max = self.cap_angle_rad.cos();
+        let mut c = self.colliders();
+        for k in 0..bumps {
+            let cos_t = 1.0 - (1.0 - cos_max) * (k as f64 + 0.5) / bumps as f64;
+            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+            let phi = golden * k as f64 + 1.0;
+            c.push(Collider {
+                centre_head_m: DVec3::new(sin_t * phi.cos(), cos_t, sin_t * phi.sin()) * self.head_radius_m,
+                radius_m: 0.015,
+            });
+        }
+        c
+    }
 }
 
 #[cfg(test)]

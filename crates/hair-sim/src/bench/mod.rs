@@ -565,3 +565,79 @@ mod tests {
         assert_eq!(marks, vec![true, true, false, false]);
     }
 }
+
+/// Frames [`collision_cost`] runs before timing (the hair falls onto the bumps).
+pub const COLLISION_COST_WARMUP_FRAMES: usize = 10;
+
+/// One size of the collision-cost sweep ([`collision_cost`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionCostRow {
+    /// Strands of the synthetic cap (7 vertices each).
+    pub strands: usize,
+    /// Colliders: the cap's two spheres and its bumps.
+    pub colliders: usize,
+    /// Whether the broadphase grid was used (else every collider is tested).
+    pub broadphase: bool,
+    /// Median wall-clock ms of one 1/60 s frame (4 internal steps), submitted and waited for
+    /// (lavapipe's compute timestamps are unreliable, so the wall clock is the measure).
+    pub wall_ms: f64,
+    /// Colliders the grid lists per cell, on average (what a vertex inside it tests).
+    pub listed_per_cell: f64,
+}
+
+impl CollisionCostRow {
+    /// Wall ns per simulated vertex and frame.
+    pub fn ns_per_vertex(&self) -> f64 {
+        self.wall_ms * 1e6 / (self.strands * SyntheticGuides::default().vertices_per_strand) as f64
+    }
+}
+
+/// The synthetic cap with `strands` strands (no shape force) draped on its scalp with `bumps` extra spheres
+/// ([`SyntheticGuides::colliders_with_bumps`]), nodding: `frames` frames timed after
+/// [`COLLISION_COST_WARMUP_FRAMES`], with or without the broadphase.
+pub fn collision_cost(
+    ctx: &Arc<Context>,
+    strands: usize,
+    bumps: usize,
+    broadphase: bool,
+    frames: usize,
+) -> Result<CollisionCostRow, SimError> {
+    let cap = SyntheticGuides::with_strands(strands);
+    let colliders: Vec<crate::EllipsoidCollider> = cap
+        .colliders_with_bumps(bumps)
+        .into_iter()
+        .map(Into::into)
+        .collect();
+    // No shape force: the hair falls onto the bumps and rests there, in contact.
+    let params = SimParams {
+        shape_stiffness_root_per_s2: 0.0,
+        shape_stiffness_tip_per_s2: 0.0,
+        ..SimParams::default()
+    };
+    let scene = SceneId::Nod;
+    let mut sim = SimGpu::new(ctx, &cap.strand_set(), &params, &colliders, scene.head_pose(0.0))?;
+    sim.set_broadphase(broadphase);
+    let frame_s = 1.0 / 60.0;
+    let mut wall = Vec::with_capacity(frames);
+    for f in 0..COLLISION_COST_WARMUP_FRAMES + frames {
+        let pose = scene.head_pose(f as f64 * frame_s);
+        let t = std::time::Instant::now();
+        let mut out = Ok(());
+        ctx.submit_and_wait(|cmd| {
+            out = sim.record_with_barriers(cmd, frame_s, pose).map(|_| ());
+            Ok(())
+        })?;
+        out?;
+        if f >= COLLISION_COST_WARMUP_FRAMES {
+            wall.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let reach = params.collision_margin_m + crate::kernel::UNION_CUTOFF_SHELLS * params.contact_shell_m;
+    Ok(CollisionCostRow {
+        strands,
+        colliders: colliders.len(),
+        broadphase,
+        wall_ms: vk_core::profiler::median(&wall).unwrap_or(f64::NAN),
+        listed_per_cell: crate::broadphase::ColliderGrid::new(&colliders, reach).mean_per_cell(),
+    })
+}

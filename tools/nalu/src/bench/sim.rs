@@ -292,6 +292,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
          max strain, mean strain, motion RMS); the pick also needs a motion RMS within {MOTION_TOLERANCE}x \
          of the sweep's least, per scene"
     ));
+    tables.push(collision_table(env, &mut notes)?);
     if env.long {
         tables.push(long_table(env));
     }
@@ -301,4 +302,63 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         plots,
         notes,
     })
+}
+
+/// Collision cost against collider count and strand count, with the broadphase and without it
+/// (every collider tested per vertex): the synthetic cap nodding on a scalp of bumps.
+fn collision_table(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Table> {
+    use hair_sim::bench::collision_cost;
+    let (strands, frames): (&[usize], usize) = if env.quick {
+        (&[1_000], 3)
+    } else {
+        (&[1_000, 10_000, 100_000], 3)
+    };
+    // 2 cap spheres + bumps: 16, 32 and 64 colliders.
+    let bumps = [14usize, 30, 62];
+    let pb = env.bar((strands.len() * bumps.len() * 2) as u64, "collide");
+    let mut t = Table::new(
+        format!("collision cost: synthetic cap x 7 vertices nodding on a bumpy scalp, median wall ms of {frames} frames"),
+        "sim_collision_cost",
+        &[
+            ("strands", "strands"),
+            ("colliders", "colliders"),
+            ("listed per cell", "listed_per_cell"),
+            ("all colliders ms", "all_ms"),
+            ("broadphase ms", "grid_ms"),
+            ("all ns / vertex", "all_ns_per_vertex"),
+            ("broadphase ns / vertex", "grid_ns_per_vertex"),
+        ],
+    );
+    for &n in strands {
+        let mut per_vertex = Vec::new();
+        for &b in &bumps {
+            pb.set_message(format!("{n} strands, {} colliders", b + 2));
+            let all =
+                collision_cost(&env.ctx, n, b, false, frames).context("collision cost, all colliders")?;
+            pb.inc(1);
+            let grid = collision_cost(&env.ctx, n, b, true, frames).context("collision cost, broadphase")?;
+            pb.inc(1);
+            per_vertex.push((all.colliders, all.ns_per_vertex(), grid.ns_per_vertex()));
+            t.push(vec![
+                Cell::count(n),
+                Cell::count(all.colliders),
+                Cell::Fixed(grid.listed_per_cell, 1),
+                Cell::Fixed(all.wall_ms, 2),
+                Cell::Fixed(grid.wall_ms, 2),
+                Cell::Fixed(all.ns_per_vertex(), 1),
+                Cell::Fixed(grid.ns_per_vertex(), 1),
+            ]);
+        }
+        if let (Some(lo), Some(hi)) = (per_vertex.first(), per_vertex.last()) {
+            notes.push(format!(
+                "{n} strands: per-vertex cost at {} colliders / at {}: {:.2}x with the broadphase, {:.2}x testing all",
+                hi.0,
+                lo.0,
+                hi.2 / lo.2,
+                hi.1 / lo.1
+            ));
+        }
+    }
+    pb.finish_and_clear();
+    Ok(t)
 }
