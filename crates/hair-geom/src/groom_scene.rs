@@ -165,14 +165,22 @@ pub fn check_loaded_groom(
     Ok(())
 }
 
-/// Loads guides from a file source and applies `transform` (positions and normals), with
-/// their per-vertex inverse masses: a TressFX file's own (0 = pinned), else roots pinned and
-/// every other vertex 1.
-pub fn load_guides(
-    source: &GuideSource,
-    transform: &GroomTransform,
-) -> Result<(GuideHairs, Vec<f32>), GeomError> {
+/// Guides loaded from a file ([`load_guides`]) with what the file says beyond positions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedGuides {
+    /// The guides, transformed.
+    pub guides: GuideHairs,
+    /// Per vertex: a TressFX file's inverse masses (0 = pinned), else roots pinned and every
+    /// other vertex 1.
+    pub inverse_masses: Vec<f32>,
+    /// Per strand: a TressFX file's strand UVs, where it has them.
+    pub strand_uvs: Option<Vec<glam::Vec2>>,
+}
+
+/// Loads guides from a file source and applies `transform` (positions and normals).
+pub fn load_guides(source: &GuideSource, transform: &GroomTransform) -> Result<LoadedGuides, GeomError> {
     let mut masses = None;
+    let mut strand_uvs = None;
     let (mut positions, n, name) = match source {
         GuideSource::Generated => {
             return Err(GeomError::InvalidParams {
@@ -182,6 +190,7 @@ pub fn load_guides(
         GuideSource::Tfx(path) => {
             let t = TfxGroom::load(path)?;
             masses = Some(t.inverse_mass);
+            strand_uvs = t.strand_uv;
             (t.positions, t.vertices_per_strand, path)
         }
         GuideSource::CemHair(path) => {
@@ -200,8 +209,12 @@ pub fn load_guides(
         path: name.clone(),
         what: e.to_string(),
     })?;
-    let masses = masses.unwrap_or_else(|| crate::scene::root_pinned_inverse_masses(&guides));
-    Ok((guides, masses))
+    let inverse_masses = masses.unwrap_or_else(|| crate::scene::root_pinned_inverse_masses(&guides));
+    Ok(LoadedGuides {
+        guides,
+        inverse_masses,
+        strand_uvs,
+    })
 }
 
 /// Builds the scene geometry for `source` with `params` (the groom growth parameters apply to
@@ -219,7 +232,11 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         what: "loaded guides need a head OBJ (for the head pass, shadows and colliders)".into(),
     })?;
     let head = load_obj_transformed(head_path, &source.transform)?;
-    let (guides, guide_inverse_masses) = load_guides(&source.guides, &source.transform)?;
+    let LoadedGuides {
+        guides,
+        inverse_masses: guide_inverse_masses,
+        strand_uvs: guide_strand_uvs,
+    } = load_guides(&source.guides, &source.transform)?;
     if let GuideSource::Tfx(path) | GuideSource::CemHair(path) = &source.guides {
         check_loaded_groom(&guides, path, &head, head_path)?;
     }
@@ -246,6 +263,7 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         colliders,
         guides,
         guide_inverse_masses,
+        guide_strand_uvs,
         triangulation,
         layout,
         params,

@@ -39,6 +39,9 @@ pub struct SceneGeometry {
     /// what a TressFX file pins, such as the second vertex of every strand), else its weight in
     /// the simulation's constraints (1 unless the file says otherwise).
     pub guide_inverse_masses: Vec<f32>,
+    /// Per guide, the strand's texture coordinate from its file (a TressFX `strandUV`), kept
+    /// for export; `None` where the source has none.
+    pub guide_strand_uvs: Option<Vec<glam::Vec2>>,
     /// Root triangles.
     pub triangulation: ScalpTriangulation,
     /// Render hairs.
@@ -109,6 +112,7 @@ pub fn default_scene_geometry(assets_dir: &Path, params: &SceneParams) -> Result
         scalp,
         colliders,
         guide_inverse_masses: root_pinned_inverse_masses(&guides),
+        guide_strand_uvs: None,
         guides,
         triangulation,
         layout,

@@ -87,3 +87,63 @@ fn huge_coordinates_and_a_groom_beside_the_head_are_refused() {
     .unwrap_err();
     assert!(e.contains("miss the head"), "{e}");
 }
+
+/// A .hair file whose strands have every point count from 2 to 100 (the project's guides
+/// resampled along their arc length), on the project's head: it loads, every strand becomes a
+/// guide of the file's largest count capped at TressFX's limit (64), and each keeps its length.
+#[test]
+fn a_hair_file_of_2_to_100_point_strands_loads() {
+    use hair_geom::formats::cem_hair::CemHair;
+    let assets = default_assets_dir();
+    let scene = default_scene_geometry(&assets, &SceneParams::default()).unwrap();
+    let g = &scene.guides;
+    let (mut points, mut segments, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
+    for s in 0..g.guide_count() {
+        let count = 2 + s % 99;
+        let guide = g.guide(s);
+        // `count` points along the guide's polyline, evenly in its parameter.
+        let strand: Vec<Vec3> = (0..count)
+            .map(|k| {
+                let t = k as f32 / (count - 1) as f32 * (guide.len() - 1) as f32;
+                let i = (t.floor() as usize).min(guide.len() - 2);
+                guide[i].lerp(guide[i + 1], t - i as f32)
+            })
+            .collect();
+        lengths.push(strand.windows(2).map(|w| w[0].distance(w[1])).sum::<f32>());
+        points.extend(strand);
+        segments.push((count - 1) as u16);
+    }
+    let mut hair = CemHair::from_uniform_strands(
+        g.guide(0).to_vec(),
+        g.vertices_per_guide,
+        1e-4,
+        Vec3::ONE,
+        "mixed",
+    )
+    .unwrap();
+    hair.strand_count = segments.len();
+    hair.segments = Some(segments);
+    hair.points = points;
+    let path = temp_dir().join("mixed_2_to_100.hair");
+    hair.write(&path).unwrap();
+    let source = GroomSource {
+        guides: GuideSource::CemHair(path),
+        head_obj: Some(assets.join("head.obj")),
+        ..Default::default()
+    };
+    let loaded = build_scene_geometry(&source, &SceneParams::default()).unwrap();
+    let n = loaded.guides.vertices_per_guide;
+    assert_eq!(n, hair_geom::formats::tfx::TFX_MAX_VERTICES_PER_STRAND as usize);
+    assert_eq!(loaded.guides.guide_count(), g.guide_count());
+    // Resampling along the file's polylines keeps each strand's length but for the corners it
+    // cuts (at most a few per cent).
+    for (s, want) in lengths.iter().enumerate() {
+        let got: f32 = loaded
+            .guides
+            .guide(s)
+            .windows(2)
+            .map(|w| w[0].distance(w[1]))
+            .sum();
+        assert!((got - want).abs() <= 0.03 * want, "strand {s}: {got} vs {want}");
+    }
+}

@@ -87,8 +87,9 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             };
             let mut tfx = TfxGroom::from_guides(&as_guides);
             if args.guides {
-                // The guides keep the groom's pins (a TressFX file's inverse masses).
+                // The guides keep the groom's pins (a TressFX file's inverse masses) and UVs.
                 tfx.inverse_mass = geometry.guide_inverse_masses.clone();
+                tfx.strand_uv = geometry.guide_strand_uvs.clone();
             }
             tfx.write(&args.out)?;
         }

@@ -233,3 +233,52 @@ fn bench_scale_quick_reports_slopes() {
     let csv = std::fs::read_to_string(dir.join("scale_frames.csv")).unwrap();
     assert_eq!(csv.lines().count(), 4, "{csv}");
 }
+
+/// A TressFX groom (the project's guides) that pins vertex 1 of every strand and carries strand
+/// UVs, on the project's head: `nalu export --guides --format tfx` after the scene's settling
+/// writes the same pins and UVs back, and the pinned vertices where the file put them.
+#[test]
+fn exported_tfx_guides_keep_the_files_pins_and_uvs() {
+    let dir = temp_dir();
+    let own = hair_geom::scene::default_scene_geometry(
+        &hair_geom::scene::default_assets_dir(),
+        &default_scene_params(),
+    )
+    .unwrap();
+    let mut groom = TfxGroom::from_guides(&own.guides);
+    let n = groom.vertices_per_strand;
+    for (i, w) in groom.inverse_mass.iter_mut().enumerate() {
+        *w = if i % n <= 1 { 0.0 } else { 1.0 };
+    }
+    let uvs: Vec<glam::Vec2> = (0..groom.strand_count())
+        .map(|s| glam::Vec2::new(s as f32 / 1000.0, 1.0 - s as f32 / 2000.0))
+        .collect();
+    groom.strand_uv = Some(uvs.clone());
+    let input = dir.join("pinned.tfx");
+    groom.write(&input).unwrap();
+    let scene = dir.join("pinned.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[head]\nobj = {:?}\n\n[groom]\nsource = \"tfx\"\ntfx = {:?}\n\n[sim]\nsettle_s = 0.25\n",
+            repo_file("assets/head.obj"),
+            input
+        ),
+    )
+    .unwrap();
+    let out = dir.join("pinned_export.tfx");
+    nalu(
+        &["export", "--guides", "--format", "tfx", "--scene"],
+        &[&scene, Path::new("--out"), &out],
+    );
+    let back = TfxGroom::load(&out).unwrap();
+    assert_eq!(back.inverse_mass, groom.inverse_mass);
+    assert_eq!(back.strand_uv.as_deref(), Some(uvs.as_slice()));
+    let (mut pinned, mut free) = (0.0f32, 0.0f32);
+    for s in 0..groom.strand_count() {
+        pinned = pinned.max(back.positions[s * n + 1].distance(groom.positions[s * n + 1]));
+        free = free.max(back.positions[s * n + n - 1].distance(groom.positions[s * n + n - 1]));
+    }
+    println!("after settling: pinned vertex 1 moved {pinned:e} m, tips up to {free:e} m");
+    assert!(pinned <= 1e-6 && free > 1e-4, "{pinned} {free}");
+}

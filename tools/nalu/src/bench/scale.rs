@@ -44,7 +44,7 @@ const GEOM_ITERATIONS: (usize, usize) = (2, 10);
 /// Image size of the frame timings.
 const SIZE: (u32, u32) = (640, 480);
 /// Strand counts of the groom-load sweep (x [`LOAD_POINTS`] points), quick and full.
-const LOAD_STRANDS: (&[usize], &[usize]) = (&[1_000, 4_000], &[1_000, 4_000, 16_000, 64_000, 100_000]);
+const LOAD_STRANDS: (&[usize], &[usize]) = (&[500, 1_000], &[1_000, 4_000, 16_000, 64_000, 100_000]);
 /// Points per strand of the groom-load sweep.
 const LOAD_POINTS: usize = 32;
 /// Passes whose cost is fitted.
