@@ -147,3 +147,20 @@ fn a_hair_file_of_2_to_100_point_strands_loads() {
         assert!((got - want).abs() <= 0.03 * want, "strand {s}: {got} vs {want}");
     }
 }
+
+#[test]
+fn no_strands_one_point_strands_and_non_finite_points_are_refused() {
+    let e = load_edited("no_strands", |g| keep_strands(g, 0)).unwrap_err();
+    println!("no strands: {e}");
+    let e = load_edited("one_point", |g| {
+        let n = g.vertices_per_strand;
+        g.positions = g.positions.iter().step_by(n).copied().collect();
+        g.inverse_mass = vec![0.0; g.positions.len()];
+        g.vertices_per_strand = 1;
+    })
+    .unwrap_err();
+    println!("one point per strand: {e}");
+    let e = load_edited("nan", |g| g.positions[10].y = f32::NAN).unwrap_err();
+    println!("a NaN coordinate: {e}");
+    assert!(e.to_lowercase().contains("nan") || e.contains("finite"), "{e}");
+}
