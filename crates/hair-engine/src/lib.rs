@@ -12,6 +12,7 @@
 #[cfg(feature = "bench")]
 pub mod bench;
 pub mod export;
+pub mod image_compare;
 pub mod renderer;
 pub mod scene;
 pub mod scene_controls;

@@ -35,6 +35,9 @@ pub enum Command {
     /// Plot the Marschner lobes of the scene's material (M_p against θ_H, N_p against φ, S in the
     /// incidence plane) as one PNG of four panels, with the curves as CSV beside it. CPU only.
     Lobes(LobesArgs),
+    /// Compare a test image with a reference (PNG as sRGB, EXR as linear): relative luminance
+    /// error (mean, p99), mean RGB error in linear and sRGB, FLIP, and a FLIP heat-map.
+    Compare(crate::compare::CompareArgs),
 }
 
 /// `nalu lobes` options.

@@ -3,6 +3,7 @@
 
 mod bench;
 mod cli;
+mod compare;
 mod export;
 mod info;
 mod lobes;
@@ -26,6 +27,7 @@ fn main() -> std::process::ExitCode {
         cli::Command::Bench(args) => bench::run(&args),
         cli::Command::Export(args) => export::run(&args),
         cli::Command::Lobes(args) => lobes::run(&args),
+        cli::Command::Compare(args) => compare::run(&args),
     };
     // Validation messages fail the run whatever it did, so scripts and tests rest on the exit
     // status rather than on how (or whether) the messages were printed.

@@ -46,3 +46,58 @@ fn bad_device_is_a_clear_error_not_a_panic() {
     assert!(!out.status.success());
     assert!(err.contains("nonexistent") && !err.contains("panicked"), "{err}");
 }
+
+/// `nalu compare` on two PNGs made here: identical images have no error, a known brightening
+/// has its own, the heat-map is written at the images' size, and a missing file or a size
+/// mismatch is a clear error.
+#[test]
+fn compare_measures_two_pngs() {
+    let dir = std::env::temp_dir().join(format!("nalu-compare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let grad = image::RgbImage::from_fn(64, 32, |x, y| image::Rgb([(x * 3) as u8, (y * 6) as u8, 90]));
+    let bright = image::RgbImage::from_fn(64, 32, |x, y| {
+        let p = grad.get_pixel(x, y).0;
+        image::Rgb(p.map(|v| v.saturating_add(20)))
+    });
+    let (a, b, small, heat) = (
+        dir.join("a.png"),
+        dir.join("b.png"),
+        dir.join("small.png"),
+        dir.join("heat.png"),
+    );
+    grad.save(&a).unwrap();
+    bright.save(&b).unwrap();
+    image::RgbImage::new(8, 8).save(&small).unwrap();
+    let run = |args: &[&std::path::Path]| nalu().arg("compare").args(args).output().unwrap();
+    let same = run(&[&a, &a, std::path::Path::new("--json")]);
+    assert!(same.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&same.stdout).unwrap();
+    assert_eq!(v["pixels"], 2048);
+    assert_eq!(v["flip_mean"], 0.0);
+    assert_eq!(v["rgb_srgb_levels_mean"], 0.0);
+    let diff = run(&[
+        &a,
+        &b,
+        std::path::Path::new("--json"),
+        std::path::Path::new("--heatmap"),
+        &heat,
+    ]);
+    assert!(diff.status.success(), "{}", String::from_utf8_lossy(&diff.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&diff.stdout).unwrap();
+    // +20 levels on every channel that does not saturate (none does here).
+    assert!(
+        (v["rgb_srgb_levels_mean"].as_f64().unwrap() - 20.0).abs() < 1e-6,
+        "{v}"
+    );
+    assert!(v["flip_mean"].as_f64().unwrap() > 0.0);
+    assert_eq!(image::open(&heat).unwrap().width(), 64);
+    let missing = run(&[&a, &dir.join("nope.png")]);
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(!missing.status.success() && err.contains("nope.png"), "{err}");
+    let mismatch = run(&[&a, &small]);
+    let err = String::from_utf8_lossy(&mismatch.stderr);
+    assert!(
+        !mismatch.status.success() && err.contains("differ in size"),
+        "{err}"
+    );
+}
