@@ -15,6 +15,7 @@
 //!    [`MAX_ROOT_SPHERES`]. Skin no sphere can reach (a thin feature such as an ear) is left.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::collider::{default_collider_weight, fit_collision_spheres, ColliderFitParams};
 use crate::root_triangulation::fit_root_sphere;
@@ -111,9 +112,10 @@ fn fit_with_contact_cap(
     // Where hair meets the skin at rest: under every root, and under every other guide vertex
     // (every second one: neighbours are millimetres apart) lying within HAIR_CONTACT_M of it.
     let n = guides.vertices_per_guide;
+    // On every core (a production groom asks ~1.6M of these); `collect` keeps the order.
     let skin: Vec<(Vec3, Vec3)> = guides
         .positions
-        .iter()
+        .par_iter()
         .enumerate()
         .filter(|(i, _)| i % n == 0 || (i % n) % 2 == 1)
         .filter_map(|(i, p)| {
@@ -129,7 +131,7 @@ fn fit_with_contact_cap(
             })
         })
         .collect();
-    let mut gaps: Vec<f32> = skin.iter().map(|(q, _)| union_gap_m(&spheres, *q)).collect();
+    let mut gaps: Vec<f32> = skin.par_iter().map(|(q, _)| union_gap_m(&spheres, *q)).collect();
     let mut given_up = vec![false; skin.len()];
     // Every pass adds a sphere or gives a target up, so this ends.
     let mut added = 0;
@@ -168,9 +170,9 @@ fn fit_with_contact_cap(
         };
         spheres.push(candidate);
         added += 1;
-        for (g, (q, _)) in gaps.iter_mut().zip(&skin) {
-            *g = g.min(union_gap_m(&[candidate], *q));
-        }
+        gaps.par_iter_mut()
+            .zip(&skin)
+            .for_each(|(g, (q, _))| *g = g.min(union_gap_m(&[candidate], *q)));
     }
     Ok(spheres)
 }

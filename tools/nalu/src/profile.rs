@@ -47,7 +47,9 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
     let dt = scene.motion.dt_s;
     let settle = scene.sim.settle_s;
-    let mut r = Renderer::new(&ctx, scene, args.width, args.height)?;
+    let mut r = crate::bench::with_spinner("building the scene", || {
+        Renderer::new(&ctx, scene, args.width, args.height)
+    })?;
     let settled = settle_for_profile(&mut r, settle, args.moving)?;
     let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames");
     let mut order: Vec<String> = Vec::new();

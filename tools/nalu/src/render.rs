@@ -24,7 +24,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     } else {
         let dt = scene.motion.dt_s;
         let settle = scene.sim.settle_s;
-        let mut renderer = Renderer::new(&ctx, scene, args.width, args.height)?;
+        let mut renderer = crate::bench::with_spinner("building the scene", || {
+            Renderer::new(&ctx, scene, args.width, args.height)
+        })?;
         if renderer.scene.sim.enabled {
             crate::bench::settle_with_bar(&mut renderer, settle)?;
         }

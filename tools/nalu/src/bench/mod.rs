@@ -135,6 +135,26 @@ pub fn terminal_bar(len: u64, prefix: &str) -> ProgressBar {
     progress_bar(len, prefix, std::io::IsTerminal::is_terminal(&std::io::stderr()))
 }
 
+/// Runs `f` under a spinner with the elapsed time on stderr when it is a terminal: for steps of
+/// unknown length, such as building a scene (a production groom's load and collider fit takes
+/// seconds).
+pub fn with_spinner<T>(message: &str, f: impl FnOnce() -> T) -> T {
+    let spinner = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let style = ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner());
+        let s = ProgressBar::new_spinner()
+            .with_style(style)
+            .with_message(message.to_string());
+        s.enable_steady_tick(std::time::Duration::from_millis(120));
+        s
+    } else {
+        ProgressBar::hidden()
+    };
+    let out = f();
+    spinner.finish_and_clear();
+    out
+}
+
 /// Settles `r` for `seconds` (the scene's `sim.settle_s`, up to a minute) with a
 /// [`terminal_bar`] in tenths of a second simulated.
 pub fn settle_with_bar(r: &mut hair_engine::Renderer, seconds: f64) -> anyhow::Result<()> {
