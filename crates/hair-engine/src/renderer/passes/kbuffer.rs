@@ -200,7 +200,7 @@ impl FramePass for BuildKBuffer {
             index_count: r.hair_index_count,
             _resources: std::marker::PhantomData,
         };
-        // SAFETY: cmd is recording outside a scope; the graph put the tail targets in their
+        // SAFETY: cmd is recording outside a scope; the graph put the tail target in its
         // attachment layout and the depth in its (read) attachment layout.
         unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, Some(&depth)) };
         let recorded = r
