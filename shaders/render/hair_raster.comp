@@ -17,7 +17,10 @@
 //   binding 3: buffer RenderVertices (hair_render::hair_vertex, 32 bytes: position first)
 //   binding 4: buffer ShadedVertices { vec4 c[]; } (hair_shade.comp)
 //   binding 5: buffer LineIndices { uint i[]; } (two per segment)
-// Push constants (12 bytes): uint width, height, segment_count. Specialization constant 0 K.
+// Push constants (12 bytes): uint width, height, segment_count. Specialization constants: 0 K;
+// 1 SPLIT (render.raster = "compute-aa"): each step's fragment is shared between the two pixels
+// whose centres the line passes between, weighted by its distance to each (Wu's antialiased
+// lines: coverage moves smoothly across pixels as the line does, instead of jumping).
 #extension GL_GOOGLE_include_directive : require
 #define KB_BINDING_BASE 1
 #define KB_TAIL_IN_RECORD
@@ -25,6 +28,8 @@
 #include "frame_common.glsl"
 
 layout(local_size_x = 64) in;
+
+layout(constant_id = 1) const bool SPLIT = false;
 
 layout(push_constant) uniform HairRasterPush {
     uint width;
@@ -114,11 +119,31 @@ void segment(uint seg, inout uvec2 written_lo, inout uvec2 written_hi) {
     for (int i = first; i < last; i++) {
         float t = (float(i) + 0.5 - am) * inv;
         float m = mix(an, bn, t);
+        float z = mix(a.z, b.z, t);
+        vec4 colour = mix(ca, cb, t);
+        if (SPLIT) {
+            // Pixel centres j + 0.5 on either side of m: weights 1 - f and f.
+            float below = floor(m - 0.5);
+            float f = m - 0.5 - below;
+            for (int s = 0; s < 2; s++) {
+                float j = below + float(s);
+                float weight = s == 0 ? 1.0 - f : f;
+                if (weight <= 0.0 || j < 0.0 || j >= minor_extent) {
+                    continue;
+                }
+                ivec2 p = x_major ? ivec2(i, int(j)) : ivec2(int(j), i);
+                if (fragment(p, z, colour * weight)) {
+                    written_lo = min(written_lo, uvec2(p));
+                    written_hi = max(written_hi, uvec2(p));
+                }
+            }
+            continue;
+        }
         if (m < 0.0 || m >= minor_extent) {
             continue;
         }
         ivec2 p = x_major ? ivec2(i, int(m)) : ivec2(int(m), i);
-        if (fragment(p, mix(a.z, b.z, t), mix(ca, cb, t))) {
+        if (fragment(p, z, colour)) {
             written_lo = min(written_lo, uvec2(p));
             written_hi = max(written_hi, uvec2(p));
         }

@@ -483,7 +483,8 @@ impl Scene {
         )?;
         anyhow::ensure!(
             r.raster == RasterKey::Hardware || r.path == RenderPath::KBuffer,
-            "render.raster = \"compute\" needs render.path = \"kbuffer\" (got \"{}\")",
+            "render.raster = \"{}\" needs render.path = \"kbuffer\" (got \"{}\")",
+            r.raster,
             r.path
         );
         if r.path == RenderPath::KBuffer {

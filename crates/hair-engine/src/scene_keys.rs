@@ -104,6 +104,10 @@ scene_enum! {
         /// A compute pass stepping each segment pixel by pixel
         /// (`hair_render::kbuffer_raster`): the thin lines' cost spread over every core.
         Compute = "compute",
+        /// The same, each fragment shared between the two pixels its line passes between,
+        /// weighted by distance (Wu's antialiased lines): twice the fragments, the strand's
+        /// position resolved to a fraction of a pixel.
+        ComputeAa = "compute-aa",
     }
 }
 

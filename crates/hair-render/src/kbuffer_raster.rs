@@ -52,13 +52,17 @@ pub struct HairRasterDispatch {
     pub index_count: u32,
     /// The head's depth (a view of a depth image with SAMPLED usage).
     pub head_depth: vk::ImageView,
+    /// Share each fragment between the two pixels its line passes between
+    /// ([`raster_segments`]'s `split`).
+    pub split: bool,
 }
 
 /// The rasterizer (one pipeline per K, made on first use).
 pub struct HairRasterPass {
     ctx: Arc<Context>,
     sampler: Sampler,
-    pipelines: HashMap<u32, ComputePipeline>,
+    /// By (K, split).
+    pipelines: HashMap<(u32, bool), ComputePipeline>,
 }
 
 impl HairRasterPass {
@@ -96,16 +100,17 @@ impl HairRasterPass {
             return Ok(());
         }
         let (width, height, k) = kb.shape();
-        if !self.pipelines.contains_key(&k) {
+        let key = (k, d.split);
+        if !self.pipelines.contains_key(&key) {
             let p = ComputePipeline::new(
                 &self.ctx,
                 "hair raster",
                 crate::shaders::HAIR_RASTER_COMP,
                 &hair_raster_bindings(),
                 12,
-                &[(0, k)],
+                &[(0, k), (1, u32::from(d.split))],
             )?;
-            self.pipelines.insert(k, p);
+            self.pipelines.insert(key, p);
         }
         let (slots, _) = kb.resources();
         let resources = [
@@ -117,7 +122,7 @@ impl HairRasterPass {
             Bound::Buffer(d.index_buffer),
         ];
         let push: [u32; 3] = [width, height, segments];
-        self.pipelines[&k].dispatch(
+        self.pipelines[&key].dispatch(
             cmd,
             &resources,
             bytemuck::bytes_of(&push),
@@ -145,8 +150,16 @@ pub struct RasterFragment {
 /// The rasterizer's rule in f64: each segment `(a, b)` of window-space ends (x, y in pixels,
 /// z window depth) with colours `(ca, cb)` gives one fragment per pixel centre `i + 0.5` of its
 /// major axis with `min <= centre < max`, in the row (or column) the segment crosses there;
-/// fragments outside the `width` x `height` target or outside depth 0..1 are dropped.
-pub fn raster_segments(segments: &[WindowSegment], width: u32, height: u32) -> Vec<RasterFragment> {
+/// with `split`, that fragment is shared between the two rows whose centres `j + 0.5` lie on
+/// either side of the crossing `m`, the colour (premultiplied) weighted `1 - f` and `f` for
+/// `f = m - 0.5 - floor(m - 0.5)` (a zero weight gives no fragment). Fragments outside the
+/// `width` x `height` target or outside depth 0..1 are dropped.
+pub fn raster_segments(
+    segments: &[WindowSegment],
+    width: u32,
+    height: u32,
+    split: bool,
+) -> Vec<RasterFragment> {
     let mut out = Vec::new();
     for &(a, b, ca, cb) in segments {
         let x_major = (b[0] - a[0]).abs() >= (b[1] - a[1]).abs();
@@ -166,17 +179,29 @@ pub fn raster_segments(segments: &[WindowSegment], width: u32, height: u32) -> V
             let t = (i as f64 + 0.5 - a[m]) / (b[m] - a[m]);
             let minor = a[n] + (b[n] - a[n]) * t;
             let z = a[2] + (b[2] - a[2]) * t;
-            if !(0.0..minor_extent).contains(&minor) || !(0.0..=1.0).contains(&z) {
+            if !(0.0..=1.0).contains(&z) {
                 continue;
             }
-            let (major, minor) = (i as u32, minor as u32);
-            let pixel = if x_major { (major, minor) } else { (minor, major) };
-            let colour = std::array::from_fn(|c| ca[c] + (cb[c] - ca[c]) * t);
-            out.push(RasterFragment {
-                pixel,
-                depth: z,
-                colour,
-            });
+            let colour: [f64; 4] = std::array::from_fn(|c| ca[c] + (cb[c] - ca[c]) * t);
+            let shares: Vec<(f64, f64)> = if split {
+                let below = (minor - 0.5).floor();
+                let f = minor - 0.5 - below;
+                vec![(below, 1.0 - f), (below + 1.0, f)]
+            } else {
+                vec![(minor, 1.0)]
+            };
+            for (row, weight) in shares {
+                if weight <= 0.0 || !(0.0..minor_extent).contains(&row) {
+                    continue;
+                }
+                let (major, minor) = (i as u32, row as u32);
+                let pixel = if x_major { (major, minor) } else { (minor, major) };
+                out.push(RasterFragment {
+                    pixel,
+                    depth: z,
+                    colour: colour.map(|c| c * weight),
+                });
+            }
         }
     }
     out
@@ -220,7 +245,7 @@ mod tests {
             ([1.2, 2.5, 0.5], [6.2, 4.5, 0.5], c, c),
             ([6.2, 4.5, 0.5], [9.7, 4.5, 0.5], c, c),
         ];
-        let f = raster_segments(&segs, 16, 8);
+        let f = raster_segments(&segs, 16, 8, false);
         let columns: Vec<u32> = f.iter().map(|f| f.pixel.0).collect();
         // Centres 1.5 ..= 5.5, then 6.5 ..= 9.5: every column once.
         assert_eq!(columns, (1..=9).collect::<Vec<u32>>());
@@ -228,12 +253,35 @@ mod tests {
         assert_eq!(f[0].pixel, (1, 2));
         assert_eq!(f[4].pixel, (5, 4));
         // Clipped to the target; a y-major segment steps rows.
-        let f = raster_segments(&[([-3.0, 0.5, 0.5], [2.0, 0.5, 0.5], c, c)], 16, 8);
+        let f = raster_segments(&[([-3.0, 0.5, 0.5], [2.0, 0.5, 0.5], c, c)], 16, 8, false);
         assert_eq!(f.len(), 2);
-        let f = raster_segments(&[([3.5, 0.0, 0.5], [4.5, 6.0, 0.5], c, c)], 16, 8);
+        let f = raster_segments(&[([3.5, 0.0, 0.5], [4.5, 6.0, 0.5], c, c)], 16, 8, false);
         assert_eq!(
             f.iter().map(|f| f.pixel.1).collect::<Vec<_>>(),
             (0..6).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn a_split_fragment_is_shared_by_distance_and_keeps_its_coverage() {
+        let c = [0.1, 0.2, 0.3, 0.4];
+        // x-major along y = 2.75: each column's fragment is shared by rows 2 (centre 2.5, weight
+        // 0.75) and 3 (centre 3.5, weight 0.25).
+        let f = raster_segments(&[([1.0, 2.75, 0.5], [5.0, 2.75, 0.5], c, c)], 16, 8, true);
+        assert_eq!(f.len(), 8);
+        for pair in f.chunks(2) {
+            assert_eq!((pair[0].pixel.1, pair[1].pixel.1), (2, 3));
+            assert!((pair[0].colour[3] - 0.3).abs() < 1e-12 && (pair[1].colour[3] - 0.1).abs() < 1e-12);
+            let sum: f64 = pair.iter().map(|f| f.colour[0]).sum();
+            assert!((sum - 0.1).abs() < 1e-12);
+        }
+        // On a row's centre the whole fragment stays there (the other share has weight 0).
+        let f = raster_segments(&[([1.0, 2.5, 0.5], [5.0, 2.5, 0.5], c, c)], 16, 8, true);
+        assert!(f.iter().all(|f| f.pixel.1 == 2 && f.colour == c), "{f:?}");
+        // Off the target's edge only the inside share is kept.
+        let f = raster_segments(&[([1.0, 0.25, 0.5], [5.0, 0.25, 0.5], c, c)], 16, 8, true);
+        assert!(f
+            .iter()
+            .all(|f| f.pixel.1 == 0 && (f.colour[3] - 0.3).abs() < 1e-12));
     }
 }

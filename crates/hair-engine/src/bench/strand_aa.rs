@@ -16,8 +16,10 @@ pub const SLOW_ORBIT_DEG_PER_FRAME: f32 = 0.25;
 /// One path of [`strand_aa_bench`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct StrandAaRow {
-    /// `forward`, `kbuffer K=4` or `kbuffer-compute K=4`.
+    /// `forward`, `kbuffer K=4`, `kbuffer-compute-aa K=4` or `kbuffer-compute K=4`.
     pub path: String,
+    /// Median GPU ms over the frames of the main-path passes (`MAIN_PATH_PASSES`): the cost.
+    pub main_ms: f64,
     /// Mean and 99th percentile over hair pixels (those the reference or the image covers) of
     /// the largest channel difference from the reference, 8-bit sRGB levels, over all frames.
     pub error_mean: f64,
@@ -60,8 +62,8 @@ fn levels(image: &[u8]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Measures the forward path and the k-buffer (K = 4, hardware lines and the compute
-/// rasterizer) on `scene` held still, over `frames` frames of a 0.25 deg/frame orbit at
+/// Measures the forward path and the k-buffer (K = 4: hardware lines, the compute rasterizer
+/// sharing fragments between pixels, the compute rasterizer) on `scene` held still, over `frames` frames of a 0.25 deg/frame orbit at
 /// `width` x `height`, against a reference with `ss` x `ss` samples per pixel.
 pub fn strand_aa_bench(
     ctx: &std::sync::Arc<vk_core::Context>,
@@ -91,18 +93,32 @@ pub fn strand_aa_bench(
         s.camera.yaw_deg = base.camera.yaw_deg + SLOW_ORBIT_DEG_PER_FRAME * i as f32;
         r.apply_scene(s)
     };
-    let names = ["forward", "kbuffer K=4", "kbuffer-compute K=4"];
+    let names = [
+        "forward",
+        "kbuffer K=4",
+        "kbuffer-compute-aa K=4",
+        "kbuffer-compute K=4",
+    ];
     let mut renderers = [
         start(path(RenderPath::Forward, RasterKey::Hardware))?,
         start(path(RenderPath::KBuffer, RasterKey::Hardware))?,
+        start(path(RenderPath::KBuffer, RasterKey::ComputeAa))?,
         start(path(RenderPath::KBuffer, RasterKey::Compute))?,
     ];
     let (mut refs, mut masks) = (Vec::new(), Vec::new());
     let mut images: Vec<Vec<Vec<[f64; 3]>>> = vec![Vec::new(); names.len()];
+    let mut main_ms: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let main_of = |timings: &[vk_core::profiler::PassTiming]| -> f64 {
+        timings
+            .iter()
+            .filter(|t| super::MAIN_PATH_PASSES.contains(&t.name.as_str()))
+            .map(|t| t.ms)
+            .sum()
+    };
     for i in 0..frames {
         // The reference from the compute rasterizer's renderer: the frame without the hair's
         // resolve (what lies under it) and its inputs, then the same frame whole.
-        let r = renderers.last_mut().expect("three renderers");
+        let r = renderers.last_mut().expect("four renderers");
         orbit(r, i)?;
         r.skip_resolve = true;
         r.frame(0.0)?;
@@ -110,12 +126,14 @@ pub fn strand_aa_bench(
         let reference = r.supersampled_reference(ss, &under)?;
         r.skip_resolve = false;
         r.set_force_all(true);
-        r.frame(0.0)?;
+        let whole = r.frame(0.0)?;
         r.set_force_all(false);
+        main_ms[names.len() - 1].push(main_of(&whole));
         for (k, r) in renderers.iter_mut().enumerate() {
             if k + 1 < names.len() {
                 orbit(r, i)?;
-                r.frame(0.0)?;
+                let t = r.frame(0.0)?;
+                main_ms[k].push(main_of(&t));
             }
             images[k].push(levels(&r.read_pixels()?));
         }
@@ -147,7 +165,8 @@ pub fn strand_aa_bench(
     let rows = names
         .iter()
         .zip(&images)
-        .map(|(name, seq)| {
+        .zip(&main_ms)
+        .map(|((name, seq), ms)| {
             let mut errors: Vec<(f64, f64)> = Vec::new();
             for (i, image) in seq.iter().enumerate() {
                 let bytes: Vec<u8> = image
@@ -159,6 +178,7 @@ pub fn strand_aa_bench(
             let n = errors.len().max(1) as f64;
             StrandAaRow {
                 path: name.to_string(),
+                main_ms: vk_core::profiler::median(ms).unwrap_or(f64::NAN),
                 error_mean: errors.iter().map(|e| e.0).sum::<f64>() / n,
                 error_p99: errors.iter().map(|e| e.1).sum::<f64>() / n,
                 shimmer: shimmer_of(seq),

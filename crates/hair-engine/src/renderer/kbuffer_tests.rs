@@ -97,11 +97,21 @@ fn the_gpu_kbuffer_is_its_cpu_model_and_beats_the_unsorted_blend() {
 /// (`Renderer::compute_raster_model`), composited over what the frame drew under the hair.
 #[test]
 fn the_compute_rasterizer_is_its_cpu_model() {
+    compute_rasterizer_against_its_model(crate::scene::RasterKey::Compute);
+}
+
+/// As [`the_compute_rasterizer_is_its_cpu_model`], each fragment shared between two pixels.
+#[test]
+fn the_splitting_compute_rasterizer_is_its_cpu_model() {
+    compute_rasterizer_against_its_model(crate::scene::RasterKey::ComputeAa);
+}
+
+fn compute_rasterizer_against_its_model(raster: crate::scene::RasterKey) {
     let ctx = nalu_tests::gpu();
     let k = 4;
     let compute = |skip_resolve: bool| {
         let mut s = scene(RenderPath::KBuffer, k);
-        s.render.raster = crate::scene::RasterKey::Compute;
+        s.render.raster = raster;
         let mut r = Renderer::new(&ctx, s.clone(), W, H).unwrap();
         r.settle(s.sim.settle_s).unwrap();
         r.frame(DT).unwrap();
@@ -124,7 +134,7 @@ fn the_compute_rasterizer_is_its_cpu_model() {
     let (mean, p99) = srgb8_error(&image, &model, &hair);
     let max = max_error(&image, &model, &hair);
     println!(
-        "{hair_pixels} hair pixels, {} fragments: GPU compute rasterizer (K = {k}) vs its CPU model: mean {mean:.3}, p99 {p99:.2}, max {max:.1} levels",
+        "{hair_pixels} hair pixels, {} fragments: GPU compute rasterizer {raster} (K = {k}) vs its CPU model: mean {mean:.3}, p99 {p99:.2}, max {max:.1} levels",
         fragments
     );
     assert!(hair_pixels > 500, "{hair_pixels}");

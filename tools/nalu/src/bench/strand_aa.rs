@@ -35,6 +35,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         ("error p99 /255", "error_p99"),
         ("shimmer /255", "shimmer"),
         ("/ reference's", "shimmer_over_reference"),
+        ("main-path GPU ms", "main_ms"),
     ];
     let mut t = Table::new(
         title,
@@ -48,6 +49,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::Fixed(r.error_p99, 2),
             Cell::Fixed(r.shimmer, 3),
             Cell::Fixed(r.shimmer / aa.reference_shimmer, 2),
+            Cell::Fixed(r.main_ms, 2),
         ]);
     }
     let tables = vec![t];

@@ -33,7 +33,7 @@ pub(in crate::renderer) struct KBufferState {
 fn raster_of(r: &Renderer) -> KRaster {
     match r.scene.render.raster {
         RasterKey::Hardware => KRaster::Hardware,
-        RasterKey::Compute => KRaster::Compute,
+        RasterKey::Compute | RasterKey::ComputeAa => KRaster::Compute,
     }
 }
 
@@ -178,6 +178,7 @@ impl FramePass for BuildKBuffer {
                 index_buffer: r.hair_indices.raw(),
                 index_count: r.hair_index_count,
                 head_depth: depth_view,
+                split: r.scene.render.raster == RasterKey::ComputeAa,
             };
             return r
                 .kbuffer
