@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Installs every system package nalu-rs needs on a bare Debian 12 machine (idempotent).
 # Vulkan loader + lavapipe + validation layers for running, shaderc/glslang static libs for the
-# shader build, Xvfb and X11/xkb libraries so the viewer gets a real window in tests.
+# shader build, Xvfb and X11/xkb libraries so the viewer gets a real window in tests, g++ for
+# the FLIP image metric (nv-flip-sys builds NVIDIA's C++ with cc).
 set -euo pipefail
 
 PACKAGES=(
   mesa-vulkan-drivers libvulkan1 libvulkan-dev vulkan-validationlayers vulkan-tools
   libshaderc-dev glslang-dev glslang-tools spirv-tools
   xvfb xauth libx11-dev libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0 libx11-xcb1
-  pkg-config
+  pkg-config g++
 )
 
 missing=()
