@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The device check for a lent NVIDIA GPU (the `device` tool), in one run of under 8 minutes:
 # build (release), `nalu info`, `nalu profile --json` (default scene, and head shaking on the
-# forward, resolve, kbuffer and kbuffer + compute raster paths at 1280x720), `nalu bench main --quick`; every output in one folder.
+# forward, resolve, kbuffer, kbuffer + compute raster and its splitting -aa variant at 1280x720), `nalu bench main --quick`; every output in one folder.
 #   tools/gpu-check.sh [OUT_DIR]   (default: $OUT if set, else ./gpu-check)
 # Each step has its own time limit, so a slow step leaves the others' results; the summary
 # (summary.txt) says which finished. Validation stays off: this measures speed.
@@ -27,9 +27,11 @@ nalu=target/release/nalu
 [ -x "$nalu" ] || { log "no binary: stopping"; exit 1; }
 step info 30 "$nalu" info
 step profile-default 60 "$nalu" profile --json --frames 30 --width 1280 --height 720
-for variant in forward resolve kbuffer kbuffer-compute; do
-  path=${variant%-compute}
-  raster=hardware; [ "$variant" = kbuffer-compute ] && raster=compute
+for variant in forward resolve kbuffer kbuffer-compute kbuffer-compute-aa; do
+  path=${variant%%-*}
+  raster=hardware
+  [ "$variant" = kbuffer-compute ] && raster=compute
+  [ "$variant" = kbuffer-compute-aa ] && raster=compute-aa
   printf '[render]\npath = "%s"\nraster = "%s"\nresolve_k = 4\n[motion]\npreset = "shake"\n' "$path" "$raster" \
     >"$out/shake-$variant.toml"
   step "profile-shake-$variant" 60 "$nalu" profile --json --frames 30 --width 1280 --height 720 \
