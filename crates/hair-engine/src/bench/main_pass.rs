@@ -6,7 +6,8 @@
 //! - **resolve K**: shaded once per render vertex, per-pixel lists, K nearest in depth order;
 //! - **kbuffer K**: shaded once per render vertex, the K nearest kept by 64-bit atomics and the
 //!   tail blended order-independently (K up to `hair_render::kbuffer::MAX_K`);
-//! - **kbuffer-compute K**: the same with the lines stepped by the compute rasterizer.
+//! - **kbuffer-compute K**: the same with the lines stepped by the compute rasterizer;
+//! - **kbuffer-compute-aa K=4**: the compute rasterizer sharing each fragment between two pixels.
 //!
 //! Per path: the GPU ms of each main-path pass (median over the frames), their sum (the main
 //! pass in the sense), the frame's GPU total and its wall clock; and its image error
@@ -28,6 +29,10 @@ use crate::scene::{MotionPreset, RasterKey, RenderPath, Scene};
 use anyhow::Context as _;
 use hair_render::fragment_list::{over_srgb8, srgb8_error};
 use vk_core::profiler::median;
+
+/// A compute rasterizer's own exact composite over what lies under the hair (sRGB levels) and
+/// its hair pixels.
+type OwnReference = (Vec<[f64; 3]>, Vec<bool>);
 
 /// Median of a list (0 for none: `frames` is at least 1).
 fn mid(v: &[f64]) -> f64 {
@@ -101,11 +106,12 @@ pub fn main_pass_bench(
         s.render.resolve_k = k;
         s
     };
-    let compute = |k: u32| {
+    let compute_with = |k: u32, raster: RasterKey| {
         let mut s = with_path(RenderPath::KBuffer, k);
-        s.render.raster = RasterKey::Compute;
+        s.render.raster = raster;
         s
     };
+    let compute = |k: u32| compute_with(k, RasterKey::Compute);
     let start = |s: Scene| -> anyhow::Result<Renderer> {
         let settle = s.sim.settle_s;
         let mut r = Renderer::new(ctx, s, width, height).context("renderer for bench main")?;
@@ -164,20 +170,34 @@ pub fn main_pass_bench(
             .iter()
             .map(|&k| (format!("kbuffer-compute K={k}"), compute(k))),
     );
-    // The compute rasterizer's own reference, from the same frame.
-    let compute_exact = match kb_ks.first() {
-        None => None,
-        Some(&k) => {
-            let mut r = start(compute(k))?;
-            for i in 0..frames {
-                r.skip_resolve = i + 1 == frames;
-                r.frame(dt)?;
-            }
-            let under = r.read_pixels()?;
-            let (composite, _) = r.compute_raster_model(None)?;
-            let hair: Vec<bool> = composite.iter().map(|c| c[3] > 0.0).collect();
-            Some((over_srgb8(&composite, &under), hair))
+    // The splitting rasterizer at K = 4 (its cost against the plain one's; bench aa has its
+    // anti-aliasing).
+    if kb_ks.contains(&4) {
+        configs.push((
+            "kbuffer-compute-aa K=4".to_string(),
+            compute_with(4, RasterKey::ComputeAa),
+        ));
+    }
+    // Each compute rasterizer's own reference, from the same frame.
+    let own_exact = |raster: RasterKey| -> anyhow::Result<Option<OwnReference>> {
+        let Some(&k) = kb_ks.first() else {
+            return Ok(None);
+        };
+        let mut r = start(compute_with(k, raster))?;
+        for i in 0..frames {
+            r.skip_resolve = i + 1 == frames;
+            r.frame(dt)?;
         }
+        let under = r.read_pixels()?;
+        let (composite, _) = r.compute_raster_model(None)?;
+        let hair: Vec<bool> = composite.iter().map(|c| c[3] > 0.0).collect();
+        Ok(Some((over_srgb8(&composite, &under), hair)))
+    };
+    let compute_exact = own_exact(RasterKey::Compute)?;
+    let split_exact = if kb_ks.contains(&4) {
+        own_exact(RasterKey::ComputeAa)?
+    } else {
+        None
     };
     let mut compute_vs_lines = Vec::new();
     let mut rows = Vec::new();
@@ -202,13 +222,18 @@ pub fn main_pass_bench(
             total.push(timings.iter().map(|t| t.ms).sum());
         }
         let image = r.read_pixels()?;
-        let (error_mean, error_p99) = match (&compute_exact, r.scene.render.raster) {
-            (Some((own, own_hair)), RasterKey::Compute) => {
+        let own = match r.scene.render.raster {
+            RasterKey::Compute => compute_exact.as_ref(),
+            RasterKey::ComputeAa => split_exact.as_ref(),
+            RasterKey::Hardware => None,
+        };
+        let (error_mean, error_p99) = match own {
+            Some((own, own_hair)) => {
                 let (m, p) = srgb8_error(&image, &exact, &hair);
                 compute_vs_lines.push((name.clone(), m, p));
                 srgb8_error(&image, own, own_hair)
             }
-            _ => srgb8_error(&image, &exact, &hair),
+            None => srgb8_error(&image, &exact, &hair),
         };
         rows.push(MainPathRow {
             path: name,
