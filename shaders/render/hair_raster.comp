@@ -121,31 +121,27 @@ void segment(uint seg, inout uvec2 written_lo, inout uvec2 written_hi) {
         float m = mix(an, bn, t);
         float z = mix(a.z, b.z, t);
         vec4 colour = mix(ca, cb, t);
+        // The rows (columns) the step's fragment goes to: the one the line crosses, weight 1;
+        // with SPLIT the two whose centres j + 0.5 lie on either side of m, weights 1 - f and f.
+        uint rows = 1u;
+        float below = floor(m);
+        float f = 0.0;
         if (SPLIT) {
-            // Pixel centres j + 0.5 on either side of m: weights 1 - f and f.
-            float below = floor(m - 0.5);
-            float f = m - 0.5 - below;
-            for (int s = 0; s < 2; s++) {
-                float j = below + float(s);
-                float weight = s == 0 ? 1.0 - f : f;
-                if (weight <= 0.0 || j < 0.0 || j >= minor_extent) {
-                    continue;
-                }
-                ivec2 p = x_major ? ivec2(i, int(j)) : ivec2(int(j), i);
-                if (fragment(p, z, colour * weight)) {
-                    written_lo = min(written_lo, uvec2(p));
-                    written_hi = max(written_hi, uvec2(p));
-                }
+            rows = 2u;
+            below = floor(m - 0.5);
+            f = m - 0.5 - below;
+        }
+        for (uint s = 0u; s < rows; s++) {
+            float j = below + float(s);
+            float weight = s == 0u ? 1.0 - f : f;
+            if (weight <= 0.0 || j < 0.0 || j >= minor_extent) {
+                continue;
             }
-            continue;
-        }
-        if (m < 0.0 || m >= minor_extent) {
-            continue;
-        }
-        ivec2 p = x_major ? ivec2(i, int(m)) : ivec2(int(m), i);
-        if (fragment(p, z, colour)) {
-            written_lo = min(written_lo, uvec2(p));
-            written_hi = max(written_hi, uvec2(p));
+            ivec2 p = x_major ? ivec2(i, int(j)) : ivec2(int(j), i);
+            if (fragment(p, z, colour * weight)) {
+                written_lo = min(written_lo, uvec2(p));
+                written_hi = max(written_hi, uvec2(p));
+            }
         }
     }
 }

@@ -79,11 +79,16 @@ float kb_field(uint64_t key, uint shift) {
     return float(uint((key >> shift) & 1023UL)) / 1023.0;
 }
 
+// The unpremultiplied colour of a key (its sqrt-coded fields squared).
+vec3 kb_rgb(uint64_t key) {
+    vec3 s = vec3(kb_field(key, 30u), kb_field(key, 20u), kb_field(key, 10u));
+    return s * s;
+}
+
 // The premultiplied colour of a key.
 vec4 kb_colour(uint64_t key) {
-    vec3 s = vec3(kb_field(key, 30u), kb_field(key, 20u), kb_field(key, 10u));
     float a = kb_field(key, 0u);
-    return vec4(s * s * a, a);
+    return vec4(kb_rgb(key) * a, a);
 }
 
 // A tail fragment's share of its pixel's tail sums: its optical depth od = -log2(1 - a) (alpha
@@ -94,8 +99,7 @@ vec4 kb_colour(uint64_t key) {
 const float KB_TAIL_MAX_ALPHA = 0.99999;
 vec4 kb_tail_term(uint64_t key) {
     float od = -log2(1.0 - min(kb_field(key, 0u), KB_TAIL_MAX_ALPHA));
-    vec3 s = vec3(kb_field(key, 30u), kb_field(key, 20u), kb_field(key, 10u));
-    return vec4(s * s * od, od);
+    return vec4(kb_rgb(key) * od, od);
 }
 
 // The tail as one premultiplied layer from its sums: coverage 1 - 2^-sum od, colour the od-weighted

@@ -7,6 +7,10 @@
 //! - FLIP (Andersson et al. 2020, NVIDIA's reference code through the `nv-flip` crate), the
 //!   LDR variant on the two images encoded to 8-bit sRGB (values above 1 clip), at the crate's
 //!   default viewing distance; its mean over the mask and its error map as a magma heat-map.
+//!
+//! The sRGB transfer functions are hair-render's (`fragment_list::{linear, srgb_level}`).
+
+use hair_render::fragment_list::srgb_level;
 
 /// Luminance below which the relative error divides by this instead (a black reference pixel
 /// would make any difference infinite): about 1/1000 of the display's white.
@@ -64,30 +68,11 @@ pub fn luminance(c: [f32; 3]) -> f64 {
     0.2126 * f64::from(c[0]) + 0.7152 * f64::from(c[1]) + 0.0722 * f64::from(c[2])
 }
 
-/// Linear to sRGB-encoded, 0..1 (clamped).
-pub fn srgb_encode(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// sRGB-encoded (0..1) to linear.
-pub fn srgb_decode(x: f64) -> f64 {
-    if x <= 0.040_45 {
-        x / 12.92
-    } else {
-        ((x + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 fn srgb8(image: &LinearImage) -> Vec<u8> {
     image
         .pixels
         .iter()
-        .flat_map(|c| c.map(|v| (srgb_encode(f64::from(v)) * 255.0).round() as u8))
+        .flat_map(|c| c.map(|v| srgb_level(f64::from(v)).round() as u8))
         .collect()
 }
 
@@ -140,7 +125,7 @@ pub fn compare(
             / (3.0 * count)
     };
     let rgb_linear_mean = per_channel(&|v| f64::from(v));
-    let rgb_srgb_levels_mean = per_channel(&|v| srgb_encode(f64::from(v)) * 255.0);
+    let rgb_srgb_levels_mean = per_channel(&|v| srgb_level(f64::from(v)));
     let error = nv_flip::flip(
         nv_flip::FlipImageRgb8::with_data(w, h, &srgb8(reference)),
         nv_flip::FlipImageRgb8::with_data(w, h, &srgb8(test)),
@@ -238,9 +223,10 @@ mod tests {
             compare(&a, &nan, None).unwrap_err(),
             CompareError::NonFinite("test", 1, 1)
         );
-        // sRGB round trip.
-        for v in [0.0, 0.002, 0.2, 0.9, 1.0] {
-            assert!((srgb_decode(srgb_encode(v)) - v).abs() < 1e-12);
+        // sRGB round trip of the transfer functions this metric uses.
+        for level in [0u8, 1, 10, 128, 254, 255] {
+            let back = hair_render::fragment_list::srgb_level(hair_render::fragment_list::linear(level));
+            assert!((back - f64::from(level)).abs() < 1e-9, "{level}: {back}");
         }
     }
 }

@@ -220,14 +220,18 @@ pub fn load_guides(source: &GuideSource, transform: &GroomTransform) -> Result<L
 /// Builds the scene geometry for `source` with `params` (the groom growth parameters apply to
 /// generated guides only; `params.points_per_segment == 0` picks [`auto_points_per_segment`]).
 pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Result<SceneGeometry, GeomError> {
-    if source.guides == GuideSource::Generated {
-        if source.head_obj.is_some() {
-            return Err(GeomError::InvalidParams {
-                what: "a head OBJ needs loaded guides (the generated groom grows on its own scalp)".into(),
-            });
+    let groom_path = match &source.guides {
+        GuideSource::Generated => {
+            if source.head_obj.is_some() {
+                return Err(GeomError::InvalidParams {
+                    what: "a head OBJ needs loaded guides (the generated groom grows on its own scalp)"
+                        .into(),
+                });
+            }
+            return default_scene_geometry(&default_assets_dir(), params);
         }
-        return default_scene_geometry(&default_assets_dir(), params);
-    }
+        GuideSource::Tfx(path) | GuideSource::CemHair(path) => path,
+    };
     let head_path = source.head_obj.as_ref().ok_or_else(|| GeomError::InvalidParams {
         what: "loaded guides need a head OBJ (for the head pass, shadows and colliders)".into(),
     })?;
@@ -237,21 +241,16 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         inverse_masses: guide_inverse_masses,
         strand_uvs: guide_strand_uvs,
     } = load_guides(&source.guides, &source.transform)?;
-    if let GuideSource::Tfx(path) | GuideSource::CemHair(path) = &source.guides {
-        check_loaded_groom(&guides, path, &head, head_path)?;
-    }
+    check_loaded_groom(&guides, groom_path, &head, head_path)?;
     let mut params = params.clone();
     if params.points_per_segment == 0 {
         params.points_per_segment = auto_points_per_segment(guides.vertices_per_guide);
     }
     params.triangulation.max_edge_factor = LOADED_MAX_EDGE_FACTOR;
     // What fails from here on fails for this groom on this head: say so.
-    let in_groom = |e: GeomError| match &source.guides {
-        GuideSource::Tfx(path) | GuideSource::CemHair(path) => GeomError::BadFile {
-            path: path.clone(),
-            what: format!("on the head {}: {e}", head_path.display()),
-        },
-        GuideSource::Generated => e,
+    let in_groom = |e: GeomError| GeomError::BadFile {
+        path: groom_path.clone(),
+        what: format!("on the head {}: {e}", head_path.display()),
     };
     let colliders = fit_loaded_head_colliders(&head, &guides, &params.colliders).map_err(in_groom)?;
     let triangulation = triangulate_loaded_guides(&guides, &params.triangulation).map_err(in_groom)?;

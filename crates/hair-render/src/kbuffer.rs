@@ -56,12 +56,21 @@ pub fn pack_fragment(premultiplied: [f64; 4], depth: f64) -> u64 {
     (d << 40) | (c(0) << 30) | (c(1) << 20) | (c(2) << 10) | unorm10(a)
 }
 
+/// The 10-bit field of `key` at `shift`, as 0..1 (`kb_field`).
+fn key_field(key: u64, shift: u32) -> f64 {
+    ((key >> shift) & 1023) as f64 / 1023.0
+}
+
+/// The unpremultiplied colour of a key, its sqrt-coded fields squared (`kb_rgb`).
+fn key_rgb(key: u64) -> [f64; 3] {
+    [30, 20, 10].map(|shift| key_field(key, shift).powi(2))
+}
+
 /// The premultiplied colour of a key (`kb_colour`).
 pub fn unpack_fragment(key: u64) -> [f64; 4] {
-    let field = |shift: u32| ((key >> shift) & 1023) as f64 / 1023.0;
-    let a = field(0);
-    let c = |shift: u32| field(shift).powi(2) * a;
-    [c(30), c(20), c(10), a]
+    let a = key_field(key, 0);
+    let [r, g, b] = key_rgb(key).map(|c| c * a);
+    [r, g, b, a]
 }
 
 /// A tail fragment's share of its pixel's tail sums (`kb_tail_term`): its optical depth
@@ -70,10 +79,9 @@ pub fn unpack_fragment(key: u64) -> [f64; 4] {
 /// (`2^-sum od = prod(1 - a)`) and its colour as the od-weighted mean, in four sums: the
 /// compute rasterizer's atomics fit two 64-bit words and the hardware build one target.
 pub fn tail_term(key: u64) -> [f64; 4] {
-    let field = |shift: u32| ((key >> shift) & 1023) as f64 / 1023.0;
-    let od = -(1.0 - field(0).min(TAIL_MAX_ALPHA)).log2();
-    let c = |shift: u32| field(shift).powi(2) * od;
-    [c(30), c(20), c(10), od]
+    let od = -(1.0 - key_field(key, 0).min(TAIL_MAX_ALPHA)).log2();
+    let [r, g, b] = key_rgb(key).map(|c| c * od);
+    [r, g, b, od]
 }
 
 /// The tail as one premultiplied layer from its sums (`kb_tail_layer`): coverage

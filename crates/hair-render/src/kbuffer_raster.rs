@@ -183,14 +183,15 @@ pub fn raster_segments(
                 continue;
             }
             let colour: [f64; 4] = std::array::from_fn(|c| ca[c] + (cb[c] - ca[c]) * t);
-            let shares: Vec<(f64, f64)> = if split {
+            // The row the line crosses, weight 1; split: the two around it, 1 - f and f.
+            let (below, f, rows) = if split {
                 let below = (minor - 0.5).floor();
-                let f = minor - 0.5 - below;
-                vec![(below, 1.0 - f), (below + 1.0, f)]
+                (below, minor - 0.5 - below, 2)
             } else {
-                vec![(minor, 1.0)]
+                (minor.floor(), 0.0, 1)
             };
-            for (row, weight) in shares {
+            for s in 0..rows {
+                let (row, weight) = (below + f64::from(s), if s == 0 { 1.0 - f } else { f });
                 if weight <= 0.0 || !(0.0..minor_extent).contains(&row) {
                     continue;
                 }

@@ -47,6 +47,8 @@ pub struct SimGpu {
     rest_positions: Buffer,
     collider_buffer: Buffer,
     grid_buffer: Buffer,
+    /// [`ColliderGrid::mean_per_cell`] of the grid in `grid_buffer`.
+    grid_listed_per_cell: f64,
     /// Whether the contacts test only the vertex's broadphase cell (else every collider).
     broadphase: bool,
     xpbd_lambda: Buffer,
@@ -119,10 +121,9 @@ impl SimGpu {
             packed.push(GpuCollider::zeroed());
         }
         let collider_buffer = Buffer::from_slice(ctx, "hair-sim colliders", storage, &packed)?;
-        // The quick reject's reach: margin plus the smooth union's cutoff (step.comp).
-        let reach_m = params.collision_margin_m + crate::kernel::UNION_CUTOFF_SHELLS * params.contact_shell_m;
-        let grid = ColliderGrid::new(&colliders, reach_m);
+        let grid = ColliderGrid::new(&colliders, crate::kernel::contact_reach_m(params));
         let grid_buffer = Buffer::from_slice(ctx, "hair-sim collider grid", storage, &grid.gpu_words())?;
+        let grid_listed_per_cell = grid.mean_per_cell();
         let xpbd_lambda = Buffer::new(
             ctx,
             "hair-sim lambda scratch",
@@ -164,6 +165,7 @@ impl SimGpu {
             rest_positions,
             collider_buffer,
             grid_buffer,
+            grid_listed_per_cell,
             broadphase: true,
             xpbd_lambda,
             steps,
@@ -354,6 +356,11 @@ impl SimGpu {
     /// collider (the baseline it is timed against; the same result).
     pub fn set_broadphase(&mut self, enabled: bool) {
         self.broadphase = enabled;
+    }
+
+    /// Colliders the broadphase grid lists per cell, on average (what a vertex inside it tests).
+    pub fn broadphase_listed_per_cell(&self) -> f64 {
+        self.grid_listed_per_cell
     }
 
     /// Workgroups per dispatch: strand count over 64, rounded up.

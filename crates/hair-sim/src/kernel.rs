@@ -250,6 +250,12 @@ pub fn step_strand(
 /// there is exp(-10) = 4.5e-5, so its entry moves the union surface by 0.1 um at a 2 mm shell.
 pub const UNION_CUTOFF_SHELLS: f64 = 10.0;
 
+/// How far beyond a collider's surface a vertex still feels it (m): the margin plus the smooth
+/// union's cutoff, the reach of the contact test's quick reject (and of the broadphase grid).
+pub fn contact_reach_m(params: &SimParams) -> f64 {
+    params.collision_margin_m + UNION_CUTOFF_SHELLS * params.contact_shell_m
+}
+
 /// First-order signed distance of `x` to one placed ellipsoid (m, negative inside) and the
 /// outward unit normal, or `None` when the collider is out of reach (`reach_m` beyond its
 /// bounding sphere). At the centre the normal points toward the root (or along the rest
@@ -304,7 +310,7 @@ pub fn union_distance(
 ) -> Option<(f64, DVec3)> {
     let m = params.collision_margin_m;
     let shell = params.contact_shell_m;
-    let cutoff = m + UNION_CUTOFF_SHELLS * shell;
+    let cutoff = contact_reach_m(params);
     // Running log-sum-exp of -(d_k - m) / shell: max exponent, scaled weight sum and normal sum.
     let mut acc: Option<(f64, f64, DVec3)> = None;
     for collider in colliders {

@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
-use hair_engine::image_compare::{compare, srgb_decode, LinearImage};
+use hair_engine::image_compare::{compare, LinearImage};
+use hair_render::fragment_list::linear;
 
 /// `nalu compare` options.
 #[derive(Debug, clap::Args)]
@@ -37,7 +38,7 @@ fn load_linear(path: &Path) -> anyhow::Result<LinearImage> {
         Some("png") => img
             .into_rgb8()
             .pixels()
-            .map(|p| p.0.map(|v| srgb_decode(f64::from(v) / 255.0) as f32))
+            .map(|p| p.0.map(|v| linear(v) as f32))
             .collect(),
         Some("exr") => img.into_rgb32f().pixels().map(|p| p.0).collect(),
         _ => bail!("{}: not a .png or .exr image", path.display()),

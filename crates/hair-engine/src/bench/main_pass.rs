@@ -50,6 +50,16 @@ pub const MAIN_PATH_PASSES: [&str; 7] = [
     PASS_KBUFFER_RESOLVE,
 ];
 
+/// GPU ms of each of [`MAIN_PATH_PASSES`] in one frame's `timings` (0 where it did not run).
+fn main_path_pass_ms(timings: &[vk_core::profiler::PassTiming]) -> [f64; 7] {
+    MAIN_PATH_PASSES.map(|p| timings.iter().find(|t| t.name == p).map_or(0.0, |t| t.ms))
+}
+
+/// GPU ms of the main path (the sum of [`MAIN_PATH_PASSES`]) in one frame's `timings`.
+pub(super) fn main_path_ms(timings: &[vk_core::profiler::PassTiming]) -> f64 {
+    main_path_pass_ms(timings).iter().sum()
+}
+
 /// One path of [`main_pass_bench`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MainPathRow {
@@ -213,12 +223,11 @@ pub fn main_pass_bench(
             let t0 = Instant::now();
             let timings = r.frame(dt)?;
             wall.push(t0.elapsed().as_secs_f64() * 1e3);
-            let ms = |p: &str| timings.iter().find(|t| t.name == p).map_or(0.0, |t| t.ms);
-            let here: Vec<f64> = MAIN_PATH_PASSES.iter().map(|p| ms(p)).collect();
+            let here = main_path_pass_ms(&timings);
             for (k, v) in here.iter().enumerate() {
                 per_pass[k].push(*v);
             }
-            main.push(here.iter().sum());
+            main.push(main_path_ms(&timings));
             total.push(timings.iter().map(|t| t.ms).sum());
         }
         let image = r.read_pixels()?;

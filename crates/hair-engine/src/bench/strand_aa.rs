@@ -108,13 +108,6 @@ pub fn strand_aa_bench(
     let (mut refs, mut masks) = (Vec::new(), Vec::new());
     let mut images: Vec<Vec<Vec<[f64; 3]>>> = vec![Vec::new(); names.len()];
     let mut main_ms: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    let main_of = |timings: &[vk_core::profiler::PassTiming]| -> f64 {
-        timings
-            .iter()
-            .filter(|t| super::MAIN_PATH_PASSES.contains(&t.name.as_str()))
-            .map(|t| t.ms)
-            .sum()
-    };
     for i in 0..frames {
         // The reference from the compute rasterizer's renderer: the frame without the hair's
         // resolve (what lies under it) and its inputs, then the same frame whole.
@@ -128,12 +121,12 @@ pub fn strand_aa_bench(
         r.set_force_all(true);
         let whole = r.frame(0.0)?;
         r.set_force_all(false);
-        main_ms[names.len() - 1].push(main_of(&whole));
+        main_ms[names.len() - 1].push(super::main_pass::main_path_ms(&whole));
         for (k, r) in renderers.iter_mut().enumerate() {
             if k + 1 < names.len() {
                 orbit(r, i)?;
                 let t = r.frame(0.0)?;
-                main_ms[k].push(main_of(&t));
+                main_ms[k].push(super::main_pass::main_path_ms(&t));
             }
             images[k].push(levels(&r.read_pixels()?));
         }

@@ -184,14 +184,11 @@ impl TfxGroom {
 
     /// Guides as a TressFX 4.0 groom: roots pinned (inverse mass 0), every other vertex 1.
     pub fn from_guides(guides: &GuideHairs) -> Self {
-        let n = guides.vertices_per_guide.max(1);
         Self {
             version: 4.0,
             vertices_per_strand: guides.vertices_per_guide,
             positions: guides.positions.clone(),
-            inverse_mass: (0..guides.positions.len())
-                .map(|i| if i % n == 0 { 0.0 } else { 1.0 })
-                .collect(),
+            inverse_mass: crate::scene::root_pinned_inverse_masses(guides),
             strand_uv: None,
         }
     }

@@ -632,12 +632,11 @@ pub fn collision_cost(
             wall.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }
-    let reach = params.collision_margin_m + crate::kernel::UNION_CUTOFF_SHELLS * params.contact_shell_m;
     Ok(CollisionCostRow {
         strands,
         colliders: colliders.len(),
         broadphase,
         wall_ms: vk_core::profiler::median(&wall).unwrap_or(f64::NAN),
-        listed_per_cell: crate::broadphase::ColliderGrid::new(&colliders, reach).mean_per_cell(),
+        listed_per_cell: sim.broadphase_listed_per_cell(),
     })
 }
