@@ -348,6 +348,27 @@ pub fn scattering_from_dots(params: &MarschnerParams, sin_ti: f64, sin_tr: f64, 
     scattering(params, ti, tr, cos_phi.clamp(-1.0, 1.0).acos())
 }
 
+/// Directional albedo ∫ S cos θ_i dω_i = ∫∫ S cos²θ_i dθ_i dφ of the fibre seen from θ_r, RGB,
+/// by the midpoint rule on `n_theta` x `n_phi` cells (φ over [0, π], doubled: S depends on |φ|).
+/// With σ_a = 0 this is the white furnace of pinned choice 5.
+pub fn directional_albedo(params: &MarschnerParams, theta_r_rad: f64, n_theta: usize, n_phi: usize) -> [f64; 3] {
+    let dt = PI / n_theta as f64;
+    let dp = PI / n_phi as f64;
+    let mut sum = [0.0; 3];
+    for i in 0..n_theta {
+        let ti = -PI / 2.0 + (i as f64 + 0.5) * dt;
+        let w = ti.cos().powi(2) * dt * dp * 2.0;
+        for j in 0..n_phi {
+            let phi = (j as f64 + 0.5) * dp;
+            let s = scattering(params, ti, theta_r_rad, phi);
+            for c in 0..3 {
+                sum[c] += s[c] * w;
+            }
+        }
+    }
+    sum
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -361,20 +382,8 @@ mod tests {
         p
     }
 
-    /// ∫ S cos θ_i dω_i = ∫∫ S cos²θ_i dθ_i dφ by the midpoint rule, φ over [−π, π] via symmetry.
     fn white_furnace(p: &MarschnerParams, theta_r: f64, n_theta: usize, n_phi: usize) -> f64 {
-        let dt = PI / n_theta as f64;
-        let dp = PI / n_phi as f64;
-        let mut sum = 0.0;
-        for i in 0..n_theta {
-            let ti = -FRAC_PI_2 + (i as f64 + 0.5) * dt;
-            let w = ti.cos().powi(2) * dt * dp * 2.0;
-            for j in 0..n_phi {
-                let phi = (j as f64 + 0.5) * dp;
-                sum += scattering(p, ti, theta_r, phi)[1] * w;
-            }
-        }
-        sum
+        directional_albedo(p, theta_r, n_theta, n_phi)[1]
     }
 
     /// Fresnel of a plain dielectric, written out independently of the code under test.
