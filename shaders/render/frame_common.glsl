@@ -14,6 +14,7 @@ struct FrameUniforms {
     vec4 hair_style;      // x: strand width (m); y: pixel size at 1 m (m); z: min coverage; w: root darkening
     vec4 hair_ambient;    // rgb: hair colour for the ambient term
     vec4 skin;            // rgb: skin albedo; w: specular strength
+    vec4 dual;            // x: strands per unit -ln(tau); y: d_f; z: d_b (dual scattering)
 };
 
 layout(std140, binding = 0) uniform Frame { FrameUniforms u; } frame;

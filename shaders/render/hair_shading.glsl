@@ -4,7 +4,7 @@
 // the analytic model), shadowed by the opacity maps, with the strand's pixel coverage as alpha
 // (premultiplied "over"): a render hair is thinner than a pixel, and hair is all edges.
 // Bindings (set 0, push descriptors): 0 Frame UBO, 1 Marschner UBO, 2-4 LUT samplers,
-// 8-14 opacity maps (OSM_BINDING_BASE). Specialization constants pick the variant so that a
+// 7 the dual-scattering table, 8-14 opacity maps (OSM_BINDING_BASE). Specialization constants pick the variant so that a
 // switched-off feature costs nothing:
 //   0 SHADOWS      bool  opacity-map look-up on
 //   1 SHADING      uint  0 lookup tables, 1 analytic
@@ -16,6 +16,8 @@
 //                        unmasked marschner_lut_sample / marschner_analytic, so the full variant
 //                        is exactly the shader it always was; a masked variant gives the same
 //                        value as the full one with those strengths at 0 (their terms are 0).
+//   4 DUAL         bool  multiple scattering by dual scattering (dual_scattering.glsl) in
+//                        place of the stand-in diffuse lobe
 #ifndef HAIR_SHADING_GLSL
 #define HAIR_SHADING_GLSL
 
@@ -29,6 +31,7 @@ layout(constant_id = 0) const bool SHADOWS = true;
 layout(constant_id = 1) const uint SHADING = 0u;      // 0 = lookup tables, 1 = analytic
 layout(constant_id = 2) const uint LUT_VARIANT = 0u;  // 0 = sine axes (Nalu), 1 = angle axes
 layout(constant_id = 3) const uint LOBES = 7u;        // bit 0 R, bit 1 TT, bit 2 TRT
+layout(constant_id = 4) const bool DUAL = false;      // dual scattering instead of the stand-in
 
 const bool LOBE_R = (LOBES & 1u) != 0u;
 const bool LOBE_TT = (LOBES & 2u) != 0u;
@@ -38,6 +41,9 @@ layout(std140, binding = 1) uniform Marschner { MarschnerGpuParams p; } marschne
 layout(binding = 2) uniform sampler2D m_table;
 layout(binding = 3) uniform sampler2D n0_table;
 layout(binding = 4) uniform sampler2D n1_table;
+layout(std430, binding = 7) readonly buffer DualTable { vec4 t[]; } dual_table;
+
+#include "dual_scattering.glsl"
 
 
 // marschner_lut_sample with the disabled lobes' table fetches left out (same coordinates).
@@ -179,8 +185,18 @@ vec4 hair_shade(vec3 world, vec3 tangent, float s) {
     // Ambient: hair colour, darker toward the root where the groom is dense.
     float root = mix(1.0 - frame.u.hair_style.w, 1.0, s);
     float ambient_tau = SHADOWS ? mix(0.35, 1.0, tau) : 1.0;
-    vec3 multiple = hair_multiple_scattering(frame.u.hair_ambient.w, frame.u.hair_ambient.rgb, cos_ti, tau);
-    vec3 radiance = (S * cos_ti * tau + multiple) * frame.u.light_radiance.rgb
+    vec3 lit;
+    if (DUAL) {
+        // Strands toward the light from the maps' optical depth: -ln(tau) / (kappa * mean chord).
+        float strands = -log(max(tau, 1e-30)) * frame.u.dual.x;
+        vec3 F = dual_scattering(marschner.p, marschner_asin(sin_ti), marschner_asin(sin_tr), S, tau, strands,
+                                 frame.u.dual.y, frame.u.dual.z);
+        lit = F * cos_ti;
+    } else {
+        lit = S * cos_ti * tau
+            + hair_multiple_scattering(frame.u.hair_ambient.w, frame.u.hair_ambient.rgb, cos_ti, tau);
+    }
+    vec3 radiance = lit * frame.u.light_radiance.rgb
         + frame.u.hair_ambient.rgb * frame.u.ambient.rgb * root * ambient_tau;
 
     float pixel_m = frame.u.hair_style.y * dist;

@@ -299,6 +299,7 @@ fn a_hair_line_shades_as_the_f64_marschner_reference_with_its_coverage() {
         shading: ShadingMode::Analytic,
         lut_variant: LutVariant::Sine,
         lobes: ALL_LOBES,
+        dual: false,
     };
     let draw = HairDraw {
         frame_ubo: frame_ubo.raw(),

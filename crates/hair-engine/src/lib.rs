@@ -17,6 +17,7 @@ pub mod renderer;
 pub mod scene;
 pub mod scene_controls;
 pub mod scene_keys;
+pub mod trace_scene;
 
 pub use renderer::{FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};
 pub use scene::Scene;

@@ -144,7 +144,14 @@ pub struct MaterialSettings {
     pub strand_width_m: f32,
     /// Strength of the multiple-scattering stand-in (a diffuse lobe in the hair's colour, see
     /// `hair_render::frame_uniforms::multiple_scattering`); 0 = single scattering only.
+    /// Ignored when `dual_scattering` is on.
     pub multiple_scattering: f32,
+    /// Multiple scattering by dual scattering (Zinke et al. 2008,
+    /// `hair_render::marschner::dual_scattering`) in place of the stand-in: forward scattering
+    /// through the strands the opacity maps count toward the light, and local back-scattering.
+    /// The default: against the path-traced reference (`nalu bench light`) it is far closer
+    /// than the stand-in.
+    pub dual_scattering: bool,
 }
 
 impl Default for MaterialSettings {
@@ -162,6 +169,7 @@ impl Default for MaterialSettings {
             shading: Shading::Lut,
             strand_width_m: 0.6e-3,
             multiple_scattering: 0.3,
+            dual_scattering: true,
         }
     }
 }

@@ -27,6 +27,9 @@ pub struct FrameUniforms {
     pub hair_ambient: [f32; 4],
     /// Skin albedo (RGB); w specular strength.
     pub skin: [f32; 4],
+    /// Dual scattering: x strands per unit `-ln(tau)` (`1 / (kappa * mean chord)`), y `d_f`,
+    /// z `d_b`, w unused.
+    pub dual: [f32; 4],
 }
 
 /// What the frame uniforms are made from.
@@ -55,6 +58,10 @@ pub struct FrameLighting {
     pub skin_albedo: Vec3,
     /// Skin specular strength.
     pub skin_specular: f32,
+    /// Strands a light ray crosses per unit of optical depth `-ln(tau)` of the opacity maps:
+    /// `1 / (kappa * mean chord)`, the mean chord of a strand of radius r being `pi r / 2`
+    /// (dual scattering's `n`).
+    pub strands_per_optical_depth: f32,
 }
 
 impl Default for FrameLighting {
@@ -71,6 +78,7 @@ impl Default for FrameLighting {
             multiple_scattering: 0.0,
             skin_albedo: Vec3::new(0.55, 0.38, 0.3),
             skin_specular: 0.15,
+            strands_per_optical_depth: strands_per_optical_depth(1500.0, 0.6e-3),
         }
     }
 }
@@ -90,6 +98,13 @@ impl Default for FrameLighting {
 /// scene tweakable (`material.multiple_scattering`) that 0 turns off.
 pub fn multiple_scattering(strength: f32, colour: Vec3, sin_tl: f32, tau: f32) -> Vec3 {
     colour * (strength * std::f32::consts::FRAC_1_PI * sin_tl.max(0.0) * tau.max(0.0).sqrt())
+}
+
+/// [`FrameLighting::strands_per_optical_depth`] for extinction `kappa_per_m` and strands
+/// `strand_width_m` wide.
+pub fn strands_per_optical_depth(kappa_per_m: f32, strand_width_m: f32) -> f32 {
+    let mean_chord_m = std::f32::consts::PI * (0.5 * strand_width_m) / 2.0;
+    1.0 / (kappa_per_m * mean_chord_m).max(1e-12)
 }
 
 impl FrameUniforms {
@@ -112,6 +127,12 @@ impl FrameUniforms {
             ],
             hair_ambient: l.hair_ambient.extend(l.multiple_scattering).to_array(),
             skin: l.skin_albedo.extend(l.skin_specular).to_array(),
+            dual: [
+                l.strands_per_optical_depth,
+                crate::marschner::dual_scattering::DENSITY_FORWARD as f32,
+                crate::marschner::dual_scattering::DENSITY_BACKWARD as f32,
+                0.0,
+            ],
         }
     }
 }

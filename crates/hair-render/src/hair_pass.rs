@@ -34,6 +34,9 @@ pub struct HairVariant {
     /// Lobes evaluated: [`LOBE_R`] | [`LOBE_TT`] | [`LOBE_TRT`] (hair.frag's `LOBES`). A lobe
     /// with strength 0 is left out (see [`lobe_mask`]) and costs nothing per pixel.
     pub lobes: u32,
+    /// Multiple scattering by dual scattering (the table at binding 7) instead of the stand-in
+    /// diffuse lobe (hair.frag's `DUAL`).
+    pub dual: bool,
 }
 
 /// Lobe-mask bit of the R (surface reflection) lobe.
@@ -61,6 +64,9 @@ pub const FRAME_BINDING: BindingDesc = BindingDesc {
     name: "frame",
 };
 
+/// Binding of the dual-scattering table (`DualTable` in hair_shading.glsl).
+pub const DUAL_TABLE_BINDING: u32 = 7;
+
 /// First binding of the opacity-map look-up (`OSM_BINDING_BASE` in hair.frag and head.frag).
 pub const OSM_BINDING_BASE: u32 = 8;
 
@@ -87,6 +93,11 @@ pub fn hair_bindings() -> Vec<BindingDesc> {
             binding: 4,
             kind: DescriptorKind::CombinedImageSampler,
             name: "n1_table",
+        },
+        BindingDesc {
+            binding: DUAL_TABLE_BINDING,
+            kind: DescriptorKind::StorageBuffer,
+            name: "dual_table",
         },
     ];
     b.extend(crate::shadow::gpu::lookup_bindings(OSM_BINDING_BASE));
@@ -132,7 +143,7 @@ pub(crate) fn lookup_kind_for(shadows: bool, osm: &crate::shadow::gpu::OpacityMa
 }
 
 /// The specialization constants of `hair_shading.glsl` for `variant` reading maps of `lookup`.
-pub(crate) fn shading_spec(variant: HairVariant, lookup: OsmLookupKind) -> [(u32, u32); 5] {
+pub(crate) fn shading_spec(variant: HairVariant, lookup: OsmLookupKind) -> [(u32, u32); 6] {
     [
         (0, u32::from(variant.shadows)),
         (
@@ -150,6 +161,7 @@ pub(crate) fn shading_spec(variant: HairVariant, lookup: OsmLookupKind) -> [(u32
             },
         ),
         (3, variant.lobes & ALL_LOBES),
+        (4, u32::from(variant.dual)),
         lookup.spec_constant(),
     ]
 }
@@ -230,7 +242,7 @@ impl HairPass {
             return Ok(());
         }
         let mut resources = vec![Bound::Buffer(draw.frame_ubo), Bound::Buffer(draw.marschner_ubo)];
-        resources.extend(draw.luts.bound());
+        resources.extend(draw.luts.shading_bound());
         resources.extend(draw.osm.lookup_bound());
         let ctx = Arc::clone(&self.ctx);
         let p = self.pipeline(variant, lookup_kind_for(variant.shadows, draw.osm))?;
@@ -288,6 +300,7 @@ mod tests {
                 ("hair_style", offset_of!(F, hair_style)),
                 ("hair_ambient", offset_of!(F, hair_ambient)),
                 ("skin", offset_of!(F, skin)),
+                ("dual", offset_of!(F, dual)),
             ],
             std::mem::size_of::<F>(),
         )

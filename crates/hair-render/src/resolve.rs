@@ -113,8 +113,9 @@ impl HairShadePass {
             self.pipelines.insert(key, p);
         }
         let mut resources = vec![Bound::Buffer(d.frame_ubo), Bound::Buffer(d.marschner_ubo)];
-        resources.extend(d.luts.bound());
-        // hair_bindings order: 0, 1, 2-4 tables, then the look-up at 8..14; 5 and 6 last.
+        resources.extend(d.luts.shading_bound());
+        // hair_bindings order: 0, 1, 2-4 tables, 7 the dual table, then the look-up at 8..14; 5
+        // and 6 last.
         resources.extend(d.osm.lookup_bound());
         resources.push(Bound::Buffer(d.vertices));
         resources.push(Bound::Buffer(d.shaded));

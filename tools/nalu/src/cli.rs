@@ -38,6 +38,9 @@ pub enum Command {
     /// Compare a test image with a reference (PNG as sRGB, EXR as linear): relative luminance
     /// error (mean, p99), mean RGB error in linear and sRGB, FLIP, and a FLIP heat-map.
     Compare(crate::compare::CompareArgs),
+    /// Path-trace the scene's ground truth (CPU, every core): fibres as cylinders with the
+    /// f64 Marschner model, multiple scattering, exact shadows; linear EXR or PFM.
+    Trace(crate::trace::TraceArgs),
 }
 
 /// `nalu lobes` options.

@@ -10,6 +10,7 @@ mod lobes;
 mod output;
 mod profile;
 mod render;
+mod trace;
 mod view;
 
 use clap::Parser;
@@ -28,6 +29,7 @@ fn main() -> std::process::ExitCode {
         cli::Command::Export(args) => export::run(&args),
         cli::Command::Lobes(args) => lobes::run(&args),
         cli::Command::Compare(args) => compare::run(&args),
+        cli::Command::Trace(args) => trace::run(&args),
     };
     // Validation messages fail the run whatever it did, so scripts and tests rest on the exit
     // status rather than on how (or whether) the messages were printed.

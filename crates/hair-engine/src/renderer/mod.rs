@@ -547,6 +547,7 @@ impl Renderer {
             shading: ShadingMode::Lut,
             lut_variant: luts.variant(),
             lobes: hair_render::hair_pass::ALL_LOBES,
+            dual: false,
         };
         Ok(Self {
             ctx: Arc::clone(ctx),
@@ -644,29 +645,11 @@ impl Renderer {
     }
 
     fn camera(&self) -> Camera {
-        let c = &self.scene.camera;
-        let mut cam = Camera::orbit(
-            Vec3::from_array(c.target_m),
-            c.distance_m,
-            c.yaw_deg.to_radians(),
-            c.pitch_deg.to_radians(),
-        );
-        cam.fov_y_rad = c.fov_y_deg.to_radians();
-        cam
+        scene_camera(&self.scene)
     }
 
     fn lighting(&self) -> FrameLighting {
-        let l = &self.scene.light;
-        FrameLighting {
-            toward_light: Vec3::from_array(l.toward).normalize(),
-            light_radiance: Vec3::from_array(l.radiance),
-            ambient: Vec3::from_array(l.ambient),
-            exposure: l.exposure,
-            strand_width_m: self.scene.material.strand_width_m,
-            hair_ambient: hair_ambient_colour(&self.scene.material.absorption),
-            multiple_scattering: self.scene.material.multiple_scattering,
-            ..FrameLighting::default()
-        }
+        scene_lighting(&self.scene)
     }
 
     /// Plans, records, submits and waits for one frame `dt_s` after the last into the
@@ -852,5 +835,37 @@ impl Renderer {
     /// Image size.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
+    }
+}
+
+/// The view camera of `scene` (what the renderer draws from; the path tracer uses it too).
+pub fn scene_camera(scene: &Scene) -> Camera {
+    let c = &scene.camera;
+    let mut cam = Camera::orbit(
+        Vec3::from_array(c.target_m),
+        c.distance_m,
+        c.yaw_deg.to_radians(),
+        c.pitch_deg.to_radians(),
+    );
+    cam.fov_y_rad = c.fov_y_deg.to_radians();
+    cam
+}
+
+/// The frame lighting of `scene`: key light, ambient, film and the hair and skin colours.
+pub fn scene_lighting(scene: &Scene) -> FrameLighting {
+    let l = &scene.light;
+    FrameLighting {
+        toward_light: Vec3::from_array(l.toward).normalize(),
+        light_radiance: Vec3::from_array(l.radiance),
+        ambient: Vec3::from_array(l.ambient),
+        exposure: l.exposure,
+        strand_width_m: scene.material.strand_width_m,
+        hair_ambient: hair_ambient_colour(&scene.material.absorption),
+        multiple_scattering: scene.material.multiple_scattering,
+        strands_per_optical_depth: hair_render::frame_uniforms::strands_per_optical_depth(
+            scene.shadows.kappa_per_m,
+            scene.material.strand_width_m,
+        ),
+        ..FrameLighting::default()
     }
 }

@@ -13,8 +13,9 @@ use std::sync::Arc;
 use thiserror::Error;
 use vk_core::access::{cmd_image_barrier, AccessType};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind, Sampler};
-use vk_core::{group_count, vk, Context, Image, VkError};
+use vk_core::{group_count, vk, Buffer, Context, Image, MemoryLocation, VkError};
 
+use super::dual_scattering::{DualScatteringTable, DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
 use super::gpu::MarschnerGpuParams;
 use super::lut::{LutError, LutVariant, MarschnerTables};
 use super::params::MarschnerParams;
@@ -101,6 +102,10 @@ pub struct MarschnerLuts {
     variant: LutVariant,
     /// Parameters of the last recorded build; `None` until the first.
     built: Option<MarschnerParams>,
+    /// The dual-scattering table (host-written, [`super::dual_scattering`]); zeros until
+    /// [`Self::update_dual_table`].
+    dual: Buffer,
+    dual_built: Option<MarschnerParams>,
 }
 
 impl MarschnerLuts {
@@ -132,7 +137,41 @@ impl MarschnerLuts {
             n_size,
             variant,
             built: None,
+            dual: {
+                let bytes = (DUAL_TABLE_ROWS * DUAL_TABLE_SIZE * 16) as u64;
+                let mut b = Buffer::new(
+                    ctx,
+                    "dual scattering table",
+                    bytes,
+                    vk::BufferUsageFlags::STORAGE_BUFFER,
+                    MemoryLocation::CpuToGpu,
+                )?;
+                b.write_bytes(&vec![0u8; bytes as usize])?;
+                b
+            },
+            dual_built: None,
         })
+    }
+
+    /// Integrates the dual-scattering table for `params` (f64, on the CPU: about 0.3 s) and
+    /// writes it, unless it already holds them; returns whether it wrote. The GPU must not be
+    /// reading the table (the renderer keeps one frame in flight and calls this before
+    /// recording).
+    pub fn update_dual_table(&mut self, params: &MarschnerParams) -> Result<bool, MarschnerGpuError> {
+        if self.dual_built.as_ref() == Some(params) {
+            return Ok(false);
+        }
+        let table = DualScatteringTable::build(params);
+        self.dual.write_pod(&table.gpu_texels())?;
+        self.dual_built = Some(*params);
+        Ok(true)
+    }
+
+    /// The tables as the hair shading binds them: M, N0, N1 samplers (bindings 2-4) and the
+    /// dual-scattering table (binding 7).
+    pub fn shading_bound(&self) -> [Bound; 4] {
+        let [m, n0, n1] = self.bound();
+        [m, n0, n1, Bound::Buffer(self.dual.raw())]
     }
 
     /// Whether the tables must be (re)built for `params`: true before the first build and

@@ -4,6 +4,7 @@
 #[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod curves;
+pub mod dual_scattering;
 pub mod gpu;
 pub mod gpu_pass;
 pub mod lut;

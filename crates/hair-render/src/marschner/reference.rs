@@ -351,7 +351,12 @@ pub fn scattering_from_dots(params: &MarschnerParams, sin_ti: f64, sin_tr: f64, 
 /// Directional albedo ∫ S cos θ_i dω_i = ∫∫ S cos²θ_i dθ_i dφ of the fibre seen from θ_r, RGB,
 /// by the midpoint rule on `n_theta` x `n_phi` cells (φ over [0, π], doubled: S depends on |φ|).
 /// With σ_a = 0 this is the white furnace of pinned choice 5.
-pub fn directional_albedo(params: &MarschnerParams, theta_r_rad: f64, n_theta: usize, n_phi: usize) -> [f64; 3] {
+pub fn directional_albedo(
+    params: &MarschnerParams,
+    theta_r_rad: f64,
+    n_theta: usize,
+    n_phi: usize,
+) -> [f64; 3] {
     let dt = PI / n_theta as f64;
     let dp = PI / n_phi as f64;
     let mut sum = [0.0; 3];

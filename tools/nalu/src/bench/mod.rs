@@ -8,6 +8,7 @@
 
 pub mod frame;
 pub mod geom;
+pub mod light;
 pub mod main_pass;
 pub mod output;
 pub mod scale;
@@ -53,6 +54,10 @@ pub enum BenchKind {
     /// Scale: GPU cost per pass and device memory against render-hair count (1k to 128k and
     /// beyond where the device allows), log-log slopes. Not part of `all` (minutes on a CPU).
     Scale,
+    /// Light: the frame's light transport (single scattering, the stand-in) against a
+    /// path-traced reference of the default, backlit, dark and sintel scenes, with each one's
+    /// cost and side-by-side pictures. Not part of `all` (minutes of tracing on a CPU).
+    Light,
     /// Every sweep of [`BenchKind::SWEEPS`] in turn.
     All,
 }
@@ -78,6 +83,7 @@ impl BenchKind {
             BenchKind::Main => "main",
             BenchKind::Aa => "aa",
             BenchKind::Scale => "scale",
+            BenchKind::Light => "light",
             BenchKind::All => "all",
         }
     }
@@ -112,6 +118,8 @@ pub struct BenchEnv {
     pub quick: bool,
     /// Run the long benchmarks too.
     pub long: bool,
+    /// The output folder (sweeps that write pictures of their own put them here).
+    pub out: PathBuf,
     show_progress: bool,
 }
 
@@ -197,6 +205,7 @@ pub fn run_sweep(kind: BenchKind, env: &BenchEnv) -> anyhow::Result<SweepReport>
         BenchKind::Main => main_pass::run(env),
         BenchKind::Aa => strand_aa::run(env),
         BenchKind::Scale => scale::run(env),
+        BenchKind::Light => light::run(env, &env.out),
         BenchKind::All => bail!("`all` is a list of sweeps, not one sweep"),
     }
 }
@@ -239,6 +248,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         ctx,
         quick: args.quick,
         long: args.long,
+        out: args.out.clone(),
         show_progress: !args.quiet && std::io::stdout().is_terminal(),
     };
     let kinds: &[BenchKind] = if args.kind == BenchKind::All {

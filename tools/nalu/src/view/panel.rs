@@ -143,6 +143,10 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             combo(ui, "LUT size", &mut m.lut_size, LUT_SIZES);
             combo(ui, "LUT axes", &mut m.lut_axes, LutAxes::ALL);
             combo(ui, "shading", &mut m.shading, Shading::ALL);
+            ui.checkbox(&mut m.dual_scattering, "dual scattering (multiple scattering)");
+            ui.add_enabled_ui(!m.dual_scattering, |ui| {
+                slider(ui, &mut m.multiple_scattering, 0.0..=1.0, "stand-in strength");
+            });
         });
 
     CollapsingHeader::new("Shadows (opacity maps)")

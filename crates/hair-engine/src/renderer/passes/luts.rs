@@ -1,4 +1,5 @@
-//! The Marschner lookup tables (hair-render): M and N rebuilt from the material.
+//! The Marschner lookup tables (hair-render): M and N rebuilt from the material, and the
+//! dual-scattering table written from the host when the scene uses it.
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
@@ -17,6 +18,13 @@ impl FramePass for Luts {
     }
 
     fn plan(&self, r: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
+        // The dual-scattering table is host-written (no pass of its own): before recording,
+        // while no frame reads it.
+        if r.scene.material.dual_scattering {
+            r.luts
+                .update_dual_table(&r.material)
+                .context("dual-scattering table")?;
+        }
         let need = Need::forced_or(r.force_all, || {
             if !r.luts.needs_rebuild(&r.material) {
                 Need::Skip("material unchanged".into())

@@ -50,6 +50,7 @@ pub(super) fn hair_variant(r: &Renderer) -> HairVariant {
         } else {
             ALL_LOBES
         },
+        dual: m.dual_scattering,
     }
 }
 

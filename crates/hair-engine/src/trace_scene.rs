@@ -1,0 +1,91 @@
+//! The path tracer's copy of a scene (`nalu trace`, `nalu bench light`): the render hairs the
+//! renderer draws after settling (read back from the GPU geometry passes), the head mesh, the
+//! renderer's camera, key light, ambient (as a uniform environment), skin albedo, material and
+//! background, in the renderer's world frame (the head at rest).
+
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use glam::DMat4;
+use hair_trace::{TraceCamera, TraceLight, TraceScene};
+use vk_core::Context;
+
+use crate::export::{render_hair_points, settled_guides};
+use crate::renderer::{material_params, scene_camera, scene_lighting, BACKGROUND};
+use crate::scene::Scene;
+
+/// A scene and its camera, ready for [`hair_trace::Tracer`].
+#[derive(Debug, Clone)]
+pub struct TraceInputs {
+    /// Geometry, light and materials.
+    pub scene: TraceScene,
+    /// The renderer's camera at the traced size.
+    pub camera: TraceCamera,
+}
+
+/// The film curve's inverse: the radiance that `1 - exp(-x * exposure)` maps to `display`.
+pub fn radiance_of_display(display: f64, exposure: f64) -> f64 {
+    -(1.0 - display.clamp(0.0, 1.0 - 1e-7)).ln() / exposure.max(1e-9)
+}
+
+/// Builds the tracer's scene for `scene` at `width` x `height` (settles the hair on the GPU as
+/// the renderer does).
+pub fn trace_inputs(
+    ctx: &Arc<Context>,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+) -> anyhow::Result<TraceInputs> {
+    let geometry = scene.build_geometry()?;
+    let guides = settled_guides(ctx, scene, &geometry)?;
+    let (points, per_hair) = render_hair_points(ctx, &geometry, &guides)?;
+    let material = material_params(&scene.material)?;
+    let lighting = scene_lighting(scene);
+    let head = &geometry.head;
+    let skin_triangles = head
+        .indices
+        .chunks_exact(3)
+        .map(|t| [0, 1, 2].map(|k| head.positions[t[k] as usize].as_dvec3()))
+        .collect();
+    let exposure = f64::from(lighting.exposure);
+    let to3 = |v: glam::Vec3| v.as_dvec3().to_array();
+    let traced = TraceScene {
+        hair_points: points.iter().map(|p| p.as_dvec3()).collect(),
+        points_per_hair: per_hair,
+        fibre_radius_m: 0.5 * f64::from(lighting.strand_width_m),
+        material,
+        skin_triangles,
+        skin_albedo: to3(lighting.skin_albedo),
+        light: Some(TraceLight {
+            toward: lighting.toward_light.as_dvec3().normalize(),
+            irradiance: to3(lighting.light_radiance),
+        }),
+        environment: to3(lighting.ambient),
+        background: [0, 1, 2].map(|c| radiance_of_display(f64::from(BACKGROUND[c]), exposure)),
+    };
+    traced
+        .validate()
+        .context("the scene as the path tracer sees it")?;
+    let camera = scene_camera(scene);
+    let aspect = width as f32 / height.max(1) as f32;
+    let view_proj = DMat4::from_cols_array(&camera.view_proj(aspect).to_cols_array().map(f64::from));
+    Ok(TraceInputs {
+        scene: traced,
+        camera: TraceCamera::new(camera.eye_m.as_dvec3(), view_proj, width, height),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn film_inverse_undoes_the_film() {
+        for x in [0.0_f64, 0.05, 0.4, 1.3, 4.0] {
+            for exposure in [0.5_f64, 1.0, 2.0] {
+                let display = 1.0 - (-x * exposure).exp();
+                assert!((radiance_of_display(display, exposure) - x).abs() < 1e-9 * (1.0 + x));
+            }
+        }
+    }
+}

@@ -1,0 +1,363 @@
+//! Dual scattering (Zinke, Yuksel, Weber and Klein 2008): multiple scattering in hair as a
+//! global forward-scattering term (light that crosses the `n` strands between a point and the
+//! light, attenuated and spread) and a local back-scattering term (light that bounces back from
+//! the strands around the point), from per-material tables of the fibre model.
+//!
+//! This module is the f64 reference: [`DualScatteringTable::build`] integrates the pinned
+//! Marschner function ([`super::reference`]) and [`shade`] evaluates the model; the GPU reads the
+//! same table ([`DualScatteringTable::gpu_texels`]) in `shaders/render/dual_scattering.glsl`.
+//!
+//! Per longitudinal angle θ of the light (θ_i; the strands in front are taken to lie like the
+//! shaded one, the paper's assumption), per lobe p and RGB channel:
+//! - forward / backward attenuation `a_f^p`, `a_b^p`: the share of light arriving from θ that
+//!   the fibre scatters into the forward half (|φ| > π/2) / the backward half (|φ| < π/2),
+//!   `∫∫ S_p cos²θ_o dθ_o dφ` over that half (pinned normalisation: lossless, all lobes sum to
+//!   the directional albedo of choice 5). `a_f = Σ_p a_f^p`, `a_b = Σ_p a_b^p`.
+//! - mean shifts and variances of the forward and backward lobes, weighted by each lobe's
+//!   share: `α_f = Σ a_f^p α_p / a_f`, `β_f² = Σ a_f^p β_p² / a_f` (θ_H units), likewise `b`.
+//! - the back-scattering of the neighbourhood (the paper's eqs. 11-17, one and three backward
+//!   events): `A_b = a_b a_f²/(1 − a_f²) + a_b³ a_f²/(1 − a_f²)³`, its mean shift `Δ_b` and its
+//!   variance `σ_b²`.
+//!
+//! Per θ_D: `N^G_p`, the mean of `N_p` over the forward half circle (the azimuthal scattering of
+//! light that arrives spread over forward directions).
+//!
+//! Shading at a point with `n` strands toward the light and direct transmittance `τ`:
+//! `σ_f² = (1 − τ) n β_f²`, `T_f = τ + (1 − τ) d_f a_f^n`,
+//! `F = τ (S + d_b f_back(0)) + (T_f − τ) d_f (Σ_p M^G_p N^G_p / cos²θ_D + π d_b f_back(σ_f²))`
+//! with `M^G_p = ENERGY_SCALE g(θ_H − α_p; √(β_p² + σ_f²))` and `f_back(σ²) = A_b ENERGY_SCALE
+//! g(θ_H − Δ_b; √(σ_b² + σ²)) / (π cos²θ_D)`, normalised (as M is, pinned choice 5) so that it
+//! returns exactly `A_b` of the light into the backward half; the paper's leading 2 belongs to
+//! the printed normalisation that reflects twice the light. `d_f = d_b = 0.7` are the paper's
+//! density factors.
+
+use std::f64::consts::PI;
+
+use super::params::MarschnerParams;
+use super::reference::{azimuthal_lobes, gaussian, longitudinal_m, ENERGY_SCALE};
+
+/// Texels per row of the table (θ over [−π/2, π/2], texel centres).
+pub const DUAL_TABLE_SIZE: usize = 64;
+
+/// Rows of the table, in [`DualScatteringTable::gpu_texels`] order.
+pub const DUAL_TABLE_ROWS: usize = 9;
+
+/// Forward-scattering density factor `d_f` (Zinke et al.: 0.7 matches their references).
+pub const DENSITY_FORWARD: f64 = 0.7;
+/// Backward-scattering density factor `d_b`.
+pub const DENSITY_BACKWARD: f64 = 0.7;
+
+/// Quadrature cells over θ_o and over each half of |φ| for the attenuations.
+const QUAD_THETA: usize = 64;
+const QUAD_PHI: usize = 32;
+
+/// The per-material tables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DualScatteringTable {
+    /// `a_f(θ)` RGB per texel.
+    pub a_f: Vec<[f64; 3]>,
+    /// `a_b(θ)`.
+    pub a_b: Vec<[f64; 3]>,
+    /// `A_b(θ)`.
+    pub big_a_b: Vec<[f64; 3]>,
+    /// `Δ_b(θ)`, radians.
+    pub delta_b: Vec<[f64; 3]>,
+    /// `σ_b²(θ)`, radians².
+    pub sigma_b2: Vec<[f64; 3]>,
+    /// `β_f²(θ)`, radians².
+    pub beta_f2: Vec<[f64; 3]>,
+    /// `N^G_p(θ_D)` for R, TT, TRT.
+    pub n_g: [Vec<[f64; 3]>; 3],
+}
+
+/// θ at the centre of texel `i` of a row.
+pub fn texel_angle(i: usize) -> f64 {
+    -PI / 2.0 + (i as f64 + 0.5) * PI / DUAL_TABLE_SIZE as f64
+}
+
+/// Per-lobe S_p(θ_i, θ_o, φ), RGB, strength included.
+fn lobes(params: &MarschnerParams, theta_i: f64, theta_o: f64, phi: f64) -> [[f64; 3]; 3] {
+    let theta_h = 0.5 * (theta_i + theta_o);
+    let theta_d = 0.5 * (theta_o - theta_i);
+    let a = params.alpha_rad.to_array();
+    let b = params.beta_rad.to_array();
+    let s = params.strength.to_array();
+    let n = azimuthal_lobes(params, theta_d, phi);
+    let inv_cos2 = 1.0 / theta_d.cos().abs().max(super::reference::COS_THETA_D_MIN).powi(2);
+    let m = [0, 1, 2].map(|p| s[p] * longitudinal_m(a[p], b[p], theta_h) * inv_cos2);
+    [[m[0] * n.r; 3], n.tt.map(|v| m[1] * v), n.trt.map(|v| m[2] * v)]
+}
+
+/// Forward and backward attenuation per lobe at θ: `([a_f^p], [a_b^p])`.
+pub fn lobe_attenuations(params: &MarschnerParams, theta: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let dt = PI / QUAD_THETA as f64;
+    let dp = 0.5 * PI / QUAD_PHI as f64;
+    let (mut fwd, mut back) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+    for i in 0..QUAD_THETA {
+        let theta_o = -PI / 2.0 + (i as f64 + 0.5) * dt;
+        // dω = cos θ_o dθ dφ, times the cos θ_o of the radiometry; φ and −φ alike: twice.
+        let w = theta_o.cos().powi(2) * dt * dp * 2.0;
+        for j in 0..QUAD_PHI {
+            let phi_b = (j as f64 + 0.5) * dp;
+            for (phi, acc) in [(phi_b, &mut back), (phi_b + 0.5 * PI, &mut fwd)] {
+                let s = lobes(params, theta, theta_o, phi);
+                for p in 0..3 {
+                    for c in 0..3 {
+                        acc[p][c] += s[p][c] * w;
+                    }
+                }
+            }
+        }
+    }
+    (fwd, back)
+}
+
+impl DualScatteringTable {
+    /// Integrates the tables for `params`.
+    pub fn build(params: &MarschnerParams) -> Self {
+        let n = DUAL_TABLE_SIZE;
+        let alpha = params.alpha_rad.to_array();
+        let beta = params.beta_rad.to_array();
+        let mut t = Self {
+            a_f: Vec::with_capacity(n),
+            a_b: Vec::with_capacity(n),
+            big_a_b: Vec::with_capacity(n),
+            delta_b: Vec::with_capacity(n),
+            sigma_b2: Vec::with_capacity(n),
+            beta_f2: Vec::with_capacity(n),
+            n_g: [
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+            ],
+        };
+        for i in 0..n {
+            let theta = texel_angle(i);
+            let (fwd, back) = lobe_attenuations(params, theta);
+            let mut row = [[0.0; 3]; 6];
+            for c in 0..3 {
+                let af: f64 = (0..3).map(|p| fwd[p][c]).sum();
+                let ab: f64 = (0..3).map(|p| back[p][c]).sum();
+                let mean = |acc: &[[f64; 3]; 3], total: f64, v: &[f64; 3]| {
+                    (0..3).map(|p| acc[p][c] * v[p]).sum::<f64>() / total.max(1e-300)
+                };
+                let alpha_f = mean(&fwd, af, &alpha);
+                let alpha_b = mean(&back, ab, &alpha);
+                let beta_f2 = mean(&fwd, af, &beta.map(|b| b * b));
+                let beta_b2 = mean(&back, ab, &beta.map(|b| b * b));
+                let (bf, bb) = (beta_f2.sqrt(), beta_b2.sqrt());
+                // Keep 1 - a_f² away from 0 (a lossless forward-only fibre would bounce forever).
+                let af = af.min(0.999);
+                let af2 = af * af;
+                let one = 1.0 - af2;
+                let big_a = ab * af2 / one + ab.powi(3) * af2 / one.powi(3);
+                let delta = alpha_b * (1.0 - 2.0 * ab * ab / (one * one))
+                    + alpha_f * (2.0 * one * one + 4.0 * af2 * ab * ab) / one.powi(3);
+                let sigma = (1.0 + DENSITY_BACKWARD * af2)
+                    * (ab * (2.0 * beta_f2 + beta_b2).sqrt()
+                        + ab.powi(3) * (2.0 * beta_f2 + 3.0 * beta_b2).sqrt())
+                    / (ab + ab.powi(3) * (2.0 * bf + 3.0 * bb)).max(1e-300);
+                row[0][c] = af;
+                row[1][c] = ab;
+                row[2][c] = big_a;
+                row[3][c] = delta;
+                row[4][c] = sigma * sigma;
+                row[5][c] = beta_f2;
+            }
+            t.a_f.push(row[0]);
+            t.a_b.push(row[1]);
+            t.big_a_b.push(row[2]);
+            t.delta_b.push(row[3]);
+            t.sigma_b2.push(row[4]);
+            t.beta_f2.push(row[5]);
+            // N^G at θ_D: the mean of N_p over |φ| in [π/2, π].
+            let mut ng = [[0.0; 3]; 3];
+            let k = 2 * QUAD_PHI;
+            for j in 0..k {
+                let phi = 0.5 * PI + (j as f64 + 0.5) * 0.5 * PI / k as f64;
+                let lobes = azimuthal_lobes(params, theta, phi);
+                for (acc, value) in ng.iter_mut().zip([[lobes.r; 3], lobes.tt, lobes.trt]) {
+                    for (a, v) in acc.iter_mut().zip(value) {
+                        *a += v / k as f64;
+                    }
+                }
+            }
+            for (column, value) in t.n_g.iter_mut().zip(ng) {
+                column.push(value);
+            }
+        }
+        t
+    }
+
+    /// The table as the GPU reads it: [`DUAL_TABLE_ROWS`] rows of [`DUAL_TABLE_SIZE`] vec4 (rgb,
+    /// w 0): a_f, a_b, A_b, Δ_b, σ_b², β_f² over θ_i, then N^G_R, N^G_TT, N^G_TRT over θ_D.
+    pub fn gpu_texels(&self) -> Vec<[f32; 4]> {
+        let rows: [&Vec<[f64; 3]>; DUAL_TABLE_ROWS] = [
+            &self.a_f,
+            &self.a_b,
+            &self.big_a_b,
+            &self.delta_b,
+            &self.sigma_b2,
+            &self.beta_f2,
+            &self.n_g[0],
+            &self.n_g[1],
+            &self.n_g[2],
+        ];
+        rows.iter()
+            .flat_map(|row| row.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]))
+            .collect()
+    }
+
+    /// Row `row` of [`Self::gpu_texels`] at angle `theta` (linear between texel centres,
+    /// clamped at the ends), as the shader samples it.
+    pub fn sample(&self, row: usize, theta: f64) -> [f64; 3] {
+        let r = [
+            &self.a_f,
+            &self.a_b,
+            &self.big_a_b,
+            &self.delta_b,
+            &self.sigma_b2,
+            &self.beta_f2,
+            &self.n_g[0],
+            &self.n_g[1],
+            &self.n_g[2],
+        ][row];
+        let n = DUAL_TABLE_SIZE;
+        let x = ((theta + PI / 2.0) / PI * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
+        let i = (x.floor() as usize).min(n - 2);
+        let f = x - i as f64;
+        [0, 1, 2].map(|c| r[i][c] * (1.0 - f) + r[i + 1][c] * f)
+    }
+}
+
+/// Where a point is and what reaches it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DualInputs {
+    /// Longitudinal angle of the light, radians.
+    pub theta_i: f64,
+    /// Longitudinal angle of the eye, radians.
+    pub theta_r: f64,
+    /// Single scattering S at the point (RGB), the frame's Marschner term.
+    pub single: [f64; 3],
+    /// Direct transmittance toward the light (the opacity maps' τ).
+    pub tau: f64,
+    /// Strands between the point and the light.
+    pub strands_in_front: f64,
+}
+
+/// The dual-scattering function F (RGB, same units as S: radiance = F cos θ_i E).
+pub fn shade(params: &MarschnerParams, table: &DualScatteringTable, x: &DualInputs) -> [f64; 3] {
+    let theta_h = 0.5 * (x.theta_i + x.theta_r);
+    let theta_d = 0.5 * (x.theta_r - x.theta_i);
+    let inv_cos2 = 1.0 / theta_d.cos().abs().max(super::reference::COS_THETA_D_MIN).powi(2);
+    let tau = x.tau.clamp(0.0, 1.0);
+    let n = x.strands_in_front.max(0.0);
+    let a_f = table.sample(0, x.theta_i);
+    let big_a = table.sample(2, x.theta_i);
+    let delta = table.sample(3, x.theta_i);
+    let sigma_b2 = table.sample(4, x.theta_i);
+    let beta_f2 = table.sample(5, x.theta_i);
+    let ng = [6, 7, 8].map(|row| table.sample(row, theta_d));
+    let alpha = params.alpha_rad.to_array();
+    let beta = params.beta_rad.to_array();
+    let strength = params.strength.to_array();
+    [0, 1, 2].map(|c| {
+        let sigma_f2 = (1.0 - tau) * n * beta_f2[c];
+        let t_f = tau + (1.0 - tau) * DENSITY_FORWARD * a_f[c].powf(n);
+        let back = |s2: f64| {
+            big_a[c] * ENERGY_SCALE * gaussian((sigma_b2[c] + s2).sqrt(), theta_h - delta[c]) * inv_cos2 / PI
+        };
+        let global: f64 = (0..3)
+            .map(|p| {
+                let m = ENERGY_SCALE * gaussian((beta[p] * beta[p] + sigma_f2).sqrt(), theta_h - alpha[p]);
+                strength[p] * m * ng[p][c]
+            })
+            .sum::<f64>()
+            * inv_cos2;
+        tau * (x.single[c] + DENSITY_BACKWARD * back(0.0))
+            + (t_f - tau) * DENSITY_FORWARD * (global + PI * DENSITY_BACKWARD * back(sigma_f2))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::marschner::reference::directional_albedo;
+
+    #[test]
+    fn forward_and_backward_halves_add_up_to_the_albedo() {
+        let params = MarschnerParams::default();
+        for theta_deg in [-60.0_f64, -10.0, 0.0, 35.0, 70.0] {
+            let theta = theta_deg.to_radians();
+            let (f, b) = lobe_attenuations(&params, theta);
+            let albedo = directional_albedo(&params, theta, QUAD_THETA, 2 * QUAD_PHI);
+            for c in 0..3 {
+                let sum: f64 = (0..3).map(|p| f[p][c] + b[p][c]).sum();
+                assert!(
+                    (sum - albedo[c]).abs() < 1e-9 * albedo[c],
+                    "θ {theta_deg}: {sum} vs {}",
+                    albedo[c]
+                );
+            }
+            // TT scatters forward: the halves must tell it apart. (R does not favour the back
+            // half: Fresnel grows toward the grazing offsets that reflect forward, 0.038 forward
+            // to 0.031 back at normal incidence.)
+            assert!(
+                f[1][0] > 5.0 * b[1][0],
+                "θ {theta_deg}: TT forward {} back {}",
+                f[1][0],
+                b[1][0]
+            );
+        }
+    }
+
+    #[test]
+    fn table_by_hand_at_one_angle() {
+        let params = MarschnerParams::default();
+        let t = DualScatteringTable::build(&params);
+        let i = DUAL_TABLE_SIZE / 2;
+        for c in 0..3 {
+            let (af, ab) = (t.a_f[i][c], t.a_b[i][c]);
+            let expect = ab * af * af / (1.0 - af * af) + ab.powi(3) * af * af / (1.0 - af * af).powi(3);
+            assert!((t.big_a_b[i][c] - expect).abs() < 1e-12);
+            assert!(
+                af > 0.0 && af < 1.0 && ab > 0.0 && ab < af,
+                "channel {c}: a_f {af} a_b {ab}"
+            );
+        }
+        // Blonde absorbs blue most: red passes forward best.
+        assert!(t.a_f[i][0] > t.a_f[i][1] && t.a_f[i][1] > t.a_f[i][2]);
+        // Sampling at a texel centre returns the texel.
+        assert_eq!(t.sample(0, texel_angle(i)), t.a_f[i]);
+    }
+
+    #[test]
+    fn shading_limits() {
+        let params = MarschnerParams::default();
+        let t = DualScatteringTable::build(&params);
+        let s = [0.3, 0.2, 0.1];
+        let at = |tau: f64, n: f64| {
+            shade(
+                &params,
+                &t,
+                &DualInputs {
+                    theta_i: 0.2,
+                    theta_r: -0.1,
+                    single: s,
+                    tau,
+                    strands_in_front: n,
+                },
+            )
+        };
+        // Fully lit: single scattering plus the local back-scattering only.
+        let lit = at(1.0, 0.0);
+        for c in 0..3 {
+            assert!(lit[c] > s[c] && lit[c] < s[c] + 0.5, "{lit:?}");
+        }
+        // Deep inside: no direct term, and less light the more strands lie in front.
+        let (a, b) = (at(0.0, 2.0), at(0.0, 20.0));
+        for c in 0..3 {
+            assert!(a[c] > b[c] && b[c] >= 0.0, "{a:?} {b:?}");
+        }
+    }
+}
