@@ -210,6 +210,55 @@ fn gpu_tables_equal_the_f64_cpu_build_at_texel_centres() {
     }
 }
 
+/// The frame's dual-scattering function (dual_scattering.glsl, f32, on the table the renderer
+/// writes) against the f64 model (`dual_scattering::shade` on the f64 table) at random points:
+/// angles within 85 degrees, any transmittance, 0 to 30 strands in front.
+#[test]
+fn dual_scattering_glsl_matches_the_f64_model() {
+    use hair_render::marschner::dual_scattering::{shade, DualInputs, DualScatteringTable};
+    use hair_render::marschner::probe::DualScatteringProbe;
+    let gpu = gpu();
+    let probe = DualScatteringProbe::new(&gpu).unwrap();
+    let params =
+        MarschnerParams::from_r_lobe(-7.5_f64.to_radians(), 7.5_f64.to_radians(), [0.15, 0.30, 0.60]);
+    let mut luts = MarschnerLuts::new(&gpu, 16, 16, LutVariant::Sine).unwrap();
+    assert!(luts.update_dual_table(&params).unwrap());
+    assert!(
+        !luts.update_dual_table(&params).unwrap(),
+        "unchanged parameters must not rewrite the table"
+    );
+    let table = DualScatteringTable::build(&params);
+    let mut rng = Rng(17);
+    let lim = 85_f64.to_radians();
+    let points: Vec<DualInputs> = (0..512)
+        .map(|k| DualInputs {
+            theta_i: (2.0 * f64::from(rng.next()) - 1.0) * lim,
+            theta_r: (2.0 * f64::from(rng.next()) - 1.0) * lim,
+            single: [0.5, 0.3, 0.1].map(|s| s * f64::from(rng.next())),
+            // A quarter of the points fully lit, the rest anywhere.
+            tau: if k % 4 == 0 { 1.0 } else { f64::from(rng.next()) },
+            strands_in_front: 30.0 * f64::from(rng.next()),
+        })
+        .collect();
+    let gpu_params = params.to_gpu(16, 16, LutVariant::Sine).unwrap();
+    let got = probe.evaluate(&gpu, &gpu_params, &luts, &points).unwrap();
+    let mut worst = 0.0_f64;
+    for (k, (g, x)) in got.iter().zip(&points).enumerate() {
+        let e = shade(&params, &table, x);
+        for c in 0..3 {
+            let err = (f64::from(g[c]) - e[c]).abs() / (e[c].abs() + 1e-3);
+            worst = worst.max(err);
+            assert!(
+                err < 2e-3,
+                "point {k} channel {c}: GLSL {} vs f64 {} ({x:?})",
+                g[c],
+                e[c]
+            );
+        }
+    }
+    println!("dual scattering GLSL vs f64 at 512 points: worst relative difference {worst:.2e}");
+}
+
 #[test]
 fn rebuild_only_when_parameters_change() {
     let gpu = gpu();

@@ -32,9 +32,14 @@
 //! density factors.
 
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
 
 use super::params::MarschnerParams;
-use super::reference::{azimuthal_lobes, gaussian, longitudinal_m, ENERGY_SCALE};
+use super::reference::{
+    azimuthal_lobes, gaussian, lobe_attenuation_at, longitudinal_m, COS_THETA_D_MIN, ENERGY_SCALE,
+};
 
 /// Texels per row of the table (θ over [−π/2, π/2], texel centres).
 pub const DUAL_TABLE_SIZE: usize = 64;
@@ -47,9 +52,75 @@ pub const DENSITY_FORWARD: f64 = 0.7;
 /// Backward-scattering density factor `d_b`.
 pub const DENSITY_BACKWARD: f64 = 0.7;
 
-/// Quadrature cells over θ_o and over each half of |φ| for the attenuations.
+/// Quadrature cells over θ_o, over the offset h (TT) and over |φ| (R, TRT).
 const QUAD_THETA: usize = 64;
-const QUAD_PHI: usize = 32;
+const QUAD_H: usize = 256;
+const QUAD_PHI: usize = 128;
+
+/// `(forward, backward)`: `∫ N_p dφ` over |φ| > π/2 and over |φ| < π/2, per lobe and channel,
+/// at θ_D.
+///
+/// TT is integrated over the offset h (`∫ N_p dφ = ½ ∫ A_p dh` over the offsets exiting into
+/// the azimuths, [`lobe_attenuation_at`]): at grazing θ_D the Bravais index η' grows without
+/// bound and N_TT narrows to a spike no φ grid resolves (a midpoint rule over φ gave a_f = 0.68
+/// at θ = −88.6 degrees in f64 and 0.12 to 0.19 in f32 depending on the summation order), while
+/// A(h) stays smooth. R and TRT are integrated over φ, so that TRT keeps the caustic treatment
+/// the shading uses (it changes TRT's energy by up to a fifth at steep angles).
+fn azimuthal_halves(params: &MarschnerParams, theta_d: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let (mut fwd, mut back) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+    let dh = 2.0 / QUAD_H as f64;
+    for j in 0..QUAD_H {
+        let h = -1.0 + (j as f64 + 0.5) * dh;
+        let (a, phi) = lobe_attenuation_at(params, theta_d, 1, h);
+        let half = if phi.abs() > 0.5 * PI {
+            &mut fwd[1]
+        } else {
+            &mut back[1]
+        };
+        for c in 0..3 {
+            half[c] += 0.5 * a[c] * dh;
+        }
+    }
+    // φ over [0, π], doubled for −φ (N depends on |φ|).
+    let dp = PI / QUAD_PHI as f64;
+    for j in 0..QUAD_PHI {
+        let phi = (j as f64 + 0.5) * dp;
+        let n = azimuthal_lobes(params, theta_d, phi);
+        let half = if phi > 0.5 * PI { &mut fwd } else { &mut back };
+        let [r, _, trt] = half;
+        for (r, (trt, n_trt)) in r.iter_mut().zip(trt.iter_mut().zip(n.trt)) {
+            *r += 2.0 * n.r * dp;
+            *trt += 2.0 * n_trt * dp;
+        }
+    }
+    (fwd, back)
+}
+
+/// Forward and backward attenuation per lobe at θ: `([a_f^p], [a_b^p])`, `∫ cos²θ_o s_p M_p(θ_H)
+/// / cos²θ_D ∫ N_p dφ dθ_o` over each half.
+pub fn lobe_attenuations(params: &MarschnerParams, theta: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let dt = PI / QUAD_THETA as f64;
+    let a = params.alpha_rad.to_array();
+    let b = params.beta_rad.to_array();
+    let s = params.strength.to_array();
+    let (mut fwd, mut back) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+    for i in 0..QUAD_THETA {
+        let theta_o = -PI / 2.0 + (i as f64 + 0.5) * dt;
+        let theta_h = 0.5 * (theta + theta_o);
+        let theta_d = 0.5 * (theta_o - theta);
+        let inv_cos2 = 1.0 / theta_d.cos().abs().max(COS_THETA_D_MIN).powi(2);
+        let w = theta_o.cos().powi(2) * dt * inv_cos2;
+        let (nf, nb) = azimuthal_halves(params, theta_d);
+        for p in 0..3 {
+            let m = s[p] * longitudinal_m(a[p], b[p], theta_h) * w;
+            for c in 0..3 {
+                fwd[p][c] += m * nf[p][c];
+                back[p][c] += m * nb[p][c];
+            }
+        }
+    }
+    (fwd, back)
+}
 
 /// The per-material tables.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,49 +146,72 @@ pub fn texel_angle(i: usize) -> f64 {
     -PI / 2.0 + (i as f64 + 0.5) * PI / DUAL_TABLE_SIZE as f64
 }
 
-/// Per-lobe S_p(θ_i, θ_o, φ), RGB, strength included.
-fn lobes(params: &MarschnerParams, theta_i: f64, theta_o: f64, phi: f64) -> [[f64; 3]; 3] {
-    let theta_h = 0.5 * (theta_i + theta_o);
-    let theta_d = 0.5 * (theta_o - theta_i);
-    let a = params.alpha_rad.to_array();
-    let b = params.beta_rad.to_array();
-    let s = params.strength.to_array();
-    let n = azimuthal_lobes(params, theta_d, phi);
-    let inv_cos2 = 1.0 / theta_d.cos().abs().max(super::reference::COS_THETA_D_MIN).powi(2);
-    let m = [0, 1, 2].map(|p| s[p] * longitudinal_m(a[p], b[p], theta_h) * inv_cos2);
-    [[m[0] * n.r; 3], n.tt.map(|v| m[1] * v), n.trt.map(|v| m[2] * v)]
+/// One texel of every row: the six θ_i rows, then N^G for R, TT, TRT.
+type TexelRows = ([[f64; 3]; 6], [[f64; 3]; 3]);
+
+/// Recently built tables by material.
+type TexelCache = Mutex<Vec<(MarschnerParams, Arc<Vec<[f32; 4]>>)>>;
+
+/// Texel `i` of every row.
+fn texel(params: &MarschnerParams, i: usize) -> TexelRows {
+    let alpha = params.alpha_rad.to_array();
+    let beta = params.beta_rad.to_array();
+    let theta = texel_angle(i);
+    let (fwd, back) = lobe_attenuations(params, theta);
+    let mut row = [[0.0; 3]; 6];
+    for c in 0..3 {
+        let af: f64 = (0..3).map(|p| fwd[p][c]).sum();
+        let ab: f64 = (0..3).map(|p| back[p][c]).sum();
+        let mean = |acc: &[[f64; 3]; 3], total: f64, v: &[f64; 3]| {
+            (0..3).map(|p| acc[p][c] * v[p]).sum::<f64>() / total.max(1e-300)
+        };
+        let alpha_f = mean(&fwd, af, &alpha);
+        let alpha_b = mean(&back, ab, &alpha);
+        let beta_f2 = mean(&fwd, af, &beta.map(|b| b * b));
+        let beta_b2 = mean(&back, ab, &beta.map(|b| b * b));
+        let (bf, bb) = (beta_f2.sqrt(), beta_b2.sqrt());
+        // Keep 1 - a_f² away from 0 (a lossless forward-only fibre would bounce forever).
+        let af = af.min(0.999);
+        let af2 = af * af;
+        let one = 1.0 - af2;
+        let big_a = ab * af2 / one + ab.powi(3) * af2 / one.powi(3);
+        let delta = alpha_b * (1.0 - 2.0 * ab * ab / (one * one))
+            + alpha_f * (2.0 * one * one + 4.0 * af2 * ab * ab) / one.powi(3);
+        let sigma = (1.0 + DENSITY_BACKWARD * af2)
+            * (ab * (2.0 * beta_f2 + beta_b2).sqrt() + ab.powi(3) * (2.0 * beta_f2 + 3.0 * beta_b2).sqrt())
+            / (ab + ab.powi(3) * (2.0 * bf + 3.0 * bb)).max(1e-300);
+        row[0][c] = af;
+        row[1][c] = ab;
+        row[2][c] = big_a;
+        row[3][c] = delta;
+        row[4][c] = sigma * sigma;
+        row[5][c] = beta_f2;
+    }
+    // N^G at θ_D: the mean of N_p over the forward half circle (both signs of φ, π wide).
+    let (nf, _) = azimuthal_halves(params, theta);
+    (row, nf.map(|lobe| lobe.map(|v| v / PI)))
 }
 
-/// Forward and backward attenuation per lobe at θ: `([a_f^p], [a_b^p])`.
-pub fn lobe_attenuations(params: &MarschnerParams, theta: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
-    let dt = PI / QUAD_THETA as f64;
-    let dp = 0.5 * PI / QUAD_PHI as f64;
-    let (mut fwd, mut back) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
-    for i in 0..QUAD_THETA {
-        let theta_o = -PI / 2.0 + (i as f64 + 0.5) * dt;
-        // dω = cos θ_o dθ dφ, times the cos θ_o of the radiometry; φ and −φ alike: twice.
-        let w = theta_o.cos().powi(2) * dt * dp * 2.0;
-        for j in 0..QUAD_PHI {
-            let phi_b = (j as f64 + 0.5) * dp;
-            for (phi, acc) in [(phi_b, &mut back), (phi_b + 0.5 * PI, &mut fwd)] {
-                let s = lobes(params, theta, theta_o, phi);
-                for p in 0..3 {
-                    for c in 0..3 {
-                        acc[p][c] += s[p][c] * w;
-                    }
-                }
-            }
-        }
+/// The texels of [`DualScatteringTable::build`] for `params`, from a small process-wide cache
+/// (the build takes about a second of CPU; renderers and tests of one material share it).
+pub fn cached_gpu_texels(params: &MarschnerParams) -> Arc<Vec<[f32; 4]>> {
+    static CACHE: TexelCache = Mutex::new(Vec::new());
+    let mut cache = CACHE.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, t)) = cache.iter().find(|(p, _)| p == params) {
+        return Arc::clone(t);
     }
-    (fwd, back)
+    let texels = Arc::new(DualScatteringTable::build(params).gpu_texels());
+    if cache.len() >= 8 {
+        cache.remove(0);
+    }
+    cache.push((*params, Arc::clone(&texels)));
+    texels
 }
 
 impl DualScatteringTable {
     /// Integrates the tables for `params`.
     pub fn build(params: &MarschnerParams) -> Self {
         let n = DUAL_TABLE_SIZE;
-        let alpha = params.alpha_rad.to_array();
-        let beta = params.beta_rad.to_array();
         let mut t = Self {
             a_f: Vec::with_capacity(n),
             a_b: Vec::with_capacity(n),
@@ -131,57 +225,15 @@ impl DualScatteringTable {
                 Vec::with_capacity(n),
             ],
         };
-        for i in 0..n {
-            let theta = texel_angle(i);
-            let (fwd, back) = lobe_attenuations(params, theta);
-            let mut row = [[0.0; 3]; 6];
-            for c in 0..3 {
-                let af: f64 = (0..3).map(|p| fwd[p][c]).sum();
-                let ab: f64 = (0..3).map(|p| back[p][c]).sum();
-                let mean = |acc: &[[f64; 3]; 3], total: f64, v: &[f64; 3]| {
-                    (0..3).map(|p| acc[p][c] * v[p]).sum::<f64>() / total.max(1e-300)
-                };
-                let alpha_f = mean(&fwd, af, &alpha);
-                let alpha_b = mean(&back, ab, &alpha);
-                let beta_f2 = mean(&fwd, af, &beta.map(|b| b * b));
-                let beta_b2 = mean(&back, ab, &beta.map(|b| b * b));
-                let (bf, bb) = (beta_f2.sqrt(), beta_b2.sqrt());
-                // Keep 1 - a_f² away from 0 (a lossless forward-only fibre would bounce forever).
-                let af = af.min(0.999);
-                let af2 = af * af;
-                let one = 1.0 - af2;
-                let big_a = ab * af2 / one + ab.powi(3) * af2 / one.powi(3);
-                let delta = alpha_b * (1.0 - 2.0 * ab * ab / (one * one))
-                    + alpha_f * (2.0 * one * one + 4.0 * af2 * ab * ab) / one.powi(3);
-                let sigma = (1.0 + DENSITY_BACKWARD * af2)
-                    * (ab * (2.0 * beta_f2 + beta_b2).sqrt()
-                        + ab.powi(3) * (2.0 * beta_f2 + 3.0 * beta_b2).sqrt())
-                    / (ab + ab.powi(3) * (2.0 * bf + 3.0 * bb)).max(1e-300);
-                row[0][c] = af;
-                row[1][c] = ab;
-                row[2][c] = big_a;
-                row[3][c] = delta;
-                row[4][c] = sigma * sigma;
-                row[5][c] = beta_f2;
-            }
+        // Texels are independent: every core takes some (the same numbers in any order).
+        let texels: Vec<TexelRows> = (0..n).into_par_iter().map(|i| texel(params, i)).collect();
+        for (row, ng) in texels {
             t.a_f.push(row[0]);
             t.a_b.push(row[1]);
             t.big_a_b.push(row[2]);
             t.delta_b.push(row[3]);
             t.sigma_b2.push(row[4]);
             t.beta_f2.push(row[5]);
-            // N^G at θ_D: the mean of N_p over |φ| in [π/2, π].
-            let mut ng = [[0.0; 3]; 3];
-            let k = 2 * QUAD_PHI;
-            for j in 0..k {
-                let phi = 0.5 * PI + (j as f64 + 0.5) * 0.5 * PI / k as f64;
-                let lobes = azimuthal_lobes(params, theta, phi);
-                for (acc, value) in ng.iter_mut().zip([[lobes.r; 3], lobes.tt, lobes.trt]) {
-                    for (a, v) in acc.iter_mut().zip(value) {
-                        *a += v / k as f64;
-                    }
-                }
-            }
             for (column, value) in t.n_g.iter_mut().zip(ng) {
                 column.push(value);
             }
@@ -249,7 +301,7 @@ pub struct DualInputs {
 pub fn shade(params: &MarschnerParams, table: &DualScatteringTable, x: &DualInputs) -> [f64; 3] {
     let theta_h = 0.5 * (x.theta_i + x.theta_r);
     let theta_d = 0.5 * (x.theta_r - x.theta_i);
-    let inv_cos2 = 1.0 / theta_d.cos().abs().max(super::reference::COS_THETA_D_MIN).powi(2);
+    let inv_cos2 = 1.0 / theta_d.cos().abs().max(COS_THETA_D_MIN).powi(2);
     let tau = x.tau.clamp(0.0, 1.0);
     let n = x.strands_in_front.max(0.0);
     let a_f = table.sample(0, x.theta_i);
@@ -286,22 +338,34 @@ mod tests {
 
     #[test]
     fn forward_and_backward_halves_add_up_to_the_albedo() {
+        // Per lobe, against the directional albedo of that lobe alone by a finer grid: TT
+        // (integrated over h here, over φ there) and R, TRT (both over φ) within 0.3 %.
         let params = MarschnerParams::default();
         for theta_deg in [-60.0_f64, -10.0, 0.0, 35.0, 70.0] {
             let theta = theta_deg.to_radians();
             let (f, b) = lobe_attenuations(&params, theta);
-            let albedo = directional_albedo(&params, theta, QUAD_THETA, 2 * QUAD_PHI);
-            for c in 0..3 {
-                let sum: f64 = (0..3).map(|p| f[p][c] + b[p][c]).sum();
-                assert!(
-                    (sum - albedo[c]).abs() < 1e-9 * albedo[c],
-                    "θ {theta_deg}: {sum} vs {}",
-                    albedo[c]
-                );
+            for (p, tolerance) in [(0, 0.003), (1, 0.003), (2, 0.003)] {
+                let mut one = params;
+                let s = params.strength.to_array();
+                one.strength.r = if p == 0 { s[0] } else { 0.0 };
+                one.strength.tt = if p == 1 { s[1] } else { 0.0 };
+                one.strength.trt = if p == 2 { s[2] } else { 0.0 };
+                let albedo = directional_albedo(&one, theta, 240, 480);
+                for c in 0..3 {
+                    let sum = f[p][c] + b[p][c];
+                    println!(
+                        "θ {theta_deg}° lobe {p} channel {c}: halves {sum:.5}, albedo {:.5}",
+                        albedo[c]
+                    );
+                    assert!(
+                        (sum - albedo[c]).abs() < tolerance * albedo[c],
+                        "θ {theta_deg} lobe {p}: {sum} vs {}",
+                        albedo[c]
+                    );
+                }
             }
             // TT scatters forward: the halves must tell it apart. (R does not favour the back
-            // half: Fresnel grows toward the grazing offsets that reflect forward, 0.038 forward
-            // to 0.031 back at normal incidence.)
+            // half: Fresnel grows toward the grazing offsets that reflect forward.)
             assert!(
                 f[1][0] > 5.0 * b[1][0],
                 "θ {theta_deg}: TT forward {} back {}",

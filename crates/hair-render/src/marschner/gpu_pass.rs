@@ -15,7 +15,7 @@ use vk_core::access::{cmd_image_barrier, AccessType};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind, Sampler};
 use vk_core::{group_count, vk, Buffer, Context, Image, MemoryLocation, VkError};
 
-use super::dual_scattering::{DualScatteringTable, DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
+use super::dual_scattering::{DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
 use super::gpu::MarschnerGpuParams;
 use super::lut::{LutError, LutVariant, MarschnerTables};
 use super::params::MarschnerParams;
@@ -153,16 +153,16 @@ impl MarschnerLuts {
         })
     }
 
-    /// Integrates the dual-scattering table for `params` (f64, on the CPU: about 0.3 s) and
-    /// writes it, unless it already holds them; returns whether it wrote. The GPU must not be
+    /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core: about a
+    /// second of CPU, cached per material) and writes it, unless it already holds them; returns whether it wrote. The GPU must not be
     /// reading the table (the renderer keeps one frame in flight and calls this before
     /// recording).
     pub fn update_dual_table(&mut self, params: &MarschnerParams) -> Result<bool, MarschnerGpuError> {
         if self.dual_built.as_ref() == Some(params) {
             return Ok(false);
         }
-        let table = DualScatteringTable::build(params);
-        self.dual.write_pod(&table.gpu_texels())?;
+        let texels = super::dual_scattering::cached_gpu_texels(params);
+        self.dual.write_pod(texels.as_slice())?;
         self.dual_built = Some(*params);
         Ok(true)
     }

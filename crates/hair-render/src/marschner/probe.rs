@@ -67,6 +67,41 @@ pub const ANALYTIC_PROBE_BINDINGS: [BindingDesc; 2] = [
     },
 ];
 
+/// Bindings of `dual_scattering_probe.comp`: the points, the results and the table.
+pub const DUAL_PROBE_BINDINGS: [BindingDesc; 3] = [
+    BindingDesc {
+        binding: 0,
+        kind: DescriptorKind::StorageBuffer,
+        name: "probe_points",
+    },
+    BindingDesc {
+        binding: 1,
+        kind: DescriptorKind::StorageBuffer,
+        name: "probe_results",
+    },
+    BindingDesc {
+        binding: crate::hair_pass::DUAL_TABLE_BINDING,
+        kind: DescriptorKind::StorageBuffer,
+        name: "dual_table",
+    },
+];
+
+/// Push constants of `dual_scattering_probe.comp` (112 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct DualProbePush {
+    /// Model parameters (its `lut` field is unused here).
+    pub params: MarschnerGpuParams,
+    /// Number of points.
+    pub count: u32,
+    /// Forward density factor.
+    pub d_f: f32,
+    /// Backward density factor.
+    pub d_b: f32,
+    /// Padding to a 16-byte multiple.
+    pub pad: u32,
+}
+
 /// Push constants of `marschner_lut_probe.comp` (16 bytes):
 ///
 /// ```glsl
@@ -257,11 +292,116 @@ impl MarschnerAnalyticProbe {
     }
 }
 
+/// The pipeline of `dual_scattering_probe.comp`.
+pub struct DualScatteringProbe {
+    pipeline: ComputePipeline,
+}
+
+impl DualScatteringProbe {
+    /// Builds the pipeline.
+    pub fn new(ctx: &Arc<Context>) -> Result<Self, MarschnerGpuError> {
+        Ok(Self {
+            pipeline: ComputePipeline::new(
+                ctx,
+                "dual scattering probe",
+                crate::shaders::DUAL_SCATTERING_PROBE_COMP,
+                &DUAL_PROBE_BINDINGS,
+                std::mem::size_of::<DualProbePush>() as u32,
+                &[],
+            )?,
+        })
+    }
+
+    /// `dual_scattering(params, ...)` (f32 GLSL) at each point, reading the table of `luts`
+    /// (written by [`crate::marschner::gpu_pass::MarschnerLuts::update_dual_table`]).
+    pub fn evaluate(
+        &self,
+        ctx: &Arc<Context>,
+        params: &MarschnerGpuParams,
+        luts: &crate::marschner::gpu_pass::MarschnerLuts,
+        points: &[crate::marschner::dual_scattering::DualInputs],
+    ) -> Result<Vec<[f32; 3]>, MarschnerGpuError> {
+        use crate::marschner::dual_scattering::{DENSITY_BACKWARD, DENSITY_FORWARD};
+        if points.is_empty() {
+            return Ok(Vec::new());
+        }
+        let count = u32::try_from(points.len())
+            .map_err(|_| vk_core::VkError::Usage(format!("{} probe points exceed u32", points.len())))?;
+        let packed: Vec<[f32; 4]> = points
+            .iter()
+            .flat_map(|p| {
+                let f = |v: f64| v as f32;
+                [
+                    [f(p.theta_i), f(p.theta_r), f(p.tau), f(p.strands_in_front)],
+                    [f(p.single[0]), f(p.single[1]), f(p.single[2]), 0.0],
+                ]
+            })
+            .collect();
+        let input = Buffer::from_slice(
+            ctx,
+            "dual probe points",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &packed,
+        )?;
+        let output = Buffer::new(
+            ctx,
+            "dual probe results",
+            u64::from(count) * 16,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        )?;
+        let push = DualProbePush {
+            params: *params,
+            count,
+            d_f: DENSITY_FORWARD as f32,
+            d_b: DENSITY_BACKWARD as f32,
+            pad: 0,
+        };
+        let table = luts.shading_bound()[3];
+        ctx.submit_and_wait(|cmd| {
+            self.pipeline.dispatch(
+                cmd,
+                &[Bound::Buffer(input.raw()), Bound::Buffer(output.raw()), table],
+                bytemuck::bytes_of(&push),
+                [group_count(count, PROBE_GROUP_SIZE), 1, 1],
+            );
+            cmd_buffer_barrier(
+                ctx,
+                cmd,
+                output.raw(),
+                &[AccessType::ComputeShaderWrite],
+                &[AccessType::TransferRead],
+            );
+            Ok(())
+        })?;
+        let values: Vec<[f32; 4]> = output.download()?;
+        Ok(values.into_iter().map(|v| [v[0], v[1], v[2]]).collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
     use vk_core::reflect::{check_bindings, check_struct};
+
+    #[test]
+    fn dual_probe_layout_matches_the_shader() {
+        check_bindings(crate::shaders::DUAL_SCATTERING_PROBE_COMP, &DUAL_PROBE_BINDINGS).unwrap();
+        check_struct(
+            crate::shaders::DUAL_SCATTERING_PROBE_COMP,
+            "DualProbePush",
+            &[
+                ("params", offset_of!(DualProbePush, params)),
+                ("count", offset_of!(DualProbePush, count)),
+                ("d_f", offset_of!(DualProbePush, d_f)),
+                ("d_b", offset_of!(DualProbePush, d_b)),
+                ("pad", offset_of!(DualProbePush, pad)),
+            ],
+            size_of::<DualProbePush>(),
+        )
+        .unwrap();
+    }
 
     #[test]
     fn probe_bindings_match_the_shaders() {

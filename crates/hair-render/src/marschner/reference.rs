@@ -281,6 +281,22 @@ impl FibreSlice {
     }
 }
 
+/// Attenuation `A(p, h)` per RGB channel of lobe `p` (0 R, 1 TT, 2 TRT) at offset `h` in
+/// [−1, 1] and longitudinal angle θ_D (Bravais indices and the absorption path from θ_D), and
+/// the exit azimuth `φ_p(h) = ψ_p(h) + pπ`, wrapped into [−π, π). Since `N_p = Σ_roots A /
+/// |2 dφ/dh|`, the integral of `N_p` over a set of azimuths is half the integral of `A` over
+/// the offsets that exit into it (the caustic treatment of TRT aside).
+pub fn lobe_attenuation_at(params: &MarschnerParams, theta_d_rad: f64, p: u32, h: f64) -> ([f64; 3], f64) {
+    let slice = FibreSlice::new(params, theta_d_rad);
+    let phi = wrap_angle(exit_azimuth(p, slice.eta_perp, h) + f64::from(p) * PI);
+    if p == 0 {
+        let r = fresnel_mix(slice.eta_perp, slice.eta_par, h.asin());
+        ([r; 3], phi)
+    } else {
+        (slice.attenuation(p, h), phi)
+    }
+}
+
 /// Azimuthal terms N_p(θ_D, φ), exact roots (see the module docs).
 pub fn azimuthal_lobes(params: &MarschnerParams, theta_d_rad: f64, phi_rad: f64) -> AzimuthalLobes {
     let slice = FibreSlice::new(params, theta_d_rad);
