@@ -158,9 +158,10 @@ impl Default for MaterialSettings {
     fn default() -> Self {
         Self {
             eta: 1.55,
-            // Golden blonde. The library's lighter BLONDE_SIGMA_A_PER_RADIUS reads platinum once
-            // the multiple-scattering term lights the hair in its own colour.
-            absorption: [0.15, 0.30, 0.60],
+            // Golden blonde by the path-traced ground truth (`nalu trace`): multiple scattering
+            // saturates the fibre's colour, so the 0.15, 0.30, 0.60 the stand-in was tuned with
+            // traces auburn, and 0.06, 0.10, 0.20 ash blonde.
+            absorption: [0.10, 0.16, 0.30],
             shift_r_deg: -7.5,
             width_r_deg: 7.5,
             strength: [1.0, 1.0, 1.0],
