@@ -233,15 +233,30 @@ impl SceneAccel {
     /// The closest hit of the ray `origin + t dir` (`dir` unit), `t > 0`.
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, skip: Option<SkipSegments>) -> Option<Hit> {
         let ray = Ray::new(point3(origin), Vector3::new(dir.x, dir.y, dir.z));
-        let mut best: Option<(f64, &Prim)> = None;
         // The iterator yields primitives in increasing order of where the ray enters their
         // boxes, so once a box starts beyond the best hit nothing later can be closer.
-        for prim in self.bvh.nearest_traverse_iterator(&ray, &self.prims) {
+        let candidates = self.bvh.nearest_traverse_iterator(&ray, &self.prims);
+        self.nearest(origin, dir, skip, candidates, |prim, t_max| {
+            ray.intersection_slice_for_aabb(&prim.bounds)
+                .is_some_and(|(enter, _)| enter > t_max)
+        })
+    }
+
+    /// The nearest hit among `candidates`, stopping at the first for which `beyond(prim, best
+    /// t)` holds.
+    fn nearest<'a>(
+        &'a self,
+        origin: DVec3,
+        dir: DVec3,
+        skip: Option<SkipSegments>,
+        candidates: impl Iterator<Item = &'a Prim>,
+        beyond: impl Fn(&Prim, f64) -> bool,
+    ) -> Option<Hit> {
+        let mut best: Option<(f64, &Prim)> = None;
+        for prim in candidates {
             let t_max = best.map_or(f64::INFINITY, |(t, _)| t);
-            if let Some((enter, _)) = ray.intersection_slice_for_aabb(&prim.bounds) {
-                if enter > t_max {
-                    break;
-                }
+            if beyond(prim, t_max) {
+                break;
             }
             if let Some(t) = self.intersect(prim, origin, dir, t_max, skip) {
                 if t < t_max {
@@ -271,20 +286,7 @@ impl SceneAccel {
         dir: DVec3,
         skip: Option<SkipSegments>,
     ) -> Option<Hit> {
-        let mut best: Option<(f64, &Prim)> = None;
-        for prim in &self.prims {
-            let t_max = best.map_or(f64::INFINITY, |(t, _)| t);
-            if let Some(t) = self.intersect(prim, origin, dir, t_max, skip) {
-                if t < t_max {
-                    best = Some((t, prim));
-                }
-            }
-        }
-        best.map(|(t, prim)| Hit {
-            t,
-            point: origin + dir * t,
-            surface: self.surface(prim),
-        })
+        self.nearest(origin, dir, skip, self.prims.iter(), |_, _| false)
     }
 }
 

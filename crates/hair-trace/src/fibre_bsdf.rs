@@ -17,6 +17,7 @@
 use std::f64::consts::PI;
 
 use glam::DVec3;
+use hair_render::marschner::curves::luminance;
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::reference::{directional_albedo, scattering, scattering_from_dots};
 
@@ -183,10 +184,6 @@ fn azimuth_frame(t: DVec3, wo: DVec3) -> (DVec3, DVec3) {
         t.any_orthonormal_vector()
     };
     (u, t.cross(u))
-}
-
-fn luminance(c: [f64; 3]) -> f64 {
-    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
 }
 
 impl FibreBsdf {

@@ -244,7 +244,15 @@ impl DualScatteringTable {
     /// The table as the GPU reads it: [`DUAL_TABLE_ROWS`] rows of [`DUAL_TABLE_SIZE`] vec4 (rgb,
     /// w 0): a_f, a_b, A_b, Δ_b, σ_b², β_f² over θ_i, then N^G_R, N^G_TT, N^G_TRT over θ_D.
     pub fn gpu_texels(&self) -> Vec<[f32; 4]> {
-        let rows: [&Vec<[f64; 3]>; DUAL_TABLE_ROWS] = [
+        self.rows()
+            .iter()
+            .flat_map(|row| row.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]))
+            .collect()
+    }
+
+    /// The rows in [`Self::gpu_texels`] order.
+    fn rows(&self) -> [&Vec<[f64; 3]>; DUAL_TABLE_ROWS] {
+        [
             &self.a_f,
             &self.a_b,
             &self.big_a_b,
@@ -254,26 +262,13 @@ impl DualScatteringTable {
             &self.n_g[0],
             &self.n_g[1],
             &self.n_g[2],
-        ];
-        rows.iter()
-            .flat_map(|row| row.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]))
-            .collect()
+        ]
     }
 
     /// Row `row` of [`Self::gpu_texels`] at angle `theta` (linear between texel centres,
     /// clamped at the ends), as the shader samples it.
     pub fn sample(&self, row: usize, theta: f64) -> [f64; 3] {
-        let r = [
-            &self.a_f,
-            &self.a_b,
-            &self.big_a_b,
-            &self.delta_b,
-            &self.sigma_b2,
-            &self.beta_f2,
-            &self.n_g[0],
-            &self.n_g[1],
-            &self.n_g[2],
-        ][row];
+        let r = self.rows()[row];
         let n = DUAL_TABLE_SIZE;
         let x = ((theta + PI / 2.0) / PI * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
         let i = (x.floor() as usize).min(n - 2);

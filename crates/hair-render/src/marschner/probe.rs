@@ -156,27 +156,38 @@ fn run_probe(
     points: &[[f32; 3]],
     dispatch: impl FnOnce(vk::CommandBuffer, &Buffer, &Buffer, u32),
 ) -> Result<Vec<[f32; 3]>, MarschnerGpuError> {
-    if points.is_empty() {
+    let padded: Vec<[f32; 4]> = points.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
+    run_probe_packed(ctx, &padded, points.len(), dispatch)
+}
+
+/// [`run_probe`] for `count` points already packed as vec4s (one or more per point), one vec4
+/// result per point.
+fn run_probe_packed(
+    ctx: &Arc<Context>,
+    packed: &[[f32; 4]],
+    count: usize,
+    dispatch: impl FnOnce(vk::CommandBuffer, &Buffer, &Buffer, u32),
+) -> Result<Vec<[f32; 3]>, MarschnerGpuError> {
+    if count == 0 {
         return Ok(Vec::new());
     }
-    let count = u32::try_from(points.len())
-        .map_err(|_| vk_core::VkError::Usage(format!("{} probe points exceed u32", points.len())))?;
-    let padded: Vec<[f32; 4]> = points.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
+    let count_u32 = u32::try_from(count)
+        .map_err(|_| vk_core::VkError::Usage(format!("{count} probe points exceed u32")))?;
     let input = Buffer::from_slice(
         ctx,
         "marschner probe points",
         vk::BufferUsageFlags::STORAGE_BUFFER,
-        &padded,
+        packed,
     )?;
     let output = Buffer::new(
         ctx,
         "marschner probe results",
-        (padded.len() * 16) as u64,
+        (count * 16) as u64,
         vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
         MemoryLocation::GpuOnly,
     )?;
     ctx.submit_and_wait(|cmd| {
-        dispatch(cmd, &input, &output, count);
+        dispatch(cmd, &input, &output, count_u32);
         cmd_buffer_barrier(
             ctx,
             cmd,
@@ -322,11 +333,6 @@ impl DualScatteringProbe {
         points: &[crate::marschner::dual_scattering::DualInputs],
     ) -> Result<Vec<[f32; 3]>, MarschnerGpuError> {
         use crate::marschner::dual_scattering::{DENSITY_BACKWARD, DENSITY_FORWARD};
-        if points.is_empty() {
-            return Ok(Vec::new());
-        }
-        let count = u32::try_from(points.len())
-            .map_err(|_| vk_core::VkError::Usage(format!("{} probe points exceed u32", points.len())))?;
         let packed: Vec<[f32; 4]> = points
             .iter()
             .flat_map(|p| {
@@ -337,45 +343,22 @@ impl DualScatteringProbe {
                 ]
             })
             .collect();
-        let input = Buffer::from_slice(
-            ctx,
-            "dual probe points",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &packed,
-        )?;
-        let output = Buffer::new(
-            ctx,
-            "dual probe results",
-            u64::from(count) * 16,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::GpuOnly,
-        )?;
-        let push = DualProbePush {
-            params: *params,
-            count,
-            d_f: DENSITY_FORWARD as f32,
-            d_b: DENSITY_BACKWARD as f32,
-            pad: 0,
-        };
         let table = luts.shading_bound()[3];
-        ctx.submit_and_wait(|cmd| {
+        run_probe_packed(ctx, &packed, points.len(), |cmd, input, output, count| {
+            let push = DualProbePush {
+                params: *params,
+                count,
+                d_f: DENSITY_FORWARD as f32,
+                d_b: DENSITY_BACKWARD as f32,
+                pad: 0,
+            };
             self.pipeline.dispatch(
                 cmd,
                 &[Bound::Buffer(input.raw()), Bound::Buffer(output.raw()), table],
                 bytemuck::bytes_of(&push),
                 [group_count(count, PROBE_GROUP_SIZE), 1, 1],
             );
-            cmd_buffer_barrier(
-                ctx,
-                cmd,
-                output.raw(),
-                &[AccessType::ComputeShaderWrite],
-                &[AccessType::TransferRead],
-            );
-            Ok(())
-        })?;
-        let values: Vec<[f32; 4]> = output.download()?;
-        Ok(values.into_iter().map(|v| [v[0], v[1], v[2]]).collect())
+        })
     }
 }
 
