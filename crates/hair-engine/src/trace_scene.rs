@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use glam::DMat4;
+use hair_render::fragment_list::srgb_level;
 use hair_trace::{TraceCamera, TraceLight, TraceScene};
 use vk_core::Context;
 
@@ -23,9 +24,23 @@ pub struct TraceInputs {
     pub camera: TraceCamera,
 }
 
-/// The film curve's inverse: the radiance that `1 - exp(-x * exposure)` maps to `display`.
+/// The frame's film curve, `1 - exp(-radiance * exposure)` (`frame_tonemap` in
+/// frame_common.glsl), for showing a traced image as the frame shows its own.
+pub fn film(radiance: f64, exposure: f64) -> f64 {
+    1.0 - (-radiance * exposure).exp()
+}
+
+/// The film curve's inverse: the radiance that [`film`] maps to `display`.
 pub fn radiance_of_display(display: f64, exposure: f64) -> f64 {
     -(1.0 - display.clamp(0.0, 1.0 - 1e-7)).ln() / exposure.max(1e-9)
+}
+
+/// Linear radiance through [`film`], encoded as 8-bit sRGB (RGB8, row-major).
+pub fn srgb8_through_film(radiance: &[[f32; 3]], exposure: f64) -> Vec<u8> {
+    radiance
+        .iter()
+        .flat_map(|rgb| rgb.map(|c| srgb_level(film(f64::from(c), exposure)).round() as u8))
+        .collect()
 }
 
 /// Builds the tracer's scene for `scene` at `width` x `height` (settles the hair on the GPU as
@@ -83,7 +98,7 @@ mod tests {
     fn film_inverse_undoes_the_film() {
         for x in [0.0_f64, 0.05, 0.4, 1.3, 4.0] {
             for exposure in [0.5_f64, 1.0, 2.0] {
-                let display = 1.0 - (-x * exposure).exp();
+                let display = film(x, exposure);
                 assert!((radiance_of_display(display, exposure) - x).abs() < 1e-9 * (1.0 + x));
             }
         }

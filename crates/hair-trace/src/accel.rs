@@ -123,6 +123,11 @@ fn point3(p: DVec3) -> Point3<f64> {
     Point3::new(p.x, p.y, p.z)
 }
 
+/// The `bvh` crate's ray for `origin + t dir`.
+fn bvh_ray(origin: DVec3, dir: DVec3) -> Ray<f64, 3> {
+    Ray::new(point3(origin), Vector3::new(dir.x, dir.y, dir.z))
+}
+
 /// The scene's primitives and their hierarchy.
 pub struct SceneAccel {
     prims: Vec<Prim>,
@@ -232,7 +237,7 @@ impl SceneAccel {
 
     /// The closest hit of the ray `origin + t dir` (`dir` unit), `t > 0`.
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, skip: Option<SkipSegments>) -> Option<Hit> {
-        let ray = Ray::new(point3(origin), Vector3::new(dir.x, dir.y, dir.z));
+        let ray = bvh_ray(origin, dir);
         // The iterator yields primitives in increasing order of where the ray enters their
         // boxes, so once a box starts beyond the best hit nothing later can be closer.
         let candidates = self.bvh.nearest_traverse_iterator(&ray, &self.prims);
@@ -273,7 +278,7 @@ impl SceneAccel {
 
     /// Whether anything blocks the ray `origin + t dir`, `0 < t <= t_max`.
     pub fn occluded(&self, origin: DVec3, dir: DVec3, t_max: f64, skip: Option<SkipSegments>) -> bool {
-        let ray = Ray::new(point3(origin), Vector3::new(dir.x, dir.y, dir.z));
+        let ray = bvh_ray(origin, dir);
         self.bvh
             .traverse_iterator(&ray, &self.prims)
             .any(|prim| self.intersect(prim, origin, dir, t_max, skip).is_some())

@@ -7,8 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use hair_engine::scene::Scene;
-use hair_engine::trace_scene::trace_inputs;
-use hair_render::fragment_list::srgb_level;
+use hair_engine::trace_scene::{srgb8_through_film, trace_inputs};
 use hair_trace::{TraceImage, TraceSettings, Tracer, Transport};
 use vk_core::{Context, ContextOptions};
 
@@ -114,11 +113,7 @@ pub fn trace(
 
 /// The radiance through the engine's film curve `1 - exp(-x * exposure)`, sRGB-encoded.
 pub fn write_preview(image: &TraceImage, exposure: f64, path: &std::path::Path) -> anyhow::Result<()> {
-    let bytes: Vec<u8> = image
-        .radiance
-        .iter()
-        .flat_map(|rgb| rgb.map(|c| srgb_level(1.0 - (-f64::from(c) * exposure).exp()).round() as u8))
-        .collect();
+    let bytes = srgb8_through_film(&image.radiance, exposure);
     image::RgbImage::from_raw(image.width, image.height, bytes)
         .context("preview size")?
         .save(path)

@@ -30,7 +30,7 @@ use vk_core::Context;
 use crate::image_compare::{compare, ImageComparison, LinearImage};
 use crate::renderer::Renderer;
 use crate::scene::{MotionPreset, Scene};
-use crate::trace_scene::{radiance_of_display, trace_inputs};
+use crate::trace_scene::{film, radiance_of_display, srgb8_through_film, trace_inputs};
 
 /// Side of the pixel blocks of the block error.
 pub const BLOCK_PX: u32 = 4;
@@ -83,8 +83,13 @@ pub struct LightScene {
 fn display_of(radiance: &[[f32; 3]], exposure: f64) -> Vec<[f32; 3]> {
     radiance
         .iter()
-        .map(|c| c.map(|v| (1.0 - (-f64::from(v) * exposure).exp()) as f32))
+        .map(|c| c.map(|v| film(f64::from(v), exposure) as f32))
         .collect()
+}
+
+/// The hair pixels: those where more than half of the reference's paths first hit a fibre.
+fn hair_mask(reference: &TraceImage) -> Vec<bool> {
+    reference.hair_coverage.iter().map(|&c| c > 0.5).collect()
 }
 
 fn blocks(radiance: &[[f32; 3]], cover: &[f32], w: u32, h: u32) -> (Vec<[f32; 3]>, Vec<bool>, u32, u32) {
@@ -130,7 +135,7 @@ fn measure(
     frame_ms: f64,
 ) -> anyhow::Result<(LightRow, ImageComparison)> {
     let (w, h) = (reference.width, reference.height);
-    let mask: Vec<bool> = reference.hair_coverage.iter().map(|&c| c > 0.5).collect();
+    let mask = hair_mask(reference);
     let lin = |pixels: Vec<[f32; 3]>| LinearImage {
         width: w,
         height: h,
@@ -271,10 +276,7 @@ pub fn light_bench(
     }
     let mut dual = scene.clone();
     dual.material.dual_scattering = true;
-    let reference_panel: Vec<u8> = display_of(&reference.radiance, exposure)
-        .iter()
-        .flat_map(|c| c.map(|v| hair_render::fragment_list::srgb_level(f64::from(v)).round() as u8))
-        .collect();
+    let reference_panel = srgb8_through_film(&reference.radiance, exposure);
     let mut images = Vec::new();
     for (variant, s) in [
         ("single scattering".to_string(), &single),
@@ -303,7 +305,7 @@ pub fn light_bench(
     Ok(LightScene {
         name: name.to_string(),
         rows,
-        hair_pixels: reference.hair_coverage.iter().filter(|&&c| c > 0.5).count(),
+        hair_pixels: hair_mask(&reference).iter().filter(|&&h| h).count(),
         trace_s,
         panels,
         width,

@@ -63,8 +63,9 @@ fn levels(image: &[u8]) -> Vec<[f64; 3]> {
 }
 
 /// Measures the forward path and the k-buffer (K = 4: hardware lines, the compute rasterizer
-/// sharing fragments between pixels, the compute rasterizer) on `scene` held still, over `frames` frames of a 0.25 deg/frame orbit at
-/// `width` x `height`, against a reference with `ss` x `ss` samples per pixel.
+/// sharing fragments between pixels, the compute rasterizer) on `scene` held still, over
+/// `frames` frames of a 0.25 deg/frame orbit at `width` x `height`, against a reference with
+/// `ss` x `ss` samples per pixel.
 pub fn strand_aa_bench(
     ctx: &std::sync::Arc<vk_core::Context>,
     scene: &Scene,

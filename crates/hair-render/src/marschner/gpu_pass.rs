@@ -154,9 +154,9 @@ impl MarschnerLuts {
     }
 
     /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core: about a
-    /// second of CPU, cached per material) and writes it, unless it already holds them; returns whether it wrote. The GPU must not be
-    /// reading the table (the renderer keeps one frame in flight and calls this before
-    /// recording).
+    /// second of CPU, cached per material) and writes it, unless it already holds them; returns
+    /// whether it wrote. The GPU must not be reading the table (the renderer keeps one frame in
+    /// flight and calls this before recording).
     pub fn update_dual_table(&mut self, params: &MarschnerParams) -> Result<bool, MarschnerGpuError> {
         if self.dual_built.as_ref() == Some(params) {
             return Ok(false);
@@ -171,7 +171,12 @@ impl MarschnerLuts {
     /// dual-scattering table (binding 7).
     pub fn shading_bound(&self) -> [Bound; 4] {
         let [m, n0, n1] = self.bound();
-        [m, n0, n1, Bound::Buffer(self.dual.raw())]
+        [m, n0, n1, self.dual_bound()]
+    }
+
+    /// The dual-scattering table as a storage buffer (`DualTable` in hair_shading.glsl).
+    pub fn dual_bound(&self) -> Bound {
+        Bound::Buffer(self.dual.raw())
     }
 
     /// Whether the tables must be (re)built for `params`: true before the first build and

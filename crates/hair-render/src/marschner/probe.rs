@@ -343,7 +343,7 @@ impl DualScatteringProbe {
                 ]
             })
             .collect();
-        let table = luts.shading_bound()[3];
+        let table = luts.dual_bound();
         run_probe_packed(ctx, &packed, points.len(), |cmd, input, output, count| {
             let push = DualProbePush {
                 params: *params,
