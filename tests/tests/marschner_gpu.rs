@@ -259,6 +259,80 @@ fn dual_scattering_glsl_matches_the_f64_model() {
     println!("dual scattering GLSL vs f64 at 512 points: worst relative difference {worst:.2e}");
 }
 
+/// The dual-scattering table built on the GPU (dual_scattering_halves.comp and
+/// dual_scattering_table.comp, f32) against the f64 table, row by row, for the default
+/// material after another one was built in the same submission (the halves' and the table's
+/// barriers under synchronization validation; the second build must replace the first).
+#[test]
+fn dual_scattering_table_gpu_build_matches_the_f64_table() {
+    use hair_render::marschner::dual_scattering::{DualScatteringTable, DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
+    use hair_render::marschner::dual_scattering_gpu::DualScatteringBuild;
+    use vk_core::access::cmd_buffer_barrier;
+    let gpu = gpu();
+    let build = DualScatteringBuild::new(&gpu).unwrap();
+    let mut luts = MarschnerLuts::new(&gpu, 16, 16, LutVariant::Sine).unwrap();
+    let first = MarschnerParams::from_r_lobe(-5.0_f64.to_radians(), 10.0_f64.to_radians(), [0.4, 0.8, 1.6]);
+    let params = MarschnerParams::default();
+    assert!(luts.dual_needs_build(&params));
+    let to_gpu = |p: &MarschnerParams| p.to_gpu(16, 16, LutVariant::Sine).unwrap();
+    let table = luts.dual_buffer();
+    let start = std::time::Instant::now();
+    gpu.submit_and_wait(|cmd| {
+        build.record(&gpu, cmd, &mut luts, &to_gpu(&first), &first);
+        let write = [AccessType::ComputeShaderWrite];
+        cmd_buffer_barrier(&gpu, cmd, table, &write, &write);
+        build.record(&gpu, cmd, &mut luts, &to_gpu(&params), &params);
+        cmd_buffer_barrier(&gpu, cmd, table, &write, &[AccessType::HostRead]);
+        Ok(())
+    })
+    .unwrap();
+    let gpu_s = start.elapsed().as_secs_f64();
+    assert!(!luts.dual_needs_build(&params) && luts.dual_needs_build(&first));
+    let got = luts.download_dual().unwrap();
+    let start = std::time::Instant::now();
+    let expect = DualScatteringTable::build(&params).gpu_texels();
+    let cpu_s = start.elapsed().as_secs_f64();
+    println!("two GPU builds {gpu_s:.3} s wall; one f64 CPU build {cpu_s:.3} s wall");
+    assert_eq!(got.len(), DUAL_TABLE_ROWS * DUAL_TABLE_SIZE);
+    let names = [
+        "a_f", "a_b", "A_b", "delta_b", "sigma_b2", "beta_f2", "N^G_R", "N^G_TT", "N^G_TRT",
+    ];
+    for (row, name) in names.iter().enumerate() {
+        let texels = row * DUAL_TABLE_SIZE..(row + 1) * DUAL_TABLE_SIZE;
+        // Relative to the texel, floored at a thousandth of the row's largest magnitude (Δ_b
+        // crosses zero).
+        let scale = expect[texels.clone()]
+            .iter()
+            .flat_map(|t| t[..3].iter())
+            .fold(0.0f32, |m, v| m.max(v.abs()));
+        let mut worst = (0.0f32, 0);
+        for i in texels {
+            for c in 0..3 {
+                let err = (got[i][c] - expect[i][c]).abs() / (expect[i][c].abs() + 1e-3 * scale);
+                if err > worst.0 {
+                    worst = (err, i % DUAL_TABLE_SIZE);
+                }
+                assert!(
+                    err.is_finite(),
+                    "{name} texel {i}: GPU {} vs f64 {}",
+                    got[i][c],
+                    expect[i][c]
+                );
+            }
+        }
+        println!(
+            "{name}: worst relative difference {:.2e} at texel {}",
+            worst.0, worst.1
+        );
+        assert!(
+            worst.0 < 2e-4,
+            "{name}: GPU vs f64 {:.3e} at texel {}",
+            worst.0,
+            worst.1
+        );
+    }
+}
+
 #[test]
 fn rebuild_only_when_parameters_change() {
     let gpu = gpu();

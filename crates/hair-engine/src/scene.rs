@@ -168,12 +168,15 @@ impl Default for MaterialSettings {
             lut_size: 128,
             lut_axes: LutAxes::Sine,
             shading: Shading::Lut,
-            strand_width_m: 0.6e-3,
+            strand_width_m: DEFAULT_STRAND_WIDTH_M,
             multiple_scattering: 0.3,
             dual_scattering: true,
         }
     }
 }
+
+/// Rendered width of a render hair unless a scene says otherwise (m).
+pub const DEFAULT_STRAND_WIDTH_M: f32 = 0.6e-3;
 
 /// Opacity shadow maps.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -191,10 +194,17 @@ pub struct ShadowSettings {
     pub deep_span: f32,
     /// Map side (texels).
     pub map_size: u32,
-    /// Extinction per metre of hair chord.
+    /// Extinction per metre of hair chord. The default, 2122, is that of opaque strands of the
+    /// default 0.6 mm width (`hair_render::shadow::opaque_fibre_kappa_per_m`): the direct
+    /// term's shadow that dual scattering assumes and the path tracer computes exactly.
     pub kappa_per_m: f32,
-    /// Look-up z-bias toward the light (m).
+    /// Look-up z-bias toward the light (m), added to `z_bias_planes`'s.
     pub z_bias_m: f32,
+    /// Look-up z-bias toward the light in plane spacings (scales with the groom's bounds). The
+    /// default half spacing is the measured choice: against the path-traced reference's exact
+    /// shadows (`nalu bench light`'s key-light row) it is the closest over the default,
+    /// backlit, dark and Sintel scenes.
+    pub z_bias_planes: f32,
 }
 
 impl Default for ShadowSettings {
@@ -205,8 +215,9 @@ impl Default for ShadowSettings {
             method: PlaneMethod::Uniform,
             deep_span: 0.5,
             map_size: 512,
-            kappa_per_m: 1500.0,
-            z_bias_m: 0.01,
+            kappa_per_m: hair_render::shadow::opaque_fibre_kappa_per_m(DEFAULT_STRAND_WIDTH_M),
+            z_bias_m: 0.0,
+            z_bias_planes: 0.5,
         }
     }
 }
@@ -448,6 +459,13 @@ impl Scene {
         );
         in_range("shadows.kappa_per_m", s.kappa_per_m.into(), 0.0, 1e7, "per m")?;
         in_range("shadows.z_bias_m", s.z_bias_m.into(), -1.0, 1.0, "m")?;
+        in_range(
+            "shadows.z_bias_planes",
+            s.z_bias_planes.into(),
+            -4.0,
+            4.0,
+            "plane spacings",
+        )?;
 
         let g = &self.groom;
         anyhow::ensure!(

@@ -179,6 +179,8 @@ impl HairPass {
     pub const VERTICES_ACCESS: AccessType = AccessType::VertexBuffer;
     /// How it reads the lookup tables and the opacity maps.
     pub const SAMPLED_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
+    /// How it reads the dual-scattering table.
+    pub const DUAL_TABLE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
     /// How it uses the colour attachment (blended over the head).
     pub const COLOR_ACCESS: AccessType = AccessType::ColorAttachmentReadWrite;
     /// How it uses the depth attachment (tested; the head wrote it).

@@ -80,6 +80,8 @@ impl HairShadePass {
     pub const SHADED_ACCESS: AccessType = AccessType::ComputeShaderWrite;
     /// How it reads the tables and the opacity maps.
     pub const SAMPLED_ACCESS: AccessType = AccessType::ComputeShaderReadSampledImage;
+    /// How it reads the dual-scattering table.
+    pub const DUAL_TABLE_ACCESS: AccessType = AccessType::ComputeShaderReadOther;
 
     /// The pass (pipelines are built on first use).
     pub fn new(ctx: &Arc<Context>) -> Self {

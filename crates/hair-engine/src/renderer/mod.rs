@@ -166,6 +166,8 @@ struct Ids {
     caller_depth: ResourceId,
     /// M, N0, N1.
     luts: [ResourceId; 3],
+    /// The dual-scattering table.
+    dual_table: ResourceId,
     /// The opacity maps' build targets, in `OpacityMaps::build_targets` order.
     osm: [ResourceId; BUILD_TARGETS],
     /// The deep maps' first-depth targets, in `OpacityMaps::first_depth_targets` order.
@@ -209,6 +211,7 @@ pub struct Renderer {
     interpolate_culled: ComputePipeline,
     visibility: Buffer,
     lut_pass: MarschnerLutPass,
+    dual_build: hair_render::marschner::dual_scattering_gpu::DualScatteringBuild,
     luts: MarschnerLuts,
     material: MarschnerParams,
     osm_pass: OsmBuildPass,
@@ -383,6 +386,8 @@ impl Renderer {
 
         let material = material_params(&scene.material)?;
         let lut_pass = MarschnerLutPass::new(ctx).context("lookup-table pass")?;
+        let dual_build = hair_render::marschner::dual_scattering_gpu::DualScatteringBuild::new(ctx)
+            .context("dual-scattering table build")?;
         let m = &scene.material;
         let luts =
             MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
@@ -526,6 +531,7 @@ impl Renderer {
                     )
                 })
             },
+            dual_table: graph.buffer("dual scattering table", luts.dual_buffer(), AccessType::Nothing),
             osm: osm
                 .build_targets()
                 .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
@@ -560,6 +566,7 @@ impl Renderer {
             interpolate_culled,
             visibility,
             lut_pass,
+            dual_build,
             luts,
             material,
             osm_pass,

@@ -47,13 +47,29 @@ pub const DUAL_TABLE_SIZE: usize = 64;
 /// Rows of the table, in [`DualScatteringTable::gpu_texels`] order.
 pub const DUAL_TABLE_ROWS: usize = 9;
 
+/// θ_D samples whose azimuthal halves the table needs: the `2 n − 1` values `k π / (2 n)`, k in
+/// `−(n−1)..=n−1`, that `θ_D = (θ_o − θ_i) / 2` takes between texel centres and θ_o cells (both
+/// on the same `n`-cell grid), then the `n` texel angles for N^G.
+pub const DUAL_HALVES_SAMPLES: usize = 3 * DUAL_TABLE_SIZE - 1;
+
+/// θ_D of halves sample `s` (see [`DUAL_HALVES_SAMPLES`]).
+pub fn halves_sample_theta_d(s: usize) -> f64 {
+    let offsets = 2 * DUAL_TABLE_SIZE - 1;
+    if s < offsets {
+        (s as f64 - (DUAL_TABLE_SIZE - 1) as f64) * PI / (2 * DUAL_TABLE_SIZE) as f64
+    } else {
+        texel_angle(s - offsets)
+    }
+}
+
 /// Forward-scattering density factor `d_f` (Zinke et al.: 0.7 matches their references).
 pub const DENSITY_FORWARD: f64 = 0.7;
 /// Backward-scattering density factor `d_b`.
 pub const DENSITY_BACKWARD: f64 = 0.7;
 
-/// Quadrature cells over θ_o, over the offset h (TT) and over |φ| (R, TRT).
-const QUAD_THETA: usize = 64;
+/// Quadrature cells over θ_o (the texel grid, so that θ_D falls on [`DUAL_HALVES_SAMPLES`]),
+/// over the offset h (TT) and over |φ| (R, TRT).
+const QUAD_THETA: usize = DUAL_TABLE_SIZE;
 const QUAD_H: usize = 256;
 const QUAD_PHI: usize = 128;
 
@@ -96,9 +112,21 @@ fn azimuthal_halves(params: &MarschnerParams, theta_d: f64) -> ([[f64; 3]; 3], [
     (fwd, back)
 }
 
+/// Forward and backward halves of every lobe, `(forward, backward)`, as [`azimuthal_halves`].
+type Halves = ([[f64; 3]; 3], [[f64; 3]; 3]);
+
 /// Forward and backward attenuation per lobe at θ: `([a_f^p], [a_b^p])`, `∫ cos²θ_o s_p M_p(θ_H)
 /// / cos²θ_D ∫ N_p dφ dθ_o` over each half.
-pub fn lobe_attenuations(params: &MarschnerParams, theta: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+pub fn lobe_attenuations(params: &MarschnerParams, theta: f64) -> Halves {
+    lobe_attenuations_with(params, theta, |theta_d, _| azimuthal_halves(params, theta_d))
+}
+
+/// [`lobe_attenuations`] with the halves of θ_o cell `i` at θ_D from `halves(θ_D, i)`.
+fn lobe_attenuations_with(
+    params: &MarschnerParams,
+    theta: f64,
+    halves: impl Fn(f64, usize) -> Halves,
+) -> Halves {
     let dt = PI / QUAD_THETA as f64;
     let a = params.alpha_rad.to_array();
     let b = params.beta_rad.to_array();
@@ -110,7 +138,7 @@ pub fn lobe_attenuations(params: &MarschnerParams, theta: f64) -> ([[f64; 3]; 3]
         let theta_d = 0.5 * (theta_o - theta);
         let inv_cos2 = 1.0 / theta_d.cos().abs().max(COS_THETA_D_MIN).powi(2);
         let w = theta_o.cos().powi(2) * dt * inv_cos2;
-        let (nf, nb) = azimuthal_halves(params, theta_d);
+        let (nf, nb) = halves(theta_d, i);
         for p in 0..3 {
             let m = s[p] * longitudinal_m(a[p], b[p], theta_h) * w;
             for c in 0..3 {
@@ -152,12 +180,13 @@ type TexelRows = ([[f64; 3]; 6], [[f64; 3]; 3]);
 /// Recently built tables by material.
 type TexelCache = Mutex<Vec<(MarschnerParams, Arc<Vec<[f32; 4]>>)>>;
 
-/// Texel `i` of every row.
-fn texel(params: &MarschnerParams, i: usize) -> TexelRows {
+/// Texel `i` of every row, from the halves of every [`DUAL_HALVES_SAMPLES`] sample.
+fn texel(params: &MarschnerParams, i: usize, halves: &[Halves]) -> TexelRows {
     let alpha = params.alpha_rad.to_array();
     let beta = params.beta_rad.to_array();
     let theta = texel_angle(i);
-    let (fwd, back) = lobe_attenuations(params, theta);
+    // θ_o cell a meets θ_D = (a − i) π / 2n: sample a − i + n − 1.
+    let (fwd, back) = lobe_attenuations_with(params, theta, |_, a| halves[a + DUAL_TABLE_SIZE - 1 - i]);
     let mut row = [[0.0; 3]; 6];
     for c in 0..3 {
         let af: f64 = (0..3).map(|p| fwd[p][c]).sum();
@@ -188,7 +217,7 @@ fn texel(params: &MarschnerParams, i: usize) -> TexelRows {
         row[5][c] = beta_f2;
     }
     // N^G at θ_D: the mean of N_p over the forward half circle (both signs of φ, π wide).
-    let (nf, _) = azimuthal_halves(params, theta);
+    let (nf, _) = halves[2 * DUAL_TABLE_SIZE - 1 + i];
     (row, nf.map(|lobe| lobe.map(|v| v / PI)))
 }
 
@@ -225,8 +254,12 @@ impl DualScatteringTable {
                 Vec::with_capacity(n),
             ],
         };
-        // Texels are independent: every core takes some (the same numbers in any order).
-        let texels: Vec<TexelRows> = (0..n).into_par_iter().map(|i| texel(params, i)).collect();
+        // Each θ_D once, on every core (the same numbers in any order); then the texels.
+        let halves: Vec<Halves> = (0..DUAL_HALVES_SAMPLES)
+            .into_par_iter()
+            .map(|s| azimuthal_halves(params, halves_sample_theta_d(s)))
+            .collect();
+        let texels: Vec<TexelRows> = (0..n).map(|i| texel(params, i, &halves)).collect();
         for (row, ng) in texels {
             t.a_f.push(row[0]);
             t.a_b.push(row[1]);
@@ -367,6 +400,31 @@ mod tests {
                 f[1][0],
                 b[1][0]
             );
+        }
+    }
+
+    #[test]
+    fn the_sample_grid_gives_the_direct_integrals() {
+        // The build integrates each θ_D once on DUAL_HALVES_SAMPLES; integrating at the θ_D
+        // of every cell directly gives the same rows (rounding of θ_D apart).
+        let params = MarschnerParams::default();
+        let t = DualScatteringTable::build(&params);
+        for i in [0, 17, DUAL_TABLE_SIZE / 2, DUAL_TABLE_SIZE - 1] {
+            let (f, b) = lobe_attenuations(&params, texel_angle(i));
+            for c in 0..3 {
+                let af: f64 = (0..3).map(|p| f[p][c]).sum();
+                let ab: f64 = (0..3).map(|p| b[p][c]).sum();
+                assert!(
+                    (af.min(0.999) - t.a_f[i][c]).abs() <= 1e-12 * af,
+                    "texel {i}: {af} vs {}",
+                    t.a_f[i][c]
+                );
+                assert!(
+                    (ab - t.a_b[i][c]).abs() <= 1e-12 * ab,
+                    "texel {i}: {ab} vs {}",
+                    t.a_b[i][c]
+                );
+            }
         }
     }
 

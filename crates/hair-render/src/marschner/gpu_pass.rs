@@ -102,8 +102,9 @@ pub struct MarschnerLuts {
     variant: LutVariant,
     /// Parameters of the last recorded build; `None` until the first.
     built: Option<MarschnerParams>,
-    /// The dual-scattering table (host-written, [`super::dual_scattering`]); zeros until
-    /// [`Self::update_dual_table`].
+    /// The dual-scattering table ([`super::dual_scattering`]): built on the GPU by
+    /// [`super::dual_scattering_gpu::DualScatteringBuild`], or written from the host's f64
+    /// table by [`Self::update_dual_table`]; zeros until either.
     dual: Buffer,
     dual_built: Option<MarschnerParams>,
 }
@@ -153,9 +154,24 @@ impl MarschnerLuts {
         })
     }
 
-    /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core: about a
-    /// second of CPU, cached per material) and writes it, unless it already holds them; returns
-    /// whether it wrote. The GPU must not be reading the table (the renderer keeps one frame in
+    /// Whether the dual-scattering table holds another material's (or nothing).
+    pub fn dual_needs_build(&self, params: &MarschnerParams) -> bool {
+        self.dual_built.as_ref() != Some(params)
+    }
+
+    /// Records that a GPU build of the dual-scattering table for `params` was recorded.
+    pub fn mark_dual_built(&mut self, params: &MarschnerParams) {
+        self.dual_built = Some(*params);
+    }
+
+    /// The dual-scattering table as it is now (host-visible; call after the GPU finished any
+    /// build), in [`super::dual_scattering::DualScatteringTable::gpu_texels`] order.
+    pub fn download_dual(&self) -> Result<Vec<[f32; 4]>, MarschnerGpuError> {
+        Ok(self.dual.read_pod()?)
+    }
+
+    /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core; cached
+    /// per material) and writes it, unless it already holds them; returns whether it wrote. The GPU must not be reading the table (the renderer keeps one frame in
     /// flight and calls this before recording).
     pub fn update_dual_table(&mut self, params: &MarschnerParams) -> Result<bool, MarschnerGpuError> {
         if self.dual_built.as_ref() == Some(params) {
@@ -172,6 +188,11 @@ impl MarschnerLuts {
     pub fn shading_bound(&self) -> [Bound; 4] {
         let [m, n0, n1] = self.bound();
         [m, n0, n1, self.dual_bound()]
+    }
+
+    /// The dual-scattering table's buffer.
+    pub fn dual_buffer(&self) -> vk::Buffer {
+        self.dual.raw()
     }
 
     /// The dual-scattering table as a storage buffer (`DualTable` in hair_shading.glsl).

@@ -5,6 +5,7 @@
 pub mod bench;
 pub mod curves;
 pub mod dual_scattering;
+pub mod dual_scattering_gpu;
 pub mod gpu;
 pub mod gpu_pass;
 pub mod lut;

@@ -122,6 +122,7 @@ impl OsmErrorScene {
                 map_size,
                 kappa_per_m: self.kappa_per_m,
                 z_bias_m,
+                z_bias_planes: 0.0,
                 strand_radius_m: self.groom.radius_m,
                 method,
             },

@@ -24,6 +24,6 @@ pub use light_space::{BoundingSphere, Light, LightFrame, LightProjection, SliceP
 pub use reference::{reference_brute_force, reference_grid, ReferenceSample};
 pub use strands::{line_list_indices, Strands};
 pub use uniforms::{
-    gpu_layers, osm_uniforms, LineRule, OsmLookupKind, OsmMethod, OsmParams, OsmSettings, OsmUniforms,
-    GPU_SLICES_PER_PASS, MAX_GPU_SLICES, MIN_TANGENT_TEXELS, UNUSED_PLANE01,
+    gpu_layers, opaque_fibre_kappa_per_m, osm_uniforms, LineRule, OsmLookupKind, OsmMethod, OsmParams,
+    OsmSettings, OsmUniforms, GPU_SLICES_PER_PASS, MAX_GPU_SLICES, MIN_TANGENT_TEXELS, UNUSED_PLANE01,
 };

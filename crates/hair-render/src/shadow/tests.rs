@@ -22,6 +22,7 @@ fn settings(slices: usize, map_size: usize, kappa: f32) -> OsmSettings {
         map_size,
         kappa_per_m: kappa,
         z_bias_m: 0.0,
+        z_bias_planes: 0.0,
         strand_radius_m: RADIUS,
         method: Default::default(),
     }

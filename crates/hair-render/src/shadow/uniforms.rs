@@ -147,6 +147,14 @@ impl LineRule {
     }
 }
 
+/// Extinction per metre of map chord of opaque strands `strand_width_m` wide, the shadow that
+/// dual scattering's direct term assumes (light through a strand is its forward-scattered
+/// term): each fragment adds the chord-area `pi r^2` per metre of strand while the strand
+/// blocks its width `2 r`, so randomly placed strands let `exp(-2 / (pi r) * opacity)` through.
+pub fn opaque_fibre_kappa_per_m(strand_width_m: f32) -> f32 {
+    4.0 / (PI * strand_width_m)
+}
+
 /// What the caller chooses for one set of opacity maps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OsmSettings {
@@ -156,8 +164,14 @@ pub struct OsmSettings {
     pub map_size: usize,
     /// Extinction per metre of hair chord: `tau = exp(-kappa * optical depth)`.
     pub kappa_per_m: f32,
-    /// Look-up depth shift towards the light, metres (the shadow-map z-bias).
+    /// Look-up depth shift towards the light, metres (the shadow-map z-bias), added to
+    /// `z_bias_planes`'s.
     pub z_bias_m: f32,
+    /// Look-up depth shift towards the light in plane spacings (uniform planes: the bounding
+    /// sphere's depth / N; deep planes: the deep spacing). A point on a strand finds its own
+    /// strand's fragment in the plane behind it; shifting by a share of a spacing lowers the
+    /// weight of that self-shadow, and scales with the groom (a bias in metres does not).
+    pub z_bias_planes: f32,
     /// Strand radius, metres: the cylinder whose cross-section `pi r^2` each fragment spreads.
     pub strand_radius_m: f32,
     /// Where the planes sit.
@@ -176,7 +190,8 @@ pub struct OsmParams {
     pub map_size: usize,
     /// Extinction per metre.
     pub kappa_per_m: f32,
-    /// z-bias in `depth01` units (`z_bias_m / (far_m - near_m)`).
+    /// z-bias in `depth01` units (`z_bias_m / (far_m - near_m)` plus `z_bias_planes` plane
+    /// spacings).
     pub z_bias01: f32,
     /// `pi r^2`, m^2: chord-area per metre of strand.
     pub fragment_mass_m2: f32,
@@ -202,6 +217,7 @@ impl OsmParams {
         }
         check("kappa_per_m", settings.kappa_per_m, settings.kappa_per_m >= 0.0)?;
         check("z_bias_m", settings.z_bias_m, true)?;
+        check("z_bias_planes", settings.z_bias_planes, true)?;
         check(
             "strand_radius_m",
             settings.strand_radius_m,
@@ -213,12 +229,16 @@ impl OsmParams {
         let frame = LightFrame::new(light, sphere)?;
         let planes = frame.slice_planes(settings.slices)?;
         let (a, b) = frame.texel_size_coefficients(settings.map_size);
+        let spacing01 = match settings.method {
+            OsmMethod::Uniform => 1.0 / planes.count() as f32,
+            OsmMethod::Deep { span01 } => span01 / planes.count() as f32,
+        };
         Ok(Self {
             frame,
             planes,
             map_size: settings.map_size,
             kappa_per_m: settings.kappa_per_m,
-            z_bias01: settings.z_bias_m / (frame.far_m - frame.near_m),
+            z_bias01: settings.z_bias_m / (frame.far_m - frame.near_m) + settings.z_bias_planes * spacing01,
             fragment_mass_m2: PI * settings.strand_radius_m * settings.strand_radius_m,
             texel_m_at_zero_depth: a,
             texel_m_per_m_depth: b,
@@ -439,6 +459,7 @@ mod tests {
             map_size: 512,
             kappa_per_m: 100.0,
             z_bias_m: 0.004,
+            z_bias_planes: 0.0,
             strand_radius_m: 5e-5,
             method: OsmMethod::Uniform,
         };

@@ -165,6 +165,7 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
                     .clamping(SliderClamping::Edits),
             );
             slider(ui, &mut s.z_bias_m, 0.0..=0.05, "z bias (m)");
+            slider(ui, &mut s.z_bias_planes, 0.0..=1.0, "z bias (plane spacings)");
         });
 
     CollapsingHeader::new("Simulation and motion")

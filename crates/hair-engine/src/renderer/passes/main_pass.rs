@@ -153,7 +153,7 @@ impl FramePass for Main {
             // The head only: the k-buffer passes draw the hair over its stored depth.
             RenderPath::KBuffer => {}
         }
-        uses.extend(super::shading_reads(r, sampled));
+        uses.extend(super::shading_reads(r, sampled, HairPass::DUAL_TABLE_ACCESS));
         uses
     }
 

@@ -49,8 +49,9 @@ impl FrameInputs<'_> {
     }
 }
 
-/// What the hair shading reads, as `sampled`: the lookup tables and the opacity maps it samples.
-fn shading_reads(r: &Renderer, sampled: AccessType) -> impl Iterator<Item = Use> + '_ {
+/// What the hair shading reads: the lookup tables and the opacity maps it samples (as
+/// `sampled`) and the dual-scattering table (as `table`).
+fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> impl Iterator<Item = Use> + '_ {
     let maps = r
         .ids
         .osm
@@ -62,6 +63,7 @@ fn shading_reads(r: &Renderer, sampled: AccessType) -> impl Iterator<Item = Use>
         .iter()
         .map(move |id| access(*id, sampled))
         .chain(maps.map(move |(id, _)| access(*id, sampled)))
+        .chain(std::iter::once(access(r.ids.dual_table, table)))
 }
 
 /// Records `draw` in a rendering scope over this frame's colour target, loaded, without depth:

@@ -155,7 +155,11 @@ impl FramePass for ShadeVertices {
             access(r.ids.vertices, HairShadePass::VERTICES_ACCESS),
             overwrite(r.resolve.ids.shaded, HairShadePass::SHADED_ACCESS),
         ];
-        uses.extend(super::shading_reads(r, HairShadePass::SAMPLED_ACCESS));
+        uses.extend(super::shading_reads(
+            r,
+            HairShadePass::SAMPLED_ACCESS,
+            HairShadePass::DUAL_TABLE_ACCESS,
+        ));
         uses
     }
 
