@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The device check for a lent NVIDIA GPU (the `device` tool), in one run of under 8 minutes:
 # build (release), `nalu info`, `nalu profile --json` (default scene, and head shaking on the
-# forward, resolve, kbuffer, kbuffer + compute raster and its splitting -aa variant at 1280x720), `nalu bench main --quick`; every output in one folder.
+# forward, resolve, kbuffer, kbuffer + compute raster and its splitting -aa variant at 1280x720), `nalu bench main --quick`,
+# `nalu bench sim --quick` (its layout table: one invocation per strand against vertex lanes); every output in one folder.
 #   tools/gpu-check.sh [OUT_DIR]   (default: $OUT if set, else ./gpu-check)
 # Each step has its own time limit, so a slow step leaves the others' results; the summary
 # (summary.txt) says which finished. Validation stays off: this measures speed.
@@ -38,4 +39,5 @@ for variant in forward resolve kbuffer kbuffer-compute kbuffer-compute-aa; do
     --scene "$out/shake-$variant.toml"
 done
 step bench-main 120 "$nalu" bench main --quick --out "$out/bench"
+step bench-sim 60 "$nalu" bench sim --quick --out "$out/bench-sim"
 log "done: results in $out"

@@ -1,9 +1,18 @@
 #version 450
-// nalu-rs hair dynamics: one internal step, one invocation per strand (f32 mirror of
-// crates/hair-sim/src/kernel.rs::step_strand; keep the two in lockstep).
+// nalu-rs hair dynamics: one internal step (f32 mirror of crates/hair-sim/src/kernel.rs::
+// step_strand; keep the two in lockstep), in one of two layouts (hair_sim::SimLayout):
+// - VERTEX_LANES = 1 (per strand): one invocation per strand walks its vertices;
+// - VERTEX_LANES = L > 1 (vertex lanes): L invocations per strand (64 / L strands a workgroup):
+//   the per-vertex work (prediction, contacts, velocity correction and clamp) runs on every lane,
+//   vertices lane, lane + L, ...; the constraint chain, sequential by nature, runs on lane 0 from
+//   the predicted positions, with workgroup barriers between the phases. Every vertex sees the
+//   same operations in the same order as in the per-strand layout.
 //
-// Dispatch: vk_core::group_count(strand_count, 64) groups (rounded UP: 762 -> 12); invocations
-// at or past strand_count return at once. One dispatch per internal step of a frame; every step's
+// Specialization constants: 0 VERTEX_LANES (1, 2, 4, ..., 64); 1 GROUP_VERTICES (strands per
+// workgroup x vertices per strand, at least 1: the shared arrays of the follow-the-leader chain).
+//
+// Dispatch: vk_core::group_count(strand_count, 64 / VERTEX_LANES) groups (rounded UP: 762 -> 12
+// per strand); invocations at or past strand_count do nothing (but meet the barriers). One dispatch per internal step of a frame; every step's
 // SimStep sits in binding 6 and the push constant selects it. The host records a buffer barrier
 // (ComputeShaderWrite -> ComputeShaderWrite) on bindings 0, 1 and 5 between consecutive steps.
 //
@@ -35,6 +44,14 @@
 // Push constants: SimPush { uint step_index; } (4 bytes, = hair_sim::SimPush).
 
 layout(local_size_x = 64) in;
+
+layout(constant_id = 0) const uint VERTEX_LANES = 1u;
+layout(constant_id = 1) const uint GROUP_VERTICES = 1u;
+
+// Vertex lanes, follow the leader: each vertex's constrained position and the correction its
+// child's constraint made (what finalize_vertex takes), from lane 0's chain.
+shared vec3 ftl_target[GROUP_VERTICES];
+shared vec3 ftl_child_correction[GROUP_VERTICES];
 
 struct RootRest {
     vec4 position_head;  //  0 root rest position in head space, m (w 1)
@@ -79,12 +96,13 @@ struct SimStep {
     float contact_shell_m;             // 380 smooth-union radius, friction fade (size 384)
 };
 
-layout(std430, set = 0, binding = 0) buffer Positions { vec4 data[]; } positions;
-layout(std430, set = 0, binding = 1) buffer PrevPositions { vec4 data[]; } prev_positions;
+// coherent: in the vertex-lane layout, lanes read what lane 0's chain wrote.
+layout(std430, set = 0, binding = 0) coherent buffer Positions { vec4 data[]; } positions;
+layout(std430, set = 0, binding = 1) coherent buffer PrevPositions { vec4 data[]; } prev_positions;
 layout(std430, set = 0, binding = 2) readonly buffer RestLengths { float data[]; } rest_lengths;
 layout(std430, set = 0, binding = 3) readonly buffer Roots { RootRest data[]; } roots;
 layout(std430, set = 0, binding = 4) readonly buffer Colliders { Collider data[]; } colliders;
-layout(std430, set = 0, binding = 5) buffer XpbdLambda { float data[]; } xpbd_lambda;
+layout(std430, set = 0, binding = 5) coherent buffer XpbdLambda { float data[]; } xpbd_lambda;
 layout(std430, set = 0, binding = 6) readonly buffer Steps { SimStep data[]; } steps;
 layout(std430, set = 0, binding = 7) readonly buffer RestPositions { vec4 data[]; } rest_positions;
 layout(std430, set = 0, binding = 8) readonly buffer ColliderGrid {
@@ -285,9 +303,97 @@ void finalize_vertex(SimStep u, uint base, uint i, vec3 x, vec3 p, vec3 child_co
     prev_positions.data[base + i].xyz = p;
 }
 
-void main() {
-    // One copy of this step's data; the compiler keeps only the members it uses.
-    SimStep u = steps.data[pc.step_index];
+// Teleport: carries vertex i rigidly by the whole jump (the root lands on its pin).
+void teleport_vertex(SimStep u, uint base, uint i, vec3 root_world) {
+    positions.data[base + i].xyz = xform_point(u.transfer, positions.data[base + i].xyz);
+    prev_positions.data[base + i].xyz = xform_point(u.transfer, prev_positions.data[base + i].xyz);
+    if (i == 0u) {
+        positions.data[base].xyz = root_world;
+    }
+}
+
+// Pins and predicts vertex i: the root and pinned vertices are kinematic; a free vertex gets
+// the head-motion transfer, Verlet with damping, shape damping, gravity and wind drag, and the
+// implicit global shape blend.
+void predict_vertex(SimStep u, uint base, uint i, uint vcount, vec3 root_world, vec3 air) {
+    if (i == 0u) {
+        // Root: kinematic, its previous position is where it was.
+        prev_positions.data[base].xyz = positions.data[base].xyz;
+        positions.data[base].xyz = root_world;
+        return;
+    }
+    vec3 rest_i = rest_positions.data[base + i].xyz;
+    if (positions.data[base + i].w == 0.0) {
+        // A pinned vertex (inverse mass 0): kinematic like the root.
+        prev_positions.data[base + i].xyz = positions.data[base + i].xyz;
+        positions.data[base + i].xyz = xform_point(u.head_end, rest_i);
+        return;
+    }
+    vec3 x = xform_point(u.transfer, positions.data[base + i].xyz);
+    vec3 p = xform_point(u.transfer, prev_positions.data[base + i].xyz);
+    vec3 disp = x - p;
+    if (u.shape_velocity_scale < 1.0) {
+        // Shape damping of the velocity relative to the head-carried rest point.
+        vec3 rest_disp = (xform_point(u.head_end, rest_i)
+            - xform_point(u.transfer, xform_point(u.head_start, rest_i))) * u.prev_over_this_step;
+        disp = rest_disp + (disp - rest_disp) * u.shape_velocity_scale;
+    }
+    vec3 accel = u.gravity_mps2.xyz;
+    if (u.wind_drag_per_s > 0.0) {
+        accel += (air - disp * u.inv_prev_step_per_s) * u.wind_drag_per_s;
+    }
+    vec3 predicted = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
+    // Global shape force toward the head-carried rest position (stiffness linear root -> tip),
+    // integrated implicitly: a blend toward the target by k a / (1 + k a).
+    float k_span = u.shape_stiffness_tip_per_s2 - u.shape_stiffness_root_per_s2;
+    float k = u.shape_stiffness_root_per_s2 + k_span * (float(i) / float(vcount - 1u));
+    if (k > 0.0) {
+        float ka = k * u.accel_scale_s2;
+        predicted += (xform_point(u.head_end, rest_i) - predicted) * (ka / (1.0 + ka));
+    }
+    positions.data[base + i].xyz = predicted;
+    prev_positions.data[base + i].xyz = x;
+}
+
+// Gauss-Seidel / XPBD distance constraints over the whole strand, in place.
+void solve_chain_gauss_seidel(SimStep u, uint base, uint vcount, vec3 fallback_dir) {
+    float alpha = (u.solver_kind == SOLVER_XPBD) ? u.xpbd_alpha_tilde : 0.0;
+    for (uint i = 0u; i < vcount; ++i) {
+        xpbd_lambda.data[base + i] = 0.0;
+    }
+    for (uint it = 0u; it < u.iterations; ++it) {
+        for (uint i = 1u; i < vcount; ++i) {
+            float w0 = positions.data[base + i - 1u].w;
+            float w1 = positions.data[base + i].w;
+            if (w0 + w1 == 0.0) {
+                continue;  // two pins hold their segment
+            }
+            vec3 d = positions.data[base + i].xyz - positions.data[base + i - 1u].xyz;
+            float len = length(d);
+            vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
+            float c = len - rest_lengths.data[base + i];
+            float dl = (-c - alpha * xpbd_lambda.data[base + i]) / (w0 + w1 + alpha);
+            xpbd_lambda.data[base + i] += dl;
+            positions.data[base + i - 1u].xyz -= n * (w0 * dl);
+            positions.data[base + i].xyz += n * (w1 * dl);
+        }
+    }
+}
+
+// Follow the leader's target for vertex i from its (constrained) parent: a pinned vertex keeps
+// its place and the chain continues from it as from a root.
+vec3 ftl_target_of(uint base, uint i, vec3 parent, vec3 fallback_dir) {
+    vec3 xi = positions.data[base + i].xyz;
+    if (positions.data[base + i].w == 0.0) {
+        return xi;
+    }
+    vec3 d = xi - parent;
+    float len = length(d);
+    vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
+    return parent + n * rest_lengths.data[base + i];
+}
+
+void main_per_strand(SimStep u) {
     uint s = gl_GlobalInvocationID.x;
     if (s >= u.strand_count) {
         return;
@@ -299,75 +405,17 @@ void main() {
 
     if ((u.flags & FLAG_TELEPORT) != 0u) {
         for (uint i = 0u; i < vcount; ++i) {
-            positions.data[base + i].xyz = xform_point(u.transfer, positions.data[base + i].xyz);
-            prev_positions.data[base + i].xyz =
-                xform_point(u.transfer, prev_positions.data[base + i].xyz);
+            teleport_vertex(u, base, i, root_world);
         }
-        positions.data[base].xyz = root_world;
         return;
     }
-
-    // Root: kinematic, its previous position is where it was.
-    prev_positions.data[base].xyz = positions.data[base].xyz;
-    positions.data[base].xyz = root_world;
-
     vec3 air = air_velocity(u, s);
-    float k_span = u.shape_stiffness_tip_per_s2 - u.shape_stiffness_root_per_s2;
-    for (uint i = 1u; i < vcount; ++i) {
-        vec3 rest_i = rest_positions.data[base + i].xyz;
-        if (positions.data[base + i].w == 0.0) {
-            // A pinned vertex (inverse mass 0): kinematic like the root.
-            prev_positions.data[base + i].xyz = positions.data[base + i].xyz;
-            positions.data[base + i].xyz = xform_point(u.head_end, rest_i);
-            continue;
-        }
-        vec3 x = xform_point(u.transfer, positions.data[base + i].xyz);
-        vec3 p = xform_point(u.transfer, prev_positions.data[base + i].xyz);
-        vec3 disp = x - p;
-        if (u.shape_velocity_scale < 1.0) {
-            // Shape damping of the velocity relative to the head-carried rest point.
-            vec3 rest_disp = (xform_point(u.head_end, rest_i)
-                - xform_point(u.transfer, xform_point(u.head_start, rest_i))) * u.prev_over_this_step;
-            disp = rest_disp + (disp - rest_disp) * u.shape_velocity_scale;
-        }
-        vec3 accel = u.gravity_mps2.xyz;
-        if (u.wind_drag_per_s > 0.0) {
-            accel += (air - disp * u.inv_prev_step_per_s) * u.wind_drag_per_s;
-        }
-        vec3 predicted = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
-        // Global shape force toward the head-carried rest position (stiffness linear root -> tip),
-        // integrated implicitly: a blend toward the target by k a / (1 + k a).
-        float k = u.shape_stiffness_root_per_s2 + k_span * (float(i) / float(vcount - 1u));
-        if (k > 0.0) {
-            float ka = k * u.accel_scale_s2;
-            predicted += (xform_point(u.head_end, rest_i) - predicted) * (ka / (1.0 + ka));
-        }
-        positions.data[base + i].xyz = predicted;
-        prev_positions.data[base + i].xyz = x;
+    for (uint i = 0u; i < vcount; ++i) {
+        predict_vertex(u, base, i, vcount, root_world, air);
     }
 
     if (u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD) {
-        float alpha = (u.solver_kind == SOLVER_XPBD) ? u.xpbd_alpha_tilde : 0.0;
-        for (uint i = 0u; i < vcount; ++i) {
-            xpbd_lambda.data[base + i] = 0.0;
-        }
-        for (uint it = 0u; it < u.iterations; ++it) {
-            for (uint i = 1u; i < vcount; ++i) {
-                float w0 = positions.data[base + i - 1u].w;
-                float w1 = positions.data[base + i].w;
-                if (w0 + w1 == 0.0) {
-                    continue;  // two pins hold their segment
-                }
-                vec3 d = positions.data[base + i].xyz - positions.data[base + i - 1u].xyz;
-                float len = length(d);
-                vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
-                float c = len - rest_lengths.data[base + i];
-                float dl = (-c - alpha * xpbd_lambda.data[base + i]) / (w0 + w1 + alpha);
-                xpbd_lambda.data[base + i] += dl;
-                positions.data[base + i - 1u].xyz -= n * (w0 * dl);
-                positions.data[base + i].xyz += n * (w1 * dl);
-            }
-        }
+        solve_chain_gauss_seidel(u, base, vcount, fallback_dir);
         for (uint i = 1u; i < vcount; ++i) {
             if (positions.data[base + i].w != 0.0) {
                 finalize_vertex(u, base, i, positions.data[base + i].xyz,
@@ -379,33 +427,109 @@ void main() {
         // Follow the leader, finalizing each vertex once its child's correction is known. The
         // constraint chain runs on the constrained (not yet pushed out) positions, as in the
         // reference, where every contact comes after the whole chain.
-        // A pinned vertex keeps its place and the chain continues from it as from a root.
         vec3 parent = positions.data[base].xyz;
         vec3 pending_x = parent;
         vec3 pending_p = parent;
         bool pending_free = false;  // vertex i - 1 is free and waits for its child's correction
         for (uint i = 1u; i < vcount; ++i) {
-            bool pin = positions.data[base + i].w == 0.0;
             vec3 xi = positions.data[base + i].xyz;
-            vec3 target_pos = xi;
-            if (!pin) {
-                vec3 d = xi - parent;
-                float len = length(d);
-                vec3 n = (len > DEGENERATE_LENGTH_M) ? d / len : fallback_dir;
-                target_pos = parent + n * rest_lengths.data[base + i];
-            }
+            vec3 target_pos = ftl_target_of(base, i, parent, fallback_dir);
             if (pending_free) {
                 finalize_vertex(u, base, i - 1u, pending_x, pending_p, target_pos - xi, root_world,
                                 fallback_dir);
             }
             pending_x = target_pos;
             pending_p = prev_positions.data[base + i].xyz;
-            pending_free = !pin;
+            pending_free = positions.data[base + i].w != 0.0;
             parent = target_pos;
         }
         if (pending_free) {
             finalize_vertex(u, base, vcount - 1u, pending_x, pending_p, vec3(0.0), root_world,
                             fallback_dir);
         }
+    }
+}
+
+// Workgroup barrier that also makes this invocation's buffer and shared writes visible to the
+// others (every invocation of the workgroup reaches it: no early returns in main_vertex_lanes).
+void lanes_barrier() {
+    memoryBarrierBuffer();
+    memoryBarrierShared();
+    barrier();
+}
+
+void main_vertex_lanes(SimStep u) {
+    uint strands_per_group = 64u / VERTEX_LANES;
+    uint local_strand = gl_LocalInvocationID.x / VERTEX_LANES;
+    uint lane = gl_LocalInvocationID.x % VERTEX_LANES;
+    uint s = gl_WorkGroupID.x * strands_per_group + local_strand;
+    bool in_range = s < u.strand_count;
+    uint vcount = u.vertices_per_strand;
+    uint base = s * vcount;
+    uint shared_base = local_strand * vcount;
+    vec3 root_world = vec3(0.0);
+    vec3 fallback_dir = vec3(0.0, 0.0, 1.0);
+    if (in_range) {
+        root_world = xform_point(u.head_end, roots.data[s].position_head.xyz);
+        fallback_dir = mat3(u.head_end) * roots.data[s].direction_head.xyz;
+    }
+    if ((u.flags & FLAG_TELEPORT) != 0u) {
+        // The same for the whole dispatch: a uniform branch, no barrier inside.
+        if (in_range) {
+            for (uint i = lane; i < vcount; i += VERTEX_LANES) {
+                teleport_vertex(u, base, i, root_world);
+            }
+        }
+        return;
+    }
+    if (in_range) {
+        vec3 air = air_velocity(u, s);
+        for (uint i = lane; i < vcount; i += VERTEX_LANES) {
+            predict_vertex(u, base, i, vcount, root_world, air);
+        }
+    }
+    lanes_barrier();
+    bool gauss_seidel = u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD;
+    if (in_range && lane == 0u) {
+        if (gauss_seidel) {
+            solve_chain_gauss_seidel(u, base, vcount, fallback_dir);
+        } else {
+            // The chain alone; positions stay predicted so that each child's correction
+            // (target - predicted) is known before any vertex moves.
+            vec3 parent = positions.data[base].xyz;
+            ftl_child_correction[shared_base + vcount - 1u] = vec3(0.0);
+            for (uint i = 1u; i < vcount; ++i) {
+                vec3 target_pos = ftl_target_of(base, i, parent, fallback_dir);
+                ftl_target[shared_base + i] = target_pos;
+                ftl_child_correction[shared_base + i - 1u] = target_pos - positions.data[base + i].xyz;
+                parent = target_pos;
+            }
+        }
+    }
+    lanes_barrier();
+    if (in_range) {
+        for (uint i = lane; i < vcount; i += VERTEX_LANES) {
+            if (i == 0u || positions.data[base + i].w == 0.0) {
+                continue;  // the root and the pins are placed
+            }
+            if (gauss_seidel) {
+                finalize_vertex(u, base, i, positions.data[base + i].xyz,
+                                prev_positions.data[base + i].xyz, vec3(0.0), root_world,
+                                fallback_dir);
+            } else {
+                finalize_vertex(u, base, i, ftl_target[shared_base + i], prev_positions.data[base + i].xyz,
+                                ftl_child_correction[shared_base + i], root_world, fallback_dir);
+            }
+        }
+    }
+}
+
+void main() {
+    // One copy of this step's data; the compiler keeps only the members it uses.
+    SimStep u = steps.data[pc.step_index];
+    if (VERTEX_LANES == 1u) {
+        main_per_strand(u);
+    } else {
+        main_vertex_lanes(u);
     }
 }

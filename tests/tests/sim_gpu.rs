@@ -679,3 +679,88 @@ fn the_collider_broadphase_changes_nothing() {
         assert!(with == without, "{label}: the broadphase changed the result");
     }
 }
+
+/// The vertex-lane layout (several invocations per strand) does on every vertex what the
+/// per-strand layout does: on the own head nodding for 30 frames, with every third strand's
+/// vertex 1 pinned, for each solver, and on 32-vertex strands of the cap (two strands a
+/// workgroup), the two layouts' states agree to f32 rounding.
+#[test]
+fn the_vertex_lane_layout_matches_the_per_strand_layout() {
+    use hair_sim::SimLayout;
+    let ctx = gpu();
+    let h = sim_head_common::head();
+    let n = h.strands.vertices_per_strand();
+    let masses: Vec<f64> = (0..h.strands.vertex_count())
+        .map(|i| if i % n == 1 && (i / n).is_multiple_of(3) { 0.0 } else { 1.0 })
+        .collect();
+    let pinned = h.strands.clone().with_inverse_masses(&masses).unwrap();
+    let cap = SyntheticGuides {
+        vertices_per_strand: 32,
+        segment_length_m: 0.01,
+        ..SyntheticGuides::with_strands(100)
+    };
+    let cap_colliders: Vec<hair_sim::EllipsoidCollider> =
+        cap.colliders().into_iter().map(Into::into).collect();
+    let run = |strands: &hair_sim::StrandSet,
+               colliders: &[hair_sim::EllipsoidCollider],
+               solver: SolverKind,
+               layout: SimLayout| {
+        let params = SimParams {
+            solver,
+            ..SimParams::default()
+        };
+        let mut sim = SimGpu::new(&ctx, strands, &params, colliders, HeadPose::IDENTITY).unwrap();
+        sim.set_layout(layout).unwrap();
+        for f in 0..30 {
+            gpu_frame(
+                &ctx,
+                &mut sim,
+                FRAME_S,
+                SceneId::Nod.head_pose(f as f64 * FRAME_S),
+            );
+        }
+        (xyz_m(&sim.download_positions().unwrap()), sim.group_count())
+    };
+    let cases = [
+        (
+            "own head, pins, FTL",
+            &pinned,
+            &h.colliders,
+            SolverKind::FollowTheLeader,
+        ),
+        (
+            "own head, pins, Gauss-Seidel",
+            &pinned,
+            &h.colliders,
+            SolverKind::GaussSeidel,
+        ),
+        ("own head, pins, XPBD", &pinned, &h.colliders, SolverKind::Xpbd),
+        (
+            "cap x 32 vertices, FTL",
+            &cap.strand_set(),
+            &cap_colliders,
+            SolverKind::FollowTheLeader,
+        ),
+    ];
+    for (label, strands, colliders, solver) in cases {
+        let (per_strand, g1) = run(strands, colliders, solver, SimLayout::PerStrand);
+        let (lanes, g2) = run(strands, colliders, solver, SimLayout::VertexLanes);
+        let moved = per_strand
+            .iter()
+            .zip(strands.rest_positions_head_m())
+            .map(|(p, r)| p.distance(*r))
+            .fold(0.0f64, f64::max);
+        let worst = per_strand
+            .iter()
+            .zip(&lanes)
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0f64, f64::max);
+        let same = per_strand.iter().zip(&lanes).filter(|(a, b)| a == b).count();
+        println!(
+            "{label}: {g1} vs {g2} workgroups; {same}/{} vertices bit-identical, worst {worst:.2e} m (hair moved up to {moved:.3} m)",
+            per_strand.len()
+        );
+        assert!(moved > 1e-3, "{label}: the hair must move");
+        assert!(worst <= 1e-6, "{label}: layouts differ by {worst} m");
+    }
+}

@@ -19,8 +19,8 @@ use vk_core::{vk, Buffer, Context, MemoryLocation};
 use crate::broadphase::ColliderGrid;
 use crate::simulator::check_state;
 use crate::{
-    gpu_colliders, EllipsoidCollider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimParams,
-    SimPush, SimStepUniforms, Simulator64, StrandSet, FLAG_ALL_COLLIDERS, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
+    gpu_colliders, EllipsoidCollider, FrameClock, FramePlan, GpuCollider, HeadPose, SimError, SimLayout,
+    SimParams, SimPush, SimStepUniforms, Simulator64, StrandSet, FLAG_ALL_COLLIDERS, SIM_BINDINGS,
 };
 
 /// Step buffers in the ring. [`SimGpu::record_with_barriers`] writes slot `n % STEP_BUFFER_SLOTS` for its
@@ -51,12 +51,30 @@ pub struct SimGpu {
     grid_listed_per_cell: f64,
     /// Whether the contacts test only the vertex's broadphase cell (else every collider).
     broadphase: bool,
+    /// How the pipeline's invocations map onto the strands.
+    layout: SimLayout,
     xpbd_lambda: Buffer,
     steps: Vec<Buffer>,
     next_slot: usize,
     step_capacity: usize,
     strand_count: u32,
     vertices_per_strand: u32,
+}
+
+/// `step.comp` specialised for `layout` and strands of `vertices_per_strand`.
+fn step_pipeline(
+    ctx: &Arc<Context>,
+    layout: SimLayout,
+    vertices_per_strand: u32,
+) -> Result<ComputePipeline, SimError> {
+    Ok(ComputePipeline::new(
+        ctx,
+        "hair-sim step",
+        crate::shaders::STEP_COMP,
+        SIM_BINDINGS,
+        std::mem::size_of::<SimPush>() as u32,
+        &layout.spec_constants(vertices_per_strand),
+    )?)
 }
 
 fn to_u32(what: &'static str, count: usize) -> Result<u32, SimError> {
@@ -143,14 +161,7 @@ impl SimGpu {
                 )
             })
             .collect::<vk_core::Result<Vec<_>>>()?;
-        let pipeline = ComputePipeline::new(
-            ctx,
-            "hair-sim step",
-            crate::shaders::STEP_COMP,
-            SIM_BINDINGS,
-            std::mem::size_of::<SimPush>() as u32,
-            &[],
-        )?;
+        let pipeline = step_pipeline(ctx, SimLayout::default(), vertices_per_strand)?;
         Ok(Self {
             ctx: Arc::clone(ctx),
             strands: strands.clone(),
@@ -167,6 +178,7 @@ impl SimGpu {
             grid_buffer,
             grid_listed_per_cell,
             broadphase: true,
+            layout: SimLayout::default(),
             xpbd_lambda,
             steps,
             next_slot: 0,
@@ -363,9 +375,33 @@ impl SimGpu {
         self.grid_listed_per_cell
     }
 
-    /// Workgroups per dispatch: strand count over 64, rounded up.
+    /// Maps the step's invocations onto the strands by `layout` (rebuilding the pipeline if it
+    /// changes; the state is kept).
+    pub fn set_layout(&mut self, layout: SimLayout) -> Result<(), SimError> {
+        if layout == SimLayout::VertexLanes
+            && self.vertices_per_strand > crate::layout::MAX_LANE_LAYOUT_VERTICES
+        {
+            return Err(SimError::TooLarge {
+                what: "vertices per strand for the vertex-lane layout",
+                count: self.vertices_per_strand as usize,
+            });
+        }
+        if layout != self.layout {
+            self.pipeline = step_pipeline(&self.ctx, layout, self.vertices_per_strand)?;
+            self.layout = layout;
+        }
+        Ok(())
+    }
+
+    /// The layout the step runs in.
+    pub fn layout(&self) -> SimLayout {
+        self.layout
+    }
+
+    /// Workgroups per dispatch: strand count over the strands a group of 64 holds, rounded up.
     pub fn group_count(&self) -> u32 {
-        vk_core::group_count(self.strand_count, SIM_WORKGROUP_SIZE)
+        self.layout
+            .group_count(self.strand_count, self.vertices_per_strand)
     }
 
     /// Positions, vec4 per vertex (xyz world m, w inverse mass), guide-major; usage STORAGE |

@@ -16,9 +16,10 @@
 //! | 8 | SSBO r | `grid`: the collision broadphase (header, per-cell ranges, collider indices) | `u32` words of [`crate::broadphase::ColliderGrid::gpu_words`] |
 //! | push | 4 bytes | `SimPush { uint step_index; }` | [`SimPush`] |
 //!
-//! Vertex `v` of strand `s` is element `s * vertices_per_strand + v` (guide-major). One
-//! invocation per strand, workgroup size [`SIM_WORKGROUP_SIZE`]; dispatch
-//! `vk_core::group_count(strand_count, 64)` groups (rounded up) and the shader bounds-checks.
+//! Vertex `v` of strand `s` is element `s * vertices_per_strand + v` (guide-major). Workgroup
+//! size [`SIM_WORKGROUP_SIZE`], [`SimLayout::lanes`] invocations per strand (specialization
+//! constant 0; 1 per strand); dispatch `vk_core::group_count(strand_count, 64 / lanes)` groups
+//! (rounded up) and the shader bounds-checks.
 //! A frame of K internal steps writes K `SimStep`s once and records K dispatches with
 //! `step_index` 0..K.
 
@@ -30,6 +31,52 @@ use crate::{HeadPose, SimParams, SolverKind, StepCoefficients};
 
 /// Local size X of `step.comp`.
 pub const SIM_WORKGROUP_SIZE: u32 = 64;
+
+/// Most vertices per strand the vertex-lane layout takes: its shared arrays (2 x 16 bytes a
+/// vertex) stay within Vulkan's guaranteed 16 KiB of workgroup memory.
+pub const MAX_LANE_LAYOUT_VERTICES: u32 = 512;
+
+/// How `step.comp`'s invocations map onto the strands (the same operations on every vertex in
+/// either; `nalu bench sim` times both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SimLayout {
+    /// One invocation per strand walks its vertices.
+    #[default]
+    PerStrand,
+    /// [`SimLayout::lanes`] invocations per strand share its per-vertex work (prediction,
+    /// contacts, velocity correction); the constraint chain runs on the first.
+    VertexLanes,
+}
+
+impl SimLayout {
+    /// Invocations per strand for strands of `vertices_per_strand` vertices: 1, or the vertex
+    /// count rounded up to a power of two, at most [`SIM_WORKGROUP_SIZE`].
+    pub fn lanes(self, vertices_per_strand: u32) -> u32 {
+        match self {
+            Self::PerStrand => 1,
+            Self::VertexLanes => vertices_per_strand
+                .max(1)
+                .next_power_of_two()
+                .min(SIM_WORKGROUP_SIZE),
+        }
+    }
+
+    /// `step.comp`'s specialization constants: (0, lanes), (1, vertices a workgroup's shared
+    /// arrays hold: those of its strands in the vertex-lane layout, 1 (unused) per strand).
+    pub fn spec_constants(self, vertices_per_strand: u32) -> [(u32, u32); 2] {
+        let lanes = self.lanes(vertices_per_strand);
+        let shared = match self {
+            Self::PerStrand => 1,
+            Self::VertexLanes => (SIM_WORKGROUP_SIZE / lanes * vertices_per_strand).max(1),
+        };
+        [(0, lanes), (1, shared)]
+    }
+
+    /// Workgroups per dispatch for `strand_count` strands.
+    pub fn group_count(self, strand_count: u32, vertices_per_strand: u32) -> u32 {
+        dispatch_group_count(strand_count, SIM_WORKGROUP_SIZE / self.lanes(vertices_per_strand))
+    }
+}
 
 /// `SimStepUniforms::flags` bit: this step is a teleport (rigid move of every vertex only).
 pub const FLAG_TELEPORT: u32 = 1;
@@ -315,6 +362,14 @@ mod tests {
         assert_eq!(dispatch_group_count(0, 64), 0);
         assert_eq!(dispatch_group_count(1, 64), 1);
         assert_eq!(dispatch_group_count(5, 0), 0);
+        // Vertex lanes: 7 vertices -> 8 lanes, 8 strands a group; 100 -> 64 lanes, 1 strand.
+        assert_eq!(SimLayout::VertexLanes.lanes(7), 8);
+        assert_eq!(SimLayout::VertexLanes.group_count(762, 7), 96);
+        assert_eq!(SimLayout::VertexLanes.spec_constants(7), [(0, 8), (1, 56)]);
+        assert_eq!(SimLayout::VertexLanes.spec_constants(100), [(0, 64), (1, 100)]);
+        assert_eq!(SimLayout::VertexLanes.group_count(5, 100), 5);
+        assert_eq!(SimLayout::PerStrand.group_count(762, 7), 12);
+        assert_eq!(SimLayout::PerStrand.spec_constants(7), [(0, 1), (1, 1)]);
     }
 
     #[test]

@@ -36,7 +36,7 @@ pub use error::SimError;
 pub use gpu::{SimGpu, STEP_BUFFER_SLOTS};
 pub use gpu_buffers::gpu_colliders;
 pub use layout::{
-    dispatch_group_count, GpuCollider, GpuRootRest, SimPush, SimStepUniforms, FLAG_ALL_COLLIDERS,
+    dispatch_group_count, GpuCollider, GpuRootRest, SimLayout, SimPush, SimStepUniforms, FLAG_ALL_COLLIDERS,
     FLAG_TELEPORT, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 pub use params::{SimParams, SolverKind, TimePolicy, WindParams};

@@ -603,6 +603,95 @@ pub fn collision_cost(
     frames: usize,
 ) -> Result<CollisionCostRow, SimError> {
     let cap = SyntheticGuides::with_strands(strands);
+    let run = timed_cap_run(ctx, &cap, bumps, broadphase, crate::SimLayout::PerStrand, frames)?;
+    Ok(CollisionCostRow {
+        strands,
+        colliders: run.colliders,
+        broadphase,
+        wall_ms: run.wall_ms,
+        listed_per_cell: run.listed_per_cell,
+    })
+}
+
+/// One run of the layout sweep ([`layout_cost`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayoutCostRow {
+    /// Strands of the synthetic cap.
+    pub strands: usize,
+    /// Vertices per strand.
+    pub vertices_per_strand: usize,
+    /// How the step's invocations map onto the strands.
+    pub layout: crate::SimLayout,
+    /// Median wall-clock ms of one 1/60 s frame, submitted and waited for.
+    pub wall_ms: f64,
+    /// Largest distance of any vertex from the per-strand layout's after the run, m (0: the
+    /// same result).
+    pub max_diff_from_per_strand_m: f64,
+}
+
+impl LayoutCostRow {
+    /// Wall ns per simulated vertex and frame.
+    pub fn ns_per_vertex(&self) -> f64 {
+        self.wall_ms * 1e6 / (self.strands * self.vertices_per_strand) as f64
+    }
+}
+
+/// The synthetic cap of `strands` x `vertices` (1 cm segments) on its 16 colliders, nodding,
+/// in each layout: `frames` frames timed after the warm-up; the vertex-lane run's final state
+/// against the per-strand run's.
+pub fn layout_cost(
+    ctx: &Arc<Context>,
+    strands: usize,
+    vertices: usize,
+    frames: usize,
+) -> Result<Vec<LayoutCostRow>, SimError> {
+    let cap = SyntheticGuides {
+        vertices_per_strand: vertices,
+        segment_length_m: 0.01,
+        ..SyntheticGuides::with_strands(strands)
+    };
+    let mut rows = Vec::new();
+    let mut baseline: Option<Vec<[f32; 4]>> = None;
+    for layout in [crate::SimLayout::PerStrand, crate::SimLayout::VertexLanes] {
+        let run = timed_cap_run(ctx, &cap, 14, true, layout, frames)?;
+        let diff = baseline.as_ref().map_or(0.0, |b| {
+            b.iter()
+                .zip(&run.positions)
+                .map(|(a, c)| (0..3).map(|k| f64::from(a[k] - c[k]).powi(2)).sum::<f64>().sqrt())
+                .fold(0.0, f64::max)
+        });
+        if baseline.is_none() {
+            baseline = Some(run.positions.clone());
+        }
+        rows.push(LayoutCostRow {
+            strands,
+            vertices_per_strand: vertices,
+            layout,
+            wall_ms: run.wall_ms,
+            max_diff_from_per_strand_m: diff,
+        });
+    }
+    Ok(rows)
+}
+
+/// What [`timed_cap_run`] measured.
+struct CapRun {
+    colliders: usize,
+    wall_ms: f64,
+    listed_per_cell: f64,
+    positions: Vec<[f32; 4]>,
+}
+
+/// `cap` (no shape force) draped on its scalp with `bumps` extra spheres, nodding, in `layout`:
+/// `frames` frames timed after [`COLLISION_COST_WARMUP_FRAMES`].
+fn timed_cap_run(
+    ctx: &Arc<Context>,
+    cap: &SyntheticGuides,
+    bumps: usize,
+    broadphase: bool,
+    layout: crate::SimLayout,
+    frames: usize,
+) -> Result<CapRun, SimError> {
     let colliders: Vec<crate::EllipsoidCollider> = cap
         .colliders_with_bumps(bumps)
         .into_iter()
@@ -617,6 +706,7 @@ pub fn collision_cost(
     let scene = SceneId::Nod;
     let mut sim = SimGpu::new(ctx, &cap.strand_set(), &params, &colliders, scene.head_pose(0.0))?;
     sim.set_broadphase(broadphase);
+    sim.set_layout(layout)?;
     let frame_s = 1.0 / 60.0;
     let mut wall = Vec::with_capacity(frames);
     for f in 0..COLLISION_COST_WARMUP_FRAMES + frames {
@@ -632,11 +722,10 @@ pub fn collision_cost(
             wall.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }
-    Ok(CollisionCostRow {
-        strands,
+    Ok(CapRun {
         colliders: colliders.len(),
-        broadphase,
         wall_ms: vk_core::profiler::median(&wall).unwrap_or(f64::NAN),
         listed_per_cell: sim.broadphase_listed_per_cell(),
+        positions: sim.download_positions()?,
     })
 }

@@ -293,6 +293,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
          of the sweep's least, per scene"
     ));
     tables.push(collision_table(env, &mut notes)?);
+    tables.push(layout_table(env, &mut notes)?);
     if env.long {
         tables.push(long_table(env));
     }
@@ -358,6 +359,64 @@ fn collision_table(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Ta
                 hi.1 / lo.1
             ));
         }
+    }
+    pb.finish_and_clear();
+    Ok(t)
+}
+
+/// The step's two layouts (one invocation per strand; several per strand sharing its vertices)
+/// against strand count and vertices per strand, with the difference of their results.
+fn layout_table(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Table> {
+    use hair_sim::bench::layout_cost;
+    let (sizes, frames): (&[(usize, usize)], usize) = if env.quick {
+        (&[(1_000, 7), (250, 32)], 3)
+    } else {
+        (
+            &[(1_000, 7), (10_000, 7), (1_000, 32), (10_000, 32), (1_000, 100)],
+            5,
+        )
+    };
+    let pb = env.bar(sizes.len() as u64, "layout");
+    let mut t = Table::new(
+        format!("sim layout: synthetic cap nodding on 16 colliders, median wall ms of {frames} frames"),
+        "sim_layout",
+        &[
+            ("strands", "strands"),
+            ("vertices", "vertices_per_strand"),
+            ("layout", "layout"),
+            ("wall ms", "wall_ms"),
+            ("ns / vertex", "ns_per_vertex"),
+            ("max diff from per strand m", "max_diff_m"),
+        ],
+    );
+    for &(n, v) in sizes {
+        pb.set_message(format!("{n} x {v}"));
+        let rows = layout_cost(&env.ctx, n, v, frames).context("sim layout cost")?;
+        for r in &rows {
+            t.push(vec![
+                Cell::count(n),
+                Cell::count(v),
+                Cell::text(match r.layout {
+                    hair_sim::SimLayout::PerStrand => "per strand",
+                    hair_sim::SimLayout::VertexLanes => "vertex lanes",
+                }),
+                Cell::Fixed(r.wall_ms, 2),
+                Cell::Fixed(r.ns_per_vertex(), 1),
+                Cell::Sci(r.max_diff_from_per_strand_m, 1),
+            ]);
+        }
+        if let [a, b] = rows.as_slice() {
+            notes.push(format!(
+                "{n} x {v}: vertex lanes / per strand wall time {:.2}x, results {}",
+                b.wall_ms / a.wall_ms,
+                if b.max_diff_from_per_strand_m == 0.0 {
+                    "bit-identical".to_string()
+                } else {
+                    format!("{:.1e} m apart", b.max_diff_from_per_strand_m)
+                }
+            ));
+        }
+        pb.inc(1);
     }
     pb.finish_and_clear();
     Ok(t)
