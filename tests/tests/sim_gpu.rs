@@ -691,7 +691,13 @@ fn the_vertex_lane_layout_matches_the_per_strand_layout() {
     let h = sim_head_common::head();
     let n = h.strands.vertices_per_strand();
     let masses: Vec<f64> = (0..h.strands.vertex_count())
-        .map(|i| if i % n == 1 && (i / n).is_multiple_of(3) { 0.0 } else { 1.0 })
+        .map(|i| {
+            if i % n == 1 && (i / n).is_multiple_of(3) {
+                0.0
+            } else {
+                1.0
+            }
+        })
         .collect();
     let pinned = h.strands.clone().with_inverse_masses(&masses).unwrap();
     let cap = SyntheticGuides {
