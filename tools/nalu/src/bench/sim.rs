@@ -332,31 +332,42 @@ fn collision_table(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Ta
     );
     for &n in strands {
         let mut per_vertex = Vec::new();
+        // The all-colliders baseline grows with colliders x strands: at 100k strands it is about
+        // 14 minutes here, so the largest size times the broadphase alone.
+        let baseline = n < 100_000;
         for &b in &bumps {
             pb.set_message(format!("{n} strands, {} colliders", b + 2));
-            let all =
-                collision_cost(&env.ctx, n, b, false, frames).context("collision cost, all colliders")?;
+            let all = if baseline {
+                Some(collision_cost(&env.ctx, n, b, false, frames).context("collision cost, all colliders")?)
+            } else {
+                None
+            };
             pb.inc(1);
             let grid = collision_cost(&env.ctx, n, b, true, frames).context("collision cost, broadphase")?;
             pb.inc(1);
-            per_vertex.push((all.colliders, all.ns_per_vertex(), grid.ns_per_vertex()));
+            let all_ns = all.as_ref().map(|a| a.ns_per_vertex());
+            per_vertex.push((grid.colliders, all_ns, grid.ns_per_vertex()));
+            let or_missing = |v: Option<f64>, decimals| v.map_or(Cell::Missing, |v| Cell::Fixed(v, decimals));
             t.push(vec![
                 Cell::count(n),
-                Cell::count(all.colliders),
+                Cell::count(grid.colliders),
                 Cell::Fixed(grid.listed_per_cell, 1),
-                Cell::Fixed(all.wall_ms, 2),
+                or_missing(all.as_ref().map(|a| a.wall_ms), 2),
                 Cell::Fixed(grid.wall_ms, 2),
-                Cell::Fixed(all.ns_per_vertex(), 1),
+                or_missing(all_ns, 1),
                 Cell::Fixed(grid.ns_per_vertex(), 1),
             ]);
         }
         if let (Some(lo), Some(hi)) = (per_vertex.first(), per_vertex.last()) {
+            let all = match (hi.1, lo.1) {
+                (Some(h), Some(l)) => format!("{:.2}x testing all", h / l),
+                _ => "testing all not timed at this size".to_string(),
+            };
             notes.push(format!(
-                "{n} strands: per-vertex cost at {} colliders / at {}: {:.2}x with the broadphase, {:.2}x testing all",
+                "{n} strands: per-vertex cost at {} colliders / at {}: {:.2}x with the broadphase, {all}",
                 hi.0,
                 lo.0,
                 hi.2 / lo.2,
-                hi.1 / lo.1
             ));
         }
     }
