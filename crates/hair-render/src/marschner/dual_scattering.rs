@@ -32,7 +32,6 @@
 //! density factors.
 
 use std::f64::consts::PI;
-use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -177,9 +176,6 @@ pub fn texel_angle(i: usize) -> f64 {
 /// One texel of every row: the six θ_i rows, then N^G for R, TT, TRT.
 type TexelRows = ([[f64; 3]; 6], [[f64; 3]; 3]);
 
-/// Recently built tables by material.
-type TexelCache = Mutex<Vec<(MarschnerParams, Arc<Vec<[f32; 4]>>)>>;
-
 /// Texel `i` of every row, from the halves of every [`DUAL_HALVES_SAMPLES`] sample.
 fn texel(params: &MarschnerParams, i: usize, halves: &[Halves]) -> TexelRows {
     let alpha = params.alpha_rad.to_array();
@@ -219,22 +215,6 @@ fn texel(params: &MarschnerParams, i: usize, halves: &[Halves]) -> TexelRows {
     // N^G at θ_D: the mean of N_p over the forward half circle (both signs of φ, π wide).
     let (nf, _) = halves[2 * DUAL_TABLE_SIZE - 1 + i];
     (row, nf.map(|lobe| lobe.map(|v| v / PI)))
-}
-
-/// The texels of [`DualScatteringTable::build`] for `params`, from a small process-wide cache
-/// (the build takes about a second of CPU; renderers and tests of one material share it).
-pub fn cached_gpu_texels(params: &MarschnerParams) -> Arc<Vec<[f32; 4]>> {
-    static CACHE: TexelCache = Mutex::new(Vec::new());
-    let mut cache = CACHE.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-    if let Some((_, t)) = cache.iter().find(|(p, _)| p == params) {
-        return Arc::clone(t);
-    }
-    let texels = Arc::new(DualScatteringTable::build(params).gpu_texels());
-    if cache.len() >= 8 {
-        cache.remove(0);
-    }
-    cache.push((*params, Arc::clone(&texels)));
-    texels
 }
 
 impl DualScatteringTable {

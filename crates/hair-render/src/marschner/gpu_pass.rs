@@ -170,15 +170,16 @@ impl MarschnerLuts {
         Ok(self.dual.read_pod()?)
     }
 
-    /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core; cached
-    /// per material) and writes it, unless it already holds them; returns whether it wrote. The GPU must not be reading the table (the renderer keeps one frame in
-    /// flight and calls this before recording).
+    /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core: about
+    /// 40 ms) and writes it from the host, unless it already holds them; returns whether it
+    /// wrote. The GPU must not be using the table meanwhile. (The frame builds it on the GPU,
+    /// [`super::dual_scattering_gpu`]; this path feeds the probe's test the f64 table itself.)
     pub fn update_dual_table(&mut self, params: &MarschnerParams) -> Result<bool, MarschnerGpuError> {
-        if self.dual_built.as_ref() == Some(params) {
+        if !self.dual_needs_build(params) {
             return Ok(false);
         }
-        let texels = super::dual_scattering::cached_gpu_texels(params);
-        self.dual.write_pod(texels.as_slice())?;
+        let texels = super::dual_scattering::DualScatteringTable::build(params).gpu_texels();
+        self.dual.write_pod(&texels)?;
         self.dual_built = Some(*params);
         Ok(true)
     }
