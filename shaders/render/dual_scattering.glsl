@@ -1,22 +1,22 @@
 // dual_scattering.glsl: dual scattering (Zinke et al. 2008) at a hair point, the GPU side of
 // hair_render::marschner::dual_scattering (the f64 reference and the model's documentation:
 // the table rows, the normalisation, the density factors). Include file; the caller declares
-//   layout(std430, binding = 7) readonly buffer DualTable { vec4 t[]; } dual_table;
-// with DUAL_TABLE_SIZE texels per row (DualScatteringTable::gpu_texels), rows
-//   0 a_f, 1 a_b, 2 A_b, 3 Delta_b, 4 sigma_b^2, 5 beta_f^2 (over theta_i), 6-8 N^G_R, TT, TRT
-//   (over theta_D), linear between texel centres (DualScatteringTable::sample).
+//   layout(binding = 7) uniform sampler2DArray dual_table;
+// an RGBA32F image DUAL_TABLE_SIZE x 1 texels, one layer per row (DualScatteringTable::gpu_texels
+// order): 0 a_f, 1 a_b, 2 A_b, 3 Delta_b, 4 sigma_b^2, 5 beta_f^2 (over theta_i), 6-8 N^G_R, TT,
+// TRT (over theta_D), read through a linear clamp-to-edge sampler: linear between texel centres
+// and constant past the first and last, as DualScatteringTable::sample. A texture fetch, not two
+// buffer loads and a mix: nine fetches a point instead of eighteen gathers (on lavapipe the
+// vertex shading's cost halves; a GPU filters in its texture units).
 #ifndef DUAL_SCATTERING_GLSL
 #define DUAL_SCATTERING_GLSL
 
 const uint DUAL_TABLE_SIZE = 64u;
 
 vec3 dual_row(uint row, float theta) {
-    float n = float(DUAL_TABLE_SIZE);
-    float x = clamp((theta + 0.5 * MARSCHNER_PI) / MARSCHNER_PI * n - 0.5, 0.0, n - 1.0);
-    uint i = min(uint(floor(x)), DUAL_TABLE_SIZE - 2u);
-    float f = x - float(i);
-    uint base = row * DUAL_TABLE_SIZE + i;
-    return mix(dual_table.t[base].rgb, dual_table.t[base + 1u].rgb, f);
+    // Texel i's centre (i + 0.5) / n sits at theta = -pi/2 + (i + 0.5) pi / n.
+    float u = (theta + 0.5 * MARSCHNER_PI) / MARSCHNER_PI;
+    return textureLod(dual_table, vec3(u, 0.5, float(row)), 0.0).rgb;
 }
 
 vec3 dual_gaussian(vec3 w, vec3 x) {

@@ -8,7 +8,7 @@
 //   binding 0  buffer ProbePoints  { vec4 points[]; } (readonly, std430), two per point:
 //              (theta_i rad, theta_r rad, tau, strands in front), (S.rgb, unused)
 //   binding 1  buffer ProbeResults { vec4 values[]; } (writeonly, std430): xyz = F, w = 0
-//   binding 7  buffer DualTable    { vec4 t[]; } dual_table (readonly): the table
+//   binding 7  sampler2DArray dual_table: the table (dual_scattering.glsl)
 // Push constants: DualProbePush (112 bytes): MarschnerGpuParams params (offset 0), uint count
 //   (96), float d_f (100), float d_b (104), uint pad (108).
 // Dispatch: workgroup 64; groups = ceil(count / 64); invocations past count return.
@@ -34,7 +34,7 @@ layout(std430, set = 0, binding = 1) writeonly buffer ProbeResults {
     vec4 values[];
 } probe_results;
 
-layout(std430, set = 0, binding = 7) readonly buffer DualTable { vec4 t[]; } dual_table;
+layout(set = 0, binding = 7) uniform sampler2DArray dual_table;
 
 #include "dual_scattering.glsl"
 

@@ -10,7 +10,7 @@
 //
 // Bindings (descriptor set 0):
 //   binding 0  buffer DualHalvesIn { vec4 h[]; } (readonly, std430): dual_scattering_halves.comp's
-//   binding 1  buffer DualTableOut { vec4 t[]; } (writeonly, std430): 9 rows x 64 texels (rgb)
+//   binding 1  image2DArray table (rgba32f, writeonly): 64 x 1 texels, one layer per row (rgb)
 // Push constants: MarschnerGpuParams (96 bytes).
 // Rust side: hair_render::marschner::dual_scattering_gpu (DUAL_TABLE_BUILD_BINDINGS).
 #extension GL_GOOGLE_include_directive : require
@@ -27,9 +27,7 @@ layout(std430, set = 0, binding = 0) readonly buffer DualHalvesIn {
     vec4 h[];
 } halves;
 
-layout(std430, set = 0, binding = 1) writeonly buffer DualTableOut {
-    vec4 t[];
-} table;
+layout(set = 0, binding = 1, rgba32f) writeonly uniform image2DArray table;
 
 const uint SIZE = 64u;
 const uint OFFSET_SAMPLES = 127u;
@@ -95,14 +93,14 @@ void main() {
         + alpha_f * (2.0 * one * one + 4.0 * af2 * ab * ab) / (one * one * one);
     vec3 sigma = (1.0 + D_B * af2) * (ab * sqrt(2.0 * beta_f2 + beta_b2) + ab3 * sqrt(2.0 * beta_f2 + 3.0 * beta_b2))
         / max(ab + ab3 * (2.0 * bf + 3.0 * bb), vec3(1e-30));
-    table.t[0u * SIZE + i] = vec4(af, 0.0);
-    table.t[1u * SIZE + i] = vec4(ab, 0.0);
-    table.t[2u * SIZE + i] = vec4(big_a, 0.0);
-    table.t[3u * SIZE + i] = vec4(delta, 0.0);
-    table.t[4u * SIZE + i] = vec4(sigma * sigma, 0.0);
-    table.t[5u * SIZE + i] = vec4(beta_f2, 0.0);
+    imageStore(table, ivec3(int(i), 0, 0), vec4(af, 0.0));
+    imageStore(table, ivec3(int(i), 0, 1), vec4(ab, 0.0));
+    imageStore(table, ivec3(int(i), 0, 2), vec4(big_a, 0.0));
+    imageStore(table, ivec3(int(i), 0, 3), vec4(delta, 0.0));
+    imageStore(table, ivec3(int(i), 0, 4), vec4(sigma * sigma, 0.0));
+    imageStore(table, ivec3(int(i), 0, 5), vec4(beta_f2, 0.0));
     uint g = (OFFSET_SAMPLES + i) * 6u;
     for (uint p = 0u; p < 3u; ++p) {
-        table.t[(6u + p) * SIZE + i] = vec4(halves.h[g + p].rgb / MARSCHNER_PI, 0.0);
+        imageStore(table, ivec3(int(i), 0, int(6u + p)), vec4(halves.h[g + p].rgb / MARSCHNER_PI, 0.0));
     }
 }

@@ -41,7 +41,7 @@ layout(std140, binding = 1) uniform Marschner { MarschnerGpuParams p; } marschne
 layout(binding = 2) uniform sampler2D m_table;
 layout(binding = 3) uniform sampler2D n0_table;
 layout(binding = 4) uniform sampler2D n1_table;
-layout(std430, binding = 7) readonly buffer DualTable { vec4 t[]; } dual_table;
+layout(binding = 7) uniform sampler2DArray dual_table;
 
 #include "dual_scattering.glsl"
 

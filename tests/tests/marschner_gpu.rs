@@ -222,9 +222,11 @@ fn dual_scattering_glsl_matches_the_f64_model() {
     let params =
         MarschnerParams::from_r_lobe(-7.5_f64.to_radians(), 7.5_f64.to_radians(), [0.15, 0.30, 0.60]);
     let mut luts = MarschnerLuts::new(&gpu, 16, 16, LutVariant::Sine).unwrap();
-    assert!(luts.update_dual_table(&params).unwrap());
+    assert!(luts.update_dual_table(&params, AccessType::Nothing).unwrap());
     assert!(
-        !luts.update_dual_table(&params).unwrap(),
+        !luts
+            .update_dual_table(&params, MarschnerLuts::DUAL_HOST_WRITTEN_ACCESS)
+            .unwrap(),
         "unchanged parameters must not rewrite the table"
     );
     let table = DualScatteringTable::build(&params);
@@ -267,7 +269,7 @@ fn dual_scattering_glsl_matches_the_f64_model() {
 fn dual_scattering_table_gpu_build_matches_the_f64_table() {
     use hair_render::marschner::dual_scattering::{DualScatteringTable, DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
     use hair_render::marschner::dual_scattering_gpu::DualScatteringBuild;
-    use vk_core::access::cmd_buffer_barrier;
+    use vk_core::access::cmd_image_barrier;
     let gpu = gpu();
     let build = DualScatteringBuild::new(&gpu).unwrap();
     let mut luts = MarschnerLuts::new(&gpu, 16, 16, LutVariant::Sine).unwrap();
@@ -275,20 +277,20 @@ fn dual_scattering_table_gpu_build_matches_the_f64_table() {
     let params = MarschnerParams::default();
     assert!(luts.dual_needs_build(&params));
     let to_gpu = |p: &MarschnerParams| p.to_gpu(16, 16, LutVariant::Sine).unwrap();
-    let table = luts.dual_buffer();
+    let (table, range) = (luts.dual_image().raw(), luts.dual_image().full_range());
     let start = std::time::Instant::now();
     gpu.submit_and_wait(|cmd| {
-        build.record(&gpu, cmd, &mut luts, &to_gpu(&first), &first);
         let write = [AccessType::ComputeShaderWrite];
-        cmd_buffer_barrier(&gpu, cmd, table, &write, &write);
+        cmd_image_barrier(&gpu, cmd, table, range, &[AccessType::Nothing], &write, true);
+        build.record(&gpu, cmd, &mut luts, &to_gpu(&first), &first);
+        cmd_image_barrier(&gpu, cmd, table, range, &write, &write, false);
         build.record(&gpu, cmd, &mut luts, &to_gpu(&params), &params);
-        cmd_buffer_barrier(&gpu, cmd, table, &write, &[AccessType::HostRead]);
         Ok(())
     })
     .unwrap();
     let gpu_s = start.elapsed().as_secs_f64();
     assert!(!luts.dual_needs_build(&params) && luts.dual_needs_build(&first));
-    let got = luts.download_dual().unwrap();
+    let got = luts.download_dual(AccessType::ComputeShaderWrite).unwrap();
     let start = std::time::Instant::now();
     let expect = DualScatteringTable::build(&params).gpu_texels();
     let cpu_s = start.elapsed().as_secs_f64();

@@ -96,7 +96,7 @@ pub fn hair_bindings() -> Vec<BindingDesc> {
         },
         BindingDesc {
             binding: DUAL_TABLE_BINDING,
-            kind: DescriptorKind::StorageBuffer,
+            kind: DescriptorKind::CombinedImageSampler,
             name: "dual_table",
         },
     ];
@@ -180,7 +180,7 @@ impl HairPass {
     /// How it reads the lookup tables and the opacity maps.
     pub const SAMPLED_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
     /// How it reads the dual-scattering table.
-    pub const DUAL_TABLE_ACCESS: AccessType = AccessType::FragmentShaderReadOther;
+    pub const DUAL_TABLE_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
     /// How it uses the colour attachment (blended over the head).
     pub const COLOR_ACCESS: AccessType = AccessType::ColorAttachmentReadWrite;
     /// How it uses the depth attachment (tested; the head wrote it).

@@ -81,7 +81,7 @@ impl HairShadePass {
     /// How it reads the tables and the opacity maps.
     pub const SAMPLED_ACCESS: AccessType = AccessType::ComputeShaderReadSampledImage;
     /// How it reads the dual-scattering table.
-    pub const DUAL_TABLE_ACCESS: AccessType = AccessType::ComputeShaderReadOther;
+    pub const DUAL_TABLE_ACCESS: AccessType = AccessType::ComputeShaderReadSampledImage;
 
     /// The pass (pipelines are built on first use).
     pub fn new(ctx: &Arc<Context>) -> Self {

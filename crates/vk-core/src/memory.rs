@@ -486,6 +486,81 @@ impl Image {
         staging.read_pod::<u8>()
     }
 
+    /// Writes every layer from host memory (`bytes`: tightly packed texels, layer after layer,
+    /// `texel_bytes` each), assuming the image was last accessed as `last`, and leaves it ready
+    /// for `next`. Needs TRANSFER_DST usage; waits for the copy.
+    pub fn upload_all_layers(
+        &self,
+        bytes: &[u8],
+        texel_bytes: u64,
+        last: AccessType,
+        next: AccessType,
+    ) -> Result<()> {
+        let size = self.extent.width as u64 * self.extent.height as u64 * self.layers as u64 * texel_bytes;
+        if bytes.len() as u64 != size {
+            return Err(VkError::Usage(format!(
+                "image {}: upload of {} bytes, expected {size}",
+                self.name,
+                bytes.len()
+            )));
+        }
+        let mut staging = Buffer::new(
+            &self.ctx,
+            &format!("{} upload", self.name),
+            size,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        staging.write_bytes(bytes)?;
+        self.ctx.submit_and_wait(|cmd| {
+            let range = self.full_range();
+            // Every texel is replaced: the old contents are discarded.
+            access::cmd_image_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                range,
+                &[last],
+                &[AccessType::TransferWrite],
+                true,
+            );
+            let region = [vk::BufferImageCopy::default()
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(aspect_of(self.format))
+                        .mip_level(0)
+                        .base_array_layer(0)
+                        .layer_count(self.layers),
+                )
+                .image_extent(vk::Extent3D {
+                    width: self.extent.width,
+                    height: self.extent.height,
+                    depth: 1,
+                })];
+            // SAFETY: image in TRANSFER_DST_OPTIMAL after the barrier; staging holds every texel
+            // of every layer (checked above) and the host wrote it before this submission.
+            unsafe {
+                self.ctx.device().cmd_copy_buffer_to_image(
+                    cmd,
+                    staging.raw(),
+                    self.raw,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &region,
+                )
+            };
+            access::cmd_image_barrier(
+                &self.ctx,
+                cmd,
+                self.raw,
+                range,
+                &[AccessType::TransferWrite],
+                &[next],
+                false,
+            );
+            Ok(())
+        })
+    }
+
     /// The Vulkan handle.
     pub fn raw(&self) -> vk::Image {
         self.raw

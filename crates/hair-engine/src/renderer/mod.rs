@@ -531,7 +531,12 @@ impl Renderer {
                     )
                 })
             },
-            dual_table: graph.buffer("dual scattering table", luts.dual_buffer(), AccessType::Nothing),
+            dual_table: graph.image(
+                "dual scattering table",
+                luts.dual_image().raw(),
+                luts.dual_image().full_range(),
+                AccessType::Nothing,
+            ),
             osm: osm
                 .build_targets()
                 .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),

@@ -58,8 +58,13 @@ impl Renderer {
                 self.graph
                     .rebind_image(*id, image.raw(), image.full_range(), self.luts.current_access());
             }
-            self.graph
-                .rebind_buffer(self.ids.dual_table, self.luts.dual_buffer(), AccessType::Nothing);
+            let dual = self.luts.dual_image();
+            self.graph.rebind_image(
+                self.ids.dual_table,
+                dual.raw(),
+                dual.full_range(),
+                AccessType::Nothing,
+            );
         }
         let s = &self.scene.shadows;
         if !self.osm.is_allocated_for(s.map_size, s.slices as usize) {

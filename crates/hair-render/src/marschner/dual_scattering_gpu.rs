@@ -1,7 +1,7 @@
 //! The GPU build of the dual-scattering table: `shaders/render/dual_scattering_halves.comp`
 //! integrates the azimuthal halves of every θ_D the table meets, then
 //! `shaders/render/dual_scattering_table.comp` integrates them over θ_o per texel and writes the
-//! nine rows into [`MarschnerLuts`]' table buffer, in f32 from the material's
+//! nine rows into [`MarschnerLuts`]' table image, in f32 from the material's
 //! [`MarschnerGpuParams`]. The f64 reference is
 //! [`DualScatteringTable::build`](super::dual_scattering::DualScatteringTable::build) (same
 //! quadrature, same sample grid); a device test holds the two together.
@@ -38,7 +38,7 @@ pub const DUAL_TABLE_BUILD_BINDINGS: [BindingDesc; 2] = [
     },
     BindingDesc {
         binding: 1,
-        kind: DescriptorKind::StorageBuffer,
+        kind: DescriptorKind::StorageImage,
         name: "table",
     },
 ];
@@ -51,7 +51,7 @@ pub struct DualScatteringBuild {
 }
 
 impl DualScatteringBuild {
-    /// How [`Self::record`] writes the table (every texel rewritten).
+    /// How [`Self::record`] writes the table image (every texel rewritten; GENERAL layout).
     pub const TABLE_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
     /// Builds the pipelines and the halves buffer.
@@ -121,7 +121,7 @@ impl DualScatteringBuild {
         );
         self.table_pipeline.dispatch(
             cmd,
-            &[Bound::Buffer(halves), luts.dual_bound()],
+            &[Bound::Buffer(halves), luts.dual_storage_bound()],
             push,
             [DUAL_TABLE_SIZE as u32, 1, 1],
         );

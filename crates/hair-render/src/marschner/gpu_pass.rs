@@ -13,7 +13,7 @@ use std::sync::Arc;
 use thiserror::Error;
 use vk_core::access::{cmd_image_barrier, AccessType};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind, Sampler};
-use vk_core::{group_count, vk, Buffer, Context, Image, MemoryLocation, VkError};
+use vk_core::{group_count, vk, Context, Image, VkError};
 
 use super::dual_scattering::{DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
 use super::gpu::MarschnerGpuParams;
@@ -102,10 +102,11 @@ pub struct MarschnerLuts {
     variant: LutVariant,
     /// Parameters of the last recorded build; `None` until the first.
     built: Option<MarschnerParams>,
-    /// The dual-scattering table ([`super::dual_scattering`]): built on the GPU by
+    /// The dual-scattering table ([`super::dual_scattering`]): [`DUAL_TABLE_SIZE`] x 1
+    /// texels of [`LUT_FORMAT`], one layer per row; built on the GPU by
     /// [`super::dual_scattering_gpu::DualScatteringBuild`], or written from the host's f64
-    /// table by [`Self::update_dual_table`]; zeros until either.
-    dual: Buffer,
+    /// table by [`Self::update_dual_table`]; undefined until either.
+    dual: Image,
     dual_built: Option<MarschnerParams>,
 }
 
@@ -138,18 +139,15 @@ impl MarschnerLuts {
             n_size,
             variant,
             built: None,
-            dual: {
-                let bytes = (DUAL_TABLE_ROWS * DUAL_TABLE_SIZE * 16) as u64;
-                let mut b = Buffer::new(
-                    ctx,
-                    "dual scattering table",
-                    bytes,
-                    vk::BufferUsageFlags::STORAGE_BUFFER,
-                    MemoryLocation::CpuToGpu,
-                )?;
-                b.write_bytes(&vec![0u8; bytes as usize])?;
-                b
-            },
+            dual: Image::new_2d(
+                ctx,
+                "dual scattering table",
+                LUT_FORMAT,
+                DUAL_TABLE_SIZE as u32,
+                1,
+                DUAL_TABLE_ROWS as u32,
+                usage | vk::ImageUsageFlags::TRANSFER_DST,
+            )?,
             dual_built: None,
         })
     }
@@ -164,22 +162,53 @@ impl MarschnerLuts {
         self.dual_built = Some(*params);
     }
 
-    /// The dual-scattering table as it is now (host-visible; call after the GPU finished any
-    /// build), in [`super::dual_scattering::DualScatteringTable::gpu_texels`] order.
-    pub fn download_dual(&self) -> Result<Vec<[f32; 4]>, MarschnerGpuError> {
-        Ok(self.dual.read_pod()?)
+    /// The dual-scattering table as it is now, in
+    /// [`super::dual_scattering::DualScatteringTable::gpu_texels`] order (one submission per
+    /// row; call after the GPU finished any build). `last`: how the image was last accessed,
+    /// the access it is left in.
+    pub fn download_dual(&self, last: AccessType) -> Result<Vec<[f32; 4]>, MarschnerGpuError> {
+        let mut texels = Vec::with_capacity(DUAL_TABLE_ROWS * DUAL_TABLE_SIZE);
+        for row in 0..DUAL_TABLE_ROWS as u32 {
+            let bytes = self.dual.download_layer(row, last, LUT_TEXEL_BYTES)?;
+            let expected = DUAL_TABLE_SIZE * LUT_TEXEL_BYTES as usize;
+            if bytes.len() != expected {
+                return Err(MarschnerGpuError::Readback {
+                    table: "dual scattering",
+                    got: bytes.len(),
+                    expected,
+                });
+            }
+            texels.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes));
+        }
+        Ok(texels)
     }
 
+    /// How [`Self::update_dual_table`] leaves the table: sampled by a compute shader (the
+    /// probe's read).
+    pub const DUAL_HOST_WRITTEN_ACCESS: AccessType = AccessType::ComputeShaderReadSampledImage;
+
     /// Integrates the dual-scattering table for `params` (f64, on the CPU, every core: about
-    /// 40 ms) and writes it from the host, unless it already holds them; returns whether it
-    /// wrote. The GPU must not be using the table meanwhile. (The frame builds it on the GPU,
-    /// [`super::dual_scattering_gpu`]; this path feeds the probe's test the f64 table itself.)
-    pub fn update_dual_table(&mut self, params: &MarschnerParams) -> Result<bool, MarschnerGpuError> {
+    /// 40 ms) and copies it from the host (one submission, waited for), unless it already
+    /// holds them; returns whether it wrote. `last`: how the table was last accessed
+    /// ([`AccessType::Nothing`] for a new one); it is left in
+    /// [`Self::DUAL_HOST_WRITTEN_ACCESS`]. The GPU must not be using the table meanwhile. (The
+    /// frame builds it on the GPU, [`super::dual_scattering_gpu`]; this path feeds the probe's
+    /// test the f64 table itself.)
+    pub fn update_dual_table(
+        &mut self,
+        params: &MarschnerParams,
+        last: AccessType,
+    ) -> Result<bool, MarschnerGpuError> {
         if !self.dual_needs_build(params) {
             return Ok(false);
         }
         let texels = super::dual_scattering::DualScatteringTable::build(params).gpu_texels();
-        self.dual.write_pod(&texels)?;
+        self.dual.upload_all_layers(
+            bytemuck::cast_slice(&texels),
+            LUT_TEXEL_BYTES,
+            last,
+            Self::DUAL_HOST_WRITTEN_ACCESS,
+        )?;
         self.dual_built = Some(*params);
         Ok(true)
     }
@@ -191,14 +220,21 @@ impl MarschnerLuts {
         [m, n0, n1, self.dual_bound()]
     }
 
-    /// The dual-scattering table's buffer.
-    pub fn dual_buffer(&self) -> vk::Buffer {
-        self.dual.raw()
+    /// The dual-scattering table's image (one layer per row), for a frame graph that tracks
+    /// its accesses.
+    pub fn dual_image(&self) -> &Image {
+        &self.dual
     }
 
-    /// The dual-scattering table as a storage buffer (`DualTable` in hair_shading.glsl).
+    /// The dual-scattering table through the linear clamp-to-edge sampler (`dual_table` in
+    /// dual_scattering.glsl, a `sampler2DArray`).
     pub fn dual_bound(&self) -> Bound {
-        Bound::Buffer(self.dual.raw())
+        Bound::Sampled(self.dual.view(), self.sampler.raw())
+    }
+
+    /// The dual-scattering table as a storage image (the GPU build's output).
+    pub fn dual_storage_bound(&self) -> Bound {
+        Bound::StorageImage(self.dual.view())
     }
 
     /// Whether the tables must be (re)built for `params`: true before the first build and

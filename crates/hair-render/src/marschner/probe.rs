@@ -81,7 +81,7 @@ pub const DUAL_PROBE_BINDINGS: [BindingDesc; 3] = [
     },
     BindingDesc {
         binding: crate::hair_pass::DUAL_TABLE_BINDING,
-        kind: DescriptorKind::StorageBuffer,
+        kind: DescriptorKind::CombinedImageSampler,
         name: "dual_table",
     },
 ];
