@@ -292,7 +292,8 @@ pub fn run(ctx: &Arc<Context>, width: u32, height: u32, frames: u32) -> anyhow::
         width,
         height,
         1,
-        vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        // Sampled too: the default path's compute rasterizer reads the head's depth.
+        vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
     )?;
     let readback = Buffer::new(
         ctx,

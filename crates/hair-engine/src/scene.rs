@@ -38,12 +38,16 @@ pub struct Scene {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderSettings {
-    /// "forward", "resolve", "kbuffer" or "vertex-unsorted".
+    /// "auto" (the default: the k-buffer where the device allows, else forward), "forward",
+    /// "resolve", "kbuffer" or "vertex-unsorted".
     pub path: RenderPath,
     /// Fragments per pixel the resolve and the k-buffer composite in exact depth order (the
-    /// rest approximated); at most 32 for the resolve, 16 for the k-buffer.
+    /// rest approximated); at most 32 for the resolve, 16 for the k-buffer (and "auto").
+    /// Default 4: `nalu bench main` puts the k-buffer's error at K = 4 within half a level of
+    /// the exact sort's on the default scene at 640x480 and 1280x720.
     pub resolve_k: u32,
-    /// Who rasterizes the hair for `path = "kbuffer"`: "hardware" or "compute".
+    /// Who rasterizes the hair for `path = "kbuffer"`: "hardware", "compute" or
+    /// "compute-aa"; "auto" uses "compute" unless "compute-aa" is asked for.
     pub raster: RasterKey,
     /// Room in the fragment pool, per pixel on average (16 bytes each); fragments past it are
     /// dropped and counted.
@@ -53,8 +57,8 @@ pub struct RenderSettings {
 impl Default for RenderSettings {
     fn default() -> Self {
         Self {
-            path: RenderPath::Forward,
-            resolve_k: 8,
+            path: RenderPath::Auto,
+            resolve_k: 4,
             raster: RasterKey::Hardware,
             fragments_per_pixel: 16,
         }
@@ -508,17 +512,19 @@ impl Scene {
             k_max.into(),
             "fragments",
         )?;
+        let kbuffer = matches!(r.path, RenderPath::KBuffer | RenderPath::Auto);
         anyhow::ensure!(
-            r.raster == RasterKey::Hardware || r.path == RenderPath::KBuffer,
-            "render.raster = \"{}\" needs render.path = \"kbuffer\" (got \"{}\")",
+            r.raster == RasterKey::Hardware || kbuffer,
+            "render.raster = \"{}\" needs render.path = \"kbuffer\" or \"auto\" (got \"{}\")",
             r.raster,
             r.path
         );
-        if r.path == RenderPath::KBuffer {
+        if kbuffer {
             let kb_max = hair_render::kbuffer::MAX_K;
             anyhow::ensure!(
                 r.resolve_k <= kb_max,
-                "render.resolve_k must be in 1..={kb_max} for render.path = \"kbuffer\" (got {})",
+                "render.resolve_k must be in 1..={kb_max} for render.path = \"{}\" (got {})",
+                r.path,
                 r.resolve_k
             );
         }
@@ -743,8 +749,10 @@ mod tests {
         assert!(err.contains("shadows.slices"), "{err}");
         let err = Scene::parse("[material]\neta = nan\n").unwrap_err().to_string();
         assert!(err.contains("material"), "{err}");
-        // The compute rasterizer is the k-buffer's; the k-buffer holds at most 16 slots.
-        let err = Scene::parse("[render]\nraster = \"compute\"\n")
+        // The compute rasterizer is the k-buffer's (and "auto"'s, the default); the k-buffer
+        // holds at most 16 slots.
+        assert!(Scene::parse("[render]\nraster = \"compute\"\n").is_ok());
+        let err = Scene::parse("[render]\npath = \"forward\"\nraster = \"compute\"\n")
             .unwrap_err()
             .to_string();
         assert!(err.contains("render.raster") && err.contains("kbuffer"), "{err}");
@@ -752,6 +760,10 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("render.resolve_k") && err.contains("16"), "{err}");
+        let err = Scene::parse("[render]\nresolve_k = 24\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("render.resolve_k") && err.contains("auto"), "{err}");
         Scene::parse("[render]\npath = \"kbuffer\"\nraster = \"compute\"\nresolve_k = 16\n").unwrap();
     }
 

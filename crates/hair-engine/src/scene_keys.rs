@@ -81,6 +81,10 @@ scene_enum! {
 scene_enum! {
     /// `render.path`: how the main pass draws the hair.
     RenderPath, key = "render.path", {
+        /// The default: "kbuffer" with the compute rasterizer where the device has 64-bit
+        /// atomics and room for the slots at the render size, "forward" where it does not
+        /// (`renderer::resolved_path`).
+        Auto = "auto",
         /// Every fragment shaded, blended unsorted in draw order (the baseline).
         Forward = "forward",
         /// Shaded once per render vertex, every fragment listed per pixel, the K nearest

@@ -238,10 +238,18 @@ impl KBuffer {
                 ctx.info().name
             )));
         }
+        let bytes = Self::slots_bytes(width, height, k, raster);
+        let limit = u64::from(ctx.info().max_storage_buffer_range);
+        if bytes > limit {
+            return Err(vk_core::VkError::Usage(format!(
+                "a {width}x{height} k-buffer with {k} slots per pixel needs {bytes} bytes in one storage buffer; {} allows {limit} (maxStorageBufferRange): lower K or the render size",
+                ctx.info().name
+            )));
+        }
         let slots = Buffer::new(
             ctx,
             "k-buffer slots",
-            SLOTS_HEADER_BYTES + u64::from(width) * u64::from(height) * u64::from(raster.record_words(k)) * 8,
+            bytes,
             vk::BufferUsageFlags::STORAGE_BUFFER
                 | vk::BufferUsageFlags::TRANSFER_DST
                 | vk::BufferUsageFlags::TRANSFER_SRC,
@@ -269,6 +277,13 @@ impl KBuffer {
             height,
             k,
         })
+    }
+
+    /// Bytes of the slots buffer for a `width` x `height` target with `k` slots per pixel:
+    /// the header and a record per pixel (one storage-buffer binding, so at most the device's
+    /// `maxStorageBufferRange`).
+    pub fn slots_bytes(width: u32, height: u32, k: u32, raster: KRaster) -> u64 {
+        SLOTS_HEADER_BYTES + u64::from(width) * u64::from(height) * u64::from(raster.record_words(k)) * 8
     }
 
     /// Target size and slots per pixel the storage was made for.

@@ -231,7 +231,7 @@ pub fn main_pass_bench(
             total.push(timings.iter().map(|t| t.ms).sum());
         }
         let image = r.read_pixels()?;
-        let own = match r.scene.render.raster {
+        let own = match r.raster() {
             RasterKey::Compute => compute_exact.as_ref(),
             RasterKey::ComputeAa => split_exact.as_ref(),
             RasterKey::Hardware => None,

@@ -30,6 +30,7 @@ mod cull;
 mod kbuffer_tests;
 mod params;
 mod passes;
+mod path;
 mod plan;
 #[cfg(any(test, feature = "bench"))]
 mod raster_model;
@@ -48,10 +49,12 @@ use passes::main_pass::MainInputs;
 use passes::opacity_maps::OsmBuild;
 use plan::{Plan, PlanInputs};
 
+pub use path::{resolved_path, resolved_raster, PathLimits};
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
 use crate::scene::{
-    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, Scene, ShadowSettings,
+    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, RasterKey, RenderPath,
+    Scene, ShadowSettings,
 };
 use anyhow::{bail, Context as _};
 use cull::HairWritten;
@@ -296,8 +299,9 @@ pub struct FrameTargets {
     /// How the caller last used the colour image ([`AccessType::Nothing`] for a new one); its
     /// contents are dropped: the main pass clears it.
     pub color_last: AccessType,
-    /// The depth image ([`DEPTH_FORMAT`]; with `render.raster = "compute"` it must also have
-    /// SAMPLED usage: the compute rasterizer reads the head's depth from it).
+    /// The depth image ([`DEPTH_FORMAT`]; with the compute rasterizer, `render.raster =
+    /// "compute"` or `render.path = "auto"` (the default), it must also have SAMPLED usage:
+    /// the rasterizer reads the head's depth from it).
     pub depth_image: vk::Image,
     /// A 2D view of it.
     pub depth_view: vk::ImageView,
@@ -340,6 +344,23 @@ impl RecordedFrame {
 }
 
 impl Renderer {
+    /// The path the main pass draws with: `render.path`, "auto" made concrete for this device
+    /// and render size ([`resolved_path`]).
+    pub fn render_path(&self) -> RenderPath {
+        let info = self.ctx.info();
+        let limits = PathLimits {
+            int64_atomics: info.int64_atomics,
+            max_storage_buffer_range: info.max_storage_buffer_range,
+            size: (self.width, self.height),
+        };
+        resolved_path(&self.scene.render, &limits)
+    }
+
+    /// Who rasterizes the k-buffer's lines ([`resolved_raster`]).
+    pub fn raster(&self) -> RasterKey {
+        resolved_raster(&self.scene.render)
+    }
+
     /// Builds the scene's geometry and every GPU resource for a `width` x `height` view.
     pub fn new(ctx: &Arc<Context>, scene: Scene, width: u32, height: u32) -> anyhow::Result<Self> {
         if width == 0 || height == 0 || width > 16384 || height > 16384 {
@@ -535,7 +556,7 @@ impl Renderer {
                 "dual scattering table",
                 luts.dual_image().raw(),
                 luts.dual_image().full_range(),
-                AccessType::Nothing,
+                MarschnerLuts::DUAL_CREATED_ACCESS,
             ),
             osm: osm
                 .build_targets()

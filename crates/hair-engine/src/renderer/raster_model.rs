@@ -77,7 +77,7 @@ impl Renderer {
                 )
             })
             .collect();
-        let split = self.scene.render.raster == crate::scene::RasterKey::ComputeAa;
+        let split = self.raster() == crate::scene::RasterKey::ComputeAa;
         let fragments = raster_segments(&segments, w, h, split);
         let k = k.unwrap_or(usize::MAX);
         Ok((resolve_raster_model(&fragments, &depth, w, h, k), fragments.len()))

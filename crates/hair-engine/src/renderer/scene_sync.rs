@@ -63,7 +63,7 @@ impl Renderer {
                 self.ids.dual_table,
                 dual.raw(),
                 dual.full_range(),
-                AccessType::Nothing,
+                MarschnerLuts::DUAL_CREATED_ACCESS,
             );
         }
         let s = &self.scene.shadows;

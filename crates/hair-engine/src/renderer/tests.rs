@@ -87,6 +87,38 @@ fn names(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
 }
 
+/// The passes that redraw the hair on `r`'s path when the main pass does, in frame order
+/// (the main pass alone for forward; the default path's vertex shading and k-buffer besides).
+fn main_group(r: &Renderer) -> &'static [&'static str] {
+    use crate::scene::RenderPath;
+    match r.render_path() {
+        RenderPath::Forward => &[PASS_MAIN],
+        RenderPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE],
+        RenderPath::VertexUnsorted => &[PASS_SHADE, PASS_MAIN],
+        RenderPath::KBuffer | RenderPath::Auto => &[
+            PASS_SHADE,
+            PASS_KBUFFER_CLEAR,
+            PASS_MAIN,
+            PASS_KBUFFER,
+            PASS_KBUFFER_RESOLVE,
+        ],
+    }
+}
+
+/// `list` with the main pass standing for its path's [`main_group`].
+fn main_names(r: &Renderer, list: &[&str]) -> Vec<String> {
+    list.iter()
+        .flat_map(|&p| {
+            if p == PASS_MAIN {
+                main_group(r).to_vec()
+            } else {
+                vec![p]
+            }
+        })
+        .map(String::from)
+        .collect()
+}
+
 /// Largest per-channel difference of two RGBA8 images, in 1/255 steps.
 fn max_diff(a: &[u8], b: &[u8]) -> u8 {
     assert_eq!(a.len(), b.len());
@@ -136,11 +168,13 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
         PASS_KBUFFER,
         PASS_KBUFFER_RESOLVE,
     ];
-    let this_path: &[&str] = match r.scene.render.path {
+    let this_path: &[&str] = match r.render_path() {
         RenderPath::Forward => &[],
         RenderPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE],
         RenderPath::VertexUnsorted => &[PASS_SHADE],
-        RenderPath::KBuffer => &[PASS_SHADE, PASS_KBUFFER_CLEAR, PASS_KBUFFER, PASS_KBUFFER_RESOLVE],
+        RenderPath::KBuffer | RenderPath::Auto => {
+            &[PASS_SHADE, PASS_KBUFFER_CLEAR, PASS_KBUFFER, PASS_KBUFFER_RESOLVE]
+        }
     };
     let expect: Vec<&str> = all_passes()
         .into_iter()
@@ -205,7 +239,7 @@ fn settled_frame_runs_nothing_and_matches_a_forced_frame() {
 fn check(r: &mut Renderer, what: &str, expect: &[&str]) {
     r.frame(DT).unwrap();
     println!("{what}: ran {:?}", r.graph().ran());
-    assert_eq!(ran(r), names(expect), "{what}:\n{}", r.graph().describe());
+    assert_eq!(ran(r), main_names(r, expect), "{what}:\n{}", r.graph().describe());
 }
 
 #[test]
@@ -376,7 +410,7 @@ fn culled_hairs_change_nothing_on_screen() {
 
         // After the forced frame the hidden hairs are collapsed once...
         r.frame(DT).unwrap();
-        assert_eq!(ran(&r), names(&[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
+        assert_eq!(ran(&r), main_names(&r, &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
         let why = r.graph().entry(PASS_INTERPOLATE).unwrap().why.clone().unwrap();
         assert!(why.starts_with(&format!("{culled} hairs to write")), "{why}");
         check(&mut r, "right side, still", &[]);
@@ -405,7 +439,7 @@ fn culled_hairs_change_nothing_on_screen() {
                 .starts_with(&format!("{back} hairs to write")),
             "{entry:?}"
         );
-        assert_eq!(ran(&r), names(&[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
+        assert_eq!(ran(&r), main_names(&r, &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
         let turned = r.read_pixels().unwrap();
         let all = forced_pixels(&mut r, 0.0);
         let d = max_diff(&turned, &all);
@@ -429,7 +463,7 @@ fn a_lobe_left_out_of_the_shader_changes_nothing() {
             let masked = r.read_pixels().unwrap();
             r.mask_lobes = false;
             r.frame(DT).unwrap();
-            assert_eq!(ran(&r), names(&[PASS_MAIN]));
+            assert_eq!(ran(&r), main_names(&r, &[PASS_MAIN]));
             let full = r.read_pixels().unwrap();
             let d = max_diff(&masked, &full);
             println!(

@@ -105,7 +105,8 @@ pub struct MarschnerLuts {
     /// The dual-scattering table ([`super::dual_scattering`]): [`DUAL_TABLE_SIZE`] x 1
     /// texels of [`LUT_FORMAT`], one layer per row; built on the GPU by
     /// [`super::dual_scattering_gpu::DualScatteringBuild`], or written from the host's f64
-    /// table by [`Self::update_dual_table`]; undefined until either.
+    /// table by [`Self::update_dual_table`]; zeros in [`Self::DUAL_CREATED_ACCESS`] until
+    /// either, so a shader may bind it before any build.
     dual: Image,
     dual_built: Option<MarschnerParams>,
 }
@@ -130,6 +131,22 @@ impl MarschnerLuts {
         let usage =
             vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC;
         let image = |name: &str, n: u32| Image::new_2d(ctx, name, LUT_FORMAT, n, n, 1, usage);
+        let dual = Image::new_2d(
+            ctx,
+            "dual scattering table",
+            LUT_FORMAT,
+            DUAL_TABLE_SIZE as u32,
+            1,
+            DUAL_TABLE_ROWS as u32,
+            usage | vk::ImageUsageFlags::TRANSFER_DST,
+        )?;
+        let zeros = vec![0u8; DUAL_TABLE_ROWS * DUAL_TABLE_SIZE * LUT_TEXEL_BYTES as usize];
+        dual.upload_all_layers(
+            &zeros,
+            LUT_TEXEL_BYTES,
+            AccessType::Nothing,
+            Self::DUAL_CREATED_ACCESS,
+        )?;
         Ok(Self {
             m: image("marschner lut M", m_size)?,
             n0: image("marschner lut N0", n_size)?,
@@ -139,15 +156,7 @@ impl MarschnerLuts {
             n_size,
             variant,
             built: None,
-            dual: Image::new_2d(
-                ctx,
-                "dual scattering table",
-                LUT_FORMAT,
-                DUAL_TABLE_SIZE as u32,
-                1,
-                DUAL_TABLE_ROWS as u32,
-                usage | vk::ImageUsageFlags::TRANSFER_DST,
-            )?,
+            dual,
             dual_built: None,
         })
     }
@@ -182,6 +191,9 @@ impl MarschnerLuts {
         }
         Ok(texels)
     }
+
+    /// How [`Self::new`] leaves the table (zeros): ready for the hair fragment shader.
+    pub const DUAL_CREATED_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
 
     /// How [`Self::update_dual_table`] leaves the table: sampled by a compute shader (the
     /// probe's read).

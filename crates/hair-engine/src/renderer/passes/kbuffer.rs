@@ -31,7 +31,7 @@ pub(in crate::renderer) struct KBufferState {
 
 /// The k-buffer's rasterizer for the scene's `render.raster`.
 fn raster_of(r: &Renderer) -> KRaster {
-    match r.scene.render.raster {
+    match r.raster() {
         RasterKey::Hardware => KRaster::Hardware,
         RasterKey::Compute | RasterKey::ComputeAa => KRaster::Compute,
     }
@@ -134,8 +134,8 @@ impl FramePass for BuildKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(if r.scene.render.path != RenderPath::KBuffer {
-            Need::Skip(format!("render.path is {}", r.scene.render.path))
+        Ok(if r.render_path() != RenderPath::KBuffer {
+            Need::Skip(format!("render.path is {}", r.render_path()))
         } else if plan.runs(PASS_MAIN) {
             Need::Run(format!(
                 "the main pass drew the head (K = {})",
@@ -178,7 +178,7 @@ impl FramePass for BuildKBuffer {
                 index_buffer: r.hair_indices.raw(),
                 index_count: r.hair_index_count,
                 head_depth: depth_view,
-                split: r.scene.render.raster == RasterKey::ComputeAa,
+                split: r.raster() == RasterKey::ComputeAa,
             };
             return r
                 .kbuffer
@@ -224,8 +224,8 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(if r.scene.render.path != RenderPath::KBuffer {
-            Need::Skip(format!("render.path is {}", r.scene.render.path))
+        Ok(if r.render_path() != RenderPath::KBuffer {
+            Need::Skip(format!("render.path is {}", r.render_path()))
         } else if r.skip_resolve {
             Need::Skip("left out for a reference of what lies under the hair".into())
         } else if plan.runs(PASS_KBUFFER) {

@@ -63,7 +63,7 @@ pub(super) fn decide(r: &Renderer, plan: &Plan) -> (Need, MainInputs) {
         material: plan.inputs.material,
         osm_lookup: r.osm_lookup,
         variant: hair_variant(r),
-        path: r.scene.render.path,
+        path: r.render_path(),
         resolve_k: r.scene.render.resolve_k,
         vertex_generation: r.vertex_generation,
         lut_generation: r.lut_generation,
@@ -140,7 +140,7 @@ impl FramePass for Main {
             access(r.ids.vertices, HairPass::VERTICES_ACCESS),
             access(r.ids.head_vertices, HeadPass::VERTICES_ACCESS),
         ];
-        match r.scene.render.path {
+        match r.render_path() {
             RenderPath::Forward => {}
             RenderPath::Resolve => {
                 uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS));
@@ -150,8 +150,9 @@ impl FramePass for Main {
             RenderPath::VertexUnsorted => {
                 uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
             }
-            // The head only: the k-buffer passes draw the hair over its stored depth.
-            RenderPath::KBuffer => {}
+            // The head only: the k-buffer passes draw the hair over its stored depth
+            // (render_path() answers a concrete path, never "auto").
+            RenderPath::KBuffer | RenderPath::Auto => {}
         }
         uses.extend(super::shading_reads(r, sampled, HairPass::DUAL_TABLE_ACCESS));
         uses
@@ -184,7 +185,7 @@ impl FramePass for Main {
             index_count: r.hair_index_count,
             _resources: std::marker::PhantomData,
         };
-        let path = r.scene.render.path;
+        let path = r.render_path();
         let lists = r.resolve.lists.as_ref();
         if path == RenderPath::Resolve && lists.is_none() {
             anyhow::bail!("fragment lists not allocated");
@@ -203,7 +204,7 @@ impl FramePass for Main {
                 RenderPath::Forward => hair_pass.record(cmd, variant, &hair)?,
                 RenderPath::Resolve => list_pass.record(cmd, &list, lists.expect("checked above")),
                 RenderPath::VertexUnsorted => list_pass.record_unsorted(cmd, &list),
-                RenderPath::KBuffer => {}
+                RenderPath::KBuffer | RenderPath::Auto => {}
             }
             ctx.cmd_end_label(cmd);
             Ok::<_, vk_core::VkError>(())

@@ -50,7 +50,8 @@ impl FrameInputs<'_> {
 }
 
 /// What the hair shading reads: the lookup tables and the opacity maps it samples (as
-/// `sampled`) and the dual-scattering table (as `table`).
+/// `sampled`; the deep maps' first-depth target too, bound whether or not the planes are deep)
+/// and the dual-scattering table (as `table`).
 fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> impl Iterator<Item = Use> + '_ {
     let maps = r
         .ids
@@ -58,11 +59,18 @@ fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> impl I
         .iter()
         .zip(r.osm.build_targets())
         .filter(|(_, t)| t.sampled);
+    let first = r
+        .ids
+        .osm_first
+        .iter()
+        .zip(r.osm.first_depth_targets())
+        .filter(|(_, t)| t.sampled);
     r.ids
         .luts
         .iter()
         .map(move |id| access(*id, sampled))
         .chain(maps.map(move |(id, _)| access(*id, sampled)))
+        .chain(first.map(move |(id, _)| access(*id, sampled)))
         .chain(std::iter::once(access(r.ids.dual_table, table)))
 }
 

@@ -120,7 +120,7 @@ impl ResolveState {
 /// Whether the main pass redraws this frame on a path that uses the pass (`path` among
 /// `paths`), from its own pure decision.
 pub(super) fn with_main(r: &Renderer, plan: &Plan, paths: &[RenderPath]) -> anyhow::Result<Need> {
-    let path = r.scene.render.path;
+    let path = r.render_path();
     if !paths.contains(&path) {
         return Ok(Need::Skip(format!("render.path is {path}")));
     }
@@ -224,7 +224,7 @@ impl FramePass for Resolve {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let path = r.scene.render.path;
+        let path = r.render_path();
         Ok(if path != RenderPath::Resolve {
             Need::Skip(format!("render.path is {path}"))
         } else if r.skip_resolve {
