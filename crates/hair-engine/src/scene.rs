@@ -205,9 +205,11 @@ pub struct ShadowSettings {
     /// Look-up z-bias toward the light (m), added to `z_bias_planes`'s.
     pub z_bias_m: f32,
     /// Look-up z-bias toward the light in plane spacings (scales with the groom's bounds). The
-    /// default half spacing is the measured choice: against the path-traced reference's exact
-    /// shadows (`nalu bench light`'s key-light row) it is the closest over the default,
-    /// backlit, dark and Sintel scenes.
+    /// default, 3/8 of a spacing, is the measured choice for the default (k-buffer) path:
+    /// against the path-traced reference (`nalu bench light --quick`) it is the closest of
+    /// 1/4, 3/8 and 1/2 over the default, backlit, dark and Sintel scenes (dual scattering's
+    /// luminance ratio 0.93 / 0.98 / 1.01 / 1.07; 1/2 gave 1.00 / 1.06 / 1.16 / 1.16). The
+    /// forward pass's unsorted blend weighs the far strands more and was closest at 1/2.
     pub z_bias_planes: f32,
 }
 
@@ -221,7 +223,7 @@ impl Default for ShadowSettings {
             map_size: 512,
             kappa_per_m: hair_render::shadow::opaque_fibre_kappa_per_m(DEFAULT_STRAND_WIDTH_M),
             z_bias_m: 0.0,
-            z_bias_planes: 0.5,
+            z_bias_planes: 0.375,
         }
     }
 }
