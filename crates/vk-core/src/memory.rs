@@ -420,6 +420,23 @@ impl Image {
             .layer_count(self.layers)
     }
 
+    /// A buffer <-> image copy of `count` whole layers from `first`, tightly packed.
+    fn layers_copy(&self, first: u32, count: u32) -> vk::BufferImageCopy {
+        vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(aspect_of(self.format))
+                    .mip_level(0)
+                    .base_array_layer(first)
+                    .layer_count(count),
+            )
+            .image_extent(vk::Extent3D {
+                width: self.extent.width,
+                height: self.extent.height,
+                depth: 1,
+            })
+    }
+
     /// Copies layer `layer` into host memory as tightly packed texels, assuming the image was
     /// last accessed as `last` (it is left in `last`'s layout). Needs TRANSFER_SRC usage.
     pub fn download_layer(&self, layer: u32, last: AccessType, texel_bytes: u64) -> Result<Vec<u8>> {
@@ -442,19 +459,7 @@ impl Image {
                 &[AccessType::TransferRead],
                 false,
             );
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(aspect_of(self.format))
-                        .mip_level(0)
-                        .base_array_layer(layer)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width: self.extent.width,
-                    height: self.extent.height,
-                    depth: 1,
-                })];
+            let region = [self.layers_copy(layer, 1)];
             // SAFETY: image in TRANSFER_SRC_OPTIMAL after the barrier; staging is large enough.
             unsafe {
                 self.ctx.device().cmd_copy_image_to_buffer(
@@ -524,19 +529,7 @@ impl Image {
                 &[AccessType::TransferWrite],
                 true,
             );
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(aspect_of(self.format))
-                        .mip_level(0)
-                        .base_array_layer(0)
-                        .layer_count(self.layers),
-                )
-                .image_extent(vk::Extent3D {
-                    width: self.extent.width,
-                    height: self.extent.height,
-                    depth: 1,
-                })];
+            let region = [self.layers_copy(0, self.layers)];
             // SAFETY: image in TRANSFER_DST_OPTIMAL after the barrier; staging holds every texel
             // of every layer (checked above) and the host wrote it before this submission.
             unsafe {
