@@ -485,3 +485,43 @@ fn a_lobe_left_out_of_the_shader_changes_nothing() {
     }
     finish(ctx);
 }
+
+/// Every render path and K the viewer's panel offers, switched on one renderer between frames
+/// (the panel's way): each frame runs its path's passes, draws hair, and leaves no validation
+/// message; switching back gives the first path's image again.
+#[test]
+fn the_render_path_switches_between_frames() {
+    use crate::scene::RenderPath;
+    let ctx = gpu();
+    {
+        let mut scene = test_scene();
+        scene.sim.enabled = false;
+        scene.shadows.method = crate::scene::PlaneMethod::Deep;
+        let mut r = Renderer::new(&ctx, scene.clone(), W, H).unwrap();
+        r.frame(DT).unwrap();
+        let first = r.read_pixels().unwrap();
+        for &path in RenderPath::ALL {
+            for k in [1, 16] {
+                let mut s = scene.clone();
+                s.render.path = path;
+                s.render.resolve_k = k;
+                r.apply_scene(s).unwrap();
+                r.frame(DT).unwrap();
+                let ran = r.graph().ran();
+                assert!(ran.contains(&PASS_MAIN), "{path} K={k}: {ran:?}");
+                for p in main_group(&r) {
+                    assert!(ran.contains(p), "{path} K={k}: {p} did not run: {ran:?}");
+                }
+                assert!(
+                    lit_pixels(&r.read_pixels().unwrap()) > 200,
+                    "{path} K={k} draws the view"
+                );
+            }
+        }
+        r.apply_scene(scene.clone()).unwrap();
+        r.frame(DT).unwrap();
+        let d = max_diff(&first, &r.read_pixels().unwrap());
+        assert!(d <= 1, "back to the first path: max difference {d}/255");
+    }
+    finish(ctx);
+}

@@ -7,7 +7,7 @@ use super::orbit::{angles_of, direction_of, PITCH_LIMIT_DEG};
 use super::timings::TimingAverages;
 use egui::emath::Numeric;
 use egui::{Align2, CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
-use hair_engine::scene::{LutAxes, MotionPreset, PlaneMethod, Scene, Shading};
+use hair_engine::scene::{LutAxes, MotionPreset, PlaneMethod, RenderPath, Scene, Shading};
 use std::ops::RangeInclusive;
 
 /// Head motion presets the panel offers.
@@ -18,6 +18,8 @@ pub const SLICE_COUNTS: &[u32] = &[4, 8, 16, 32, 64];
 pub const MAP_SIZES: &[u32] = &[128, 256, 512, 1024, 2048];
 /// Lookup-table sizes offered (texels per side).
 pub const LUT_SIZES: &[u32] = &[32, 64, 128, 256, 512];
+/// The largest K the panel offers: what every path allows (the k-buffer's most slots).
+pub const RESOLVE_K_MAX: u32 = hair_render::kbuffer::MAX_K;
 
 /// Something the panel asks the viewer to do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -168,6 +170,19 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             slider(ui, &mut s.z_bias_planes, 0.0..=1.0, "z bias (plane spacings)");
         });
 
+    CollapsingHeader::new("Main pass")
+        .default_open(expand)
+        .show(ui, |ui| {
+            let r = &mut scene.render;
+            combo(ui, "path", &mut r.path, RenderPath::ALL);
+            slider(
+                ui,
+                &mut r.resolve_k,
+                1..=RESOLVE_K_MAX,
+                "K (nearest fragments sorted)",
+            );
+        });
+
     CollapsingHeader::new("Simulation and motion")
         .default_open(expand)
         .show(ui, |ui| {
@@ -286,6 +301,14 @@ mod tests {
             let mut s = Scene::default();
             s.motion.preset = p;
             s.validate().unwrap_or_else(|e| panic!("preset {p}: {e:#}"));
+        }
+        for &path in RenderPath::ALL {
+            for k in [1, RESOLVE_K_MAX] {
+                let mut s = Scene::default();
+                s.render.path = path;
+                s.render.resolve_k = k;
+                s.validate().unwrap_or_else(|e| panic!("{path} K={k}: {e:#}"));
+            }
         }
         for &n in SLICE_COUNTS {
             let mut s = Scene::default();
