@@ -49,12 +49,12 @@ use passes::main_pass::MainInputs;
 use passes::opacity_maps::OsmBuild;
 use plan::{Plan, PlanInputs};
 
-pub use path::{resolved_path, resolved_raster, PathLimits};
+pub use path::{resolved_path, resolved_raster, DrawPath, PathLimits};
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
 use crate::scene::{
-    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, RasterKey, RenderPath,
-    Scene, ShadowSettings,
+    GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, RasterKey, Scene,
+    ShadowSettings,
 };
 use anyhow::{bail, Context as _};
 use cull::HairWritten;
@@ -346,7 +346,7 @@ impl RecordedFrame {
 impl Renderer {
     /// The path the main pass draws with: `render.path`, "auto" made concrete for this device
     /// and render size ([`resolved_path`]).
-    pub fn render_path(&self) -> RenderPath {
+    pub fn render_path(&self) -> DrawPath {
         let info = self.ctx.info();
         let limits = PathLimits {
             int64_atomics: info.int64_atomics,

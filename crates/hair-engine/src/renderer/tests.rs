@@ -90,12 +90,11 @@ fn names(list: &[&str]) -> Vec<String> {
 /// The passes that redraw the hair on `r`'s path when the main pass does, in frame order
 /// (the main pass alone for forward; the default path's vertex shading and k-buffer besides).
 fn main_group(r: &Renderer) -> &'static [&'static str] {
-    use crate::scene::RenderPath;
     match r.render_path() {
-        RenderPath::Forward => &[PASS_MAIN],
-        RenderPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE],
-        RenderPath::VertexUnsorted => &[PASS_SHADE, PASS_MAIN],
-        RenderPath::KBuffer | RenderPath::Auto => &[
+        DrawPath::Forward => &[PASS_MAIN],
+        DrawPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE],
+        DrawPath::VertexUnsorted => &[PASS_SHADE, PASS_MAIN],
+        DrawPath::KBuffer => &[
             PASS_SHADE,
             PASS_KBUFFER_CLEAR,
             PASS_MAIN,
@@ -159,7 +158,6 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
     // The passes only some render paths have, and those of this one.
-    use crate::scene::RenderPath;
     let path_only = [
         PASS_SHADE,
         PASS_LIST_CLEAR,
@@ -169,12 +167,10 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
         PASS_KBUFFER_RESOLVE,
     ];
     let this_path: &[&str] = match r.render_path() {
-        RenderPath::Forward => &[],
-        RenderPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE],
-        RenderPath::VertexUnsorted => &[PASS_SHADE],
-        RenderPath::KBuffer | RenderPath::Auto => {
-            &[PASS_SHADE, PASS_KBUFFER_CLEAR, PASS_KBUFFER, PASS_KBUFFER_RESOLVE]
-        }
+        DrawPath::Forward => &[],
+        DrawPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE],
+        DrawPath::VertexUnsorted => &[PASS_SHADE],
+        DrawPath::KBuffer => &[PASS_SHADE, PASS_KBUFFER_CLEAR, PASS_KBUFFER, PASS_KBUFFER_RESOLVE],
     };
     let expect: Vec<&str> = all_passes()
         .into_iter()

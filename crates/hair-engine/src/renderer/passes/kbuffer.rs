@@ -7,8 +7,9 @@
 use super::resolve::with_main;
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
+use crate::renderer::DrawPath;
 use crate::renderer::{Renderer, PASS_KBUFFER, PASS_KBUFFER_CLEAR, PASS_KBUFFER_RESOLVE, PASS_MAIN};
-use crate::scene::{RasterKey, RenderPath};
+use crate::scene::RasterKey;
 use anyhow::Context as _;
 use hair_render::kbuffer::{HairKBufferPass, KBuffer, KBufferResolvePass, KRaster};
 use hair_render::kbuffer_raster::{HairRasterDispatch, HairRasterPass};
@@ -105,7 +106,7 @@ impl FramePass for ClearKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let need = with_main(r, plan, &[RenderPath::KBuffer])?;
+        let need = with_main(r, plan, &[DrawPath::KBuffer])?;
         if need.runs() {
             let (w, h, k) = (r.width, r.height, r.scene.render.resolve_k);
             let ctx = Arc::clone(&r.ctx);
@@ -134,7 +135,7 @@ impl FramePass for BuildKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(if r.render_path() != RenderPath::KBuffer {
+        Ok(if r.render_path() != DrawPath::KBuffer {
             Need::Skip(format!("render.path is {}", r.render_path()))
         } else if plan.runs(PASS_MAIN) {
             Need::Run(format!(
@@ -224,7 +225,7 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(if r.render_path() != RenderPath::KBuffer {
+        Ok(if r.render_path() != DrawPath::KBuffer {
             Need::Skip(format!("render.path is {}", r.render_path()))
         } else if r.skip_resolve {
             Need::Skip("left out for a reference of what lies under the hair".into())

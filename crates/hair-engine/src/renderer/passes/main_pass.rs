@@ -3,8 +3,9 @@
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
+use crate::renderer::DrawPath;
 use crate::renderer::{Renderer, BACKGROUND, PASS_MAIN};
-use crate::scene::{RenderPath, Shading};
+use crate::scene::Shading;
 use anyhow::Context as _;
 use hair_render::frame_uniforms::FrameUniforms;
 use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode, ALL_LOBES};
@@ -27,7 +28,7 @@ pub(in crate::renderer) struct MainInputs {
     osm_lookup: OsmUniforms,
     variant: HairVariant,
     /// `render.path` and `render.resolve_k`.
-    path: RenderPath,
+    path: DrawPath,
     resolve_k: u32,
     /// Bumped by every interpolation, table build and opacity-map build.
     vertex_generation: u64,
@@ -141,18 +142,17 @@ impl FramePass for Main {
             access(r.ids.head_vertices, HeadPass::VERTICES_ACCESS),
         ];
         match r.render_path() {
-            RenderPath::Forward => {}
-            RenderPath::Resolve => {
+            DrawPath::Forward => {}
+            DrawPath::Resolve => {
                 uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS));
                 let build = hair_render::fragment_list::FragmentLists::BUILD_ACCESS;
                 uses.extend(r.resolve.ids.lists.iter().map(|id| access(*id, build)));
             }
-            RenderPath::VertexUnsorted => {
+            DrawPath::VertexUnsorted => {
                 uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
             }
-            // The head only: the k-buffer passes draw the hair over its stored depth
-            // (render_path() answers a concrete path, never "auto").
-            RenderPath::KBuffer | RenderPath::Auto => {}
+            // The head only: the k-buffer passes draw the hair over its stored depth.
+            DrawPath::KBuffer => {}
         }
         uses.extend(super::shading_reads(r, sampled, HairPass::DUAL_TABLE_ACCESS));
         uses
@@ -187,13 +187,13 @@ impl FramePass for Main {
         };
         let path = r.render_path();
         let lists = r.resolve.lists.as_ref();
-        if path == RenderPath::Resolve && lists.is_none() {
+        if path == DrawPath::Resolve && lists.is_none() {
             anyhow::bail!("fragment lists not allocated");
         }
         let list_pass = &r.resolve.list_pass;
         let ctx = &r.ctx;
         let (head_pass, hair_pass) = (&mut r.head_pass, &mut r.hair_pass);
-        let keep_depth = path == RenderPath::KBuffer;
+        let keep_depth = path == DrawPath::KBuffer;
         begin_main(ctx, cmd, color_view, depth_view, r.width, r.height, keep_depth);
         let drawn = (|| {
             ctx.cmd_begin_label(cmd, "head");
@@ -201,10 +201,10 @@ impl FramePass for Main {
             ctx.cmd_end_label(cmd);
             ctx.cmd_begin_label(cmd, "hair");
             match path {
-                RenderPath::Forward => hair_pass.record(cmd, variant, &hair)?,
-                RenderPath::Resolve => list_pass.record(cmd, &list, lists.expect("checked above")),
-                RenderPath::VertexUnsorted => list_pass.record_unsorted(cmd, &list),
-                RenderPath::KBuffer | RenderPath::Auto => {}
+                DrawPath::Forward => hair_pass.record(cmd, variant, &hair)?,
+                DrawPath::Resolve => list_pass.record(cmd, &list, lists.expect("checked above")),
+                DrawPath::VertexUnsorted => list_pass.record_unsorted(cmd, &list),
+                DrawPath::KBuffer => {}
             }
             ctx.cmd_end_label(cmd);
             Ok::<_, vk_core::VkError>(())

@@ -6,8 +6,8 @@
 use super::main_pass;
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
+use crate::renderer::DrawPath;
 use crate::renderer::{Renderer, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE, PASS_SHADE};
-use crate::scene::RenderPath;
 use anyhow::Context as _;
 use hair_render::fragment_list::FragmentLists;
 use hair_render::resolve::{
@@ -119,7 +119,7 @@ impl ResolveState {
 
 /// Whether the main pass redraws this frame on a path that uses the pass (`path` among
 /// `paths`), from its own pure decision.
-pub(super) fn with_main(r: &Renderer, plan: &Plan, paths: &[RenderPath]) -> anyhow::Result<Need> {
+pub(super) fn with_main(r: &Renderer, plan: &Plan, paths: &[DrawPath]) -> anyhow::Result<Need> {
     let path = r.render_path();
     if !paths.contains(&path) {
         return Ok(Need::Skip(format!("render.path is {path}")));
@@ -142,11 +142,7 @@ impl FramePass for ShadeVertices {
         with_main(
             r,
             plan,
-            &[
-                RenderPath::Resolve,
-                RenderPath::VertexUnsorted,
-                RenderPath::KBuffer,
-            ],
+            &[DrawPath::Resolve, DrawPath::VertexUnsorted, DrawPath::KBuffer],
         )
     }
 
@@ -190,7 +186,7 @@ impl FramePass for ClearLists {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let need = with_main(r, plan, &[RenderPath::Resolve])?;
+        let need = with_main(r, plan, &[DrawPath::Resolve])?;
         if need.runs() {
             let (w, h, fpp) = (r.width, r.height, r.scene.render.fragments_per_pixel);
             let ctx = Arc::clone(&r.ctx);
@@ -225,7 +221,7 @@ impl FramePass for Resolve {
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
         let path = r.render_path();
-        Ok(if path != RenderPath::Resolve {
+        Ok(if path != DrawPath::Resolve {
             Need::Skip(format!("render.path is {path}"))
         } else if r.skip_resolve {
             Need::Skip("left out for a reference of what lies under the hair".into())
