@@ -29,6 +29,7 @@
 //      HAIR_KEEP (2) touch nothing (the vertices already hold what this dispatch would write).
 //      Other values are treated as HAIR_INTERPOLATE.
 #include "geom_types.glsl"
+#include "common/dispatch.glsl"
 
 layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
 
@@ -59,7 +60,7 @@ vec3 orthonormal_to(vec3 t) {
 }
 
 void main() {
-    uint h = gl_GlobalInvocationID.x;
+    uint h = linear_invocation_index();
     uint P = pc.points_per_hair;
     if (P < 2u || h >= pc.hair_count) {
         return;

@@ -17,6 +17,7 @@
 // u_j = (n - 1) j / (P - 1); i = min(floor(u), n - 2); t = u - i.
 // Tangent: normalize(dB/du); if |dB/du|^2 <= eps: normalize(b3 - b0); else (0, -1, 0).
 #include "geom_types.glsl"
+#include "common/dispatch.glsl"
 
 layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
 
@@ -45,7 +46,7 @@ vec3 guide_tangent(uint g, uint k) {
 }
 
 void main() {
-    uint id = gl_GlobalInvocationID.x;
+    uint id = linear_invocation_index();
     uint P = pc.points_per_hair;
     uint n = pc.vertices_per_guide;
     if (n < 2u || P == 0u || id >= pc.guide_count * P) {

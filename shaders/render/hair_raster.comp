@@ -26,6 +26,7 @@
 #define KB_TAIL_IN_RECORD
 #include "kbuffer.glsl"
 #include "frame_common.glsl"
+#include "common/dispatch.glsl"
 
 layout(local_size_x = 64) in;
 
@@ -153,7 +154,7 @@ void main() {
     barrier();
     uvec2 lo = uvec2(0xffffffffu);
     uvec2 hi = uvec2(0u);
-    uint seg = gl_GlobalInvocationID.x;
+    uint seg = linear_invocation_index();
     if (seg < pc.segment_count) {
         segment(seg, lo, hi);
     }

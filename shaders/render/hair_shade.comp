@@ -13,6 +13,7 @@
 // Push constants (4 bytes): uint vertex_count. One invocation per vertex, local_size_x = 64.
 #extension GL_GOOGLE_include_directive : require
 #include "hair_shading.glsl"
+#include "common/dispatch.glsl"
 
 layout(local_size_x = 64) in;
 
@@ -36,7 +37,7 @@ layout(std430, set = 0, binding = 6) writeonly buffer ShadedVertices {
 } shaded_vertices;
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = linear_invocation_index();
     if (i >= pc.vertex_count) {
         return;
     }

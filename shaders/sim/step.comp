@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // nalu-rs hair dynamics: one internal step (f32 mirror of crates/hair-sim/src/kernel.rs::
 // step_strand; keep the two in lockstep), in one of two layouts (hair_sim::SimLayout):
 // - VERTEX_LANES = 1 (per strand): one invocation per strand walks its vertices;
@@ -12,7 +13,7 @@
 // workgroup x vertices per strand, at least 1: the shared arrays of the follow-the-leader chain).
 //
 // Dispatch: vk_core::group_count(strand_count, 64 / VERTEX_LANES) groups (rounded UP: 762 -> 12
-// per strand); invocations at or past strand_count do nothing (but meet the barriers). One dispatch per internal step of a frame; every step's
+// per strand), spread over a 2D grid past 65,535 groups (vk_core::dispatch_grid, common/dispatch.glsl); invocations at or past strand_count do nothing (but meet the barriers). One dispatch per internal step of a frame; every step's
 // SimStep sits in binding 6 and the push constant selects it. The host records a buffer barrier
 // (ComputeShaderWrite -> ComputeShaderWrite) on bindings 0, 1 and 5 between consecutive steps.
 //
@@ -43,6 +44,7 @@
 // every vertex is the reference's.
 // Push constants: SimPush { uint step_index; } (4 bytes, = hair_sim::SimPush).
 
+#include "common/dispatch.glsl"
 layout(local_size_x = 64) in;
 
 layout(constant_id = 0) const uint VERTEX_LANES = 1u;
@@ -394,7 +396,7 @@ vec3 ftl_target_of(uint base, uint i, vec3 parent, vec3 fallback_dir) {
 }
 
 void main_per_strand(SimStep u) {
-    uint s = gl_GlobalInvocationID.x;
+    uint s = linear_invocation_index();
     if (s >= u.strand_count) {
         return;
     }
@@ -462,7 +464,7 @@ void main_vertex_lanes(SimStep u) {
     uint strands_per_group = 64u / VERTEX_LANES;
     uint local_strand = gl_LocalInvocationID.x / VERTEX_LANES;
     uint lane = gl_LocalInvocationID.x % VERTEX_LANES;
-    uint s = gl_WorkGroupID.x * strands_per_group + local_strand;
+    uint s = linear_workgroup_index() * strands_per_group + local_strand;
     bool in_range = s < u.strand_count;
     uint vcount = u.vertices_per_strand;
     uint base = s * vcount;

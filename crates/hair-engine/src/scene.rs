@@ -5,9 +5,14 @@
 use anyhow::Context as _;
 use serde::Deserialize;
 
+mod device_limits;
+#[cfg(test)]
+mod message_tests;
+
 pub use crate::scene_keys::{
     GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RasterKey, RenderPath, Shading, UpAxisKey,
 };
+pub use device_limits::{DeviceLimits, GroomCounts};
 use std::path::{Path, PathBuf};
 
 /// A whole scene.
@@ -363,7 +368,8 @@ impl Scene {
 
     /// Parses and checks scene text.
     pub fn parse(text: &str) -> anyhow::Result<Self> {
-        let scene: Scene = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let scene: Scene =
+            toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", shorten_lines(&e.to_string())))?;
         scene.validate()?;
         Ok(scene)
     }
@@ -374,7 +380,16 @@ impl Scene {
     /// start an endless loop or an allocation the machine cannot hold.
     pub fn validate(&self) -> anyhow::Result<()> {
         let c = &self.camera;
-        all_finite("camera.target_m", &c.target_m.map(f64::from))?;
+        for x in c.target_m {
+            // Beyond a kilometre the hair (a metre across at most) projects to nothing.
+            in_range(
+                "camera.target_m",
+                x.into(),
+                -limits::SCENE_EXTENT_M,
+                limits::SCENE_EXTENT_M,
+                "m",
+            )?;
+        }
         in_range("camera.distance_m", c.distance_m.into(), 1e-3, 1e3, "m")?;
         in_range("camera.yaw_deg", c.yaw_deg.into(), -1e4, 1e4, "deg")?;
         in_range("camera.pitch_deg", c.pitch_deg.into(), -89.0, 89.0, "deg")?;
@@ -383,10 +398,13 @@ impl Scene {
         let l = &self.light;
         all_finite("light.toward", &l.toward.map(f64::from))?;
         // The direction is normalised in f32: its length must neither vanish nor overflow there.
+        // The file's numbers are f32s: [1e-6, 0, 0] is 9.99999997e-7 long in f64, so the bounds
+        // are the f32 nearest to them, and the message prints what was measured in full.
         let len = l.toward.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>().sqrt();
+        let (min, max) = (f64::from(1e-6_f32), f64::from(1e6_f32));
         anyhow::ensure!(
-            (1e-6..=1e6).contains(&len),
-            "light.toward must be a direction of length 1e-6..1e6 (it is normalised), got {:?} (length {len:.3e})",
+            len >= min * (1.0 - 1e-6) && len <= max * (1.0 + 1e-6),
+            "light.toward must be a direction of length 1e-6..=1e6 (it is normalised), got {:?} (length {len:e})",
             l.toward
         );
         for (key, v) in [("light.radiance", l.radiance), ("light.ambient", l.ambient)] {
@@ -539,24 +557,6 @@ impl Scene {
         )?;
         self.validate_groom_source()
     }
-
-    /// The check that needs the device and the built (CPU) geometry: the render-vertex buffer
-    /// against the device's `maxStorageBufferRange`, made before any GPU resource.
-    pub fn check_render_vertices(&self, vertex_count: u64, info: &vk_core::DeviceInfo) -> anyhow::Result<()> {
-        let max = u64::from(info.max_storage_buffer_range);
-        let stride = std::mem::size_of::<hair_geom::gpu_layout::RenderVertex>() as u64;
-        let bytes = vertex_count * stride;
-        anyhow::ensure!(
-            bytes <= max,
-            "groom.hair_count = {} makes {vertex_count} render vertices, a {:.1} MiB buffer, over \
-             {}'s maxStorageBufferRange of {:.1} MiB: use fewer hairs or groom.points_per_segment",
-            self.groom.hair_count,
-            bytes as f64 / f64::from(1 << 20),
-            info.name,
-            max as f64 / f64::from(1 << 20),
-        );
-        Ok(())
-    }
 }
 
 /// Ceilings on the scene's counts and durations, each with the reason it sits where it does.
@@ -583,15 +583,43 @@ pub mod limits {
     /// `groom.hair_count`: the render vertices (~31 a hair, 32 bytes each) are held on the CPU
     /// as well as the GPU, so 2 million hairs are ~2 GiB of each; the device's own
     /// `maxStorageBufferRange` is checked as well once the groom is built
-    /// ([`super::Scene::check_render_vertices`]).
+    /// ([`super::Scene::check_device_limits`]).
     pub const RENDER_HAIRS_MAX: usize = 2_000_000;
     /// `sim.settle_s`: one minute of simulated rest (600 GPU steps of 0.1 s), with progress.
     pub const SETTLE_S_MAX: f64 = 60.0;
     /// `motion.dt_s`: the frame time the simulation subdivides into `sim.substeps`; a second is
     /// already far past what its constraints hold together.
     pub const DT_S_MAX: f64 = 1.0;
-    /// `render.fragments_per_pixel`: 64 at 1920x1080 is a 2 GiB pool already.
+    /// `render.fragments_per_pixel`: 64 at 1920x1080 is a 2 GiB pool already (the device's
+    /// own buffer range and memory are checked once the render size is known:
+    /// [`super::Scene::check_device_limits`]).
     pub const FRAGMENTS_PER_PIXEL_MAX: u32 = 64;
+    /// `camera.target_m` and `head.offset_m`, per component (m): the hair is under a metre
+    /// across, so a point a kilometre away frames nothing.
+    pub const SCENE_EXTENT_M: f64 = 1e3;
+    /// `head.scale` (metres per asset unit): from micrometre units to kilometre ones, so the
+    /// f32 transform neither underflows nor overflows.
+    pub const HEAD_SCALE: (f64, f64) = (1e-6, 1e3);
+    /// Bytes of a scene file's error message kept per line: a parser error quotes the line it
+    /// failed on, and a generated file's one line can be hundreds of kilobytes.
+    pub const ERROR_LINE_BYTES: usize = 200;
+}
+
+/// `message` with every line cut to [`limits::ERROR_LINE_BYTES`] (at a character boundary),
+/// saying how much was cut.
+fn shorten_lines(message: &str) -> String {
+    let max = limits::ERROR_LINE_BYTES;
+    message
+        .lines()
+        .map(|line| {
+            if line.len() <= max {
+                return line.to_string();
+            }
+            let cut = (0..=max).rev().find(|&i| line.is_char_boundary(i)).unwrap_or(0);
+            format!("{} ... ({} more bytes)", &line[..cut], line.len() - cut)
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// `key` must hold only finite numbers.
@@ -600,11 +628,21 @@ fn all_finite(key: &str, v: &[f64]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `v` as a reader wants it: 1e300, not three hundred digits.
+fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// `key` must be a finite number in `[min, max]` (`unit` as the file spells it).
 fn in_range(key: &str, v: f64, min: f64, max: f64, unit: &str) -> anyhow::Result<()> {
     anyhow::ensure!(
         v.is_finite() && (min..=max).contains(&v),
-        "{key} must be a finite number in {min}..={max} {unit}, got {v}"
+        "{key} must be a finite number in {min}..={max} {unit}, got {}",
+        shown(v)
     );
     Ok(())
 }
@@ -671,10 +709,31 @@ impl Scene {
             g.points_per_segment <= 64,
             "groom.points_per_segment must be in 0..=64"
         );
+        // The asset transform applies to a loaded head and its guides; the generated groom has
+        // neither, so a transform given for it would be silently ignored.
+        let d = HeadSettings::default();
         anyhow::ensure!(
-            h.scale.is_finite() && h.scale > 0.0 && h.offset_m.iter().all(|x| x.is_finite()),
-            "head.scale must be > 0 and head.offset_m finite"
+            loaded || (h.scale == d.scale && h.up == d.up && h.offset_m == d.offset_m),
+            "head.scale, head.up and head.offset_m transform a loaded groom's head.obj and guides; \
+             the generated groom (groom.source = \"generated\") has no head mesh to apply them to: \
+             remove them, or load a groom"
         );
+        anyhow::ensure!(
+            h.scale.is_finite() && (limits::HEAD_SCALE.0..=limits::HEAD_SCALE.1).contains(&h.scale),
+            "head.scale must be a finite number in {:e}..={} (metres per asset unit), got {}",
+            limits::HEAD_SCALE.0,
+            limits::HEAD_SCALE.1,
+            shown(h.scale)
+        );
+        for x in h.offset_m {
+            in_range(
+                "head.offset_m",
+                x,
+                -limits::SCENE_EXTENT_M,
+                limits::SCENE_EXTENT_M,
+                "m",
+            )?;
+        }
         Ok(())
     }
 

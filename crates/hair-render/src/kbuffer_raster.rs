@@ -122,11 +122,11 @@ impl HairRasterPass {
             Bound::Buffer(d.index_buffer),
         ];
         let push: [u32; 3] = [width, height, segments];
-        self.pipelines[&key].dispatch(
+        self.pipelines[&key].dispatch_linear(
             cmd,
             &resources,
             bytemuck::bytes_of(&push),
-            [vk_core::group_count(segments, 64), 1, 1],
+            vk_core::group_count(segments, 64),
         );
         Ok(())
     }

@@ -122,12 +122,7 @@ impl HairShadePass {
         resources.push(Bound::Buffer(d.vertices));
         resources.push(Bound::Buffer(d.shaded));
         let groups = vk_core::group_count(d.vertex_count, 64);
-        self.pipelines[&key].dispatch(
-            cmd,
-            &resources,
-            bytemuck::bytes_of(&d.vertex_count),
-            [groups, 1, 1],
-        );
+        self.pipelines[&key].dispatch_linear(cmd, &resources, bytemuck::bytes_of(&d.vertex_count), groups);
         Ok(())
     }
 }

@@ -347,7 +347,7 @@ impl SimGpu {
             }
             let push = SimPush { step_index: k as u32 };
             self.pipeline
-                .dispatch(cmd, &resources, bytemuck::bytes_of(&push), [groups, 1, 1]);
+                .dispatch_linear(cmd, &resources, bytemuck::bytes_of(&push), groups);
         }
         self.ctx.cmd_end_label(cmd);
         self.clock = clock;

@@ -120,6 +120,8 @@ pub fn compile_shaders(shader_root: &Path, subdirs: &[&str], variants: &[Variant
             for input in inputs {
                 println!("cargo:rerun-if-changed={}", input.display());
             }
+            // The shared includes (`#include "common/..."`); cargo scans a folder's files.
+            println!("cargo:rerun-if-changed={}", shader_root.join("common").display());
             std::fs::write(out_dir.join("shaders.rs"), module).expect("write shaders.rs");
         }
         Err(errors) => panic!("shader compilation failed:\n{errors}"),

@@ -58,6 +58,11 @@ pub struct DeviceInfo {
     pub max_color_attachments: u32,
     /// `maxStorageBufferRange` in bytes.
     pub max_storage_buffer_range: u32,
+    /// `maxImageDimension2D` in texels.
+    pub max_image_dimension_2d: u32,
+    /// Bytes of the largest `DEVICE_LOCAL` memory heap (what one device can hold at most; the
+    /// engine checks its buffers against it before allocating them).
+    pub device_local_heap_bytes: u64,
     /// `maxPushConstantsSize` in bytes.
     pub max_push_constants_size: u32,
     /// Subgroup size (8 on lavapipe; do not assume 32 or 64).
@@ -391,6 +396,14 @@ impl Context {
         // SAFETY: as above.
         let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
         let limits = props.limits;
+        // SAFETY: valid physical device.
+        let memory = unsafe { instance.get_physical_device_memory_properties(pd) };
+        let device_local_heap_bytes = memory.memory_heaps[..memory.memory_heap_count as usize]
+            .iter()
+            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0);
         DeviceInfo {
             name: props
                 .device_name_as_c_str()
@@ -413,6 +426,8 @@ impl Context {
             timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
             max_color_attachments: limits.max_color_attachments,
             max_storage_buffer_range: limits.max_storage_buffer_range,
+            max_image_dimension_2d: limits.max_image_dimension2_d,
+            device_local_heap_bytes,
             max_push_constants_size: limits.max_push_constants_size,
             subgroup_size: subgroup.subgroup_size,
             line_width_range: wide_lines.then_some(limits.line_width_range),

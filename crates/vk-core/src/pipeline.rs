@@ -315,6 +315,16 @@ impl ComputePipeline {
         }
     }
 
+    /// [`Self::dispatch`] of a one-dimensional job of `groups` workgroups, laid out by
+    /// [`crate::dispatch_grid`] so that no dimension passes the 65,535 every device allows;
+    /// the shader takes its index from `shaders/common/dispatch.glsl`. A job past 65,535^2
+    /// groups (more than a `u32` count of items in groups of two or more) is cut to that.
+    pub fn dispatch_linear(&self, cmd: vk::CommandBuffer, resources: &[Bound], push: &[u8], groups: u32) {
+        let m = crate::MAX_GROUPS_PER_DIMENSION;
+        let grid = crate::dispatch_grid(groups).unwrap_or([m, m, 1]);
+        self.dispatch(cmd, resources, push, grid);
+    }
+
     /// The debug name.
     pub fn name(&self) -> &str {
         &self.name

@@ -52,9 +52,11 @@ fn load_linear(path: &Path) -> anyhow::Result<LinearImage> {
 
 /// Runs the comparison and prints it.
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
-    if let Some(h) = &args.heatmap {
-        crate::output::check_output_file("--heatmap", h, &["png"])?;
-    }
+    let heatmap_out = args
+        .heatmap
+        .as_deref()
+        .map(|h| crate::output::OutputFile::reserve("--heatmap", h, &["png"]))
+        .transpose()?;
     let reference = load_linear(&args.reference)?;
     let test = load_linear(&args.test)?;
     let mask = match &args.mask {
@@ -76,11 +78,10 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             args.reference.display()
         )
     })?;
-    if let Some(h) = &args.heatmap {
-        image::RgbImage::from_raw(reference.width, reference.height, c.heatmap_rgb8.clone())
-            .context("the heat-map has the images' size")?
-            .save(h)
-            .with_context(|| format!("writing {}", h.display()))?;
+    if let Some(out) = heatmap_out {
+        let map = image::RgbImage::from_raw(reference.width, reference.height, c.heatmap_rgb8.clone())
+            .context("the heat-map has the images' size")?;
+        out.write(|partial| Ok(map.save_with_format(partial, image::ImageFormat::Png)?))?;
     }
     if args.json {
         let v = serde_json::json!({

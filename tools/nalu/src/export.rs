@@ -51,7 +51,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
         ExportFormat::Hair => "hair",
         ExportFormat::Tfx => "tfx",
     };
-    crate::output::check_output_file("--out", &args.out, &[ext])?;
+    let out = crate::output::OutputFile::reserve("--out", &args.out, &[ext])?;
     let scene = Scene::load_or_default(args.scene.as_deref())?;
     let geometry = crate::bench::with_spinner("building the scene", || scene.build_geometry())?;
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
@@ -70,8 +70,14 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
         ExportFormat::Hair => {
             let colour = hair_engine::renderer::hair_ambient_colour(&scene.material.absorption);
             let info = format!("nalu-rs export: {what}, metres, Y up");
-            CemHair::from_uniform_strands(points, per_strand, scene.material.strand_width_m, colour, &info)?
-                .write(&args.out)?;
+            let file = CemHair::from_uniform_strands(
+                points,
+                per_strand,
+                scene.material.strand_width_m,
+                colour,
+                &info,
+            )?;
+            out.write(|partial| Ok(file.write(partial)?))?;
         }
         ExportFormat::Tfx => {
             if per_strand > TFX_MAX_VERTICES_PER_STRAND as usize {
@@ -91,7 +97,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
                 tfx.inverse_mass = geometry.guide_inverse_masses.clone();
                 tfx.strand_uv = geometry.guide_strand_uvs.clone();
             }
-            tfx.write(&args.out)?;
+            out.write(|partial| Ok(tfx.write(partial)?))?;
         }
     }
     println!(

@@ -30,6 +30,14 @@ pub fn run() -> anyhow::Result<()> {
         "storage buffer range:  {} MiB",
         i.max_storage_buffer_range / (1024 * 1024)
     );
+    println!(
+        "device-local memory:   {:.1} GiB (largest heap)",
+        i.device_local_heap_bytes as f64 / f64::from(1 << 30)
+    );
+    println!(
+        "image size:            {} texels per side at most",
+        i.max_image_dimension_2d
+    );
     println!("push constants:        {} bytes", i.max_push_constants_size);
     println!("subgroup size:         {}", i.subgroup_size);
     match i.line_width_range {

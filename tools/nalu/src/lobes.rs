@@ -315,7 +315,7 @@ pub fn run(args: &LobesArgs) -> anyhow::Result<()> {
     let scene = Scene::load_or_default(args.scene.as_deref())?;
     let params = hair_engine::renderer::material_params(&scene.material)?;
     let out = &args.out;
-    crate::output::check_output_file("--out", out, &["png"])?;
+    let png_out = crate::output::OutputFile::reserve("--out", out, &["png"])?;
     // Name every file before computing, so a bad --out fails fast.
     let csvs = ["_m", "_n", "_s"]
         .iter()
@@ -323,13 +323,12 @@ pub fn run(args: &LobesArgs) -> anyhow::Result<()> {
         .collect::<anyhow::Result<Vec<_>>>()?;
 
     let lobes = lobe_plots(&params, args.theta_i_deg);
-    render_stacked(&lobes.plots, PANEL_SIZE)
-        .with_context(|| format!("plotting {}", out.display()))?
-        .save_with_format(out, image::ImageFormat::Png)
-        .with_context(|| format!("writing {}", out.display()))?;
+    let picture =
+        render_stacked(&lobes.plots, PANEL_SIZE).with_context(|| format!("plotting {}", out.display()))?;
+    png_out.write(|partial| Ok(picture.save_with_format(partial, image::ImageFormat::Png)?))?;
     println!("wrote {}", out.display());
     for ((_, table), path) in lobes.tables.iter().zip(&csvs) {
-        std::fs::write(path, table.to_csv()).with_context(|| format!("writing {}", path.display()))?;
+        crate::output::write_atomically(path, |partial| Ok(std::fs::write(partial, table.to_csv())?))?;
         println!("wrote {}", path.display());
     }
     println!(

@@ -9,7 +9,7 @@ use vk_core::{Context, ContextOptions};
 /// Renders and writes the PNG.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     // Sizes and frame counts are range-checked by clap (cli.rs), before this runs.
-    crate::output::check_output_file("--out", &args.out, &["png"])?;
+    let out = crate::output::OutputFile::reserve("--out", &args.out, &["png"])?;
     let mut scene = Scene::load_or_default(args.scene.as_deref())?;
     if let Some(preset) = &args.motion {
         scene.motion.preset = preset
@@ -39,12 +39,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     let image =
         image::RgbaImage::from_raw(args.width, args.height, pixels).context("readback has the wrong size")?;
-    image
-        .save(&args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    let written = out.path().to_path_buf();
+    out.write(|partial| Ok(image.save_with_format(partial, image::ImageFormat::Png)?))?;
     println!(
         "wrote {} ({}x{}) on {}",
-        args.out.display(),
+        written.display(),
         args.width,
         args.height,
         ctx.info().name

@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crate::output::OutputFile;
 use anyhow::Context as _;
 use hair_engine::scene::Scene;
 use hair_engine::trace_scene::{srgb8_through_film, trace_inputs};
@@ -48,12 +49,14 @@ pub struct TraceArgs {
 
 /// Traces and writes the images.
 pub fn run(args: &TraceArgs) -> anyhow::Result<()> {
-    crate::output::check_output_file("--out", &args.out, &["exr", "pfm"])?;
-    for (flag, path) in [("--mask", &args.mask), ("--preview", &args.preview)] {
-        if let Some(p) = path {
-            crate::output::check_output_file(flag, p, &["png"])?;
-        }
-    }
+    let out = OutputFile::reserve("--out", &args.out, &["exr", "pfm"])?;
+    let reserve_png = |flag: &str, path: &Option<std::path::PathBuf>| {
+        path.as_deref()
+            .map(|p| OutputFile::reserve(flag, p, &["png"]))
+            .transpose()
+    };
+    let mask_out = reserve_png("--mask", &args.mask)?;
+    let preview_out = reserve_png("--preview", &args.preview)?;
     let scene = Scene::load_or_default(args.scene.as_deref())?;
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
     let inputs = crate::bench::with_spinner("building the scene", || {
@@ -69,12 +72,12 @@ pub fn run(args: &TraceArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     let image = trace(&inputs, &settings)?;
-    image.write(&args.out)?;
-    if let Some(mask) = &args.mask {
-        image.write_hair_mask(mask)?;
+    out.write(|partial| Ok(image.write(partial)?))?;
+    if let Some(mask) = mask_out {
+        mask.write(|partial| Ok(image.write_hair_mask(partial)?))?;
     }
-    if let Some(preview) = &args.preview {
-        write_preview(&image, f64::from(scene.light.exposure), preview)?;
+    if let Some(preview) = preview_out {
+        preview.write(|partial| write_preview(&image, f64::from(scene.light.exposure), partial))?;
     }
     println!(
         "wrote {} ({}x{}, {} paths per pixel)",

@@ -239,6 +239,22 @@ fn every_bad_scene_value_is_refused_before_the_device_naming_its_key() {
             text: "[camera]\npitch_deg = 95.0",
             key: "camera.pitch_deg",
         },
+        BadScene {
+            text: "[camera]\ntarget_m = [0.0, 1e30, 0.0]",
+            key: "camera.target_m",
+        },
+        BadScene {
+            text: "[head]\nscale = 2.0",
+            key: "head.scale",
+        },
+        BadScene {
+            text: "[head]\noffset_m = [0.0, 0.1, 0.0]",
+            key: "head.offset_m",
+        },
+        BadScene {
+            text: "[groom]\nsource = \"hair\"\nhair = \"g.hair\"\n[head]\nobj = \"h.obj\"\nscale = 1e300",
+            key: "head.scale",
+        },
     ];
     let dir = temp_dir("scenes");
     let scene = dir.join("bad.toml");

@@ -56,7 +56,7 @@ use crate::scene::{
     GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, RasterKey, Scene,
     ShadowSettings,
 };
-use anyhow::{bail, Context as _};
+use anyhow::Context as _;
 use cull::HairWritten;
 use glam::{DQuat, DVec3, Mat4, Quat, Vec3};
 use hair_geom::gpu::{GeomBuffers, GeomPasses, INTERPOLATE_BINDINGS};
@@ -363,13 +363,15 @@ impl Renderer {
 
     /// Builds the scene's geometry and every GPU resource for a `width` x `height` view.
     pub fn new(ctx: &Arc<Context>, scene: Scene, width: u32, height: u32) -> anyhow::Result<Self> {
-        if width == 0 || height == 0 || width > 16384 || height > 16384 {
-            bail!("image size must be within 1..=16384 (got {width}x{height})");
-        }
+        // The buffers the render size sets, then (once the groom is built, on the CPU) the
+        // groom's: both before any GPU resource.
+        let limits = crate::scene::DeviceLimits::of(ctx.info());
+        scene.check_device_limits((width, height), None, &limits)?;
         // The groom source of the scene: generated, or a head OBJ with .tfx / .hair guides.
         let geometry = scene.build_geometry()?;
+        let counts = crate::scene::GroomCounts::of(&geometry);
+        scene.check_device_limits((width, height), Some(&counts), &limits)?;
         let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;
-        scene.check_render_vertices(vertices, ctx.info())?;
 
         // Simulation state from the guides (head space == world at the identity pose).
         let strands = geometry.sim_strands().context("guide hairs for the simulation")?;

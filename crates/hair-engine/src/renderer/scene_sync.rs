@@ -14,6 +14,12 @@ impl Renderer {
     pub fn apply_scene(&mut self, scene: Scene) -> anyhow::Result<()> {
         // Includes the material's Marschner parameters (see Scene::validate).
         scene.validate().context("scene")?;
+        // A changed groom is checked whole by the rebuild; here the buffers the keys and the
+        // render size set (a bigger fragment pool, another path or K).
+        let limits = crate::scene::DeviceLimits::of(self.ctx.info());
+        scene
+            .check_device_limits((self.width, self.height), None, &limits)
+            .context("scene")?;
         self.scene = scene;
         self.sync_resources()
     }

@@ -11,12 +11,9 @@ use crate::gpu_layout::{
 use crate::scene::SceneGeometry;
 use crate::{GeomError, GuideHairs, RenderHairLayout};
 
-/// Workgroups per dispatch dimension every Vulkan device supports (`maxComputeWorkGroupCount[0]`
-/// is at least 65,535); the passes dispatch in x only.
-pub const MAX_GROUPS_X: u32 = 65_535;
-
-/// The sizes of one groom's geometry stage, validated so every shader index fits in `u32`, every
-/// buffer in `maxStorageBufferRange` and every dispatch in [`MAX_GROUPS_X`] groups.
+/// The sizes of one groom's geometry stage, validated so every shader index fits in `u32` and
+/// every buffer in `maxStorageBufferRange` (dispatches of any count are split over a 2D grid of
+/// workgroups: `vk_core::dispatch_grid`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GeomCounts {
     /// Number of guides.
@@ -97,15 +94,9 @@ impl GeomCounts {
             layout.hairs.len().checked_mul(counts.points_per_hair as usize),
             "render vertex count",
         )?;
-        // Tessellation runs one invocation per sample, interpolation one per hair.
-        for (what, elements) in [("smooth samples", smooth), ("render hairs", counts.hair_count)] {
-            let groups = vk_core::group_count(elements, GEOM_WORKGROUP_SIZE);
-            if groups > MAX_GROUPS_X {
-                return Err(invalid(format!(
-                    "{elements} {what} need {groups} workgroups (at most {MAX_GROUPS_X})"
-                )));
-            }
-        }
+        // Tessellation runs one invocation per sample, interpolation one per hair, each on a
+        // 2D grid of workgroups past 65,535 (vk_core::dispatch_grid): any u32 count fits.
+        debug_assert!(vk_core::dispatch_grid(vk_core::group_count(smooth, GEOM_WORKGROUP_SIZE)).is_some());
         for (what, bytes) in [
             ("smooth guides", counts.smooth_bytes()),
             ("render vertices", counts.vertex_bytes()),

@@ -89,7 +89,7 @@ impl InterpolatePass {
         vertices: vk::Buffer,
         push: &InterpolatePush,
     ) {
-        self.pipeline.dispatch(
+        self.pipeline.dispatch_linear(
             cmd,
             &[
                 Bound::Buffer(smooth),
@@ -97,7 +97,7 @@ impl InterpolatePass {
                 Bound::Buffer(vertices),
             ],
             bytemuck::bytes_of(push),
-            [push.group_count(), 1, 1],
+            push.group_count(),
         );
     }
 }

@@ -16,7 +16,7 @@ use vk_core::access::{buffer_barrier, cmd_barriers, AccessType};
 use vk_core::profiler::GpuProfiler;
 use vk_core::{vk, Context};
 
-pub use buffers::{guide_position_buffer, GeomBuffers, GeomCounts, MAX_GROUPS_X};
+pub use buffers::{guide_position_buffer, GeomBuffers, GeomCounts};
 pub use interpolate_pass::{InterpolatePass, INTERPOLATE_BINDINGS};
 pub use tessellate_pass::{TessellatePass, TESSELLATE_BINDINGS};
 

@@ -79,11 +79,11 @@ impl TessellatePass {
         smooth: vk::Buffer,
         push: &TessellatePush,
     ) {
-        self.pipeline.dispatch(
+        self.pipeline.dispatch_linear(
             cmd,
             &[Bound::Buffer(guide_positions), Bound::Buffer(smooth)],
             bytemuck::bytes_of(push),
-            [push.group_count(), 1, 1],
+            push.group_count(),
         );
     }
 }

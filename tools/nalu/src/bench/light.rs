@@ -80,8 +80,7 @@ pub fn run(env: &BenchEnv, out: &Path) -> anyhow::Result<SweepReport> {
             image::imageops::replace(&mut side, &img, i64::from(r.width) * k as i64, 0);
         }
         let path = out.join(format!("light_{name}.png"));
-        side.save(&path)
-            .with_context(|| format!("writing {}", path.display()))?;
+        crate::output::write_atomically(&path, |partial| Ok(side.save(partial)?))?;
     }
     notes.push(format!(
         "errors are relative luminance |Y - Y_ref| / Y_ref in radiance (the frame's output through the inverse of its \

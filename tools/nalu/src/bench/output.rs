@@ -673,7 +673,7 @@ impl SweepReport {
         let mut written = Vec::new();
         let mut put = |name: String, bytes: &[u8]| -> anyhow::Result<()> {
             let path = dir.join(name);
-            std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+            crate::output::write_atomically(&path, |p| Ok(std::fs::write(p, bytes)?))?;
             written.push(path);
             Ok(())
         };
@@ -683,10 +683,10 @@ impl SweepReport {
         }
         for p in &self.plots {
             let path = dir.join(format!("{}.png", p.file_stem()));
-            p.render(PLOT_SIZE)
-                .with_context(|| format!("plotting {}", path.display()))?
-                .save(&path)
-                .with_context(|| format!("writing {}", path.display()))?;
+            let picture = p
+                .render(PLOT_SIZE)
+                .with_context(|| format!("plotting {}", path.display()))?;
+            crate::output::write_atomically(&path, |partial| Ok(picture.save(partial)?))?;
             written.push(path);
         }
         Ok(written)

@@ -112,8 +112,7 @@ pub fn write_png(path: &Path, image: &image::RgbaImage) -> anyhow::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    image
-        .save(path)
+    crate::output::write_atomically(path, |partial| Ok(image.save(partial)?))
         .with_context(|| format!("writing screenshot {}", path.display()))
 }
 

@@ -68,7 +68,7 @@ impl FramePass for Interpolate {
         let geom = &r.geom;
         if r.culled_interpolation {
             let push = geom.counts().interpolate_push();
-            r.interpolate_culled.dispatch(
+            r.interpolate_culled.dispatch_linear(
                 cmd,
                 &[
                     Bound::Buffer(geom.smooth().raw()),
@@ -77,7 +77,7 @@ impl FramePass for Interpolate {
                     Bound::Buffer(r.visibility.raw()),
                 ],
                 bytemuck::bytes_of(&push),
-                [push.group_count(), 1, 1],
+                push.group_count(),
             );
         } else {
             r.geom_passes.interpolate.record(cmd, geom);
