@@ -451,6 +451,48 @@ fn counts_that_are_not_multiples_of_64_write_every_element() {
 }
 
 #[test]
+fn a_job_past_65535_workgroups_is_split_over_rows_and_every_sample_matches() {
+    // 4 guides x 6 segments x 174,762 points = 4,194,288 samples: 65,536 groups of 64, one
+    // past what one dimension of a dispatch guarantees (the limit a 200,000-strand groom hit),
+    // in a 128 MiB buffer (lavapipe's maxStorageBufferRange).
+    let guides = synthetic_guides(4, 7);
+    let layout = synthetic_layout(1, 4);
+    let gpu = gpu();
+    let pass = TessellatePass::new(&gpu).unwrap();
+    let bufs = GeomBuffers::new(&gpu, &guides, &layout, 174_762).unwrap();
+    let push = bufs.counts().tessellate_push();
+    assert_eq!(push.group_count(), 65_536);
+    assert_eq!(vk_core::dispatch_grid(push.group_count()), Some([32_768, 2, 1]));
+    let guide_buf = guide_position_buffer(&gpu, &guides).unwrap();
+    bufs.smooth()
+        .upload(bytemuck::cast_slice(&nan_smooth(bufs.counts().smooth_count())))
+        .unwrap();
+    submit_between_barriers(
+        &gpu,
+        &[
+            (guide_buf.raw(), TessellatePass::GUIDE_POSITIONS_ACCESS),
+            (bufs.smooth().raw(), TessellatePass::SMOOTH_ACCESS),
+        ],
+        |cmd| pass.record(cmd, guide_buf.raw(), &bufs),
+    );
+    let out: Vec<SmoothVertex> = bufs.smooth().download().unwrap();
+    let g64 = guides_f64(&guides);
+    let reference = tessellate_ref(&g64, 7, 174_762).unwrap();
+    // Every sample written (NaN-preset), in both rows, each where the f64 chain puts it.
+    let e = smooth_errors(&out, &reference, &g64, 7);
+    println!(
+        "{} samples on a 32,768 x 2 grid: max |dp| {:.2e} m, tangent {:.3} of its tol, max |du| {:.2e}",
+        out.len(),
+        e.position_m,
+        e.tangent_tol_fraction,
+        e.param
+    );
+    assert!(e.position_m <= POSITION_TOL_M, "{e:?}");
+    assert!(e.tangent_tol_fraction <= 1.0, "{e:?}");
+    assert!(e.param <= PARAM_TOL, "{e:?}");
+}
+
+#[test]
 fn default_groom_gives_122850_finite_vertices_matching_the_f64_chain() {
     let scene = default_scene();
     check_inputs_in_range(&scene.guides);

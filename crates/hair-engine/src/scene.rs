@@ -770,12 +770,22 @@ impl Scene {
 
     /// Builds the scene's head, guides, colliders and render-hair layout.
     pub fn build_geometry(&self) -> anyhow::Result<hair_geom::scene::SceneGeometry> {
+        self.build_geometry_within(None)
+    }
+
+    /// [`Self::build_geometry`] for a device that binds at most `max_buffer_bytes` in one
+    /// buffer: an automatic `groom.points_per_segment` (0) is lowered to fit it.
+    pub fn build_geometry_within(
+        &self,
+        max_buffer_bytes: Option<u64>,
+    ) -> anyhow::Result<hair_geom::scene::SceneGeometry> {
         let what = match self.groom.source {
             GroomSourceKind::Generated => "building the default groom".to_string(),
             s => format!("building the {s} groom"),
         };
-        hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &self.scene_params())
-            .context(what)
+        let mut params = self.scene_params();
+        params.max_buffer_bytes = max_buffer_bytes;
+        hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &params).context(what)
     }
 }
 

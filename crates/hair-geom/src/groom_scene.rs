@@ -244,7 +244,9 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
     check_loaded_groom(&guides, groom_path, &head, head_path)?;
     let mut params = params.clone();
     if params.points_per_segment == 0 {
-        params.points_per_segment = auto_points_per_segment(guides.vertices_per_guide);
+        let n = guides.vertices_per_guide;
+        let strands = guides.guide_count().max(params.layout.hair_count);
+        params.points_per_segment = params.points_per_segment_within(auto_points_per_segment(n), strands, n);
     }
     params.triangulation.max_edge_factor = LOADED_MAX_EDGE_FACTOR;
     // What fails from here on fails for this groom on this head: say so.

@@ -20,8 +20,33 @@ pub struct SceneParams {
     pub triangulation: TriangulationParams,
     /// Render-hair layout.
     pub layout: LayoutParams,
-    /// Tessellation samples per Bezier segment; 0 means the seed's 5.
+    /// Tessellation samples per Bezier segment; 0 means the seed's 5 (a loaded groom's:
+    /// [`crate::groom_scene::auto_points_per_segment`]), lowered where needed to keep the
+    /// per-sample buffers within `max_buffer_bytes`.
     pub points_per_segment: usize,
+    /// The largest buffer the device binds (`maxStorageBufferRange`), when known: an automatic
+    /// `points_per_segment` keeps the smooth guides and the render vertices within it.
+    pub max_buffer_bytes: Option<u64>,
+}
+
+impl SceneParams {
+    /// `wanted` samples per segment, or fewer (at least 1) where `strands` strands of
+    /// `vertices_per_strand` would otherwise need per-sample buffers over
+    /// [`Self::max_buffer_bytes`]; the device check names the key when even 1 does not fit.
+    pub fn points_per_segment_within(
+        &self,
+        wanted: usize,
+        strands: usize,
+        vertices_per_strand: usize,
+    ) -> usize {
+        let Some(max) = self.max_buffer_bytes else {
+            return wanted;
+        };
+        let per_point = (strands.max(1) * vertices_per_strand.saturating_sub(1).max(1)) as u64
+            * std::mem::size_of::<crate::gpu_layout::SmoothVertex>() as u64;
+        let fits = usize::try_from(max / per_point).unwrap_or(usize::MAX);
+        wanted.min(fits).max(1)
+    }
 }
 
 /// Everything the app needs to build the hair.
@@ -100,11 +125,12 @@ pub fn default_scene_geometry(assets_dir: &Path, params: &SceneParams) -> Result
     let head = load_obj(&assets_dir.join("head.obj"))?;
     let scalp = load_obj(&assets_dir.join("scalp.obj"))?;
     let mut params = params.clone();
-    if params.points_per_segment == 0 {
-        params.points_per_segment = 5;
-    }
     let colliders = fit_collision_spheres(&head, &params.colliders, default_collider_weight)?;
     let guides = grow_guides_with_colliders(&scalp, &params.groom, &colliders)?;
+    if params.points_per_segment == 0 {
+        let strands = guides.guide_count().max(params.layout.hair_count);
+        params.points_per_segment = params.points_per_segment_within(5, strands, guides.vertices_per_guide);
+    }
     let triangulation = triangulate_roots(&guides, &params.triangulation)?;
     let layout = layout_render_hairs(&guides, &triangulation, &params.layout)?;
     Ok(SceneGeometry {

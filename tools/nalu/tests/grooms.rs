@@ -282,3 +282,66 @@ fn exported_tfx_guides_keep_the_files_pins_and_uvs() {
     println!("after settling: pinned vertex 1 moved {pinned:e} m, tips up to {free:e} m");
     assert!(pinned <= 1e-6 && free > 1e-4, "{pinned} {free}");
 }
+
+/// A `strands` x 16 .hair groom on the project's head: the f64 chain's render hairs of the
+/// generated groom at that hair count, every second sample kept (and the tip), so its roots
+/// lie on the scalp as the loader requires.
+fn write_dense_groom(path: &Path, strands: usize) {
+    let mut params = default_scene_params();
+    params.layout.hair_count = strands;
+    let geom =
+        hair_geom::scene::default_scene_geometry(&hair_geom::scene::default_assets_dir(), &params).unwrap();
+    let smooth =
+        hair_geom::tessellate::tessellate_ref(&hair_geom::tessellate::guides_f64(&geom.guides), 7, 5)
+            .unwrap();
+    let hairs = hair_geom::interpolate::interpolate_ref(&smooth, 762, 30, &geom.layout).unwrap();
+    let keep: Vec<usize> = (0..30).step_by(2).chain([29]).collect();
+    let points: Vec<Vec3> = hairs
+        .chunks_exact(30)
+        .flat_map(|h| keep.iter().map(|&i| h[i].position.as_vec3()))
+        .collect();
+    CemHair::from_uniform_strands(points, 16, 6e-4, Vec3::splat(0.5), "nalu-rs test: dense groom")
+        .unwrap()
+        .write(path)
+        .unwrap();
+}
+
+#[test]
+fn a_200000_strand_hair_file_loads_and_renders() {
+    // Issue 32: this groom stopped at "6000000 smooth samples need 93750 workgroups (at most
+    // 65535)", an internal limit with no key to change. Its 200,000 strands are all guides;
+    // the automatic tessellation rate fits its smooth guides in the device's buffer range.
+    let dir = temp_dir();
+    let groom = dir.join("dense-200k.hair");
+    write_dense_groom(&groom, 200_000);
+    let scene = dir.join("dense-200k.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[groom]\nsource = \"hair\"\nhair = \"{}\"\n[head]\nobj = \"{}\"\n[sim]\nenabled = false\n",
+            groom.display(),
+            repo_file("assets/head.obj").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("dense-200k.png");
+    let started = std::time::Instant::now();
+    println!(
+        "{}",
+        nalu(
+            &["render", "--width", "160", "--height", "120", "--scene"],
+            &[&scene, Path::new("--out"), &out],
+        )
+    );
+    println!(
+        "200,000 x 16 groom rendered in {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+    let img = image::open(&out).unwrap().to_rgba8();
+    let background = *img.get_pixel(0, 0);
+    let drawn = img.pixels().filter(|&&p| p != background).count();
+    assert!(
+        drawn > 160 * 120 / 20,
+        "only {drawn} pixels differ from the background"
+    );
+}

@@ -368,7 +368,7 @@ impl Renderer {
         let limits = crate::scene::DeviceLimits::of(ctx.info());
         scene.check_device_limits((width, height), None, &limits)?;
         // The groom source of the scene: generated, or a head OBJ with .tfx / .hair guides.
-        let geometry = scene.build_geometry()?;
+        let geometry = scene.build_geometry_within(Some(limits.max_storage_buffer_range))?;
         let counts = crate::scene::GroomCounts::of(&geometry);
         scene.check_device_limits((width, height), Some(&counts), &limits)?;
         let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;

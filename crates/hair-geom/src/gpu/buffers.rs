@@ -326,13 +326,10 @@ mod tests {
             e.contains("render vertices") && e.contains("maxStorageBufferRange"),
             "{e}"
         );
-        // 2 guides x 2,097,152 samples need 65,536 groups of 64: one past the guaranteed limit.
-        let e = msg(GeomCounts::new(
-            &guides(2, 2),
-            &layout(1, 1),
-            65_536 * 32,
-            u64::MAX,
-        ));
-        assert!(e.contains("4194304 smooth samples need 65536 workgroups"), "{e}");
+        // 2 guides x 2,097,152 samples need 65,536 groups of 64, one past what one dimension
+        // of a dispatch guarantees: accepted, and dispatched on two rows of groups.
+        let c = GeomCounts::new(&guides(2, 2), &layout(1, 1), 65_536 * 32, u64::MAX).unwrap();
+        assert_eq!(c.tessellate_push().group_count(), 65_536);
+        assert_eq!(vk_core::dispatch_grid(65_536), Some([32_768, 2, 1]));
     }
 }
