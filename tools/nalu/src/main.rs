@@ -9,6 +9,7 @@ mod info;
 mod lobes;
 mod output;
 mod profile;
+mod progress;
 mod render;
 mod trace;
 mod view;

@@ -51,7 +51,7 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
         Renderer::new(&ctx, scene, args.width, args.height)
     })?;
     let settled = settle_for_profile(&mut r, settle, args.moving)?;
-    let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames");
+    let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames", "frames");
     let mut order: Vec<String> = Vec::new();
     let mut samples: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     // Resident memory after the first frame (pipelines made, every buffer allocated) and after
@@ -173,7 +173,11 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
         return Ok(out);
     }
     let max_s = hair_engine::scene::limits::SETTLE_S_MAX;
-    let bar = crate::bench::terminal_bar((max_s * 10.0).round() as u64, "settling");
+    let bar = crate::bench::terminal_bar(
+        (max_s * 10.0).round() as u64,
+        "settling",
+        "tenths of a second simulated",
+    );
     let outcome = r.settle_until_rest(max_s, |t, speed| {
         bar.set_position((t * 10.0).round() as u64);
         bar.set_message(format!(

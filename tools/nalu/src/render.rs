@@ -31,9 +31,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             crate::bench::settle_with_bar(&mut renderer, settle)?;
         }
         let mut timings = Vec::new();
+        let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames", "frames");
         for _ in 0..args.frames {
             timings = renderer.frame(dt)?;
+            bar.inc(1);
         }
+        bar.finish_and_clear();
         print_timings(&timings);
         renderer.read_pixels()?
     };

@@ -97,7 +97,7 @@ pub fn trace(
     let start = Instant::now();
     let tracer = Tracer::new(&inputs.scene).context("the traced scene")?;
     let built = start.elapsed().as_secs_f64();
-    let bar = crate::bench::terminal_bar(u64::from(inputs.camera.height), "tracing");
+    let bar = crate::bench::terminal_bar(u64::from(inputs.camera.height), "tracing", "rows");
     let image = tracer
         .render(&inputs.camera, settings, &|done, _| bar.set_position(done as u64))
         .context("tracing")?;

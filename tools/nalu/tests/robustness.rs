@@ -3,7 +3,7 @@
 //! profile`, every bad scene value and flag is refused before a Vulkan device is made, and a bad
 //! output path is refused before any rendering.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
@@ -308,7 +308,9 @@ fn a_bad_output_path_fails_before_rendering() {
     let dir = temp_dir("out");
     let file = dir.join("a-file");
     std::fs::write(&file, "x").unwrap();
-    let cases: [(Vec<&str>, PathBuf, &str); 5] = [
+    std::os::unix::fs::symlink(dir.join("gone/x.png"), dir.join("dangling.png")).unwrap();
+    let long_name = format!("{}.png", "a".repeat(300));
+    let cases: [(Vec<&str>, PathBuf, &str); 8] = [
         (
             vec!["render"],
             PathBuf::from("/no/such/dir/x.png"),
@@ -318,6 +320,13 @@ fn a_bad_output_path_fails_before_rendering() {
         (vec!["render"], dir.clone(), "extension"),
         (vec!["render"], file.join("x.png"), "is not a folder"),
         (vec!["export", "--format", "tfx"], dir.join("x.hair"), ".hair"),
+        (vec!["render"], dir.join(&long_name), "304 bytes"),
+        (vec!["render"], dir.join("dangling.png"), "dangling"),
+        (
+            vec!["trace"],
+            dir.join(format!("{}.exr", "b".repeat(300))),
+            "bytes",
+        ),
     ];
     for (command, path, want) in cases {
         let started = Instant::now();
@@ -375,5 +384,183 @@ fn a_missing_file_is_reported_once() {
     let err = stderr(&out);
     assert!(!out.status.success() && err.contains("missing."), "{err}");
     assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A PNG that is not what `nalu render` writes: a run that replaced it is detected.
+fn old_png(path: &Path) -> Vec<u8> {
+    image::RgbaImage::from_pixel(4, 4, image::Rgba([1, 2, 3, 255]))
+        .save(path)
+        .unwrap();
+    std::fs::read(path).unwrap()
+}
+
+#[test]
+fn a_render_killed_while_writing_leaves_the_old_file() {
+    // Issue 32: SIGINT during a 4096 x 4096 PNG left a truncated file at --out. The encoder
+    // writes a partial file beside it now; kill the run once that file has bytes in it.
+    let dir = temp_dir("kill");
+    let out = dir.join("frame.png");
+    let old = old_png(&out);
+    let scene = dir.join("still.toml");
+    std::fs::write(&scene, "[sim]\nenabled = false\n[shadows]\nenabled = false\n").unwrap();
+    let mut killed_mid_write = false;
+    for attempt in 0..3 {
+        let mut child = nalu(&["render", "--width", "4096", "--height", "4096", "--scene"])
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let started = Instant::now();
+        loop {
+            let writing = std::fs::read_dir(&dir).unwrap().any(|e| {
+                let e = e.unwrap();
+                e.file_name().to_string_lossy().starts_with(".nalu-partial")
+                    && e.metadata().is_ok_and(|m| m.len() > 0)
+            });
+            if writing {
+                child.kill().unwrap();
+                killed_mid_write = true;
+                break;
+            }
+            if child.try_wait().unwrap().is_some() || started.elapsed() > Duration::from_secs(120) {
+                child.kill().ok();
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        child.wait().unwrap();
+        if killed_mid_write {
+            println!("killed in attempt {attempt} after {:?}", started.elapsed());
+            break;
+        }
+        // The run finished before the poll saw its partial file: put the old file back.
+        old_png(&out);
+    }
+    assert!(killed_mid_write, "never caught the render while it wrote its PNG");
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        old,
+        "the old file must survive the kill"
+    );
+    // The next run to the same path takes over the dead run's partial file and leaves none.
+    let done = nalu(&["render", "--width", "32", "--height", "32", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(done.status.success(), "{}", stderr(&done));
+    assert_eq!(image::open(&out).unwrap().width(), 32);
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left.len(), 2, "{left:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_second_run_writing_the_same_file_is_refused_while_the_first_works() {
+    let dir = temp_dir("twice");
+    let out = dir.join("frame.png");
+    let scene = dir.join("still.toml");
+    std::fs::write(&scene, "[sim]\nenabled = false\n").unwrap();
+    let first = nalu(&[
+        "render", "--width", "64", "--height", "64", "--frames", "40", "--scene",
+    ])
+    .arg(&scene)
+    .arg("--out")
+    .arg(&out)
+    .stdout(std::process::Stdio::null())
+    .stderr(std::process::Stdio::piped())
+    .spawn()
+    .unwrap();
+    // Wait for the first run's reservation (its partial file), then start the second.
+    let started = Instant::now();
+    while !std::fs::read_dir(&dir).unwrap().any(|e| {
+        e.unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".nalu-partial")
+    }) {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "the first run never reserved"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let second = nalu(&["render", "--width", "64", "--height", "64", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let first = first.wait_with_output().unwrap();
+    assert!(first.status.success(), "{}", stderr(&first));
+    let err = stderr(&second);
+    assert!(
+        !second.status.success() && err.contains("another nalu run") && err.contains("--out"),
+        "{err}"
+    );
+    assert_eq!(image::open(&out).unwrap().width(), 64);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_long_settle_off_a_terminal_reports_progress_every_few_seconds() {
+    // Issue 32: `settle_s = 60` with stderr in a pipe ran for minutes without a word. Watch 25 s
+    // of it (the whole settle takes about 85 s here) and stop it.
+    let dir = temp_dir("progress");
+    let scene = dir.join("settle.toml");
+    std::fs::write(&scene, "[sim]\nsettle_s = 60\n").unwrap();
+    let mut child = nalu(&["render", "--width", "32", "--height", "32", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.join("s.png"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    let stderr = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        use std::io::BufRead as _;
+        std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+            .map(|line| (started.elapsed(), line))
+            .collect::<Vec<_>>()
+    });
+    std::thread::sleep(Duration::from_secs(25));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let lines = reader.join().unwrap();
+    let progress: Vec<&(Duration, String)> = lines
+        .iter()
+        .filter(|(_, l)| l.starts_with("nalu: settling:"))
+        .collect();
+    for (t, l) in &lines {
+        println!("{:5.1} s  {l}", t.as_secs_f64());
+    }
+    assert!(progress.len() >= 3, "{lines:?}");
+    assert!(
+        progress
+            .iter()
+            .all(|(_, l)| l.contains("of 600") && l.contains("left")),
+        "{progress:?}"
+    );
+    let mut last = Duration::ZERO;
+    for (t, _) in &progress {
+        assert!(
+            *t - last <= Duration::from_secs(10),
+            "a gap of {:?} before {t:?}",
+            *t - last
+        );
+        last = *t;
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

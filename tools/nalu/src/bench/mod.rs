@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use crate::progress::Progress;
 use anyhow::{bail, Context as _};
 use indicatif::{ProgressBar, ProgressStyle};
 use vk_core::{Context, ContextOptions};
@@ -105,7 +106,7 @@ pub struct BenchArgs {
     /// `--quick`).
     #[arg(long)]
     pub long: bool,
-    /// No progress bar (it is also hidden when stdout is not a terminal).
+    /// No progress (off a terminal, progress is a plain line on stderr every few seconds).
     #[arg(long)]
     pub quiet: bool,
 }
@@ -120,62 +121,47 @@ pub struct BenchEnv {
     pub long: bool,
     /// The output folder (sweeps that write pictures of their own put them here).
     pub out: PathBuf,
+    /// Spinners (terminal only, when stdout is one and not `--quiet`).
     show_progress: bool,
+    /// Progress reports (not `--quiet`): a bar on a terminal, plain lines elsewhere.
+    show_lines: bool,
 }
 
-/// A progress bar over `len` steps on stderr, hidden unless `show` (the tools show it when
-/// stderr is a terminal, so logs stay clean).
-pub fn progress_bar(len: u64, prefix: &str, show: bool) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let style = ProgressStyle::with_template(
-        "{prefix:>8} [{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} (eta {eta}) {msg}",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar());
-    ProgressBar::new(len)
-        .with_style(style)
-        .with_prefix(prefix.to_string())
+/// A progress report over `len` steps on stderr, hidden unless `show` (a bar on a terminal,
+/// plain lines every few seconds elsewhere: [`Progress`]).
+pub fn progress_bar(len: u64, prefix: &str, show: bool) -> Progress {
+    Progress::new(len, prefix, "steps", show)
 }
 
-/// [`progress_bar`] shown when stderr is a terminal (the tools' own long steps).
-pub fn terminal_bar(len: u64, prefix: &str) -> ProgressBar {
-    progress_bar(len, prefix, std::io::IsTerminal::is_terminal(&std::io::stderr()))
+/// [`Progress`] over `len` `unit`s for the tools' own long steps (always shown).
+pub fn terminal_bar(len: u64, prefix: &str, unit: &str) -> Progress {
+    Progress::new(len, prefix, unit, true)
 }
 
-/// Runs `f` under a spinner with the elapsed time on stderr when it is a terminal: for steps of
-/// unknown length, such as building a scene (a production groom's load and collider fit takes
-/// seconds).
+/// Runs `f` under a spinner (or, off a terminal, a line every few seconds) with the elapsed
+/// time: for steps of unknown length, such as building a scene (a production groom's load and
+/// collider fit takes seconds).
 pub fn with_spinner<T>(message: &str, f: impl FnOnce() -> T) -> T {
-    let spinner = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        let style = ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_spinner());
-        let s = ProgressBar::new_spinner()
-            .with_style(style)
-            .with_message(message.to_string());
-        s.enable_steady_tick(std::time::Duration::from_millis(120));
-        s
-    } else {
-        ProgressBar::hidden()
-    };
-    let out = f();
-    spinner.finish_and_clear();
-    out
+    crate::progress::with_spinner(message, f)
 }
 
 /// Settles `r` for `seconds` (the scene's `sim.settle_s`, up to a minute) with a
 /// [`terminal_bar`] in tenths of a second simulated.
 pub fn settle_with_bar(r: &mut hair_engine::Renderer, seconds: f64) -> anyhow::Result<()> {
-    let bar = terminal_bar((seconds * 10.0).ceil() as u64, "settling");
+    let bar = terminal_bar(
+        (seconds * 10.0).ceil() as u64,
+        "settling",
+        "tenths of a second simulated",
+    );
     r.settle_with_progress(seconds, |t| bar.set_position((t * 10.0).round() as u64))?;
     bar.finish_and_clear();
     Ok(())
 }
 
 impl BenchEnv {
-    /// A progress bar over `len` steps (hidden when progress is off).
-    pub fn bar(&self, len: u64, prefix: &str) -> ProgressBar {
-        progress_bar(len, prefix, self.show_progress)
+    /// A progress report over `len` steps (hidden with `--quiet`; plain lines off a terminal).
+    pub fn bar(&self, len: u64, prefix: &str) -> Progress {
+        progress_bar(len, prefix, self.show_lines)
     }
 
     /// A spinner for a step that reports no progress of its own (hidden when progress is off).
@@ -250,6 +236,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         long: args.long,
         out: args.out.clone(),
         show_progress: !args.quiet && std::io::stdout().is_terminal(),
+        show_lines: !args.quiet,
     };
     let kinds: &[BenchKind] = if args.kind == BenchKind::All {
         &BenchKind::SWEEPS
