@@ -92,6 +92,16 @@ impl FragmentLists {
     ) -> vk_core::Result<Self> {
         let capacity = u64::from(width) * u64::from(height) * u64::from(fragments_per_pixel.max(1));
         let capacity = capacity.min(u64::from(u32::MAX - 1)) as u32;
+        let bytes = u64::from(capacity) * std::mem::size_of::<FragmentNode>() as u64;
+        let limit = u64::from(ctx.info().max_storage_buffer_range);
+        if bytes > limit {
+            return Err(vk_core::VkError::Usage(format!(
+                "a {width}x{height} fragment pool of {fragments_per_pixel} per pixel needs {bytes} bytes in one \
+                 storage buffer; {} allows {limit} (maxStorageBufferRange): lower the fragments per pixel or \
+                 the render size",
+                ctx.info().name
+            )));
+        }
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC;
         let count = Buffer::new(
             ctx,

@@ -27,6 +27,8 @@
 
 mod cull;
 #[cfg(test)]
+mod device_limit_tests;
+#[cfg(test)]
 mod kbuffer_tests;
 mod params;
 mod passes;

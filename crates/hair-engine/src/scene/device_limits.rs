@@ -237,12 +237,14 @@ impl Scene {
                 .iter()
                 .map(|(what, b)| format!("{what}: {}", mib(*b)))
                 .collect();
+            let rest: u64 = memory[1..].iter().map(|(_, b)| b).sum();
             anyhow::bail!(
                 "this scene at {width}x{height} needs about {} of device memory, over {dev}'s {} (its \
-                 largest device-local heap); the largest: {}; reduce the first",
+                 largest device-local heap); the largest: {}; reduce the first to at most {}",
                 mib(total),
                 mib(limits.device_memory_bytes),
-                listed.join(", ")
+                listed.join(", "),
+                mib(limits.device_memory_bytes.saturating_sub(rest))
             );
         }
         Ok(())
