@@ -4,8 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
-use hair_engine::image_compare::{compare, LinearImage};
-use hair_render::fragment_list::linear;
+use hair_engine::image_compare::{compare_with, LinearImage, PixelSource, Srgb8Image};
 
 /// `nalu compare` options.
 #[derive(Debug, clap::Args)]
@@ -26,27 +25,46 @@ pub struct CompareArgs {
     pub json: bool,
 }
 
-/// Reads `path` as linear RGB (PNG decoded from sRGB, EXR as stored).
-fn load_linear(path: &Path) -> anyhow::Result<LinearImage> {
+/// An input as stored: a PNG's 8-bit sRGB levels (3 bytes a pixel), an EXR's linear floats.
+enum Loaded {
+    Png(Srgb8Image),
+    Exr(LinearImage),
+}
+
+impl Loaded {
+    fn source(&self) -> &dyn PixelSource {
+        match self {
+            Self::Png(i) => i,
+            Self::Exr(i) => i,
+        }
+    }
+}
+
+/// Reads `path` as the metric reads it: PNG as its sRGB levels, EXR as linear RGB; the decoded
+/// image is converted in place of a copy where the format allows.
+fn load(path: &Path) -> anyhow::Result<Loaded> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png" | "exr")) {
+        bail!("{}: not a .png or .exr image", path.display());
+    }
     let img = image::open(path).with_context(|| format!("reading image {}", path.display()))?;
     let (width, height) = (img.width(), img.height());
-    let pixels = match ext.as_deref() {
-        Some("png") => img
-            .into_rgb8()
-            .pixels()
-            .map(|p| p.0.map(|v| linear(v) as f32))
-            .collect(),
-        Some("exr") => img.into_rgb32f().pixels().map(|p| p.0).collect(),
-        _ => bail!("{}: not a .png or .exr image", path.display()),
-    };
-    Ok(LinearImage {
-        width,
-        height,
-        pixels,
+    Ok(match ext.as_deref() {
+        Some("png") => Loaded::Png(
+            Srgb8Image::new(width, height, img.into_rgb8().into_raw()).context("decoded image size")?,
+        ),
+        _ => {
+            let rgb = img.into_rgb32f().into_raw();
+            let pixels = rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+            Loaded::Exr(LinearImage {
+                width,
+                height,
+                pixels,
+            })
+        }
     })
 }
 
@@ -57,8 +75,8 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(|h| crate::output::OutputFile::reserve("--heatmap", h, &["png"]))
         .transpose()?;
-    let reference = load_linear(&args.reference)?;
-    let test = load_linear(&args.test)?;
+    let reference = load(&args.reference)?;
+    let test = load(&args.test)?;
     let mask = match &args.mask {
         None => None,
         Some(m) => {
@@ -71,7 +89,13 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             )
         }
     };
-    let c = compare(&reference, &test, mask.as_deref()).with_context(|| {
+    let c = compare_with(
+        reference.source(),
+        test.source(),
+        mask.as_deref(),
+        heatmap_out.is_some(),
+    )
+    .with_context(|| {
         format!(
             "comparing {} with the reference {}",
             args.test.display(),
@@ -79,8 +103,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         )
     })?;
     if let Some(out) = heatmap_out {
-        let map = image::RgbImage::from_raw(reference.width, reference.height, c.heatmap_rgb8.clone())
-            .context("the heat-map has the images' size")?;
+        let (w, h) = reference.source().size();
+        let map =
+            image::RgbImage::from_raw(w, h, c.heatmap_rgb8).context("the heat-map has the images' size")?;
         out.write(|partial| Ok(map.save_with_format(partial, image::ImageFormat::Png)?))?;
     }
     if args.json {

@@ -101,3 +101,82 @@ fn compare_measures_two_pngs() {
         "{err}"
     );
 }
+
+/// Peak resident memory of a finished `nalu` run (VmHWM, read until it exits), and its time.
+fn peak_rss_bytes(mut child: std::process::Child) -> (u64, std::time::Duration, bool) {
+    let started = std::time::Instant::now();
+    let status = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status) {
+            if let Some(kb) = text
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            {
+                peak = peak.max(kb * 1024);
+            }
+        }
+        if let Some(s) = child.try_wait().unwrap() {
+            return (peak, started.elapsed(), s.success());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+/// Issue 32: `nalu compare` on two 8192^2 images held 7.8 GB (every pixel converted to linear
+/// floats, the selection, the errors and FLIP's whole-image buffers). It keeps PNGs as their
+/// levels and runs FLIP in tiles now: memory in a few image-sized buffers.
+#[test]
+fn compare_memory_is_a_few_images_not_dozens() {
+    let dir = std::env::temp_dir().join(format!("nalu-compare-mem-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let side = 3000u32;
+    let a = image::RgbImage::from_fn(side, side, |x, y| {
+        image::Rgb([(x / 12) as u8, (y / 12) as u8, 90])
+    });
+    let b = image::RgbImage::from_fn(side, side, |x, y| {
+        image::Rgb([
+            (x / 12) as u8,
+            ((y / 12) as u8).saturating_add(((x + y) % 7) as u8),
+            90,
+        ])
+    });
+    let (pa, pb, heat) = (dir.join("a.png"), dir.join("b.png"), dir.join("heat.png"));
+    a.save(&pa).unwrap();
+    b.save(&pb).unwrap();
+    let tiny = dir.join("tiny.png");
+    image::RgbImage::new(8, 8).save(&tiny).unwrap();
+    let spawn = |x: &std::path::Path, y: &std::path::Path| {
+        nalu()
+            .arg("compare")
+            .args([x, y])
+            .arg("--heatmap")
+            .arg(&heat)
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let (baseline, _, ok) = peak_rss_bytes(spawn(&tiny, &tiny));
+    assert!(ok);
+    let (peak, took, ok) = peak_rss_bytes(spawn(&pa, &pb));
+    assert!(ok);
+    let image_bytes = u64::from(side * side) * 3;
+    let used = peak.saturating_sub(baseline);
+    println!(
+        "compare {side}x{side}: peak {:.0} MB over a {:.0} MB baseline = {:.1} RGB8 images, {:.1} s",
+        peak as f64 / 1e6,
+        baseline as f64 / 1e6,
+        used as f64 / image_bytes as f64,
+        took.as_secs_f64()
+    );
+    assert_eq!(image::open(&heat).unwrap().width(), side);
+    // Inputs (2), the heat-map (1), the errors kept for the percentile (f64: 2.7) and FLIP's
+    // tiles on two cores (a constant, about 100 MB): at most 8 images' worth beside the tiles.
+    assert!(
+        used <= 8 * image_bytes + 160_000_000,
+        "{used} bytes: {:.1} images",
+        used as f64 / image_bytes as f64
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
