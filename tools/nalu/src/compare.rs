@@ -27,14 +27,14 @@ pub struct CompareArgs {
 
 /// An input as stored: a PNG's 8-bit sRGB levels (3 bytes a pixel), an EXR's linear floats.
 enum Loaded {
-    Png(Srgb8Image),
+    Png(Box<Srgb8Image>),
     Exr(LinearImage),
 }
 
 impl Loaded {
     fn source(&self) -> &dyn PixelSource {
         match self {
-            Self::Png(i) => i,
+            Self::Png(i) => i.as_ref(),
             Self::Exr(i) => i,
         }
     }
@@ -53,9 +53,9 @@ fn load(path: &Path) -> anyhow::Result<Loaded> {
     let img = image::open(path).with_context(|| format!("reading image {}", path.display()))?;
     let (width, height) = (img.width(), img.height());
     Ok(match ext.as_deref() {
-        Some("png") => Loaded::Png(
+        Some("png") => Loaded::Png(Box::new(
             Srgb8Image::new(width, height, img.into_rgb8().into_raw()).context("decoded image size")?,
-        ),
+        )),
         _ => {
             let rgb = img.into_rgb32f().into_raw();
             let pixels = rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
