@@ -18,8 +18,8 @@ pub use ellipsoid::{
 use glam::Vec3;
 use hair_sim::Collider;
 
-use crate::kd_tree::{KdTree, KdVisitor};
 use crate::mesh::{distance_to_mesh, positive};
+use crate::point_search::{PointSearch, PointVisitor};
 use crate::{GeomError, TriMesh};
 
 /// Parameters of [`fit_collision_spheres`].
@@ -146,7 +146,7 @@ pub fn fit_collision_spheres(
 }
 
 /// Slack added to the position searches' pruning radius, metres: four orders of magnitude above
-/// f32 rounding of head-sized coordinates (~1e-8 m), so the k-d tree never prunes a vertex the
+/// f32 rounding of head-sized coordinates (~1e-8 m), so the R*-tree never prunes a vertex the
 /// brute-force loops would pick.
 const SEARCH_MARGIN_M: f32 = 1e-4;
 
@@ -156,16 +156,16 @@ const SEARCH_MARGIN_M: f32 = 1e-4;
 const DIRECTION_MARGIN: f32 = 1e-2;
 
 /// The three brute-force loops of the fit over all mesh vertices (nearest vertex, vertex whose
-/// direction is closest, vertices within a radius), answered through k-d trees with exactly the
+/// direction is closest, vertices within a radius), answered through R*-trees (rstar) with exactly the
 /// brute-force arithmetic and tie rules, so the fit is bit-identical to the plain loops (checked
 /// by a test against them) and about 100x faster.
 struct FitSearch<'a> {
     positions: &'a [Vec3],
     /// `|p|` floored at 1e-9, the direction search's denominator.
     lengths: Vec<f32>,
-    by_position: KdTree,
+    by_position: PointSearch,
     /// Tree over `p / |p|`, of the vertices with `|p| >= 1e-6`.
-    by_direction: KdTree,
+    by_direction: PointSearch,
     direction_index: Vec<u32>,
     /// Vertices at the origin (no direction); always examined.
     at_origin: Vec<u32>,
@@ -187,8 +187,8 @@ impl<'a> FitSearch<'a> {
         Self {
             positions,
             lengths,
-            by_position: KdTree::new(positions),
-            by_direction: KdTree::new(&dirs),
+            by_position: PointSearch::new(positions),
+            by_direction: PointSearch::new(&dirs),
             direction_index,
             at_origin,
         }
@@ -211,7 +211,7 @@ impl<'a> FitSearch<'a> {
                 }
             }
         }
-        impl KdVisitor for Best<'_, '_> {
+        impl PointVisitor for Best<'_, '_> {
             fn radius(&self) -> f32 {
                 // Chord between unit vectors at this cosine.
                 (2.0 - 2.0 * self.cos).max(0.0).sqrt() + DIRECTION_MARGIN
@@ -240,7 +240,7 @@ impl<'a> FitSearch<'a> {
             c: Vec3,
             d2: f32,
         }
-        impl KdVisitor for Nearest<'_> {
+        impl PointVisitor for Nearest<'_> {
             fn radius(&self) -> f32 {
                 self.d2.sqrt() + SEARCH_MARGIN_M
             }
@@ -266,7 +266,7 @@ impl<'a> FitSearch<'a> {
             radius: f32,
             found: Vec<u32>,
         }
-        impl KdVisitor for Within<'_> {
+        impl PointVisitor for Within<'_> {
             fn radius(&self) -> f32 {
                 self.radius
             }
@@ -420,7 +420,7 @@ mod tests {
                 }
             }
         }
-        println!("{checked} query points: k-d tree answers identical to the brute-force loops");
+        println!("{checked} query points: R*-tree answers identical to the brute-force loops");
     }
 
     #[test]

@@ -21,8 +21,8 @@ use glam::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use crate::kd_tree::{KdTree, KdVisitor};
 use crate::mesh::{positive, positive_f64};
+use crate::point_search::{PointSearch, PointVisitor};
 use crate::{GeomError, TriMesh};
 use hair_sim::Collider;
 
@@ -219,10 +219,10 @@ pub fn comb_direction(root: Vec3, normal: Vec3, params: &GroomParams) -> Vec3 {
         .unwrap_or_else(|| normal.any_orthonormal_vector())
 }
 
-/// The scalp's vertices and normals with a k-d tree, for the clearance test.
+/// The scalp's vertices and normals with a R*-tree, for the clearance test.
 struct ScalpSurface<'a> {
     scalp: &'a TriMesh,
-    tree: KdTree,
+    tree: PointSearch,
     /// Largest distance from a point's foot on the nearest vertex's tangent plane to that vertex
     /// for the plane to stand for the scalp there (about two vertex spacings), metres.
     reach_m: f32,
@@ -240,7 +240,7 @@ impl<'a> ScalpSurface<'a> {
         let mean_edge = edges / (3 * scalp.triangle_count().max(1)) as f32;
         Self {
             scalp,
-            tree: KdTree::new(&scalp.positions),
+            tree: PointSearch::new(&scalp.positions),
             reach_m: 2.0 * mean_edge,
         }
     }
@@ -255,7 +255,7 @@ impl<'a> ScalpSurface<'a> {
             d2: f32,
             index: u32,
         }
-        impl KdVisitor for Nearest<'_> {
+        impl PointVisitor for Nearest<'_> {
             fn radius(&self) -> f32 {
                 self.d2.sqrt()
             }

@@ -27,9 +27,9 @@ pub mod guides;
 pub mod head_colliders;
 pub mod head_model;
 pub mod interpolate;
-mod kd_tree;
 pub mod mesh;
 pub mod obj;
+mod point_search;
 pub mod root_triangulation;
 #[cfg(any(test, feature = "bench"))]
 pub mod scale_bench;
