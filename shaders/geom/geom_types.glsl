@@ -2,8 +2,7 @@
 //
 // SmoothVertex     (32 B): vec4 position_u (xyz metres, w = global curve parameter u) @0,
 //                          vec4 tangent (xyz unit, w = 0) @16.
-// RenderVertex     (32 B): vec3 position @0, float s (0 root .. 1 tip) @12, vec3 tangent @16,
-//                          uint hair_id @28.
+// RenderVertex     (32 B): common/render_vertex.glsl.
 // HairInterpParams (48 B): uvec4 guides (xyz guide indices) @0, vec4 weights (xyz barycentric) @16,
 //                          vec4 offset (xy tip offset in metres along (e1, e2)) @32.
 #ifndef GEOM_TYPES_GLSL
@@ -22,12 +21,7 @@ struct SmoothVertex {
     vec4 tangent;
 };
 
-struct RenderVertex {
-    vec3 position;
-    float s;
-    vec3 tangent;
-    uint hair_id;
-};
+#include "common/render_vertex.glsl"
 
 struct HairInterpParams {
     uvec4 guides;

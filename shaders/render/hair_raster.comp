@@ -40,12 +40,7 @@ layout(push_constant) uniform HairRasterPush {
 
 layout(binding = 2) uniform sampler2D head_depth;
 
-struct RenderVertex {
-    vec3 position;
-    float s;
-    vec3 tangent;
-    uint hair_id;
-};
+#include "common/render_vertex.glsl"
 
 layout(std430, binding = 3) readonly buffer RenderVertices {
     RenderVertex v[];

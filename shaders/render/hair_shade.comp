@@ -21,12 +21,7 @@ layout(push_constant) uniform HairShadePush {
     uint vertex_count;
 } pc;
 
-struct RenderVertex {
-    vec3 position;
-    float s;
-    vec3 tangent;
-    uint hair_id;
-};
+#include "common/render_vertex.glsl"
 
 layout(std430, set = 0, binding = 5) readonly buffer RenderVertices {
     RenderVertex v[];

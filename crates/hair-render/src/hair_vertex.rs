@@ -89,4 +89,26 @@ mod tests {
             [0, 12, 16, 28]
         );
     }
+
+    #[test]
+    fn the_compute_passes_read_this_layout() {
+        // Both take `RenderVertex` from shaders/common/render_vertex.glsl.
+        for (name, spirv) in [
+            ("hair_shade.comp", crate::shaders::HAIR_SHADE_COMP),
+            ("hair_raster.comp", crate::shaders::HAIR_RASTER_COMP),
+        ] {
+            vk_core::reflect::check_struct(
+                spirv,
+                "RenderVertex",
+                &[
+                    ("position", offset_of!(HairVertex, position)),
+                    ("s", offset_of!(HairVertex, s)),
+                    ("tangent", offset_of!(HairVertex, tangent)),
+                    ("hair_id", offset_of!(HairVertex, hair_id)),
+                ],
+                size_of::<HairVertex>(),
+            )
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
 }
