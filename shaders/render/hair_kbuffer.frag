@@ -22,17 +22,6 @@ layout(location = 0) out vec4 out_tail_sum;
 void main() {
     uint64_t key = kb_pack(v_colour, gl_FragCoord.z);
     uint base = (uint(gl_FragCoord.y) * pc.width + uint(gl_FragCoord.x)) * KB_RECORD;
-    // Slots only ever decrease, so a key behind a (possibly stale) read of the K-th is behind
-    // the final K: most fragments of a deep pixel go straight to the tail without an atomic.
-    if (key < kb.slots[base + K - 1u]) {
-        for (uint j = 0u; j < K; j++) {
-            uint64_t old = atomicMin(kb.slots[base + j], key);
-            if (old == KB_EMPTY) {
-                key = KB_EMPTY;
-                break;
-            }
-            key = max(old, key);
-        }
-    }
+    key = kb_insert(base, key);
     out_tail_sum = key == KB_EMPTY ? vec4(0.0) : kb_tail_term(key);
 }

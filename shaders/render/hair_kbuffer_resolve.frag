@@ -12,6 +12,7 @@
 #define KB_BINDING_BASE 1
 #define KB_READONLY
 #include "kbuffer.glsl"
+#include "common/composite.glsl"
 
 #ifndef KB_TAIL_IN_RECORD
 layout(binding = 2) uniform sampler2D tail_sum;
@@ -30,14 +31,11 @@ void main() {
     if (kb.slots[base] == KB_EMPTY) {
         discard;
     }
-    vec3 rgb = vec3(0.0);
-    float t = 1.0;
+    FrontToBack acc = ftb_begin();
     for (uint j = 0u; j < K; j++) {
         uint64_t key = kb.slots[base + j];
         if (key != KB_EMPTY) {
-            vec4 c = kb_colour(key);
-            rgb += t * c.rgb;
-            t *= 1.0 - c.a;
+            ftb_add(acc, kb_colour(key));
         }
     }
 #ifdef KB_TAIL_IN_RECORD
@@ -48,8 +46,6 @@ void main() {
 #else
     vec4 sums = texelFetch(tail_sum, p, 0);
 #endif
-    vec4 tail_layer = kb_tail_layer(sums);
-    rgb += t * tail_layer.rgb;
-    t *= 1.0 - tail_layer.a;
-    out_color = vec4(rgb, 1.0 - t);
+    ftb_add(acc, kb_tail_layer(sums));
+    out_color = ftb_result(acc);
 }

@@ -64,14 +64,9 @@ bool fragment(ivec2 p, float z, vec4 colour) {
     uint pixel = uint(p.y) * pc.width + uint(p.x);
     uint64_t key = kb_pack(colour, z);
     uint base = pixel * KB_RECORD;
-    if (key < kb.slots[base + K - 1u]) {
-        for (uint j = 0u; j < K; j++) {
-            uint64_t old = atomicMin(kb.slots[base + j], key);
-            if (old == KB_EMPTY) {
-                return true;
-            }
-            key = max(old, key);
-        }
+    key = kb_insert(base, key);
+    if (key == KB_EMPTY) {
+        return true;
     }
     uvec4 q = uvec4(kb_tail_term(key) * KB_TAIL_FIXED_ONE + 0.5);
     // The words hold the sums complemented (cleared to all ones): subtracting adds.

@@ -10,6 +10,7 @@
 #extension GL_GOOGLE_include_directive : require
 #define FL_BINDING_BASE 1
 #include "fragment_list.glsl"
+#include "common/composite.glsl"
 
 layout(constant_id = 0) const uint K = 8u;
 
@@ -62,15 +63,12 @@ void main() {
         tail_sum += cc;
         tail_keep *= 1.0 - cc.a;
     }
-    vec3 rgb = vec3(0.0);
-    float t = 1.0;
+    FrontToBack acc = ftb_begin();
     for (uint j = 0u; j < K; j++) {
-        rgb += t * near_c[j].rgb;
-        t *= 1.0 - near_c[j].a;
+        ftb_add(acc, near_c[j]);
     }
     float tail_a = 1.0 - tail_keep;
     vec3 tail_rgb = tail_sum.a > 0.0 ? tail_sum.rgb * (tail_a / tail_sum.a) : vec3(0.0);
-    rgb += t * tail_rgb;
-    t *= tail_keep;
-    out_color = vec4(rgb, 1.0 - t);
+    ftb_add_keep(acc, tail_rgb, tail_keep);
+    out_color = ftb_result(acc);
 }

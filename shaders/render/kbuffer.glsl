@@ -102,6 +102,26 @@ vec4 kb_tail_term(uint64_t key) {
     return vec4(kb_rgb(key) * od, od);
 }
 
+#ifndef KB_READONLY
+// Offers `key` to the K slots of the record at `base`, a 64-bit atomicMin per slot carrying the
+// larger key on: KB_EMPTY when it (or a key it pushed on) took a free slot, else the key that
+// fell off the end for the tail. Slots only ever decrease, so a key behind a (possibly stale)
+// read of the K-th is behind the final K: most fragments of a deep pixel go straight to the
+// tail without an atomic.
+uint64_t kb_insert(uint base, uint64_t key) {
+    if (key < kb.slots[base + K - 1u]) {
+        for (uint j = 0u; j < K; j++) {
+            uint64_t old = atomicMin(kb.slots[base + j], key);
+            if (old == KB_EMPTY) {
+                return KB_EMPTY;
+            }
+            key = max(old, key);
+        }
+    }
+    return key;
+}
+#endif
+
 // The tail as one premultiplied layer from its sums: coverage 1 - 2^-sum od, colour the od-weighted
 // mean.
 vec4 kb_tail_layer(vec4 sums) {
