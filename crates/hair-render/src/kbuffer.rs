@@ -15,6 +15,7 @@
 
 use crate::fragment_list::{over_front_to_back, Composite, CpuFragmentLists};
 use crate::hair_pass::FRAME_BINDING;
+use crate::push_constants::{push_size, HairKBufferPush, KBufferRectPush};
 use crate::resolve::HairListDraw;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -367,7 +368,7 @@ impl HairKBufferPass {
                     vertex: crate::shaders::HAIR_LIST_VERT,
                     fragment: crate::shaders::HAIR_KBUFFER_FRAG,
                     bindings: &hair_kbuffer_bindings(),
-                    push_size: 4,
+                    push_size: push_size::<HairKBufferPush>(),
                     vertex_bindings: &vb,
                     vertex_attributes: &va,
                     topology: vk::PrimitiveTopology::LINE_LIST,
@@ -383,7 +384,8 @@ impl HairKBufferPass {
             self.pipelines.insert(k, p);
         }
         let resources = [Bound::Buffer(d.frame_ubo), Bound::Buffer(kb.slots.raw())];
-        self.pipelines[&k].bind(cmd, &resources, bytemuck::bytes_of(&kb.width));
+        let push = HairKBufferPush { width: kb.width };
+        self.pipelines[&k].bind(cmd, &resources, bytemuck::bytes_of(&push));
         // SAFETY: inside dynamic rendering with the pipeline bound; buffers are live.
         unsafe {
             let dev = self.ctx.device();
@@ -441,7 +443,7 @@ impl KBufferResolvePass {
                 "k-buffer resolve",
                 vertex,
                 fragment,
-                8,
+                push_size::<KBufferRectPush>(),
                 &bindings,
                 self.color_format,
                 k,
@@ -456,7 +458,10 @@ impl KBufferResolvePass {
             ],
             KRaster::Compute => vec![Bound::Buffer(kb.slots.raw())],
         };
-        let push = [kb.width, kb.height];
+        let push = KBufferRectPush {
+            width: kb.width,
+            height: kb.height,
+        };
         self.pipelines[&key].bind(cmd, &resources, bytemuck::bytes_of(&push));
         // One triangle over the target, or kbuffer_rect.vert's two over the written pixels.
         let vertices = match kb.raster {

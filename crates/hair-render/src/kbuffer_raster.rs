@@ -11,6 +11,7 @@
 use crate::fragment_list::Composite;
 use crate::hair_pass::FRAME_BINDING;
 use crate::kbuffer::{composite_keys, pack_fragment, KBuffer, KRaster};
+use crate::push_constants::{push_size, HairRasterPush};
 use std::collections::HashMap;
 use std::sync::Arc;
 use vk_core::access::AccessType;
@@ -107,7 +108,7 @@ impl HairRasterPass {
                 "hair raster",
                 crate::shaders::HAIR_RASTER_COMP,
                 &hair_raster_bindings(),
-                12,
+                push_size::<HairRasterPush>(),
                 &[(0, k), (1, u32::from(d.split))],
             )?;
             self.pipelines.insert(key, p);
@@ -121,7 +122,11 @@ impl HairRasterPass {
             Bound::Buffer(d.shaded),
             Bound::Buffer(d.index_buffer),
         ];
-        let push: [u32; 3] = [width, height, segments];
+        let push = HairRasterPush {
+            width,
+            height,
+            segment_count: segments,
+        };
         self.pipelines[&key].dispatch_linear(
             cmd,
             &resources,

@@ -10,6 +10,7 @@ pub mod head_pass;
 pub mod kbuffer;
 pub mod kbuffer_raster;
 pub mod marschner;
+pub mod push_constants;
 pub mod resolve;
 pub mod shadow;
 

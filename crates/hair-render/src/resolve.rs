@@ -16,6 +16,7 @@
 use crate::fragment_list::{fragment_list_bindings, FragmentLists};
 use crate::hair_pass::{hair_bindings, lookup_kind_for, shading_spec, HairVariant, FRAME_BINDING};
 use crate::hair_vertex::{hair_vertex_input, position_at, HAIR_VERTEX_STRIDE};
+use crate::push_constants::{push_size, HairListPush, HairResolvePush, HairShadePush};
 use crate::shadow::OsmLookupKind;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -109,7 +110,7 @@ impl HairShadePass {
                 "hair shade",
                 crate::shaders::HAIR_SHADE_COMP,
                 &hair_shade_bindings(),
-                4,
+                push_size::<HairShadePush>(),
                 &spec,
             )?;
             self.pipelines.insert(key, p);
@@ -122,7 +123,10 @@ impl HairShadePass {
         resources.push(Bound::Buffer(d.vertices));
         resources.push(Bound::Buffer(d.shaded));
         let groups = vk_core::group_count(d.vertex_count, 64);
-        self.pipelines[&key].dispatch_linear(cmd, &resources, bytemuck::bytes_of(&d.vertex_count), groups);
+        let push = HairShadePush {
+            vertex_count: d.vertex_count,
+        };
+        self.pipelines[&key].dispatch_linear(cmd, &resources, bytemuck::bytes_of(&push), groups);
         Ok(())
     }
 }
@@ -227,7 +231,7 @@ impl HairListPass {
                 "hair list",
                 crate::shaders::HAIR_LIST_FRAG,
                 &hair_list_bindings(),
-                4,
+                push_size::<HairListPush>(),
                 Blend::NoWrite,
             )?,
             unsorted: make(
@@ -261,8 +265,10 @@ impl HairListPass {
         }
         let mut resources = vec![Bound::Buffer(d.frame_ubo)];
         resources.extend(lists.bound());
-        self.list
-            .bind(cmd, &resources, bytemuck::bytes_of(&lists.capacity()));
+        let push = HairListPush {
+            capacity: lists.capacity(),
+        };
+        self.list.bind(cmd, &resources, bytemuck::bytes_of(&push));
         self.draw_lines(cmd, d);
     }
 
@@ -345,14 +351,17 @@ impl HairResolvePass {
                 "hair resolve",
                 crate::shaders::FULLSCREEN_VERT,
                 crate::shaders::HAIR_RESOLVE_FRAG,
-                4,
+                push_size::<HairResolvePush>(),
                 &fragment_list_bindings(),
                 self.color_format,
                 k,
             )?;
             self.pipelines.insert(k, p);
         }
-        self.pipelines[&k].bind(cmd, &lists.bound(), bytemuck::bytes_of(&lists.capacity()));
+        let push = HairResolvePush {
+            capacity: lists.capacity(),
+        };
+        self.pipelines[&k].bind(cmd, &lists.bound(), bytemuck::bytes_of(&push));
         // SAFETY: inside dynamic rendering with the pipeline bound; no vertex buffers needed.
         unsafe { self.ctx.device().cmd_draw(cmd, 3, 1, 0, 0) };
         Ok(())
