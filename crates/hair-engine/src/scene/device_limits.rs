@@ -221,6 +221,10 @@ impl Scene {
                     );
                 }
             }
+            // The other per-strand buffers are smaller than these two, so they fit when these
+            // do: the simulation's state (16 bytes a guide vertex against the smooth guides' 32
+            // for each of at least as many samples) and the line indices (8 bytes a segment
+            // against 32 a render vertex).
             let indices = g.hairs * per_hair.saturating_sub(1) * 2 * 4;
             memory.push((
                 format!(
