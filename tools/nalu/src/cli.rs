@@ -95,6 +95,11 @@ pub struct ProfileArgs {
     /// rest (at most 60 s simulated, with progress), so the frames measure a settled scene.
     #[arg(long)]
     pub moving: bool,
+    /// After each measured frame, run one more with every pass in its own submission behind a
+    /// fence: each pass's wall-clock and GPU time on its own (per-pass costs to trust where the
+    /// device's timestamps misplace work), and their sum against the frame's wall time.
+    #[arg(long)]
+    pub isolate: bool,
 }
 
 /// `nalu render` options.

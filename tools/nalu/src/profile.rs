@@ -57,9 +57,15 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
     // Resident memory after the first frame (pipelines made, every buffer allocated) and after
     // the last: a long run must hold it flat.
     let mut rss_first_mib = None;
+    let mut isolated = Isolated::default();
     for _ in 0..args.frames {
+        let started = std::time::Instant::now();
         let timings = r.frame(dt)?;
+        isolated.frame_wall_ms.push(started.elapsed().as_secs_f64() * 1e3);
         rss_first_mib = rss_first_mib.or_else(resident_mib);
+        if args.isolate {
+            isolated.add(&r.frame_isolated(dt)?);
+        }
         bar.inc(1);
         let total: f64 = timings.iter().map(|t| t.ms).sum();
         for t in timings
@@ -87,6 +93,8 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
             "settle": settled,
             "rss_mib": { "after_first_frame": rss_first_mib, "after_last_frame": rss_last_mib },
             "passes": stats,
+            "frame_wall_ms": vk_core::profiler::median(&isolated.frame_wall_ms),
+            "isolated": args.isolate.then(|| isolated.to_json()),
             "graph": r.graph().log().iter().map(|p| serde_json::json!({
                 "name": p.name,
                 "status": format!("{:?}", p.status),
@@ -115,11 +123,91 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
                 s.name, s.frames, s.median_ms, s.min_ms, s.max_ms
             );
         }
+        if args.isolate {
+            isolated.print();
+        }
         if args.print_graph {
             println!("\nframe graph (last frame):\n{}", r.graph().describe());
         }
     }
     Ok(())
+}
+
+/// The frames run pass by pass (`--isolate`), beside the whole frames' wall times.
+#[derive(Default)]
+struct Isolated {
+    /// Wall time of each whole frame (ms).
+    frame_wall_ms: Vec<f64>,
+    /// Sum of the isolated passes' wall times of each isolated frame (ms).
+    sum_wall_ms: Vec<f64>,
+    /// Pass names in first-seen order.
+    order: Vec<String>,
+    /// Per pass: wall ms and GPU ms (where timed) of each isolated frame it ran in.
+    wall: BTreeMap<String, Vec<f64>>,
+    gpu: BTreeMap<String, Vec<f64>>,
+}
+
+impl Isolated {
+    fn add(&mut self, passes: &[hair_engine::renderer::IsolatedPass]) {
+        self.sum_wall_ms.push(passes.iter().map(|p| p.wall_ms).sum());
+        for p in passes {
+            if !self.order.contains(&p.name) {
+                self.order.push(p.name.clone());
+            }
+            self.wall.entry(p.name.clone()).or_default().push(p.wall_ms);
+            if let Some(g) = p.gpu_ms {
+                self.gpu.entry(p.name.clone()).or_default().push(g);
+            }
+        }
+    }
+
+    /// Median isolated sum over the median whole frame, and whether it is within 10 %.
+    fn check(&self) -> Option<(f64, f64, f64, bool)> {
+        let frame = vk_core::profiler::median(&self.frame_wall_ms)?;
+        let sum = vk_core::profiler::median(&self.sum_wall_ms)?;
+        let ratio = sum / frame;
+        Some((frame, sum, ratio, (ratio - 1.0).abs() <= 0.10))
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        let median =
+            |m: &BTreeMap<String, Vec<f64>>, n: &String| m.get(n).and_then(|v| vk_core::profiler::median(v));
+        let check = self.check();
+        serde_json::json!({
+            "passes": self.order.iter().map(|n| serde_json::json!({
+                "name": n,
+                "frames": self.wall.get(n).map_or(0, Vec::len),
+                "wall_median_ms": median(&self.wall, n),
+                "gpu_median_ms": median(&self.gpu, n),
+            })).collect::<Vec<_>>(),
+            "sum_wall_median_ms": check.map(|c| c.1),
+            "sum_over_frame_wall": check.map(|c| c.2),
+            "within_10_percent": check.map(|c| c.3),
+        })
+    }
+
+    fn print(&self) {
+        let median =
+            |m: &BTreeMap<String, Vec<f64>>, n: &String| m.get(n).and_then(|v| vk_core::profiler::median(v));
+        println!("\nisolated passes (each in its own submission behind a fence):");
+        println!("| pass | frames | wall median ms | GPU median ms |");
+        println!("|---|---|---|---|");
+        for n in &self.order {
+            let gpu = median(&self.gpu, n).map_or("-".to_string(), |g| format!("{g:.3}"));
+            println!(
+                "| {n} | {} | {:.3} | {gpu} |",
+                self.wall.get(n).map_or(0, Vec::len),
+                median(&self.wall, n).unwrap_or(f64::NAN)
+            );
+        }
+        if let Some((frame, sum, ratio, ok)) = self.check() {
+            println!(
+                "check: isolated sum {sum:.2} ms against the whole frame's wall time {frame:.2} ms (medians): \
+                 {ratio:.3}x, {} 10 %",
+                if ok { "within" } else { "NOT within" }
+            );
+        }
+    }
 }
 
 /// What was simulated before the measured frames.

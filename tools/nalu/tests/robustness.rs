@@ -564,3 +564,33 @@ fn a_long_settle_off_a_terminal_reports_progress_every_few_seconds() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn profile_isolate_times_each_pass_and_checks_the_sum_against_the_frame() {
+    // Moving hair: every pass runs in every frame, in the whole frames and the isolated ones.
+    let doc = profile_json(&["--moving", "--isolate", "--frames", "3"]);
+    let iso = &doc["isolated"];
+    let passes = iso["passes"].as_array().unwrap();
+    let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    for pass in ["sim", "tessellate", "interpolate", "opacity maps", "main"] {
+        assert!(names.contains(&pass), "{pass} missing: {names:?}");
+        assert!(
+            frames_of(&doc, pass) >= 1,
+            "{pass} did not run in the whole frames"
+        );
+    }
+    for p in passes {
+        let wall = p["wall_median_ms"].as_f64().unwrap();
+        assert!(wall > 0.0 && wall.is_finite(), "{p}");
+    }
+    let ratio = iso["sum_over_frame_wall"].as_f64().unwrap();
+    let frame = doc["frame_wall_ms"].as_f64().unwrap();
+    println!("isolated sum / frame wall = {ratio:.3} (frame {frame:.1} ms)");
+    // At 32x24 a submission's own overhead is a fair share of a pass; the bar of 10 % is for
+    // real sizes (`nalu profile --isolate` prints it), this only holds the two to one frame.
+    assert!((0.5..2.0).contains(&ratio), "{ratio}");
+    assert_eq!(
+        iso["within_10_percent"].as_bool(),
+        Some((ratio - 1.0).abs() <= 0.10)
+    );
+}

@@ -29,6 +29,8 @@ mod cull;
 #[cfg(test)]
 mod device_limit_tests;
 #[cfg(test)]
+mod isolate_tests;
+#[cfg(test)]
 mod kbuffer_tests;
 mod params;
 mod passes;
@@ -321,6 +323,17 @@ pub struct RecordedFrame {
     pub color_access: AccessType,
     /// The access the depth target is left in.
     pub depth_access: AccessType,
+}
+
+/// One pass of a frame run pass by pass ([`Renderer::frame_isolated`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsolatedPass {
+    /// The pass name.
+    pub name: String,
+    /// Wall-clock time of its submission, from recording to the fence (ms).
+    pub wall_ms: f64,
+    /// Its GPU time by timestamps (ms; `None` for a pass the profiler does not time).
+    pub gpu_ms: Option<f64>,
 }
 
 /// One pass of a recorded frame.
@@ -707,6 +720,22 @@ impl Renderer {
         })?;
         result?;
         self.complete_frame(&plan)
+    }
+
+    /// [`Self::frame`] with every pass in its own submission behind a fence: per-pass costs to
+    /// trust on any device (lavapipe's timestamps place compute work between the wrong
+    /// scopes when passes share a command buffer), at the price of no overlap between passes.
+    /// Returns each pass that ran with its wall-clock and GPU time.
+    pub fn frame_isolated(&mut self, dt_s: f64) -> anyhow::Result<Vec<IsolatedPass>> {
+        anyhow::ensure!(
+            self.pending.is_none(),
+            "a frame from record_frame is not finished: call finish_frame after its submission"
+        );
+        self.into_caller_targets = false;
+        let plan = self.prepare_frame(dt_s)?;
+        let passes = self.record_isolated(dt_s, &plan)?;
+        self.complete_frame(&plan)?;
+        Ok(passes)
     }
 
     /// Embedding: plans the frame `dt_s` after the last and records it into the caller's

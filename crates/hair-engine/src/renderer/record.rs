@@ -49,4 +49,64 @@ impl Renderer {
         self.profiler = Some(profiler);
         result
     }
+
+    /// Records and runs the planned frame one pass at a time, each in its own submission waited
+    /// on by a fence, into the renderer's own targets: the wall-clock time of each submission
+    /// and its GPU timestamps. The graph's barriers are recorded as in one command buffer (a
+    /// barrier orders against everything submitted before it on the queue), so the frame is the
+    /// same frame; what differs is that no pass overlaps another.
+    pub(super) fn record_isolated(&mut self, dt_s: f64, plan: &Plan) -> anyhow::Result<Vec<IsolatedPass>> {
+        let ctx = Arc::clone(&self.ctx);
+        let mut graph = std::mem::take(&mut self.graph);
+        let mut profiler = self.profiler.take().context("the profiler is in use")?;
+        graph.begin_frame();
+        let inputs = FrameInputs { dt_s, targets: None };
+        let mut result = Ok(Vec::new());
+        for pass in passes::FRAME {
+            let need = match plan.need(pass.name()) {
+                None => Err(anyhow::anyhow!("pass {} was not planned", pass.name())),
+                Some(n) => Ok(n),
+            };
+            let step = need.and_then(|need| match need {
+                Need::Skip(why) => {
+                    graph.skip(pass.name(), why);
+                    Ok(None)
+                }
+                Need::Run(why) => {
+                    let uses = pass.uses(self, &inputs);
+                    let mut recorded = Ok(());
+                    let started = std::time::Instant::now();
+                    ctx.submit_and_wait(|cmd| {
+                        profiler.begin_frame(cmd, 0);
+                        let timer = pass.timed().then_some(&mut profiler);
+                        graph.pass(&ctx, cmd, timer, pass.name(), &uses, |cmd| {
+                            recorded = pass.record(self, cmd, &inputs);
+                        });
+                        Ok(())
+                    })?;
+                    let wall_ms = started.elapsed().as_secs_f64() * 1e3;
+                    graph.explain(why);
+                    recorded?;
+                    let gpu_ms = profiler.resolve(0)?.iter().map(|t| t.ms).reduce(|a, b| a + b);
+                    Ok(Some(IsolatedPass {
+                        name: pass.name().to_string(),
+                        wall_ms,
+                        gpu_ms,
+                    }))
+                }
+            });
+            match (step, &mut result) {
+                (Ok(Some(p)), Ok(list)) => list.push(p),
+                (Ok(None), _) => {}
+                (Err(e), _) => {
+                    result = Err(e);
+                    break;
+                }
+                (Ok(Some(_)), Err(_)) => unreachable!("the loop stops at the first error"),
+            }
+        }
+        self.graph = graph;
+        self.profiler = Some(profiler);
+        result
+    }
 }
