@@ -253,7 +253,7 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
         until_rest_s: 0.0,
         at_rest: None,
     };
-    if !r.scene.sim.enabled {
+    if !r.scene().sim.enabled {
         return Ok(out);
     }
     crate::bench::settle_with_bar(r, settle_s)?;

@@ -27,7 +27,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let mut renderer = crate::bench::with_spinner("building the scene", || {
             Renderer::new(&ctx, scene, args.width, args.height)
         })?;
-        if renderer.scene.sim.enabled {
+        if renderer.scene().sim.enabled {
             crate::bench::settle_with_bar(&mut renderer, settle)?;
         }
         let mut timings = Vec::new();

@@ -207,8 +207,9 @@ pub struct HairMotion {
 /// Everything one view of the scene needs on the GPU.
 pub struct Renderer {
     ctx: Arc<Context>,
-    /// The scene as loaded (change it with [`Renderer::apply_scene`]).
-    pub scene: Scene,
+    /// The scene as loaded and checked ([`Renderer::scene`]; changed only through
+    /// [`Renderer::apply_scene`], which checks it against the device first).
+    pub(crate) scene: Scene,
     /// The groom and head the geometry was built from (a change rebuilds everything).
     built_from: (GroomSettings, HeadSettings),
     geometry: SceneGeometry,
@@ -369,6 +370,11 @@ impl Renderer {
             size: (self.width, self.height),
         };
         resolved_path(&self.scene.render, &limits)
+    }
+
+    /// The scene being drawn (change it with [`Self::apply_scene`]).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
     }
 
     /// Who rasterizes the k-buffer's lines ([`resolved_raster`]).

@@ -169,7 +169,7 @@ fn build_renderer(ctx: &Arc<Context>, scene: &Scene, size: (u32, u32)) -> anyhow
     let mut r = crate::bench::with_spinner("building the scene", || {
         Renderer::new(ctx, scene.clone(), size.0, size.1)
     })?;
-    if r.scene.sim.enabled {
+    if r.scene().sim.enabled {
         crate::bench::settle_with_bar(&mut r, scene.sim.settle_s)?;
     }
     Ok(r)
@@ -264,13 +264,13 @@ impl App {
         let Some(gpu) = self.gpu.as_mut() else {
             return Ok(());
         };
-        if gpu.renderer.scene == self.scene {
+        if *gpu.renderer.scene() == self.scene {
             return Ok(());
         }
         if let Err(e) = gpu.renderer.apply_scene(self.scene.clone()) {
             gpu.status = format!("scene change refused: {e:#}");
             eprintln!("nalu view: {}", gpu.status);
-            self.scene = gpu.renderer.scene.clone();
+            self.scene = gpu.renderer.scene().clone();
         }
         Ok(())
     }
@@ -297,7 +297,7 @@ impl App {
         if want != gpu.renderer.size() && gpu.resized_at.is_none_or(|t| t.elapsed() >= RESIZE_SETTLE) {
             gpu.resized_at = None;
             self.ctx.wait_idle()?;
-            let scene = gpu.renderer.scene.clone();
+            let scene = gpu.renderer.scene().clone();
             gpu.renderer = build_renderer(&self.ctx, &scene, want)?;
         }
 
