@@ -11,6 +11,7 @@
 
 #[cfg(feature = "bench")]
 pub mod bench;
+mod error;
 pub mod export;
 pub mod image_compare;
 pub mod renderer;
@@ -19,5 +20,6 @@ pub mod scene_controls;
 pub mod scene_keys;
 pub mod trace_scene;
 
+pub use error::{EngineError, EngineResult};
 pub use renderer::{FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};
 pub use scene::Scene;

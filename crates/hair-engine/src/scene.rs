@@ -2,6 +2,7 @@
 //! section and key is optional and defaults to the project's own scene; unknown keys are
 //! errors, and a bad file reports its path, line and column.
 
+use crate::error::{Classify as _, EngineError, EngineResult};
 use anyhow::Context as _;
 use serde::Deserialize;
 
@@ -352,24 +353,28 @@ impl Default for MotionSettings {
 }
 
 impl Scene {
-    /// Reads and checks a scene file.
-    pub fn load(path: &Path) -> anyhow::Result<Self> {
+    /// Reads and checks a scene file ([`EngineError::Scene`] naming the file, and the line or
+    /// key, on failure).
+    pub fn load(path: &Path) -> EngineResult<Self> {
+        let in_file =
+            |e: anyhow::Error| EngineError::scene(e.context(format!("scene file {}", path.display())));
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading scene file {}", path.display()))?;
-        let mut scene = Self::parse(&text).with_context(|| format!("scene file {}", path.display()))?;
+            .with_context(|| format!("reading scene file {}", path.display()))
+            .map_err(EngineError::scene)?;
+        let mut scene = Self::parse(&text).map_err(|e| in_file(anyhow::Error::new(e)))?;
         scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
         Ok(scene)
     }
 
     /// The scene file at `path`, or the project's default scene without one.
-    pub fn load_or_default(path: Option<&Path>) -> anyhow::Result<Self> {
+    pub fn load_or_default(path: Option<&Path>) -> EngineResult<Self> {
         path.map_or_else(|| Ok(Self::default()), Self::load)
     }
 
     /// Parses and checks scene text.
-    pub fn parse(text: &str) -> anyhow::Result<Self> {
-        let scene: Scene =
-            toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", shorten_lines(&e.to_string())))?;
+    pub fn parse(text: &str) -> EngineResult<Self> {
+        let scene: Scene = toml::from_str(text)
+            .map_err(|e| EngineError::scene(anyhow::anyhow!("{}", shorten_lines(&e.to_string()))))?;
         scene.validate()?;
         Ok(scene)
     }
@@ -378,7 +383,11 @@ impl Scene {
     /// them. Runs on the CPU alone, before any Vulkan device exists, so a bad scene costs no
     /// device setup; every count and duration has a ceiling (see [`limits`]) so no value can
     /// start an endless loop or an allocation the machine cannot hold.
-    pub fn validate(&self) -> anyhow::Result<()> {
+    pub fn validate(&self) -> EngineResult<()> {
+        self.check_keys().map_err(EngineError::scene)
+    }
+
+    fn check_keys(&self) -> anyhow::Result<()> {
         let c = &self.camera;
         for x in c.target_m {
             // Beyond a kilometre the hair (a metre across at most) projects to nothing.
@@ -769,7 +778,7 @@ impl Scene {
     }
 
     /// Builds the scene's head, guides, colliders and render-hair layout.
-    pub fn build_geometry(&self) -> anyhow::Result<hair_geom::scene::SceneGeometry> {
+    pub fn build_geometry(&self) -> EngineResult<hair_geom::scene::SceneGeometry> {
         self.build_geometry_within(None)
     }
 
@@ -778,14 +787,17 @@ impl Scene {
     pub fn build_geometry_within(
         &self,
         max_buffer_bytes: Option<u64>,
-    ) -> anyhow::Result<hair_geom::scene::SceneGeometry> {
+    ) -> EngineResult<hair_geom::scene::SceneGeometry> {
         let what = match self.groom.source {
             GroomSourceKind::Generated => "building the default groom".to_string(),
             s => format!("building the {s} groom"),
         };
         let mut params = self.scene_params();
         params.max_buffer_bytes = max_buffer_bytes;
-        hair_geom::groom_scene::build_scene_geometry(&self.groom_source()?, &params).context(what)
+        let source = self.groom_source().map_err(EngineError::scene)?;
+        hair_geom::groom_scene::build_scene_geometry(&source, &params)
+            .context(what)
+            .classified()
     }
 }
 

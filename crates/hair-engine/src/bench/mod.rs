@@ -169,7 +169,7 @@ pub fn frame_cases(
     let orbit = measure_with("orbit", &mut r, frames, dt, |r| {
         let mut s = r.scene.clone();
         s.camera.yaw_deg += ORBIT_DEG_PER_FRAME;
-        r.apply_scene(s)
+        Ok(r.apply_scene(s)?)
     })?;
     r.set_force_all(true);
     r.frame(dt)?;

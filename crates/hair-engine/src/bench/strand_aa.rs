@@ -92,7 +92,7 @@ pub fn strand_aa_bench(
     let orbit = |r: &mut Renderer, i: usize| -> anyhow::Result<()> {
         let mut s = r.scene.clone();
         s.camera.yaw_deg = base.camera.yaw_deg + SLOW_ORBIT_DEG_PER_FRAME * i as f32;
-        r.apply_scene(s)
+        Ok(r.apply_scene(s)?)
     };
     let names = [
         "forward",

@@ -29,6 +29,8 @@ mod cull;
 #[cfg(test)]
 mod device_limit_tests;
 #[cfg(test)]
+mod error_tests;
+#[cfg(test)]
 mod isolate_tests;
 #[cfg(test)]
 mod kbuffer_tests;
@@ -56,6 +58,7 @@ use plan::{Plan, PlanInputs};
 pub use path::{resolved_path, resolved_raster, DrawPath, PathLimits};
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
+use crate::error::{Classify as _, EngineResult};
 use crate::scene::{
     GroomSettings, HeadSettings, LutAxes, MaterialSettings, MotionPreset, PlaneMethod, RasterKey, Scene,
     ShadowSettings,
@@ -383,289 +386,292 @@ impl Renderer {
     }
 
     /// Builds the scene's geometry and every GPU resource for a `width` x `height` view.
-    pub fn new(ctx: &Arc<Context>, scene: Scene, width: u32, height: u32) -> anyhow::Result<Self> {
-        // The buffers the render size sets, then (once the groom is built, on the CPU) the
-        // groom's: both before any GPU resource.
-        let limits = crate::scene::DeviceLimits::of(ctx.info());
-        scene.check_device_limits((width, height), None, &limits)?;
-        // The groom source of the scene: generated, or a head OBJ with .tfx / .hair guides.
-        let geometry = scene.build_geometry_within(Some(limits.max_storage_buffer_range))?;
-        let counts = crate::scene::GroomCounts::of(&geometry);
-        scene.check_device_limits((width, height), Some(&counts), &limits)?;
-        let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;
+    pub fn new(ctx: &Arc<Context>, scene: Scene, width: u32, height: u32) -> EngineResult<Self> {
+        (|| -> anyhow::Result<Self> {
+            // The buffers the render size sets, then (once the groom is built, on the CPU) the
+            // groom's: both before any GPU resource.
+            let limits = crate::scene::DeviceLimits::of(ctx.info());
+            scene.check_device_limits((width, height), None, &limits)?;
+            // The groom source of the scene: generated, or a head OBJ with .tfx / .hair guides.
+            let geometry = scene.build_geometry_within(Some(limits.max_storage_buffer_range))?;
+            let counts = crate::scene::GroomCounts::of(&geometry);
+            scene.check_device_limits((width, height), Some(&counts), &limits)?;
+            let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;
 
-        // Simulation state from the guides (head space == world at the identity pose).
-        let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
-        let colliders = sim_colliders(&scene, &geometry)?;
-        let motion = motion_of(scene.motion.preset);
-        let sim = SimGpu::new(
-            ctx,
-            &strands,
-            &sim_params_of(&scene),
-            &colliders,
-            HeadPose::IDENTITY,
-        )
-        .context("simulation")?;
+            // Simulation state from the guides (head space == world at the identity pose).
+            let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
+            let colliders = sim_colliders(&scene, &geometry)?;
+            let motion = motion_of(scene.motion.preset);
+            let sim = SimGpu::new(
+                ctx,
+                &strands,
+                &sim_params_of(&scene),
+                &colliders,
+                HeadPose::IDENTITY,
+            )
+            .context("simulation")?;
 
-        let geom_passes = GeomPasses::new(ctx).context("geometry passes")?;
-        let geom = GeomBuffers::for_scene(ctx, &geometry).context("geometry buffers")?;
-        let mut culled_bindings = INTERPOLATE_BINDINGS.to_vec();
-        culled_bindings.push(VISIBILITY_BINDING);
-        let interpolate_culled = ComputePipeline::new(
-            ctx,
-            "interpolate culled",
-            hair_geom::shaders::INTERPOLATE_CULLED_COMP,
-            &culled_bindings,
-            std::mem::size_of::<hair_geom::gpu_layout::InterpolatePush>() as u32,
-            &[],
-        )?;
-        let hair_count = geometry.layout.hairs.len();
-        let visibility = Buffer::new(
-            ctx,
-            "hair visibility flags",
-            (hair_count * 4) as u64,
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            MemoryLocation::CpuToGpu,
-        )?;
+            let geom_passes = GeomPasses::new(ctx).context("geometry passes")?;
+            let geom = GeomBuffers::for_scene(ctx, &geometry).context("geometry buffers")?;
+            let mut culled_bindings = INTERPOLATE_BINDINGS.to_vec();
+            culled_bindings.push(VISIBILITY_BINDING);
+            let interpolate_culled = ComputePipeline::new(
+                ctx,
+                "interpolate culled",
+                hair_geom::shaders::INTERPOLATE_CULLED_COMP,
+                &culled_bindings,
+                std::mem::size_of::<hair_geom::gpu_layout::InterpolatePush>() as u32,
+                &[],
+            )?;
+            let hair_count = geometry.layout.hairs.len();
+            let visibility = Buffer::new(
+                ctx,
+                "hair visibility flags",
+                (hair_count * 4) as u64,
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                MemoryLocation::CpuToGpu,
+            )?;
 
-        let material = material_params(&scene.material)?;
-        let lut_pass = MarschnerLutPass::new(ctx).context("lookup-table pass")?;
-        let dual_build = hair_render::marschner::dual_scattering_gpu::DualScatteringBuild::new(ctx)
-            .context("dual-scattering table build")?;
-        let m = &scene.material;
-        let luts =
-            MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
+            let material = material_params(&scene.material)?;
+            let lut_pass = MarschnerLutPass::new(ctx).context("lookup-table pass")?;
+            let dual_build = hair_render::marschner::dual_scattering_gpu::DualScatteringBuild::new(ctx)
+                .context("dual-scattering table build")?;
+            let m = &scene.material;
+            let luts = MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m))
+                .context("lookup tables")?;
 
-        let osm_pass = OsmBuildPass::new(ctx).context("opacity-map pass")?;
-        let osm = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
+            let osm_pass = OsmBuildPass::new(ctx).context("opacity-map pass")?;
+            let osm = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
 
-        let head_vertices_cpu: Vec<HeadVertex> = geometry
-            .head
-            .positions
-            .iter()
-            .zip(&geometry.head.normals)
-            .map(|(p, n)| HeadVertex {
-                position: p.to_array(),
-                normal: n.to_array(),
-            })
-            .collect();
-        let head_vertices = Buffer::from_slice(
-            ctx,
-            "head vertices",
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-            &head_vertices_cpu,
-        )?;
-        let head_indices = Buffer::from_slice(
-            ctx,
-            "head indices",
-            vk::BufferUsageFlags::INDEX_BUFFER,
-            &geometry.head.indices,
-        )?;
-        let head_index_count = geometry.head.indices.len() as u32;
-        let counts = geom.counts();
-        let indices =
-            hair_render::shadow::line_list_indices(hair_count as u32, geometry.points_per_hair() as u32);
-        let hair_indices = Buffer::from_slice(
-            ctx,
-            "hair line indices",
-            // Read as storage by the k-buffer's compute rasterizer.
-            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
-            &indices,
-        )?;
-        let hair_index_count = indices.len() as u32;
-        debug_assert_eq!(
-            counts.vertex_count(),
-            hair_count as u32 * geometry.points_per_hair() as u32
-        );
-
-        let frame_ubo = Buffer::new(
-            ctx,
-            "frame uniforms",
-            std::mem::size_of::<FrameUniforms>() as u64,
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-            MemoryLocation::CpuToGpu,
-        )?;
-        let marschner_ubo = Buffer::new(
-            ctx,
-            "marschner uniforms",
-            std::mem::size_of::<hair_render::marschner::gpu::MarschnerGpuParams>() as u64,
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-            MemoryLocation::CpuToGpu,
-        )?;
-        let bounds_readback = Buffer::new(
-            ctx,
-            "guide bounds readback",
-            sim.positions_buffer().size(),
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-        )?;
-        let color = Image::new_2d(
-            ctx,
-            "main colour",
-            COLOR_FORMAT,
-            width,
-            height,
-            1,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-        )?;
-        let depth = Image::new_2d(
-            ctx,
-            "main depth",
-            DEPTH_FORMAT,
-            width,
-            height,
-            1,
-            // Sampled by the k-buffer's compute rasterizer (read back by its test).
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::SAMPLED
-                | vk::ImageUsageFlags::TRANSFER_SRC,
-        )?;
-
-        let mut graph = FrameGraph::new();
-        let ids = Ids {
-            positions: graph.buffer(
-                "guide positions",
-                sim.positions_buffer().raw(),
-                AccessType::General,
-            ),
-            sim_scratch: {
-                let [_, prev, lambda] = sim.state_buffers();
-                [
-                    graph.buffer("previous guide positions", prev.raw(), AccessType::General),
-                    graph.buffer("xpbd lambda", lambda.raw(), AccessType::General),
-                ]
-            },
-            smooth: graph.buffer("smooth guides", geom.smooth().raw(), AccessType::General),
-            hair_params: graph.buffer("hair params", geom.hair_params().raw(), AccessType::General),
-            vertices: graph.buffer("render vertices", geom.vertices().raw(), AccessType::General),
-            hair_indices: graph.buffer("hair indices", hair_indices.raw(), AccessType::General),
-            head_vertices: graph.buffer("head vertices", head_vertices.raw(), AccessType::General),
-            bounds: graph.buffer(
-                "guide bounds readback",
-                bounds_readback.raw(),
-                AccessType::Nothing,
-            ),
-            color: graph.image(
-                "main colour",
-                color.raw(),
-                color.full_range(),
-                AccessType::Nothing,
-            ),
-            depth: graph.image("main depth", depth.raw(), depth.full_range(), AccessType::Nothing),
-            caller_color: graph.image(
-                "caller colour",
-                color.raw(),
-                color.full_range(),
-                AccessType::Nothing,
-            ),
-            caller_depth: graph.image(
-                "caller depth",
-                depth.raw(),
-                depth.full_range(),
-                AccessType::Nothing,
-            ),
-            luts: {
-                let images = luts.images();
-                std::array::from_fn(|k| {
-                    graph.image(
-                        LUT_NAMES[k],
-                        images[k].raw(),
-                        images[k].full_range(),
-                        luts.current_access(),
-                    )
+            let head_vertices_cpu: Vec<HeadVertex> = geometry
+                .head
+                .positions
+                .iter()
+                .zip(&geometry.head.normals)
+                .map(|(p, n)| HeadVertex {
+                    position: p.to_array(),
+                    normal: n.to_array(),
                 })
-            },
-            dual_table: graph.image(
-                "dual scattering table",
-                luts.dual_image().raw(),
-                luts.dual_image().full_range(),
-                MarschnerLuts::DUAL_CREATED_ACCESS,
-            ),
-            osm: osm
-                .build_targets()
-                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
-            osm_first: osm
-                .first_depth_targets()
-                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
-        };
-        let resolve =
-            passes::resolve::ResolveState::new(ctx, &mut graph, vertices, COLOR_FORMAT, DEPTH_FORMAT)?;
-        let kbuffer = passes::kbuffer::KBufferState::new(ctx, &mut graph, COLOR_FORMAT, DEPTH_FORMAT)?;
-        let start = sim.download_positions().context("reading guide positions")?;
-        let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
-        let mut rest = rest::RestDetector::default();
-        rest.restart(start);
-        let sim_enabled = scene.sim.enabled;
-        // Replaced by the main pass's plan every frame.
-        let hair_variant = HairVariant {
-            shadows: scene.shadows.enabled,
-            shading: ShadingMode::Lut,
-            lut_variant: luts.variant(),
-            lobes: hair_render::hair_pass::ALL_LOBES,
-            dual: false,
-        };
-        Ok(Self {
-            ctx: Arc::clone(ctx),
-            built_from: (scene.groom.clone(), scene.head.clone()),
-            scene,
-            geometry,
-            sim,
-            geom_passes,
-            geom,
-            interpolate_culled,
-            visibility,
-            lut_pass,
-            dual_build,
-            luts,
-            material,
-            osm_pass,
-            osm,
-            hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
-            head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
-            resolve,
-            kbuffer,
-            skip_resolve: false,
-            head_vertices,
-            head_indices,
-            head_index_count,
-            hair_indices,
-            hair_index_count,
-            frame_ubo,
-            marschner_ubo,
-            bounds_readback,
-            color,
-            depth,
-            width,
-            height,
-            graph,
-            pending: None,
-            into_caller_targets: false,
-            ids,
-            profiler: Some(GpuProfiler::new(ctx, 1, 32)?),
-            motion,
-            time_s: 0.0,
-            pose: HeadPose::IDENTITY,
-            sphere,
-            force_all: false,
-            rest,
-            wake: None,
-            sim_was_enabled: sim_enabled,
-            smooth_stale: true,
-            written: vec![HairWritten::Stale; hair_count],
-            flags: Vec::with_capacity(hair_count),
-            culled: 0,
-            culled_interpolation: false,
-            vertex_generation: 0,
-            osm_built: None,
-            osm_lookup: bytemuck::Zeroable::zeroed(),
-            simulated_s: 0.0,
-            sim_pose: HeadPose::IDENTITY,
-            mask_lobes: true,
-            hair_variant,
-            lut_generation: 0,
-            osm_generation: 0,
-            main_drawn: None,
-        })
+                .collect();
+            let head_vertices = Buffer::from_slice(
+                ctx,
+                "head vertices",
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+                &head_vertices_cpu,
+            )?;
+            let head_indices = Buffer::from_slice(
+                ctx,
+                "head indices",
+                vk::BufferUsageFlags::INDEX_BUFFER,
+                &geometry.head.indices,
+            )?;
+            let head_index_count = geometry.head.indices.len() as u32;
+            let counts = geom.counts();
+            let indices =
+                hair_render::shadow::line_list_indices(hair_count as u32, geometry.points_per_hair() as u32);
+            let hair_indices = Buffer::from_slice(
+                ctx,
+                "hair line indices",
+                // Read as storage by the k-buffer's compute rasterizer.
+                vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+                &indices,
+            )?;
+            let hair_index_count = indices.len() as u32;
+            debug_assert_eq!(
+                counts.vertex_count(),
+                hair_count as u32 * geometry.points_per_hair() as u32
+            );
+
+            let frame_ubo = Buffer::new(
+                ctx,
+                "frame uniforms",
+                std::mem::size_of::<FrameUniforms>() as u64,
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                MemoryLocation::CpuToGpu,
+            )?;
+            let marschner_ubo = Buffer::new(
+                ctx,
+                "marschner uniforms",
+                std::mem::size_of::<hair_render::marschner::gpu::MarschnerGpuParams>() as u64,
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                MemoryLocation::CpuToGpu,
+            )?;
+            let bounds_readback = Buffer::new(
+                ctx,
+                "guide bounds readback",
+                sim.positions_buffer().size(),
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )?;
+            let color = Image::new_2d(
+                ctx,
+                "main colour",
+                COLOR_FORMAT,
+                width,
+                height,
+                1,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            )?;
+            let depth = Image::new_2d(
+                ctx,
+                "main depth",
+                DEPTH_FORMAT,
+                width,
+                height,
+                1,
+                // Sampled by the k-buffer's compute rasterizer (read back by its test).
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                    | vk::ImageUsageFlags::SAMPLED
+                    | vk::ImageUsageFlags::TRANSFER_SRC,
+            )?;
+
+            let mut graph = FrameGraph::new();
+            let ids = Ids {
+                positions: graph.buffer(
+                    "guide positions",
+                    sim.positions_buffer().raw(),
+                    AccessType::General,
+                ),
+                sim_scratch: {
+                    let [_, prev, lambda] = sim.state_buffers();
+                    [
+                        graph.buffer("previous guide positions", prev.raw(), AccessType::General),
+                        graph.buffer("xpbd lambda", lambda.raw(), AccessType::General),
+                    ]
+                },
+                smooth: graph.buffer("smooth guides", geom.smooth().raw(), AccessType::General),
+                hair_params: graph.buffer("hair params", geom.hair_params().raw(), AccessType::General),
+                vertices: graph.buffer("render vertices", geom.vertices().raw(), AccessType::General),
+                hair_indices: graph.buffer("hair indices", hair_indices.raw(), AccessType::General),
+                head_vertices: graph.buffer("head vertices", head_vertices.raw(), AccessType::General),
+                bounds: graph.buffer(
+                    "guide bounds readback",
+                    bounds_readback.raw(),
+                    AccessType::Nothing,
+                ),
+                color: graph.image(
+                    "main colour",
+                    color.raw(),
+                    color.full_range(),
+                    AccessType::Nothing,
+                ),
+                depth: graph.image("main depth", depth.raw(), depth.full_range(), AccessType::Nothing),
+                caller_color: graph.image(
+                    "caller colour",
+                    color.raw(),
+                    color.full_range(),
+                    AccessType::Nothing,
+                ),
+                caller_depth: graph.image(
+                    "caller depth",
+                    depth.raw(),
+                    depth.full_range(),
+                    AccessType::Nothing,
+                ),
+                luts: {
+                    let images = luts.images();
+                    std::array::from_fn(|k| {
+                        graph.image(
+                            LUT_NAMES[k],
+                            images[k].raw(),
+                            images[k].full_range(),
+                            luts.current_access(),
+                        )
+                    })
+                },
+                dual_table: graph.image(
+                    "dual scattering table",
+                    luts.dual_image().raw(),
+                    luts.dual_image().full_range(),
+                    MarschnerLuts::DUAL_CREATED_ACCESS,
+                ),
+                osm: osm
+                    .build_targets()
+                    .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
+                osm_first: osm
+                    .first_depth_targets()
+                    .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
+            };
+            let resolve =
+                passes::resolve::ResolveState::new(ctx, &mut graph, vertices, COLOR_FORMAT, DEPTH_FORMAT)?;
+            let kbuffer = passes::kbuffer::KBufferState::new(ctx, &mut graph, COLOR_FORMAT, DEPTH_FORMAT)?;
+            let start = sim.download_positions().context("reading guide positions")?;
+            let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
+            let mut rest = rest::RestDetector::default();
+            rest.restart(start);
+            let sim_enabled = scene.sim.enabled;
+            // Replaced by the main pass's plan every frame.
+            let hair_variant = HairVariant {
+                shadows: scene.shadows.enabled,
+                shading: ShadingMode::Lut,
+                lut_variant: luts.variant(),
+                lobes: hair_render::hair_pass::ALL_LOBES,
+                dual: false,
+            };
+            Ok(Self {
+                ctx: Arc::clone(ctx),
+                built_from: (scene.groom.clone(), scene.head.clone()),
+                scene,
+                geometry,
+                sim,
+                geom_passes,
+                geom,
+                interpolate_culled,
+                visibility,
+                lut_pass,
+                dual_build,
+                luts,
+                material,
+                osm_pass,
+                osm,
+                hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
+                head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
+                resolve,
+                kbuffer,
+                skip_resolve: false,
+                head_vertices,
+                head_indices,
+                head_index_count,
+                hair_indices,
+                hair_index_count,
+                frame_ubo,
+                marschner_ubo,
+                bounds_readback,
+                color,
+                depth,
+                width,
+                height,
+                graph,
+                pending: None,
+                into_caller_targets: false,
+                ids,
+                profiler: Some(GpuProfiler::new(ctx, 1, 32)?),
+                motion,
+                time_s: 0.0,
+                pose: HeadPose::IDENTITY,
+                sphere,
+                force_all: false,
+                rest,
+                wake: None,
+                sim_was_enabled: sim_enabled,
+                smooth_stale: true,
+                written: vec![HairWritten::Stale; hair_count],
+                flags: Vec::with_capacity(hair_count),
+                culled: 0,
+                culled_interpolation: false,
+                vertex_generation: 0,
+                osm_built: None,
+                osm_lookup: bytemuck::Zeroable::zeroed(),
+                simulated_s: 0.0,
+                sim_pose: HeadPose::IDENTITY,
+                mask_lobes: true,
+                hair_variant,
+                lut_generation: 0,
+                osm_generation: 0,
+                main_drawn: None,
+            })
+        })()
+        .classified()
     }
 
     /// The scene geometry (head, guides, layout).
@@ -711,37 +717,43 @@ impl Renderer {
     /// Plans, records, submits and waits for one frame `dt_s` after the last into the
     /// renderer's own colour target ([`Self::read_pixels`], [`Self::color_target`]); returns
     /// the GPU time of each pass that ran.
-    pub fn frame(&mut self, dt_s: f64) -> anyhow::Result<Vec<PassTiming>> {
-        anyhow::ensure!(
-            self.pending.is_none(),
-            "a frame from record_frame is not finished: call finish_frame after its submission"
-        );
-        self.into_caller_targets = false;
-        let plan = self.prepare_frame(dt_s)?;
-        let mut result: anyhow::Result<()> = Ok(());
-        let ctx = Arc::clone(&self.ctx);
-        ctx.submit_and_wait(|cmd| {
-            result = self.record(cmd, dt_s, &plan, None);
-            Ok(())
-        })?;
-        result?;
-        self.complete_frame(&plan)
+    pub fn frame(&mut self, dt_s: f64) -> EngineResult<Vec<PassTiming>> {
+        (|| -> anyhow::Result<Vec<PassTiming>> {
+            anyhow::ensure!(
+                self.pending.is_none(),
+                "a frame from record_frame is not finished: call finish_frame after its submission"
+            );
+            self.into_caller_targets = false;
+            let plan = self.prepare_frame(dt_s)?;
+            let mut result: anyhow::Result<()> = Ok(());
+            let ctx = Arc::clone(&self.ctx);
+            ctx.submit_and_wait(|cmd| {
+                result = self.record(cmd, dt_s, &plan, None);
+                Ok(())
+            })?;
+            result?;
+            self.complete_frame(&plan)
+        })()
+        .classified()
     }
 
     /// [`Self::frame`] with every pass in its own submission behind a fence: per-pass costs to
     /// trust on any device (lavapipe's timestamps place compute work between the wrong
     /// scopes when passes share a command buffer), at the price of no overlap between passes.
     /// Returns each pass that ran with its wall-clock and GPU time.
-    pub fn frame_isolated(&mut self, dt_s: f64) -> anyhow::Result<Vec<IsolatedPass>> {
-        anyhow::ensure!(
-            self.pending.is_none(),
-            "a frame from record_frame is not finished: call finish_frame after its submission"
-        );
-        self.into_caller_targets = false;
-        let plan = self.prepare_frame(dt_s)?;
-        let passes = self.record_isolated(dt_s, &plan)?;
-        self.complete_frame(&plan)?;
-        Ok(passes)
+    pub fn frame_isolated(&mut self, dt_s: f64) -> EngineResult<Vec<IsolatedPass>> {
+        (|| -> anyhow::Result<Vec<IsolatedPass>> {
+            anyhow::ensure!(
+                self.pending.is_none(),
+                "a frame from record_frame is not finished: call finish_frame after its submission"
+            );
+            self.into_caller_targets = false;
+            let plan = self.prepare_frame(dt_s)?;
+            let passes = self.record_isolated(dt_s, &plan)?;
+            self.complete_frame(&plan)?;
+            Ok(passes)
+        })()
+        .classified()
     }
 
     /// Embedding: plans the frame `dt_s` after the last and records it into the caller's
@@ -756,62 +768,68 @@ impl Renderer {
         cmd: vk::CommandBuffer,
         dt_s: f64,
         targets: &FrameTargets,
-    ) -> anyhow::Result<RecordedFrame> {
-        anyhow::ensure!(
-            self.pending.is_none(),
-            "the last recorded frame is not finished: call finish_frame after its submission"
-        );
-        self.into_caller_targets = true;
-        let plan = self.prepare_frame(dt_s)?;
-        // The caller's targets have the shape of the renderer's own: one level, one layer.
-        let (colour_range, depth_range) = (self.color.full_range(), self.depth.full_range());
-        self.graph.rebind_image(
-            self.ids.caller_color,
-            targets.color_image,
-            colour_range,
-            targets.color_last,
-        );
-        self.graph.rebind_image(
-            self.ids.caller_depth,
-            targets.depth_image,
-            depth_range,
-            targets.depth_last,
-        );
-        self.record(cmd, dt_s, &plan, Some(targets))?;
-        self.pending = Some(plan);
-        let passes = self
-            .graph
-            .log()
-            .iter()
-            .map(|p| match &p.status {
-                vk_core::graph::PassStatus::Ran => PassReport {
-                    name: p.name.clone(),
-                    ran: true,
-                    why: p.why.clone().unwrap_or_default(),
-                },
-                vk_core::graph::PassStatus::Skipped(why) => PassReport {
-                    name: p.name.clone(),
-                    ran: false,
-                    why: why.clone(),
-                },
+    ) -> EngineResult<RecordedFrame> {
+        (|| -> anyhow::Result<RecordedFrame> {
+            anyhow::ensure!(
+                self.pending.is_none(),
+                "the last recorded frame is not finished: call finish_frame after its submission"
+            );
+            self.into_caller_targets = true;
+            let plan = self.prepare_frame(dt_s)?;
+            // The caller's targets have the shape of the renderer's own: one level, one layer.
+            let (colour_range, depth_range) = (self.color.full_range(), self.depth.full_range());
+            self.graph.rebind_image(
+                self.ids.caller_color,
+                targets.color_image,
+                colour_range,
+                targets.color_last,
+            );
+            self.graph.rebind_image(
+                self.ids.caller_depth,
+                targets.depth_image,
+                depth_range,
+                targets.depth_last,
+            );
+            self.record(cmd, dt_s, &plan, Some(targets))?;
+            self.pending = Some(plan);
+            let passes = self
+                .graph
+                .log()
+                .iter()
+                .map(|p| match &p.status {
+                    vk_core::graph::PassStatus::Ran => PassReport {
+                        name: p.name.clone(),
+                        ran: true,
+                        why: p.why.clone().unwrap_or_default(),
+                    },
+                    vk_core::graph::PassStatus::Skipped(why) => PassReport {
+                        name: p.name.clone(),
+                        ran: false,
+                        why: why.clone(),
+                    },
+                })
+                .collect();
+            Ok(RecordedFrame {
+                passes,
+                color_access: AccessType::ColorAttachmentReadWrite,
+                depth_access: AccessType::DepthAttachmentWrite,
             })
-            .collect();
-        Ok(RecordedFrame {
-            passes,
-            color_access: AccessType::ColorAttachmentReadWrite,
-            depth_access: AccessType::DepthAttachmentWrite,
-        })
+        })()
+        .classified()
     }
 
     /// Embedding: finishes the frame [`Self::record_frame`] recorded, once the caller's
     /// submission of it has completed: reads back the guide bounds (rest detection, the
     /// opacity maps' sphere) and returns the GPU time of each pass that ran.
-    pub fn finish_frame(&mut self) -> anyhow::Result<Vec<PassTiming>> {
-        let plan = self
-            .pending
-            .take()
-            .context("finish_frame without a recorded frame (call record_frame first)")?;
-        self.complete_frame(&plan)
+    pub fn finish_frame(&mut self) -> EngineResult<Vec<PassTiming>> {
+        (|| -> anyhow::Result<Vec<PassTiming>> {
+            let plan = self
+                .pending
+                .take()
+                .context("finish_frame without a recorded frame (call record_frame first)")?;
+            self.complete_frame(&plan)
+        })()
+        .classified()
     }
 
     /// The host side of a frame before recording: the clock and head pose, the uniform blocks
@@ -873,11 +891,14 @@ impl Renderer {
     }
 
     /// Reads the colour target (RGBA8 sRGB, row-major).
-    pub fn read_pixels(&mut self) -> anyhow::Result<Vec<u8>> {
-        let pixels = self
-            .color
-            .download_layer(0, AccessType::ColorAttachmentReadWrite, 4)?;
-        Ok(pixels)
+    pub fn read_pixels(&mut self) -> EngineResult<Vec<u8>> {
+        (|| -> anyhow::Result<Vec<u8>> {
+            let pixels = self
+                .color
+                .download_layer(0, AccessType::ColorAttachmentReadWrite, 4)?;
+            Ok(pixels)
+        })()
+        .classified()
     }
 
     /// The colour target and its access after a frame (the main pass's colour attachment

@@ -1,6 +1,7 @@
 //! Applying a changed scene: exactly the resources and passes that depend on what changed.
 
 use super::*;
+use crate::error::{Classify as _, EngineResult};
 
 impl Renderer {
     /// Applies a changed scene so that exactly the passes depending on what changed re-run next
@@ -11,17 +12,20 @@ impl Renderer {
     /// the head follows it from the next frame. A different groom or head rebuilds everything and
     /// settles the new hair for `sim.settle_s`. Invalid scenes are refused before anything
     /// changes.
-    pub fn apply_scene(&mut self, scene: Scene) -> anyhow::Result<()> {
-        // Includes the material's Marschner parameters (see Scene::validate).
-        scene.validate().context("scene")?;
-        // A changed groom is checked whole by the rebuild; here the buffers the keys and the
-        // render size set (a bigger fragment pool, another path or K).
-        let limits = crate::scene::DeviceLimits::of(self.ctx.info());
-        scene
-            .check_device_limits((self.width, self.height), None, &limits)
-            .context("scene")?;
-        self.scene = scene;
-        self.sync_resources()
+    pub fn apply_scene(&mut self, scene: Scene) -> EngineResult<()> {
+        (|| -> anyhow::Result<()> {
+            // Includes the material's Marschner parameters (see Scene::validate).
+            scene.validate().context("scene")?;
+            // A changed groom is checked whole by the rebuild; here the buffers the keys and the
+            // render size set (a bigger fragment pool, another path or K).
+            let limits = crate::scene::DeviceLimits::of(self.ctx.info());
+            scene
+                .check_device_limits((self.width, self.height), None, &limits)
+                .context("scene")?;
+            self.scene = scene;
+            self.sync_resources()
+        })()
+        .classified()
     }
 
     /// Brings the GPU resources in line with `self.scene` (sizes, variants, simulation

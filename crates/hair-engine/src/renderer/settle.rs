@@ -1,29 +1,29 @@
 //! Settling the hair before the first frame: for the scene's `sim.settle_s`, or until rest.
 
 use super::*;
+use crate::error::{Classify as _, EngineResult};
 
 impl Renderer {
     /// Simulates `seconds` with the head still, in 0.1 s frames, without rendering.
-    pub fn settle(&mut self, seconds: f64) -> anyhow::Result<()> {
+    pub fn settle(&mut self, seconds: f64) -> EngineResult<()> {
         self.settle_with_progress(seconds, |_| {})
     }
 
     /// [`Self::settle`], telling `progress` the seconds simulated after every step (the scene
     /// allows up to a minute of settling: a tool shows how far it is).
-    pub fn settle_with_progress(
-        &mut self,
-        seconds: f64,
-        mut progress: impl FnMut(f64),
-    ) -> anyhow::Result<()> {
-        let (mut simulated, mut left) = (0.0, seconds);
-        while left > 1e-9 {
-            let dt = left.min(SETTLE_STEP_S);
-            left -= dt;
-            self.settle_step(dt)?;
-            simulated += dt;
-            progress(simulated);
-        }
-        self.finish_settle()
+    pub fn settle_with_progress(&mut self, seconds: f64, mut progress: impl FnMut(f64)) -> EngineResult<()> {
+        (|| -> anyhow::Result<()> {
+            let (mut simulated, mut left) = (0.0, seconds);
+            while left > 1e-9 {
+                let dt = left.min(SETTLE_STEP_S);
+                left -= dt;
+                self.settle_step(dt)?;
+                simulated += dt;
+                progress(simulated);
+            }
+            self.finish_settle()
+        })()
+        .classified()
     }
 
     /// Goes on settling (head still, no rendering, [`SETTLE_STEP_S`] steps) until the hair is at
@@ -35,30 +35,34 @@ impl Renderer {
         &mut self,
         max_s: f64,
         mut progress: impl FnMut(f64, f64),
-    ) -> anyhow::Result<SettleOutcome> {
-        let mut before: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
-        let (mut simulated_s, mut quiet) = (0.0, 0);
-        let mut max_speed_mps = f64::INFINITY;
-        while simulated_s < max_s - 1e-9 && quiet < REST_FRAMES {
-            let dt = (max_s - simulated_s).min(SETTLE_STEP_S);
-            self.settle_step(dt)?;
-            simulated_s += dt;
-            let now: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
-            max_speed_mps = rest::frame_motion(&before, &now, dt).max_speed_mps;
-            quiet = if max_speed_mps < REST_SPEED_MPS {
-                quiet + 1
-            } else {
-                0
-            };
-            progress(simulated_s, max_speed_mps);
-            before = now;
-        }
-        self.finish_settle()?;
-        Ok(SettleOutcome {
-            simulated_s,
-            max_speed_mps,
-            at_rest: quiet >= REST_FRAMES,
-        })
+    ) -> EngineResult<SettleOutcome> {
+        (|| -> anyhow::Result<SettleOutcome> {
+            let mut before: Vec<[f32; 4]> =
+                self.sim.download_positions().context("reading guide positions")?;
+            let (mut simulated_s, mut quiet) = (0.0, 0);
+            let mut max_speed_mps = f64::INFINITY;
+            while simulated_s < max_s - 1e-9 && quiet < REST_FRAMES {
+                let dt = (max_s - simulated_s).min(SETTLE_STEP_S);
+                self.settle_step(dt)?;
+                simulated_s += dt;
+                let now: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
+                max_speed_mps = rest::frame_motion(&before, &now, dt).max_speed_mps;
+                quiet = if max_speed_mps < REST_SPEED_MPS {
+                    quiet + 1
+                } else {
+                    0
+                };
+                progress(simulated_s, max_speed_mps);
+                before = now;
+            }
+            self.finish_settle()?;
+            Ok(SettleOutcome {
+                simulated_s,
+                max_speed_mps,
+                at_rest: quiet >= REST_FRAMES,
+            })
+        })()
+        .classified()
     }
 
     /// One settle step of `dt` seconds with the head still.

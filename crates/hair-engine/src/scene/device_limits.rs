@@ -6,6 +6,7 @@
 //! error naming nothing, seconds into the run (issue 32).
 
 use super::{RasterKey, Scene};
+use crate::error::{EngineError, EngineResult};
 use crate::renderer::{resolved_path, resolved_raster, DrawPath, PathLimits};
 use hair_render::kbuffer::{KBuffer, KRaster, MAX_K};
 
@@ -88,6 +89,16 @@ impl Scene {
     /// groom's once its geometry is built (`groom`). Each refusal names the key (or the render
     /// size) and the largest value that fits.
     pub fn check_device_limits(
+        &self,
+        (width, height): (u32, u32),
+        groom: Option<&GroomCounts>,
+        limits: &DeviceLimits,
+    ) -> EngineResult<()> {
+        self.device_limits_inner((width, height), groom, limits)
+            .map_err(EngineError::scene)
+    }
+
+    fn device_limits_inner(
         &self,
         (width, height): (u32, u32),
         groom: Option<&GroomCounts>,
