@@ -1,0 +1,156 @@
+//! The scene file's parsing and the groom keys (the scene check's own messages:
+//! `message_tests.rs`).
+
+use super::*;
+
+#[test]
+fn empty_file_is_the_default_scene() {
+    assert_eq!(Scene::parse("").unwrap(), Scene::default());
+}
+
+#[test]
+fn unknown_keys_are_errors_with_line_and_column() {
+    let err = Scene::parse("[camera]\ndistance_m = 1.0\nzoom = 3\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("line 3") && err.contains("zoom"), "{err}");
+}
+
+#[test]
+fn wrong_types_name_the_place() {
+    let err = Scene::parse("[shadows]\nslices = \"many\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("line 2"), "{err}");
+}
+
+#[test]
+fn bad_values_name_the_key() {
+    let err = Scene::parse("[shadows]\nslices = 12\n").unwrap_err().to_string();
+    assert!(err.contains("shadows.slices"), "{err}");
+    let err = Scene::parse("[material]\neta = nan\n").unwrap_err().to_string();
+    assert!(err.contains("material"), "{err}");
+    // The compute rasterizer is the k-buffer's (and "auto"'s, the default); the k-buffer
+    // holds at most 16 slots.
+    assert!(Scene::parse("[render]\nraster = \"compute\"\n").is_ok());
+    let err = Scene::parse("[render]\npath = \"forward\"\nraster = \"compute\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("render.raster") && err.contains("kbuffer"), "{err}");
+    let err = Scene::parse("[render]\npath = \"kbuffer\"\nresolve_k = 24\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("render.resolve_k") && err.contains("16"), "{err}");
+    let err = Scene::parse("[render]\nresolve_k = 24\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("render.resolve_k") && err.contains("auto"), "{err}");
+    Scene::parse("[render]\npath = \"kbuffer\"\nraster = \"compute\"\nresolve_k = 16\n").unwrap();
+}
+
+#[test]
+fn shipped_scenes_parse() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Scene::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "default + at least two variants, found {n}");
+}
+
+mod groom_source_tests {
+    use super::*;
+    use hair_geom::groom_scene::GuideSource;
+
+    #[test]
+    fn loaded_groom_keys_resolve_against_the_scene_folder() {
+        let dir = std::env::temp_dir().join(format!("nalu-scene-groom-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("s.toml");
+        std::fs::write(
+            &path,
+            "[groom]\nsource = \"tfx\"\ntfx = \"hair/g.tfx\"\n[head]\nobj = \"/abs/head.obj\"\n\
+             scale = 0.01\nup = \"z\"\noffset_m = [0.0, -0.3, 0.0]\n",
+        )
+        .unwrap();
+        let s = Scene::load(&path).unwrap();
+        let src = s.groom_source().unwrap();
+        assert_eq!(src.guides, GuideSource::Tfx(dir.join("hair/g.tfx")));
+        assert_eq!(src.head_obj, Some(PathBuf::from("/abs/head.obj")));
+        assert_eq!(src.transform.up, hair_geom::groom_transform::UpAxis::Z);
+        assert_eq!(
+            (src.transform.scale, src.transform.offset_m),
+            (0.01, glam::Vec3::new(0.0, -0.3, 0.0))
+        );
+        // The default scene is the generated groom without a head OBJ.
+        let d = Scene::default().groom_source().unwrap();
+        assert_eq!((d.guides, d.head_obj), (GuideSource::Generated, None));
+    }
+
+    #[test]
+    fn inconsistent_groom_keys_are_errors_naming_them() {
+        for (text, key) in [
+            (
+                "[groom]\nsource = \"tfx\"\n[head]\nobj = \"h.obj\"\n",
+                "groom.tfx",
+            ),
+            (
+                "[groom]\nsource = \"hair\"\n[head]\nobj = \"h.obj\"\n",
+                "groom.hair",
+            ),
+            ("[groom]\nsource = \"fbx\"\n", "groom.source"),
+            ("[head]\nobj = \"h.obj\"\n", "head.obj"),
+            ("[groom]\nsource = \"tfx\"\ntfx = \"g.tfx\"\n", "head.obj"),
+            ("[head]\nscale = -1.0\n", "head.scale"),
+            ("[head]\nup = \"x\"\n", "head.up"),
+            ("[groom]\npoints_per_segment = 65\n", "groom.points_per_segment"),
+        ] {
+            let err = Scene::parse(text).unwrap_err().to_string();
+            assert!(err.contains(key), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn the_sintel_scene_uses_the_library_numbers() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/sintel.toml");
+        let src = Scene::load(&path).unwrap().groom_source().unwrap();
+        let want = hair_geom::groom_scene::sintel_source(Path::new("/x"));
+        assert_eq!(src.transform, want.transform);
+        let name = |p: &Path| p.file_name().map(|n| n.to_os_string());
+        match (&src.guides, &want.guides) {
+            (GuideSource::Tfx(a), GuideSource::Tfx(b)) => assert_eq!(name(a), name(b)),
+            other => panic!("sintel.toml guides: {other:?}"),
+        }
+        // Relative to the scene file: assets/scenes/../../../shared is the folder beside the repo.
+        let obj = src.head_obj.unwrap();
+        assert!(
+            obj.ends_with("../../../shared/data/sintel/sintel.obj"),
+            "{}",
+            obj.display()
+        );
+    }
+
+    #[test]
+    #[cfg_attr(
+        not(nalu_shared_sintel),
+        ignore = "needs ../shared/data/sintel beside the repository"
+    )]
+    fn the_sintel_scene_points_at_the_shared_bust() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/sintel.toml");
+        let obj = Scene::load(&path)
+            .unwrap()
+            .groom_source()
+            .unwrap()
+            .head_obj
+            .unwrap();
+        let dir = hair_geom::groom_scene::shared_sintel_dir().expect("the build saw the shared data");
+        assert_eq!(
+            obj.canonicalize().unwrap(),
+            dir.join("sintel.obj").canonicalize().unwrap()
+        );
+    }
+}
