@@ -30,6 +30,8 @@ mod cull;
 mod device_limit_tests;
 #[cfg(test)]
 mod error_tests;
+mod frame;
+mod frame_types;
 #[cfg(test)]
 mod isolate_tests;
 #[cfg(test)]
@@ -55,6 +57,8 @@ use passes::main_pass::MainInputs;
 use passes::opacity_maps::OsmBuild;
 use plan::{Plan, PlanInputs};
 
+pub use frame::{scene_camera, scene_lighting};
+pub use frame_types::{FrameTargets, IsolatedPass, PassReport, RecordedFrame};
 pub use path::{resolved_path, resolved_raster, DrawPath, PathLimits};
 pub use rest::{REST_FRAMES, REST_SPEED_MPS};
 
@@ -293,73 +297,6 @@ pub struct Renderer {
     /// This frame draws into the caller's targets (the main pass always runs then: they are
     /// not known to hold the last image).
     into_caller_targets: bool,
-}
-
-/// Colour and depth targets owned by the caller of [`Renderer::record_frame`]: at least the
-/// renderer's size ([`Renderer::size`]), in [`COLOR_FORMAT`] (with `COLOR_ATTACHMENT` usage) and
-/// [`DEPTH_FORMAT`] (`DEPTH_STENCIL_ATTACHMENT`), one mip level and layer each.
-#[derive(Debug, Clone, Copy)]
-pub struct FrameTargets {
-    /// The colour image.
-    pub color_image: vk::Image,
-    /// A 2D view of it.
-    pub color_view: vk::ImageView,
-    /// How the caller last used the colour image ([`AccessType::Nothing`] for a new one); its
-    /// contents are dropped: the main pass clears it.
-    pub color_last: AccessType,
-    /// The depth image ([`DEPTH_FORMAT`]; with the compute rasterizer, `render.raster =
-    /// "compute"` or `render.path = "auto"` (the default), it must also have SAMPLED usage:
-    /// the rasterizer reads the head's depth from it).
-    pub depth_image: vk::Image,
-    /// A 2D view of it.
-    pub depth_view: vk::ImageView,
-    /// How the caller last used the depth image.
-    pub depth_last: AccessType,
-}
-
-/// What [`Renderer::record_frame`] recorded.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecordedFrame {
-    /// Every pass in frame order, with whether it ran and why (or why not).
-    pub passes: Vec<PassReport>,
-    /// The access the colour target is left in (the main pass's attachment write): the
-    /// caller's next barrier starts from it.
-    pub color_access: AccessType,
-    /// The access the depth target is left in.
-    pub depth_access: AccessType,
-}
-
-/// One pass of a frame run pass by pass ([`Renderer::frame_isolated`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct IsolatedPass {
-    /// The pass name.
-    pub name: String,
-    /// Wall-clock time of its submission, from recording to the fence (ms).
-    pub wall_ms: f64,
-    /// Its GPU time by timestamps (ms; `None` for a pass the profiler does not time).
-    pub gpu_ms: Option<f64>,
-}
-
-/// One pass of a recorded frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PassReport {
-    /// The pass name (its debug label and timestamp scope).
-    pub name: String,
-    /// Whether it was recorded.
-    pub ran: bool,
-    /// Why it ran or was skipped.
-    pub why: String,
-}
-
-impl RecordedFrame {
-    /// Names of the passes that ran.
-    pub fn ran(&self) -> Vec<&str> {
-        self.passes
-            .iter()
-            .filter(|p| p.ran)
-            .map(|p| p.name.as_str())
-            .collect()
-    }
 }
 
 impl Renderer {
@@ -714,182 +651,6 @@ impl Renderer {
         scene_lighting(&self.scene)
     }
 
-    /// Plans, records, submits and waits for one frame `dt_s` after the last into the
-    /// renderer's own colour target ([`Self::read_pixels`], [`Self::color_target`]); returns
-    /// the GPU time of each pass that ran.
-    pub fn frame(&mut self, dt_s: f64) -> EngineResult<Vec<PassTiming>> {
-        (|| -> anyhow::Result<Vec<PassTiming>> {
-            anyhow::ensure!(
-                self.pending.is_none(),
-                "a frame from record_frame is not finished: call finish_frame after its submission"
-            );
-            self.into_caller_targets = false;
-            let plan = self.prepare_frame(dt_s)?;
-            let mut result: anyhow::Result<()> = Ok(());
-            let ctx = Arc::clone(&self.ctx);
-            ctx.submit_and_wait(|cmd| {
-                result = self.record(cmd, dt_s, &plan, None);
-                Ok(())
-            })?;
-            result?;
-            self.complete_frame(&plan)
-        })()
-        .classified()
-    }
-
-    /// [`Self::frame`] with every pass in its own submission behind a fence: per-pass costs to
-    /// trust on any device (lavapipe's timestamps place compute work between the wrong
-    /// scopes when passes share a command buffer), at the price of no overlap between passes.
-    /// Returns each pass that ran with its wall-clock and GPU time.
-    pub fn frame_isolated(&mut self, dt_s: f64) -> EngineResult<Vec<IsolatedPass>> {
-        (|| -> anyhow::Result<Vec<IsolatedPass>> {
-            anyhow::ensure!(
-                self.pending.is_none(),
-                "a frame from record_frame is not finished: call finish_frame after its submission"
-            );
-            self.into_caller_targets = false;
-            let plan = self.prepare_frame(dt_s)?;
-            let passes = self.record_isolated(dt_s, &plan)?;
-            self.complete_frame(&plan)?;
-            Ok(passes)
-        })()
-        .classified()
-    }
-
-    /// Embedding: plans the frame `dt_s` after the last and records it into the caller's
-    /// command buffer `cmd` (recording, outside any rendering scope), drawing into the caller's
-    /// `targets`. Every barrier the frame needs is in `cmd`, including the transitions of the
-    /// targets from their `*_last` accesses; afterwards they are in the returned accesses. The
-    /// caller submits `cmd` to the context's queue and, once that submission has completed,
-    /// calls [`Self::finish_frame`] before the next frame (the renderer writes host-visible
-    /// buffers while planning, so one frame is in flight at a time).
-    pub fn record_frame(
-        &mut self,
-        cmd: vk::CommandBuffer,
-        dt_s: f64,
-        targets: &FrameTargets,
-    ) -> EngineResult<RecordedFrame> {
-        (|| -> anyhow::Result<RecordedFrame> {
-            anyhow::ensure!(
-                self.pending.is_none(),
-                "the last recorded frame is not finished: call finish_frame after its submission"
-            );
-            self.into_caller_targets = true;
-            let plan = self.prepare_frame(dt_s)?;
-            // The caller's targets have the shape of the renderer's own: one level, one layer.
-            let (colour_range, depth_range) = (self.color.full_range(), self.depth.full_range());
-            self.graph.rebind_image(
-                self.ids.caller_color,
-                targets.color_image,
-                colour_range,
-                targets.color_last,
-            );
-            self.graph.rebind_image(
-                self.ids.caller_depth,
-                targets.depth_image,
-                depth_range,
-                targets.depth_last,
-            );
-            self.record(cmd, dt_s, &plan, Some(targets))?;
-            self.pending = Some(plan);
-            let passes = self
-                .graph
-                .log()
-                .iter()
-                .map(|p| match &p.status {
-                    vk_core::graph::PassStatus::Ran => PassReport {
-                        name: p.name.clone(),
-                        ran: true,
-                        why: p.why.clone().unwrap_or_default(),
-                    },
-                    vk_core::graph::PassStatus::Skipped(why) => PassReport {
-                        name: p.name.clone(),
-                        ran: false,
-                        why: why.clone(),
-                    },
-                })
-                .collect();
-            Ok(RecordedFrame {
-                passes,
-                color_access: AccessType::ColorAttachmentReadWrite,
-                depth_access: AccessType::DepthAttachmentWrite,
-            })
-        })()
-        .classified()
-    }
-
-    /// Embedding: finishes the frame [`Self::record_frame`] recorded, once the caller's
-    /// submission of it has completed: reads back the guide bounds (rest detection, the
-    /// opacity maps' sphere) and returns the GPU time of each pass that ran.
-    pub fn finish_frame(&mut self) -> EngineResult<Vec<PassTiming>> {
-        (|| -> anyhow::Result<Vec<PassTiming>> {
-            let plan = self
-                .pending
-                .take()
-                .context("finish_frame without a recorded frame (call record_frame first)")?;
-            self.complete_frame(&plan)
-        })()
-        .classified()
-    }
-
-    /// The host side of a frame before recording: the clock and head pose, the uniform blocks
-    /// and the plan.
-    fn prepare_frame(&mut self, dt_s: f64) -> anyhow::Result<Plan> {
-        self.sync_resources()?;
-        self.time_s += dt_s.max(0.0);
-        if let Some(m) = self.motion {
-            self.pose = m.head_pose(self.time_s + hair_sim::scenes::MOTION_START_S);
-        }
-        let lighting = self.lighting();
-        let camera = self.camera();
-        let uniforms = FrameUniforms::new(
-            &camera,
-            self.width,
-            self.height,
-            pose_matrix(&self.pose),
-            &lighting,
-        );
-        self.frame_ubo.write_pod(&[uniforms])?;
-        let variant = self.luts.variant();
-        let gpu_material = self
-            .material
-            .to_gpu(self.luts.m_size(), self.luts.n_size(), variant)?;
-        self.marschner_ubo.write_pod(&[gpu_material])?;
-        self.plan(PlanInputs {
-            camera,
-            toward_light: lighting.toward_light,
-            frame: uniforms,
-            material: gpu_material,
-        })
-    }
-
-    /// The host side of a frame after its submission completed: the read-back and timings.
-    fn complete_frame(&mut self, plan: &Plan) -> anyhow::Result<Vec<PassTiming>> {
-        if plan.runs(PASS_GUIDE_BOUNDS) {
-            let positions: Vec<[f32; 4]> = self.bounds_readback.read_pod()?;
-            self.update_sphere(&positions);
-            if plan.runs(PASS_SIM) {
-                self.rest.observe(positions, self.simulated_s);
-            }
-        }
-        let profiler = self.profiler.as_mut().context("the profiler is in use")?;
-        Ok(profiler.resolve(0)?)
-    }
-
-    /// The opacity maps' sphere after a read-back: kept while it holds the hair with the full
-    /// pad (see [`SPHERE_KEEP_TOL_M`]) and is not looser than a fresh one by more than a pad.
-    fn update_sphere(&mut self, positions: &[[f32; 4]]) {
-        let points = points_of(positions);
-        let tight = BoundingSphere::from_points(&points, 0.0);
-        let old = self.sphere;
-        let holds = old.center.distance(tight.center) + tight.radius_m + SPHERE_PAD_M
-            <= old.radius_m + SPHERE_KEEP_TOL_M;
-        let snug = old.radius_m <= tight.radius_m + 2.0 * SPHERE_PAD_M;
-        if !(holds && snug) {
-            self.sphere = BoundingSphere::from_points(&points, SPHERE_PAD_M);
-        }
-    }
-
     /// Reads the colour target (RGBA8 sRGB, row-major).
     pub fn read_pixels(&mut self) -> EngineResult<Vec<u8>> {
         (|| -> anyhow::Result<Vec<u8>> {
@@ -928,37 +689,5 @@ impl Renderer {
     /// Image size.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
-    }
-}
-
-/// The view camera of `scene` (what the renderer draws from; the path tracer uses it too).
-pub fn scene_camera(scene: &Scene) -> Camera {
-    let c = &scene.camera;
-    let mut cam = Camera::orbit(
-        Vec3::from_array(c.target_m),
-        c.distance_m,
-        c.yaw_deg.to_radians(),
-        c.pitch_deg.to_radians(),
-    );
-    cam.fov_y_rad = c.fov_y_deg.to_radians();
-    cam
-}
-
-/// The frame lighting of `scene`: key light, ambient, film and the hair and skin colours.
-pub fn scene_lighting(scene: &Scene) -> FrameLighting {
-    let l = &scene.light;
-    FrameLighting {
-        toward_light: Vec3::from_array(l.toward).normalize(),
-        light_radiance: Vec3::from_array(l.radiance),
-        ambient: Vec3::from_array(l.ambient),
-        exposure: l.exposure,
-        strand_width_m: scene.material.strand_width_m,
-        hair_ambient: hair_ambient_colour(&scene.material.absorption),
-        multiple_scattering: scene.material.multiple_scattering,
-        strands_per_optical_depth: hair_render::frame_uniforms::strands_per_optical_depth(
-            scene.shadows.kappa_per_m,
-            scene.material.strand_width_m,
-        ),
-        ..FrameLighting::default()
     }
 }
