@@ -9,12 +9,7 @@ impl Renderer {
     /// the GPU time of each pass that ran.
     pub fn frame(&mut self, dt_s: f64) -> EngineResult<Vec<PassTiming>> {
         (|| -> anyhow::Result<Vec<PassTiming>> {
-            anyhow::ensure!(
-                self.pending.is_none(),
-                "a frame from record_frame is not finished: call finish_frame after its submission"
-            );
-            self.into_caller_targets = false;
-            let plan = self.prepare_frame(dt_s)?;
+            let plan = self.prepare_own_frame(dt_s)?;
             let mut result: anyhow::Result<()> = Ok(());
             let ctx = Arc::clone(&self.ctx);
             ctx.submit_and_wait(|cmd| {
@@ -33,17 +28,23 @@ impl Renderer {
     /// Returns each pass that ran with its wall-clock and GPU time.
     pub fn frame_isolated(&mut self, dt_s: f64) -> EngineResult<Vec<IsolatedPass>> {
         (|| -> anyhow::Result<Vec<IsolatedPass>> {
-            anyhow::ensure!(
-                self.pending.is_none(),
-                "a frame from record_frame is not finished: call finish_frame after its submission"
-            );
-            self.into_caller_targets = false;
-            let plan = self.prepare_frame(dt_s)?;
+            let plan = self.prepare_own_frame(dt_s)?;
             let passes = self.record_isolated(dt_s, &plan)?;
             self.complete_frame(&plan)?;
             Ok(passes)
         })()
         .classified()
+    }
+
+    /// The plan of a frame into the renderer's own targets (none recorded for a caller's may be
+    /// pending).
+    fn prepare_own_frame(&mut self, dt_s: f64) -> anyhow::Result<Plan> {
+        anyhow::ensure!(
+            self.pending.is_none(),
+            "a frame from record_frame is not finished: call finish_frame after its submission"
+        );
+        self.into_caller_targets = false;
+        self.prepare_frame(dt_s)
     }
 
     /// Embedding: plans the frame `dt_s` after the last and records it into the caller's
