@@ -361,12 +361,12 @@ impl Scene {
     /// Reads and checks a scene file ([`EngineError::Scene`] naming the file, and the line or
     /// key, on failure).
     pub fn load(path: &Path) -> EngineResult<Self> {
-        let in_file =
-            |e: anyhow::Error| EngineError::scene(e.context(format!("scene file {}", path.display())));
+        let file = || format!("scene file {}", path.display());
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading scene file {}", path.display()))
+            .with_context(|| format!("reading {}", file()))
             .map_err(EngineError::scene)?;
-        let mut scene = Self::parse(&text).map_err(|e| in_file(anyhow::Error::new(e)))?;
+        let mut scene =
+            Self::parse(&text).map_err(|e| EngineError::scene(anyhow::Error::new(e).context(file())))?;
         scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
         Ok(scene)
     }

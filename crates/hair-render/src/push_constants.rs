@@ -72,54 +72,54 @@ mod tests {
 
     #[test]
     fn every_push_struct_is_its_shaders_block() {
-        let s = crate::shaders::HAIR_SHADE_COMP;
-        check_struct(
-            s,
-            "HairShadePush",
-            &[("vertex_count", offset_of!(HairShadePush, vertex_count))],
-            4,
-        )
-        .unwrap();
-        let s = crate::shaders::HAIR_LIST_FRAG;
-        check_struct(
-            s,
-            "HairListPush",
-            &[("capacity", offset_of!(HairListPush, capacity))],
-            4,
-        )
-        .unwrap();
-        let s = crate::shaders::HAIR_RESOLVE_FRAG;
-        check_struct(
-            s,
-            "HairResolvePush",
-            &[("capacity", offset_of!(HairResolvePush, capacity))],
-            4,
-        )
-        .unwrap();
-        let s = crate::shaders::HAIR_KBUFFER_FRAG;
-        check_struct(
-            s,
-            "HairKBufferPush",
-            &[("width", offset_of!(HairKBufferPush, width))],
-            4,
-        )
-        .unwrap();
+        // (shader, GLSL block, members, Rust size): the one-member blocks, then the rectangle's,
+        // which the k-buffer resolve's fragment shaders read in part under their own block name.
         let rect = [
             ("width", offset_of!(KBufferRectPush, width)),
             ("height", offset_of!(KBufferRectPush, height)),
         ];
-        check_struct(crate::shaders::KBUFFER_RECT_VERT, "KBufferRectPush", &rect, 8).unwrap();
-        for s in [
-            crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
-            crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
-        ] {
-            check_struct(
-                s,
+        type Block<'a> = (&'a [u32], &'a str, &'a [(&'a str, usize)], usize);
+        let blocks: [Block; 7] = [
+            (
+                crate::shaders::HAIR_SHADE_COMP,
+                "HairShadePush",
+                &[("vertex_count", offset_of!(HairShadePush, vertex_count))],
+                size_of::<HairShadePush>(),
+            ),
+            (
+                crate::shaders::HAIR_LIST_FRAG,
+                "HairListPush",
+                &[("capacity", offset_of!(HairListPush, capacity))],
+                size_of::<HairListPush>(),
+            ),
+            (
+                crate::shaders::HAIR_RESOLVE_FRAG,
+                "HairResolvePush",
+                &[("capacity", offset_of!(HairResolvePush, capacity))],
+                size_of::<HairResolvePush>(),
+            ),
+            (
+                crate::shaders::HAIR_KBUFFER_FRAG,
+                "HairKBufferPush",
+                &[("width", offset_of!(HairKBufferPush, width))],
+                size_of::<HairKBufferPush>(),
+            ),
+            (crate::shaders::KBUFFER_RECT_VERT, "KBufferRectPush", &rect, 8),
+            (
+                crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG,
                 "KBufferResolvePush",
-                &[("width", offset_of!(KBufferRectPush, width))],
+                &rect[..1],
                 8,
-            )
-            .unwrap();
+            ),
+            (
+                crate::shaders::HAIR_KBUFFER_RESOLVE_FRAG_BUFFER_TAIL,
+                "KBufferResolvePush",
+                &rect[..1],
+                8,
+            ),
+        ];
+        for (spirv, block, members, size) in blocks {
+            check_struct(spirv, block, members, size).unwrap_or_else(|e| panic!("{block}: {e}"));
         }
         let raster = [
             ("width", offset_of!(HairRasterPush, width)),

@@ -53,7 +53,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     };
     let out = crate::output::OutputFile::reserve("--out", &args.out, &[ext])?;
     let scene = Scene::load_or_default(args.scene.as_deref())?;
-    let geometry = crate::bench::with_spinner("building the scene", || scene.build_geometry())?;
+    let geometry = crate::progress::with_spinner("building the scene", || scene.build_geometry())?;
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
     let guides = hair_engine::export::settled_guides(&ctx, &scene, &geometry)?;
     let (what, (points, per_strand)) = if args.guides {

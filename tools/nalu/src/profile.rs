@@ -47,11 +47,11 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
     let dt = scene.motion.dt_s;
     let settle = scene.sim.settle_s;
-    let mut r = crate::bench::with_spinner("building the scene", || {
+    let mut r = crate::progress::with_spinner("building the scene", || {
         Renderer::new(&ctx, scene, args.width, args.height)
     })?;
     let settled = settle_for_profile(&mut r, settle, args.moving)?;
-    let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames", "frames");
+    let bar = crate::progress::terminal_bar(u64::from(args.frames), "frames", "frames");
     let mut order: Vec<String> = Vec::new();
     let mut samples: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     // Resident memory after the first frame (pipelines made, every buffer allocated) and after
@@ -169,16 +169,27 @@ impl Isolated {
         Some((frame, sum, ratio, (ratio - 1.0).abs() <= 0.10))
     }
 
+    /// Per pass in frame order: its isolated wall-clock times ([`summarise`]) and its GPU
+    /// median where the profiler times it.
+    fn rows(&self) -> Vec<(PassStats, Option<f64>)> {
+        let gpu = summarise(&self.order, &self.gpu);
+        summarise(&self.order, &self.wall)
+            .into_iter()
+            .map(|wall| {
+                let g = gpu.iter().find(|g| g.name == wall.name).map(|g| g.median_ms);
+                (wall, g)
+            })
+            .collect()
+    }
+
     fn to_json(&self) -> serde_json::Value {
-        let median =
-            |m: &BTreeMap<String, Vec<f64>>, n: &String| m.get(n).and_then(|v| vk_core::profiler::median(v));
         let check = self.check();
         serde_json::json!({
-            "passes": self.order.iter().map(|n| serde_json::json!({
-                "name": n,
-                "frames": self.wall.get(n).map_or(0, Vec::len),
-                "wall_median_ms": median(&self.wall, n),
-                "gpu_median_ms": median(&self.gpu, n),
+            "passes": self.rows().iter().map(|(wall, gpu)| serde_json::json!({
+                "name": wall.name,
+                "frames": wall.frames,
+                "wall_median_ms": wall.median_ms,
+                "gpu_median_ms": gpu,
             })).collect::<Vec<_>>(),
             "sum_wall_median_ms": check.map(|c| c.1),
             "sum_over_frame_wall": check.map(|c| c.2),
@@ -187,17 +198,14 @@ impl Isolated {
     }
 
     fn print(&self) {
-        let median =
-            |m: &BTreeMap<String, Vec<f64>>, n: &String| m.get(n).and_then(|v| vk_core::profiler::median(v));
         println!("\nisolated passes (each in its own submission behind a fence):");
         println!("| pass | frames | wall median ms | GPU median ms |");
         println!("|---|---|---|---|");
-        for n in &self.order {
-            let gpu = median(&self.gpu, n).map_or("-".to_string(), |g| format!("{g:.3}"));
+        for (wall, gpu) in self.rows() {
+            let gpu = gpu.map_or("-".to_string(), |g| format!("{g:.3}"));
             println!(
-                "| {n} | {} | {:.3} | {gpu} |",
-                self.wall.get(n).map_or(0, Vec::len),
-                median(&self.wall, n).unwrap_or(f64::NAN)
+                "| {} | {} | {:.3} | {gpu} |",
+                wall.name, wall.frames, wall.median_ms
             );
         }
         if let Some((frame, sum, ratio, ok)) = self.check() {
@@ -256,12 +264,12 @@ fn settle_for_profile(r: &mut Renderer, settle_s: f64, moving: bool) -> anyhow::
     if !r.scene().sim.enabled {
         return Ok(out);
     }
-    crate::bench::settle_with_bar(r, settle_s)?;
+    crate::progress::settle_with_bar(r, settle_s)?;
     if moving || !r.is_still() {
         return Ok(out);
     }
     let max_s = hair_engine::scene::limits::SETTLE_S_MAX;
-    let bar = crate::bench::terminal_bar(
+    let bar = crate::progress::terminal_bar(
         (max_s * 10.0).round() as u64,
         "settling",
         "tenths of a second simulated",

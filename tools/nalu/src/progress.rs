@@ -169,6 +169,24 @@ impl Progress {
     }
 }
 
+/// [`Progress`] over `len` `unit`s for the tools' own long steps (always shown).
+pub fn terminal_bar(len: u64, prefix: &str, unit: &str) -> Progress {
+    Progress::new(len, prefix, unit, true)
+}
+
+/// Settles `r` for `seconds` (the scene's `sim.settle_s`, up to a minute) with a
+/// [`terminal_bar`] in tenths of a second simulated.
+pub fn settle_with_bar(r: &mut hair_engine::Renderer, seconds: f64) -> anyhow::Result<()> {
+    let bar = terminal_bar(
+        (seconds * 10.0).ceil() as u64,
+        "settling",
+        "tenths of a second simulated",
+    );
+    r.settle_with_progress(seconds, |t| bar.set_position((t * 10.0).round() as u64))?;
+    bar.finish_and_clear();
+    Ok(())
+}
+
 /// Runs `f` (a step of unknown length, such as building a scene) with its elapsed time shown:
 /// a spinner on a terminal, else a plain line every [`PLAIN_INTERVAL`] while it runs.
 pub fn with_spinner<T>(message: &str, f: impl FnOnce() -> T) -> T {

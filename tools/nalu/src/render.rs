@@ -24,14 +24,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     } else {
         let dt = scene.motion.dt_s;
         let settle = scene.sim.settle_s;
-        let mut renderer = crate::bench::with_spinner("building the scene", || {
+        let mut renderer = crate::progress::with_spinner("building the scene", || {
             Renderer::new(&ctx, scene, args.width, args.height)
         })?;
         if renderer.scene().sim.enabled {
-            crate::bench::settle_with_bar(&mut renderer, settle)?;
+            crate::progress::settle_with_bar(&mut renderer, settle)?;
         }
         let mut timings = Vec::new();
-        let bar = crate::bench::terminal_bar(u64::from(args.frames), "frames", "frames");
+        let bar = crate::progress::terminal_bar(u64::from(args.frames), "frames", "frames");
         for _ in 0..args.frames {
             timings = renderer.frame(dt)?;
             bar.inc(1);

@@ -59,7 +59,7 @@ pub fn run(args: &TraceArgs) -> anyhow::Result<()> {
     let preview_out = reserve_png("--preview", &args.preview)?;
     let scene = Scene::load_or_default(args.scene.as_deref())?;
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
-    let inputs = crate::bench::with_spinner("building the scene", || {
+    let inputs = crate::progress::with_spinner("building the scene", || {
         trace_inputs(&ctx, &scene, args.width, args.height)
     })?;
     let settings = TraceSettings {
@@ -97,7 +97,7 @@ pub fn trace(
     let start = Instant::now();
     let tracer = Tracer::new(&inputs.scene).context("the traced scene")?;
     let built = start.elapsed().as_secs_f64();
-    let bar = crate::bench::terminal_bar(u64::from(inputs.camera.height), "tracing", "rows");
+    let bar = crate::progress::terminal_bar(u64::from(inputs.camera.height), "tracing", "rows");
     let image = tracer
         .render(&inputs.camera, settings, &|done, _| bar.set_position(done as u64))
         .context("tracing")?;

@@ -61,50 +61,42 @@ impl Renderer {
         let mut profiler = self.profiler.take().context("the profiler is in use")?;
         graph.begin_frame();
         let inputs = FrameInputs { dt_s, targets: None };
-        let mut result = Ok(Vec::new());
-        for pass in passes::FRAME {
-            let need = match plan.need(pass.name()) {
-                None => Err(anyhow::anyhow!("pass {} was not planned", pass.name())),
-                Some(n) => Ok(n),
-            };
-            let step = need.and_then(|need| match need {
-                Need::Skip(why) => {
-                    graph.skip(pass.name(), why);
-                    Ok(None)
-                }
-                Need::Run(why) => {
-                    let uses = pass.uses(self, &inputs);
-                    let mut recorded = Ok(());
-                    let started = std::time::Instant::now();
-                    ctx.submit_and_wait(|cmd| {
-                        profiler.begin_frame(cmd, 0);
-                        let timer = pass.timed().then_some(&mut profiler);
-                        graph.pass(&ctx, cmd, timer, pass.name(), &uses, |cmd| {
-                            recorded = pass.record(self, cmd, &inputs);
-                        });
-                        Ok(())
-                    })?;
-                    let wall_ms = started.elapsed().as_secs_f64() * 1e3;
-                    graph.explain(why);
-                    recorded?;
-                    let gpu_ms = profiler.resolve(0)?.iter().map(|t| t.ms).reduce(|a, b| a + b);
-                    Ok(Some(IsolatedPass {
-                        name: pass.name().to_string(),
-                        wall_ms,
-                        gpu_ms,
-                    }))
-                }
-            });
-            match (step, &mut result) {
-                (Ok(Some(p)), Ok(list)) => list.push(p),
-                (Ok(None), _) => {}
-                (Err(e), _) => {
-                    result = Err(e);
-                    break;
-                }
-                (Ok(Some(_)), Err(_)) => unreachable!("the loop stops at the first error"),
+        // In a closure so that the graph and the profiler go back whatever happens.
+        let mut run = || -> anyhow::Result<Vec<IsolatedPass>> {
+            let mut timed = Vec::new();
+            for pass in passes::FRAME {
+                let why = match plan.need(pass.name()) {
+                    None => anyhow::bail!("pass {} was not planned", pass.name()),
+                    Some(Need::Skip(why)) => {
+                        graph.skip(pass.name(), why);
+                        continue;
+                    }
+                    Some(Need::Run(why)) => why,
+                };
+                let uses = pass.uses(self, &inputs);
+                let mut recorded = Ok(());
+                let started = std::time::Instant::now();
+                ctx.submit_and_wait(|cmd| {
+                    profiler.begin_frame(cmd, 0);
+                    let timer = pass.timed().then_some(&mut profiler);
+                    graph.pass(&ctx, cmd, timer, pass.name(), &uses, |cmd| {
+                        recorded = pass.record(self, cmd, &inputs);
+                    });
+                    Ok(())
+                })?;
+                let wall_ms = started.elapsed().as_secs_f64() * 1e3;
+                graph.explain(why);
+                recorded?;
+                let gpu_ms = profiler.resolve(0)?.iter().map(|t| t.ms).reduce(|a, b| a + b);
+                timed.push(IsolatedPass {
+                    name: pass.name().to_string(),
+                    wall_ms,
+                    gpu_ms,
+                });
             }
-        }
+            Ok(timed)
+        };
+        let result = run();
         self.graph = graph;
         self.profiler = Some(profiler);
         result

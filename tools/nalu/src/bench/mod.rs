@@ -133,31 +133,6 @@ pub fn progress_bar(len: u64, prefix: &str, show: bool) -> Progress {
     Progress::new(len, prefix, "steps", show)
 }
 
-/// [`Progress`] over `len` `unit`s for the tools' own long steps (always shown).
-pub fn terminal_bar(len: u64, prefix: &str, unit: &str) -> Progress {
-    Progress::new(len, prefix, unit, true)
-}
-
-/// Runs `f` under a spinner (or, off a terminal, a line every few seconds) with the elapsed
-/// time: for steps of unknown length, such as building a scene (a production groom's load and
-/// collider fit takes seconds).
-pub fn with_spinner<T>(message: &str, f: impl FnOnce() -> T) -> T {
-    crate::progress::with_spinner(message, f)
-}
-
-/// Settles `r` for `seconds` (the scene's `sim.settle_s`, up to a minute) with a
-/// [`terminal_bar`] in tenths of a second simulated.
-pub fn settle_with_bar(r: &mut hair_engine::Renderer, seconds: f64) -> anyhow::Result<()> {
-    let bar = terminal_bar(
-        (seconds * 10.0).ceil() as u64,
-        "settling",
-        "tenths of a second simulated",
-    );
-    r.settle_with_progress(seconds, |t| bar.set_position((t * 10.0).round() as u64))?;
-    bar.finish_and_clear();
-    Ok(())
-}
-
 impl BenchEnv {
     /// A progress report over `len` steps (hidden with `--quiet`; plain lines off a terminal).
     pub fn bar(&self, len: u64, prefix: &str) -> Progress {

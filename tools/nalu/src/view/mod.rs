@@ -166,11 +166,11 @@ struct App {
 }
 
 fn build_renderer(ctx: &Arc<Context>, scene: &Scene, size: (u32, u32)) -> anyhow::Result<Renderer> {
-    let mut r = crate::bench::with_spinner("building the scene", || {
+    let mut r = crate::progress::with_spinner("building the scene", || {
         Renderer::new(ctx, scene.clone(), size.0, size.1)
     })?;
     if r.scene().sim.enabled {
-        crate::bench::settle_with_bar(&mut r, scene.sim.settle_s)?;
+        crate::progress::settle_with_bar(&mut r, scene.sim.settle_s)?;
     }
     Ok(r)
 }
