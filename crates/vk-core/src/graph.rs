@@ -141,6 +141,18 @@ impl FrameGraph {
         ResourceId(self.resources.len() - 1)
     }
 
+    /// The accesses `id` was last left in by a pass (for an image, those since its last layout
+    /// change; for a buffer, the reads since its last write, else that write): what a caller
+    /// that touches it after the frame (a read-back, a copy) orders against.
+    pub fn last_access(&self, id: ResourceId) -> &[AccessType] {
+        let r = &self.resources[id.0];
+        match r.handle {
+            Handle::Image(..) => &r.last,
+            Handle::Buffer(_) if r.reads.is_empty() => &r.last_write,
+            Handle::Buffer(_) => &r.reads,
+        }
+    }
+
     /// Starts a frame: clears the pass log (resources keep their last access).
     pub fn begin_frame(&mut self) {
         self.log.clear();
@@ -502,6 +514,29 @@ mod tests {
         assert!(g.describe().contains("skipped: parameters unchanged"));
         assert_eq!(g.skipped(), vec![("lut build", "parameters unchanged")]);
         assert!(g.ran().is_empty());
+    }
+
+    #[test]
+    fn last_access_is_what_the_last_pass_left() {
+        let mut g = FrameGraph::new();
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(1)
+            .layer_count(1);
+        let colour = g.image("colour", vk::Image::from_raw(4), range, AccessType::Nothing);
+        assert_eq!(g.last_access(colour), &[AccessType::Nothing]);
+        g.derive(&[overwrite(colour, AccessType::ColorAttachmentReadWrite)]);
+        g.derive(&[access(colour, AccessType::TransferWrite)]);
+        assert_eq!(g.last_access(colour), &[AccessType::TransferWrite]);
+        let buf = g.buffer("vertices", fake_buffer(5), AccessType::Nothing);
+        g.derive(&[access(buf, AccessType::ComputeShaderWrite)]);
+        assert_eq!(g.last_access(buf), &[AccessType::ComputeShaderWrite]);
+        g.derive(&[access(buf, AccessType::VertexBuffer)]);
+        g.derive(&[access(buf, AccessType::TransferRead)]);
+        assert_eq!(
+            g.last_access(buf),
+            &[AccessType::VertexBuffer, AccessType::TransferRead]
+        );
     }
 
     #[test]

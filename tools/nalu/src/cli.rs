@@ -124,6 +124,10 @@ pub struct RenderArgs {
     /// none, shake, nod, dash, spin, wind or drape.
     #[arg(long)]
     pub motion: Option<String>,
+    /// Debug views drawn over the frame, by name (repeatable; `shadow map view`: the opacity
+    /// maps seen from the light, in the top-left corner).
+    #[arg(long = "debug-view", value_name = "NAME")]
+    pub debug_views: Vec<String>,
     /// Render the foundation's test triangle instead of the hair (a device smoke test).
     #[arg(long)]
     pub triangle: bool,

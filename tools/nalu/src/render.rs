@@ -27,6 +27,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let mut renderer = crate::progress::with_spinner("building the scene", || {
             Renderer::new(&ctx, scene, args.width, args.height)
         })?;
+        for view in &args.debug_views {
+            renderer.set_debug_view(view, true)?;
+        }
         if renderer.scene().sim.enabled {
             crate::progress::settle_with_bar(&mut renderer, settle)?;
         }

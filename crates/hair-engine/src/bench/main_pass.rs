@@ -135,7 +135,7 @@ pub fn main_pass_bench(
         // The measured paths' last frame, with the resolve left out: the target holds what lies
         // under the hair, and the lists that frame's fragments.
         for i in 0..frames {
-            r.skip_resolve = i + 1 == frames;
+            r.set_skip_resolve(i + 1 == frames);
             r.frame(dt)?;
         }
         let under = r.read_pixels()?;
@@ -195,7 +195,7 @@ pub fn main_pass_bench(
         };
         let mut r = start(compute_with(k, raster))?;
         for i in 0..frames {
-            r.skip_resolve = i + 1 == frames;
+            r.set_skip_resolve(i + 1 == frames);
             r.frame(dt)?;
         }
         let under = r.read_pixels()?;

@@ -114,11 +114,11 @@ pub fn strand_aa_bench(
         // resolve (what lies under it) and its inputs, then the same frame whole.
         let r = renderers.last_mut().expect("four renderers");
         orbit(r, i)?;
-        r.skip_resolve = true;
+        r.set_skip_resolve(true);
         r.frame(0.0)?;
         let under = r.read_pixels()?;
         let reference = r.supersampled_reference(ss, &under)?;
-        r.skip_resolve = false;
+        r.set_skip_resolve(false);
         r.set_force_all(true);
         let whole = r.frame(0.0)?;
         r.set_force_all(false);

@@ -3,6 +3,41 @@
 
 use super::*;
 
+/// The frame clock and how this frame is run.
+pub(super) struct FrameState {
+    /// The head motion preset (`None`: the head stays still).
+    pub(super) motion: Option<SceneId>,
+    /// Seconds of frames so far (the motion preset's clock).
+    pub(super) time_s: f64,
+    /// This frame's head pose.
+    pub(super) head_pose: HeadPose,
+    /// Every pass runs, without culling ([`Renderer::set_force_all`]).
+    pub(super) force_all: bool,
+    /// The frame [`Renderer::record_frame`] recorded and [`Renderer::finish_frame`] has not
+    /// finished yet.
+    pub(super) pending: Option<Plan>,
+    /// This frame draws into the caller's targets (the main pass always runs then: they are
+    /// not known to hold the last image).
+    pub(super) into_caller_targets: bool,
+    /// The debug views switched on, by pass name ([`Renderer::set_debug_view`]).
+    pub(super) debug_views: Vec<&'static str>,
+}
+
+impl FrameState {
+    /// The first frame's state for the head motion `motion`.
+    pub(super) fn new(motion: Option<SceneId>) -> Self {
+        Self {
+            motion,
+            time_s: 0.0,
+            head_pose: HeadPose::IDENTITY,
+            force_all: false,
+            pending: None,
+            into_caller_targets: false,
+            debug_views: Vec::new(),
+        }
+    }
+}
+
 impl Renderer {
     /// Plans, records, submits and waits for one frame `dt_s` after the last into the
     /// renderer's own colour target ([`Self::read_pixels`], [`Self::color_target`]); returns
@@ -40,10 +75,10 @@ impl Renderer {
     /// pending).
     fn prepare_own_frame(&mut self, dt_s: f64) -> anyhow::Result<Plan> {
         anyhow::ensure!(
-            self.pending.is_none(),
+            self.frame.pending.is_none(),
             "a frame from record_frame is not finished: call finish_frame after its submission"
         );
-        self.into_caller_targets = false;
+        self.frame.into_caller_targets = false;
         self.prepare_frame(dt_s)
     }
 
@@ -62,27 +97,28 @@ impl Renderer {
     ) -> EngineResult<RecordedFrame> {
         (|| -> anyhow::Result<RecordedFrame> {
             anyhow::ensure!(
-                self.pending.is_none(),
+                self.frame.pending.is_none(),
                 "the last recorded frame is not finished: call finish_frame after its submission"
             );
-            self.into_caller_targets = true;
+            self.frame.into_caller_targets = true;
             let plan = self.prepare_frame(dt_s)?;
             // The caller's targets have the shape of the renderer's own: one level, one layer.
-            let (colour_range, depth_range) = (self.color.full_range(), self.depth.full_range());
+            let (colour_range, depth_range) =
+                (self.targets.color.full_range(), self.targets.depth.full_range());
             self.graph.rebind_image(
-                self.ids.caller_color,
+                self.targets.ids.caller_color,
                 targets.color_image,
                 colour_range,
                 targets.color_last,
             );
             self.graph.rebind_image(
-                self.ids.caller_depth,
+                self.targets.ids.caller_depth,
                 targets.depth_image,
                 depth_range,
                 targets.depth_last,
             );
             self.record(cmd, dt_s, &plan, Some(targets))?;
-            self.pending = Some(plan);
+            self.frame.pending = Some(plan);
             let passes = self
                 .graph
                 .log()
@@ -102,7 +138,7 @@ impl Renderer {
                 .collect();
             Ok(RecordedFrame {
                 passes,
-                color_access: AccessType::ColorAttachmentReadWrite,
+                color_access: self.target_access(self.targets.ids.caller_color),
                 depth_access: AccessType::DepthAttachmentWrite,
             })
         })()
@@ -115,6 +151,7 @@ impl Renderer {
     pub fn finish_frame(&mut self) -> EngineResult<Vec<PassTiming>> {
         (|| -> anyhow::Result<Vec<PassTiming>> {
             let plan = self
+                .frame
                 .pending
                 .take()
                 .context("finish_frame without a recorded frame (call record_frame first)")?;
@@ -123,29 +160,69 @@ impl Renderer {
         .classified()
     }
 
+    /// Switches the debug view `name` (one of [`Self::debug_views`]) on or off from the next
+    /// frame, which redraws.
+    pub fn set_debug_view(&mut self, name: &str, on: bool) -> EngineResult<()> {
+        let Some(view) = passes::debug_views().into_iter().find(|v| *v == name) else {
+            return Err(crate::error::EngineError::Usage(anyhow::anyhow!(
+                "no debug view named {name:?} (there are: {})",
+                passes::debug_views().join(", ")
+            )));
+        };
+        self.frame.debug_views.retain(|v| *v != view);
+        if on {
+            self.frame.debug_views.push(view);
+        }
+        // The image in the target was drawn without (or with) it.
+        self.main.drawn = None;
+        Ok(())
+    }
+
+    /// Every debug view a frame can draw, by name.
+    pub fn debug_views() -> Vec<&'static str> {
+        passes::debug_views()
+    }
+
+    /// Whether the debug view `name` is switched on.
+    pub(super) fn debug_view_on(&self, name: &str) -> bool {
+        self.frame.debug_views.contains(&name)
+    }
+
+    /// What the graph last left the colour target `id` in (a read-back or a caller orders
+    /// against it): the main pass's attachment write, or a debug view's copy into it.
+    pub(super) fn target_access(&self, id: vk_core::graph::ResourceId) -> AccessType {
+        match self.graph.last_access(id) {
+            [one] => *one,
+            // Several reads share one layout; none has written since.
+            [first, ..] => *first,
+            [] => AccessType::Nothing,
+        }
+    }
+
     /// The host side of a frame before recording: the clock and head pose, the uniform blocks
     /// and the plan.
     fn prepare_frame(&mut self, dt_s: f64) -> anyhow::Result<Plan> {
         self.sync_resources()?;
-        self.time_s += dt_s.max(0.0);
-        if let Some(m) = self.motion {
-            self.pose = m.head_pose(self.time_s + hair_sim::scenes::MOTION_START_S);
+        self.frame.time_s += dt_s.max(0.0);
+        if let Some(m) = self.frame.motion {
+            self.frame.head_pose = m.head_pose(self.frame.time_s + hair_sim::scenes::MOTION_START_S);
         }
         let lighting = self.lighting();
         let camera = self.camera();
         let uniforms = FrameUniforms::new(
             &camera,
-            self.width,
-            self.height,
-            pose_matrix(&self.pose),
+            self.targets.width,
+            self.targets.height,
+            pose_matrix(&self.frame.head_pose),
             &lighting,
         );
-        self.frame_ubo.write_pod(&[uniforms])?;
-        let variant = self.luts.variant();
-        let gpu_material = self
-            .material
-            .to_gpu(self.luts.m_size(), self.luts.n_size(), variant)?;
-        self.marschner_ubo.write_pod(&[gpu_material])?;
+        self.main.frame_ubo.write_pod(&[uniforms])?;
+        let variant = self.tables.luts.variant();
+        let gpu_material =
+            self.tables
+                .material
+                .to_gpu(self.tables.luts.m_size(), self.tables.luts.n_size(), variant)?;
+        self.tables.ubo.write_pod(&[gpu_material])?;
         self.plan(PlanInputs {
             camera,
             toward_light: lighting.toward_light,
@@ -157,10 +234,10 @@ impl Renderer {
     /// The host side of a frame after its submission completed: the read-back and timings.
     fn complete_frame(&mut self, plan: &Plan) -> anyhow::Result<Vec<PassTiming>> {
         if plan.runs(PASS_GUIDE_BOUNDS) {
-            let positions: Vec<[f32; 4]> = self.bounds_readback.read_pod()?;
+            let positions: Vec<[f32; 4]> = self.sim.bounds_readback.read_pod()?;
             self.update_sphere(&positions);
             if plan.runs(PASS_SIM) {
-                self.rest.observe(positions, self.simulated_s);
+                self.sim.rest.observe(positions, self.sim.simulated_s);
             }
         }
         let profiler = self.profiler.as_mut().context("the profiler is in use")?;
@@ -172,12 +249,12 @@ impl Renderer {
     fn update_sphere(&mut self, positions: &[[f32; 4]]) {
         let points = points_of(positions);
         let tight = BoundingSphere::from_points(&points, 0.0);
-        let old = self.sphere;
+        let old = self.shadows.sphere;
         let holds = old.center.distance(tight.center) + tight.radius_m + SPHERE_PAD_M
             <= old.radius_m + SPHERE_KEEP_TOL_M;
         let snug = old.radius_m <= tight.radius_m + 2.0 * SPHERE_PAD_M;
         if !(holds && snug) {
-            self.sphere = BoundingSphere::from_points(&points, SPHERE_PAD_M);
+            self.shadows.sphere = BoundingSphere::from_points(&points, SPHERE_PAD_M);
         }
     }
 }

@@ -115,7 +115,7 @@ fn compute_rasterizer_against_its_model(raster: crate::scene::RasterKey) {
         let mut r = Renderer::new(&ctx, s.clone(), W, H).unwrap();
         r.settle(s.sim.settle_s).unwrap();
         r.frame(DT).unwrap();
-        r.skip_resolve = skip_resolve;
+        r.set_skip_resolve(skip_resolve);
         r.frame(DT).unwrap();
         (r.read_pixels().unwrap(), r)
     };
@@ -144,7 +144,7 @@ fn compute_rasterizer_against_its_model(raster: crate::scene::RasterKey) {
     assert!(p99 <= 2.0, "p99 {p99}");
     // The resolve covers only the rectangle the rasterizer reports: it must hold every hair
     // pixel of the model, and no more than a pixel's rounding beyond them.
-    let bounds = r.kbuffer.kbuffer.as_ref().unwrap().read_bounds().unwrap();
+    let bounds = r.main.kbuffer.kbuffer.as_ref().unwrap().read_bounds().unwrap();
     let (mut lo, mut hi) = ([u32::MAX; 2], [0u32; 2]);
     for (i, _) in hair.iter().enumerate().filter(|(_, &h)| h) {
         let p = [i as u32 % W, i as u32 / W];

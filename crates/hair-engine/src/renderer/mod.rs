@@ -48,13 +48,12 @@ mod resolve_tests;
 mod rest;
 mod scene_sync;
 mod settle;
+mod targets;
 #[cfg(test)]
 mod tests;
 
 pub use params::{hair_ambient_colour, material_params, pose_matrix, sim_colliders, sim_params_of};
 use params::{lut_variant_of, motion_of, new_opacity_maps, points_of, wind_blows};
-use passes::main_pass::MainInputs;
-use passes::opacity_maps::OsmBuild;
 use plan::{Plan, PlanInputs};
 
 pub use frame::{scene_camera, scene_lighting};
@@ -68,30 +67,25 @@ use crate::scene::{
     ShadowSettings,
 };
 use anyhow::Context as _;
-use cull::HairWritten;
 use glam::{DQuat, DVec3, Mat4, Quat, Vec3};
-use hair_geom::gpu::{GeomBuffers, GeomPasses, INTERPOLATE_BINDINGS};
 use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
 use hair_render::frame_uniforms::{FrameLighting, FrameUniforms};
-use hair_render::hair_pass::{HairPass, HairVariant, ShadingMode};
-use hair_render::head_pass::{HeadPass, HeadVertex};
 use hair_render::marschner::gpu::MarschnerGpuParams;
-use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
+use hair_render::marschner::gpu_pass::MarschnerLuts;
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::LutVariant;
-use hair_render::shadow::gpu::{BuildTarget, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS};
+use hair_render::shadow::gpu::OpacityMaps;
 use hair_render::shadow::light_space::BoundingSphere;
-use hair_render::shadow::uniforms::{OsmMethod, OsmUniforms};
+use hair_render::shadow::uniforms::OsmMethod;
 use hair_sim::gpu::SimGpu;
 use hair_sim::scenes::SceneId;
 use hair_sim::{EllipsoidCollider, HeadPose, SimParams};
 use std::sync::Arc;
 use vk_core::access::AccessType;
-use vk_core::graph::{FrameGraph, ResourceId};
-use vk_core::pipeline::{BindingDesc, ComputePipeline, DescriptorKind};
+use vk_core::graph::FrameGraph;
 use vk_core::profiler::{GpuProfiler, PassTiming};
-use vk_core::{vk, Buffer, Context, Image, MemoryLocation};
+use vk_core::{vk, Context, Image};
 
 /// Colour target format: linear shading written to an sRGB image (the PNG is sRGB).
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
@@ -151,53 +145,14 @@ pub const PASS_KBUFFER_CLEAR: &str = "k-buffer clear";
 pub const PASS_KBUFFER: &str = "hair k-buffer";
 /// Pass name: the k-buffer path's per-pixel composite.
 pub const PASS_KBUFFER_RESOLVE: &str = "k-buffer resolve";
-/// Every pass's name, in frame order.
+/// Every pass's name of any render path, each once, in frame order.
 pub fn all_passes() -> Vec<&'static str> {
-    passes::FRAME.iter().map(|p| p.name()).collect()
+    passes::union_of_frames()
 }
 
-/// Binding of the per-hair visibility flags of `interpolate.comp` built with `HAIR_VISIBILITY`.
-const VISIBILITY_BINDING: BindingDesc = BindingDesc {
-    binding: 3,
-    kind: DescriptorKind::StorageBuffer,
-    name: "hair_visibility",
-};
-
-struct Ids {
-    positions: ResourceId,
-    /// The simulation's other state buffers: previous positions and the XPBD lambda scratch.
-    sim_scratch: [ResourceId; 2],
-    smooth: ResourceId,
-    hair_params: ResourceId,
-    vertices: ResourceId,
-    hair_indices: ResourceId,
-    head_vertices: ResourceId,
-    bounds: ResourceId,
-    color: ResourceId,
-    depth: ResourceId,
-    /// The caller's colour and depth targets of [`Renderer::record_frame`] (rebound each call).
-    caller_color: ResourceId,
-    caller_depth: ResourceId,
-    /// M, N0, N1.
-    luts: [ResourceId; 3],
-    /// The dual-scattering table.
-    dual_table: ResourceId,
-    /// The opacity maps' build targets, in `OpacityMaps::build_targets` order.
-    osm: [ResourceId; BUILD_TARGETS],
-    /// The deep maps' first-depth targets, in `OpacityMaps::first_depth_targets` order.
-    osm_first: [ResourceId; FIRST_DEPTH_TARGETS],
-}
-
-/// Names of the tables in the frame graph.
-const LUT_NAMES: [&str; 3] = ["lut M", "lut N0", "lut N1"];
-/// How a new opacity-map image was left: the sampled ones readable (OpacityMaps::new), the depth
-/// buffer untouched.
-fn osm_created(t: &BuildTarget) -> AccessType {
-    if t.sampled {
-        AccessType::FragmentShaderReadSampledImage
-    } else {
-        AccessType::Nothing
-    }
+/// The passes of `path`'s frame, in order.
+pub fn frame_passes(path: DrawPath) -> Vec<&'static str> {
+    passes::frame(path).iter().map(|p| p.name()).collect()
 }
 
 /// How the hair moved over the last simulated frame (from the read-back).
@@ -211,92 +166,32 @@ pub struct HairMotion {
     pub at_rest: bool,
 }
 
-/// Everything one view of the scene needs on the GPU.
+/// The groom and head the renderer's geometry was built from.
+struct Groom {
+    /// The scene's groom and head keys (a change rebuilds everything).
+    built_from: (GroomSettings, HeadSettings),
+    geometry: SceneGeometry,
+}
+
+/// Everything one view of the scene needs on the GPU: the context, the scene, each feature's
+/// state (simulation, geometry, tables, shadows, the main pass with its paths), the targets,
+/// the frame graph, the profiler and the frame's clock.
 pub struct Renderer {
     ctx: Arc<Context>,
     /// The scene as loaded and checked ([`Renderer::scene`]; changed only through
     /// [`Renderer::apply_scene`], which checks it against the device first).
     pub(crate) scene: Scene,
-    /// The groom and head the geometry was built from (a change rebuilds everything).
-    built_from: (GroomSettings, HeadSettings),
-    geometry: SceneGeometry,
-    sim: SimGpu,
-    geom_passes: GeomPasses,
-    geom: GeomBuffers,
-    interpolate_culled: ComputePipeline,
-    visibility: Buffer,
-    lut_pass: MarschnerLutPass,
-    dual_build: hair_render::marschner::dual_scattering_gpu::DualScatteringBuild,
-    luts: MarschnerLuts,
-    material: MarschnerParams,
-    osm_pass: OsmBuildPass,
-    osm: OpacityMaps,
-    hair_pass: HairPass,
-    head_pass: HeadPass,
-    /// The resolve path's pipelines and buffers (`render.path`).
-    resolve: passes::resolve::ResolveState,
-    /// The k-buffer path's pipelines and storage.
-    kbuffer: passes::kbuffer::KBufferState,
-    /// Leave the resolve out (the benchmark's reference reads the target under the hair).
-    #[cfg_attr(not(any(test, feature = "bench")), allow(dead_code))]
-    pub(crate) skip_resolve: bool,
-    head_vertices: Buffer,
-    head_indices: Buffer,
-    head_index_count: u32,
-    hair_indices: Buffer,
-    hair_index_count: u32,
-    frame_ubo: Buffer,
-    marschner_ubo: Buffer,
-    bounds_readback: Buffer,
-    color: Image,
-    depth: Image,
-    width: u32,
-    height: u32,
+    groom: Groom,
+    sim: passes::sim::SimState,
+    geom: passes::interpolate::GeomState,
+    tables: passes::luts::TableState,
+    shadows: passes::opacity_maps::ShadowState,
+    main: passes::main_pass::MainState,
+    targets: targets::Targets,
     graph: FrameGraph,
-    ids: Ids,
     /// Taken out while a frame is recorded (see `record.rs`).
     profiler: Option<GpuProfiler>,
-    motion: Option<SceneId>,
-    time_s: f64,
-    pose: HeadPose,
-    sphere: BoundingSphere,
-    force_all: bool,
-    rest: rest::RestDetector,
-    /// Why the simulation must run next frame although the hair may be at rest.
-    wake: Option<String>,
-    sim_was_enabled: bool,
-    /// The guide positions changed since the last tessellation.
-    smooth_stale: bool,
-    written: Vec<HairWritten>,
-    flags: Vec<u32>,
-    culled: usize,
-    /// This frame interpolates with the visibility flags (false: every hair, the plain shader).
-    culled_interpolation: bool,
-    vertex_generation: u64,
-    osm_built: Option<(OsmBuild, OsmUniforms)>,
-    /// The opacity-map block as written for this frame's look-up.
-    osm_lookup: OsmUniforms,
-    /// Seconds simulated by the last frame that ran the simulation.
-    simulated_s: f64,
-    /// The head pose last handed to the simulation (its clock keeps a renormalised copy, so
-    /// comparing with that would see motion in a held pose).
-    sim_pose: HeadPose,
-    /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
-    /// check the masked variants against it).
-    mask_lobes: bool,
-    /// This frame's hair shader variant (planned by the main pass).
-    hair_variant: HairVariant,
-    /// Table builds and opacity-map builds so far (see [`MainInputs`]).
-    lut_generation: u64,
-    osm_generation: u64,
-    /// What the image in the colour target was drawn from (None: not drawn yet).
-    main_drawn: Option<MainInputs>,
-    /// The frame [`Renderer::record_frame`] recorded and [`Renderer::finish_frame`] has not
-    /// finished yet.
-    pending: Option<Plan>,
-    /// This frame draws into the caller's targets (the main pass always runs then: they are
-    /// not known to hold the last image).
-    into_caller_targets: bool,
+    frame: frame::FrameState,
 }
 
 impl Renderer {
@@ -307,7 +202,7 @@ impl Renderer {
         let limits = PathLimits {
             int64_atomics: info.int64_atomics,
             max_storage_buffer_range: info.max_storage_buffer_range,
-            size: (self.width, self.height),
+            size: (self.targets.width, self.targets.height),
         };
         resolved_path(&self.scene.render, &limits)
     }
@@ -334,278 +229,30 @@ impl Renderer {
             let counts = crate::scene::GroomCounts::of(&geometry);
             scene.check_device_limits((width, height), Some(&counts), &limits)?;
             let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;
-
-            // Simulation state from the guides (head space == world at the identity pose).
-            let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
-            let colliders = sim_colliders(&scene, &geometry)?;
-            let motion = motion_of(scene.motion.preset);
-            let sim = SimGpu::new(
-                ctx,
-                &strands,
-                &sim_params_of(&scene),
-                &colliders,
-                HeadPose::IDENTITY,
-            )
-            .context("simulation")?;
-
-            let geom_passes = GeomPasses::new(ctx).context("geometry passes")?;
-            let geom = GeomBuffers::for_scene(ctx, &geometry).context("geometry buffers")?;
-            let mut culled_bindings = INTERPOLATE_BINDINGS.to_vec();
-            culled_bindings.push(VISIBILITY_BINDING);
-            let interpolate_culled = ComputePipeline::new(
-                ctx,
-                "interpolate culled",
-                hair_geom::shaders::INTERPOLATE_CULLED_COMP,
-                &culled_bindings,
-                std::mem::size_of::<hair_geom::gpu_layout::InterpolatePush>() as u32,
-                &[],
-            )?;
-            let hair_count = geometry.layout.hairs.len();
-            let visibility = Buffer::new(
-                ctx,
-                "hair visibility flags",
-                (hair_count * 4) as u64,
-                vk::BufferUsageFlags::STORAGE_BUFFER,
-                MemoryLocation::CpuToGpu,
-            )?;
-
-            let material = material_params(&scene.material)?;
-            let lut_pass = MarschnerLutPass::new(ctx).context("lookup-table pass")?;
-            let dual_build = hair_render::marschner::dual_scattering_gpu::DualScatteringBuild::new(ctx)
-                .context("dual-scattering table build")?;
-            let m = &scene.material;
-            let luts = MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m))
-                .context("lookup tables")?;
-
-            let osm_pass = OsmBuildPass::new(ctx).context("opacity-map pass")?;
-            let osm = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
-
-            let head_vertices_cpu: Vec<HeadVertex> = geometry
-                .head
-                .positions
-                .iter()
-                .zip(&geometry.head.normals)
-                .map(|(p, n)| HeadVertex {
-                    position: p.to_array(),
-                    normal: n.to_array(),
-                })
-                .collect();
-            let head_vertices = Buffer::from_slice(
-                ctx,
-                "head vertices",
-                vk::BufferUsageFlags::VERTEX_BUFFER,
-                &head_vertices_cpu,
-            )?;
-            let head_indices = Buffer::from_slice(
-                ctx,
-                "head indices",
-                vk::BufferUsageFlags::INDEX_BUFFER,
-                &geometry.head.indices,
-            )?;
-            let head_index_count = geometry.head.indices.len() as u32;
-            let counts = geom.counts();
-            let indices =
-                hair_render::shadow::line_list_indices(hair_count as u32, geometry.points_per_hair() as u32);
-            let hair_indices = Buffer::from_slice(
-                ctx,
-                "hair line indices",
-                // Read as storage by the k-buffer's compute rasterizer.
-                vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
-                &indices,
-            )?;
-            let hair_index_count = indices.len() as u32;
-            debug_assert_eq!(
-                counts.vertex_count(),
-                hair_count as u32 * geometry.points_per_hair() as u32
-            );
-
-            let frame_ubo = Buffer::new(
-                ctx,
-                "frame uniforms",
-                std::mem::size_of::<FrameUniforms>() as u64,
-                vk::BufferUsageFlags::UNIFORM_BUFFER,
-                MemoryLocation::CpuToGpu,
-            )?;
-            let marschner_ubo = Buffer::new(
-                ctx,
-                "marschner uniforms",
-                std::mem::size_of::<hair_render::marschner::gpu::MarschnerGpuParams>() as u64,
-                vk::BufferUsageFlags::UNIFORM_BUFFER,
-                MemoryLocation::CpuToGpu,
-            )?;
-            let bounds_readback = Buffer::new(
-                ctx,
-                "guide bounds readback",
-                sim.positions_buffer().size(),
-                vk::BufferUsageFlags::TRANSFER_DST,
-                MemoryLocation::GpuToCpu,
-            )?;
-            let color = Image::new_2d(
-                ctx,
-                "main colour",
-                COLOR_FORMAT,
-                width,
-                height,
-                1,
-                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-            )?;
-            let depth = Image::new_2d(
-                ctx,
-                "main depth",
-                DEPTH_FORMAT,
-                width,
-                height,
-                1,
-                // Sampled by the k-buffer's compute rasterizer (read back by its test).
-                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                    | vk::ImageUsageFlags::SAMPLED
-                    | vk::ImageUsageFlags::TRANSFER_SRC,
-            )?;
-
             let mut graph = FrameGraph::new();
-            let ids = Ids {
-                positions: graph.buffer(
-                    "guide positions",
-                    sim.positions_buffer().raw(),
-                    AccessType::General,
-                ),
-                sim_scratch: {
-                    let [_, prev, lambda] = sim.state_buffers();
-                    [
-                        graph.buffer("previous guide positions", prev.raw(), AccessType::General),
-                        graph.buffer("xpbd lambda", lambda.raw(), AccessType::General),
-                    ]
-                },
-                smooth: graph.buffer("smooth guides", geom.smooth().raw(), AccessType::General),
-                hair_params: graph.buffer("hair params", geom.hair_params().raw(), AccessType::General),
-                vertices: graph.buffer("render vertices", geom.vertices().raw(), AccessType::General),
-                hair_indices: graph.buffer("hair indices", hair_indices.raw(), AccessType::General),
-                head_vertices: graph.buffer("head vertices", head_vertices.raw(), AccessType::General),
-                bounds: graph.buffer(
-                    "guide bounds readback",
-                    bounds_readback.raw(),
-                    AccessType::Nothing,
-                ),
-                color: graph.image(
-                    "main colour",
-                    color.raw(),
-                    color.full_range(),
-                    AccessType::Nothing,
-                ),
-                depth: graph.image("main depth", depth.raw(), depth.full_range(), AccessType::Nothing),
-                caller_color: graph.image(
-                    "caller colour",
-                    color.raw(),
-                    color.full_range(),
-                    AccessType::Nothing,
-                ),
-                caller_depth: graph.image(
-                    "caller depth",
-                    depth.raw(),
-                    depth.full_range(),
-                    AccessType::Nothing,
-                ),
-                luts: {
-                    let images = luts.images();
-                    std::array::from_fn(|k| {
-                        graph.image(
-                            LUT_NAMES[k],
-                            images[k].raw(),
-                            images[k].full_range(),
-                            luts.current_access(),
-                        )
-                    })
-                },
-                dual_table: graph.image(
-                    "dual scattering table",
-                    luts.dual_image().raw(),
-                    luts.dual_image().full_range(),
-                    MarschnerLuts::DUAL_CREATED_ACCESS,
-                ),
-                osm: osm
-                    .build_targets()
-                    .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
-                osm_first: osm
-                    .first_depth_targets()
-                    .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), osm_created(&t))),
-            };
-            let resolve =
-                passes::resolve::ResolveState::new(ctx, &mut graph, vertices, COLOR_FORMAT, DEPTH_FORMAT)?;
-            let kbuffer = passes::kbuffer::KBufferState::new(ctx, &mut graph, COLOR_FORMAT, DEPTH_FORMAT)?;
-            let start = sim.download_positions().context("reading guide positions")?;
-            let sphere = BoundingSphere::from_points(&points_of(&start), SPHERE_PAD_M);
-            let mut rest = rest::RestDetector::default();
-            rest.restart(start);
-            let sim_enabled = scene.sim.enabled;
-            // Replaced by the main pass's plan every frame.
-            let hair_variant = HairVariant {
-                shadows: scene.shadows.enabled,
-                shading: ShadingMode::Lut,
-                lut_variant: luts.variant(),
-                lobes: hair_render::hair_pass::ALL_LOBES,
-                dual: false,
-            };
+            let sim = passes::sim::SimState::new(ctx, &scene, &geometry, &mut graph)?;
+            let geom = passes::interpolate::GeomState::new(ctx, &geometry, &mut graph)?;
+            let tables = passes::luts::TableState::new(ctx, &scene, &mut graph)?;
+            let start = sim.rest.positions().context("the guides' start positions")?;
+            let shadows = passes::opacity_maps::ShadowState::new(ctx, &scene, start, &mut graph)?;
+            let main = passes::main_pass::MainState::new(ctx, &scene, &geometry, vertices, &mut graph)?;
+            let targets = targets::Targets::new(ctx, width, height, &mut graph)?;
             Ok(Self {
                 ctx: Arc::clone(ctx),
-                built_from: (scene.groom.clone(), scene.head.clone()),
+                frame: frame::FrameState::new(motion_of(scene.motion.preset)),
+                groom: Groom {
+                    built_from: (scene.groom.clone(), scene.head.clone()),
+                    geometry,
+                },
                 scene,
-                geometry,
                 sim,
-                geom_passes,
                 geom,
-                interpolate_culled,
-                visibility,
-                lut_pass,
-                dual_build,
-                luts,
-                material,
-                osm_pass,
-                osm,
-                hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
-                head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
-                resolve,
-                kbuffer,
-                skip_resolve: false,
-                head_vertices,
-                head_indices,
-                head_index_count,
-                hair_indices,
-                hair_index_count,
-                frame_ubo,
-                marschner_ubo,
-                bounds_readback,
-                color,
-                depth,
-                width,
-                height,
+                tables,
+                shadows,
+                main,
+                targets,
                 graph,
-                pending: None,
-                into_caller_targets: false,
-                ids,
                 profiler: Some(GpuProfiler::new(ctx, 1, 32)?),
-                motion,
-                time_s: 0.0,
-                pose: HeadPose::IDENTITY,
-                sphere,
-                force_all: false,
-                rest,
-                wake: None,
-                sim_was_enabled: sim_enabled,
-                smooth_stale: true,
-                written: vec![HairWritten::Stale; hair_count],
-                flags: Vec::with_capacity(hair_count),
-                culled: 0,
-                culled_interpolation: false,
-                vertex_generation: 0,
-                osm_built: None,
-                osm_lookup: bytemuck::Zeroable::zeroed(),
-                simulated_s: 0.0,
-                sim_pose: HeadPose::IDENTITY,
-                mask_lobes: true,
-                hair_variant,
-                lut_generation: 0,
-                osm_generation: 0,
-                main_drawn: None,
             })
         })()
         .classified()
@@ -613,34 +260,34 @@ impl Renderer {
 
     /// The scene geometry (head, guides, layout).
     pub fn geometry(&self) -> &SceneGeometry {
-        &self.geometry
+        &self.groom.geometry
     }
 
     /// Runs every pass every frame, without culling (`true`), or only what the scene needs
     /// (`false`, the default). The forced frame is the reference the skipping is checked against.
     pub fn set_force_all(&mut self, force: bool) {
-        self.force_all = force;
+        self.frame.force_all = force;
     }
 
     /// How the hair moved over the last simulated frame, and whether the simulation sleeps.
     pub fn hair_motion(&self) -> HairMotion {
-        let last = self.rest.last();
+        let last = self.sim.rest.last();
         HairMotion {
             max_speed_mps: last.map(|m| m.max_speed_mps),
             kinetic_energy_per_kg: last.map(|m| m.kinetic_energy_per_kg),
-            at_rest: self.rest.at_rest(),
+            at_rest: self.sim.rest.at_rest(),
         }
     }
 
     /// Render hairs culled by the last frame's view-frustum test (0 when forced).
     pub fn culled_hairs(&self) -> usize {
-        self.culled
+        self.geom.culled
     }
 
     /// Whether nothing but the hair's own motion moves it: no head motion preset and no wind, so
     /// it can come to rest.
     pub fn is_still(&self) -> bool {
-        self.motion.is_none() && !wind_blows(self.sim.params())
+        self.frame.motion.is_none() && !wind_blows(self.sim.gpu.params())
     }
 
     fn camera(&self) -> Camera {
@@ -654,18 +301,18 @@ impl Renderer {
     /// Reads the colour target (RGBA8 sRGB, row-major).
     pub fn read_pixels(&mut self) -> EngineResult<Vec<u8>> {
         (|| -> anyhow::Result<Vec<u8>> {
-            let pixels = self
-                .color
-                .download_layer(0, AccessType::ColorAttachmentReadWrite, 4)?;
+            let last = self.target_access(self.targets.ids.color);
+            let pixels = self.targets.color.download_layer(0, last, 4)?;
             Ok(pixels)
         })()
         .classified()
     }
 
     /// The colour target and its access after a frame (the main pass's colour attachment
-    /// write), for a caller that copies it: put it back in that access afterwards.
+    /// write, or a debug view's copy), for a caller that copies it: put it back in that access
+    /// afterwards.
     pub fn color_target(&self) -> (&Image, AccessType) {
-        (&self.color, AccessType::ColorAttachmentReadWrite)
+        (&self.targets.color, self.target_access(self.targets.ids.color))
     }
 
     /// The resolve path's fragment lists as the last frame left them (`None` before that path
@@ -674,7 +321,7 @@ impl Renderer {
     pub(crate) fn fragment_lists(
         &self,
     ) -> anyhow::Result<Option<hair_render::fragment_list::CpuFragmentLists>> {
-        match &self.resolve.lists {
+        match &self.main.resolve.lists {
             // Any earlier access: read-back barriers start from all commands.
             Some(l) => Ok(Some(l.read_back(&self.ctx, AccessType::General)?)),
             None => Ok(None),
@@ -686,8 +333,15 @@ impl Renderer {
         &self.graph
     }
 
+    /// Leaves the resolve out of the next frames (`true`): the benchmark's reference reads the
+    /// target under the hair.
+    #[cfg(any(test, feature = "bench"))]
+    pub(crate) fn set_skip_resolve(&mut self, skip: bool) {
+        self.main.skip_resolve = skip;
+    }
+
     /// Image size.
     pub fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
+        (self.targets.width, self.targets.height)
     }
 }

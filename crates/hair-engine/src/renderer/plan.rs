@@ -6,7 +6,7 @@
 //! keeps what else it worked out while deciding (visibility flags, uniform blocks, its shader
 //! variant) in the renderer's state it owns.
 
-use super::passes::FRAME;
+use super::passes::frame;
 use super::*;
 
 /// Whether a pass runs this frame, and why.
@@ -14,6 +14,9 @@ use super::*;
 pub(super) enum Need {
     Run(String),
     Skip(String),
+    /// As the named pass later in the frame decides (a pass that only feeds it, planned
+    /// before it): resolved to `Run` or `Skip` once the whole frame is planned.
+    Follows(&'static str),
 }
 
 impl Need {
@@ -46,6 +49,8 @@ pub(super) struct PlanInputs {
 /// This frame's decisions, in frame order (made on the CPU before recording).
 pub(super) struct Plan {
     pub(super) inputs: PlanInputs,
+    /// The render path's frame ([`frame`]), which `decisions` follows.
+    passes: &'static [&'static dyn super::passes::FramePass],
     decisions: Vec<(&'static str, Need)>,
 }
 
@@ -59,6 +64,14 @@ impl Plan {
             .map(|(_, need)| need)
     }
 
+    /// The render path's passes in frame order, each with this frame's decision.
+    pub(super) fn passes(&self) -> impl Iterator<Item = (&'static dyn super::passes::FramePass, &Need)> {
+        self.passes
+            .iter()
+            .copied()
+            .zip(self.decisions.iter().map(|(_, need)| need))
+    }
+
     /// Whether `pass` runs this frame (false for a pass not planned yet).
     pub(super) fn runs(&self, pass: &str) -> bool {
         self.need(pass).is_some_and(Need::runs)
@@ -66,15 +79,36 @@ impl Plan {
 }
 
 impl Renderer {
-    /// Plans every pass of [`FRAME`] in order.
+    /// Plans every pass of the render path's [`frame`] in order, resolves the passes that
+    /// follow a later one's decision, and prepares those that run.
     pub(super) fn plan(&mut self, inputs: PlanInputs) -> anyhow::Result<Plan> {
+        let passes = frame(self.render_path());
         let mut plan = Plan {
             inputs,
-            decisions: Vec::with_capacity(FRAME.len()),
+            passes,
+            decisions: Vec::with_capacity(passes.len()),
         };
-        for pass in FRAME {
+        for pass in passes {
             let need = pass.plan(self, &plan)?;
             plan.decisions.push((pass.name(), need));
+        }
+        for k in 0..plan.decisions.len() {
+            if let Need::Follows(leader) = plan.decisions[k].1 {
+                let resolved = match plan.need(leader) {
+                    Some(Need::Run(_)) => Need::Run(format!("the {leader} pass runs")),
+                    Some(Need::Skip(_)) => Need::Skip(format!("the {leader} pass is skipped")),
+                    _ => anyhow::bail!(
+                        "pass {} follows {leader}, which is not planned after it",
+                        plan.decisions[k].0
+                    ),
+                };
+                plan.decisions[k].1 = resolved;
+            }
+        }
+        for pass in passes {
+            if plan.runs(pass.name()) {
+                pass.prepare(self)?;
+            }
         }
         Ok(plan)
     }

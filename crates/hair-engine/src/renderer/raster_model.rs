@@ -39,11 +39,11 @@ impl Renderer {
     fn raster_inputs(&self) -> anyhow::Result<RasterInputs> {
         let last = hair_render::kbuffer_raster::HairRasterPass::DEPTH_ACCESS;
         Ok(RasterInputs {
-            frame: self.frame_ubo.read_pod()?[0],
-            vertices: self.geom.vertices().download()?,
-            colours: self.resolve.shaded.download()?,
-            depth: bytemuck::pod_collect_to_vec(&self.depth.download_layer(0, last, 4)?),
-            per_hair: self.geometry.points_per_hair(),
+            frame: self.main.frame_ubo.read_pod()?[0],
+            vertices: self.geom.buffers.vertices().download()?,
+            colours: self.main.resolve.shaded.download()?,
+            depth: bytemuck::pod_collect_to_vec(&self.targets.depth.download_layer(0, last, 4)?),
+            per_hair: self.groom.geometry.points_per_hair(),
         })
     }
 
@@ -61,7 +61,7 @@ impl Renderer {
         } = self.raster_inputs()?;
         let indices =
             hair_render::shadow::line_list_indices((vertices.len() / per_hair) as u32, per_hair as u32);
-        let (w, h) = (self.width, self.height);
+        let (w, h) = (self.targets.width, self.targets.height);
         let m = frame.view_proj.map(|c| c.map(f64::from));
         let window = |p: [f32; 3]| to_window(&m, p.map(f64::from), f64::from(w), f64::from(h)).0;
         let segments: Vec<_> = indices
@@ -111,7 +111,7 @@ impl Renderer {
             depth,
             per_hair,
         } = self.raster_inputs()?;
-        let (w, h) = (self.width as usize, self.height as usize);
+        let (w, h) = (self.targets.width as usize, self.targets.height as usize);
         let (sw, sh) = (w * ss as usize, h * ss as usize);
         let m = frame.view_proj.map(|c| c.map(f64::from));
         let eye = [0, 1, 2].map(|c| f64::from(frame.camera_pos[c]));

@@ -1,8 +1,8 @@
-//! Recording a planned frame: the passes of [`passes::FRAME`] in order, each either skipped
+//! Recording a planned frame: the passes of the render path's frame ([`passes::frame`]) in order, each either skipped
 //! (with the plan's reason) or recorded through the frame graph with the reads and writes it
 //! declares, so the graph places every barrier and wraps each pass in a label and a timestamp.
 
-use super::passes::{self, FrameInputs};
+use super::passes::FrameInputs;
 use super::plan::Need;
 use super::*;
 
@@ -24,13 +24,13 @@ impl Renderer {
         profiler.begin_frame(cmd, 0);
         let inputs = FrameInputs { dt_s, targets };
         let mut result = Ok(());
-        for pass in passes::FRAME {
-            match plan.need(pass.name()) {
-                None => {
-                    result = Err(anyhow::anyhow!("pass {} was not planned", pass.name()));
+        for (pass, need) in plan.passes() {
+            match need {
+                Need::Follows(_) => {
+                    result = Err(anyhow::anyhow!("pass {} was not resolved", pass.name()));
                 }
-                Some(Need::Skip(why)) => graph.skip(pass.name(), why),
-                Some(Need::Run(why)) => {
+                Need::Skip(why) => graph.skip(pass.name(), why),
+                Need::Run(why) => {
                     let uses = pass.uses(self, &inputs);
                     let mut recorded = Ok(());
                     let timer = pass.timed().then_some(&mut profiler);
@@ -64,14 +64,14 @@ impl Renderer {
         // In a closure so that the graph and the profiler go back whatever happens.
         let mut run = || -> anyhow::Result<Vec<IsolatedPass>> {
             let mut timed = Vec::new();
-            for pass in passes::FRAME {
-                let why = match plan.need(pass.name()) {
-                    None => anyhow::bail!("pass {} was not planned", pass.name()),
-                    Some(Need::Skip(why)) => {
+            for (pass, need) in plan.passes() {
+                let why = match need {
+                    Need::Follows(_) => anyhow::bail!("pass {} was not resolved", pass.name()),
+                    Need::Skip(why) => {
                         graph.skip(pass.name(), why);
                         continue;
                     }
-                    Some(Need::Run(why)) => why,
+                    Need::Run(why) => why,
                 };
                 let uses = pass.uses(self, &inputs);
                 let mut recorded = Ok(());

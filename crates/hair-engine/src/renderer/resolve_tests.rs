@@ -30,7 +30,7 @@ pub(super) fn drawn(ctx: &Arc<Context>, path: RenderPath, k: u32, skip_resolve: 
     let mut r = Renderer::new(ctx, s.clone(), W, H).unwrap();
     r.settle(s.sim.settle_s).unwrap();
     r.frame(DT).unwrap();
-    r.skip_resolve = skip_resolve;
+    r.set_skip_resolve(skip_resolve);
     r.frame(DT).unwrap();
     (r.read_pixels().unwrap(), r)
 }

@@ -20,7 +20,7 @@ impl Renderer {
             // render size set (a bigger fragment pool, another path or K).
             let limits = crate::scene::DeviceLimits::of(self.ctx.info());
             scene
-                .check_device_limits((self.width, self.height), None, &limits)
+                .check_device_limits((self.targets.width, self.targets.height), None, &limits)
                 .context("scene")?;
             self.scene = scene;
             self.sync_resources()
@@ -31,69 +31,52 @@ impl Renderer {
     /// Brings the GPU resources in line with `self.scene` (sizes, variants, simulation
     /// parameters); cheap when nothing structural changed.
     pub(super) fn sync_resources(&mut self) -> anyhow::Result<()> {
-        if (&self.scene.groom, &self.scene.head) != (&self.built_from.0, &self.built_from.1) {
-            let (w, h, force) = (self.width, self.height, self.force_all);
+        if (&self.scene.groom, &self.scene.head) != (&self.groom.built_from.0, &self.groom.built_from.1) {
+            let (w, h, force) = (self.targets.width, self.targets.height, self.frame.force_all);
             let settle = self.scene.sim.settle_s;
             let mut fresh =
                 Renderer::new(&self.ctx, self.scene.clone(), w, h).context("rebuilding the groom")?;
             if fresh.scene.sim.enabled {
                 fresh.settle(settle)?;
             }
-            fresh.force_all = force;
+            fresh.frame.force_all = force;
             *self = fresh;
             return Ok(());
         }
         let motion = motion_of(self.scene.motion.preset);
-        if motion != self.motion {
-            self.motion = motion;
+        if motion != self.frame.motion {
+            self.frame.motion = motion;
             self.add_wake("motion preset changed");
         }
         let params = sim_params_of(&self.scene);
-        if params != *self.sim.params() {
+        if params != *self.sim.gpu.params() {
             self.rebuild_sim(&params)?;
             self.add_wake("simulation settings changed");
         }
-        if self.scene.sim.enabled && !self.sim_was_enabled {
+        if self.scene.sim.enabled && !self.sim.was_enabled {
             self.add_wake("simulation switched on");
         }
-        self.sim_was_enabled = self.scene.sim.enabled;
+        self.sim.was_enabled = self.scene.sim.enabled;
 
         let m = &self.scene.material;
-        self.material = material_params(m)?;
+        self.tables.material = material_params(m)?;
         let variant = lut_variant_of(m);
-        if self.luts.m_size() != m.lut_size || self.luts.variant() != variant {
-            self.luts =
+        if self.tables.luts.m_size() != m.lut_size || self.tables.luts.variant() != variant {
+            let luts =
                 MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
-            for (id, image) in self.ids.luts.iter().zip(self.luts.images()) {
-                self.graph
-                    .rebind_image(*id, image.raw(), image.full_range(), self.luts.current_access());
-            }
-            let dual = self.luts.dual_image();
-            self.graph.rebind_image(
-                self.ids.dual_table,
-                dual.raw(),
-                dual.full_range(),
-                MarschnerLuts::DUAL_CREATED_ACCESS,
-            );
+            self.tables.replace_luts(luts, &mut self.graph);
         }
         let s = &self.scene.shadows;
-        if !self.osm.is_allocated_for(s.map_size, s.slices as usize) {
-            self.osm = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
-            self.osm_built = None;
-            let ids = self.ids.osm.iter().chain(&self.ids.osm_first);
-            let targets = self.osm.build_targets();
-            let first = self.osm.first_depth_targets();
-            for (id, t) in ids.zip(targets.iter().chain(&first)) {
-                self.graph
-                    .rebind_image(*id, t.image.raw(), t.image.full_range(), osm_created(t));
-            }
+        if !self.shadows.maps.is_allocated_for(s.map_size, s.slices as usize) {
+            let maps = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
+            self.shadows.replace_maps(maps, &mut self.graph);
         }
         Ok(())
     }
 
     /// Notes a reason for the simulation to run next frame (reasons add up).
     pub(super) fn add_wake(&mut self, why: &str) {
-        self.wake = Some(match self.wake.take() {
+        self.sim.wake = Some(match self.sim.wake.take() {
             Some(w) => format!("{w}; {why}"),
             None => why.into(),
         });
@@ -102,29 +85,29 @@ impl Renderer {
     /// A new simulation with `params` continuing from the current state (positions and
     /// velocities kept; the frame clock restarts at the current pose).
     fn rebuild_sim(&mut self, params: &SimParams) -> anyhow::Result<()> {
-        let pos = self.sim.download_positions()?;
-        let prev = self.sim.download_previous_positions()?;
+        let pos = self.sim.gpu.download_positions()?;
+        let prev = self.sim.gpu.download_previous_positions()?;
         let mut sim = SimGpu::new(
             &self.ctx,
-            self.sim.strands(),
+            self.sim.gpu.strands(),
             params,
-            self.sim.colliders(),
-            self.sim.clock().pose(),
+            self.sim.gpu.colliders(),
+            self.sim.gpu.clock().pose(),
         )
         .context("simulation settings")?;
         sim.set_state(&hair_sim::gpu::xyz_m(&pos), &hair_sim::gpu::xyz_m(&prev))?;
         let [positions, prev, lambda] = sim.state_buffers();
         for (id, buffer) in [
-            self.ids.positions,
-            self.ids.sim_scratch[0],
-            self.ids.sim_scratch[1],
+            self.sim.ids.positions,
+            self.sim.ids.scratch[0],
+            self.sim.ids.scratch[1],
         ]
         .into_iter()
         .zip([positions, prev, lambda])
         {
             self.graph.rebind_buffer(id, buffer.raw(), AccessType::General);
         }
-        self.sim = sim;
+        self.sim.gpu = sim;
         Ok(())
     }
 }

@@ -37,15 +37,22 @@ impl Renderer {
         mut progress: impl FnMut(f64, f64),
     ) -> EngineResult<SettleOutcome> {
         (|| -> anyhow::Result<SettleOutcome> {
-            let mut before: Vec<[f32; 4]> =
-                self.sim.download_positions().context("reading guide positions")?;
+            let mut before: Vec<[f32; 4]> = self
+                .sim
+                .gpu
+                .download_positions()
+                .context("reading guide positions")?;
             let (mut simulated_s, mut quiet) = (0.0, 0);
             let mut max_speed_mps = f64::INFINITY;
             while simulated_s < max_s - 1e-9 && quiet < REST_FRAMES {
                 let dt = (max_s - simulated_s).min(SETTLE_STEP_S);
                 self.settle_step(dt)?;
                 simulated_s += dt;
-                let now: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
+                let now: Vec<[f32; 4]> = self
+                    .sim
+                    .gpu
+                    .download_positions()
+                    .context("reading guide positions")?;
                 max_speed_mps = rest::frame_motion(&before, &now, dt).max_speed_mps;
                 quiet = if max_speed_mps < REST_SPEED_MPS {
                     quiet + 1
@@ -67,8 +74,8 @@ impl Renderer {
 
     /// One settle step of `dt` seconds with the head still.
     fn settle_step(&mut self, dt: f64) -> anyhow::Result<()> {
-        let pose = self.pose;
-        let sim = &mut self.sim;
+        let pose = self.frame.head_pose;
+        let sim = &mut self.sim.gpu;
         let mut result = Ok(());
         self.ctx.submit_and_wait(|cmd| {
             result = sim.record_with_barriers(cmd, dt, pose).map(|_| ());
@@ -79,19 +86,23 @@ impl Renderer {
 
     /// After settling: the frame state follows the settled guides.
     fn finish_settle(&mut self) -> anyhow::Result<()> {
-        self.sim_pose = self.pose;
+        self.sim.sim_pose = self.frame.head_pose;
         // The settle steps were recorded outside the graph, each with its own leading barrier.
         for id in [
-            self.ids.positions,
-            self.ids.sim_scratch[0],
-            self.ids.sim_scratch[1],
+            self.sim.ids.positions,
+            self.sim.ids.scratch[0],
+            self.sim.ids.scratch[1],
         ] {
             self.graph.set_last(id, SimGpu::POSITIONS_ACCESS);
         }
-        let positions: Vec<[f32; 4]> = self.sim.download_positions().context("reading guide positions")?;
-        self.sphere = BoundingSphere::from_points(&points_of(&positions), SPHERE_PAD_M);
-        self.rest.restart(positions);
-        self.smooth_stale = true;
+        let positions: Vec<[f32; 4]> = self
+            .sim
+            .gpu
+            .download_positions()
+            .context("reading guide positions")?;
+        self.shadows.sphere = BoundingSphere::from_points(&points_of(&positions), SPHERE_PAD_M);
+        self.sim.rest.restart(positions);
+        self.geom.smooth_stale = true;
         Ok(())
     }
 }

@@ -87,33 +87,22 @@ fn names(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
 }
 
-/// The passes that redraw the hair on `r`'s path when the main pass does, in frame order
-/// (the main pass alone for forward; the default path's vertex shading and k-buffer besides).
-fn main_group(r: &Renderer) -> &'static [&'static str] {
-    match r.render_path() {
-        DrawPath::Forward => &[PASS_MAIN],
-        DrawPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE],
-        DrawPath::VertexUnsorted => &[PASS_SHADE, PASS_MAIN],
-        DrawPath::KBuffer => &[
-            PASS_SHADE,
-            PASS_KBUFFER_CLEAR,
-            PASS_MAIN,
-            PASS_KBUFFER,
-            PASS_KBUFFER_RESOLVE,
-        ],
-    }
+/// The passes that redraw the hair on `r`'s path when the main pass does, in frame order: its
+/// frame's passes after those it shares with the forward path (whose frame ends with the main
+/// pass alone).
+fn main_group(r: &Renderer) -> Vec<&'static str> {
+    let shared = frame_passes(DrawPath::Forward);
+    let shared = &shared[..shared.len() - 1];
+    frame_passes(r.render_path())
+        .into_iter()
+        .filter(|p| !shared.contains(p))
+        .collect()
 }
 
 /// `list` with the main pass standing for its path's [`main_group`].
 fn main_names(r: &Renderer, list: &[&str]) -> Vec<String> {
     list.iter()
-        .flat_map(|&p| {
-            if p == PASS_MAIN {
-                main_group(r).to_vec()
-            } else {
-                vec![p]
-            }
-        })
+        .flat_map(|&p| if p == PASS_MAIN { main_group(r) } else { vec![p] })
         .map(String::from)
         .collect()
 }
@@ -157,26 +146,10 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
-    // The passes only some render paths have, and those of this one.
-    let path_only = [
-        PASS_SHADE,
-        PASS_LIST_CLEAR,
-        PASS_RESOLVE,
-        PASS_KBUFFER_CLEAR,
-        PASS_KBUFFER,
-        PASS_KBUFFER_RESOLVE,
-    ];
-    let this_path: &[&str] = match r.render_path() {
-        DrawPath::Forward => &[],
-        DrawPath::Resolve => &[PASS_SHADE, PASS_LIST_CLEAR, PASS_RESOLVE],
-        DrawPath::VertexUnsorted => &[PASS_SHADE],
-        DrawPath::KBuffer => &[PASS_SHADE, PASS_KBUFFER_CLEAR, PASS_KBUFFER, PASS_KBUFFER_RESOLVE],
-    };
-    let expect: Vec<&str> = all_passes()
+    let expect: Vec<&str> = frame_passes(r.render_path())
         .into_iter()
         .filter(|&p| sim_on || p != PASS_SIM)
         .filter(|&p| deep || p != PASS_OSM_FIRST_DEPTH)
-        .filter(|p| !path_only.contains(p) || this_path.contains(p))
         .collect();
     assert_eq!(ran(r), names(&expect), "{}", r.graph().describe());
     let p = r.read_pixels().unwrap();
@@ -193,7 +166,7 @@ fn settled_frame_runs_nothing_and_matches_a_forced_frame() {
         assert_eq!(ran(&r), names(&[]), "{}", r.graph().describe());
         // Every pass is logged as skipped with a reason.
         let skipped: Vec<&str> = r.graph().skipped().iter().map(|s| s.0).collect();
-        assert_eq!(skipped.len(), all_passes().len(), "{skipped:?}");
+        assert_eq!(skipped, frame_passes(r.render_path()), "{skipped:?}");
         let main_why = r.graph().entry(PASS_MAIN).unwrap().status.clone();
         assert!(
             matches!(&main_why, vk_core::graph::PassStatus::Skipped(w) if w.contains("image unchanged")),
@@ -300,11 +273,11 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
 
         // The head turns (one frame of the nod preset, then held where it is). With the
         // simulation off the guides stay: only the opacity maps' occluder (the head) moved.
-        let before = r.pose;
+        let before = r.frame.head_pose;
         s.motion.preset = MotionPreset::Nod;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "head pose, sim off", &[PASS_OSM, PASS_MAIN]);
-        assert_ne!(r.pose, before, "the nod moved the head");
+        assert_ne!(r.frame.head_pose, before, "the nod moved the head");
         s.motion.preset = MotionPreset::None;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "head held", &[]);
@@ -457,7 +430,7 @@ fn a_lobe_left_out_of_the_shader_changes_nothing() {
             let mut r = Renderer::new(&ctx, scene.clone(), W, H).unwrap();
             r.frame(DT).unwrap();
             let masked = r.read_pixels().unwrap();
-            r.mask_lobes = false;
+            r.main.mask_lobes = false;
             r.frame(DT).unwrap();
             assert_eq!(ran(&r), main_names(&r, &[PASS_MAIN]));
             let full = r.read_pixels().unwrap();
@@ -470,7 +443,7 @@ fn a_lobe_left_out_of_the_shader_changes_nothing() {
             // And the lobes matter: all three lobes look different.
             let mut all = scene.clone();
             all.material.strength = [1.0, 1.0, 1.0];
-            r.mask_lobes = true;
+            r.main.mask_lobes = true;
             r.apply_scene(all).unwrap();
             r.frame(DT).unwrap();
             let three = r.read_pixels().unwrap();
@@ -506,7 +479,7 @@ fn the_render_path_switches_between_frames() {
                 let ran = r.graph().ran();
                 assert!(ran.contains(&PASS_MAIN), "{path} K={k}: {ran:?}");
                 for p in main_group(&r) {
-                    assert!(ran.contains(p), "{path} K={k}: {p} did not run: {ran:?}");
+                    assert!(ran.contains(&p), "{path} K={k}: {p} did not run: {ran:?}");
                 }
                 assert!(
                     lit_pixels(&r.read_pixels().unwrap()) > 200,

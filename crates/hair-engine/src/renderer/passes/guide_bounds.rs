@@ -17,7 +17,7 @@ impl FramePass for GuideBounds {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(Need::forced_or(r.force_all, || {
+        Ok(Need::forced_or(r.frame.force_all, || {
             if plan.runs(PASS_SIM) {
                 Need::Run("guides simulated this frame".into())
             } else {
@@ -28,16 +28,16 @@ impl FramePass for GuideBounds {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.ids.positions, AccessType::TransferRead),
-            overwrite(r.ids.bounds, AccessType::TransferWrite),
+            access(r.sim.ids.positions, AccessType::TransferRead),
+            overwrite(r.sim.ids.bounds, AccessType::TransferWrite),
         ]
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
         let (src, dst, bytes) = (
-            r.sim.positions_buffer().raw(),
-            r.bounds_readback.raw(),
-            r.bounds_readback.size(),
+            r.sim.gpu.positions_buffer().raw(),
+            r.sim.bounds_readback.raw(),
+            r.sim.bounds_readback.size(),
         );
         // SAFETY: both buffers are live and `bytes` long; cmd is recording.
         unsafe {
@@ -70,7 +70,7 @@ impl FramePass for HostReadBounds {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![access(r.ids.bounds, AccessType::HostRead)]
+        vec![access(r.sim.ids.bounds, AccessType::HostRead)]
     }
 
     fn record(&self, _: &mut Renderer, _: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {

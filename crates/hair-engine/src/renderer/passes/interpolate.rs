@@ -6,11 +6,120 @@ use crate::renderer::cull::{self, Frustum, HairWritten};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_INTERPOLATE, PASS_SIM, PASS_TESSELLATE, SPHERE_PAD_M};
 use glam::{DVec3, Vec3};
-use hair_geom::gpu::InterpolatePass;
+use hair_geom::gpu::{GeomBuffers, GeomPasses, InterpolatePass, INTERPOLATE_BINDINGS};
+use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
-use vk_core::graph::{access, overwrite, Use};
-use vk_core::pipeline::Bound;
-use vk_core::vk;
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
+use vk_core::{vk, Buffer, Context, MemoryLocation};
+
+/// Binding of the per-hair visibility flags of `interpolate.comp` built with `HAIR_VISIBILITY`.
+const VISIBILITY_BINDING: BindingDesc = BindingDesc {
+    binding: 3,
+    kind: DescriptorKind::StorageBuffer,
+    name: "hair_visibility",
+};
+
+/// The geometry's state (tessellation and interpolation): the passes, the smooth guides and
+/// render vertices, the hair line indices every hair draw reads, and the culling's record of
+/// which hairs hold current vertices.
+pub(in crate::renderer) struct GeomState {
+    pub(in crate::renderer) passes: GeomPasses,
+    pub(in crate::renderer) buffers: GeomBuffers,
+    /// `interpolate.comp` with the visibility flags.
+    pub(in crate::renderer) interpolate_culled: ComputePipeline,
+    /// One flag per render hair: interpolate it, collapse it or leave it.
+    pub(in crate::renderer) visibility: Buffer,
+    /// The render hairs as a line list.
+    pub(in crate::renderer) hair_indices: Buffer,
+    pub(in crate::renderer) hair_index_count: u32,
+    pub(in crate::renderer) ids: GeomIds,
+    /// The guide positions changed since the last tessellation.
+    pub(in crate::renderer) smooth_stale: bool,
+    /// Per render hair: what its vertices hold.
+    pub(in crate::renderer) written: Vec<HairWritten>,
+    /// This frame's visibility flags as written.
+    pub(in crate::renderer) flags: Vec<u32>,
+    /// Render hairs culled by this frame's test.
+    pub(in crate::renderer) culled: usize,
+    /// This frame interpolates with the visibility flags (false: every hair, the plain shader).
+    pub(in crate::renderer) culled_interpolation: bool,
+    /// Interpolations so far (the passes that read the vertices compare it).
+    pub(in crate::renderer) vertex_generation: u64,
+}
+
+/// The graph's names for the geometry's buffers.
+pub(in crate::renderer) struct GeomIds {
+    pub(in crate::renderer) smooth: ResourceId,
+    pub(in crate::renderer) hair_params: ResourceId,
+    pub(in crate::renderer) vertices: ResourceId,
+    pub(in crate::renderer) hair_indices: ResourceId,
+}
+
+impl GeomState {
+    /// The passes and buffers for `geometry`'s render hairs.
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        geometry: &SceneGeometry,
+        graph: &mut FrameGraph,
+    ) -> anyhow::Result<Self> {
+        use anyhow::Context as _;
+        let passes = GeomPasses::new(ctx).context("geometry passes")?;
+        let buffers = GeomBuffers::for_scene(ctx, geometry).context("geometry buffers")?;
+        let mut culled_bindings = INTERPOLATE_BINDINGS.to_vec();
+        culled_bindings.push(VISIBILITY_BINDING);
+        let interpolate_culled = ComputePipeline::new(
+            ctx,
+            "interpolate culled",
+            hair_geom::shaders::INTERPOLATE_CULLED_COMP,
+            &culled_bindings,
+            std::mem::size_of::<hair_geom::gpu_layout::InterpolatePush>() as u32,
+            &[],
+        )?;
+        let hair_count = geometry.layout.hairs.len();
+        let visibility = Buffer::new(
+            ctx,
+            "hair visibility flags",
+            (hair_count * 4) as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let points = geometry.points_per_hair() as u32;
+        let indices = hair_render::shadow::line_list_indices(hair_count as u32, points);
+        let hair_indices = Buffer::from_slice(
+            ctx,
+            "hair line indices",
+            // Read as storage by the k-buffer's compute rasterizer.
+            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+            &indices,
+        )?;
+        debug_assert_eq!(buffers.counts().vertex_count(), hair_count as u32 * points);
+        let general = AccessType::General;
+        let ids = GeomIds {
+            smooth: graph.buffer("smooth guides", buffers.smooth().raw(), general),
+            hair_params: graph.buffer("hair params", buffers.hair_params().raw(), general),
+            vertices: graph.buffer("render vertices", buffers.vertices().raw(), general),
+            hair_indices: graph.buffer("hair indices", hair_indices.raw(), general),
+        };
+        Ok(Self {
+            passes,
+            buffers,
+            interpolate_culled,
+            visibility,
+            hair_index_count: indices.len() as u32,
+            hair_indices,
+            ids,
+            smooth_stale: true,
+            written: vec![HairWritten::Stale; hair_count],
+            flags: Vec::with_capacity(hair_count),
+            culled: 0,
+            culled_interpolation: false,
+            vertex_generation: 0,
+        })
+    }
+}
 
 /// See the module docs.
 pub(super) struct Interpolate;
@@ -21,10 +130,10 @@ impl FramePass for Interpolate {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let need = if r.force_all {
-            r.written.fill(HairWritten::Current);
-            r.culled = 0;
-            r.culled_interpolation = false;
+        let need = if r.frame.force_all {
+            r.geom.written.fill(HairWritten::Current);
+            r.geom.culled = 0;
+            r.geom.culled_interpolation = false;
             Need::Run("forced (every hair, no culling)".into())
         } else {
             let inputs = &plan.inputs;
@@ -36,13 +145,17 @@ impl FramePass for Interpolate {
                 plan.runs(PASS_SIM),
                 shadows,
             );
-            r.culled = visible.iter().filter(|&&v| !v).count();
-            let work =
-                cull::interpolation_flags(&visible, &mut r.written, plan.runs(PASS_TESSELLATE), &mut r.flags);
-            r.culled_interpolation = true;
-            let (culled, hairs) = (r.culled, r.flags.len());
+            r.geom.culled = visible.iter().filter(|&&v| !v).count();
+            let work = cull::interpolation_flags(
+                &visible,
+                &mut r.geom.written,
+                plan.runs(PASS_TESSELLATE),
+                &mut r.geom.flags,
+            );
+            r.geom.culled_interpolation = true;
+            let (culled, hairs) = (r.geom.culled, r.geom.flags.len());
             if work > 0 {
-                r.visibility.write_pod(&r.flags)?;
+                r.geom.visibility.write_pod(&r.geom.flags)?;
                 Need::Run(format!("{work} hairs to write ({culled} of {hairs} culled)"))
             } else {
                 Need::Skip(format!(
@@ -51,36 +164,36 @@ impl FramePass for Interpolate {
             }
         };
         if need.runs() {
-            r.vertex_generation += 1;
+            r.geom.vertex_generation += 1;
         }
         Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.ids.smooth, InterpolatePass::SMOOTH_ACCESS),
-            access(r.ids.hair_params, InterpolatePass::HAIR_PARAMS_ACCESS),
-            overwrite(r.ids.vertices, InterpolatePass::VERTICES_ACCESS),
+            access(r.geom.ids.smooth, InterpolatePass::SMOOTH_ACCESS),
+            access(r.geom.ids.hair_params, InterpolatePass::HAIR_PARAMS_ACCESS),
+            overwrite(r.geom.ids.vertices, InterpolatePass::VERTICES_ACCESS),
         ]
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
-        let geom = &r.geom;
-        if r.culled_interpolation {
+        let geom = &r.geom.buffers;
+        if r.geom.culled_interpolation {
             let push = geom.counts().interpolate_push();
-            r.interpolate_culled.dispatch_linear(
+            r.geom.interpolate_culled.dispatch_linear(
                 cmd,
                 &[
                     Bound::Buffer(geom.smooth().raw()),
                     Bound::Buffer(geom.hair_params().raw()),
                     Bound::Buffer(geom.vertices().raw()),
-                    Bound::Buffer(r.visibility.raw()),
+                    Bound::Buffer(r.geom.visibility.raw()),
                 ],
                 bytemuck::bytes_of(&push),
                 push.group_count(),
             );
         } else {
-            r.geom_passes.interpolate.record(cmd, geom);
+            r.geom.passes.interpolate.record(cmd, geom);
         }
         Ok(())
     }
@@ -94,40 +207,51 @@ fn visible_hairs(
     sim_runs: bool,
     shadows: bool,
 ) -> Vec<bool> {
-    let hairs = &r.geometry.layout.hairs;
-    let Some(positions) = r.rest.positions() else {
+    let hairs = &r.groom.geometry.layout.hairs;
+    let Some(positions) = r.sim.rest.positions() else {
         return vec![true; hairs.len()];
     };
     // The sphere comes from the guides as last read back; when the simulation runs this frame
     // they move on: by about the last frame's displacement (doubled), the opacity maps'
     // one-frame pad, and the head's own motion carried to the farthest guide vertex.
     let motion_pad = if sim_runs {
-        let last_disp = r.rest.last().map_or(0.0, |m| m.max_speed_mps * r.simulated_s);
-        let from = r.sim.clock().pose();
+        let last_disp = r
+            .sim
+            .rest
+            .last()
+            .map_or(0.0, |m| m.max_speed_mps * r.sim.simulated_s);
+        let from = r.sim.gpu.clock().pose();
         let reach = positions
             .iter()
             .map(|p| (DVec3::new(p[0].into(), p[1].into(), p[2].into()) - from.translation_m).length())
             .fold(0.0f64, f64::max);
-        let turn = (r.pose.rotation * from.rotation.inverse()).to_axis_angle().1;
+        let turn = (r.frame.head_pose.rotation * from.rotation.inverse())
+            .to_axis_angle()
+            .1;
         let turn = if turn > std::f64::consts::PI {
             std::f64::consts::TAU - turn
         } else {
             turn
         };
-        let head = (r.pose.translation_m - from.translation_m).length() + turn.abs() * reach;
+        let head = (r.frame.head_pose.translation_m - from.translation_m).length() + turn.abs() * reach;
         (2.0 * last_disp + head) as f32 + SPHERE_PAD_M
     } else {
         0.0
     };
-    let bounds = cull::triangle_bounds(positions, r.geometry.guides.vertices_per_guide, hairs, motion_pad);
-    let aspect = r.width as f32 / r.height.max(1) as f32;
+    let bounds = cull::triangle_bounds(
+        positions,
+        r.groom.geometry.guides.vertices_per_guide,
+        hairs,
+        motion_pad,
+    );
+    let aspect = r.targets.width as f32 / r.targets.height.max(1) as f32;
     let frustum = Frustum::new(
         camera.view_proj(aspect),
         camera.eye_m,
-        camera.pixel_size_m(1.0, r.height),
+        camera.pixel_size_m(1.0, r.targets.height),
     );
     let sweep = if shadows {
-        -toward_light * (2.0 * r.sphere.radius_m)
+        -toward_light * (2.0 * r.shadows.sphere.radius_m)
     } else {
         Vec3::ZERO
     };

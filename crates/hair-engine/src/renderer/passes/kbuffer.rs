@@ -4,10 +4,8 @@
 //! `render.raster = "compute"`), and the resolve over the colour target. The shading once per
 //! render vertex is the resolve path's pass. All three follow the main pass's decision.
 
-use super::resolve::with_main;
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
-use crate::renderer::DrawPath;
 use crate::renderer::{Renderer, PASS_KBUFFER, PASS_KBUFFER_CLEAR, PASS_KBUFFER_RESOLVE, PASS_MAIN};
 use crate::scene::RasterKey;
 use anyhow::Context as _;
@@ -105,23 +103,23 @@ impl FramePass for ClearKBuffer {
         PASS_KBUFFER_CLEAR
     }
 
-    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let need = with_main(r, plan, &[DrawPath::KBuffer])?;
-        if need.runs() {
-            let (w, h, k) = (r.width, r.height, r.scene.render.resolve_k);
-            let ctx = Arc::clone(&r.ctx);
-            let raster = raster_of(r);
-            r.kbuffer.ensure(&ctx, &mut r.graph, w, h, k, raster)?;
-        }
-        Ok(need)
+    fn plan(&self, _: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
+        Ok(Need::Follows(PASS_MAIN))
+    }
+
+    fn prepare(&self, r: &mut Renderer) -> anyhow::Result<()> {
+        let (w, h, k) = (r.targets.width, r.targets.height, r.scene.render.resolve_k);
+        let ctx = Arc::clone(&r.ctx);
+        let raster = raster_of(r);
+        r.main.kbuffer.ensure(&ctx, &mut r.graph, w, h, k, raster)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![overwrite(r.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)]
+        vec![overwrite(r.main.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)]
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
-        r.kbuffer.get()?.record_clear(&r.ctx, cmd);
+        r.main.kbuffer.get()?.record_clear(&r.ctx, cmd);
         Ok(())
     }
 }
@@ -135,9 +133,7 @@ impl FramePass for BuildKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(if r.render_path() != DrawPath::KBuffer {
-            Need::Skip(format!("render.path is {}", r.render_path()))
-        } else if plan.runs(PASS_MAIN) {
+        Ok(if plan.runs(PASS_MAIN) {
             Need::Run(format!(
                 "the main pass drew the head (K = {})",
                 r.scene.render.resolve_k
@@ -149,20 +145,20 @@ impl FramePass for BuildKBuffer {
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
         let (_, depth) = f.target_ids(r);
-        let ids = &r.kbuffer.ids;
+        let ids = &r.main.kbuffer.ids;
         if raster_of(r) == KRaster::Compute {
             let read = HairRasterPass::VERTICES_ACCESS;
             return vec![
                 access(depth, HairRasterPass::DEPTH_ACCESS),
-                access(r.ids.vertices, read),
-                access(r.resolve.ids.shaded, read),
+                access(r.geom.ids.vertices, read),
+                access(r.main.resolve.ids.shaded, read),
                 access(ids[0], HairRasterPass::KBUFFER_ACCESS),
             ];
         }
         vec![
             access(depth, HairKBufferPass::DEPTH_ACCESS),
-            access(r.ids.vertices, HairKBufferPass::VERTICES_ACCESS),
-            access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS),
+            access(r.geom.ids.vertices, HairKBufferPass::VERTICES_ACCESS),
+            access(r.main.resolve.ids.shaded, HairListPass::VERTICES_ACCESS),
             access(ids[0], KBuffer::BUILD_ACCESS),
             overwrite(ids[1], KBuffer::TAIL_BUILD_ACCESS),
         ]
@@ -170,18 +166,24 @@ impl FramePass for BuildKBuffer {
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
         let (_, depth_view) = f.target_views(r);
-        let kb = r.kbuffer.kbuffer.as_ref().context("k-buffer not allocated")?;
+        let kb = r
+            .main
+            .kbuffer
+            .kbuffer
+            .as_ref()
+            .context("k-buffer not allocated")?;
         if kb.raster() == KRaster::Compute {
             let dispatch = HairRasterDispatch {
-                frame_ubo: r.frame_ubo.raw(),
-                vertices: r.geom.vertices().raw(),
-                shaded: r.resolve.shaded.raw(),
-                index_buffer: r.hair_indices.raw(),
-                index_count: r.hair_index_count,
+                frame_ubo: r.main.frame_ubo.raw(),
+                vertices: r.geom.buffers.vertices().raw(),
+                shaded: r.main.resolve.shaded.raw(),
+                index_buffer: r.geom.hair_indices.raw(),
+                index_count: r.geom.hair_index_count,
                 head_depth: depth_view,
                 split: r.raster() == RasterKey::ComputeAa,
             };
             return r
+                .main
                 .kbuffer
                 .raster_pass
                 .record(cmd, &dispatch, kb)
@@ -191,21 +193,22 @@ impl FramePass for BuildKBuffer {
         let colour = [vk_core::rendering::cleared_colour(sum.view(), [0.0; 4])];
         let depth = vk_core::rendering::loaded_depth(depth_view);
         let extent = vk::Extent2D {
-            width: r.width,
-            height: r.height,
+            width: r.targets.width,
+            height: r.targets.height,
         };
         let draw = HairListDraw {
-            frame_ubo: r.frame_ubo.raw(),
-            vertices: r.geom.vertices().raw(),
-            shaded: r.resolve.shaded.raw(),
-            index_buffer: r.hair_indices.raw(),
-            index_count: r.hair_index_count,
+            frame_ubo: r.main.frame_ubo.raw(),
+            vertices: r.geom.buffers.vertices().raw(),
+            shaded: r.main.resolve.shaded.raw(),
+            index_buffer: r.geom.hair_indices.raw(),
+            index_count: r.geom.hair_index_count,
             _resources: std::marker::PhantomData,
         };
         // SAFETY: cmd is recording outside a scope; the graph put the tail target in its
         // attachment layout and the depth in its (read) attachment layout.
         unsafe { vk_core::rendering::cmd_begin_full(&r.ctx, cmd, extent, &colour, Some(&depth)) };
         let recorded = r
+            .main
             .kbuffer
             .build_pass
             .record(cmd, &draw, kb)
@@ -225,9 +228,7 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(if r.render_path() != DrawPath::KBuffer {
-            Need::Skip(format!("render.path is {}", r.render_path()))
-        } else if r.skip_resolve {
+        Ok(if r.main.skip_resolve {
             Need::Skip("left out for a reference of what lies under the hair".into())
         } else if plan.runs(PASS_KBUFFER) {
             Need::Run("the k-buffer was built".into())
@@ -237,7 +238,7 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
-        let ids = &r.kbuffer.ids;
+        let ids = &r.main.kbuffer.ids;
         let mut uses = vec![
             access(f.target_ids(r).0, KBufferResolvePass::COLOR_ACCESS),
             access(ids[0], KBuffer::RESOLVE_ACCESS),
@@ -251,7 +252,7 @@ impl FramePass for ResolveKBuffer {
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
         super::record_over_colour(r, cmd, f, |r, cmd| {
-            let state = &mut r.kbuffer;
+            let state = &mut r.main.kbuffer;
             let kb = state.kbuffer.as_ref().context("k-buffer not allocated")?;
             state.resolve_pass.record(cmd, kb).context("k-buffer resolve")
         })

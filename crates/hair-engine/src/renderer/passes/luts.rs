@@ -3,20 +3,117 @@
 //! only when it changed.
 
 use super::{FrameInputs, FramePass};
+use crate::renderer::params::{lut_variant_of, material_params};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_LUTS};
+use crate::scene::Scene;
 use anyhow::Context as _;
 use hair_render::marschner::dual_scattering_gpu::DualScatteringBuild;
-use hair_render::marschner::gpu_pass::MarschnerLutPass;
-use vk_core::graph::{overwrite, Use};
-use vk_core::vk;
+use hair_render::marschner::gpu::MarschnerGpuParams;
+use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
+use hair_render::marschner::params::MarschnerParams;
+use std::sync::Arc;
+use vk_core::graph::{overwrite, FrameGraph, ResourceId, Use};
+use vk_core::{vk, Buffer, Context, MemoryLocation};
+
+/// Names of the tables in the frame graph.
+const LUT_NAMES: [&str; 3] = ["lut M", "lut N0", "lut N1"];
+
+/// The material's state: its parameters and uniform block, the tables and their builds.
+pub(in crate::renderer) struct TableState {
+    pub(in crate::renderer) pass: MarschnerLutPass,
+    pub(in crate::renderer) dual_build: DualScatteringBuild,
+    pub(in crate::renderer) luts: MarschnerLuts,
+    /// The scene's material as the tables and shaders take it.
+    pub(in crate::renderer) material: MarschnerParams,
+    /// The material's uniform block (written every frame).
+    pub(in crate::renderer) ubo: Buffer,
+    pub(in crate::renderer) ids: TableIds,
+    /// Table builds so far (the main pass compares it).
+    pub(in crate::renderer) generation: u64,
+}
+
+/// The graph's names for the tables.
+pub(in crate::renderer) struct TableIds {
+    /// M, N0, N1.
+    pub(in crate::renderer) luts: [ResourceId; 3],
+    /// The dual-scattering table.
+    pub(in crate::renderer) dual_table: ResourceId,
+}
+
+impl TableState {
+    /// The tables of `scene`'s size and variant (built by the first frame).
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        scene: &Scene,
+        graph: &mut FrameGraph,
+    ) -> anyhow::Result<Self> {
+        let m = &scene.material;
+        let luts =
+            MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
+        let ubo = Buffer::new(
+            ctx,
+            "marschner uniforms",
+            std::mem::size_of::<MarschnerGpuParams>() as u64,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let ids = TableIds::register(graph, &luts);
+        Ok(Self {
+            pass: MarschnerLutPass::new(ctx).context("lookup-table pass")?,
+            dual_build: DualScatteringBuild::new(ctx).context("dual-scattering table build")?,
+            material: material_params(m)?,
+            luts,
+            ubo,
+            ids,
+            generation: 0,
+        })
+    }
+
+    /// New tables of another size or variant, in place of the old (bound in the graph).
+    pub(in crate::renderer) fn replace_luts(&mut self, luts: MarschnerLuts, graph: &mut FrameGraph) {
+        for (id, image) in self.ids.luts.iter().zip(luts.images()) {
+            graph.rebind_image(*id, image.raw(), image.full_range(), luts.current_access());
+        }
+        let dual = luts.dual_image();
+        graph.rebind_image(
+            self.ids.dual_table,
+            dual.raw(),
+            dual.full_range(),
+            MarschnerLuts::DUAL_CREATED_ACCESS,
+        );
+        self.luts = luts;
+    }
+}
+
+impl TableIds {
+    fn register(graph: &mut FrameGraph, luts: &MarschnerLuts) -> Self {
+        let images = luts.images();
+        Self {
+            luts: std::array::from_fn(|k| {
+                graph.image(
+                    LUT_NAMES[k],
+                    images[k].raw(),
+                    images[k].full_range(),
+                    luts.current_access(),
+                )
+            }),
+            dual_table: graph.image(
+                "dual scattering table",
+                luts.dual_image().raw(),
+                luts.dual_image().full_range(),
+                MarschnerLuts::DUAL_CREATED_ACCESS,
+            ),
+        }
+    }
+}
 
 /// See the module docs.
 pub(super) struct Luts;
 
 /// Whether the frame needs the dual-scattering table and it holds another material's.
 fn dual_stale(r: &Renderer) -> bool {
-    r.scene.material.dual_scattering && r.luts.dual_needs_build(&r.material)
+    r.scene.material.dual_scattering && r.tables.luts.dual_needs_build(&r.tables.material)
 }
 
 impl FramePass for Luts {
@@ -25,10 +122,10 @@ impl FramePass for Luts {
     }
 
     fn plan(&self, r: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
-        let need = Need::forced_or(r.force_all, || {
-            if r.luts.built_params().is_none() {
+        let need = Need::forced_or(r.frame.force_all, || {
+            if r.tables.luts.built_params().is_none() {
                 Need::Run("first build".into())
-            } else if r.luts.needs_rebuild(&r.material) {
+            } else if r.tables.luts.needs_rebuild(&r.tables.material) {
                 Need::Run("material changed".into())
             } else if dual_stale(r) {
                 Need::Run("dual scattering switched on".into())
@@ -37,7 +134,7 @@ impl FramePass for Luts {
             }
         });
         if need.runs() {
-            r.lut_generation += 1;
+            r.tables.generation += 1;
         }
         Ok(need)
     }
@@ -45,27 +142,34 @@ impl FramePass for Luts {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         // Every texel is rewritten: the old contents are dropped.
         let mut uses: Vec<Use> = r
+            .tables
             .ids
             .luts
             .iter()
             .map(|id| overwrite(*id, MarschnerLutPass::TABLES_ACCESS))
             .collect();
         if r.scene.material.dual_scattering {
-            uses.push(overwrite(r.ids.dual_table, DualScatteringBuild::TABLE_ACCESS));
+            uses.push(overwrite(
+                r.tables.ids.dual_table,
+                DualScatteringBuild::TABLE_ACCESS,
+            ));
         }
         uses
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
-        let luts = &mut r.luts;
+        let luts = &mut r.tables.luts;
         let gpu = r
+            .tables
             .material
             .to_gpu(luts.m_size(), luts.n_size(), luts.variant())
             .context("lookup tables")?;
-        r.lut_pass.record(cmd, luts, &gpu).context("lookup tables")?;
-        luts.mark_built(&r.material);
+        r.tables.pass.record(cmd, luts, &gpu).context("lookup tables")?;
+        luts.mark_built(&r.tables.material);
         if r.scene.material.dual_scattering {
-            r.dual_build.record(&r.ctx, cmd, luts, &gpu, &r.material);
+            r.tables
+                .dual_build
+                .record(&r.ctx, cmd, luts, &gpu, &r.tables.material);
         }
         Ok(())
     }

@@ -5,19 +5,133 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::DrawPath;
 use crate::renderer::{Renderer, BACKGROUND, PASS_MAIN};
+use crate::renderer::{COLOR_FORMAT, DEPTH_FORMAT};
 use crate::scene::Shading;
 use anyhow::Context as _;
+use hair_geom::scene::SceneGeometry;
 use hair_render::frame_uniforms::FrameUniforms;
 use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode, ALL_LOBES};
+use hair_render::head_pass::HeadVertex;
 use hair_render::head_pass::{HeadDraw, HeadPass};
 use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::resolve::{HairListDraw, HairListPass};
 use hair_render::shadow::uniforms::OsmUniforms;
-use vk_core::graph::{access, overwrite, Use};
-use vk_core::vk;
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::{vk, Buffer, Context, MemoryLocation};
 
-/// See the module docs.
-pub(super) struct Main;
+/// The head's mesh as the main pass and the opacity maps' occluder draw it.
+pub(in crate::renderer) struct HeadMesh {
+    pub(in crate::renderer) vertices: Buffer,
+    pub(in crate::renderer) indices: Buffer,
+    pub(in crate::renderer) index_count: u32,
+}
+
+/// The main pass's state: its pipelines, the head, the frame's uniform block, each render
+/// path's own state, and what the image in the colour target was drawn from.
+pub(in crate::renderer) struct MainState {
+    pub(in crate::renderer) hair_pass: HairPass,
+    pub(in crate::renderer) head_pass: HeadPass,
+    pub(in crate::renderer) head: HeadMesh,
+    /// The frame's uniform block (camera, light; written every frame).
+    pub(in crate::renderer) frame_ubo: Buffer,
+    /// The resolve path's pipelines and buffers (the vertex shading, which the k-buffer shares).
+    pub(in crate::renderer) resolve: super::resolve::ResolveState,
+    /// The k-buffer path's pipelines and storage.
+    pub(in crate::renderer) kbuffer: super::kbuffer::KBufferState,
+    pub(in crate::renderer) ids: MainIds,
+    /// This frame's hair shader variant (planned by the main pass).
+    pub(in crate::renderer) variant: HairVariant,
+    /// What the image in the colour target was drawn from (None: not drawn yet).
+    pub(in crate::renderer) drawn: Option<MainInputs>,
+    /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
+    /// check the masked variants against it).
+    pub(in crate::renderer) mask_lobes: bool,
+    /// Leave the resolve out (the benchmark's reference reads the target under the hair).
+    #[cfg_attr(not(any(test, feature = "bench")), allow(dead_code))]
+    pub(in crate::renderer) skip_resolve: bool,
+}
+
+/// The graph's names for the main pass's own inputs.
+pub(in crate::renderer) struct MainIds {
+    pub(in crate::renderer) head_vertices: ResourceId,
+}
+
+impl MainState {
+    /// The pipelines, the head of `geometry` and each path's state for `vertex_count` render
+    /// vertices.
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        scene: &crate::scene::Scene,
+        geometry: &SceneGeometry,
+        vertex_count: u64,
+        graph: &mut FrameGraph,
+    ) -> anyhow::Result<Self> {
+        let head = &geometry.head;
+        let head_vertices: Vec<HeadVertex> = head
+            .positions
+            .iter()
+            .zip(&head.normals)
+            .map(|(p, n)| HeadVertex {
+                position: p.to_array(),
+                normal: n.to_array(),
+            })
+            .collect();
+        let head = HeadMesh {
+            vertices: Buffer::from_slice(
+                ctx,
+                "head vertices",
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+                &head_vertices,
+            )?,
+            indices: Buffer::from_slice(
+                ctx,
+                "head indices",
+                vk::BufferUsageFlags::INDEX_BUFFER,
+                &head.indices,
+            )?,
+            index_count: head.indices.len() as u32,
+        };
+        let frame_ubo = Buffer::new(
+            ctx,
+            "frame uniforms",
+            std::mem::size_of::<FrameUniforms>() as u64,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let ids = MainIds {
+            head_vertices: graph.buffer("head vertices", head.vertices.raw(), AccessType::General),
+        };
+        let resolve =
+            super::resolve::ResolveState::new(ctx, graph, vertex_count, COLOR_FORMAT, DEPTH_FORMAT)?;
+        let kbuffer = super::kbuffer::KBufferState::new(ctx, graph, COLOR_FORMAT, DEPTH_FORMAT)?;
+        // Replaced by the main pass's plan every frame.
+        let variant = HairVariant {
+            shadows: scene.shadows.enabled,
+            shading: ShadingMode::Lut,
+            lut_variant: crate::renderer::params::lut_variant_of(&scene.material),
+            lobes: ALL_LOBES,
+            dual: false,
+        };
+        Ok(Self {
+            hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
+            head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
+            head,
+            frame_ubo,
+            resolve,
+            kbuffer,
+            ids,
+            variant,
+            drawn: None,
+            mask_lobes: true,
+            skip_resolve: false,
+        })
+    }
+}
+
+/// See the module docs: the main pass of one render path's frame.
+pub(super) struct Main(pub(super) DrawPath);
 
 /// Everything the main pass reads that can change between frames: the image is redrawn only
 /// when this differs from the last drawn frame's.
@@ -45,8 +159,8 @@ pub(super) fn hair_variant(r: &Renderer) -> HairVariant {
             Shading::Lut => ShadingMode::Lut,
             Shading::Analytic => ShadingMode::Analytic,
         },
-        lut_variant: r.luts.variant(),
-        lobes: if r.mask_lobes {
+        lut_variant: r.tables.luts.variant(),
+        lobes: if r.main.mask_lobes {
             lobe_mask(m.strength)
         } else {
             ALL_LOBES
@@ -55,26 +169,25 @@ pub(super) fn hair_variant(r: &Renderer) -> HairVariant {
     }
 }
 
-/// Whether the main pass redraws this frame and what it would draw from, without changing
-/// anything (the resolve path's passes, planned before it, follow the same decision): only when
+/// Whether the main pass redraws this frame on `path` and what it would draw from: only when
 /// one of its inputs differs from the drawn image's.
-pub(super) fn decide(r: &Renderer, plan: &Plan) -> (Need, MainInputs) {
+fn decide(r: &Renderer, plan: &Plan, path: DrawPath) -> (Need, MainInputs) {
     let inputs = MainInputs {
         frame: plan.inputs.frame,
         material: plan.inputs.material,
-        osm_lookup: r.osm_lookup,
+        osm_lookup: r.shadows.lookup,
         variant: hair_variant(r),
-        path: r.render_path(),
+        path,
         resolve_k: r.scene.render.resolve_k,
-        vertex_generation: r.vertex_generation,
-        lut_generation: r.lut_generation,
-        osm_generation: r.osm_generation,
+        vertex_generation: r.geom.vertex_generation,
+        lut_generation: r.tables.generation,
+        osm_generation: r.shadows.generation,
     };
-    let need = Need::forced_or(r.force_all, || {
-        if r.into_caller_targets {
+    let need = Need::forced_or(r.frame.force_all, || {
+        if r.frame.into_caller_targets {
             Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
         } else {
-            match &r.main_drawn {
+            match &r.main.drawn {
                 None => Need::Run("first frame".into()),
                 Some(drawn) if *drawn == inputs => {
                     Need::Skip("image unchanged: its inputs are those of the last drawn frame".into())
@@ -122,12 +235,12 @@ impl FramePass for Main {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let (need, inputs) = decide(r, plan);
-        r.hair_variant = inputs.variant;
+        let (need, inputs) = decide(r, plan, self.0);
+        r.main.variant = inputs.variant;
         if need.runs() {
             // The renderer's own target holds what it drew; after drawing elsewhere it holds
             // an older image, so the next own frame redraws.
-            r.main_drawn = (!r.into_caller_targets).then_some(inputs);
+            r.main.drawn = (!r.frame.into_caller_targets).then_some(inputs);
         }
         Ok(need)
     }
@@ -138,18 +251,18 @@ impl FramePass for Main {
         let mut uses = vec![
             overwrite(color, HairPass::COLOR_ACCESS),
             overwrite(depth, HairPass::DEPTH_ACCESS),
-            access(r.ids.vertices, HairPass::VERTICES_ACCESS),
-            access(r.ids.head_vertices, HeadPass::VERTICES_ACCESS),
+            access(r.geom.ids.vertices, HairPass::VERTICES_ACCESS),
+            access(r.main.ids.head_vertices, HeadPass::VERTICES_ACCESS),
         ];
-        match r.render_path() {
+        match self.0 {
             DrawPath::Forward => {}
             DrawPath::Resolve => {
-                uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS));
+                uses.push(access(r.main.resolve.ids.shaded, HairListPass::VERTICES_ACCESS));
                 let build = hair_render::fragment_list::FragmentLists::BUILD_ACCESS;
-                uses.extend(r.resolve.ids.lists.iter().map(|id| access(*id, build)));
+                uses.extend(r.main.resolve.ids.lists.iter().map(|id| access(*id, build)));
             }
             DrawPath::VertexUnsorted => {
-                uses.push(access(r.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
+                uses.push(access(r.main.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
             }
             // The head only: the k-buffer passes draw the hair over its stored depth.
             DrawPath::KBuffer => {}
@@ -160,41 +273,49 @@ impl FramePass for Main {
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
         let (color_view, depth_view) = f.target_views(r);
-        let variant = r.hair_variant;
+        let variant = r.main.variant;
         let head = HeadDraw {
-            frame_ubo: r.frame_ubo.raw(),
-            osm: &r.osm,
-            vertex_buffer: r.head_vertices.raw(),
-            index_buffer: r.head_indices.raw(),
-            index_count: r.head_index_count,
+            frame_ubo: r.main.frame_ubo.raw(),
+            osm: &r.shadows.maps,
+            vertex_buffer: r.main.head.vertices.raw(),
+            index_buffer: r.main.head.indices.raw(),
+            index_count: r.main.head.index_count,
         };
         let hair = HairDraw {
-            frame_ubo: r.frame_ubo.raw(),
-            marschner_ubo: r.marschner_ubo.raw(),
-            luts: &r.luts,
-            osm: &r.osm,
-            vertex_buffer: r.geom.vertices().raw(),
-            index_buffer: r.hair_indices.raw(),
-            index_count: r.hair_index_count,
+            frame_ubo: r.main.frame_ubo.raw(),
+            marschner_ubo: r.tables.ubo.raw(),
+            luts: &r.tables.luts,
+            osm: &r.shadows.maps,
+            vertex_buffer: r.geom.buffers.vertices().raw(),
+            index_buffer: r.geom.hair_indices.raw(),
+            index_count: r.geom.hair_index_count,
         };
         let list = HairListDraw {
-            frame_ubo: r.frame_ubo.raw(),
-            vertices: r.geom.vertices().raw(),
-            shaded: r.resolve.shaded.raw(),
-            index_buffer: r.hair_indices.raw(),
-            index_count: r.hair_index_count,
+            frame_ubo: r.main.frame_ubo.raw(),
+            vertices: r.geom.buffers.vertices().raw(),
+            shaded: r.main.resolve.shaded.raw(),
+            index_buffer: r.geom.hair_indices.raw(),
+            index_count: r.geom.hair_index_count,
             _resources: std::marker::PhantomData,
         };
-        let path = r.render_path();
-        let lists = r.resolve.lists.as_ref();
+        let path = self.0;
+        let lists = r.main.resolve.lists.as_ref();
         if path == DrawPath::Resolve && lists.is_none() {
             anyhow::bail!("fragment lists not allocated");
         }
-        let list_pass = &r.resolve.list_pass;
+        let list_pass = &r.main.resolve.list_pass;
         let ctx = &r.ctx;
-        let (head_pass, hair_pass) = (&mut r.head_pass, &mut r.hair_pass);
+        let (head_pass, hair_pass) = (&mut r.main.head_pass, &mut r.main.hair_pass);
         let keep_depth = path == DrawPath::KBuffer;
-        begin_main(ctx, cmd, color_view, depth_view, r.width, r.height, keep_depth);
+        begin_main(
+            ctx,
+            cmd,
+            color_view,
+            depth_view,
+            r.targets.width,
+            r.targets.height,
+            keep_depth,
+        );
         let drawn = (|| {
             ctx.cmd_begin_label(cmd, "head");
             head_pass.record(cmd, variant.shadows, &head)?;

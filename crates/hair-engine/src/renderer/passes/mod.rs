@@ -1,24 +1,26 @@
 //! The frame's passes, one file each, behind one interface ([`FramePass`]): a pass decides
 //! whether it runs this frame, declares what it reads and writes, and records itself. The frame
-//! ([`FRAME`]) is the list of them in order; the frame graph derives every barrier between them
+//! ([`frame`] of the render path) is the list of them in order; the frame graph derives every barrier between them
 //! from the declared accesses and wraps each in a label and a timestamp scope.
 //!
-//! Adding a pass: a file here implementing [`FramePass`] and one line in [`FRAME`]. Its decision
-//! may read those of the passes before it ([`Plan::runs`]).
+//! Each render path's frame is one list ([`frame`]). Adding a pass: a file here implementing
+//! [`FramePass`] and one line in the frames it belongs to. Its decision may read those of the
+//! passes before it ([`Plan::runs`]), or follow a later one's ([`Need::Follows`]).
 
 mod guide_bounds;
-mod interpolate;
+pub(super) mod interpolate;
 pub(super) mod kbuffer;
-mod luts;
+pub(super) mod luts;
 pub(super) mod main_pass;
 pub(super) mod opacity_maps;
 pub(super) mod resolve;
-mod sim;
+mod shadow_view;
+pub(super) mod sim;
 mod tessellate;
 
 use super::plan::{Need, Plan};
 
-use super::{FrameTargets, Renderer};
+use super::{DrawPath, FrameTargets, Renderer};
 use vk_core::access::AccessType;
 use vk_core::graph::{access, ResourceId, Use};
 use vk_core::vk;
@@ -35,8 +37,8 @@ impl FrameInputs<'_> {
     /// The graph's colour and depth targets of this frame: the caller's, or the renderer's own.
     pub fn target_ids(&self, r: &Renderer) -> (ResourceId, ResourceId) {
         match self.targets {
-            Some(_) => (r.ids.caller_color, r.ids.caller_depth),
-            None => (r.ids.color, r.ids.depth),
+            Some(_) => (r.targets.ids.caller_color, r.targets.ids.caller_depth),
+            None => (r.targets.ids.color, r.targets.ids.depth),
         }
     }
 
@@ -44,7 +46,7 @@ impl FrameInputs<'_> {
     pub fn target_views(&self, r: &Renderer) -> (vk::ImageView, vk::ImageView) {
         match self.targets {
             Some(t) => (t.color_view, t.depth_view),
-            None => (r.color.view(), r.depth.view()),
+            None => (r.targets.color.view(), r.targets.depth.view()),
         }
     }
 }
@@ -54,24 +56,27 @@ impl FrameInputs<'_> {
 /// and the dual-scattering table (as `table`).
 fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> impl Iterator<Item = Use> + '_ {
     let maps = r
+        .shadows
         .ids
-        .osm
+        .maps
         .iter()
-        .zip(r.osm.build_targets())
+        .zip(r.shadows.maps.build_targets())
         .filter(|(_, t)| t.sampled);
     let first = r
+        .shadows
         .ids
-        .osm_first
+        .first_depth
         .iter()
-        .zip(r.osm.first_depth_targets())
+        .zip(r.shadows.maps.first_depth_targets())
         .filter(|(_, t)| t.sampled);
-    r.ids
+    r.tables
+        .ids
         .luts
         .iter()
         .map(move |id| access(*id, sampled))
         .chain(maps.map(move |(id, _)| access(*id, sampled)))
         .chain(first.map(move |(id, _)| access(*id, sampled)))
-        .chain(std::iter::once(access(r.ids.dual_table, table)))
+        .chain(std::iter::once(access(r.tables.ids.dual_table, table)))
 }
 
 /// Records `draw` in a rendering scope over this frame's colour target, loaded, without depth:
@@ -84,8 +89,8 @@ fn record_over_colour(
 ) -> anyhow::Result<()> {
     let colour = [vk_core::rendering::loaded_colour(f.target_views(r).0)];
     let extent = vk::Extent2D {
-        width: r.width,
-        height: r.height,
+        width: r.targets.width,
+        height: r.targets.height,
     };
     // SAFETY: cmd is recording outside a scope; the graph put the colour target in its
     // attachment layout.
@@ -100,6 +105,12 @@ fn record_over_colour(
 pub(super) trait FramePass: Sync {
     /// Its name: the graph entry, the debug label and the timestamp scope.
     fn name(&self) -> &'static str;
+
+    /// Whether it is a debug view: off unless switched on by its name
+    /// ([`Renderer::set_debug_view`]), and then drawn over the finished frame.
+    fn debug_view(&self) -> bool {
+        false
+    }
 
     /// Whether the GPU profiler times it (every pass with GPU work).
     fn timed(&self) -> bool {
@@ -118,35 +129,117 @@ pub(super) trait FramePass: Sync {
     /// Records it into `cmd` (the graph has placed the barriers its uses need) and updates the
     /// renderer's state that follows from it having run.
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()>;
+
+    /// Once the whole frame is planned and before anything is recorded, for a pass that runs:
+    /// allocates what its uses name (transient storage of the render size, say).
+    fn prepare(&self, _r: &mut Renderer) -> anyhow::Result<()> {
+        Ok(())
+    }
 }
 
-/// The frame, in order ([`super::all_passes`] names them).
-pub(super) const FRAME: [&dyn FramePass; 15] = [
-    &sim::Sim,
-    &tessellate::Tessellate,
-    &interpolate::Interpolate,
-    &guide_bounds::GuideBounds,
-    &guide_bounds::HostReadBounds,
-    &luts::Luts,
-    &opacity_maps::FirstDepth,
-    &opacity_maps::Build,
+/// The passes every path runs before it draws, in order: the guides simulated, tessellated
+/// and interpolated into render hairs, their bounds read back, the material's tables, the
+/// opacity maps.
+macro_rules! frame_with {
+    ($($draw:expr),+ $(,)?) => {
+        &[
+            &sim::Sim,
+            &tessellate::Tessellate,
+            &interpolate::Interpolate,
+            &guide_bounds::GuideBounds,
+            &guide_bounds::HostReadBounds,
+            &luts::Luts,
+            &opacity_maps::FirstDepth,
+            &opacity_maps::Build,
+            $($draw),+,
+            // The debug views, over the finished frame.
+            &shadow_view::ShadowView,
+        ]
+    };
+}
+
+/// `render.path = "forward"`: the head, then the hair shaded per pixel and blended in draw order.
+const FORWARD: &[&dyn FramePass] = frame_with![&main_pass::Main(DrawPath::Forward)];
+/// `render.path = "resolve"`: the hair shaded per vertex, every fragment into per-pixel lists,
+/// the K nearest sorted.
+const RESOLVE: &[&dyn FramePass] = frame_with![
     &resolve::ShadeVertices,
     &resolve::ClearLists,
-    &kbuffer::ClearKBuffer,
-    &main_pass::Main,
+    &main_pass::Main(DrawPath::Resolve),
     &resolve::Resolve,
+];
+/// `render.path = "vertex-unsorted"`: the per-vertex colours blended unsorted (the baseline).
+const VERTEX_UNSORTED: &[&dyn FramePass] = frame_with![
+    &resolve::ShadeVertices,
+    &main_pass::Main(DrawPath::VertexUnsorted),
+];
+/// `render.path = "kbuffer"` (and "auto" where the device holds it): the head, then the hair's K
+/// nearest and tail over its depth, composited.
+const KBUFFER: &[&dyn FramePass] = frame_with![
+    &resolve::ShadeVertices,
+    &kbuffer::ClearKBuffer,
+    &main_pass::Main(DrawPath::KBuffer),
     &kbuffer::BuildKBuffer,
     &kbuffer::ResolveKBuffer,
 ];
+
+/// The frame of `path`, in order: what plan, record, the tests and `nalu profile
+/// --print-graph` all read. A pass is in a path's frame or not; none tests the path.
+pub(super) fn frame(path: DrawPath) -> &'static [&'static dyn FramePass] {
+    match path {
+        DrawPath::Forward => FORWARD,
+        DrawPath::Resolve => RESOLVE,
+        DrawPath::VertexUnsorted => VERTEX_UNSORTED,
+        DrawPath::KBuffer => KBUFFER,
+    }
+}
+
+/// Every path.
+pub(super) const PATHS: [DrawPath; 4] = [
+    DrawPath::Forward,
+    DrawPath::Resolve,
+    DrawPath::VertexUnsorted,
+    DrawPath::KBuffer,
+];
+
+/// The debug views of any path ([`FramePass::debug_view`]), by name.
+pub(super) fn debug_views() -> Vec<&'static str> {
+    let mut views: Vec<&'static str> = Vec::new();
+    for pass in PATHS.iter().flat_map(|&p| frame(p)) {
+        if pass.debug_view() && !views.contains(&pass.name()) {
+            views.push(pass.name());
+        }
+    }
+    views
+}
+
+/// The names of every pass of any path, each once, in an order that keeps every path's: a
+/// pass missing so far goes in before the next pass of its path already listed (last if none).
+pub(super) fn union_of_frames() -> Vec<&'static str> {
+    let mut all: Vec<&'static str> = Vec::new();
+    for path in PATHS {
+        let names: Vec<&'static str> = frame(path).iter().map(|p| p.name()).collect();
+        for (k, name) in names.iter().enumerate() {
+            if all.contains(name) {
+                continue;
+            }
+            let next = names[k + 1..]
+                .iter()
+                .find_map(|n| all.iter().position(|a| a == n));
+            all.insert(next.unwrap_or(all.len()), name);
+        }
+    }
+    all
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn the_frame_lists_every_pass_once_in_order() {
+    fn every_pass_of_every_path_in_order() {
         use crate::renderer::*;
-        let names: Vec<&str> = FRAME.iter().map(|p| p.name()).collect();
+        let names = union_of_frames();
         let expect = [
             PASS_SIM,
             PASS_TESSELLATE,
@@ -165,5 +258,12 @@ mod tests {
             PASS_KBUFFER_RESOLVE,
         ];
         assert_eq!(names, expect);
+        for path in PATHS {
+            let passes: Vec<&str> = frame(path).iter().map(|p| p.name()).collect();
+            let mut unique = passes.clone();
+            unique.dedup();
+            assert_eq!(unique, passes, "{path}: a pass twice");
+            assert_eq!(passes.iter().filter(|&&p| p == PASS_MAIN).count(), 1, "{path}");
+        }
     }
 }

@@ -3,22 +3,105 @@
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::params::osm_method_of;
+use crate::renderer::params::{new_opacity_maps, points_of};
 use crate::renderer::plan::{Need, Plan};
+use crate::renderer::SPHERE_PAD_M;
 use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH};
+use crate::scene::Scene;
 use anyhow::Context as _;
 use glam::{Mat4, Vec3};
-use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OsmBuildPass};
-use hair_render::shadow::light_space::Light;
+use hair_render::shadow::gpu::{
+    BuildTarget, HairDraw, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS,
+};
+use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmLookupKind, OsmSettings, OsmUniforms};
-use vk_core::graph::{access, overwrite, Use};
-use vk_core::vk;
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::{vk, Context};
+
+/// The shadows' state: the build pass, the maps, their light frame's sphere, and what they
+/// were last built from.
+pub(in crate::renderer) struct ShadowState {
+    pub(in crate::renderer) pass: OsmBuildPass,
+    pub(in crate::renderer) maps: OpacityMaps,
+    pub(in crate::renderer) ids: ShadowIds,
+    /// The bounding sphere the planes are laid in (from the guides' read-back).
+    pub(in crate::renderer) sphere: BoundingSphere,
+    /// What the maps hold, and the block as written for that build.
+    pub(in crate::renderer) built: Option<(OsmBuild, OsmUniforms)>,
+    /// The block as written for this frame's look-up.
+    pub(in crate::renderer) lookup: OsmUniforms,
+    /// Builds so far (the main pass compares it).
+    pub(in crate::renderer) generation: u64,
+}
+
+/// The graph's names for the maps.
+pub(in crate::renderer) struct ShadowIds {
+    /// The build targets, in `OpacityMaps::build_targets` order.
+    pub(in crate::renderer) maps: [ResourceId; BUILD_TARGETS],
+    /// The deep maps' first-depth targets, in `OpacityMaps::first_depth_targets` order.
+    pub(in crate::renderer) first_depth: [ResourceId; FIRST_DEPTH_TARGETS],
+}
+
+/// How a new opacity-map image was left: the sampled ones readable (`OpacityMaps::new`), the
+/// depth buffer untouched.
+fn created(t: &BuildTarget) -> AccessType {
+    if t.sampled {
+        AccessType::FragmentShaderReadSampledImage
+    } else {
+        AccessType::Nothing
+    }
+}
+
+impl ShadowState {
+    /// Maps of `scene`'s size and slices around the guides at `start` (not built yet).
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        scene: &Scene,
+        start: &[[f32; 4]],
+        graph: &mut FrameGraph,
+    ) -> anyhow::Result<Self> {
+        let maps = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
+        let ids = ShadowIds {
+            maps: maps
+                .build_targets()
+                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), created(&t))),
+            first_depth: maps
+                .first_depth_targets()
+                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), created(&t))),
+        };
+        Ok(Self {
+            pass: OsmBuildPass::new(ctx).context("opacity-map pass")?,
+            maps,
+            ids,
+            sphere: BoundingSphere::from_points(&points_of(start), SPHERE_PAD_M),
+            built: None,
+            lookup: bytemuck::Zeroable::zeroed(),
+            generation: 0,
+        })
+    }
+
+    /// New maps of another size or slice count in place of the old (bound in the graph; the
+    /// next frame builds them).
+    pub(in crate::renderer) fn replace_maps(&mut self, maps: OpacityMaps, graph: &mut FrameGraph) {
+        let ids = self.ids.maps.iter().chain(&self.ids.first_depth);
+        let targets = maps.build_targets();
+        let first = maps.first_depth_targets();
+        for (id, t) in ids.zip(targets.iter().chain(&first)) {
+            graph.rebind_image(*id, t.image.raw(), t.image.full_range(), created(t));
+        }
+        self.maps = maps;
+        self.built = None;
+    }
+}
 
 /// The hair lines as the build draws them.
 fn hair_draw(r: &Renderer) -> HairDraw {
     HairDraw {
-        vertex_buffer: r.geom.vertices().raw(),
-        index_buffer: r.hair_indices.raw(),
-        index_count: r.hair_index_count,
+        vertex_buffer: r.geom.buffers.vertices().raw(),
+        index_buffer: r.geom.hair_indices.raw(),
+        index_count: r.geom.hair_index_count,
     }
 }
 
@@ -47,22 +130,22 @@ fn rebuild(r: &Renderer, toward_light: Vec3) -> anyhow::Result<(Need, OsmBuild, 
         method: osm_method_of(s),
     };
     let light = Light::Directional { toward_light };
-    let want = osm_uniforms(&light, &r.sphere, &settings).context("opacity-map light frame")?;
+    let want = osm_uniforms(&light, &r.shadows.sphere, &settings).context("opacity-map light frame")?;
     let key = OsmBuild {
         uniforms: OsmUniforms {
             kappa_per_m: 0.0,
             z_bias01: 0.0,
             ..want
         },
-        head_model: pose_matrix(&r.pose),
-        vertex_generation: r.vertex_generation,
+        head_model: pose_matrix(&r.frame.head_pose),
+        vertex_generation: r.geom.vertex_generation,
     };
     let need = if !shadows {
         Need::Skip("shadows switched off".into())
-    } else if r.force_all {
+    } else if r.frame.force_all {
         Need::Run("forced".into())
     } else {
-        match &r.osm_built {
+        match &r.shadows.built {
             None => Need::Run("first build".into()),
             Some((built, _)) if *built == key => Need::Skip("hair, light and head unchanged".into()),
             Some((built, _)) => {
@@ -104,21 +187,24 @@ impl FramePass for FirstDepth {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(r.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(r.geom.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(r.geom.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
         ];
         uses.extend(
-            r.ids
-                .osm_first
+            r.shadows
+                .ids
+                .first_depth
                 .iter()
-                .zip(&r.osm.first_depth_targets())
+                .zip(&r.shadows.maps.first_depth_targets())
                 .map(|(id, t)| overwrite(*id, t.access)),
         );
         uses
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
-        r.osm_pass.record_first_depth(&r.ctx, cmd, &r.osm, &hair_draw(r));
+        r.shadows
+            .pass
+            .record_first_depth(&r.ctx, cmd, &r.shadows.maps, &hair_draw(r));
         Ok(())
     }
 }
@@ -134,10 +220,10 @@ impl FramePass for Build {
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
         let (need, key, want) = rebuild(r, plan.inputs.toward_light)?;
         let lookup = if need.runs() {
-            r.osm_generation += 1;
-            r.osm_built = Some((key, want));
+            r.shadows.generation += 1;
+            r.shadows.built = Some((key, want));
             want
-        } else if let Some((_, built)) = &r.osm_built {
+        } else if let Some((_, built)) = &r.shadows.built {
             // The maps stay as built; only the look-up's own numbers follow the scene.
             OsmUniforms {
                 kappa_per_m: want.kappa_per_m,
@@ -147,24 +233,28 @@ impl FramePass for Build {
         } else {
             want
         };
-        r.osm.write_uniforms(&lookup)?;
-        r.osm_lookup = lookup;
+        r.shadows.maps.write_uniforms(&lookup)?;
+        r.shadows.lookup = lookup;
         Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(r.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
-            access(r.ids.head_vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(r.ids.osm_first[0], OsmBuildPass::FIRST_DEPTH_READ_ACCESS),
+            access(r.geom.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(r.geom.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(r.main.ids.head_vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(
+                r.shadows.ids.first_depth[0],
+                OsmBuildPass::FIRST_DEPTH_READ_ACCESS,
+            ),
         ];
         // Cleared and redrawn: the old contents are dropped.
         uses.extend(
-            r.ids
-                .osm
+            r.shadows
+                .ids
+                .maps
                 .iter()
-                .zip(&r.osm.build_targets())
+                .zip(&r.shadows.maps.build_targets())
                 .map(|(id, t)| overwrite(*id, t.access)),
         );
         uses
@@ -172,13 +262,14 @@ impl FramePass for Build {
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
         let occluder = OccluderDraw {
-            vertex_buffer: r.head_vertices.raw(),
-            index_buffer: r.head_indices.raw(),
-            index_count: r.head_index_count,
-            model_to_world: pose_matrix(&r.pose),
+            vertex_buffer: r.main.head.vertices.raw(),
+            index_buffer: r.main.head.indices.raw(),
+            index_count: r.main.head.index_count,
+            model_to_world: pose_matrix(&r.frame.head_pose),
         };
-        r.osm_pass
-            .record(&r.ctx, cmd, &r.osm, &hair_draw(r), Some(&occluder));
+        r.shadows
+            .pass
+            .record(&r.ctx, cmd, &r.shadows.maps, &hair_draw(r), Some(&occluder));
         Ok(())
     }
 }

@@ -6,7 +6,6 @@
 use super::main_pass;
 use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
-use crate::renderer::DrawPath;
 use crate::renderer::{Renderer, PASS_LIST_CLEAR, PASS_MAIN, PASS_RESOLVE, PASS_SHADE};
 use anyhow::Context as _;
 use hair_render::fragment_list::FragmentLists;
@@ -117,19 +116,6 @@ impl ResolveState {
     }
 }
 
-/// Whether the main pass redraws this frame on a path that uses the pass (`path` among
-/// `paths`), from its own pure decision.
-pub(super) fn with_main(r: &Renderer, plan: &Plan, paths: &[DrawPath]) -> anyhow::Result<Need> {
-    let path = r.render_path();
-    if !paths.contains(&path) {
-        return Ok(Need::Skip(format!("render.path is {path}")));
-    }
-    Ok(match main_pass::decide(r, plan).0 {
-        Need::Run(_) => Need::Run("the main pass redraws".into()),
-        Need::Skip(_) => Need::Skip("the main pass keeps its image".into()),
-    })
-}
-
 /// Pass 1: the shading once per render vertex.
 pub(super) struct ShadeVertices;
 
@@ -138,18 +124,14 @@ impl FramePass for ShadeVertices {
         PASS_SHADE
     }
 
-    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        with_main(
-            r,
-            plan,
-            &[DrawPath::Resolve, DrawPath::VertexUnsorted, DrawPath::KBuffer],
-        )
+    fn plan(&self, _: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
+        Ok(Need::Follows(PASS_MAIN))
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.ids.vertices, HairShadePass::VERTICES_ACCESS),
-            overwrite(r.resolve.ids.shaded, HairShadePass::SHADED_ACCESS),
+            access(r.geom.ids.vertices, HairShadePass::VERTICES_ACCESS),
+            overwrite(r.main.resolve.ids.shaded, HairShadePass::SHADED_ACCESS),
         ];
         uses.extend(super::shading_reads(
             r,
@@ -161,16 +143,17 @@ impl FramePass for ShadeVertices {
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
         let dispatch = HairShadeDispatch {
-            frame_ubo: r.frame_ubo.raw(),
-            marschner_ubo: r.marschner_ubo.raw(),
-            luts: &r.luts,
-            osm: &r.osm,
-            vertices: r.geom.vertices().raw(),
-            shaded: r.resolve.shaded.raw(),
-            vertex_count: r.geom.counts().vertex_count(),
+            frame_ubo: r.main.frame_ubo.raw(),
+            marschner_ubo: r.tables.ubo.raw(),
+            luts: &r.tables.luts,
+            osm: &r.shadows.maps,
+            vertices: r.geom.buffers.vertices().raw(),
+            shaded: r.main.resolve.shaded.raw(),
+            vertex_count: r.geom.buffers.counts().vertex_count(),
         };
         let variant = main_pass::hair_variant(r);
-        r.resolve
+        r.main
+            .resolve
             .shade_pass
             .record(cmd, variant, &dispatch)
             .context("vertex shading")
@@ -185,18 +168,23 @@ impl FramePass for ClearLists {
         PASS_LIST_CLEAR
     }
 
-    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let need = with_main(r, plan, &[DrawPath::Resolve])?;
-        if need.runs() {
-            let (w, h, fpp) = (r.width, r.height, r.scene.render.fragments_per_pixel);
-            let ctx = Arc::clone(&r.ctx);
-            r.resolve.ensure_lists(&ctx, &mut r.graph, w, h, fpp)?;
-        }
-        Ok(need)
+    fn plan(&self, _: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
+        Ok(Need::Follows(PASS_MAIN))
+    }
+
+    fn prepare(&self, r: &mut Renderer) -> anyhow::Result<()> {
+        let (w, h, fpp) = (
+            r.targets.width,
+            r.targets.height,
+            r.scene.render.fragments_per_pixel,
+        );
+        let ctx = Arc::clone(&r.ctx);
+        r.main.resolve.ensure_lists(&ctx, &mut r.graph, w, h, fpp)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        r.resolve
+        r.main
+            .resolve
             .ids
             .lists
             .iter()
@@ -205,7 +193,12 @@ impl FramePass for ClearLists {
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
-        let lists = r.resolve.lists.as_ref().context("fragment lists not allocated")?;
+        let lists = r
+            .main
+            .resolve
+            .lists
+            .as_ref()
+            .context("fragment lists not allocated")?;
         lists.record_clear(&r.ctx, cmd);
         Ok(())
     }
@@ -220,10 +213,7 @@ impl FramePass for Resolve {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let path = r.render_path();
-        Ok(if path != DrawPath::Resolve {
-            Need::Skip(format!("render.path is {path}"))
-        } else if r.skip_resolve {
+        Ok(if r.main.skip_resolve {
             Need::Skip("left out for a reference of what lies under the hair".into())
         } else if plan.runs(PASS_MAIN) {
             Need::Run(format!(
@@ -238,7 +228,8 @@ impl FramePass for Resolve {
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![access(f.target_ids(r).0, HairResolvePass::COLOR_ACCESS)];
         uses.extend(
-            r.resolve
+            r.main
+                .resolve
                 .ids
                 .lists
                 .iter()
@@ -250,7 +241,7 @@ impl FramePass for Resolve {
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
         super::record_over_colour(r, cmd, f, |r, cmd| {
             let k = r.scene.render.resolve_k;
-            let state = &mut r.resolve;
+            let state = &mut r.main.resolve;
             let lists = state.lists.as_ref().context("fragment lists not allocated")?;
             state.resolve_pass.record(cmd, k, lists).context("resolve")
         })

@@ -3,12 +3,97 @@
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::params::wind_blows;
+use crate::renderer::params::{sim_colliders, sim_params_of};
 use crate::renderer::plan::{Need, Plan};
+use crate::renderer::rest::RestDetector;
 use crate::renderer::{Renderer, PASS_SIM, REST_FRAMES, REST_SPEED_MPS};
+use crate::scene::Scene;
 use anyhow::Context as _;
+use hair_geom::scene::SceneGeometry;
 use hair_sim::gpu::SimGpu;
-use vk_core::graph::{access, Use};
-use vk_core::vk;
+use hair_sim::HeadPose;
+use std::sync::Arc;
+use vk_core::access::AccessType;
+use vk_core::graph::{access, FrameGraph, ResourceId, Use};
+use vk_core::{vk, Buffer, Context, MemoryLocation};
+
+/// The simulation's state: the GPU solver and its graph resources, the guides' read-back, the
+/// rest test and what the last simulated frame did.
+pub(in crate::renderer) struct SimState {
+    /// The solver (its state buffers hold the guides).
+    pub(in crate::renderer) gpu: SimGpu,
+    pub(in crate::renderer) ids: SimIds,
+    /// The guide positions copied to host memory by the guide-bounds pass.
+    pub(in crate::renderer) bounds_readback: Buffer,
+    pub(in crate::renderer) rest: RestDetector,
+    /// Why the simulation must run next frame although the hair may be at rest.
+    pub(in crate::renderer) wake: Option<String>,
+    /// `sim.enabled` as last applied (switching it on wakes the simulation).
+    pub(in crate::renderer) was_enabled: bool,
+    /// Seconds simulated by the last frame that ran the simulation.
+    pub(in crate::renderer) simulated_s: f64,
+    /// The head pose last handed to the simulation (its clock keeps a renormalised copy, so
+    /// comparing with that would see motion in a held pose).
+    pub(in crate::renderer) sim_pose: HeadPose,
+}
+
+/// The graph's names for the simulation's buffers.
+pub(in crate::renderer) struct SimIds {
+    pub(in crate::renderer) positions: ResourceId,
+    /// The other state buffers: previous positions and the XPBD lambda scratch.
+    pub(in crate::renderer) scratch: [ResourceId; 2],
+    /// The host read-back of the positions.
+    pub(in crate::renderer) bounds: ResourceId,
+}
+
+impl SimState {
+    /// The solver for `geometry`'s guides with `scene`'s settings, at the identity head pose.
+    pub(in crate::renderer) fn new(
+        ctx: &Arc<Context>,
+        scene: &Scene,
+        geometry: &SceneGeometry,
+        graph: &mut FrameGraph,
+    ) -> anyhow::Result<Self> {
+        // Head space == world at the identity pose.
+        let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
+        let colliders = sim_colliders(scene, geometry)?;
+        let params = sim_params_of(scene);
+        let gpu =
+            SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
+        let bounds_readback = Buffer::new(
+            ctx,
+            "guide bounds readback",
+            gpu.positions_buffer().size(),
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let [positions, prev, lambda] = gpu.state_buffers();
+        let ids = SimIds {
+            positions: graph.buffer("guide positions", positions.raw(), AccessType::General),
+            scratch: [
+                graph.buffer("previous guide positions", prev.raw(), AccessType::General),
+                graph.buffer("xpbd lambda", lambda.raw(), AccessType::General),
+            ],
+            bounds: graph.buffer(
+                "guide bounds readback",
+                bounds_readback.raw(),
+                AccessType::Nothing,
+            ),
+        };
+        let mut rest = RestDetector::default();
+        rest.restart(gpu.download_positions().context("reading guide positions")?);
+        Ok(Self {
+            gpu,
+            ids,
+            bounds_readback,
+            rest,
+            wake: None,
+            was_enabled: scene.sim.enabled,
+            simulated_s: 0.0,
+            sim_pose: HeadPose::IDENTITY,
+        })
+    }
+}
 
 /// See the module docs.
 pub(super) struct Sim;
@@ -23,16 +108,16 @@ impl FramePass for Sim {
         // starts over.
         let (need, wakes) = if !r.scene.sim.enabled {
             (Need::Skip("simulation switched off".into()), false)
-        } else if r.force_all {
+        } else if r.frame.force_all {
             (Need::Run("forced".into()), false)
-        } else if let Some(why) = r.wake.clone() {
+        } else if let Some(why) = r.sim.wake.clone() {
             (Need::Run(why), true)
-        } else if r.pose != r.sim_pose {
+        } else if r.frame.head_pose != r.sim.sim_pose {
             (Need::Run("head moved".into()), true)
-        } else if wind_blows(r.sim.params()) {
+        } else if wind_blows(r.sim.gpu.params()) {
             (Need::Run("wind".into()), true)
-        } else if !r.rest.at_rest() {
-            let why = match r.rest.last() {
+        } else if !r.sim.rest.at_rest() {
+            let why = match r.sim.rest.last() {
                 Some(m) => format!(
                     "hair moving (max speed {:.2e} m/s; rest: below {REST_SPEED_MPS:.0e} m/s for {REST_FRAMES} frames)",
                     m.max_speed_mps
@@ -43,12 +128,12 @@ impl FramePass for Sim {
         } else {
             let why = format!(
                 "hair at rest (max speed {:.2e} m/s < {REST_SPEED_MPS:.0e} m/s for {REST_FRAMES} frames)",
-                r.rest.last().map_or(0.0, |m| m.max_speed_mps)
+                r.sim.rest.last().map_or(0.0, |m| m.max_speed_mps)
             );
             (Need::Skip(why), false)
         };
         if wakes {
-            r.rest.wake();
+            r.sim.rest.wake();
         }
         Ok(need)
     }
@@ -56,22 +141,26 @@ impl FramePass for Sim {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         // Every step reads and writes all three state buffers; the barriers between steps are
         // the pass's own.
-        [r.ids.positions, r.ids.sim_scratch[0], r.ids.sim_scratch[1]]
+        [r.sim.ids.positions, r.sim.ids.scratch[0], r.sim.ids.scratch[1]]
             .map(|id| access(id, SimGpu::POSITIONS_ACCESS))
             .to_vec()
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
-        let frame_plan = r.sim.record(cmd, f.dt_s, r.pose).context("simulation")?;
-        r.simulated_s = frame_plan
+        let frame_plan = r
+            .sim
+            .gpu
+            .record(cmd, f.dt_s, r.frame.head_pose)
+            .context("simulation")?;
+        r.sim.simulated_s = frame_plan
             .steps
             .iter()
             .filter(|s| !s.teleport)
             .map(|s| s.step_s)
             .sum();
-        r.wake = None;
-        r.sim_pose = r.pose;
-        r.smooth_stale = true;
+        r.sim.wake = None;
+        r.sim.sim_pose = r.frame.head_pose;
+        r.geom.smooth_stale = true;
         Ok(())
     }
 }

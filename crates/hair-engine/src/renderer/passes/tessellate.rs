@@ -18,10 +18,10 @@ impl FramePass for Tessellate {
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
         // It follows the guides.
-        Ok(Need::forced_or(r.force_all, || {
+        Ok(Need::forced_or(r.frame.force_all, || {
             if plan.runs(PASS_SIM) {
                 Need::Run("guides simulated this frame".into())
-            } else if r.smooth_stale {
+            } else if r.geom.smooth_stale {
                 Need::Run("guides changed since the last tessellation".into())
             } else {
                 Need::Skip("guides unchanged".into())
@@ -31,15 +31,15 @@ impl FramePass for Tessellate {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.ids.positions, TessellatePass::GUIDE_POSITIONS_ACCESS),
-            overwrite(r.ids.smooth, TessellatePass::SMOOTH_ACCESS),
+            access(r.sim.ids.positions, TessellatePass::GUIDE_POSITIONS_ACCESS),
+            overwrite(r.geom.ids.smooth, TessellatePass::SMOOTH_ACCESS),
         ]
     }
 
     fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
-        let positions = r.sim.positions_buffer().raw();
-        r.geom_passes.tessellate.record(cmd, positions, &r.geom);
-        r.smooth_stale = false;
+        let positions = r.sim.gpu.positions_buffer().raw();
+        r.geom.passes.tessellate.record(cmd, positions, &r.geom.buffers);
+        r.geom.smooth_stale = false;
         Ok(())
     }
 }
