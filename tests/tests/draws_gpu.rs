@@ -267,7 +267,13 @@ fn a_hair_line_shades_as_the_f64_marschner_reference_with_its_coverage() {
     let mut luts = luts;
     ctx.submit_and_wait(|cmd| {
         lut_pass
-            .record_with_barriers_if_changed(&ctx, cmd, &mut luts, &params)
+            .record_in_graph_if_changed(
+                &ctx,
+                cmd,
+                &mut vk_core::graph::FrameGraph::new(),
+                &mut luts,
+                &params,
+            )
             .unwrap();
         Ok(())
     })

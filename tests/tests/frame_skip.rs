@@ -48,7 +48,7 @@ fn visibility_flags_interpolate_collapse_or_keep_each_hair() {
         let passes = GeomPasses::new(&gpu).unwrap();
         let positions = guide_position_buffer(&gpu, &scene.guides).unwrap();
         let bufs = GeomBuffers::for_scene(&gpu, &scene).unwrap();
-        run_geometry(&gpu, &passes, positions.raw(), &bufs).unwrap();
+        run_geometry(&gpu, &passes, &positions, &bufs).unwrap();
         let reference: Vec<RenderVertex> = bufs.vertices().download().unwrap();
 
         // A sentinel everywhere, then the variant with flags cycling interpolate, collapse, keep.

@@ -350,7 +350,7 @@ fn counts_that_are_not_multiples_of_64_write_every_element() {
     bufs.vertices()
         .upload(bytemuck::cast_slice(&nan_vertices(c.vertex_count())))
         .unwrap();
-    run_geometry(&gpu, &passes, guide_buf.raw(), &bufs).unwrap();
+    run_geometry(&gpu, &passes, &guide_buf, &bufs).unwrap();
     let smooth: Vec<SmoothVertex> = bufs.smooth().download().unwrap();
     let verts: Vec<RenderVertex> = bufs.vertices().download().unwrap();
     let unwritten_smooth = smooth
@@ -504,7 +504,7 @@ fn default_groom_gives_122850_finite_vertices_matching_the_f64_chain() {
     bufs.vertices()
         .upload(bytemuck::cast_slice(&nan_vertices(c.vertex_count())))
         .unwrap();
-    run_geometry(&gpu, &passes, guides.raw(), &bufs).unwrap();
+    run_geometry(&gpu, &passes, &guides, &bufs).unwrap();
     let verts: Vec<RenderVertex> = bufs.vertices().download().unwrap();
     // The seed's numbers: 4,095 hairs x 30 vertices.
     assert_eq!((c.hair_count, c.points_per_hair), (4095, 30));

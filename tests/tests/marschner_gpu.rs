@@ -23,11 +23,37 @@ use hair_render::marschner::reference::{
 use hair_render::marschner::sampler::{sample_linear_clamp, TextureView};
 use nalu_tests::gpu;
 use vk_core::access::AccessType;
+use vk_core::graph::FrameGraph;
 use vk_core::Context;
 
 const VARIANTS: [LutVariant; 2] = [LutVariant::Sine, LutVariant::Angle];
 
-/// Builds tables on the GPU for `params` in one submission (first build) and reads them back.
+/// Builds tables on the GPU for `params` in one submission (first build) and reads them back;
+/// with the graph that knows them.
+fn gpu_tables_with_graph(
+    ctx: &Arc<Context>,
+    pass: &MarschnerLutPass,
+    params: &MarschnerParams,
+    m_size: u32,
+    n_size: u32,
+    variant: LutVariant,
+) -> (MarschnerLuts, MarschnerTables, FrameGraph) {
+    let mut luts = MarschnerLuts::new(ctx, m_size, n_size, variant).unwrap();
+    let mut graph = FrameGraph::new();
+    let mut built = false;
+    ctx.submit_and_wait(|cmd| {
+        built = pass
+            .record_in_graph_if_changed(ctx, cmd, &mut graph, &mut luts, params)
+            .unwrap();
+        Ok(())
+    })
+    .unwrap();
+    assert!(built, "the first call must build");
+    let tables = luts.download().unwrap();
+    (luts, tables, graph)
+}
+
+/// [`gpu_tables_with_graph`] without the graph.
 fn gpu_tables(
     ctx: &Arc<Context>,
     pass: &MarschnerLutPass,
@@ -36,17 +62,7 @@ fn gpu_tables(
     n_size: u32,
     variant: LutVariant,
 ) -> (MarschnerLuts, MarschnerTables) {
-    let mut luts = MarschnerLuts::new(ctx, m_size, n_size, variant).unwrap();
-    let mut built = false;
-    ctx.submit_and_wait(|cmd| {
-        built = pass
-            .record_with_barriers_if_changed(ctx, cmd, &mut luts, params)
-            .unwrap();
-        Ok(())
-    })
-    .unwrap();
-    assert!(built, "the first call must build");
-    let tables = luts.download().unwrap();
+    let (luts, tables, _) = gpu_tables_with_graph(ctx, pass, params, m_size, n_size, variant);
     (luts, tables)
 }
 
@@ -269,7 +285,6 @@ fn dual_scattering_glsl_matches_the_f64_model() {
 fn dual_scattering_table_gpu_build_matches_the_f64_table() {
     use hair_render::marschner::dual_scattering::{DualScatteringTable, DUAL_TABLE_ROWS, DUAL_TABLE_SIZE};
     use hair_render::marschner::dual_scattering_gpu::DualScatteringBuild;
-    use vk_core::access::cmd_image_barrier;
     let gpu = gpu();
     let build = DualScatteringBuild::new(&gpu).unwrap();
     let mut luts = MarschnerLuts::new(&gpu, 16, 16, LutVariant::Sine).unwrap();
@@ -277,14 +292,20 @@ fn dual_scattering_table_gpu_build_matches_the_f64_table() {
     let params = MarschnerParams::default();
     assert!(luts.dual_needs_build(&params));
     let to_gpu = |p: &MarschnerParams| p.to_gpu(16, 16, LutVariant::Sine).unwrap();
-    let (table, range) = (luts.dual_image().raw(), luts.dual_image().full_range());
+    // Two builds in one submission, each a pass of one graph (which orders the second's table
+    // and halves writes after the first's).
+    let mut graph = FrameGraph::new();
     let start = std::time::Instant::now();
     gpu.submit_and_wait(|cmd| {
-        let write = [AccessType::ComputeShaderWrite];
-        cmd_image_barrier(&gpu, cmd, table, range, &[AccessType::Nothing], &write, true);
-        build.record(&gpu, cmd, &mut luts, &to_gpu(&first), &first);
-        cmd_image_barrier(&gpu, cmd, table, range, &write, &write, false);
-        build.record(&gpu, cmd, &mut luts, &to_gpu(&params), &params);
+        for p in [&first, &params] {
+            let uses = [vk_core::graph::overwrite(
+                luts.dual_image(),
+                DualScatteringBuild::TABLE_ACCESS,
+            )];
+            graph.pass(&gpu, cmd, None, "dual scattering", &uses, |pass| {
+                build.record(pass, &mut luts, &to_gpu(p), p)
+            });
+        }
         Ok(())
     })
     .unwrap();
@@ -340,7 +361,7 @@ fn rebuild_only_when_parameters_change() {
     let gpu = gpu();
     let pass = MarschnerLutPass::new(&gpu).unwrap();
     let params = MarschnerParams::default();
-    let (mut luts, first) = gpu_tables(&gpu, &pass, &params, 16, 16, LutVariant::Sine);
+    let (mut luts, first, mut graph) = gpu_tables_with_graph(&gpu, &pass, &params, 16, 16, LutVariant::Sine);
     assert!(!luts.needs_rebuild(&params));
     assert_eq!(luts.current_access(), AccessType::FragmentShaderReadSampledImage);
 
@@ -350,13 +371,13 @@ fn rebuild_only_when_parameters_change() {
     let mut recorded = Vec::new();
     gpu.submit_and_wait(|cmd| {
         recorded.push(
-            pass.record_with_barriers_if_changed(&gpu, cmd, &mut luts, &params)
+            pass.record_in_graph_if_changed(&gpu, cmd, &mut graph, &mut luts, &params)
                 .unwrap(),
         );
         // A changed strength rebuilds, from the sampled state (a WAR barrier under sync
         // validation).
         recorded.push(
-            pass.record_with_barriers_if_changed(&gpu, cmd, &mut luts, &doubled)
+            pass.record_in_graph_if_changed(&gpu, cmd, &mut graph, &mut luts, &doubled)
                 .unwrap(),
         );
         Ok(())
@@ -381,10 +402,10 @@ fn rebuild_only_when_parameters_change() {
     bad.eta = f64::NAN;
     let mut result = None;
     gpu.submit_and_wait(|cmd| {
-        result = Some(pass.record_with_barriers_if_changed(&gpu, cmd, &mut luts, &bad));
+        result = Some(pass.record_in_graph_if_changed(&gpu, cmd, &mut graph, &mut luts, &bad));
         // A parameter block for other sizes is refused instead of writing out of bounds.
         let wrong = doubled.to_gpu(32, 16, LutVariant::Sine).unwrap();
-        let mismatch = pass.record_with_barriers(&gpu, cmd, &luts, &wrong, luts.current_access());
+        let mismatch = pass.record_in_graph(&gpu, cmd, &mut graph, &luts, &wrong);
         assert!(
             matches!(mismatch, Err(MarschnerGpuError::Mismatch { .. })),
             "{mismatch:?}"

@@ -16,6 +16,7 @@ use hair_render::shadow::{
 };
 use nalu_tests::gpu;
 use vk_core::access::AccessType;
+use vk_core::graph::FrameGraph;
 use vk_core::{vk, Buffer, Context};
 
 /// Read access the tests leave the maps in: the probe samples them from a compute shader.
@@ -28,20 +29,22 @@ fn from_above_front() -> Light {
 }
 
 /// Writes `params` and records one build of `groom` (plus an optional occluder) in its own
-/// submission, leaving the maps in [`PROBED`].
+/// submission through `graph` (one per `maps`: it knows their accesses between builds),
+/// leaving the maps in [`PROBED`].
 fn build(
     ctx: &std::sync::Arc<Context>,
     maps: &mut OpacityMaps,
     params: &OsmParams,
     groom: &GpuGroom,
     occluder: Option<&OccluderDraw>,
-    prev: AccessType,
+    graph: &mut FrameGraph,
 ) {
     let pass = OsmBuildPass::new(ctx).unwrap();
     maps.write_uniforms(&OsmUniforms::from_params(params).unwrap())
         .unwrap();
     ctx.submit_and_wait(|cmd| {
-        pass.record_with_barriers(ctx, cmd, maps, &groom.draw(), occluder, prev, PROBED);
+        graph.begin_frame();
+        pass.record_in_graph(ctx, cmd, graph, maps, &groom.draw(), occluder, PROBED);
         Ok(())
     })
     .unwrap();
@@ -90,7 +93,7 @@ fn slices_against_cpu_model(label: &str, scene: &OsmErrorScene, map_size: usize)
         .unwrap()
         .with_line_rule(maps.line_rule());
     let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
-    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+    build(&gpu, &mut maps, &params, &groom, None, &mut FrameGraph::new());
     let gpu_targets = maps.download_slices(PROBED).unwrap();
     let cpu = scene.rasterize(&params).unwrap();
     let cpu_targets = cpu.dense_layer_targets(&params, 0);
@@ -145,7 +148,7 @@ fn gpu_maps_hold_the_groom_mass() {
     let mut maps = OpacityMaps::new(&gpu, 256).unwrap();
     let params = scene.params(16, 256, 0.0).unwrap();
     let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
-    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+    build(&gpu, &mut maps, &params, &groom, None, &mut FrameGraph::new());
     let targets = maps.download_slices(PROBED).unwrap();
     let deposited: f64 = targets[3].iter().map(|v| f64::from(v[3])).sum::<f64>()
         * f64::from(params.texel_m_at_zero_depth).powi(2);
@@ -184,14 +187,13 @@ fn gpu_lookup_matches_the_cpu_model() {
     let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
     let probe = OsmProbe::new(&gpu).unwrap();
     let reference = scene.reference_tau();
-    let mut prev = AccessType::Nothing;
+    let mut graph = FrameGraph::new();
     for bias in [0.0, BENCH_Z_BIAS_M] {
         let params = scene
             .params(16, map_size, bias)
             .unwrap()
             .with_line_rule(maps.line_rule());
-        build(&gpu, &mut maps, &params, &groom, None, prev);
-        prev = PROBED;
+        build(&gpu, &mut maps, &params, &groom, None, &mut graph);
         let tau_gpu: Vec<f64> = probe
             .run(&gpu, &maps, &scene.groom.positions)
             .unwrap()
@@ -257,7 +259,7 @@ fn layered_maps_match_the_cpu_model(label: &str, light: Light, slices: usize, me
         .unwrap()
         .with_line_rule(maps.line_rule());
     let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
-    build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+    build(&gpu, &mut maps, &params, &groom, None, &mut FrameGraph::new());
     let cpu = scene.rasterize(&params).unwrap();
     assert_eq!(maps.layers_in_use() as usize, gpu_layers(slices));
 
@@ -348,7 +350,7 @@ fn kappa_zero_gives_full_transmittance_exactly() {
             kappa_per_m: 0.0,
             ..scene.params_with(slices, 64, 0.0, method).unwrap()
         };
-        build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+        build(&gpu, &mut maps, &params, &groom, None, &mut FrameGraph::new());
         let mass: f32 = maps
             .download_layer(gpu_layers(slices) as u32 - 1, PROBED)
             .unwrap()[3]
@@ -393,8 +395,9 @@ fn empty_groom_clears_the_maps_and_shadows_nothing() {
         )
         .unwrap();
         // Twice: the second build discards the first one's (sampled) contents.
-        build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
-        build(&gpu, &mut maps, &params, &groom, None, PROBED);
+        let mut graph = FrameGraph::new();
+        build(&gpu, &mut maps, &params, &groom, None, &mut graph);
+        build(&gpu, &mut maps, &params, &groom, None, &mut graph);
         let targets = maps.download_slices(PROBED).unwrap();
         assert!(targets.iter().flatten().all(|v| *v == [0.0; 4]));
         assert!(maps
@@ -447,7 +450,7 @@ fn single_hair_matches_the_cpu_model() {
         )
         .unwrap()
         .with_line_rule(maps.line_rule());
-        build(&gpu, &mut maps, &params, &groom, None, AccessType::Nothing);
+        build(&gpu, &mut maps, &params, &groom, None, &mut FrameGraph::new());
         let gpu_targets = maps.download_slices(PROBED).unwrap();
         let cpu = OpacityFragments::rasterize(&strands, &strands.polyline_tangents(), &params).unwrap();
         let (mass, _) = compare_slices(
@@ -535,7 +538,7 @@ fn occluder_pass_matches_the_cpu_model_and_blocks_the_light() {
         &params,
         &groom,
         Some(&occluder),
-        AccessType::Nothing,
+        &mut FrameGraph::new(),
     );
     let gpu_depth = maps.download_occluder(PROBED).unwrap();
     let cpu = OccluderMap::from_sphere(&head, &params);

@@ -7,7 +7,7 @@
 mod sim_head_common;
 
 use glam::{DQuat, DVec3};
-use hair_sim::gpu::xyz_m;
+use hair_sim::gpu::{xyz_m, SoloSim};
 use hair_sim::metrics::{max_distance, measure, rms_distance, segment_strains, WindowStats};
 use hair_sim::scenes::{SceneId, SceneRunner, MOTION_START_S};
 use hair_sim::{
@@ -19,11 +19,12 @@ use vk_core::Context;
 
 const FRAME_S: f64 = 1.0 / 60.0;
 
-/// Records one frame and waits for it.
+/// Records one frame through a graph of its own and waits for it.
 fn gpu_frame(ctx: &Context, sim: &mut SimGpu, dt_s: f64, pose: HeadPose) -> FramePlan {
     let mut plan = None;
+    let mut solo = SoloSim::default();
     ctx.submit_and_wait(|cmd| {
-        plan = Some(sim.record_with_barriers(cmd, dt_s, pose));
+        plan = Some(solo.record(ctx, cmd, sim, dt_s, pose));
         Ok(())
     })
     .unwrap();
@@ -529,9 +530,10 @@ fn two_frames_in_one_command_buffer_match_two_submissions() {
         gpu_frame(&gpu, &mut a, FRAME_S, pose);
     }
     let (_, mut b) = pair(&gpu, scene, 64, SimParams::default(), start);
+    let mut solo = SoloSim::default();
     gpu.submit_and_wait(|cmd| {
         for pose in poses {
-            b.record_with_barriers(cmd, FRAME_S, pose).unwrap();
+            solo.record(&gpu, cmd, &mut b, FRAME_S, pose).unwrap();
         }
         Ok(())
     })

@@ -34,12 +34,15 @@ pub fn settled_guides(
     let mut sim =
         SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
     let mut left = scene.sim.settle_s;
+    let mut solo = hair_sim::gpu::SoloSim::default();
     while left > 1e-9 {
         let dt = left.min(SETTLE_STEP_S);
         left -= dt;
         let mut result = Ok(());
         ctx.submit_and_wait(|cmd| {
-            result = sim.record_with_barriers(cmd, dt, HeadPose::IDENTITY).map(|_| ());
+            result = solo
+                .record(ctx, cmd, &mut sim, dt, HeadPose::IDENTITY)
+                .map(|_| ());
             Ok(())
         })?;
         result.context("settling the hair")?;
@@ -62,7 +65,7 @@ pub fn render_hair_points(
     let bufs = GeomBuffers::new(ctx, guides, &geometry.layout, geometry.params.points_per_segment)
         .context("geometry buffers")?;
     let positions = guide_position_buffer(ctx, guides)?;
-    run_geometry(ctx, &passes, positions.raw(), &bufs).context("interpolating the render hairs")?;
+    run_geometry(ctx, &passes, &positions, &bufs).context("interpolating the render hairs")?;
     let vertices: Vec<RenderVertex> = bufs.vertices().download()?;
     let points: Vec<Vec3> = vertices.iter().map(|v| Vec3::from_array(v.position)).collect();
     if let Some(i) = points.iter().position(|p| !p.is_finite()) {

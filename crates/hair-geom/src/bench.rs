@@ -8,7 +8,7 @@ use vk_core::profiler::GpuProfiler;
 use vk_core::Context;
 
 use crate::gpu::{
-    guide_position_buffer, record_geometry_with_barriers, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE,
+    guide_position_buffer, record_geometry_in_graph, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE,
     TESSELLATE_SCOPE,
 };
 use crate::interpolate::interpolate_ref;
@@ -43,11 +43,12 @@ pub fn gpu_geometry_timings(
     let bufs = GeomBuffers::for_scene(ctx, scene)?;
     let guides = guide_position_buffer(ctx, &scene.guides)?;
     let mut profiler = GpuProfiler::new(ctx, 1, 4)?;
+    let mut graph = vk_core::graph::FrameGraph::new();
     let (mut tess, mut interp) = (Vec::new(), Vec::new());
     for i in 0..=iterations {
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
-            record_geometry_with_barriers(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
+            record_geometry_in_graph(ctx, cmd, &mut graph, &passes, &guides, &bufs, Some(&mut profiler));
             Ok(())
         })?;
         if i == 0 {

@@ -13,7 +13,7 @@ use vk_core::profiler::GpuProfiler;
 use vk_core::Context;
 
 use crate::gpu::{
-    guide_position_buffer, record_geometry_with_barriers, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE,
+    guide_position_buffer, record_geometry_in_graph, GeomBuffers, GeomPasses, INTERPOLATE_SCOPE,
     TESSELLATE_SCOPE,
 };
 use crate::gpu_layout::{HairInterpParams, RenderVertex};
@@ -82,12 +82,13 @@ pub fn geometry_scale_row(
     let bufs = GeomBuffers::for_scene(ctx, &dense)?;
     let guides = guide_position_buffer(ctx, &dense.guides)?;
     let mut profiler = GpuProfiler::new(ctx, 1, 4)?;
+    let mut graph = vk_core::graph::FrameGraph::new();
     let (mut tess, mut interp, mut wall) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..=iterations {
         let start = std::time::Instant::now();
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
-            record_geometry_with_barriers(ctx, cmd, &passes, guides.raw(), &bufs, Some(&mut profiler));
+            record_geometry_in_graph(ctx, cmd, &mut graph, &passes, &guides, &bufs, Some(&mut profiler));
             Ok(())
         })?;
         if i == 0 {

@@ -151,7 +151,7 @@ fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
     let passes = GeomPasses::new(&ctx).unwrap();
     let bufs = GeomBuffers::for_scene(&ctx, &scene).unwrap();
     let positions = guide_position_buffer(&ctx, g).unwrap();
-    run_geometry(&ctx, &passes, positions.raw(), &bufs).unwrap();
+    run_geometry(&ctx, &passes, &positions, &bufs).unwrap();
     let verts: Vec<RenderVertex> = bufs.vertices().download().unwrap();
     assert_eq!(verts.len(), 4095 * 31);
     assert!(verts

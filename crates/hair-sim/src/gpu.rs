@@ -12,7 +12,8 @@ use std::sync::Arc;
 
 use bytemuck::Zeroable;
 use glam::DVec3;
-use vk_core::access::{self, AccessType};
+use vk_core::access::AccessType;
+use vk_core::graph::{access as graph_access, FrameGraph, PassScope, Use};
 use vk_core::pipeline::{Bound, ComputePipeline};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
@@ -23,7 +24,7 @@ use crate::{
     SimParams, SimPush, SimStepUniforms, Simulator64, StrandSet, FLAG_ALL_COLLIDERS, SIM_BINDINGS,
 };
 
-/// Step buffers in the ring. [`SimGpu::record_with_barriers`] writes slot `n % STEP_BUFFER_SLOTS` for its
+/// Step buffers in the ring. [`SimGpu::record`] writes slot `n % STEP_BUFFER_SLOTS` for its
 /// n-th non-empty frame from the host while recording, so the GPU must have finished the frame
 /// recorded `STEP_BUFFER_SLOTS` non-empty frames earlier (two frames in flight at most; at most
 /// two frames recorded into one command buffer).
@@ -82,7 +83,7 @@ fn to_u32(what: &'static str, count: usize) -> Result<u32, SimError> {
 }
 
 impl SimGpu {
-    /// How a frame ([`Self::record_with_barriers`]) uses the guide positions (read and written by
+    /// How a frame ([`Self::record`]) uses the guide positions (read and written by
     /// every step), for a frame graph's declaration.
     pub const POSITIONS_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
@@ -208,7 +209,7 @@ impl SimGpu {
     /// shape carried by the head at `pose`, zero velocity, no time pending, as
     /// [`crate::Simulator64::reset`]. Not recorded: uploads through its own submission and waits,
     /// ending with a barrier to every later access; call it between frames, not between a
-    /// `record_with_barriers` (or `record`) and the submission of that command buffer.
+    /// `record` and the submission of that command buffer.
     pub fn reset(&mut self, pose: HeadPose) -> Result<(), SimError> {
         let pose = pose.validated()?;
         let rest = self.strands.rest_state_world_m(&pose);
@@ -238,40 +239,34 @@ impl SimGpu {
     /// nothing recorded, for `dt_s <= 0` or NaN).
     ///
     /// Accesses, in order:
-    /// - a leading barrier on positions, previous positions and lambda scratch from
-    ///   `[ComputeShaderWrite, ComputeShaderReadOther]` to `ComputeShaderWrite`, which orders the
-    ///   previous frame's dispatches and compute reads between frames (the geometry stage's
-    ///   tessellation) before this frame. Any other earlier access to these buffers (transfer,
-    ///   vertex or fragment reads) needs the caller's barrier to `ComputeShaderWrite`;
+    /// - before the first dispatch: nothing; the frame graph orders the three state buffers
+    ///   ([`Self::state_buffers`]) before the pass, each in [`Self::POSITIONS_ACCESS`] (a
+    ///   caller without a frame records through [`SoloSim`]);
     /// - every dispatch: positions, previous positions, lambda scratch `ComputeShaderWrite`
     ///   (read-modify-write); rest lengths, roots, colliders, the step slot, rest positions
     ///   `ComputeShaderReadOther`;
-    /// - between consecutive dispatches: `ComputeShaderWrite -> ComputeShaderWrite` on the three
-    ///   state buffers;
+    /// - between consecutive dispatches: the three state buffers again in
+    ///   [`Self::POSITIONS_ACCESS`], through the pass's [`PassScope::sync`] (the graph derives the
+    ///   write -> write barrier);
     /// - nothing after the last dispatch: positions' last access is `ComputeShaderWrite`, and a
     ///   reader (tessellation: `ComputeShaderReadOther`) places its barrier from it.
     ///
     /// The read-only buffers were uploaded before `new` returned; the step slot is written by the
     /// host before submission (see [`STEP_BUFFER_SLOTS`] for the frames-in-flight contract).
-    pub fn record_with_barriers(
-        &mut self,
-        cmd: vk::CommandBuffer,
-        dt_s: f64,
-        pose: HeadPose,
-    ) -> Result<FramePlan, SimError> {
-        self.record_steps(cmd, dt_s, pose, true)
-    }
-
-    /// [`Self::record_with_barriers`] for a frame graph: the same dispatches and the barriers between
-    /// them, without the leading barrier. The graph orders the three state buffers
-    /// ([`Self::state_buffers`]) before the pass, each in [`Self::POSITIONS_ACCESS`].
     pub fn record(
         &mut self,
-        cmd: vk::CommandBuffer,
+        pass: &mut PassScope<'_>,
         dt_s: f64,
         pose: HeadPose,
     ) -> Result<FramePlan, SimError> {
-        self.record_steps(cmd, dt_s, pose, false)
+        self.record_steps(pass, dt_s, pose)
+    }
+
+    /// What every step does to the state buffers, for a frame graph.
+    pub fn state_uses(&self) -> Vec<Use> {
+        self.state_buffers()
+            .map(|b| graph_access(b, Self::POSITIONS_ACCESS))
+            .to_vec()
     }
 
     /// The buffers every step reads and writes: positions, previous positions and the XPBD
@@ -282,10 +277,9 @@ impl SimGpu {
 
     fn record_steps(
         &mut self,
-        cmd: vk::CommandBuffer,
+        pass: &mut PassScope<'_>,
         dt_s: f64,
         pose: HeadPose,
-        leading_barrier: bool,
     ) -> Result<FramePlan, SimError> {
         let pose = pose.validated()?;
         // The clock advances only once the frame is recorded, so a failed call changes nothing.
@@ -334,16 +328,12 @@ impl SimGpu {
             Bound::Buffer(self.grid_buffer.raw()),
         ];
         let groups = self.group_count();
+        let cmd = pass.cmd();
+        let state = self.state_uses();
         self.ctx.cmd_begin_label(cmd, "hair-sim frame");
-        if leading_barrier {
-            self.state_barrier(
-                cmd,
-                &[AccessType::ComputeShaderWrite, AccessType::ComputeShaderReadOther],
-            );
-        }
         for k in 0..plan.steps.len() {
             if k > 0 {
-                self.state_barrier(cmd, &[AccessType::ComputeShaderWrite]);
+                pass.sync(&state);
             }
             let push = SimPush { step_index: k as u32 };
             self.pipeline
@@ -352,16 +342,6 @@ impl SimGpu {
         self.ctx.cmd_end_label(cmd);
         self.clock = clock;
         Ok(plan)
-    }
-
-    /// One barrier from `prev` to `ComputeShaderWrite` on the three state buffers.
-    fn state_barrier(&self, cmd: vk::CommandBuffer, prev: &[AccessType]) {
-        let barriers: Vec<_> = self
-            .state_buffers()
-            .iter()
-            .filter_map(|b| access::buffer_barrier(b.raw(), prev, &[AccessType::ComputeShaderWrite]))
-            .collect();
-        access::cmd_barriers(&self.ctx, cmd, &barriers, &[]);
     }
 
     /// Whether contacts test only each vertex's broadphase cell (`true`, the default) or every
@@ -406,7 +386,7 @@ impl SimGpu {
 
     /// Positions, vec4 per vertex (xyz world m, w inverse mass), guide-major; usage STORAGE |
     /// TRANSFER_SRC | TRANSFER_DST. The geometry stage reads it directly; after
-    /// [`SimGpu::record_with_barriers`] its last access is `ComputeShaderWrite`.
+    /// [`SimGpu::record`] its last access is `ComputeShaderWrite`.
     pub fn positions_buffer(&self) -> &Buffer {
         &self.positions
     }
@@ -488,5 +468,36 @@ mod tests {
         );
         assert_eq!(plan.steps.len(), 65);
         assert!(plan.steps.len() <= SimGpu::step_capacity(&v));
+    }
+}
+
+/// Frames of a solver recorded through a frame graph of their own, for a caller that runs the
+/// simulation without a renderer's frame (tests, benchmarks, export): the graph derives the
+/// barrier before each frame from the state buffers' last accesses, as a renderer's does.
+///
+/// A new one has seen no state buffer yet: its first frame waits for whatever their creation or
+/// upload left (a buffer's initial access is `General`).
+#[derive(Default)]
+pub struct SoloSim {
+    graph: FrameGraph,
+}
+
+impl SoloSim {
+    /// Records one frame of `sim` ([`SimGpu::record`]) into `cmd` as a pass of this graph,
+    /// labelled "sim".
+    pub fn record(
+        &mut self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        sim: &mut SimGpu,
+        dt_s: f64,
+        pose: HeadPose,
+    ) -> Result<FramePlan, SimError> {
+        let uses = sim.state_uses();
+        let mut plan = None;
+        self.graph.pass(ctx, cmd, None, "sim", &uses, |pass| {
+            plan = Some(sim.record(pass, dt_s, pose));
+        });
+        plan.expect("the graph records the pass")
     }
 }

@@ -7,10 +7,13 @@
 //! skipped passes and why) for `nalu profile --print-graph`.
 
 use crate::access::{buffer_barrier, image_barrier, is_write, AccessType};
+use crate::memory::{Buffer, GraphToken, Image};
 use crate::profiler::GpuProfiler;
 use crate::Context;
 use ash::vk;
+use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::sync::Weak;
 
 /// A registered resource.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -26,6 +29,8 @@ enum Handle {
 struct Resource {
     name: String,
     handle: Handle,
+    /// For an object tracked by its token: dead once the object is dropped.
+    alive: Option<Weak<()>>,
     /// Images: the accesses since the last layout change.
     last: Vec<AccessType>,
     /// Buffers: the last write (empty before any).
@@ -46,6 +51,7 @@ impl Resource {
         Self {
             name: name.into(),
             handle,
+            alive: None,
             last: vec![last],
             last_write,
             reads,
@@ -53,32 +59,113 @@ impl Resource {
     }
 }
 
+/// What a use names: a resource registered by id (an external image, a test's handle), or a
+/// vk-core [`Buffer`] or [`Image`] itself, which the graph tracks from its first use on (by the
+/// object's [`GraphToken`], so a reallocated resource is a new one and a dropped one is
+/// forgotten) without being registered.
+#[derive(Debug, Clone)]
+pub enum Target {
+    /// A registered resource.
+    Id(ResourceId),
+    /// An object the graph tracks by its token.
+    Object(Tracked),
+}
+
+/// An object as a use names it (see [`Target::Object`]).
+#[derive(Debug, Clone)]
+pub struct Tracked {
+    serial: u64,
+    alive: Weak<()>,
+    name: String,
+    handle: Handle,
+    initial: AccessType,
+}
+
+impl From<ResourceId> for Target {
+    fn from(id: ResourceId) -> Self {
+        Target::Id(id)
+    }
+}
+
+impl From<&Buffer> for Target {
+    fn from(b: &Buffer) -> Self {
+        Target::Object(Tracked::of(b.graph_token(), b.name(), Handle::Buffer(b.raw())))
+    }
+}
+
+impl From<&Image> for Target {
+    fn from(i: &Image) -> Self {
+        let handle = Handle::Image(i.raw(), i.full_range());
+        Target::Object(Tracked::of(i.graph_token(), i.name(), handle))
+    }
+}
+
+impl Tracked {
+    fn of(token: &GraphToken, name: &str, handle: Handle) -> Self {
+        Self {
+            serial: token.serial(),
+            alive: token.watch(),
+            name: name.into(),
+            handle,
+            initial: token.initial_access(),
+        }
+    }
+}
+
 /// How a pass uses a resource.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct Use {
     /// The resource.
-    pub id: ResourceId,
+    pub target: Target,
     /// The access.
     pub access: AccessType,
     /// For images: the old contents are not needed (transition from UNDEFINED).
     pub discard: bool,
 }
 
-/// A read (or a write that keeps the old contents) of `id` as `access`.
-pub fn access(id: ResourceId, access: AccessType) -> Use {
+/// A read (or a write that keeps the old contents) of `target` as `access`.
+pub fn access(target: impl Into<Target>, access: AccessType) -> Use {
     Use {
-        id,
+        target: target.into(),
         access,
         discard: false,
     }
 }
 
-/// A write of `id` as `access` that overwrites everything (images skip the old contents).
-pub fn overwrite(id: ResourceId, access: AccessType) -> Use {
+/// A write of `target` as `access` that overwrites everything (images skip the old contents).
+pub fn overwrite(target: impl Into<Target>, access: AccessType) -> Use {
     Use {
-        id,
+        target: target.into(),
         access,
         discard: true,
+    }
+}
+
+/// A pass being recorded ([`FrameGraph::pass`]): its command buffer, and the barriers between
+/// its own steps (the dispatches of a simulation's substeps, a build's two halves), derived from
+/// what each step declares exactly as those before the pass are.
+pub struct PassScope<'a> {
+    graph: &'a mut FrameGraph,
+    ctx: &'a Context,
+    cmd: vk::CommandBuffer,
+}
+
+impl PassScope<'_> {
+    /// The command buffer the pass records into.
+    pub fn cmd(&self) -> vk::CommandBuffer {
+        self.cmd
+    }
+
+    /// Before the pass's next step: records the barriers `uses` need after everything recorded
+    /// so far, and logs them with the pass (marked "within").
+    pub fn sync(&mut self, uses: &[Use]) {
+        let (buffers, images, text) = self.graph.derive(uses);
+        crate::access::cmd_barriers(self.ctx, self.cmd, &buffers, &images);
+        if let Some(entry) = self.graph.log.last_mut() {
+            entry
+                .barriers
+                .extend(text.into_iter().map(|t| format!("within: {t}")));
+        }
     }
 }
 
@@ -112,6 +199,8 @@ pub struct PassLog {
 #[derive(Debug, Default)]
 pub struct FrameGraph {
     resources: Vec<Resource>,
+    /// The tracked objects' resources, by serial.
+    tracked: HashMap<u64, ResourceId>,
     log: Vec<PassLog>,
 }
 
@@ -144,18 +233,60 @@ impl FrameGraph {
     /// The accesses `id` was last left in by a pass (for an image, those since its last layout
     /// change; for a buffer, the reads since its last write, else that write): what a caller
     /// that touches it after the frame (a read-back, a copy) orders against.
-    pub fn last_access(&self, id: ResourceId) -> &[AccessType] {
+    /// An object no pass has used yet is in its initial access.
+    pub fn last_access(&self, target: impl Into<Target>) -> Vec<AccessType> {
+        let target = target.into();
+        let Some(id) = self.known(&target) else {
+            return match target {
+                Target::Object(t) => vec![t.initial],
+                Target::Id(_) => unreachable!("ids are known"),
+            };
+        };
         let r = &self.resources[id.0];
         match r.handle {
-            Handle::Image(..) => &r.last,
-            Handle::Buffer(_) if r.reads.is_empty() => &r.last_write,
-            Handle::Buffer(_) => &r.reads,
+            Handle::Image(..) => r.last.clone(),
+            Handle::Buffer(_) if r.reads.is_empty() => r.last_write.clone(),
+            Handle::Buffer(_) => r.reads.clone(),
         }
     }
 
-    /// Starts a frame: clears the pass log (resources keep their last access).
+    /// Starts a frame: clears the pass log (resources keep their last access) and forgets the
+    /// tracked objects dropped since the last frame.
     pub fn begin_frame(&mut self) {
         self.log.clear();
+        let resources = &self.resources;
+        self.tracked.retain(|_, id| {
+            resources[id.0]
+                .alive
+                .as_ref()
+                .is_some_and(|w| w.strong_count() > 0)
+        });
+    }
+
+    /// The resource `target` names, registered on an object's first use.
+    fn resolve(&mut self, target: &Target) -> ResourceId {
+        match target {
+            Target::Id(id) => *id,
+            Target::Object(t) => {
+                if let Some(id) = self.tracked.get(&t.serial) {
+                    return *id;
+                }
+                let mut r = Resource::new(&t.name, t.handle, t.initial);
+                r.alive = Some(t.alive.clone());
+                self.resources.push(r);
+                let id = ResourceId(self.resources.len() - 1);
+                self.tracked.insert(t.serial, id);
+                id
+            }
+        }
+    }
+
+    /// The resource `target` names, if the graph knows it yet.
+    fn known(&self, target: &Target) -> Option<ResourceId> {
+        match target {
+            Target::Id(id) => Some(*id),
+            Target::Object(t) => self.tracked.get(&t.serial).copied(),
+        }
     }
 
     /// Points a registered buffer at a new handle (the old one was replaced, e.g. a pass rebuilt
@@ -178,13 +309,6 @@ impl FrameGraph {
         *r = Resource::new(&r.name.clone(), Handle::Image(image, range), last);
     }
 
-    /// Overrides what the graph believes about a resource (after work recorded outside it,
-    /// e.g. a pass that manages its own internal transitions and ends in `last`).
-    pub fn set_last(&mut self, id: ResourceId, last: AccessType) {
-        let r = &mut self.resources[id.0];
-        *r = Resource::new(&r.name.clone(), r.handle, last);
-    }
-
     /// The barriers `uses` need, as Vulkan structs, and updates each resource's state.
     fn derive(
         &mut self,
@@ -198,15 +322,17 @@ impl FrameGraph {
         let mut images = Vec::new();
         let mut text = Vec::new();
         // Group uses of the same resource (a pass may read a buffer in two stages).
+        let ids: Vec<ResourceId> = uses.iter().map(|u| self.resolve(&u.target)).collect();
         let mut seen: Vec<ResourceId> = Vec::new();
-        for u in uses {
-            if seen.contains(&u.id) {
+        for &id in &ids {
+            if seen.contains(&id) {
                 continue;
             }
-            seen.push(u.id);
-            let next: Vec<AccessType> = uses.iter().filter(|x| x.id == u.id).map(|x| x.access).collect();
-            let discard = uses.iter().any(|x| x.id == u.id && x.discard);
-            let r = &mut self.resources[u.id.0];
+            seen.push(id);
+            let of_id = || uses.iter().zip(&ids).filter(|(_, x)| **x == id).map(|(u, _)| u);
+            let next: Vec<AccessType> = of_id().map(|x| x.access).collect();
+            let discard = of_id().any(|x| x.discard);
+            let r = &mut self.resources[id.0];
             let prev = r.last.clone();
             match r.handle {
                 Handle::Buffer(b) => {
@@ -269,7 +395,8 @@ impl FrameGraph {
     }
 
     /// Records a pass: derives and records the barriers for `uses`, then runs `record` inside
-    /// a debug label and (when given) a timestamp scope named `name`.
+    /// a debug label and (when given) a timestamp scope named `name`. A pass of several steps
+    /// orders each step after the ones before through its [`PassScope::sync`].
     pub fn pass(
         &mut self,
         ctx: &Context,
@@ -277,13 +404,16 @@ impl FrameGraph {
         profiler: Option<&mut GpuProfiler>,
         name: &str,
         uses: &[Use],
-        record: impl FnOnce(vk::CommandBuffer),
+        record: impl FnOnce(&mut PassScope<'_>),
     ) {
         let (buffers, images, barriers) = self.derive(uses);
         crate::access::cmd_barriers(ctx, cmd, &buffers, &images);
         let uses_text = uses
             .iter()
-            .map(|u| format!("{}: {:?}", self.resources[u.id.0].name, u.access))
+            .map(|u| {
+                let id = self.known(&u.target).expect("derive registered every use");
+                format!("{}: {:?}", self.resources[id.0].name, u.access)
+            })
             .collect();
         self.log.push(PassLog {
             name: name.into(),
@@ -292,11 +422,16 @@ impl FrameGraph {
             barriers,
             why: None,
         });
+        let mut scope = PassScope {
+            graph: self,
+            ctx,
+            cmd,
+        };
         match profiler {
-            Some(p) => p.scope(cmd, name, || record(cmd)),
+            Some(p) => p.scope(cmd, name, || record(&mut scope)),
             None => {
                 ctx.cmd_begin_label(cmd, name);
-                record(cmd);
+                record(&mut scope);
                 ctx.cmd_end_label(cmd);
             }
         }
@@ -517,6 +652,32 @@ mod tests {
     }
 
     #[test]
+    fn objects_are_tracked_from_their_first_use_and_forgotten_once_dropped() {
+        let mut g = FrameGraph::new();
+        let token = GraphToken::new(AccessType::General);
+        let handle = Handle::Buffer(fake_buffer(11));
+        let scratch = |t: &GraphToken| Target::Object(Tracked::of(t, "scratch", handle));
+        // The first use waits for whatever the creator left (General), then the graph knows it.
+        let (b, _, t) = g.derive(&[access(scratch(&token), AccessType::ComputeShaderWrite)]);
+        assert_eq!(b.len(), 1, "{t:?}");
+        assert_eq!(b[0].src_stage_mask, vk::PipelineStageFlags2::ALL_COMMANDS);
+        let (b, _, _) = g.derive(&[access(scratch(&token), AccessType::ComputeShaderReadOther)]);
+        assert_eq!(b[0].src_access_mask, vk::AccessFlags2::SHADER_STORAGE_WRITE);
+        assert_eq!(g.tracked.len(), 1, "one object, one resource");
+        assert_eq!(
+            g.last_access(scratch(&token)),
+            vec![AccessType::ComputeShaderReadOther]
+        );
+        // A replacement (same handle value, new object) starts from its own initial access.
+        let replacement = GraphToken::new(AccessType::Nothing);
+        let (b, _, _) = g.derive(&[access(scratch(&replacement), AccessType::ComputeShaderReadOther)]);
+        assert!(b.is_empty(), "nothing to wait for on a new buffer");
+        drop(token);
+        g.begin_frame();
+        assert_eq!(g.tracked.len(), 1, "the dropped object is forgotten");
+    }
+
+    #[test]
     fn last_access_is_what_the_last_pass_left() {
         let mut g = FrameGraph::new();
         let range = vk::ImageSubresourceRange::default()
@@ -524,18 +685,18 @@ mod tests {
             .level_count(1)
             .layer_count(1);
         let colour = g.image("colour", vk::Image::from_raw(4), range, AccessType::Nothing);
-        assert_eq!(g.last_access(colour), &[AccessType::Nothing]);
+        assert_eq!(g.last_access(colour), vec![AccessType::Nothing]);
         g.derive(&[overwrite(colour, AccessType::ColorAttachmentReadWrite)]);
         g.derive(&[access(colour, AccessType::TransferWrite)]);
-        assert_eq!(g.last_access(colour), &[AccessType::TransferWrite]);
+        assert_eq!(g.last_access(colour), vec![AccessType::TransferWrite]);
         let buf = g.buffer("vertices", fake_buffer(5), AccessType::Nothing);
         g.derive(&[access(buf, AccessType::ComputeShaderWrite)]);
-        assert_eq!(g.last_access(buf), &[AccessType::ComputeShaderWrite]);
+        assert_eq!(g.last_access(buf), vec![AccessType::ComputeShaderWrite]);
         g.derive(&[access(buf, AccessType::VertexBuffer)]);
         g.derive(&[access(buf, AccessType::TransferRead)]);
         assert_eq!(
             g.last_access(buf),
-            &[AccessType::VertexBuffer, AccessType::TransferRead]
+            vec![AccessType::VertexBuffer, AccessType::TransferRead]
         );
     }
 

@@ -37,6 +37,42 @@ fn free(ctx: &Context, allocation: Option<Allocation>) {
     }
 }
 
+/// Who the frame graph knows a [`Buffer`] or [`Image`] as: a serial no other object of the
+/// process shares, a token that dies with the object (the graph forgets it then), and the
+/// access its creator left it in.
+#[derive(Debug)]
+pub struct GraphToken {
+    serial: u64,
+    alive: Arc<()>,
+    initial: AccessType,
+}
+
+impl GraphToken {
+    pub(crate) fn new(initial: AccessType) -> Self {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        Self {
+            serial: NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            alive: Arc::new(()),
+            initial,
+        }
+    }
+
+    /// The object's serial (unique in the process).
+    pub fn serial(&self) -> u64 {
+        self.serial
+    }
+
+    /// A handle that stops upgrading once the object is dropped.
+    pub fn watch(&self) -> std::sync::Weak<()> {
+        Arc::downgrade(&self.alive)
+    }
+
+    /// The access the object is in before any graph pass uses it.
+    pub fn initial_access(&self) -> AccessType {
+        self.initial
+    }
+}
+
 /// A buffer and its memory.
 pub struct Buffer {
     ctx: Arc<Context>,
@@ -44,6 +80,7 @@ pub struct Buffer {
     allocation: Option<Allocation>,
     size: u64,
     name: String,
+    token: GraphToken,
 }
 
 impl Buffer {
@@ -83,6 +120,9 @@ impl Buffer {
             allocation: Some(allocation),
             size,
             name: name.to_string(),
+            // Written (if at all) by the creator's waited-on submissions or the host: a first
+            // graph use still waits for anything before it.
+            token: GraphToken::new(AccessType::General),
         };
         bound.ctx("vkBindBufferMemory")?;
         ctx.set_name(raw, name);
@@ -259,6 +299,11 @@ impl Buffer {
     pub fn name(&self) -> &str {
         &self.name
     }
+
+    /// Who the frame graph knows it as.
+    pub fn graph_token(&self) -> &GraphToken {
+        &self.token
+    }
 }
 
 impl Drop for Buffer {
@@ -282,6 +327,7 @@ pub struct Image {
     extent: vk::Extent2D,
     layers: u32,
     name: String,
+    token: GraphToken,
 }
 
 /// The aspect of a format: depth for depth formats, colour otherwise.
@@ -389,6 +435,7 @@ impl Image {
             extent: vk::Extent2D { width, height },
             layers,
             name: name.to_string(),
+            token: GraphToken::new(AccessType::Nothing),
         };
         // SAFETY: memory from the allocator for these requirements.
         unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
@@ -582,6 +629,18 @@ impl Image {
     /// The debug name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Who the frame graph knows it as.
+    pub fn graph_token(&self) -> &GraphToken {
+        &self.token
+    }
+
+    /// Records the access the image's creator left it in (a one-time transition or upload
+    /// after creating it), which a frame graph starts from when a pass first uses it; images
+    /// start as [`AccessType::Nothing`] (UNDEFINED).
+    pub fn set_initial_access(&mut self, access: AccessType) {
+        self.token.initial = access;
     }
 }
 

@@ -103,20 +103,7 @@ impl Renderer {
             self.frame.into_caller_targets = true;
             let plan = self.prepare_frame(dt_s)?;
             // The caller's targets have the shape of the renderer's own: one level, one layer.
-            let (colour_range, depth_range) =
-                (self.targets.color.full_range(), self.targets.depth.full_range());
-            self.graph.rebind_image(
-                self.targets.ids.caller_color,
-                targets.color_image,
-                colour_range,
-                targets.color_last,
-            );
-            self.graph.rebind_image(
-                self.targets.ids.caller_depth,
-                targets.depth_image,
-                depth_range,
-                targets.depth_last,
-            );
+            self.targets.import_caller(&mut self.graph, targets);
             self.record(cmd, dt_s, &plan, Some(targets))?;
             self.frame.pending = Some(plan);
             let passes = self
@@ -138,7 +125,7 @@ impl Renderer {
                 .collect();
             Ok(RecordedFrame {
                 passes,
-                color_access: self.target_access(self.targets.ids.caller_color),
+                color_access: self.caller_colour_access(),
                 depth_access: AccessType::DepthAttachmentWrite,
             })
         })()
@@ -188,14 +175,22 @@ impl Renderer {
         self.frame.debug_views.contains(&name)
     }
 
-    /// What the graph last left the colour target `id` in (a read-back or a caller orders
-    /// against it): the main pass's attachment write, or a debug view's copy into it.
-    pub(super) fn target_access(&self, id: vk_core::graph::ResourceId) -> AccessType {
-        match self.graph.last_access(id) {
-            [one] => *one,
-            // Several reads share one layout; none has written since.
-            [first, ..] => *first,
-            [] => AccessType::Nothing,
+    /// What the graph last left `target` in (a read-back or a caller orders against it): for
+    /// the colour target the main pass's attachment write, or a debug view's copy into it.
+    pub(super) fn target_access(&self, target: impl Into<vk_core::graph::Target>) -> AccessType {
+        // Several reads share one layout, and none has written since: any of them will do.
+        self.graph
+            .last_access(target)
+            .first()
+            .copied()
+            .unwrap_or(AccessType::Nothing)
+    }
+
+    /// [`Self::target_access`] of the caller's colour target.
+    fn caller_colour_access(&self) -> AccessType {
+        match self.targets.caller() {
+            Some([colour, _]) => self.target_access(colour),
+            None => AccessType::Nothing,
         }
     }
 

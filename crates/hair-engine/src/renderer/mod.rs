@@ -229,14 +229,14 @@ impl Renderer {
             let counts = crate::scene::GroomCounts::of(&geometry);
             scene.check_device_limits((width, height), Some(&counts), &limits)?;
             let vertices = geometry.layout.hairs.len() as u64 * geometry.points_per_hair() as u64;
-            let mut graph = FrameGraph::new();
-            let sim = passes::sim::SimState::new(ctx, &scene, &geometry, &mut graph)?;
-            let geom = passes::interpolate::GeomState::new(ctx, &geometry, &mut graph)?;
-            let tables = passes::luts::TableState::new(ctx, &scene, &mut graph)?;
+            let graph = FrameGraph::new();
+            let sim = passes::sim::SimState::new(ctx, &scene, &geometry)?;
+            let geom = passes::interpolate::GeomState::new(ctx, &geometry)?;
+            let tables = passes::luts::TableState::new(ctx, &scene)?;
             let start = sim.rest.positions().context("the guides' start positions")?;
-            let shadows = passes::opacity_maps::ShadowState::new(ctx, &scene, start, &mut graph)?;
-            let main = passes::main_pass::MainState::new(ctx, &scene, &geometry, vertices, &mut graph)?;
-            let targets = targets::Targets::new(ctx, width, height, &mut graph)?;
+            let shadows = passes::opacity_maps::ShadowState::new(ctx, &scene, start)?;
+            let main = passes::main_pass::MainState::new(ctx, &scene, &geometry, vertices)?;
+            let targets = targets::Targets::new(ctx, width, height)?;
             Ok(Self {
                 ctx: Arc::clone(ctx),
                 frame: frame::FrameState::new(motion_of(scene.motion.preset)),
@@ -301,7 +301,7 @@ impl Renderer {
     /// Reads the colour target (RGBA8 sRGB, row-major).
     pub fn read_pixels(&mut self) -> EngineResult<Vec<u8>> {
         (|| -> anyhow::Result<Vec<u8>> {
-            let last = self.target_access(self.targets.ids.color);
+            let last = self.target_access(&self.targets.color);
             let pixels = self.targets.color.download_layer(0, last, 4)?;
             Ok(pixels)
         })()
@@ -312,7 +312,7 @@ impl Renderer {
     /// write, or a debug view's copy), for a caller that copies it: put it back in that access
     /// afterwards.
     pub fn color_target(&self) -> (&Image, AccessType) {
-        (&self.targets.color, self.target_access(self.targets.ids.color))
+        (&self.targets.color, self.target_access(&self.targets.color))
     }
 
     /// The resolve path's fragment lists as the last frame left them (`None` before that path

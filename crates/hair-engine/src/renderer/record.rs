@@ -34,8 +34,8 @@ impl Renderer {
                     let uses = pass.uses(self, &inputs);
                     let mut recorded = Ok(());
                     let timer = pass.timed().then_some(&mut profiler);
-                    graph.pass(&ctx, cmd, timer, pass.name(), &uses, |cmd| {
-                        recorded = pass.record(self, cmd, &inputs);
+                    graph.pass(&ctx, cmd, timer, pass.name(), &uses, |scope| {
+                        recorded = pass.record(self, scope, &inputs);
                     });
                     graph.explain(why);
                     result = recorded;
@@ -79,8 +79,8 @@ impl Renderer {
                 ctx.submit_and_wait(|cmd| {
                     profiler.begin_frame(cmd, 0);
                     let timer = pass.timed().then_some(&mut profiler);
-                    graph.pass(&ctx, cmd, timer, pass.name(), &uses, |cmd| {
-                        recorded = pass.record(self, cmd, &inputs);
+                    graph.pass(&ctx, cmd, timer, pass.name(), &uses, |scope| {
+                        recorded = pass.record(self, scope, &inputs);
                     });
                     Ok(())
                 })?;

@@ -64,12 +64,12 @@ impl Renderer {
         if self.tables.luts.m_size() != m.lut_size || self.tables.luts.variant() != variant {
             let luts =
                 MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
-            self.tables.replace_luts(luts, &mut self.graph);
+            self.tables.replace_luts(luts);
         }
         let s = &self.scene.shadows;
         if !self.shadows.maps.is_allocated_for(s.map_size, s.slices as usize) {
             let maps = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
-            self.shadows.replace_maps(maps, &mut self.graph);
+            self.shadows.replace_maps(maps);
         }
         Ok(())
     }
@@ -96,17 +96,7 @@ impl Renderer {
         )
         .context("simulation settings")?;
         sim.set_state(&hair_sim::gpu::xyz_m(&pos), &hair_sim::gpu::xyz_m(&prev))?;
-        let [positions, prev, lambda] = sim.state_buffers();
-        for (id, buffer) in [
-            self.sim.ids.positions,
-            self.sim.ids.scratch[0],
-            self.sim.ids.scratch[1],
-        ]
-        .into_iter()
-        .zip([positions, prev, lambda])
-        {
-            self.graph.rebind_buffer(id, buffer.raw(), AccessType::General);
-        }
+        // A new object: the graph tracks its buffers from their first use.
         self.sim.gpu = sim;
         Ok(())
     }

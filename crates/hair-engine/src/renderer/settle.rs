@@ -72,13 +72,20 @@ impl Renderer {
         .classified()
     }
 
-    /// One settle step of `dt` seconds with the head still.
+    /// One settle step of `dt` seconds with the head still: the simulation pass alone,
+    /// recorded through the frame graph (which orders it after every earlier access, and knows
+    /// the state buffers' accesses for the next frame).
     fn settle_step(&mut self, dt: f64) -> anyhow::Result<()> {
         let pose = self.frame.head_pose;
-        let sim = &mut self.sim.gpu;
+        let uses = self.sim.gpu.state_uses();
+        let (sim, graph) = (&mut self.sim.gpu, &mut self.graph);
+        let ctx = Arc::clone(&self.ctx);
         let mut result = Ok(());
-        self.ctx.submit_and_wait(|cmd| {
-            result = sim.record_with_barriers(cmd, dt, pose).map(|_| ());
+        ctx.submit_and_wait(|cmd| {
+            graph.begin_frame();
+            graph.pass(&ctx, cmd, None, "settle", &uses, |pass| {
+                result = sim.record(pass, dt, pose).map(|_| ());
+            });
             Ok(())
         })?;
         result.context("settling the hair")
@@ -87,14 +94,6 @@ impl Renderer {
     /// After settling: the frame state follows the settled guides.
     fn finish_settle(&mut self) -> anyhow::Result<()> {
         self.sim.sim_pose = self.frame.head_pose;
-        // The settle steps were recorded outside the graph, each with its own leading barrier.
-        for id in [
-            self.sim.ids.positions,
-            self.sim.ids.scratch[0],
-            self.sim.ids.scratch[1],
-        ] {
-            self.graph.set_last(id, SimGpu::POSITIONS_ACCESS);
-        }
         let positions: Vec<[f32; 4]> = self
             .sim
             .gpu

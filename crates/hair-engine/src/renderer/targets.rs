@@ -1,39 +1,27 @@
 //! The renderer's own colour and depth targets, and the graph's names for them and for a
 //! caller's targets ([`super::Renderer::record_frame`]).
 
-use super::{COLOR_FORMAT, DEPTH_FORMAT};
+use super::{FrameTargets, COLOR_FORMAT, DEPTH_FORMAT};
 use std::sync::Arc;
-use vk_core::access::AccessType;
 use vk_core::graph::{FrameGraph, ResourceId};
 use vk_core::{vk, Context, Image};
 
-/// The render size and the renderer's own targets.
+/// The render size, the renderer's own targets (which the graph tracks by themselves), and the
+/// graph's names for a caller's targets.
 pub(super) struct Targets {
     pub(super) color: Image,
     pub(super) depth: Image,
     /// Render size in pixels.
     pub(super) width: u32,
     pub(super) height: u32,
-    pub(super) ids: TargetIds,
-}
-
-/// The graph's names for this frame's targets.
-pub(super) struct TargetIds {
-    pub(super) color: ResourceId,
-    pub(super) depth: ResourceId,
-    /// The caller's colour and depth targets of `record_frame` (rebound each call).
-    pub(super) caller_color: ResourceId,
-    pub(super) caller_depth: ResourceId,
+    /// The caller's colour and depth targets of `record_frame`: external images, imported into
+    /// the graph by handle (registered by the first such frame, pointed at each call's after).
+    caller: Option<[ResourceId; 2]>,
 }
 
 impl Targets {
-    /// `width` x `height` targets, registered in `graph`.
-    pub(super) fn new(
-        ctx: &Arc<Context>,
-        width: u32,
-        height: u32,
-        graph: &mut FrameGraph,
-    ) -> anyhow::Result<Self> {
+    /// `width` x `height` targets.
+    pub(super) fn new(ctx: &Arc<Context>, width: u32, height: u32) -> anyhow::Result<Self> {
         let color = Image::new_2d(
             ctx,
             "main colour",
@@ -58,19 +46,44 @@ impl Targets {
                 | vk::ImageUsageFlags::SAMPLED
                 | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
-        let new = AccessType::Nothing;
-        let ids = TargetIds {
-            color: graph.image("main colour", color.raw(), color.full_range(), new),
-            depth: graph.image("main depth", depth.raw(), depth.full_range(), new),
-            caller_color: graph.image("caller colour", color.raw(), color.full_range(), new),
-            caller_depth: graph.image("caller depth", depth.raw(), depth.full_range(), new),
-        };
         Ok(Self {
             color,
             depth,
             width,
             height,
-            ids,
+            caller: None,
         })
+    }
+
+    /// Imports the caller's `targets` for this frame (of the renderer's own targets' shape),
+    /// in their last accesses.
+    pub(super) fn import_caller(&mut self, graph: &mut FrameGraph, targets: &FrameTargets) {
+        let (colour_range, depth_range) = (self.color.full_range(), self.depth.full_range());
+        match self.caller {
+            Some([c, d]) => {
+                graph.rebind_image(c, targets.color_image, colour_range, targets.color_last);
+                graph.rebind_image(d, targets.depth_image, depth_range, targets.depth_last);
+            }
+            None => {
+                let c = graph.image(
+                    "caller colour",
+                    targets.color_image,
+                    colour_range,
+                    targets.color_last,
+                );
+                let d = graph.image(
+                    "caller depth",
+                    targets.depth_image,
+                    depth_range,
+                    targets.depth_last,
+                );
+                self.caller = Some([c, d]);
+            }
+        }
+    }
+
+    /// The graph's names for the caller's colour and depth targets, once imported.
+    pub(super) fn caller(&self) -> Option<[ResourceId; 2]> {
+        self.caller
     }
 }

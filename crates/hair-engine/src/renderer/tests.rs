@@ -89,13 +89,16 @@ fn names(list: &[&str]) -> Vec<String> {
 
 /// The passes that redraw the hair on `r`'s path when the main pass does, in frame order: its
 /// frame's passes after those it shares with the forward path (whose frame ends with the main
-/// pass alone).
+/// pass and the debug views), without the debug views (off).
 fn main_group(r: &Renderer) -> Vec<&'static str> {
-    let shared = frame_passes(DrawPath::Forward);
-    let shared = &shared[..shared.len() - 1];
+    let shared: Vec<&str> = frame_passes(DrawPath::Forward)
+        .into_iter()
+        .filter(|&p| p != PASS_MAIN)
+        .collect();
+    let views = Renderer::debug_views();
     frame_passes(r.render_path())
         .into_iter()
-        .filter(|p| !shared.contains(p))
+        .filter(|p| !shared.contains(p) && !views.contains(p))
         .collect()
 }
 
@@ -146,8 +149,11 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
+    // The debug views are off.
+    let views = Renderer::debug_views();
     let expect: Vec<&str> = frame_passes(r.render_path())
         .into_iter()
+        .filter(|p| !views.contains(p))
         .filter(|&p| sim_on || p != PASS_SIM)
         .filter(|&p| deep || p != PASS_OSM_FIRST_DEPTH)
         .collect();

@@ -43,6 +43,17 @@ impl InterpolatePass {
     /// How [`Self::record`] accesses [`GeomBuffers::vertices`].
     pub const VERTICES_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
+    /// What [`Self::record`] (or the culled variant over the same buffers) does to `bufs`, for
+    /// a frame graph.
+    pub fn uses(bufs: &GeomBuffers) -> Vec<vk_core::graph::Use> {
+        use vk_core::graph::{access, overwrite};
+        vec![
+            access(bufs.smooth(), Self::SMOOTH_ACCESS),
+            access(bufs.hair_params(), Self::HAIR_PARAMS_ACCESS),
+            overwrite(bufs.vertices(), Self::VERTICES_ACCESS),
+        ]
+    }
+
     /// Builds the compute pipeline.
     pub fn new(ctx: &Arc<Context>) -> Result<Self, GeomError> {
         Ok(Self {

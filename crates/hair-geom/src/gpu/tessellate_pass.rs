@@ -36,6 +36,15 @@ impl TessellatePass {
     /// How [`Self::record`] accesses [`GeomBuffers::smooth`].
     pub const SMOOTH_ACCESS: AccessType = AccessType::ComputeShaderWrite;
 
+    /// What [`Self::record`] does to `guide_positions` and `bufs`, for a frame graph.
+    pub fn uses(guide_positions: &vk_core::Buffer, bufs: &GeomBuffers) -> Vec<vk_core::graph::Use> {
+        use vk_core::graph::{access, overwrite};
+        vec![
+            access(guide_positions, Self::GUIDE_POSITIONS_ACCESS),
+            overwrite(bufs.smooth(), Self::SMOOTH_ACCESS),
+        ]
+    }
+
     /// Builds the compute pipeline.
     pub fn new(ctx: &Arc<Context>) -> Result<Self, GeomError> {
         Ok(Self {

@@ -57,12 +57,12 @@ pub fn gpu_lut_build_bench(
             let mut luts = MarschnerLuts::new(ctx, n, n, variant)?;
             let gpu = params.to_gpu(n, n, variant)?;
             let mut recorded: Result<(), MarschnerGpuError> = Ok(());
+            let mut graph = vk_core::graph::FrameGraph::new();
             ctx.submit_and_wait(|cmd| {
                 profiler.begin_frame(cmd, 0);
                 for k in 0..BUILD_REPEATS {
-                    let prev = luts.current_access();
                     recorded = profiler.scope(cmd, LUT_BUILD_SCOPE, || {
-                        pass.record_with_barriers(ctx, cmd, &luts, &gpu, prev)
+                        pass.record_in_graph(ctx, cmd, &mut graph, &luts, &gpu)
                     });
                     if recorded.is_err() {
                         break;

@@ -11,7 +11,8 @@
 
 use std::sync::Arc;
 
-use vk_core::access::{cmd_buffer_barrier, AccessType};
+use vk_core::access::AccessType;
+use vk_core::graph::{access, PassScope};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
@@ -84,41 +85,30 @@ impl DualScatteringBuild {
         })
     }
 
-    /// Records the build of `luts`' dual-scattering table from `params`: both dispatches and
-    /// the barriers on the halves buffer, which only this build touches (the write after the
-    /// previous build's read, the read after this write). The table must be in
-    /// [`Self::TABLE_ACCESS`] when it runs (a frame graph's barrier, or the caller's); the
-    /// caller orders later reads after it. Marks the table built for `material`.
+    /// Records the build of `luts`' dual-scattering table from `params` into `pass`: both
+    /// dispatches, each after the pass's [`PassScope::sync`] of the halves buffer (which only
+    /// this build touches) in the access it needs, so the graph orders the write after the
+    /// previous build's read and the read after this write. The table must be in
+    /// [`Self::TABLE_ACCESS`] when it runs (the pass declares it); the caller orders later reads
+    /// after it. Marks the table built for `material`.
     pub fn record(
         &self,
-        ctx: &Context,
-        cmd: vk::CommandBuffer,
+        pass: &mut PassScope<'_>,
         luts: &mut MarschnerLuts,
         params: &MarschnerGpuParams,
         material: &super::params::MarschnerParams,
     ) {
         let halves = self.halves.raw();
         let push = bytemuck::bytes_of(params);
-        cmd_buffer_barrier(
-            ctx,
-            cmd,
-            halves,
-            &[AccessType::ComputeShaderReadOther],
-            &[AccessType::ComputeShaderWrite],
-        );
+        let cmd = pass.cmd();
+        pass.sync(&[access(&self.halves, AccessType::ComputeShaderWrite)]);
         self.halves_pipeline.dispatch(
             cmd,
             &[Bound::Buffer(halves)],
             push,
             [DUAL_HALVES_SAMPLES as u32, 1, 1],
         );
-        cmd_buffer_barrier(
-            ctx,
-            cmd,
-            halves,
-            &[AccessType::ComputeShaderWrite],
-            &[AccessType::ComputeShaderReadOther],
-        );
+        pass.sync(&[access(&self.halves, AccessType::ComputeShaderReadOther)]);
         self.table_pipeline.dispatch(
             cmd,
             &[Bound::Buffer(halves), luts.dual_storage_bound()],

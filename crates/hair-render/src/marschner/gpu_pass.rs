@@ -5,13 +5,14 @@
 //!
 //! The tables depend only on [`MarschnerParams`] (and the sizes and variant fixed at creation),
 //! so a frame records the build only when a parameter changed:
-//! [`MarschnerLutPass::record_with_barriers_if_changed`] checks [`MarschnerLuts::needs_rebuild`], records the
-//! dispatch with the right previous access and remembers the parameters.
+//! [`MarschnerLutPass::record_in_graph_if_changed`] checks [`MarschnerLuts::needs_rebuild`], records the
+//! dispatch through the caller's frame graph and remembers the parameters.
 
 use std::sync::Arc;
 
 use thiserror::Error;
-use vk_core::access::{cmd_image_barrier, AccessType};
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, Use};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind, Sampler};
 use vk_core::{group_count, vk, Context, Image, VkError};
 
@@ -131,7 +132,7 @@ impl MarschnerLuts {
         let usage =
             vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC;
         let image = |name: &str, n: u32| Image::new_2d(ctx, name, LUT_FORMAT, n, n, 1, usage);
-        let dual = Image::new_2d(
+        let mut dual = Image::new_2d(
             ctx,
             "dual scattering table",
             LUT_FORMAT,
@@ -147,6 +148,7 @@ impl MarschnerLuts {
             AccessType::Nothing,
             Self::DUAL_CREATED_ACCESS,
         )?;
+        dual.set_initial_access(Self::DUAL_CREATED_ACCESS);
         Ok(Self {
             m: image("marschner lut M", m_size)?,
             n0: image("marschner lut N0", n_size)?,
@@ -252,7 +254,7 @@ impl MarschnerLuts {
     /// Whether the tables must be (re)built for `params`: true before the first build and
     /// whenever `params` differs in any field from the parameters of the last recorded build.
     /// Sizes and variant are fixed per [`MarschnerLuts`], so changing them means a new one.
-    /// [`MarschnerLutPass::record_with_barriers_if_changed`] uses this; after a plain
+    /// [`MarschnerLutPass::record_in_graph_if_changed`] uses this; after a plain
     /// [`MarschnerLutPass::record`] call [`MarschnerLuts::mark_built`].
     pub fn needs_rebuild(&self, params: &MarschnerParams) -> bool {
         self.built.as_ref() != Some(params)
@@ -383,56 +385,47 @@ impl MarschnerLutPass {
         [g, g, 1]
     }
 
-    /// Records the build of all three tables from `params`: a barrier from `prev` (how the
-    /// images were last accessed: [`AccessType::Nothing`] on the first build,
-    /// [`AccessType::FragmentShaderReadSampledImage`] on a rebuild) to
-    /// [`AccessType::ComputeShaderWrite`], discarding the old contents since every texel is
-    /// rewritten; the dispatch; and a barrier to [`AccessType::FragmentShaderReadSampledImage`],
-    /// so fragment shaders later in the submission (or in later submissions) can sample them.
+    /// What the build ([`Self::record`]) does to the tables, for a frame graph: all three
+    /// rewritten (every texel), the old contents dropped.
+    pub fn uses(luts: &MarschnerLuts) -> Vec<Use> {
+        luts.images()
+            .into_iter()
+            .map(|image| overwrite(image, Self::TABLES_ACCESS))
+            .collect()
+    }
+
+    /// The build of all three tables from `params` as a renderer's frame records it, for a
+    /// caller without one (tests, probes, the benchmark), through `graph` (which the caller keeps
+    /// with `luts`: it knows their last accesses): the build, then an empty pass that leaves the
+    /// tables readable by fragment shaders ([`AccessType::FragmentShaderReadSampledImage`]) later
+    /// in the submission or in later ones.
     ///
     /// `params.lut` must be `[m_size, n_size, variant code, _]` of `luts`
     /// ([`MarschnerParams::to_gpu`] with [`MarschnerLuts::m_size`] etc.). This does not update
-    /// [`MarschnerLuts::needs_rebuild`]; use [`Self::record_with_barriers_if_changed`] or
+    /// [`MarschnerLuts::needs_rebuild`]; use [`Self::record_in_graph_if_changed`] or
     /// [`MarschnerLuts::mark_built`].
-    pub fn record_with_barriers(
+    pub fn record_in_graph(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
+        graph: &mut FrameGraph,
         luts: &MarschnerLuts,
         params: &MarschnerGpuParams,
-        prev: AccessType,
     ) -> Result<(), MarschnerGpuError> {
         Self::check(luts, params)?;
-        let images = luts.images();
-        for image in images {
-            cmd_image_barrier(
-                ctx,
-                cmd,
-                image.raw(),
-                image.full_range(),
-                &[prev],
-                &[AccessType::ComputeShaderWrite],
-                true,
-            );
-        }
-        self.record(cmd, luts, params)?;
-        for image in images {
-            cmd_image_barrier(
-                ctx,
-                cmd,
-                image.raw(),
-                image.full_range(),
-                &[AccessType::ComputeShaderWrite],
-                &[AccessType::FragmentShaderReadSampledImage],
-                false,
-            );
-        }
-        Ok(())
+        let mut recorded = Ok(());
+        graph.pass(ctx, cmd, None, "marschner luts", &Self::uses(luts), |pass| {
+            recorded = self.record(pass.cmd(), luts, params);
+        });
+        let read = AccessType::FragmentShaderReadSampledImage;
+        let readers: Vec<Use> = luts.images().into_iter().map(|i| access(i, read)).collect();
+        graph.pass(ctx, cmd, None, "marschner luts: readers", &readers, |_| {});
+        recorded
     }
 
     /// The build's dispatch alone, for a frame graph that derives the barriers: the three images
     /// must be in [`AccessType::ComputeShaderWrite`] (GENERAL layout) when it runs, and the
-    /// caller orders later reads after it. Same parameter check as [`Self::record_with_barriers`].
+    /// caller orders later reads after it. Same parameter check as [`Self::record_in_graph`].
     pub fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -462,14 +455,14 @@ impl MarschnerLutPass {
         Ok(())
     }
 
-    /// Records a build only if [`MarschnerLuts::needs_rebuild`] says `params` changed, with
-    /// `prev` from [`MarschnerLuts::current_access`], and marks the tables built. Returns
-    /// whether a build was recorded. Invalid parameters are an error and leave `luts` as they
-    /// were.
-    pub fn record_with_barriers_if_changed(
+    /// Records a build ([`Self::record_in_graph`]) only if [`MarschnerLuts::needs_rebuild`]
+    /// says `params` changed, and marks the tables built. Returns whether a build was recorded.
+    /// Invalid parameters are an error and leave `luts` as they were.
+    pub fn record_in_graph_if_changed(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
+        graph: &mut FrameGraph,
         luts: &mut MarschnerLuts,
         params: &MarschnerParams,
     ) -> Result<bool, MarschnerGpuError> {
@@ -477,7 +470,7 @@ impl MarschnerLutPass {
             return Ok(false);
         }
         let gpu = params.to_gpu(luts.m_size, luts.n_size, luts.variant)?;
-        self.record_with_barriers(ctx, cmd, luts, &gpu, luts.current_access())?;
+        self.record_in_graph(ctx, cmd, graph, luts, &gpu)?;
         luts.mark_built(params);
         Ok(true)
     }

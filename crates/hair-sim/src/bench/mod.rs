@@ -351,7 +351,7 @@ pub struct GpuSweepRow {
 
 /// Runs one scene on the reference ([`measure_config`]) and on the GPU from the same initial
 /// state, the GPU one submission per frame with a `"sim"` [`GpuProfiler`] scope around
-/// [`SimGpu::record_with_barriers`].
+/// [`hair_sim::gpu::SoloSim`].
 pub fn measure_config_gpu(
     ctx: &Arc<Context>,
     scene: SceneId,
@@ -375,6 +375,7 @@ pub fn measure_config_gpu(
     let until = crate::scenes::MOTION_START_S + motion_s;
     let dt = 1.0 / 60.0;
     let mut frame_ms = Vec::new();
+    let mut solo = crate::gpu::SoloSim::default();
     // Same time sequence as SceneRunner::run_until.
     while r.time_s < until - 1e-9 {
         r.time_s += dt;
@@ -382,7 +383,9 @@ pub fn measure_config_gpu(
         let mut recorded = Ok(());
         ctx.submit_and_wait(|cmd| {
             profiler.begin_frame(cmd, 0);
-            recorded = profiler.scope(cmd, "sim", || gpu.record_with_barriers(cmd, dt, pose).map(|_| ()));
+            recorded = profiler.scope(cmd, "sim", || {
+                solo.record(ctx, cmd, &mut gpu, dt, pose).map(|_| ())
+            });
             Ok(())
         })?;
         recorded?;
@@ -709,12 +712,13 @@ fn timed_cap_run(
     sim.set_layout(layout)?;
     let frame_s = 1.0 / 60.0;
     let mut wall = Vec::with_capacity(frames);
+    let mut solo = crate::gpu::SoloSim::default();
     for f in 0..COLLISION_COST_WARMUP_FRAMES + frames {
         let pose = scene.head_pose(f as f64 * frame_s);
         let t = std::time::Instant::now();
         let mut out = Ok(());
         ctx.submit_and_wait(|cmd| {
-            out = sim.record_with_barriers(cmd, frame_s, pose).map(|_| ());
+            out = solo.record(ctx, cmd, &mut sim, frame_s, pose).map(|_| ());
             Ok(())
         })?;
         out?;

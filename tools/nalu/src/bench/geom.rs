@@ -81,7 +81,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let passes = GeomPasses::new(&env.ctx)?;
     let bufs = GeomBuffers::for_scene(&env.ctx, &scene)?;
     let guides = guide_position_buffer(&env.ctx, &scene.guides)?;
-    run_geometry(&env.ctx, &passes, guides.raw(), &bufs)?;
+    run_geometry(&env.ctx, &passes, &guides, &bufs)?;
     let verts: Vec<RenderVertex> = bufs.vertices().download()?;
     let reference = scene.render_hairs_ref()?;
     let err = vertex_errors(&verts, &reference);

@@ -5,7 +5,7 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_GUIDE_BOUNDS, PASS_HOST_READ, PASS_SIM};
 use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, Use};
+use vk_core::graph::{access, overwrite, PassScope, Use};
 use vk_core::vk;
 
 /// The copy.
@@ -28,12 +28,13 @@ impl FramePass for GuideBounds {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.sim.ids.positions, AccessType::TransferRead),
-            overwrite(r.sim.ids.bounds, AccessType::TransferWrite),
+            access(r.sim.gpu.positions_buffer(), AccessType::TransferRead),
+            overwrite(&r.sim.bounds_readback, AccessType::TransferWrite),
         ]
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let (src, dst, bytes) = (
             r.sim.gpu.positions_buffer().raw(),
             r.sim.bounds_readback.raw(),
@@ -70,10 +71,10 @@ impl FramePass for HostReadBounds {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![access(r.sim.ids.bounds, AccessType::HostRead)]
+        vec![access(&r.sim.bounds_readback, AccessType::HostRead)]
     }
 
-    fn record(&self, _: &mut Renderer, _: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, _: &mut Renderer, _: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         Ok(())
     }
 }

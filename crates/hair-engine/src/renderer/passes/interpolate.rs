@@ -10,8 +10,7 @@ use hair_geom::gpu::{GeomBuffers, GeomPasses, InterpolatePass, INTERPOLATE_BINDI
 use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
 use std::sync::Arc;
-use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::graph::{PassScope, Use};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
@@ -35,7 +34,6 @@ pub(in crate::renderer) struct GeomState {
     /// The render hairs as a line list.
     pub(in crate::renderer) hair_indices: Buffer,
     pub(in crate::renderer) hair_index_count: u32,
-    pub(in crate::renderer) ids: GeomIds,
     /// The guide positions changed since the last tessellation.
     pub(in crate::renderer) smooth_stale: bool,
     /// Per render hair: what its vertices hold.
@@ -50,21 +48,9 @@ pub(in crate::renderer) struct GeomState {
     pub(in crate::renderer) vertex_generation: u64,
 }
 
-/// The graph's names for the geometry's buffers.
-pub(in crate::renderer) struct GeomIds {
-    pub(in crate::renderer) smooth: ResourceId,
-    pub(in crate::renderer) hair_params: ResourceId,
-    pub(in crate::renderer) vertices: ResourceId,
-    pub(in crate::renderer) hair_indices: ResourceId,
-}
-
 impl GeomState {
     /// The passes and buffers for `geometry`'s render hairs.
-    pub(in crate::renderer) fn new(
-        ctx: &Arc<Context>,
-        geometry: &SceneGeometry,
-        graph: &mut FrameGraph,
-    ) -> anyhow::Result<Self> {
+    pub(in crate::renderer) fn new(ctx: &Arc<Context>, geometry: &SceneGeometry) -> anyhow::Result<Self> {
         use anyhow::Context as _;
         let passes = GeomPasses::new(ctx).context("geometry passes")?;
         let buffers = GeomBuffers::for_scene(ctx, geometry).context("geometry buffers")?;
@@ -96,13 +82,6 @@ impl GeomState {
             &indices,
         )?;
         debug_assert_eq!(buffers.counts().vertex_count(), hair_count as u32 * points);
-        let general = AccessType::General;
-        let ids = GeomIds {
-            smooth: graph.buffer("smooth guides", buffers.smooth().raw(), general),
-            hair_params: graph.buffer("hair params", buffers.hair_params().raw(), general),
-            vertices: graph.buffer("render vertices", buffers.vertices().raw(), general),
-            hair_indices: graph.buffer("hair indices", hair_indices.raw(), general),
-        };
         Ok(Self {
             passes,
             buffers,
@@ -110,7 +89,6 @@ impl GeomState {
             visibility,
             hair_index_count: indices.len() as u32,
             hair_indices,
-            ids,
             smooth_stale: true,
             written: vec![HairWritten::Stale; hair_count],
             flags: Vec::with_capacity(hair_count),
@@ -170,14 +148,11 @@ impl FramePass for Interpolate {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![
-            access(r.geom.ids.smooth, InterpolatePass::SMOOTH_ACCESS),
-            access(r.geom.ids.hair_params, InterpolatePass::HAIR_PARAMS_ACCESS),
-            overwrite(r.geom.ids.vertices, InterpolatePass::VERTICES_ACCESS),
-        ]
+        InterpolatePass::uses(&r.geom.buffers)
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let geom = &r.geom.buffers;
         if r.geom.culled_interpolation {
             let push = geom.counts().interpolate_push();

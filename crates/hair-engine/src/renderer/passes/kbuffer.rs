@@ -13,8 +13,7 @@ use hair_render::kbuffer::{HairKBufferPass, KBuffer, KBufferResolvePass, KRaster
 use hair_render::kbuffer_raster::{HairRasterDispatch, HairRasterPass};
 use hair_render::resolve::{HairListDraw, HairListPass};
 use std::sync::Arc;
-use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::graph::{access, overwrite, PassScope, Use};
 use vk_core::{vk, Context};
 
 /// The k-buffer path's pipelines and storage (allocated on first use, and again when the
@@ -24,8 +23,6 @@ pub(in crate::renderer) struct KBufferState {
     raster_pass: HairRasterPass,
     resolve_pass: KBufferResolvePass,
     pub(in crate::renderer) kbuffer: Option<KBuffer>,
-    /// The graph's names for the slots and the tail target (null until allocated).
-    ids: [ResourceId; 2],
 }
 
 /// The k-buffer's rasterizer for the scene's `render.raster`.
@@ -40,38 +37,22 @@ impl KBufferState {
     /// The pipelines (made on first use) for `color_format` and `depth_format` targets.
     pub(in crate::renderer) fn new(
         ctx: &Arc<Context>,
-        graph: &mut FrameGraph,
         color_format: vk::Format,
         depth_format: vk::Format,
     ) -> anyhow::Result<Self> {
-        let colour_range = vk::ImageSubresourceRange::default()
-            .aspect_mask(vk::ImageAspectFlags::COLOR)
-            .level_count(1)
-            .layer_count(1);
-        let ids = [
-            graph.buffer("k-buffer slots", vk::Buffer::null(), AccessType::Nothing),
-            graph.image(
-                "k-buffer tail sum",
-                vk::Image::null(),
-                colour_range,
-                AccessType::Nothing,
-            ),
-        ];
         Ok(Self {
             build_pass: HairKBufferPass::new(ctx, depth_format),
             raster_pass: HairRasterPass::new(ctx).context("hair raster pass")?,
             resolve_pass: KBufferResolvePass::new(ctx, color_format),
             kbuffer: None,
-            ids,
         })
     }
 
-    /// The storage for `width` x `height` with `k` slots for `raster`, allocated (and bound in
-    /// the graph) when missing or of another shape.
+    /// The storage for `width` x `height` with `k` slots for `raster`, allocated when missing
+    /// or of another shape (the graph tracks the new one from its first use).
     fn ensure(
         &mut self,
         ctx: &Arc<Context>,
-        graph: &mut FrameGraph,
         width: u32,
         height: u32,
         k: u32,
@@ -83,15 +64,17 @@ impl KBufferState {
         }
         // The old storage (if any) may still be read by a frame in flight: the caller finished it.
         let kb = KBuffer::new(ctx, width, height, k, raster).context("k-buffer")?;
-        let (slots, sum) = kb.resources();
-        graph.rebind_buffer(self.ids[0], slots.raw(), AccessType::Nothing);
-        graph.rebind_image(self.ids[1], sum.raw(), sum.full_range(), AccessType::Nothing);
         self.kbuffer = Some(kb);
         Ok(())
     }
 
     fn get(&self) -> anyhow::Result<&KBuffer> {
         self.kbuffer.as_ref().context("k-buffer not allocated")
+    }
+
+    /// The slots and the tail target, once allocated.
+    fn storage(&self) -> Option<(&vk_core::Buffer, &vk_core::Image)> {
+        self.kbuffer.as_ref().map(|kb| kb.resources())
     }
 }
 
@@ -111,14 +94,19 @@ impl FramePass for ClearKBuffer {
         let (w, h, k) = (r.targets.width, r.targets.height, r.scene.render.resolve_k);
         let ctx = Arc::clone(&r.ctx);
         let raster = raster_of(r);
-        r.main.kbuffer.ensure(&ctx, &mut r.graph, w, h, k, raster)
+        r.main.kbuffer.ensure(&ctx, w, h, k, raster)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![overwrite(r.main.kbuffer.ids[0], KBuffer::CLEAR_ACCESS)]
+        let slots = r.main.kbuffer.storage().map(|(slots, _)| slots);
+        slots
+            .map(|s| overwrite(s, KBuffer::CLEAR_ACCESS))
+            .into_iter()
+            .collect()
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         r.main.kbuffer.get()?.record_clear(&r.ctx, cmd);
         Ok(())
     }
@@ -145,26 +133,30 @@ impl FramePass for BuildKBuffer {
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
         let (_, depth) = f.target_ids(r);
-        let ids = &r.main.kbuffer.ids;
+        // Allocated by the clear's prepare (record refuses to run without it).
+        let Some((slots, sum)) = r.main.kbuffer.storage() else {
+            return Vec::new();
+        };
         if raster_of(r) == KRaster::Compute {
             let read = HairRasterPass::VERTICES_ACCESS;
             return vec![
                 access(depth, HairRasterPass::DEPTH_ACCESS),
-                access(r.geom.ids.vertices, read),
-                access(r.main.resolve.ids.shaded, read),
-                access(ids[0], HairRasterPass::KBUFFER_ACCESS),
+                access(r.geom.buffers.vertices(), read),
+                access(&r.main.resolve.shaded, read),
+                access(slots, HairRasterPass::KBUFFER_ACCESS),
             ];
         }
         vec![
             access(depth, HairKBufferPass::DEPTH_ACCESS),
-            access(r.geom.ids.vertices, HairKBufferPass::VERTICES_ACCESS),
-            access(r.main.resolve.ids.shaded, HairListPass::VERTICES_ACCESS),
-            access(ids[0], KBuffer::BUILD_ACCESS),
-            overwrite(ids[1], KBuffer::TAIL_BUILD_ACCESS),
+            access(r.geom.buffers.vertices(), HairKBufferPass::VERTICES_ACCESS),
+            access(&r.main.resolve.shaded, HairListPass::VERTICES_ACCESS),
+            access(slots, KBuffer::BUILD_ACCESS),
+            overwrite(sum, KBuffer::TAIL_BUILD_ACCESS),
         ]
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let (_, depth_view) = f.target_views(r);
         let kb = r
             .main
@@ -238,19 +230,22 @@ impl FramePass for ResolveKBuffer {
     }
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
-        let ids = &r.main.kbuffer.ids;
+        let Some((slots, sum)) = r.main.kbuffer.storage() else {
+            return Vec::new();
+        };
         let mut uses = vec![
             access(f.target_ids(r).0, KBufferResolvePass::COLOR_ACCESS),
-            access(ids[0], KBuffer::RESOLVE_ACCESS),
+            access(slots, KBuffer::RESOLVE_ACCESS),
         ];
         match raster_of(r) {
-            KRaster::Hardware => uses.push(access(ids[1], KBuffer::TAIL_RESOLVE_ACCESS)),
-            KRaster::Compute => uses.push(access(ids[0], KBuffer::RECT_ACCESS)),
+            KRaster::Hardware => uses.push(access(sum, KBuffer::TAIL_RESOLVE_ACCESS)),
+            KRaster::Compute => uses.push(access(slots, KBuffer::RECT_ACCESS)),
         }
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         super::record_over_colour(r, cmd, f, |r, cmd| {
             let state = &mut r.main.kbuffer;
             let kb = state.kbuffer.as_ref().context("k-buffer not allocated")?;

@@ -13,11 +13,8 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use std::sync::Arc;
-use vk_core::graph::{overwrite, FrameGraph, ResourceId, Use};
+use vk_core::graph::{overwrite, PassScope, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
-
-/// Names of the tables in the frame graph.
-const LUT_NAMES: [&str; 3] = ["lut M", "lut N0", "lut N1"];
 
 /// The material's state: its parameters and uniform block, the tables and their builds.
 pub(in crate::renderer) struct TableState {
@@ -28,26 +25,13 @@ pub(in crate::renderer) struct TableState {
     pub(in crate::renderer) material: MarschnerParams,
     /// The material's uniform block (written every frame).
     pub(in crate::renderer) ubo: Buffer,
-    pub(in crate::renderer) ids: TableIds,
     /// Table builds so far (the main pass compares it).
     pub(in crate::renderer) generation: u64,
 }
 
-/// The graph's names for the tables.
-pub(in crate::renderer) struct TableIds {
-    /// M, N0, N1.
-    pub(in crate::renderer) luts: [ResourceId; 3],
-    /// The dual-scattering table.
-    pub(in crate::renderer) dual_table: ResourceId,
-}
-
 impl TableState {
     /// The tables of `scene`'s size and variant (built by the first frame).
-    pub(in crate::renderer) fn new(
-        ctx: &Arc<Context>,
-        scene: &Scene,
-        graph: &mut FrameGraph,
-    ) -> anyhow::Result<Self> {
+    pub(in crate::renderer) fn new(ctx: &Arc<Context>, scene: &Scene) -> anyhow::Result<Self> {
         let m = &scene.material;
         let luts =
             MarschnerLuts::new(ctx, m.lut_size, m.lut_size, lut_variant_of(m)).context("lookup tables")?;
@@ -58,53 +42,19 @@ impl TableState {
             vk::BufferUsageFlags::UNIFORM_BUFFER,
             MemoryLocation::CpuToGpu,
         )?;
-        let ids = TableIds::register(graph, &luts);
         Ok(Self {
             pass: MarschnerLutPass::new(ctx).context("lookup-table pass")?,
             dual_build: DualScatteringBuild::new(ctx).context("dual-scattering table build")?,
             material: material_params(m)?,
             luts,
             ubo,
-            ids,
             generation: 0,
         })
     }
 
-    /// New tables of another size or variant, in place of the old (bound in the graph).
-    pub(in crate::renderer) fn replace_luts(&mut self, luts: MarschnerLuts, graph: &mut FrameGraph) {
-        for (id, image) in self.ids.luts.iter().zip(luts.images()) {
-            graph.rebind_image(*id, image.raw(), image.full_range(), luts.current_access());
-        }
-        let dual = luts.dual_image();
-        graph.rebind_image(
-            self.ids.dual_table,
-            dual.raw(),
-            dual.full_range(),
-            MarschnerLuts::DUAL_CREATED_ACCESS,
-        );
+    /// New tables of another size or variant, in place of the old.
+    pub(in crate::renderer) fn replace_luts(&mut self, luts: MarschnerLuts) {
         self.luts = luts;
-    }
-}
-
-impl TableIds {
-    fn register(graph: &mut FrameGraph, luts: &MarschnerLuts) -> Self {
-        let images = luts.images();
-        Self {
-            luts: std::array::from_fn(|k| {
-                graph.image(
-                    LUT_NAMES[k],
-                    images[k].raw(),
-                    images[k].full_range(),
-                    luts.current_access(),
-                )
-            }),
-            dual_table: graph.image(
-                "dual scattering table",
-                luts.dual_image().raw(),
-                luts.dual_image().full_range(),
-                MarschnerLuts::DUAL_CREATED_ACCESS,
-            ),
-        }
     }
 }
 
@@ -141,23 +91,18 @@ impl FramePass for Luts {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         // Every texel is rewritten: the old contents are dropped.
-        let mut uses: Vec<Use> = r
-            .tables
-            .ids
-            .luts
-            .iter()
-            .map(|id| overwrite(*id, MarschnerLutPass::TABLES_ACCESS))
-            .collect();
+        let mut uses = MarschnerLutPass::uses(&r.tables.luts);
         if r.scene.material.dual_scattering {
             uses.push(overwrite(
-                r.tables.ids.dual_table,
+                r.tables.luts.dual_image(),
                 DualScatteringBuild::TABLE_ACCESS,
             ));
         }
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let luts = &mut r.tables.luts;
         let gpu = r
             .tables
@@ -167,9 +112,7 @@ impl FramePass for Luts {
         r.tables.pass.record(cmd, luts, &gpu).context("lookup tables")?;
         luts.mark_built(&r.tables.material);
         if r.scene.material.dual_scattering {
-            r.tables
-                .dual_build
-                .record(&r.ctx, cmd, luts, &gpu, &r.tables.material);
+            r.tables.dual_build.record(scope, luts, &gpu, &r.tables.material);
         }
         Ok(())
     }

@@ -17,8 +17,7 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::resolve::{HairListDraw, HairListPass};
 use hair_render::shadow::uniforms::OsmUniforms;
 use std::sync::Arc;
-use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::graph::{access, overwrite, PassScope, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
 /// The head's mesh as the main pass and the opacity maps' occluder draw it.
@@ -40,7 +39,6 @@ pub(in crate::renderer) struct MainState {
     pub(in crate::renderer) resolve: super::resolve::ResolveState,
     /// The k-buffer path's pipelines and storage.
     pub(in crate::renderer) kbuffer: super::kbuffer::KBufferState,
-    pub(in crate::renderer) ids: MainIds,
     /// This frame's hair shader variant (planned by the main pass).
     pub(in crate::renderer) variant: HairVariant,
     /// What the image in the colour target was drawn from (None: not drawn yet).
@@ -53,11 +51,6 @@ pub(in crate::renderer) struct MainState {
     pub(in crate::renderer) skip_resolve: bool,
 }
 
-/// The graph's names for the main pass's own inputs.
-pub(in crate::renderer) struct MainIds {
-    pub(in crate::renderer) head_vertices: ResourceId,
-}
-
 impl MainState {
     /// The pipelines, the head of `geometry` and each path's state for `vertex_count` render
     /// vertices.
@@ -66,7 +59,6 @@ impl MainState {
         scene: &crate::scene::Scene,
         geometry: &SceneGeometry,
         vertex_count: u64,
-        graph: &mut FrameGraph,
     ) -> anyhow::Result<Self> {
         let head = &geometry.head;
         let head_vertices: Vec<HeadVertex> = head
@@ -100,12 +92,8 @@ impl MainState {
             vk::BufferUsageFlags::UNIFORM_BUFFER,
             MemoryLocation::CpuToGpu,
         )?;
-        let ids = MainIds {
-            head_vertices: graph.buffer("head vertices", head.vertices.raw(), AccessType::General),
-        };
-        let resolve =
-            super::resolve::ResolveState::new(ctx, graph, vertex_count, COLOR_FORMAT, DEPTH_FORMAT)?;
-        let kbuffer = super::kbuffer::KBufferState::new(ctx, graph, COLOR_FORMAT, DEPTH_FORMAT)?;
+        let resolve = super::resolve::ResolveState::new(ctx, vertex_count, COLOR_FORMAT, DEPTH_FORMAT)?;
+        let kbuffer = super::kbuffer::KBufferState::new(ctx, COLOR_FORMAT, DEPTH_FORMAT)?;
         // Replaced by the main pass's plan every frame.
         let variant = HairVariant {
             shadows: scene.shadows.enabled,
@@ -121,7 +109,6 @@ impl MainState {
             frame_ubo,
             resolve,
             kbuffer,
-            ids,
             variant,
             drawn: None,
             mask_lobes: true,
@@ -251,18 +238,18 @@ impl FramePass for Main {
         let mut uses = vec![
             overwrite(color, HairPass::COLOR_ACCESS),
             overwrite(depth, HairPass::DEPTH_ACCESS),
-            access(r.geom.ids.vertices, HairPass::VERTICES_ACCESS),
-            access(r.main.ids.head_vertices, HeadPass::VERTICES_ACCESS),
+            access(r.geom.buffers.vertices(), HairPass::VERTICES_ACCESS),
+            access(&r.main.head.vertices, HeadPass::VERTICES_ACCESS),
         ];
         match self.0 {
             DrawPath::Forward => {}
             DrawPath::Resolve => {
-                uses.push(access(r.main.resolve.ids.shaded, HairListPass::VERTICES_ACCESS));
+                uses.push(access(&r.main.resolve.shaded, HairListPass::VERTICES_ACCESS));
                 let build = hair_render::fragment_list::FragmentLists::BUILD_ACCESS;
-                uses.extend(r.main.resolve.ids.lists.iter().map(|id| access(*id, build)));
+                uses.extend(r.main.resolve.list_uses(build, false));
             }
             DrawPath::VertexUnsorted => {
-                uses.push(access(r.main.resolve.ids.shaded, HairListPass::VERTICES_ACCESS))
+                uses.push(access(&r.main.resolve.shaded, HairListPass::VERTICES_ACCESS))
             }
             // The head only: the k-buffer passes draw the hair over its stored depth.
             DrawPath::KBuffer => {}
@@ -271,7 +258,8 @@ impl FramePass for Main {
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let (color_view, depth_view) = f.target_views(r);
         let variant = r.main.variant;
         let head = HeadDraw {

@@ -22,7 +22,7 @@ use super::plan::{Need, Plan};
 
 use super::{DrawPath, FrameTargets, Renderer};
 use vk_core::access::AccessType;
-use vk_core::graph::{access, ResourceId, Use};
+use vk_core::graph::{access, PassScope, Target, Use};
 use vk_core::vk;
 
 /// What every pass of one frame sees besides the renderer.
@@ -34,11 +34,12 @@ pub(super) struct FrameInputs<'a> {
 }
 
 impl FrameInputs<'_> {
-    /// The graph's colour and depth targets of this frame: the caller's, or the renderer's own.
-    pub fn target_ids(&self, r: &Renderer) -> (ResourceId, ResourceId) {
-        match self.targets {
-            Some(_) => (r.targets.ids.caller_color, r.targets.ids.caller_depth),
-            None => (r.targets.ids.color, r.targets.ids.depth),
+    /// This frame's colour and depth targets as the graph knows them: the caller's (registered
+    /// afresh each frame), or the renderer's own.
+    pub fn target_ids(&self, r: &Renderer) -> (Target, Target) {
+        match (self.targets, r.targets.caller()) {
+            (Some(_), Some([colour, depth])) => (colour.into(), depth.into()),
+            _ => ((&r.targets.color).into(), (&r.targets.depth).into()),
         }
     }
 
@@ -54,29 +55,18 @@ impl FrameInputs<'_> {
 /// What the hair shading reads: the lookup tables and the opacity maps it samples (as
 /// `sampled`; the deep maps' first-depth target too, bound whether or not the planes are deep)
 /// and the dual-scattering table (as `table`).
-fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> impl Iterator<Item = Use> + '_ {
-    let maps = r
-        .shadows
-        .ids
-        .maps
-        .iter()
-        .zip(r.shadows.maps.build_targets())
-        .filter(|(_, t)| t.sampled);
-    let first = r
-        .shadows
-        .ids
-        .first_depth
-        .iter()
-        .zip(r.shadows.maps.first_depth_targets())
-        .filter(|(_, t)| t.sampled);
+fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> Vec<Use> {
+    let maps = r.shadows.maps.build_targets();
+    let first = r.shadows.maps.first_depth_targets();
+    let sampled_maps = maps.iter().chain(&first).filter(|t| t.sampled);
     r.tables
-        .ids
         .luts
-        .iter()
-        .map(move |id| access(*id, sampled))
-        .chain(maps.map(move |(id, _)| access(*id, sampled)))
-        .chain(first.map(move |(id, _)| access(*id, sampled)))
-        .chain(std::iter::once(access(r.tables.ids.dual_table, table)))
+        .images()
+        .into_iter()
+        .chain(sampled_maps.map(|t| t.image))
+        .map(|image| access(image, sampled))
+        .chain(std::iter::once(access(r.tables.luts.dual_image(), table)))
+        .collect()
 }
 
 /// Records `draw` in a rendering scope over this frame's colour target, loaded, without depth:
@@ -126,9 +116,10 @@ pub(super) trait FramePass: Sync {
     /// What it reads and writes, with the accesses its own crate exports.
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use>;
 
-    /// Records it into `cmd` (the graph has placed the barriers its uses need) and updates the
-    /// renderer's state that follows from it having run.
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()>;
+    /// Records it into `pass` (the graph has placed the barriers its uses need; a pass of
+    /// several steps orders them through [`PassScope::sync`]) and updates the renderer's state
+    /// that follows from it having run.
+    fn record(&self, r: &mut Renderer, pass: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()>;
 
     /// Once the whole frame is planned and before anything is recorded, for a pass that runs:
     /// allocates what its uses name (transient storage of the render size, say).
@@ -237,10 +228,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_pass_of_every_path_in_order() {
+    fn every_path_keeps_its_order_in_the_union_and_shares_the_upstream() {
         use crate::renderer::*;
-        let names = union_of_frames();
-        let expect = [
+        let union = union_of_frames();
+        let mut unique = union.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), union.len(), "a pass twice in {union:?}");
+        let upstream = [
             PASS_SIM,
             PASS_TESSELLATE,
             PASS_INTERPOLATE,
@@ -249,21 +244,18 @@ mod tests {
             PASS_LUTS,
             PASS_OSM_FIRST_DEPTH,
             PASS_OSM,
-            PASS_SHADE,
-            PASS_LIST_CLEAR,
-            PASS_KBUFFER_CLEAR,
-            PASS_MAIN,
-            PASS_RESOLVE,
-            PASS_KBUFFER,
-            PASS_KBUFFER_RESOLVE,
         ];
-        assert_eq!(names, expect);
         for path in PATHS {
             let passes: Vec<&str> = frame(path).iter().map(|p| p.name()).collect();
-            let mut unique = passes.clone();
-            unique.dedup();
-            assert_eq!(unique, passes, "{path}: a pass twice");
+            assert_eq!(passes[..upstream.len()], upstream, "{path}");
             assert_eq!(passes.iter().filter(|&&p| p == PASS_MAIN).count(), 1, "{path}");
+            let in_union: Vec<&str> = union.iter().copied().filter(|p| passes.contains(p)).collect();
+            assert_eq!(in_union, passes, "{path}: the union keeps its order");
+            // The debug views come last, over the finished frame.
+            let first_view = passes.iter().position(|p| debug_views().contains(p));
+            if let Some(k) = first_view {
+                assert!(passes[k..].iter().all(|p| debug_views().contains(p)), "{path}");
+            }
         }
     }
 }

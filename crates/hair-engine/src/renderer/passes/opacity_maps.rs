@@ -10,22 +10,18 @@ use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH};
 use crate::scene::Scene;
 use anyhow::Context as _;
 use glam::{Mat4, Vec3};
-use hair_render::shadow::gpu::{
-    BuildTarget, HairDraw, OccluderDraw, OpacityMaps, OsmBuildPass, BUILD_TARGETS, FIRST_DEPTH_TARGETS,
-};
+use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OpacityMaps, OsmBuildPass};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmLookupKind, OsmSettings, OsmUniforms};
 use std::sync::Arc;
-use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
-use vk_core::{vk, Context};
+use vk_core::graph::{access, PassScope, Use};
+use vk_core::Context;
 
 /// The shadows' state: the build pass, the maps, their light frame's sphere, and what they
 /// were last built from.
 pub(in crate::renderer) struct ShadowState {
     pub(in crate::renderer) pass: OsmBuildPass,
     pub(in crate::renderer) maps: OpacityMaps,
-    pub(in crate::renderer) ids: ShadowIds,
     /// The bounding sphere the planes are laid in (from the guides' read-back).
     pub(in crate::renderer) sphere: BoundingSphere,
     /// What the maps hold, and the block as written for that build.
@@ -36,45 +32,17 @@ pub(in crate::renderer) struct ShadowState {
     pub(in crate::renderer) generation: u64,
 }
 
-/// The graph's names for the maps.
-pub(in crate::renderer) struct ShadowIds {
-    /// The build targets, in `OpacityMaps::build_targets` order.
-    pub(in crate::renderer) maps: [ResourceId; BUILD_TARGETS],
-    /// The deep maps' first-depth targets, in `OpacityMaps::first_depth_targets` order.
-    pub(in crate::renderer) first_depth: [ResourceId; FIRST_DEPTH_TARGETS],
-}
-
-/// How a new opacity-map image was left: the sampled ones readable (`OpacityMaps::new`), the
-/// depth buffer untouched.
-fn created(t: &BuildTarget) -> AccessType {
-    if t.sampled {
-        AccessType::FragmentShaderReadSampledImage
-    } else {
-        AccessType::Nothing
-    }
-}
-
 impl ShadowState {
     /// Maps of `scene`'s size and slices around the guides at `start` (not built yet).
     pub(in crate::renderer) fn new(
         ctx: &Arc<Context>,
         scene: &Scene,
         start: &[[f32; 4]],
-        graph: &mut FrameGraph,
     ) -> anyhow::Result<Self> {
         let maps = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
-        let ids = ShadowIds {
-            maps: maps
-                .build_targets()
-                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), created(&t))),
-            first_depth: maps
-                .first_depth_targets()
-                .map(|t| graph.image(t.name, t.image.raw(), t.image.full_range(), created(&t))),
-        };
         Ok(Self {
             pass: OsmBuildPass::new(ctx).context("opacity-map pass")?,
             maps,
-            ids,
             sphere: BoundingSphere::from_points(&points_of(start), SPHERE_PAD_M),
             built: None,
             lookup: bytemuck::Zeroable::zeroed(),
@@ -82,15 +50,9 @@ impl ShadowState {
         })
     }
 
-    /// New maps of another size or slice count in place of the old (bound in the graph; the
-    /// next frame builds them).
-    pub(in crate::renderer) fn replace_maps(&mut self, maps: OpacityMaps, graph: &mut FrameGraph) {
-        let ids = self.ids.maps.iter().chain(&self.ids.first_depth);
-        let targets = maps.build_targets();
-        let first = maps.first_depth_targets();
-        for (id, t) in ids.zip(targets.iter().chain(&first)) {
-            graph.rebind_image(*id, t.image.raw(), t.image.full_range(), created(t));
-        }
+    /// New maps of another size or slice count in place of the old (the next frame builds
+    /// them).
+    pub(in crate::renderer) fn replace_maps(&mut self, maps: OpacityMaps) {
         self.maps = maps;
         self.built = None;
     }
@@ -187,21 +149,15 @@ impl FramePass for FirstDepth {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.geom.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(r.geom.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(r.geom.buffers.vertices(), OsmBuildPass::VERTICES_ACCESS),
+            access(&r.geom.hair_indices, OsmBuildPass::INDICES_ACCESS),
         ];
-        uses.extend(
-            r.shadows
-                .ids
-                .first_depth
-                .iter()
-                .zip(&r.shadows.maps.first_depth_targets())
-                .map(|(id, t)| overwrite(*id, t.access)),
-        );
+        uses.extend(OsmBuildPass::first_depth_uses(&r.shadows.maps));
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         r.shadows
             .pass
             .record_first_depth(&r.ctx, cmd, &r.shadows.maps, &hair_draw(r));
@@ -240,27 +196,16 @@ impl FramePass for Build {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.geom.ids.vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(r.geom.ids.hair_indices, OsmBuildPass::INDICES_ACCESS),
-            access(r.main.ids.head_vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(
-                r.shadows.ids.first_depth[0],
-                OsmBuildPass::FIRST_DEPTH_READ_ACCESS,
-            ),
+            access(r.geom.buffers.vertices(), OsmBuildPass::VERTICES_ACCESS),
+            access(&r.geom.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(&r.main.head.vertices, OsmBuildPass::VERTICES_ACCESS),
         ];
-        // Cleared and redrawn: the old contents are dropped.
-        uses.extend(
-            r.shadows
-                .ids
-                .maps
-                .iter()
-                .zip(&r.shadows.maps.build_targets())
-                .map(|(id, t)| overwrite(*id, t.access)),
-        );
+        uses.extend(OsmBuildPass::build_uses(&r.shadows.maps));
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let occluder = OccluderDraw {
             vertex_buffer: r.main.head.vertices.raw(),
             index_buffer: r.main.head.indices.raw(),

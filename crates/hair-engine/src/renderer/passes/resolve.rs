@@ -14,7 +14,7 @@ use hair_render::resolve::{
 };
 use std::sync::Arc;
 use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, FrameGraph, ResourceId, Use};
+use vk_core::graph::{access, overwrite, PassScope, Target, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
 /// The resolve path's pipelines and buffers. The fragment pool is allocated on first use
@@ -26,21 +26,12 @@ pub(in crate::renderer) struct ResolveState {
     /// One premultiplied colour per render vertex.
     pub(in crate::renderer) shaded: Buffer,
     pub(in crate::renderer) lists: Option<FragmentLists>,
-    pub(in crate::renderer) ids: ResolveIds,
-}
-
-/// The graph's names for the resolve path's resources.
-pub(in crate::renderer) struct ResolveIds {
-    pub(in crate::renderer) shaded: ResourceId,
-    /// The lists' counter, pool and heads image (null handles until allocated).
-    pub(in crate::renderer) lists: [ResourceId; 3],
 }
 
 impl ResolveState {
     /// Pipelines and the shaded-colour buffer for `vertex_count` render vertices.
     pub(in crate::renderer) fn new(
         ctx: &Arc<Context>,
-        graph: &mut FrameGraph,
         vertex_count: u64,
         color_format: vk::Format,
         depth_format: vk::Format,
@@ -54,23 +45,6 @@ impl ResolveState {
                 | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
-        let colour_range = vk::ImageSubresourceRange::default()
-            .aspect_mask(vk::ImageAspectFlags::COLOR)
-            .level_count(1)
-            .layer_count(1);
-        let ids = ResolveIds {
-            shaded: graph.buffer("shaded render vertices", shaded.raw(), AccessType::Nothing),
-            lists: [
-                graph.buffer("fragment count", vk::Buffer::null(), AccessType::Nothing),
-                graph.buffer("fragment nodes", vk::Buffer::null(), AccessType::Nothing),
-                graph.image(
-                    "fragment heads",
-                    vk::Image::null(),
-                    colour_range,
-                    AccessType::Nothing,
-                ),
-            ],
-        };
         Ok(Self {
             shade_pass: HairShadePass::new(ctx),
             list_pass: HairListPass::new(ctx, color_format, depth_format)
@@ -78,16 +52,26 @@ impl ResolveState {
             resolve_pass: HairResolvePass::new(ctx, color_format),
             shaded,
             lists: None,
-            ids,
         })
     }
 
+    /// The lists' counter, pool and heads image as `access` (overwritten when `clear`);
+    /// nothing before they are allocated.
+    pub(in crate::renderer) fn list_uses(&self, access: AccessType, clear: bool) -> Vec<Use> {
+        let Some(lists) = &self.lists else {
+            return Vec::new();
+        };
+        let (count, nodes, heads) = lists.resources();
+        let targets: [Target; 3] = [count.into(), nodes.into(), heads.into()];
+        let declare = if clear { overwrite } else { vk_core::graph::access };
+        targets.into_iter().map(|t| declare(t, access)).collect()
+    }
+
     /// The lists for a `width` x `height` target with `fragments_per_pixel` of room, allocated
-    /// (and bound in the graph) when missing or of another size.
+    /// when missing or of another size (the graph tracks the new ones from their first use).
     fn ensure_lists(
         &mut self,
         ctx: &Arc<Context>,
-        graph: &mut FrameGraph,
         width: u32,
         height: u32,
         fragments_per_pixel: u32,
@@ -102,15 +86,6 @@ impl ResolveState {
         }
         // The old pool (if any) may still be read by a frame in flight: the caller finished it.
         let lists = FragmentLists::new(ctx, width, height, fragments_per_pixel).context("fragment lists")?;
-        let (count, nodes, heads) = lists.resources();
-        graph.rebind_buffer(self.ids.lists[0], count.raw(), AccessType::Nothing);
-        graph.rebind_buffer(self.ids.lists[1], nodes.raw(), AccessType::Nothing);
-        graph.rebind_image(
-            self.ids.lists[2],
-            heads.raw(),
-            heads.full_range(),
-            AccessType::Nothing,
-        );
         self.lists = Some(lists);
         Ok(())
     }
@@ -130,8 +105,8 @@ impl FramePass for ShadeVertices {
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
-            access(r.geom.ids.vertices, HairShadePass::VERTICES_ACCESS),
-            overwrite(r.main.resolve.ids.shaded, HairShadePass::SHADED_ACCESS),
+            access(r.geom.buffers.vertices(), HairShadePass::VERTICES_ACCESS),
+            overwrite(&r.main.resolve.shaded, HairShadePass::SHADED_ACCESS),
         ];
         uses.extend(super::shading_reads(
             r,
@@ -141,7 +116,8 @@ impl FramePass for ShadeVertices {
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let dispatch = HairShadeDispatch {
             frame_ubo: r.main.frame_ubo.raw(),
             marschner_ubo: r.tables.ubo.raw(),
@@ -179,20 +155,15 @@ impl FramePass for ClearLists {
             r.scene.render.fragments_per_pixel,
         );
         let ctx = Arc::clone(&r.ctx);
-        r.main.resolve.ensure_lists(&ctx, &mut r.graph, w, h, fpp)
+        r.main.resolve.ensure_lists(&ctx, w, h, fpp)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        r.main
-            .resolve
-            .ids
-            .lists
-            .iter()
-            .map(|id| overwrite(*id, FragmentLists::CLEAR_ACCESS))
-            .collect()
+        r.main.resolve.list_uses(FragmentLists::CLEAR_ACCESS, true)
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let lists = r
             .main
             .resolve
@@ -227,18 +198,12 @@ impl FramePass for Resolve {
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![access(f.target_ids(r).0, HairResolvePass::COLOR_ACCESS)];
-        uses.extend(
-            r.main
-                .resolve
-                .ids
-                .lists
-                .iter()
-                .map(|id| access(*id, FragmentLists::RESOLVE_ACCESS)),
-        );
+        uses.extend(r.main.resolve.list_uses(FragmentLists::RESOLVE_ACCESS, false));
         uses
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         super::record_over_colour(r, cmd, f, |r, cmd| {
             let k = r.scene.render.resolve_k;
             let state = &mut r.main.resolve;

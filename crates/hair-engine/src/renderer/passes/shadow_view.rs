@@ -8,7 +8,7 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_MAIN};
 use vk_core::access::AccessType;
-use vk_core::graph::{access, Use};
+use vk_core::graph::{access, PassScope, Use};
 use vk_core::vk;
 
 /// See the module docs.
@@ -54,12 +54,16 @@ impl FramePass for ShadowView {
 
     fn uses(&self, r: &Renderer, f: &FrameInputs) -> Vec<Use> {
         vec![
-            access(r.shadows.ids.maps[VIEWED], AccessType::TransferRead),
+            access(
+                r.shadows.maps.build_targets()[VIEWED].image,
+                AccessType::TransferRead,
+            ),
             access(f.target_ids(r).0, AccessType::TransferWrite),
         ]
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let map = r.shadows.maps.build_targets()[VIEWED].image;
         let (w, h) = (map.extent().width as i32, map.extent().height as i32);
         let side = Self::corner(r.targets.width, r.targets.height) as i32;
@@ -162,7 +166,7 @@ mod tests {
                 r.graph().describe()
             );
             let viewed = r.read_pixels().unwrap();
-            let last = r.target_access(r.shadows.ids.maps[VIEWED]);
+            let last = r.target_access(r.shadows.maps.build_targets()[VIEWED].image);
             let bytes = r.shadows.maps.build_targets()[VIEWED]
                 .image
                 .download_layer(0, last, 4)

@@ -13,8 +13,7 @@ use hair_geom::scene::SceneGeometry;
 use hair_sim::gpu::SimGpu;
 use hair_sim::HeadPose;
 use std::sync::Arc;
-use vk_core::access::AccessType;
-use vk_core::graph::{access, FrameGraph, ResourceId, Use};
+use vk_core::graph::{PassScope, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
 /// The simulation's state: the GPU solver and its graph resources, the guides' read-back, the
@@ -22,7 +21,6 @@ use vk_core::{vk, Buffer, Context, MemoryLocation};
 pub(in crate::renderer) struct SimState {
     /// The solver (its state buffers hold the guides).
     pub(in crate::renderer) gpu: SimGpu,
-    pub(in crate::renderer) ids: SimIds,
     /// The guide positions copied to host memory by the guide-bounds pass.
     pub(in crate::renderer) bounds_readback: Buffer,
     pub(in crate::renderer) rest: RestDetector,
@@ -37,22 +35,12 @@ pub(in crate::renderer) struct SimState {
     pub(in crate::renderer) sim_pose: HeadPose,
 }
 
-/// The graph's names for the simulation's buffers.
-pub(in crate::renderer) struct SimIds {
-    pub(in crate::renderer) positions: ResourceId,
-    /// The other state buffers: previous positions and the XPBD lambda scratch.
-    pub(in crate::renderer) scratch: [ResourceId; 2],
-    /// The host read-back of the positions.
-    pub(in crate::renderer) bounds: ResourceId,
-}
-
 impl SimState {
     /// The solver for `geometry`'s guides with `scene`'s settings, at the identity head pose.
     pub(in crate::renderer) fn new(
         ctx: &Arc<Context>,
         scene: &Scene,
         geometry: &SceneGeometry,
-        graph: &mut FrameGraph,
     ) -> anyhow::Result<Self> {
         // Head space == world at the identity pose.
         let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
@@ -67,24 +55,10 @@ impl SimState {
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
-        let [positions, prev, lambda] = gpu.state_buffers();
-        let ids = SimIds {
-            positions: graph.buffer("guide positions", positions.raw(), AccessType::General),
-            scratch: [
-                graph.buffer("previous guide positions", prev.raw(), AccessType::General),
-                graph.buffer("xpbd lambda", lambda.raw(), AccessType::General),
-            ],
-            bounds: graph.buffer(
-                "guide bounds readback",
-                bounds_readback.raw(),
-                AccessType::Nothing,
-            ),
-        };
         let mut rest = RestDetector::default();
         rest.restart(gpu.download_positions().context("reading guide positions")?);
         Ok(Self {
             gpu,
-            ids,
             bounds_readback,
             rest,
             wake: None,
@@ -141,16 +115,14 @@ impl FramePass for Sim {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         // Every step reads and writes all three state buffers; the barriers between steps are
         // the pass's own.
-        [r.sim.ids.positions, r.sim.ids.scratch[0], r.sim.ids.scratch[1]]
-            .map(|id| access(id, SimGpu::POSITIONS_ACCESS))
-            .to_vec()
+        r.sim.gpu.state_uses()
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, f: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
         let frame_plan = r
             .sim
             .gpu
-            .record(cmd, f.dt_s, r.frame.head_pose)
+            .record(scope, f.dt_s, r.frame.head_pose)
             .context("simulation")?;
         r.sim.simulated_s = frame_plan
             .steps

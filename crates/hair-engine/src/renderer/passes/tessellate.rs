@@ -5,8 +5,7 @@ use super::{FrameInputs, FramePass};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_SIM, PASS_TESSELLATE};
 use hair_geom::gpu::TessellatePass;
-use vk_core::graph::{access, overwrite, Use};
-use vk_core::vk;
+use vk_core::graph::{PassScope, Use};
 
 /// See the module docs.
 pub(super) struct Tessellate;
@@ -30,13 +29,11 @@ impl FramePass for Tessellate {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        vec![
-            access(r.sim.ids.positions, TessellatePass::GUIDE_POSITIONS_ACCESS),
-            overwrite(r.geom.ids.smooth, TessellatePass::SMOOTH_ACCESS),
-        ]
+        TessellatePass::uses(r.sim.gpu.positions_buffer(), &r.geom.buffers)
     }
 
-    fn record(&self, r: &mut Renderer, cmd: vk::CommandBuffer, _: &FrameInputs) -> anyhow::Result<()> {
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let cmd = scope.cmd();
         let positions = r.sim.gpu.positions_buffer().raw();
         r.geom.passes.tessellate.record(cmd, positions, &r.geom.buffers);
         r.geom.smooth_stale = false;

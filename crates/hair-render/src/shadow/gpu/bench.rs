@@ -120,7 +120,8 @@ pub fn bench_gpu_osm_scene(
     for &map_size in &config.map_sizes {
         let mut maps = OpacityMaps::with_slice_capacity(ctx, map_size, capacity)?;
         let rule = maps.line_rule();
-        let mut last = AccessType::Nothing;
+        // Knows the maps' accesses from one build to the next.
+        let mut graph = vk_core::graph::FrameGraph::new();
         for &(slices, method) in &runs {
             let mut timings = Vec::with_capacity(TIMED_BUILDS);
             for (i, &bias) in config.z_biases_m.iter().enumerate() {
@@ -133,19 +134,19 @@ pub fn bench_gpu_osm_scene(
                     ctx.submit_and_wait(|cmd| {
                         profiler.begin_frame(cmd, 0);
                         profiler.scope(cmd, BUILD_SCOPE, || {
-                            build.record_with_barriers(
+                            graph.begin_frame();
+                            build.record_in_graph(
                                 ctx,
                                 cmd,
+                                &mut graph,
                                 &maps,
                                 &groom.draw(),
                                 None,
-                                last,
                                 AccessType::ComputeShaderReadSampledImage,
                             )
                         });
                         Ok(())
                     })?;
-                    last = AccessType::ComputeShaderReadSampledImage;
                     if i == 0 && b > 0 {
                         let ms = profiler
                             .resolve(0)?

@@ -10,7 +10,8 @@ use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
-use vk_core::access::{cmd_image_barrier, AccessType};
+use vk_core::access::AccessType;
+use vk_core::graph::{access, overwrite, FrameGraph, Use};
 use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipeline, GraphicsPipelineDesc};
 use vk_core::rendering::{cleared_colour, cleared_depth};
 use vk_core::{vk, Context};
@@ -220,60 +221,63 @@ impl OsmBuildPass {
         })
     }
 
-    /// Records the build: for deep planes ([`OpacityMaps::is_deep`]) first the first-depth
-    /// pre-pass (label "opacity maps: first depth"); then transitions the maps from `prev` (their
-    /// last access; `Nothing` the first time) to attachments, discarding the old contents; clears
-    /// the slices to 0 and the occluder to +inf; draws the hair lines once per build layer
-    /// (label "opacity maps: hair") and the occluder ("opacity maps: occluder"); transitions the
-    /// maps to `next` (`FragmentShaderReadSampledImage` for the hair and head passes,
+    /// What the deep maps' first-depth pre-pass ([`Self::record_first_depth`]) does to the
+    /// maps, for a frame graph: both first-depth targets overwritten.
+    pub fn first_depth_uses(maps: &OpacityMaps) -> Vec<Use> {
+        maps.first_depth_targets()
+            .iter()
+            .map(|t| overwrite(t.image, t.access))
+            .collect()
+    }
+
+    /// What the build ([`Self::record`]) does to the maps, for a frame graph: the first-depth map
+    /// read (statically, whatever the planes), every build target cleared and redrawn.
+    pub fn build_uses(maps: &OpacityMaps) -> Vec<Use> {
+        let first = access(maps.first_depth_image(), Self::FIRST_DEPTH_READ_ACCESS);
+        let targets = maps.build_targets();
+        std::iter::once(first)
+            .chain(targets.iter().map(|t| overwrite(t.image, t.access)))
+            .collect()
+    }
+
+    /// The build as a renderer's frame records it, for a caller without one (tests, probes, the
+    /// benchmark), through `graph` (the caller keeps it across builds: it knows the maps' last
+    /// accesses): for deep planes ([`OpacityMaps::is_deep`]) the first-depth pre-pass, then the
+    /// build, then an empty pass that leaves the maps readable as `then`
+    /// (`FragmentShaderReadSampledImage` for the hair and head passes,
     /// `ComputeShaderReadSampledImage` for [`super::OsmProbe`]). The uniform block must have
-    /// been written ([`OpacityMaps::write_uniforms`]) before the submission. Record outside a
-    /// rendering scope; wrap in a profiler scope ("opacity maps") to time it.
+    /// been written ([`OpacityMaps::write_uniforms`]) before the submission; the hair and
+    /// occluder buffers uploaded before it. Record outside a rendering scope.
     #[allow(clippy::too_many_arguments)]
-    pub fn record_with_barriers(
+    pub fn record_in_graph(
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
+        graph: &mut FrameGraph,
         maps: &OpacityMaps,
         hair: &HairDraw,
         occluder: Option<&OccluderDraw>,
-        prev: AccessType,
-        next: AccessType,
+        then: AccessType,
     ) {
-        let barrier = |image: &vk_core::Image, from: AccessType, to: AccessType, discard: bool| {
-            cmd_image_barrier(ctx, cmd, image.raw(), image.full_range(), &[from], &[to], discard);
-        };
-        // The slice build reads the first-depth map (statically, whatever the planes), so it is
-        // readable by then: written by the pre-pass, or just put in the read layout.
-        let first = maps.first_depth_image();
         if maps.is_deep() {
-            for t in &maps.first_depth_targets() {
-                barrier(t.image, if t.sampled { prev } else { t.access }, t.access, true);
-            }
-            self.record_first_depth(ctx, cmd, maps, hair);
-            barrier(
-                first,
-                AccessType::ColorAttachmentWrite,
-                AccessType::FragmentShaderReadSampledImage,
-                false,
-            );
-        } else {
-            barrier(first, prev, AccessType::FragmentShaderReadSampledImage, true);
+            let uses = Self::first_depth_uses(maps);
+            graph.pass(ctx, cmd, None, "opacity first depth", &uses, |pass| {
+                self.record_first_depth(ctx, pass.cmd(), maps, hair)
+            });
         }
-
+        let uses = Self::build_uses(maps);
+        graph.pass(ctx, cmd, None, "opacity maps", &uses, |pass| {
+            self.record(ctx, pass.cmd(), maps, hair, occluder)
+        });
         let targets = maps.build_targets();
-        for t in &targets {
-            // The depth buffer only ever serves this pass: ordered after its own last use.
-            let from = if t.sampled { prev } else { t.access };
-            barrier(t.image, from, t.access, true);
-        }
-
-        self.record(ctx, cmd, maps, hair, occluder);
-
-        for t in targets.iter().filter(|t| t.sampled) {
-            barrier(t.image, t.access, next, false);
-        }
-        barrier(first, AccessType::FragmentShaderReadSampledImage, next, false);
+        let first = maps.first_depth_targets();
+        let readers: Vec<Use> = targets
+            .iter()
+            .chain(&first)
+            .filter(|t| t.sampled)
+            .map(|t| access(t.image, then))
+            .collect();
+        graph.pass(ctx, cmd, None, "opacity maps: readers", &readers, |_| {});
     }
 
     /// The deep maps' first-depth pre-pass alone: the hair lines into the first-depth map
@@ -312,7 +316,7 @@ impl OsmBuildPass {
     }
 
     /// The build's rendering scopes alone (clears and draws: one per build layer in use, then the
-    /// occluder; see [`Self::record_with_barriers`]), for a frame graph that derives the barriers: the slice
+    /// occluder; see [`Self::record_in_graph`]), for a frame graph that derives the barriers: the slice
     /// targets must be in [`AccessType::ColorAttachmentReadWrite`], the occluder in
     /// [`AccessType::ColorAttachmentWrite`], its depth buffer in
     /// [`AccessType::DepthAttachmentWrite`] and the first-depth map in

@@ -136,8 +136,8 @@ impl OpacityMaps {
                 usage,
             )
         };
-        let slices = [slice(0)?, slice(1)?, slice(2)?, slice(3)?];
-        let occluder = Image::new_2d(ctx, "opacity occluder map", OCCLUDER_FORMAT, r, r, 1, usage)?;
+        let mut slices = [slice(0)?, slice(1)?, slice(2)?, slice(3)?];
+        let mut occluder = Image::new_2d(ctx, "opacity occluder map", OCCLUDER_FORMAT, r, r, 1, usage)?;
         let occluder_depth = Image::new_2d(
             ctx,
             "opacity occluder depth",
@@ -147,7 +147,7 @@ impl OpacityMaps {
             1,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
         )?;
-        let first_depth = Image::new_2d(
+        let mut first_depth = Image::new_2d(
             ctx,
             "opacity first hair depth",
             FIRST_DEPTH_FORMAT,
@@ -192,6 +192,10 @@ impl OpacityMaps {
             }
             Ok(())
         })?;
+        // What a frame graph starts from.
+        for image in slices.iter_mut().chain([&mut occluder, &mut first_depth]) {
+            image.set_initial_access(AccessType::FragmentShaderReadSampledImage);
+        }
         Ok(Self {
             slices,
             occluder,
