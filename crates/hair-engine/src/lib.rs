@@ -7,18 +7,16 @@
 //! drawn.
 //!
 //! The `nalu` binary (tools/nalu) is a thin shell over this crate: its CLI, viewer, export and
-//! bench presentation.
+//! bench presentation. The measuring tools over the public API (the image metric, the tracer's
+//! copy of a scene, the settled hair read back, the lighting benchmark) live in `nalu-lab`
+//! (tools/lab), the viewer's camera and light controls in the binary.
 
 #[cfg(feature = "bench")]
 pub mod bench;
 mod error;
-pub mod export;
-pub mod image_compare;
 pub mod renderer;
 pub mod scene;
-pub mod scene_controls;
 pub mod scene_keys;
-pub mod trace_scene;
 
 pub use error::{EngineError, EngineResult};
 pub use renderer::{FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};

@@ -1,10 +1,10 @@
-//! `nalu compare`: a test image against a reference through [`hair_engine::image_compare`]
+//! `nalu compare`: a test image against a reference through [`nalu_lab::image_compare`]
 //! (the metric's one home), over a mask's pixels (the hair) or every pixel.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
-use hair_engine::image_compare::{compare_with, LinearImage, PixelSource, Srgb8Image};
+use nalu_lab::image_compare::{compare_with, LinearImage, PixelSource, Srgb8Image};
 
 /// `nalu compare` options.
 #[derive(Debug, clap::Args)]

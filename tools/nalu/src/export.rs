@@ -55,14 +55,14 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let scene = Scene::load_or_default(args.scene.as_deref())?;
     let geometry = crate::progress::with_spinner("building the scene", || scene.build_geometry())?;
     let ctx = Context::new(&ContextOptions::from_env()).context("creating the Vulkan context")?;
-    let guides = hair_engine::export::settled_guides(&ctx, &scene, &geometry)?;
+    let guides = nalu_lab::settled_hair::settled_guides(&ctx, &scene, &geometry)?;
     let (what, (points, per_strand)) = if args.guides {
         let n = guides.vertices_per_guide;
         ("guides", (guides.positions.clone(), n))
     } else {
         (
             "render hairs",
-            hair_engine::export::render_hair_points(&ctx, &geometry, &guides)?,
+            nalu_lab::settled_hair::render_hair_points(&ctx, &geometry, &guides)?,
         )
     };
     let strands = points.len() / per_strand.max(1);

@@ -8,8 +8,8 @@ use std::time::Instant;
 use crate::output::OutputFile;
 use anyhow::Context as _;
 use hair_engine::scene::Scene;
-use hair_engine::trace_scene::{srgb8_through_film, trace_inputs};
 use hair_trace::{TraceImage, TraceSettings, Tracer, Transport};
+use nalu_lab::trace_scene::{srgb8_through_film, trace_inputs};
 use vk_core::{Context, ContextOptions};
 
 use crate::cli::MAX_IMAGE_SIDE;
@@ -91,7 +91,7 @@ pub fn run(args: &TraceArgs) -> anyhow::Result<()> {
 
 /// Builds the hierarchy and traces with a progress bar over rows; prints the times.
 pub fn trace(
-    inputs: &hair_engine::trace_scene::TraceInputs,
+    inputs: &nalu_lab::trace_scene::TraceInputs,
     settings: &TraceSettings,
 ) -> anyhow::Result<TraceImage> {
     let start = Instant::now();

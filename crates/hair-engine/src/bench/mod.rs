@@ -9,11 +9,9 @@
 //! - **forced**: the same settled scene with every pass forced (`Renderer::set_force_all`), the
 //!   cost the skipping avoids.
 
-mod light;
 mod main_pass;
 mod strand_aa;
 
-pub use light::{light_bench, LightRow, LightScene, BLOCK_PX, STAND_IN_STRENGTH};
 pub use main_pass::{main_pass_bench, MainPassBench, MainPathRow, MAIN_PATH_PASSES};
 pub use strand_aa::{strand_aa_bench, StrandAaBench, StrandAaRow, SLOW_ORBIT_DEG_PER_FRAME};
 

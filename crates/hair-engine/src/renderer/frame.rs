@@ -79,7 +79,7 @@ impl Renderer {
             "a frame from record_frame is not finished: call finish_frame after its submission"
         );
         self.frame.into_caller_targets = false;
-        self.prepare_frame(dt_s)
+        self.prepare_frame(dt_s, None)
     }
 
     /// Embedding: plans the frame `dt_s` after the last and records it into the caller's
@@ -101,9 +101,9 @@ impl Renderer {
                 "the last recorded frame is not finished: call finish_frame after its submission"
             );
             self.frame.into_caller_targets = true;
-            let plan = self.prepare_frame(dt_s)?;
             // The caller's targets have the shape of the renderer's own: one level, one layer.
             self.targets.import_caller(&mut self.graph, targets);
+            let plan = self.prepare_frame(dt_s, Some(*targets))?;
             self.record(cmd, dt_s, &plan, Some(targets))?;
             self.frame.pending = Some(plan);
             let passes = self
@@ -196,7 +196,7 @@ impl Renderer {
 
     /// The host side of a frame before recording: the clock and head pose, the uniform blocks
     /// and the plan.
-    fn prepare_frame(&mut self, dt_s: f64) -> anyhow::Result<Plan> {
+    fn prepare_frame(&mut self, dt_s: f64, targets: Option<FrameTargets>) -> anyhow::Result<Plan> {
         self.sync_resources()?;
         self.frame.time_s += dt_s.max(0.0);
         if let Some(m) = self.frame.motion {
@@ -218,12 +218,13 @@ impl Renderer {
                 .material
                 .to_gpu(self.tables.luts.m_size(), self.tables.luts.n_size(), variant)?;
         self.tables.ubo.write_pod(&[gpu_material])?;
-        self.plan(PlanInputs {
+        let inputs = PlanInputs {
             camera,
             toward_light: lighting.toward_light,
             frame: uniforms,
             material: gpu_material,
-        })
+        };
+        self.plan(inputs, dt_s, targets)
     }
 
     /// The host side of a frame after its submission completed: the read-back and timings.

@@ -92,7 +92,7 @@ pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
 /// Depth format.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// The main pass's clear colour (linear).
-pub(crate) const BACKGROUND: [f32; 4] = [0.055, 0.06, 0.07, 1.0];
+pub const BACKGROUND: [f32; 4] = [0.055, 0.06, 0.07, 1.0];
 /// Padding of the opacity maps' bounding sphere around last frame's guides (m): covers the
 /// hair's motion over one frame.
 const SPHERE_PAD_M: f32 = 0.03;

@@ -6,8 +6,10 @@
 //! keeps what else it worked out while deciding (visibility flags, uniform blocks, its shader
 //! variant) in the renderer's state it owns.
 
-use super::passes::frame;
+use super::passes::{frame, FrameInputs};
 use super::*;
+use vk_core::access::is_write;
+use vk_core::graph::{Target, TargetKey};
 
 /// Whether a pass runs this frame, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,6 +51,12 @@ pub(super) struct PlanInputs {
 /// This frame's decisions, in frame order (made on the CPU before recording).
 pub(super) struct Plan {
     pub(super) inputs: PlanInputs,
+    /// Seconds since the last frame, and the caller's targets (`None`: the renderer's own): what
+    /// the passes declare their uses with ([`Self::frame_inputs`]).
+    dt_s: f64,
+    targets: Option<FrameTargets>,
+    /// What the passes planned to run so far write, one entry per written use.
+    writes: Vec<TargetKey>,
     /// The render path's frame ([`frame`]), which `decisions` follows.
     passes: &'static [&'static dyn super::passes::FramePass],
     decisions: Vec<(&'static str, Need)>,
@@ -62,6 +70,23 @@ impl Plan {
             .iter()
             .find(|(name, _)| *name == pass)
             .map(|(_, need)| need)
+    }
+
+    /// What the passes declare their uses with this frame.
+    pub(super) fn frame_inputs(&self) -> FrameInputs<'_> {
+        FrameInputs {
+            dt_s: self.dt_s,
+            targets: self.targets.as_ref(),
+        }
+    }
+
+    /// The version `target` will have when the pass being planned runs: the graph's count of
+    /// the passes that wrote it ([`vk_core::graph::FrameGraph::version`]) plus the passes
+    /// planned to run before it this frame that write it.
+    pub(super) fn version_at(&self, r: &Renderer, target: impl Into<Target>) -> u64 {
+        let target = target.into();
+        let key = target.key();
+        r.graph.version(target) + self.writes.iter().filter(|k| **k == key).count() as u64
     }
 
     /// The render path's passes in frame order, each with this frame's decision.
@@ -81,15 +106,28 @@ impl Plan {
 impl Renderer {
     /// Plans every pass of the render path's [`frame`] in order, resolves the passes that
     /// follow a later one's decision, and prepares those that run.
-    pub(super) fn plan(&mut self, inputs: PlanInputs) -> anyhow::Result<Plan> {
+    pub(super) fn plan(
+        &mut self,
+        inputs: PlanInputs,
+        dt_s: f64,
+        targets: Option<FrameTargets>,
+    ) -> anyhow::Result<Plan> {
         let passes = frame(self.render_path());
         let mut plan = Plan {
             inputs,
+            dt_s,
+            targets,
+            writes: Vec::new(),
             passes,
             decisions: Vec::with_capacity(passes.len()),
         };
         for pass in passes {
             let need = pass.plan(self, &plan)?;
+            if need.runs() {
+                let uses = pass.uses(self, &plan.frame_inputs());
+                let written = uses.iter().filter(|u| is_write(u.access));
+                plan.writes.extend(written.map(|u| u.target.key()));
+            }
             plan.decisions.push((pass.name(), need));
         }
         for k in 0..plan.decisions.len() {

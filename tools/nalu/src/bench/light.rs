@@ -1,5 +1,5 @@
 //! `nalu bench light`: the frame's light transport against the path-traced ground truth
-//! (`hair_engine::bench::light_bench`, which says what is measured) for the default, backlit,
+//! (`nalu_lab::light_bench::light_bench`, which says what is measured) for the default, backlit,
 //! dark and sintel scenes at 320x240 (`--quick`: 160x120, fewer paths), with each variant's
 //! frame cost and a side-by-side PNG per scene: reference | single scattering | stand-in | dual
 //! scattering | FLIP heat-map of the scene's own frame.
@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use anyhow::Context as _;
-use hair_engine::bench::{light_bench, BLOCK_PX};
 use hair_engine::scene::Scene;
+use nalu_lab::light_bench::{light_bench, BLOCK_PX};
 
 use super::output::{Cell, SweepReport, Table};
 use super::BenchEnv;

@@ -11,6 +11,7 @@
 pub mod composite;
 pub mod orbit;
 pub mod panel;
+pub mod scene_controls;
 pub mod screenshot;
 pub mod timings;
 pub mod window;

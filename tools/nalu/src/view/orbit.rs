@@ -3,10 +3,8 @@
 //! pans the target. The moves are hair-engine's `scene_controls` (pure functions on the
 //! scene's camera and light settings); this maps the window's mouse state to them.
 
+pub use super::scene_controls::{angles_of, direction_of, orbit, pan, swing_light, zoom, PITCH_LIMIT_DEG};
 use hair_engine::scene::{CameraSettings, LightSettings};
-pub use hair_engine::scene_controls::{
-    angles_of, direction_of, orbit, pan, swing_light, zoom, PITCH_LIMIT_DEG,
-};
 
 /// What a mouse drag does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -44,8 +44,6 @@ pub(in crate::renderer) struct GeomState {
     pub(in crate::renderer) culled: usize,
     /// This frame interpolates with the visibility flags (false: every hair, the plain shader).
     pub(in crate::renderer) culled_interpolation: bool,
-    /// Interpolations so far (the passes that read the vertices compare it).
-    pub(in crate::renderer) vertex_generation: u64,
 }
 
 impl GeomState {
@@ -94,7 +92,6 @@ impl GeomState {
             flags: Vec::with_capacity(hair_count),
             culled: 0,
             culled_interpolation: false,
-            vertex_generation: 0,
         })
     }
 }
@@ -133,7 +130,6 @@ impl FramePass for Interpolate {
             r.geom.culled_interpolation = true;
             let (culled, hairs) = (r.geom.culled, r.geom.flags.len());
             if work > 0 {
-                r.geom.visibility.write_pod(&r.geom.flags)?;
                 Need::Run(format!("{work} hairs to write ({culled} of {hairs} culled)"))
             } else {
                 Need::Skip(format!(
@@ -141,14 +137,18 @@ impl FramePass for Interpolate {
                 ))
             }
         };
-        if need.runs() {
-            r.geom.vertex_generation += 1;
-        }
         Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         InterpolatePass::uses(&r.geom.buffers)
+    }
+
+    fn prepare(&self, r: &mut Renderer) -> anyhow::Result<()> {
+        if r.geom.culled_interpolation {
+            r.geom.visibility.write_pod(&r.geom.flags)?;
+        }
+        Ok(())
     }
 
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {

@@ -25,8 +25,6 @@ pub(in crate::renderer) struct TableState {
     pub(in crate::renderer) material: MarschnerParams,
     /// The material's uniform block (written every frame).
     pub(in crate::renderer) ubo: Buffer,
-    /// Table builds so far (the main pass compares it).
-    pub(in crate::renderer) generation: u64,
 }
 
 impl TableState {
@@ -48,7 +46,6 @@ impl TableState {
             material: material_params(m)?,
             luts,
             ubo,
-            generation: 0,
         })
     }
 
@@ -83,9 +80,6 @@ impl FramePass for Luts {
                 Need::Skip("material unchanged".into())
             }
         });
-        if need.runs() {
-            r.tables.generation += 1;
-        }
         Ok(need)
     }
 

@@ -17,7 +17,8 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::resolve::{HairListDraw, HairListPass};
 use hair_render::shadow::uniforms::OsmUniforms;
 use std::sync::Arc;
-use vk_core::graph::{access, overwrite, PassScope, Use};
+use vk_core::access::is_write;
+use vk_core::graph::{access, overwrite, PassScope, Target, TargetKey, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
 /// The head's mesh as the main pass and the opacity maps' occluder draw it.
@@ -41,8 +42,11 @@ pub(in crate::renderer) struct MainState {
     pub(in crate::renderer) kbuffer: super::kbuffer::KBufferState,
     /// This frame's hair shader variant (planned by the main pass).
     pub(in crate::renderer) variant: HairVariant,
-    /// What the image in the colour target was drawn from (None: not drawn yet).
-    pub(in crate::renderer) drawn: Option<MainInputs>,
+    /// What this frame draws from, as planned.
+    pub(in crate::renderer) planned: Option<MainInputs>,
+    /// What the image in the colour target was drawn from, and the versions of what it read
+    /// (None: not drawn yet).
+    pub(in crate::renderer) drawn: Option<(MainInputs, ReadVersions)>,
     /// Leave zero-strength lobes out of the hair shader (false: always the full shader, to
     /// check the masked variants against it).
     pub(in crate::renderer) mask_lobes: bool,
@@ -110,6 +114,7 @@ impl MainState {
             resolve,
             kbuffer,
             variant,
+            planned: None,
             drawn: None,
             mask_lobes: true,
             skip_resolve: false,
@@ -131,11 +136,12 @@ pub(in crate::renderer) struct MainInputs {
     /// `render.path` and `render.resolve_k`.
     path: DrawPath,
     resolve_k: u32,
-    /// Bumped by every interpolation, table build and opacity-map build.
-    vertex_generation: u64,
-    lut_generation: u64,
-    osm_generation: u64,
 }
+
+/// What the main pass reads, each with its version (how many passes had written it, the
+/// frame graph's count): an upstream pass that rewrites one (the vertices, the tables, the
+/// maps) changes it.
+pub(in crate::renderer) type ReadVersions = Vec<(TargetKey, String, u64)>;
 
 /// The hair shader variant the scene asks for.
 pub(super) fn hair_variant(r: &Renderer) -> HairVariant {
@@ -156,64 +162,77 @@ pub(super) fn hair_variant(r: &Renderer) -> HairVariant {
     }
 }
 
-/// Whether the main pass redraws this frame on `path` and what it would draw from: only when
-/// one of its inputs differs from the drawn image's.
-fn decide(r: &Renderer, plan: &Plan, path: DrawPath) -> (Need, MainInputs) {
+/// Whether the main pass redraws this frame on `main`'s path and what it would draw from: only
+/// when one of its inputs differs from the drawn image's, or a pass before it rewrote what it
+/// reads.
+fn decide(r: &Renderer, plan: &Plan, main: &Main) -> (Need, MainInputs) {
     let inputs = MainInputs {
         frame: plan.inputs.frame,
         material: plan.inputs.material,
         osm_lookup: r.shadows.lookup,
         variant: hair_variant(r),
-        path,
+        path: main.0,
         resolve_k: r.scene.render.resolve_k,
-        vertex_generation: r.geom.vertex_generation,
-        lut_generation: r.tables.generation,
-        osm_generation: r.shadows.generation,
     };
+    let versions: ReadVersions = main
+        .reads(r, &plan.frame_inputs())
+        .into_iter()
+        .map(|t| {
+            let name = t.name().unwrap_or("a resource").to_string();
+            (t.key(), name, plan.version_at(r, t))
+        })
+        .collect();
     let need = Need::forced_or(r.frame.force_all, || {
         if r.frame.into_caller_targets {
             Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
         } else {
             match &r.main.drawn {
                 None => Need::Run("first frame".into()),
-                Some(drawn) if *drawn == inputs => {
+                Some((drawn, seen)) if *drawn == inputs && *seen == versions => {
                     Need::Skip("image unchanged: its inputs are those of the last drawn frame".into())
                 }
-                Some(drawn) => Need::Run(changes(drawn, &inputs)),
+                Some((drawn, seen)) => Need::Run(changes(drawn, seen, &inputs, &versions)),
             }
         }
     });
     (need, inputs)
 }
 
-/// Why the main pass redraws: the inputs that differ from the drawn image's.
-fn changes(drawn: &MainInputs, now: &MainInputs) -> String {
-    let mut why = Vec::new();
-    if drawn.frame != now.frame {
-        why.push("camera, light or exposure changed");
-    }
-    if drawn.material != now.material {
-        why.push("material changed");
-    }
-    if drawn.osm_lookup != now.osm_lookup {
-        why.push("shadow look-up changed");
-    }
-    if drawn.variant != now.variant {
-        why.push("shader variant changed");
-    }
-    if (drawn.path, drawn.resolve_k) != (now.path, now.resolve_k) {
-        why.push("render path changed");
-    }
-    if drawn.vertex_generation != now.vertex_generation {
-        why.push("hair vertices rewritten");
-    }
-    if drawn.lut_generation != now.lut_generation {
-        why.push("tables rebuilt");
-    }
-    if drawn.osm_generation != now.osm_generation {
-        why.push("opacity maps rebuilt");
+/// Why the main pass redraws: the inputs that differ from the drawn image's, and what was
+/// rewritten since.
+fn changes(drawn: &MainInputs, seen: &ReadVersions, now: &MainInputs, versions: &ReadVersions) -> String {
+    let mut why: Vec<String> = Vec::new();
+    let mut note = |changed: bool, what: &str| {
+        if changed {
+            why.push(what.into());
+        }
+    };
+    note(drawn.frame != now.frame, "camera, light or exposure changed");
+    note(drawn.material != now.material, "material changed");
+    note(drawn.osm_lookup != now.osm_lookup, "shadow look-up changed");
+    note(drawn.variant != now.variant, "shader variant changed");
+    note(
+        (drawn.path, drawn.resolve_k) != (now.path, now.resolve_k),
+        "render path changed",
+    );
+    for (key, name, version) in versions {
+        let before = seen.iter().find(|(k, _, _)| k == key).map(|(_, _, v)| *v);
+        if before != Some(*version) {
+            why.push(format!("{name} rewritten"));
+        }
     }
     why.join(", ")
+}
+
+impl Main {
+    /// What it reads (its uses that do not write), by target.
+    fn reads(&self, r: &Renderer, f: &FrameInputs) -> Vec<Target> {
+        self.uses(r, f)
+            .into_iter()
+            .filter(|u| !is_write(u.access))
+            .map(|u| u.target)
+            .collect()
+    }
 }
 
 impl FramePass for Main {
@@ -222,13 +241,9 @@ impl FramePass for Main {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let (need, inputs) = decide(r, plan, self.0);
+        let (need, inputs) = decide(r, plan, self);
         r.main.variant = inputs.variant;
-        if need.runs() {
-            // The renderer's own target holds what it drew; after drawing elsewhere it holds
-            // an older image, so the next own frame redraws.
-            r.main.drawn = (!r.frame.into_caller_targets).then_some(inputs);
-        }
+        r.main.planned = need.runs().then_some(inputs);
         Ok(need)
     }
 
@@ -320,7 +335,22 @@ impl FramePass for Main {
         })();
         // SAFETY: pairs with cmd_begin_rendering in begin_main.
         unsafe { ctx.device().cmd_end_rendering(cmd) };
-        drawn.context("main pass")
+        drawn.context("main pass")?;
+        // The renderer's own target holds what it drew, from what it read as of now; after
+        // drawing elsewhere it holds an older image, so the next own frame redraws.
+        let versions: ReadVersions = self
+            .reads(r, f)
+            .into_iter()
+            .map(|t| {
+                let name = t.name().unwrap_or("a resource").to_string();
+                (t.key(), name, scope.version(t))
+            })
+            .collect();
+        let planned = r.main.planned.take();
+        r.main.drawn = planned
+            .filter(|_| !r.frame.into_caller_targets)
+            .map(|inputs| (inputs, versions));
+        Ok(())
     }
 }
 

@@ -9,7 +9,7 @@ use crate::renderer::SPHERE_PAD_M;
 use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH};
 use crate::scene::Scene;
 use anyhow::Context as _;
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OpacityMaps, OsmBuildPass};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmLookupKind, OsmSettings, OsmUniforms};
@@ -28,8 +28,6 @@ pub(in crate::renderer) struct ShadowState {
     pub(in crate::renderer) built: Option<(OsmBuild, OsmUniforms)>,
     /// The block as written for this frame's look-up.
     pub(in crate::renderer) lookup: OsmUniforms,
-    /// Builds so far (the main pass compares it).
-    pub(in crate::renderer) generation: u64,
 }
 
 impl ShadowState {
@@ -46,7 +44,6 @@ impl ShadowState {
             sphere: BoundingSphere::from_points(&points_of(start), SPHERE_PAD_M),
             built: None,
             lookup: bytemuck::Zeroable::zeroed(),
-            generation: 0,
         })
     }
 
@@ -73,13 +70,15 @@ fn hair_draw(r: &Renderer) -> HairDraw {
 pub(in crate::renderer) struct OsmBuild {
     pub(in crate::renderer) uniforms: OsmUniforms,
     pub(in crate::renderer) head_model: Mat4,
-    pub(in crate::renderer) vertex_generation: u64,
+    /// The render vertices' version (passes that wrote them) the build drew.
+    pub(in crate::renderer) vertices_version: u64,
 }
 
 /// Whether the maps are rebuilt this frame (the same for both passes), with the build key and
 /// the uniform block the scene asks for now. Rebuilt only when the hair's vertices, the light
 /// frame or the head pose changed: kappa and the z-bias enter the look-up alone.
-fn rebuild(r: &Renderer, toward_light: Vec3) -> anyhow::Result<(Need, OsmBuild, OsmUniforms)> {
+fn rebuild(r: &Renderer, plan: &Plan) -> anyhow::Result<(Need, OsmBuild, OsmUniforms)> {
+    let toward_light = plan.inputs.toward_light;
     let shadows = r.scene.shadows.enabled;
     let s = &r.scene.shadows;
     let settings = OsmSettings {
@@ -100,7 +99,7 @@ fn rebuild(r: &Renderer, toward_light: Vec3) -> anyhow::Result<(Need, OsmBuild, 
             ..want
         },
         head_model: pose_matrix(&r.frame.head_pose),
-        vertex_generation: r.geom.vertex_generation,
+        vertices_version: plan.version_at(r, r.geom.buffers.vertices()),
     };
     let need = if !shadows {
         Need::Skip("shadows switched off".into())
@@ -112,7 +111,7 @@ fn rebuild(r: &Renderer, toward_light: Vec3) -> anyhow::Result<(Need, OsmBuild, 
             Some((built, _)) if *built == key => Need::Skip("hair, light and head unchanged".into()),
             Some((built, _)) => {
                 let mut why = Vec::new();
-                if built.vertex_generation != key.vertex_generation {
+                if built.vertices_version != key.vertices_version {
                     why.push("hair moved");
                 }
                 if built.uniforms != key.uniforms {
@@ -138,7 +137,7 @@ impl FramePass for FirstDepth {
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
         // Deep or not as the block this frame writes (the build's plan writes it afterwards).
-        let (need, _, want) = rebuild(r, plan.inputs.toward_light)?;
+        let (need, _, want) = rebuild(r, plan)?;
         Ok(match need {
             Need::Run(_) if OsmLookupKind::of(&want) != OsmLookupKind::Deep => {
                 Need::Skip("uniform planes".into())
@@ -174,9 +173,8 @@ impl FramePass for Build {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let (need, key, want) = rebuild(r, plan.inputs.toward_light)?;
+        let (need, key, want) = rebuild(r, plan)?;
         let lookup = if need.runs() {
-            r.shadows.generation += 1;
             r.shadows.built = Some((key, want));
             want
         } else if let Some((_, built)) = &r.shadows.built {

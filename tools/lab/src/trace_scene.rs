@@ -11,9 +11,9 @@ use hair_render::fragment_list::srgb_level;
 use hair_trace::{TraceCamera, TraceLight, TraceScene};
 use vk_core::Context;
 
-use crate::export::{render_hair_points, settled_guides};
-use crate::renderer::{material_params, scene_camera, scene_lighting, BACKGROUND};
-use crate::scene::Scene;
+use crate::settled_hair::{render_hair_points, settled_guides};
+use hair_engine::renderer::{material_params, scene_camera, scene_lighting, BACKGROUND};
+use hair_engine::scene::Scene;
 
 /// A scene and its camera, ready for [`hair_trace::Tracer`].
 #[derive(Debug, Clone)]

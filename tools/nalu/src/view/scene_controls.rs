@@ -2,8 +2,8 @@
 //! (orbit around the target, zoom, pan in the view plane, swing the light), so a viewer, the
 //! CLI's or an embedding application's, only maps its input events to these calls.
 
-use crate::scene::{CameraSettings, LightSettings};
 use glam::Vec3;
+use hair_engine::scene::{CameraSettings, LightSettings};
 
 /// Degrees of yaw/pitch per pixel dragged.
 pub const ORBIT_DEG_PER_PX: f32 = 0.3;

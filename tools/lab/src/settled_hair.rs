@@ -13,8 +13,8 @@ use hair_sim::gpu::SimGpu;
 use hair_sim::HeadPose;
 use vk_core::Context;
 
-use crate::renderer::SETTLE_STEP_S;
-use crate::scene::Scene;
+use hair_engine::renderer::SETTLE_STEP_S;
+use hair_engine::scene::Scene;
 
 /// The guides after `sim.settle_s` of simulation with the head still (the rest pose when the
 /// simulation is off or the settle time is 0).
@@ -29,8 +29,8 @@ pub fn settled_guides(
     }
     let strands = geometry.sim_strands().context("guide hairs for the simulation")?;
     // The renderer's parameters and colliders, so the exported guides are the ones it draws.
-    let colliders = crate::renderer::sim_colliders(scene, geometry)?;
-    let params = crate::renderer::sim_params_of(scene);
+    let colliders = hair_engine::renderer::sim_colliders(scene, geometry)?;
+    let params = hair_engine::renderer::sim_params_of(scene);
     let mut sim =
         SimGpu::new(ctx, &strands, &params, &colliders, HeadPose::IDENTITY).context("simulation")?;
     let mut left = scene.sim.settle_s;

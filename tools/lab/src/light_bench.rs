@@ -28,9 +28,9 @@ use hair_trace::{TraceImage, TraceSettings, Tracer, Transport};
 use vk_core::Context;
 
 use crate::image_compare::{compare, ImageComparison, LinearImage};
-use crate::renderer::Renderer;
-use crate::scene::{MotionPreset, Scene};
 use crate::trace_scene::{film, radiance_of_display, srgb8_through_film, trace_inputs};
+use hair_engine::renderer::Renderer;
+use hair_engine::scene::{MotionPreset, Scene};
 
 /// Side of the pixel blocks of the block error.
 pub const BLOCK_PX: u32 = 4;
@@ -190,8 +190,8 @@ fn frame_radiance(
 ) -> anyhow::Result<(Vec<[f32; 3]>, Vec<u8>, f64)> {
     let exposure = f64::from(scene.light.exposure);
     let mut renderer = Renderer::new(ctx, scene.clone(), width, height)?;
-    if renderer.scene.sim.enabled {
-        renderer.settle(renderer.scene.sim.settle_s)?;
+    if renderer.scene().sim.enabled {
+        renderer.settle(renderer.scene().sim.settle_s)?;
     }
     // dt = 0: the hair stays where settling left it, which is what the reference traces.
     let timings = renderer.frame(0.0)?;
