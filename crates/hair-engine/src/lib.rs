@@ -19,5 +19,5 @@ pub mod scene;
 pub mod scene_keys;
 
 pub use error::{EngineError, EngineResult};
-pub use renderer::{FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};
+pub use renderer::{DebugOptions, FrameTargets, PassReport, RecordedFrame, Renderer, SettleOutcome};
 pub use scene::Scene;

@@ -179,6 +179,10 @@ pub struct PassScope<'a> {
     graph: &'a mut FrameGraph,
     ctx: &'a Context,
     cmd: vk::CommandBuffer,
+    /// The pass's name and what it declared: [`Self::buffer`] and [`Self::image`] hand out
+    /// only those.
+    name: &'a str,
+    declared: Vec<TargetKey>,
 }
 
 impl PassScope<'_> {
@@ -192,11 +196,32 @@ impl PassScope<'_> {
         self.cmd
     }
 
+    /// `buffer`'s handle, to bind: a pass binds only what it declared (checked in debug builds).
+    pub fn buffer(&self, buffer: &Buffer) -> vk::Buffer {
+        self.check_declared(buffer.into(), buffer.name());
+        buffer.raw()
+    }
+
+    /// `image`'s handle, to bind or copy: as [`Self::buffer`].
+    pub fn image(&self, image: &Image) -> vk::Image {
+        self.check_declared(image.into(), image.name());
+        image.raw()
+    }
+
+    fn check_declared(&self, target: Target, name: &str) {
+        debug_assert!(
+            self.declared.contains(&target.key()),
+            "pass {} binds {name} without declaring it",
+            self.name
+        );
+    }
+
     /// Before the pass's next step: records the barriers `uses` need after everything recorded
     /// so far, and logs them with the pass (marked "within").
     pub fn sync(&mut self, uses: &[Use]) {
         let (buffers, images, text) = self.graph.derive(uses);
         crate::access::cmd_barriers(self.ctx, self.cmd, &buffers, &images);
+        self.declared.extend(uses.iter().map(|u| u.target.key()));
         if let Some(entry) = self.graph.log.last_mut() {
             entry
                 .barriers
@@ -472,6 +497,8 @@ impl FrameGraph {
             graph: self,
             ctx,
             cmd,
+            name,
+            declared: uses.iter().map(|u| u.target.key()).collect(),
         };
         match profiler {
             Some(p) => p.scope(cmd, name, || record(&mut scope)),

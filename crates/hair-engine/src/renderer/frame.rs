@@ -11,16 +11,14 @@ pub(super) struct FrameState {
     pub(super) time_s: f64,
     /// This frame's head pose.
     pub(super) head_pose: HeadPose,
-    /// Every pass runs, without culling ([`Renderer::set_force_all`]).
-    pub(super) force_all: bool,
     /// The frame [`Renderer::record_frame`] recorded and [`Renderer::finish_frame`] has not
     /// finished yet.
     pub(super) pending: Option<Plan>,
     /// This frame draws into the caller's targets (the main pass always runs then: they are
     /// not known to hold the last image).
     pub(super) into_caller_targets: bool,
-    /// The debug views switched on, by pass name ([`Renderer::set_debug_view`]).
-    pub(super) debug_views: Vec<&'static str>,
+    /// The debug switches ([`Renderer::set_debug_options`]).
+    pub(super) debug: DebugOptions,
 }
 
 impl FrameState {
@@ -30,10 +28,9 @@ impl FrameState {
             motion,
             time_s: 0.0,
             head_pose: HeadPose::IDENTITY,
-            force_all: false,
             pending: None,
             into_caller_targets: false,
-            debug_views: Vec::new(),
+            debug: DebugOptions::default(),
         }
     }
 }
@@ -145,34 +142,6 @@ impl Renderer {
             self.complete_frame(&plan)
         })()
         .classified()
-    }
-
-    /// Switches the debug view `name` (one of [`Self::debug_views`]) on or off from the next
-    /// frame, which redraws.
-    pub fn set_debug_view(&mut self, name: &str, on: bool) -> EngineResult<()> {
-        let Some(view) = passes::debug_views().into_iter().find(|v| *v == name) else {
-            return Err(crate::error::EngineError::Usage(anyhow::anyhow!(
-                "no debug view named {name:?} (there are: {})",
-                passes::debug_views().join(", ")
-            )));
-        };
-        self.frame.debug_views.retain(|v| *v != view);
-        if on {
-            self.frame.debug_views.push(view);
-        }
-        // The image in the target was drawn without (or with) it.
-        self.main.drawn = None;
-        Ok(())
-    }
-
-    /// Every debug view a frame can draw, by name.
-    pub fn debug_views() -> Vec<&'static str> {
-        passes::debug_views()
-    }
-
-    /// Whether the debug view `name` is switched on.
-    pub(super) fn debug_view_on(&self, name: &str) -> bool {
-        self.frame.debug_views.contains(&name)
     }
 
     /// What the graph last left `target` in (a read-back or a caller orders against it): for

@@ -26,6 +26,7 @@
 //! skipping is tested against.
 
 mod cull;
+mod debug;
 #[cfg(test)]
 mod device_limit_tests;
 #[cfg(test)]
@@ -56,6 +57,7 @@ pub use params::{hair_ambient_colour, material_params, pose_matrix, sim_collider
 use params::{lut_variant_of, motion_of, new_opacity_maps, points_of, wind_blows};
 use plan::{Plan, PlanInputs};
 
+pub use debug::DebugOptions;
 pub use frame::{scene_camera, scene_lighting};
 pub use frame_types::{FrameTargets, IsolatedPass, PassReport, RecordedFrame};
 pub use path::{resolved_path, resolved_raster, DrawPath, PathLimits};
@@ -261,12 +263,6 @@ impl Renderer {
     /// The scene geometry (head, guides, layout).
     pub fn geometry(&self) -> &SceneGeometry {
         &self.groom.geometry
-    }
-
-    /// Runs every pass every frame, without culling (`true`), or only what the scene needs
-    /// (`false`, the default). The forced frame is the reference the skipping is checked against.
-    pub fn set_force_all(&mut self, force: bool) {
-        self.frame.force_all = force;
     }
 
     /// How the hair moved over the last simulated frame, and whether the simulation sleeps.

@@ -32,14 +32,14 @@ impl Renderer {
     /// parameters); cheap when nothing structural changed.
     pub(super) fn sync_resources(&mut self) -> anyhow::Result<()> {
         if (&self.scene.groom, &self.scene.head) != (&self.groom.built_from.0, &self.groom.built_from.1) {
-            let (w, h, force) = (self.targets.width, self.targets.height, self.frame.force_all);
+            let (w, h, debug) = (self.targets.width, self.targets.height, self.frame.debug.clone());
             let settle = self.scene.sim.settle_s;
             let mut fresh =
                 Renderer::new(&self.ctx, self.scene.clone(), w, h).context("rebuilding the groom")?;
             if fresh.scene.sim.enabled {
                 fresh.settle(settle)?;
             }
-            fresh.frame.force_all = force;
+            fresh.frame.debug = debug;
             *self = fresh;
             return Ok(());
         }

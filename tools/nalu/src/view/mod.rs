@@ -91,6 +91,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<()> {
         started: Instant::now(),
         shot_requests: Vec::new(),
         shot_names: screenshot::ScreenshotNames::new(Path::new("."), args.screenshot.as_deref()),
+        debug_views: Vec::new(),
         ctx,
     };
     event_loop.set_control_flow(ControlFlow::Poll);
@@ -163,13 +164,23 @@ struct App {
     /// Screenshots asked for since the last frame, each with its own file.
     shot_requests: Vec<ShotRequest>,
     shot_names: screenshot::ScreenshotNames,
+    /// The debug views switched on in the panel (kept when the renderer is rebuilt).
+    debug_views: Vec<&'static str>,
     ctx: Arc<Context>,
 }
 
-fn build_renderer(ctx: &Arc<Context>, scene: &Scene, size: (u32, u32)) -> anyhow::Result<Renderer> {
+fn build_renderer(
+    ctx: &Arc<Context>,
+    scene: &Scene,
+    size: (u32, u32),
+    debug_views: &[&str],
+) -> anyhow::Result<Renderer> {
     let mut r = crate::progress::with_spinner("building the scene", || {
         Renderer::new(ctx, scene.clone(), size.0, size.1)
     })?;
+    for view in debug_views {
+        r.set_debug_view(view, true)?;
+    }
     if r.scene().sim.enabled {
         crate::progress::settle_with_bar(&mut r, scene.sim.settle_s)?;
     }
@@ -197,7 +208,12 @@ impl App {
                 height: self.args.height,
             };
         }
-        let renderer = build_renderer(&self.ctx, &self.scene, render_size(px, self.scale))?;
+        let renderer = build_renderer(
+            &self.ctx,
+            &self.scene,
+            render_size(px, self.scale),
+            &self.debug_views,
+        )?;
         let format = if target.swapchain.format().format == vk::Format::UNDEFINED {
             vk::Format::B8G8R8A8_SRGB
         } else {
@@ -299,7 +315,7 @@ impl App {
             gpu.resized_at = None;
             self.ctx.wait_idle()?;
             let scene = gpu.renderer.scene().clone();
-            gpu.renderer = build_renderer(&self.ctx, &scene, want)?;
+            gpu.renderer = build_renderer(&self.ctx, &scene, want, &self.debug_views)?;
         }
 
         // The panel.
@@ -307,7 +323,12 @@ impl App {
         let raw = gpu.egui_state.take_egui_input(&window);
         let compact = window_px.width < COMPACT_BELOW_PX;
         let mut actions = Vec::new();
+        let debug_views: Vec<(&'static str, bool)> = Renderer::debug_views()
+            .into_iter()
+            .map(|v| (v, self.debug_views.contains(&v)))
+            .collect();
         let info = PanelInfo {
+            debug_views: &debug_views,
             device: &self.ctx.info().name,
             render_px: gpu.renderer.size(),
             window_px: (window_px.width, window_px.height),
@@ -325,11 +346,19 @@ impl App {
             .handle_platform_output(&window, output.platform_output);
         let primitives = gpu.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         gpu.compositor.update_textures(output.textures_delta)?;
+        let mut switched = Vec::new();
         for action in actions {
             match action {
                 PanelAction::Screenshot => self.request_screenshot(),
                 PanelAction::ResetCamera => self.scene.camera = self.file_scene.camera.clone(),
                 PanelAction::ResetScene => self.scene = self.file_scene.clone(),
+                PanelAction::DebugView { name, on } => {
+                    self.debug_views.retain(|v| *v != name);
+                    if on {
+                        self.debug_views.push(name);
+                    }
+                    switched.push((name, on));
+                }
             }
         }
 
@@ -337,6 +366,9 @@ impl App {
         let Some(gpu) = self.gpu.as_mut() else {
             return Ok(());
         };
+        for (name, on) in switched {
+            gpu.renderer.set_debug_view(name, on)?;
+        }
         let passes = gpu.renderer.frame(self.scene.motion.dt_s)?;
 
         let Some(acquired) = gpu.target.swapchain.acquire(window_px)? else {

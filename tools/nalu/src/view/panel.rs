@@ -30,6 +30,13 @@ pub enum PanelAction {
     ResetCamera,
     /// Put every setting back to the scene file's.
     ResetScene,
+    /// Switch a debug view (`hair_engine::Renderer::debug_views`) on or off.
+    DebugView {
+        /// The view's name.
+        name: &'static str,
+        /// On or off.
+        on: bool,
+    },
 }
 
 /// Facts the panel shows.
@@ -47,6 +54,8 @@ pub struct PanelInfo<'a> {
     pub status: &'a str,
     /// Start with every section of the controls expanded (the viewer starts them collapsed).
     pub expand_sections: bool,
+    /// Every debug view the renderer offers, and whether it is on.
+    pub debug_views: &'a [(&'static str, bool)],
 }
 
 /// Draws the controls and the timing window. `compact` (small windows) starts both
@@ -62,9 +71,10 @@ pub fn show(ctx: &egui::Context, scene: &mut Scene, info: &PanelInfo<'_>, compac
             // Scrolls only when the open sections do not fit the window (the window's own
             // scroll area would always take the full height).
             let max_h = (ctx.content_rect().height() - 60.0).max(80.0);
-            egui::ScrollArea::vertical()
-                .max_height(max_h)
-                .show(ui, |ui| controls(ui, scene, info.expand_sections, &mut actions));
+            egui::ScrollArea::vertical().max_height(max_h).show(ui, |ui| {
+                controls(ui, scene, info.expand_sections, &mut actions);
+                debug_views(ui, info, &mut actions);
+            });
         });
     egui::Window::new("GPU timings")
         .default_open(!compact)
@@ -214,6 +224,20 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
         });
 }
 
+/// The renderer's debug views, each a checkbox.
+fn debug_views(ui: &mut Ui, info: &PanelInfo<'_>, actions: &mut Vec<PanelAction>) {
+    CollapsingHeader::new("Debug views")
+        .default_open(info.expand_sections)
+        .show(ui, |ui| {
+            for &(name, on) in info.debug_views {
+                let mut checked = on;
+                if ui.checkbox(&mut checked, name).changed() {
+                    actions.push(PanelAction::DebugView { name, on: checked });
+                }
+            }
+        });
+}
+
 fn timings(ui: &mut Ui, info: &PanelInfo<'_>) {
     let t = info.timings;
     ui.label(format!("render {}x{}", info.render_px.0, info.render_px.1))
@@ -261,6 +285,7 @@ mod tests {
             timings: &timings,
             status: "",
             expand_sections: true,
+            debug_views: &[("shadow map view", false)],
         };
         let mut actions = Vec::new();
         for _ in 0..frames {

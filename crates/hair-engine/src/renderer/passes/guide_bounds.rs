@@ -17,7 +17,7 @@ impl FramePass for GuideBounds {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        Ok(Need::forced_or(r.frame.force_all, || {
+        Ok(Need::forced_or(r.frame.debug.force_all, || {
             if plan.runs(PASS_SIM) {
                 Need::Run("guides simulated this frame".into())
             } else {
@@ -36,8 +36,8 @@ impl FramePass for GuideBounds {
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         let cmd = scope.cmd();
         let (src, dst, bytes) = (
-            r.sim.gpu.positions_buffer().raw(),
-            r.sim.bounds_readback.raw(),
+            scope.buffer(r.sim.gpu.positions_buffer()),
+            scope.buffer(&r.sim.bounds_readback),
             r.sim.bounds_readback.size(),
         );
         // SAFETY: both buffers are live and `bytes` long; cmd is recording.

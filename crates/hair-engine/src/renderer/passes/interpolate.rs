@@ -10,7 +10,8 @@ use hair_geom::gpu::{GeomBuffers, GeomPasses, InterpolatePass, INTERPOLATE_BINDI
 use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
 use std::sync::Arc;
-use vk_core::graph::{PassScope, Use};
+use vk_core::access::AccessType;
+use vk_core::graph::{access, PassScope, Use};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
@@ -105,7 +106,7 @@ impl FramePass for Interpolate {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        let need = if r.frame.force_all {
+        let need = if r.frame.debug.force_all {
             r.geom.written.fill(HairWritten::Current);
             r.geom.culled = 0;
             r.geom.culled_interpolation = false;
@@ -141,7 +142,11 @@ impl FramePass for Interpolate {
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
-        InterpolatePass::uses(&r.geom.buffers)
+        let mut uses = InterpolatePass::uses(&r.geom.buffers);
+        if r.geom.culled_interpolation {
+            uses.push(access(&r.geom.visibility, AccessType::ComputeShaderReadOther));
+        }
+        uses
     }
 
     fn prepare(&self, r: &mut Renderer) -> anyhow::Result<()> {
@@ -159,10 +164,10 @@ impl FramePass for Interpolate {
             r.geom.interpolate_culled.dispatch_linear(
                 cmd,
                 &[
-                    Bound::Buffer(geom.smooth().raw()),
-                    Bound::Buffer(geom.hair_params().raw()),
-                    Bound::Buffer(geom.vertices().raw()),
-                    Bound::Buffer(r.geom.visibility.raw()),
+                    Bound::Buffer(scope.buffer(geom.smooth())),
+                    Bound::Buffer(scope.buffer(geom.hair_params())),
+                    Bound::Buffer(scope.buffer(geom.vertices())),
+                    Bound::Buffer(scope.buffer(&r.geom.visibility)),
                 ],
                 bytemuck::bytes_of(&push),
                 push.group_count(),

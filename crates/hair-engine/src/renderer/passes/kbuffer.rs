@@ -13,6 +13,7 @@ use hair_render::kbuffer::{HairKBufferPass, KBuffer, KBufferResolvePass, KRaster
 use hair_render::kbuffer_raster::{HairRasterDispatch, HairRasterPass};
 use hair_render::resolve::{HairListDraw, HairListPass};
 use std::sync::Arc;
+use vk_core::access::AccessType;
 use vk_core::graph::{access, overwrite, PassScope, Use};
 use vk_core::{vk, Context};
 
@@ -143,16 +144,21 @@ impl FramePass for BuildKBuffer {
                 access(depth, HairRasterPass::DEPTH_ACCESS),
                 access(r.geom.buffers.vertices(), read),
                 access(&r.main.resolve.shaded, read),
+                access(&r.geom.hair_indices, read),
+                access(&r.main.frame_ubo, AccessType::ComputeShaderReadUniformBuffer),
                 access(slots, HairRasterPass::KBUFFER_ACCESS),
             ];
         }
-        vec![
+        let mut uses = vec![
             access(depth, HairKBufferPass::DEPTH_ACCESS),
             access(r.geom.buffers.vertices(), HairKBufferPass::VERTICES_ACCESS),
             access(&r.main.resolve.shaded, HairListPass::VERTICES_ACCESS),
+            access(&r.geom.hair_indices, AccessType::IndexBuffer),
             access(slots, KBuffer::BUILD_ACCESS),
             overwrite(sum, KBuffer::TAIL_BUILD_ACCESS),
-        ]
+        ];
+        uses.extend(super::draw_uniforms(&r.main.frame_ubo));
+        uses
     }
 
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, f: &FrameInputs) -> anyhow::Result<()> {
@@ -166,10 +172,10 @@ impl FramePass for BuildKBuffer {
             .context("k-buffer not allocated")?;
         if kb.raster() == KRaster::Compute {
             let dispatch = HairRasterDispatch {
-                frame_ubo: r.main.frame_ubo.raw(),
-                vertices: r.geom.buffers.vertices().raw(),
-                shaded: r.main.resolve.shaded.raw(),
-                index_buffer: r.geom.hair_indices.raw(),
+                frame_ubo: scope.buffer(&r.main.frame_ubo),
+                vertices: scope.buffer(r.geom.buffers.vertices()),
+                shaded: scope.buffer(&r.main.resolve.shaded),
+                index_buffer: scope.buffer(&r.geom.hair_indices),
                 index_count: r.geom.hair_index_count,
                 head_depth: depth_view,
                 split: r.raster() == RasterKey::ComputeAa,
@@ -189,10 +195,10 @@ impl FramePass for BuildKBuffer {
             height: r.targets.height,
         };
         let draw = HairListDraw {
-            frame_ubo: r.main.frame_ubo.raw(),
-            vertices: r.geom.buffers.vertices().raw(),
-            shaded: r.main.resolve.shaded.raw(),
-            index_buffer: r.geom.hair_indices.raw(),
+            frame_ubo: scope.buffer(&r.main.frame_ubo),
+            vertices: scope.buffer(r.geom.buffers.vertices()),
+            shaded: scope.buffer(&r.main.resolve.shaded),
+            index_buffer: scope.buffer(&r.geom.hair_indices),
             index_count: r.geom.hair_index_count,
             _resources: std::marker::PhantomData,
         };

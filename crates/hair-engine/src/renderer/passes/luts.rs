@@ -69,7 +69,7 @@ impl FramePass for Luts {
     }
 
     fn plan(&self, r: &mut Renderer, _: &Plan) -> anyhow::Result<Need> {
-        let need = Need::forced_or(r.frame.force_all, || {
+        let need = Need::forced_or(r.frame.debug.force_all, || {
             if r.tables.luts.built_params().is_none() {
                 Need::Run("first build".into())
             } else if r.tables.luts.needs_rebuild(&r.tables.material) {

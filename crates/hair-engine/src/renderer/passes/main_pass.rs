@@ -17,7 +17,7 @@ use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::resolve::{HairListDraw, HairListPass};
 use hair_render::shadow::uniforms::OsmUniforms;
 use std::sync::Arc;
-use vk_core::access::is_write;
+use vk_core::access::{is_write, AccessType};
 use vk_core::graph::{access, overwrite, PassScope, Target, TargetKey, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
@@ -182,7 +182,7 @@ fn decide(r: &Renderer, plan: &Plan, main: &Main) -> (Need, MainInputs) {
             (t.key(), name, plan.version_at(r, t))
         })
         .collect();
-    let need = Need::forced_or(r.frame.force_all, || {
+    let need = Need::forced_or(r.frame.debug.force_all, || {
         if r.frame.into_caller_targets {
             Need::Run("drawing into the caller's targets (not known to hold the last image)".into())
         } else {
@@ -255,9 +255,14 @@ impl FramePass for Main {
             overwrite(depth, HairPass::DEPTH_ACCESS),
             access(r.geom.buffers.vertices(), HairPass::VERTICES_ACCESS),
             access(&r.main.head.vertices, HeadPass::VERTICES_ACCESS),
+            access(&r.main.head.indices, AccessType::IndexBuffer),
         ];
+        uses.extend(super::draw_uniforms(&r.main.frame_ubo));
+        if self.0 != DrawPath::KBuffer {
+            uses.push(access(&r.geom.hair_indices, AccessType::IndexBuffer));
+        }
         match self.0 {
-            DrawPath::Forward => {}
+            DrawPath::Forward => uses.extend(super::draw_uniforms(&r.tables.ubo)),
             DrawPath::Resolve => {
                 uses.push(access(&r.main.resolve.shaded, HairListPass::VERTICES_ACCESS));
                 let build = hair_render::fragment_list::FragmentLists::BUILD_ACCESS;
@@ -277,31 +282,32 @@ impl FramePass for Main {
         let cmd = scope.cmd();
         let (color_view, depth_view) = f.target_views(r);
         let variant = r.main.variant;
+        let path = self.0;
         let head = HeadDraw {
-            frame_ubo: r.main.frame_ubo.raw(),
+            frame_ubo: scope.buffer(&r.main.frame_ubo),
             osm: &r.shadows.maps,
-            vertex_buffer: r.main.head.vertices.raw(),
-            index_buffer: r.main.head.indices.raw(),
+            vertex_buffer: scope.buffer(&r.main.head.vertices),
+            index_buffer: scope.buffer(&r.main.head.indices),
             index_count: r.main.head.index_count,
         };
-        let hair = HairDraw {
-            frame_ubo: r.main.frame_ubo.raw(),
-            marschner_ubo: r.tables.ubo.raw(),
+        // Each path binds only what it declared.
+        let hair = (path == DrawPath::Forward).then(|| HairDraw {
+            frame_ubo: scope.buffer(&r.main.frame_ubo),
+            marschner_ubo: scope.buffer(&r.tables.ubo),
             luts: &r.tables.luts,
             osm: &r.shadows.maps,
-            vertex_buffer: r.geom.buffers.vertices().raw(),
-            index_buffer: r.geom.hair_indices.raw(),
+            vertex_buffer: scope.buffer(r.geom.buffers.vertices()),
+            index_buffer: scope.buffer(&r.geom.hair_indices),
             index_count: r.geom.hair_index_count,
-        };
-        let list = HairListDraw {
-            frame_ubo: r.main.frame_ubo.raw(),
-            vertices: r.geom.buffers.vertices().raw(),
-            shaded: r.main.resolve.shaded.raw(),
-            index_buffer: r.geom.hair_indices.raw(),
+        });
+        let list = matches!(path, DrawPath::Resolve | DrawPath::VertexUnsorted).then(|| HairListDraw {
+            frame_ubo: scope.buffer(&r.main.frame_ubo),
+            vertices: scope.buffer(r.geom.buffers.vertices()),
+            shaded: scope.buffer(&r.main.resolve.shaded),
+            index_buffer: scope.buffer(&r.geom.hair_indices),
             index_count: r.geom.hair_index_count,
             _resources: std::marker::PhantomData,
-        };
-        let path = self.0;
+        });
         let lists = r.main.resolve.lists.as_ref();
         if path == DrawPath::Resolve && lists.is_none() {
             anyhow::bail!("fragment lists not allocated");
@@ -324,11 +330,13 @@ impl FramePass for Main {
             head_pass.record(cmd, variant.shadows, &head)?;
             ctx.cmd_end_label(cmd);
             ctx.cmd_begin_label(cmd, "hair");
-            match path {
-                DrawPath::Forward => hair_pass.record(cmd, variant, &hair)?,
-                DrawPath::Resolve => list_pass.record(cmd, &list, lists.expect("checked above")),
-                DrawPath::VertexUnsorted => list_pass.record_unsorted(cmd, &list),
-                DrawPath::KBuffer => {}
+            match (path, &hair, &list) {
+                (DrawPath::Forward, Some(hair), _) => hair_pass.record(cmd, variant, hair)?,
+                (DrawPath::Resolve, _, Some(list)) => {
+                    list_pass.record(cmd, list, lists.expect("checked above"))
+                }
+                (DrawPath::VertexUnsorted, _, Some(list)) => list_pass.record_unsorted(cmd, list),
+                _ => {}
             }
             ctx.cmd_end_label(cmd);
             Ok::<_, vk_core::VkError>(())

@@ -52,6 +52,15 @@ impl FrameInputs<'_> {
     }
 }
 
+/// A uniform block that a draw's vertex and fragment shaders read (written by the host
+/// before the submission).
+fn draw_uniforms(block: &vk_core::Buffer) -> [Use; 2] {
+    [
+        access(block, AccessType::VertexShaderReadUniformBuffer),
+        access(block, AccessType::FragmentShaderReadUniformBuffer),
+    ]
+}
+
 /// What the hair shading reads: the lookup tables and the opacity maps it samples (as
 /// `sampled`; the deep maps' first-depth target too, bound whether or not the planes are deep)
 /// and the dual-scattering table (as `table`).

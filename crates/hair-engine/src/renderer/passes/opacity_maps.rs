@@ -56,10 +56,10 @@ impl ShadowState {
 }
 
 /// The hair lines as the build draws them.
-fn hair_draw(r: &Renderer) -> HairDraw {
+fn hair_draw(r: &Renderer, scope: &PassScope<'_>) -> HairDraw {
     HairDraw {
-        vertex_buffer: r.geom.buffers.vertices().raw(),
-        index_buffer: r.geom.hair_indices.raw(),
+        vertex_buffer: scope.buffer(r.geom.buffers.vertices()),
+        index_buffer: scope.buffer(&r.geom.hair_indices),
         index_count: r.geom.hair_index_count,
     }
 }
@@ -103,7 +103,7 @@ fn rebuild(r: &Renderer, plan: &Plan) -> anyhow::Result<(Need, OsmBuild, OsmUnif
     };
     let need = if !shadows {
         Need::Skip("shadows switched off".into())
-    } else if r.frame.force_all {
+    } else if r.frame.debug.force_all {
         Need::Run("forced".into())
     } else {
         match &r.shadows.built {
@@ -159,7 +159,7 @@ impl FramePass for FirstDepth {
         let cmd = scope.cmd();
         r.shadows
             .pass
-            .record_first_depth(&r.ctx, cmd, &r.shadows.maps, &hair_draw(r));
+            .record_first_depth(&r.ctx, cmd, &r.shadows.maps, &hair_draw(r, scope));
         Ok(())
     }
 }
@@ -197,6 +197,7 @@ impl FramePass for Build {
             access(r.geom.buffers.vertices(), OsmBuildPass::VERTICES_ACCESS),
             access(&r.geom.hair_indices, OsmBuildPass::INDICES_ACCESS),
             access(&r.main.head.vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(&r.main.head.indices, OsmBuildPass::INDICES_ACCESS),
         ];
         uses.extend(OsmBuildPass::build_uses(&r.shadows.maps));
         uses
@@ -205,14 +206,15 @@ impl FramePass for Build {
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         let cmd = scope.cmd();
         let occluder = OccluderDraw {
-            vertex_buffer: r.main.head.vertices.raw(),
-            index_buffer: r.main.head.indices.raw(),
+            vertex_buffer: scope.buffer(&r.main.head.vertices),
+            index_buffer: scope.buffer(&r.main.head.indices),
             index_count: r.main.head.index_count,
             model_to_world: pose_matrix(&r.frame.head_pose),
         };
+        let hair = hair_draw(r, scope);
         r.shadows
             .pass
-            .record(&r.ctx, cmd, &r.shadows.maps, &hair_draw(r), Some(&occluder));
+            .record(&r.ctx, cmd, &r.shadows.maps, &hair, Some(&occluder));
         Ok(())
     }
 }

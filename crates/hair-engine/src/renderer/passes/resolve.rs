@@ -107,6 +107,8 @@ impl FramePass for ShadeVertices {
         let mut uses = vec![
             access(r.geom.buffers.vertices(), HairShadePass::VERTICES_ACCESS),
             overwrite(&r.main.resolve.shaded, HairShadePass::SHADED_ACCESS),
+            access(&r.main.frame_ubo, AccessType::ComputeShaderReadUniformBuffer),
+            access(&r.tables.ubo, AccessType::ComputeShaderReadUniformBuffer),
         ];
         uses.extend(super::shading_reads(
             r,
@@ -119,12 +121,12 @@ impl FramePass for ShadeVertices {
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         let cmd = scope.cmd();
         let dispatch = HairShadeDispatch {
-            frame_ubo: r.main.frame_ubo.raw(),
-            marschner_ubo: r.tables.ubo.raw(),
+            frame_ubo: scope.buffer(&r.main.frame_ubo),
+            marschner_ubo: scope.buffer(&r.tables.ubo),
             luts: &r.tables.luts,
             osm: &r.shadows.maps,
-            vertices: r.geom.buffers.vertices().raw(),
-            shaded: r.main.resolve.shaded.raw(),
+            vertices: scope.buffer(r.geom.buffers.vertices()),
+            shaded: scope.buffer(&r.main.resolve.shaded),
             vertex_count: r.geom.buffers.counts().vertex_count(),
         };
         let variant = main_pass::hair_variant(r);

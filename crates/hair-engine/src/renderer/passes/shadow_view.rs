@@ -88,7 +88,7 @@ impl FramePass for ShadowView {
             ]);
         let target = match f.targets {
             Some(t) => t.color_image,
-            None => r.targets.color.raw(),
+            None => scope.image(&r.targets.color),
         };
         // SAFETY: cmd is recording outside a rendering scope; the graph put the map in
         // TRANSFER_SRC and the target in TRANSFER_DST layout; both images are live, and the
@@ -96,7 +96,7 @@ impl FramePass for ShadowView {
         unsafe {
             r.ctx.device().cmd_blit_image(
                 cmd,
-                map.raw(),
+                scope.image(map),
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 target,
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
@@ -159,6 +159,17 @@ mod tests {
             r.frame(0.0).unwrap();
             let plain = r.read_pixels().unwrap();
             r.set_debug_view(PASS_SHADOW_VIEW, true).unwrap();
+            assert_eq!(r.debug_options().views, [PASS_SHADOW_VIEW]);
+            let refused = crate::renderer::DebugOptions {
+                views: vec!["no such view".into()],
+                ..r.debug_options().clone()
+            };
+            assert!(r.set_debug_options(refused).is_err());
+            assert_eq!(
+                r.debug_options().views,
+                [PASS_SHADOW_VIEW],
+                "a refusal changes nothing"
+            );
             r.frame(0.0).unwrap();
             assert!(
                 r.graph().ran().contains(&PASS_SHADOW_VIEW),

@@ -82,7 +82,7 @@ impl FramePass for Sim {
         // starts over.
         let (need, wakes) = if !r.scene.sim.enabled {
             (Need::Skip("simulation switched off".into()), false)
-        } else if r.frame.force_all {
+        } else if r.frame.debug.force_all {
             (Need::Run("forced".into()), false)
         } else if let Some(why) = r.sim.wake.clone() {
             (Need::Run(why), true)

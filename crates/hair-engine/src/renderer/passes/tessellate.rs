@@ -17,7 +17,7 @@ impl FramePass for Tessellate {
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
         // It follows the guides.
-        Ok(Need::forced_or(r.frame.force_all, || {
+        Ok(Need::forced_or(r.frame.debug.force_all, || {
             if plan.runs(PASS_SIM) {
                 Need::Run("guides simulated this frame".into())
             } else if r.geom.smooth_stale {
@@ -34,7 +34,7 @@ impl FramePass for Tessellate {
 
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         let cmd = scope.cmd();
-        let positions = r.sim.gpu.positions_buffer().raw();
+        let positions = scope.buffer(r.sim.gpu.positions_buffer());
         r.geom.passes.tessellate.record(cmd, positions, &r.geom.buffers);
         r.geom.smooth_stale = false;
         Ok(())
