@@ -137,15 +137,15 @@ pub struct RenderArgs {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ViewArgs {
     /// Window width in pixels.
-    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub width: u32,
     /// Window height in pixels.
-    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     pub height: u32,
     /// Scene file (TOML); the project's default head when omitted.
     #[arg(long)]
     pub scene: Option<PathBuf>,
-    /// Render size as a fraction of the window (default: 0.5 on a CPU device such as lavapipe,
+    /// Render size as a fraction of the view (the window beside the docked panel) (default: 0.5 on a CPU device such as lavapipe,
     /// 1 on a GPU); the render is scaled to the window.
     #[arg(long)]
     pub render_scale: Option<f32>,

@@ -114,18 +114,16 @@ fn background(img: &image::RgbaImage) -> [u8; 3] {
 const BLONDE_SCENE: &str = "[material]\nabsorption = [0.02, 0.2, 0.9]\n[sim]\nsettle_s = 0.0\n";
 
 fn run_view(path: &Path, scene: &Path) -> (std::process::Output, String, String) {
+    run_view_with(path, scene, &["--width", "320", "--height", "240"])
+}
+
+/// `nalu view` for 3 frames with `size_args`, writing the last one to `path`.
+fn run_view_with(path: &Path, scene: &Path, size_args: &[&str]) -> (std::process::Output, String, String) {
     let display = display();
     let out = Command::new(env!("CARGO_BIN_EXE_nalu"))
-        .args([
-            "view",
-            "--exit-after",
-            "3",
-            "--width",
-            "320",
-            "--height",
-            "240",
-            "--screenshot",
-        ])
+        .args(["view", "--exit-after", "3"])
+        .args(size_args)
+        .arg("--screenshot")
         .arg(path)
         .arg("--scene")
         .arg(scene)
@@ -199,5 +197,70 @@ fn view_presents_frames_and_the_screenshot_shows_hair() {
     assert!(
         panel >= 320 * 240 / 20,
         "no egui panel in the screenshot ({panel} px)"
+    );
+}
+
+/// Width of the docked panel under Xvfb (scale factor 1), the viewer's `PANEL_WIDTH_PT`.
+const PANEL_PX: u32 = 300;
+
+#[test]
+fn the_viewer_opens_at_1280x720_with_the_whole_head_beside_the_docked_panel() {
+    let dir = std::env::temp_dir();
+    let path = dir.join(format!("nalu-view-layout-{}.png", std::process::id()));
+    let scene = dir.join(format!("nalu-view-layout-{}.toml", std::process::id()));
+    std::fs::write(&scene, BLONDE_SCENE).unwrap();
+    let (out, stdout, _) = run_view_with(&path, &scene, &[]);
+    std::fs::remove_file(&scene).ok();
+    assert!(out.status.success(), "nalu view failed: {}", out.status);
+    assert!(stdout.contains("validation messages: 0"), "{stdout}");
+    let img = image::open(&path).expect("screenshot PNG").to_rgba8();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(img.dimensions(), (1280, 720), "the default window");
+    let (w, h) = img.dimensions();
+    // The panel: egui's dark neutral greys fill most of the columns left of the view.
+    let grey = |p: &image::Rgba<u8>| {
+        let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+        (15..=45).contains(&r) && (r - g).abs() <= 3 && (r - b).abs() <= 3
+    };
+    let panel: usize = (0..h)
+        .flat_map(|y| (0..PANEL_PX).map(move |x| (x, y)))
+        .filter(|&(x, y)| grey(img.get_pixel(x, y)))
+        .count();
+    let panel_share = panel as f64 / (PANEL_PX * h) as f64;
+    println!("panel-grey share of the panel's columns: {panel_share:.2}");
+    assert!(
+        panel_share > 0.5,
+        "no docked panel on the left ({panel_share:.2})"
+    );
+    // The view: right of the panel, the head and hair lie whole inside it, off its edges.
+    let view_bg = {
+        let mut counts = std::collections::HashMap::new();
+        for y in 0..h {
+            for x in PANEL_PX..w {
+                let p = img.get_pixel(x, y);
+                *counts.entry([p[0], p[1], p[2]]).or_insert(0u32) += 1;
+            }
+        }
+        counts
+            .into_iter()
+            .max_by_key(|&(_, n)| n)
+            .map(|(c, _)| c)
+            .unwrap()
+    };
+    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
+    for y in 0..h {
+        for x in PANEL_PX..w {
+            let p = img.get_pixel(x, y);
+            let dist: i32 = (0..3).map(|i| (p[i] as i32 - view_bg[i] as i32).abs()).sum();
+            if dist > 40 {
+                (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+            }
+        }
+    }
+    println!("head and hair in x {x0}..={x1}, y {y0}..={y1} of the view x {PANEL_PX}..{w}");
+    assert!(x1 > x0 + 100 && y1 > y0 + 100, "no head in the view");
+    assert!(
+        x0 > PANEL_PX + 2 && x1 < w - 3 && y0 > 2 && y1 < h - 3,
+        "the head or hair is cut by the view's edge"
     );
 }

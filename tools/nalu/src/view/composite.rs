@@ -55,6 +55,9 @@ pub struct CompositeFrame<'a> {
     pub target: &'a AcquiredImage,
     /// Whether the swapchain images allow TRANSFER_SRC (screenshots of the presented image).
     pub target_copyable: bool,
+    /// Where the render goes in the target, `[x0, y0, x1, y1]` (beside the docked panel):
+    /// fitted into it with its aspect kept.
+    pub view: [i32; 4],
     /// egui's tessellated panel.
     pub primitives: &'a [egui::ClippedPrimitive],
     /// egui's scale.
@@ -274,7 +277,20 @@ impl Compositor {
             &[],
             &[dst.first_use_barrier(AccessType::TransferWrite)],
         );
-        let rect = fit_rect(src.extent(), dst.extent);
+        let view = frame.view;
+        let inside = fit_rect(
+            src.extent(),
+            vk::Extent2D {
+                width: (view[2] - view[0]).max(1) as u32,
+                height: (view[3] - view[1]).max(1) as u32,
+            },
+        );
+        let rect = [
+            view[0] + inside[0],
+            view[1] + inside[1],
+            view[0] + inside[2],
+            view[1] + inside[3],
+        ];
         let covers = rect == [0, 0, dst.extent.width as i32, dst.extent.height as i32];
         self.profiler.scope(cmd, BLIT_SCOPE, || {
             if !covers {
@@ -300,7 +316,7 @@ impl Compositor {
                 );
             }
             let e = src.extent();
-            let same_size = e == dst.extent;
+            let same_size = (rect[2] - rect[0]) as u32 == e.width && (rect[3] - rect[1]) as u32 == e.height;
             let layers = vk::ImageSubresourceLayers::default()
                 .aspect_mask(vk::ImageAspectFlags::COLOR)
                 .layer_count(1);

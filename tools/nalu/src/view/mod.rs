@@ -47,6 +47,44 @@ const COMPACT_BELOW_PX: u32 = 500;
 const EXIT_AFTER_TIMEOUT: Duration = Duration::from_secs(300);
 
 /// The render size for a window of `window_px` at `scale` (at least 1 x 1).
+/// The bounding sphere of the head and the guides at rest (centre, radius in m).
+fn groom_bounds(geometry: &hair_geom::scene::SceneGeometry) -> (glam::Vec3, f32) {
+    let points: Vec<glam::Vec3> = geometry
+        .head
+        .positions
+        .iter()
+        .chain(&geometry.guides.positions)
+        .copied()
+        .collect();
+    let sphere = hair_render::shadow::light_space::BoundingSphere::from_points(&points, 0.0);
+    (sphere.center, sphere.radius_m)
+}
+
+/// Where the 3D view goes in a `window` px window beside a docked panel `panel_px` wide on the
+/// left: `[x0, y0, x1, y1]`, at least a pixel wide.
+pub fn view_rect(window: vk::Extent2D, panel_px: u32) -> [i32; 4] {
+    let x0 = panel_px.min(window.width.saturating_sub(1));
+    [x0 as i32, 0, window.width as i32, window.height as i32]
+}
+
+/// The size of a [`view_rect`].
+pub fn view_extent(rect: [i32; 4]) -> vk::Extent2D {
+    vk::Extent2D {
+        width: (rect[2] - rect[0]).max(1) as u32,
+        height: (rect[3] - rect[1]).max(1) as u32,
+    }
+}
+
+/// The docked panel's width in px: open, collapsed to its button strip, or hidden (H).
+pub fn panel_px(ui_visible: bool, open: bool, pixels_per_point: f32) -> u32 {
+    let points = match (ui_visible, open) {
+        (false, _) => 0.0,
+        (true, true) => panel::PANEL_WIDTH_PT,
+        (true, false) => panel::COLLAPSED_WIDTH_PT,
+    };
+    (points * pixels_per_point).ceil() as u32
+}
+
 pub fn render_size(window_px: vk::Extent2D, scale: f32) -> (u32, u32) {
     let s = |v: u32| ((v as f32 * scale).round() as u32).clamp(1, 16384);
     (s(window_px.width), s(window_px.height))
@@ -142,6 +180,11 @@ struct Gpu {
     timings: TimingAverages,
     last_frame: Option<Instant>,
     resized_at: Option<Instant>,
+    /// The window size the renderer was built for (a settled resize builds it again for the
+    /// view beside the panel; opening or collapsing the panel only refits it).
+    built_for: vk::Extent2D,
+    /// The docked panel is open (else collapsed to its button strip).
+    panel_open: bool,
     ui_visible: bool,
     /// The screenshots whose readback is in the composite now in flight.
     shot_in_flight: Vec<ShotRequest>,
@@ -208,12 +251,23 @@ impl App {
                 height: self.args.height,
             };
         }
+        let ui_visible = !self.args.hide_ui;
+        let panel_open = px.width >= COMPACT_BELOW_PX;
+        let ppp = window.scale_factor() as f32;
+        let view = view_extent(view_rect(px, panel_px(ui_visible, panel_open, ppp)));
         let renderer = build_renderer(
             &self.ctx,
             &self.scene,
-            render_size(px, self.scale),
+            render_size(view, self.scale),
             &self.debug_views,
         )?;
+        // The head and hair in full view on start: the scene's camera unless it cuts them.
+        let (centre, radius) = groom_bounds(renderer.geometry());
+        let aspect = view.width as f32 / view.height.max(1) as f32;
+        if !scene_controls::sphere_in_view(&self.scene.camera, centre, radius, aspect) {
+            self.scene.camera =
+                scene_controls::frame_sphere(&self.scene.camera, centre, radius, aspect, 0.92);
+        }
         let format = if target.swapchain.format().format == vk::Format::UNDEFINED {
             vk::Format::B8G8R8A8_SRGB
         } else {
@@ -240,7 +294,9 @@ impl App {
             timings: TimingAverages::new(TIMING_WINDOW_FRAMES),
             last_frame: None,
             resized_at: None,
-            ui_visible: !self.args.hide_ui,
+            built_for: px,
+            panel_open,
+            ui_visible,
             shot_in_flight: Vec::new(),
             status: String::new(),
         })
@@ -309,10 +365,14 @@ impl App {
             return Ok(());
         }
 
-        // A settled resize renders at the new size.
-        let want = render_size(window_px, self.scale);
-        if want != gpu.renderer.size() && gpu.resized_at.is_none_or(|t| t.elapsed() >= RESIZE_SETTLE) {
+        // A settled resize renders at the new size of the view beside the panel.
+        let ppp = gpu.target.window.scale_factor() as f32;
+        let view = view_rect(window_px, panel_px(gpu.ui_visible, gpu.panel_open, ppp));
+        let want = render_size(view_extent(view), self.scale);
+        let resized = window_px != gpu.built_for && want != gpu.renderer.size();
+        if resized && gpu.resized_at.is_none_or(|t| t.elapsed() >= RESIZE_SETTLE) {
             gpu.resized_at = None;
+            gpu.built_for = window_px;
             self.ctx.wait_idle()?;
             let scene = gpu.renderer.scene().clone();
             gpu.renderer = build_renderer(&self.ctx, &scene, want, &self.debug_views)?;
@@ -321,7 +381,6 @@ impl App {
         // The panel.
         let window = Arc::clone(&gpu.target.window);
         let raw = gpu.egui_state.take_egui_input(&window);
-        let compact = window_px.width < COMPACT_BELOW_PX;
         let mut actions = Vec::new();
         let debug_views: Vec<(&'static str, bool)> = Renderer::debug_views()
             .into_iter()
@@ -336,10 +395,10 @@ impl App {
             status: &gpu.status,
             expand_sections: false,
         };
-        let (scene, visible) = (&mut self.scene, gpu.ui_visible);
+        let (scene, visible, open) = (&mut self.scene, gpu.ui_visible, gpu.panel_open);
         let output = gpu.egui_ctx.run_ui(raw, |ui| {
             if visible {
-                actions = panel::show(ui.ctx(), scene, &info, compact);
+                actions = panel::show(ui, scene, &info, open);
             }
         });
         gpu.egui_state
@@ -347,11 +406,13 @@ impl App {
         let primitives = gpu.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         gpu.compositor.update_textures(output.textures_delta)?;
         let mut switched = Vec::new();
+        let mut toggle_panel = false;
         for action in actions {
             match action {
                 PanelAction::Screenshot => self.request_screenshot(),
                 PanelAction::ResetCamera => self.scene.camera = self.file_scene.camera.clone(),
                 PanelAction::ResetScene => self.scene = self.file_scene.clone(),
+                PanelAction::TogglePanel => toggle_panel = !toggle_panel,
                 PanelAction::DebugView { name, on } => {
                     self.debug_views.retain(|v| *v != name);
                     if on {
@@ -369,6 +430,7 @@ impl App {
         for (name, on) in switched {
             gpu.renderer.set_debug_view(name, on)?;
         }
+        gpu.panel_open ^= toggle_panel;
         let passes = gpu.renderer.frame(self.scene.motion.dt_s)?;
 
         let Some(acquired) = gpu.target.swapchain.acquire(window_px)? else {
@@ -392,6 +454,7 @@ impl App {
             source_last,
             target: &acquired,
             target_copyable: copyable,
+            view,
             primitives: &primitives,
             pixels_per_point: output.pixels_per_point,
             screenshot: !shots.is_empty(),
@@ -550,6 +613,23 @@ impl ApplicationHandler for App {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_view_lies_beside_the_panel() {
+        let e = |width, height| vk::Extent2D { width, height };
+        let open = panel_px(true, true, 1.0);
+        assert_eq!(open, 300);
+        let view = view_rect(e(1280, 720), open);
+        assert_eq!(view, [300, 0, 1280, 720], "the whole window right of the panel");
+        assert_eq!(view_extent(view), e(980, 720));
+        assert_eq!(
+            view_rect(e(1280, 720), panel_px(false, true, 2.0)),
+            [0, 0, 1280, 720]
+        );
+        assert_eq!(panel_px(true, false, 2.0), 56, "the collapsed strip, at 2x");
+        // A window narrower than the panel keeps a pixel of view.
+        assert_eq!(view_extent(view_rect(e(200, 100), open)), e(1, 100));
+    }
 
     #[test]
     fn render_size_scales_and_stays_positive() {

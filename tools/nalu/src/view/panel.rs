@@ -6,7 +6,7 @@
 use super::orbit::{angles_of, direction_of, PITCH_LIMIT_DEG};
 use super::timings::TimingAverages;
 use egui::emath::Numeric;
-use egui::{Align2, CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
+use egui::{CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
 use hair_engine::scene::{LutAxes, MotionPreset, PlaneMethod, RenderPath, Scene, Shading};
 use std::ops::RangeInclusive;
 
@@ -21,6 +21,11 @@ pub const LUT_SIZES: &[u32] = &[32, 64, 128, 256, 512];
 /// The largest K the panel offers: what every path allows (the k-buffer's most slots).
 pub const RESOLVE_K_MAX: u32 = hair_render::kbuffer::MAX_K;
 
+/// Width of the docked panel, open (egui points).
+pub const PANEL_WIDTH_PT: f32 = 300.0;
+/// Width of the docked panel, collapsed to its open button (egui points).
+pub const COLLAPSED_WIDTH_PT: f32 = 28.0;
+
 /// Something the panel asks the viewer to do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PanelAction {
@@ -30,6 +35,8 @@ pub enum PanelAction {
     ResetCamera,
     /// Put every setting back to the scene file's.
     ResetScene,
+    /// Open or collapse the docked panel.
+    TogglePanel,
     /// Switch a debug view (`hair_engine::Renderer::debug_views`) on or off.
     DebugView {
         /// The view's name.
@@ -58,29 +65,40 @@ pub struct PanelInfo<'a> {
     pub debug_views: &'a [(&'static str, bool)],
 }
 
-/// Draws the controls and the timing window. `compact` (small windows) starts both
-/// collapsed so they do not cover the hair.
-pub fn show(ctx: &egui::Context, scene: &mut Scene, info: &PanelInfo<'_>, compact: bool) -> Vec<PanelAction> {
+/// Draws the panel docked on the left of the view ([`PANEL_WIDTH_PT`] wide, or collapsed to a
+/// [`COLLAPSED_WIDTH_PT`] strip with its open button when `open` is false): the controls, the
+/// debug views and the GPU timings, beside the view and never over it.
+pub fn show(root: &mut Ui, scene: &mut Scene, info: &PanelInfo<'_>, open: bool) -> Vec<PanelAction> {
     let mut actions = Vec::new();
-    egui::Window::new("Controls")
-        .default_open(!compact)
-        .default_pos([8.0, 8.0])
-        .default_width(260.0)
+    if !open {
+        egui::Panel::left("controls collapsed")
+            .exact_size(COLLAPSED_WIDTH_PT)
+            .resizable(false)
+            .show(root, |ui| {
+                if ui.button(">").on_hover_text("show the controls").clicked() {
+                    actions.push(PanelAction::TogglePanel);
+                }
+            });
+        return actions;
+    }
+    egui::Panel::left("controls")
+        .exact_size(PANEL_WIDTH_PT)
         .resizable(false)
-        .show(ctx, |ui| {
-            // Scrolls only when the open sections do not fit the window (the window's own
-            // scroll area would always take the full height).
-            let max_h = (ctx.content_rect().height() - 60.0).max(80.0);
-            egui::ScrollArea::vertical().max_height(max_h).show(ui, |ui| {
+        .show(root, |ui| {
+            ui.horizontal(|ui| {
+                if ui.button("<").on_hover_text("collapse the panel").clicked() {
+                    actions.push(PanelAction::TogglePanel);
+                }
+                ui.strong("Controls");
+            });
+            egui::ScrollArea::vertical().show(ui, |ui| {
                 controls(ui, scene, info.expand_sections, &mut actions);
                 debug_views(ui, info, &mut actions);
+                CollapsingHeader::new("GPU timings")
+                    .default_open(true)
+                    .show(ui, |ui| timings(ui, info));
             });
         });
-    egui::Window::new("GPU timings")
-        .default_open(!compact)
-        .anchor(Align2::RIGHT_TOP, [-8.0, 8.0])
-        .resizable(false)
-        .show(ctx, |ui| timings(ui, info));
     actions
 }
 
@@ -297,7 +315,7 @@ mod tests {
                 ..Default::default()
             };
             let mut out = ctx.run_ui(input, |ui| {
-                actions.extend(show(ui.ctx(), scene, &info, compact));
+                actions.extend(show(ui, scene, &info, !compact));
             });
             assert!(!out.shapes.is_empty());
             out.textures_delta.clear();

@@ -16,6 +16,54 @@ pub const DISTANCE_RANGE_M: (f32, f32) = (0.15, 5.0);
 /// Pitch and light elevation stay inside +-this (deg): at +-90 the view's up vector degenerates.
 pub const PITCH_LIMIT_DEG: f32 = 85.0;
 
+/// Whether the sphere (`centre_m`, `radius_m`) lies wholly inside the view of `camera` at
+/// `aspect` (width over height): its angular radius plus its angle off the view axis within the
+/// smaller half field of view.
+pub fn sphere_in_view(camera: &CameraSettings, centre_m: Vec3, radius_m: f32, aspect: f32) -> bool {
+    let (eye, forward) = eye_and_forward(camera);
+    let to_centre = centre_m - eye;
+    let d = to_centre.length();
+    if d <= radius_m {
+        return false;
+    }
+    let off_axis = forward.angle_between(to_centre);
+    off_axis + (radius_m / d).asin() <= half_fov_rad(camera, aspect)
+}
+
+/// `camera` turned on the sphere (`centre_m`, `radius_m`) and moved along its view direction
+/// so that the sphere's angular radius is `fill` (0..1) of the smaller half field of view at
+/// `aspect`: the whole sphere in view with a margin (the viewer frames the groom so on start).
+pub fn frame_sphere(
+    camera: &CameraSettings,
+    centre_m: Vec3,
+    radius_m: f32,
+    aspect: f32,
+    fill: f32,
+) -> CameraSettings {
+    let half = half_fov_rad(camera, aspect) * fill.clamp(0.05, 1.0);
+    let distance = (radius_m / half.sin()).clamp(DISTANCE_RANGE_M.0, DISTANCE_RANGE_M.1);
+    CameraSettings {
+        target_m: centre_m.to_array(),
+        distance_m: distance,
+        ..camera.clone()
+    }
+}
+
+/// The smaller of the half vertical and half horizontal fields of view (rad).
+fn half_fov_rad(camera: &CameraSettings, aspect: f32) -> f32 {
+    let half_y = camera.fov_y_deg.to_radians() * 0.5;
+    let half_x = (half_y.tan() * aspect).atan();
+    half_y.min(half_x)
+}
+
+/// The eye position and the unit view direction of the orbit camera.
+fn eye_and_forward(camera: &CameraSettings) -> (Vec3, Vec3) {
+    let (yaw, pitch) = (camera.yaw_deg.to_radians(), camera.pitch_deg.to_radians());
+    let dir = Vec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
+    let target = Vec3::from_array(camera.target_m);
+    (target + dir * camera.distance_m, -dir)
+}
+
 /// Orbits: dragging right turns the head to the viewer's right (the camera moves left),
 /// dragging down looks from higher up.
 pub fn orbit(camera: &mut CameraSettings, dx_px: f32, dy_px: f32) {
@@ -189,5 +237,23 @@ mod tests {
         assert_eq!(wrap_deg(180.0), 180.0);
         assert_eq!(wrap_deg(-180.0), 180.0);
         assert_eq!(wrap_deg(540.0), 180.0);
+    }
+
+    #[test]
+    fn a_framed_sphere_is_in_view_and_a_cut_one_is_not() {
+        let camera = CameraSettings::default();
+        let (centre, radius) = (Vec3::new(0.1, -0.2, 0.05), 0.4);
+        for aspect in [0.5, 1.36, 2.0] {
+            let framed = frame_sphere(&camera, centre, radius, aspect, 0.9);
+            assert!(sphere_in_view(&framed, centre, radius, aspect), "aspect {aspect}");
+            // Closer than the framing: the sphere is cut.
+            let mut close = framed.clone();
+            close.distance_m *= 0.7;
+            assert!(!sphere_in_view(&close, centre, radius, aspect), "aspect {aspect}");
+            assert_eq!(
+                (framed.yaw_deg, framed.pitch_deg),
+                (camera.yaw_deg, camera.pitch_deg)
+            );
+        }
     }
 }
