@@ -49,7 +49,17 @@ pub struct FrameCase {
     pub gpu_ms: f64,
     /// Median wall-clock ms of `Renderer::frame` (CPU work, submission and wait).
     pub wall_ms: f64,
+    /// Median wall-clock ms per pass with every pass in its own submission behind a fence
+    /// (`Renderer::frame_isolated`, over [`ISOLATED_FRAMES`] more frames of the case), in
+    /// `pass_ms` order (0 where skipped): the per-pass cost to trust where timestamps misplace
+    /// work (lavapipe).
+    pub isolated_ms: Vec<f64>,
+    /// Median over the isolated frames of the sum of their passes' wall-clock ms.
+    pub isolated_sum_ms: f64,
 }
+
+/// Frames each case also runs pass by pass ([`FrameCase::isolated_ms`]).
+pub const ISOLATED_FRAMES: usize = 3;
 
 /// The timed passes (every pass but the empty host-read barrier pass).
 pub fn timed_passes() -> Vec<&'static str> {
@@ -97,12 +107,29 @@ fn measure_with(
         }
         gpu.push(total);
     }
+    let mut isolated: Vec<Vec<f64>> = vec![Vec::new(); passes.len()];
+    let mut sums = Vec::new();
+    for _ in 0..ISOLATED_FRAMES {
+        before(r)?;
+        let run = r.frame_isolated(dt_s)?;
+        for (k, p) in passes.iter().enumerate() {
+            let ms = run
+                .iter()
+                .filter(|t| t.name == *p)
+                .fold(0.0, |acc, t| acc + t.wall_ms);
+            isolated[k].push(ms);
+        }
+        // A fold from +0: `Sum` for f64 starts at -0 and prints "-0.000" for an empty run.
+        sums.push(run.iter().fold(0.0, |acc, t| acc + t.wall_ms));
+    }
     Ok(FrameCase {
         name,
         pass_ms: per_pass.iter().map(|v| median(v).unwrap_or(0.0)).collect(),
         pass_ran: ran,
         gpu_ms: median(&gpu).unwrap_or(0.0),
         wall_ms: median(&wall).unwrap_or(0.0),
+        isolated_ms: isolated.iter().map(|v| median(v).unwrap_or(0.0)).collect(),
+        isolated_sum_ms: median(&sums).unwrap_or(0.0),
     })
 }
 

@@ -40,6 +40,8 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
             ("settled / dynamic", "settled_over_dynamic"),
             ("orbit / dynamic", "orbit_over_dynamic"),
             ("forced / dynamic", "forced_over_dynamic"),
+            ("dynamic isolated ms", "dynamic_isolated_ms"),
+            ("forced isolated ms", "forced_isolated_ms"),
         ],
     );
     for (k, p) in timed_passes().iter().enumerate() {
@@ -54,6 +56,8 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
             Cell::opt(ratio(settled.pass_ms[k], dynamic.pass_ms[k]), 3),
             Cell::opt(ratio(orbit.pass_ms[k], dynamic.pass_ms[k]), 3),
             Cell::opt(ratio(forced.pass_ms[k], dynamic.pass_ms[k]), 3),
+            Cell::Fixed(dynamic.isolated_ms[k], 3),
+            Cell::Fixed(forced.isolated_ms[k], 3),
         ]);
     }
     type Pick = fn(&FrameCase) -> f64;
@@ -73,8 +77,24 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
             Cell::opt(ratio(pick(settled), pick(dynamic)), 3),
             Cell::opt(ratio(pick(orbit), pick(dynamic)), 3),
             Cell::opt(ratio(pick(forced), pick(dynamic)), 3),
+            Cell::Missing,
+            Cell::Missing,
         ]);
     }
+    table.push(vec![
+        Cell::text("isolated sum (wall)"),
+        Cell::Fixed(dynamic.isolated_sum_ms, 3),
+        Cell::Fixed(settled.isolated_sum_ms, 3),
+        Cell::Fixed(orbit.isolated_sum_ms, 3),
+        Cell::Fixed(forced.isolated_sum_ms, 3),
+        Cell::Missing,
+        Cell::Missing,
+        Cell::opt(ratio(settled.isolated_sum_ms, dynamic.isolated_sum_ms), 3),
+        Cell::opt(ratio(orbit.isolated_sum_ms, dynamic.isolated_sum_ms), 3),
+        Cell::opt(ratio(forced.isolated_sum_ms, dynamic.isolated_sum_ms), 3),
+        Cell::Missing,
+        Cell::Missing,
+    ]);
     let gpu_ratio = settled.gpu_ms / dynamic.gpu_ms.max(1e-9);
     let main_k = timed_passes().iter().position(|&p| p == PASS_MAIN).unwrap_or(0);
     let main_share = dynamic.pass_ms[main_k] / dynamic.gpu_ms.max(1e-9);
@@ -83,16 +103,29 @@ fn report(bench: &FrameBench, width: u32, height: u32, frames: usize, stem: &str
     } else {
         format!("misses the bar (<= {SETTLED_BAR})")
     };
-    let mut notes = vec![format!(
-        "{}: settled / dynamic GPU frame time {gpu_ratio:.3}, {verdict}; wall clock {:.3} (an \
+    let check = |c: &FrameCase| c.isolated_sum_ms / c.wall_ms.max(1e-9);
+    let isolated_note = format!(
+        "{}: per-pass costs to trust: each pass of {} more frames per case in its own submission \
+         (`nalu profile --isolate`); the isolated sum over the frame's wall time: dynamic {:.2}, \
+         forced {:.2} (within 10 % is the check; an isolated pass pays its own submission and wait)",
+        bench.label,
+        hair_engine::bench::ISOLATED_FRAMES,
+        check(dynamic),
+        check(forced)
+    );
+    let mut notes = vec![
+        isolated_note,
+        format!(
+            "{}: settled / dynamic GPU frame time {gpu_ratio:.3}, {verdict}; wall clock {:.3} (an \
          empty submission and its wait). With the hair at rest and the camera orbiting, only \
          the main pass (and interpolation of hairs coming into view) runs: orbit / dynamic \
          {:.3} GPU, the main pass being {:.0} % of the dynamic frame",
-        bench.label,
-        settled.wall_ms / dynamic.wall_ms.max(1e-9),
-        orbit.gpu_ms / dynamic.gpu_ms.max(1e-9),
-        100.0 * main_share
-    )];
+            bench.label,
+            settled.wall_ms / dynamic.wall_ms.max(1e-9),
+            orbit.gpu_ms / dynamic.gpu_ms.max(1e-9),
+            100.0 * main_share
+        ),
+    ];
     notes.push(match bench.frames_to_rest {
         Some(n) => format!(
             "{}: at rest {n} frames after {SETTLE_AFTER_SHAKE_S} s of settling (last speed {:.2e} m/s; \
