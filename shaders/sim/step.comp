@@ -28,7 +28,7 @@
 //                                     head-space centre, and its axes over its radii (1/m) so that
 //                                     u_k = dot(axis_k, x - c) puts the surface at |u| = 1
 //   5 SSBO rw  xpbd_lambda.data[]     float: scratch per vertex (Gauss-Seidel / XPBD only)
-//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (384 bytes,
+//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (400 bytes,
 //                                     = hair_sim::SimStepUniforms, member offsets below)
 //   7 SSBO r   rest_positions.data[]  vec4: xyz rest position in head space m (shape target), w 0
 //   8 SSBO r   grid                   the collision broadphase (= hair_sim::broadphase::ColliderGrid
@@ -37,8 +37,8 @@
 //                                     collider indices of each cell, increasing
 //
 // Order within a step (as kernel.rs): pin the root (and the pinned vertices); head-motion transfer; Verlet prediction with
-// damping, shape damping, gravity and wind drag, then the implicit global shape blend; distance
-// constraints; ellipsoid contacts (quick sphere reject first); the DFTL velocity correction
+// damping, shape damping, gravity and wind drag, then the implicit global shape blend; the local
+// bending sweep (bend_strand, sequential like the constraint chain); distance constraints; ellipsoid contacts (quick sphere reject first); the DFTL velocity correction
 // (after the contacts); velocity clamp. The DFTL path fuses constraints and contacts one vertex
 // apart (finalize_vertex) so no per-vertex correction array is needed; the order of operations on
 // every vertex is the reference's.
@@ -95,7 +95,11 @@ struct SimStep {
     float shape_velocity_scale;        // 368 exp(-shape_damping h)
     float prev_over_this_step;         // 372 h_prev / h
     float contact_tangent_scale;       // 376 exp(-contact_damping h)
-    float contact_shell_m;             // 380 smooth-union radius, friction fade (size 384)
+    float contact_shell_m;             // 380 smooth-union radius, friction fade
+    uint bend_model;                   // 384 0 off, 1 XPBD, 2 TressFX (hair_sim::BendModel)
+    float bend_stiffness_root_per_s2;  // 388 local bending stiffness at the root, 1/s^2
+    float bend_stiffness_tip_per_s2;   // 392 ... at the tip
+    float bend_step_s2;                // 396 squared step of the blend (size 400)
 };
 
 // coherent: in the vertex-lane layout, lanes read what lane 0's chain wrote.
@@ -120,6 +124,7 @@ layout(push_constant) uniform SimPush {
 const uint SOLVER_GAUSS_SEIDEL = 0u;
 const uint SOLVER_XPBD = 1u;
 const uint SOLVER_DFTL = 2u;
+const uint BEND_TRESSFX = 2u;
 const uint FLAG_TELEPORT = 1u;
 // Test every collider instead of the point's grid cell (the baseline the broadphase is timed
 // against; the same result).
@@ -357,6 +362,58 @@ void predict_vertex(SimStep u, uint base, uint i, uint vcount, vec3 root_world, 
     prev_positions.data[base + i].xyz = x;
 }
 
+// The minimal rotation taking unit a onto unit b (kernel.rs rotation_arc: Rodrigues, a half
+// turn about a perpendicular axis for opposite vectors).
+mat3 rotation_arc(vec3 a, vec3 b) {
+    float c = dot(a, b);
+    if (c < -1.0 + 1e-6) {
+        vec3 helper = (abs(a.x) < 0.9) ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+        vec3 n = normalize(cross(a, helper));
+        return mat3(n * (2.0 * n.x), n * (2.0 * n.y), n * (2.0 * n.z)) - mat3(1.0);
+    }
+    vec3 v = cross(a, b);
+    float k = 1.0 / (1.0 + c);
+    float vv = dot(v, v);
+    return mat3(vec3(1.0, 0.0, 0.0) * (1.0 - k * vv) + vec3(0.0, v.z, -v.y) + v * (k * v.x),
+                vec3(0.0, 1.0, 0.0) * (1.0 - k * vv) + vec3(-v.z, 0.0, v.x) + v * (k * v.y),
+                vec3(0.0, 0.0, 1.0) * (1.0 - k * vv) + vec3(v.y, -v.x, 0.0) + v * (k * v.z));
+}
+
+// The local bending sweep root to tip over the predicted positions (kernel.rs bend_strand): each
+// segment is pulled toward its rest offset carried by a frame parallel-transported from the head.
+void bend_strand(SimStep u, uint base, uint vcount) {
+    mat3 frame = mat3(u.head_end);
+    float k_span = u.bend_stiffness_tip_per_s2 - u.bend_stiffness_root_per_s2;
+    for (uint j = 0u; j + 1u < vcount; ++j) {
+        vec3 e = rest_positions.data[base + j + 1u].xyz - rest_positions.data[base + j].xyz;
+        vec3 rest_dir = frame * e;
+        vec4 a = positions.data[base + j];
+        vec4 b = positions.data[base + j + 1u];
+        float k = u.bend_stiffness_root_per_s2 + k_span * (float(j + 1u) / float(vcount - 1u));
+        if (a.w + b.w > 0.0 && k > 0.0) {
+            float ks = k * u.bend_step_s2;
+            vec3 gap = a.xyz + rest_dir - b.xyz;
+            if (u.bend_model == BEND_TRESSFX) {
+                // TressFX: a fixed blend shared by inverse mass.
+                vec3 pull = gap * (ks / (1.0 + ks) / (a.w + b.w));
+                b.xyz += pull * b.w;
+                a.xyz -= pull * a.w;
+                positions.data[base + j].xyz = a.xyz;
+            } else {
+                // XPBD with the parent held: the implicit spring toward the target.
+                b.xyz += gap * (b.w * ks / (b.w * ks + 1.0));
+            }
+            positions.data[base + j + 1u].xyz = b.xyz;
+        }
+        vec3 d = b.xyz - a.xyz;
+        float d_len = length(d);
+        float e_len = length(rest_dir);
+        if (d_len > DEGENERATE_LENGTH_M && e_len > DEGENERATE_LENGTH_M) {
+            frame = rotation_arc(rest_dir / e_len, d / d_len) * frame;
+        }
+    }
+}
+
 // Gauss-Seidel / XPBD distance constraints over the whole strand, in place.
 void solve_chain_gauss_seidel(SimStep u, uint base, uint vcount, vec3 fallback_dir) {
     float alpha = (u.solver_kind == SOLVER_XPBD) ? u.xpbd_alpha_tilde : 0.0;
@@ -414,6 +471,9 @@ void main_per_strand(SimStep u) {
     vec3 air = air_velocity(u, s);
     for (uint i = 0u; i < vcount; ++i) {
         predict_vertex(u, base, i, vcount, root_world, air);
+    }
+    if (u.bend_model != 0u) {
+        bend_strand(u, base, vcount);
     }
 
     if (u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD) {
@@ -493,6 +553,9 @@ void main_vertex_lanes(SimStep u) {
     lanes_barrier();
     bool gauss_seidel = u.solver_kind == SOLVER_GAUSS_SEIDEL || u.solver_kind == SOLVER_XPBD;
     if (in_range && lane == 0u) {
+        if (u.bend_model != 0u) {
+            bend_strand(u, base, vcount);
+        }
         if (gauss_seidel) {
             solve_chain_gauss_seidel(u, base, vcount, fallback_dir);
         } else {

@@ -11,7 +11,7 @@ use glam::DVec3;
 use hair_sim::gpu::xyz_m;
 use hair_sim::metrics::max_distance;
 use hair_sim::scenes::{SceneId, SceneRunner};
-use hair_sim::{HeadPose, SimParams, SolverKind};
+use hair_sim::{BendModel, HeadPose, SimParams, SolverKind, SyntheticGuides};
 use nalu_tests::gpu;
 use sim_gpu_common::*;
 
@@ -52,6 +52,49 @@ fn gpu_matches_reference_gauss_seidel_and_xpbd() {
             ..SimParams::default()
         };
         assert_smooth(&compare(SceneId::Shake, 256, params, 60));
+    }
+}
+
+/// The stiffness the style checks use (a 7 cm mohawk keeps 99 % of its tip height).
+const BEND: hair_sim::BendParams = hair_sim::BendParams {
+    model: BendModel::Xpbd,
+    stiffness_root_per_s2: 1.0e6,
+    stiffness_tip_per_s2: 1.0e5,
+};
+
+#[test]
+fn gpu_matches_reference_with_bending() {
+    // Both bending models on straight, curly and mohawk grooms under the shake: the frame
+    // transport (rotation_arc), the per-model pulls and the sweep must agree to rounding.
+    for (label, guides) in [
+        ("cap", SyntheticGuides::with_strands(256)),
+        ("curls", SyntheticGuides::curly(64)),
+        ("mohawk", SyntheticGuides::mohawk(100)),
+    ] {
+        for model in [BendModel::Xpbd, BendModel::TressFx] {
+            let params = SimParams {
+                bend: hair_sim::BendParams { model, ..BEND },
+                ..SimParams::default()
+            };
+            let r = SceneRunner::new(SceneId::Shake, params, &guides).unwrap();
+            let c = compare_runner(r, &format!("{label}, bending {}", model.name()), 60);
+            if c.rounded_max_m <= SMOOTH_MAX_M {
+                assert_smooth(&c);
+            } else {
+                // The reference itself is chaotic here (TressFX's shared pulls on curls under
+                // the shake: rounding its state to f32 once a frame drifts it ~20 mm in 60
+                // frames), so only the one-frame agreement tests the kernel, and the GPU may
+                // drift no further than the rounded reference does.
+                assert_local(&c);
+                assert!(
+                    c.rms_max_m <= 2.0 * c.rounded_rms_max_m + SMOOTH_RMS_M,
+                    "{label}, {}: rms {} m, rounded reference {} m",
+                    model.name(),
+                    c.rms_max_m,
+                    c.rounded_rms_max_m
+                );
+            }
+        }
     }
 }
 

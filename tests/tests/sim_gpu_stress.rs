@@ -320,12 +320,22 @@ fn the_vertex_lane_layout_matches_the_per_strand_layout() {
     };
     let cap_colliders: Vec<hair_sim::EllipsoidCollider> =
         cap.colliders().into_iter().map(Into::into).collect();
+    let curls = SyntheticGuides::curly(64);
+    let curl_colliders: Vec<hair_sim::EllipsoidCollider> =
+        curls.colliders().into_iter().map(Into::into).collect();
+    // Soft enough that the curls move under the nod.
+    let bend = |model| hair_sim::BendParams {
+        model,
+        stiffness_root_per_s2: 2.0e4,
+        stiffness_tip_per_s2: 2.0e3,
+    };
     let run = |strands: &hair_sim::StrandSet,
                colliders: &[hair_sim::EllipsoidCollider],
-               solver: SolverKind,
+               (solver, bend): (SolverKind, hair_sim::BendParams),
                layout: SimLayout| {
         let params = SimParams {
             solver,
+            bend,
             ..SimParams::default()
         };
         let mut sim = SimGpu::new(&ctx, strands, &params, colliders, HeadPose::IDENTITY).unwrap();
@@ -340,25 +350,39 @@ fn the_vertex_lane_layout_matches_the_per_strand_layout() {
         }
         (xyz_m(&sim.download_positions().unwrap()), sim.group_count())
     };
+    let off = hair_sim::BendParams::OFF;
+    let ftl = SolverKind::FollowTheLeader;
     let cases = [
-        (
-            "own head, pins, FTL",
-            &pinned,
-            &h.colliders,
-            SolverKind::FollowTheLeader,
-        ),
+        ("own head, pins, FTL", &pinned, &h.colliders, (ftl, off)),
         (
             "own head, pins, Gauss-Seidel",
             &pinned,
             &h.colliders,
-            SolverKind::GaussSeidel,
+            (SolverKind::GaussSeidel, off),
         ),
-        ("own head, pins, XPBD", &pinned, &h.colliders, SolverKind::Xpbd),
+        (
+            "own head, pins, XPBD",
+            &pinned,
+            &h.colliders,
+            (SolverKind::Xpbd, off),
+        ),
+        (
+            "own head, pins, FTL, TressFX bending",
+            &pinned,
+            &h.colliders,
+            (ftl, bend(hair_sim::BendModel::TressFx)),
+        ),
         (
             "cap x 32 vertices, FTL",
             &cap.strand_set(),
             &cap_colliders,
-            SolverKind::FollowTheLeader,
+            (ftl, off),
+        ),
+        (
+            "curls, FTL, XPBD bending",
+            &curls.strand_set(),
+            &curl_colliders,
+            (ftl, bend(hair_sim::BendModel::Xpbd)),
         ),
     ];
     for (label, strands, colliders, solver) in cases {

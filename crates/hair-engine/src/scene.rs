@@ -16,7 +16,7 @@ mod validate;
 use validate::shorten_lines;
 
 pub use crate::scene_keys::{
-    GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RasterKey, RenderPath, Shading, UpAxisKey,
+    BendKey, GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RasterKey, RenderPath, Shading, UpAxisKey,
 };
 pub use device_limits::{DeviceLimits, GroomCounts};
 use std::path::{Path, PathBuf};
@@ -323,6 +323,19 @@ pub struct SimSettings {
     pub gravity_mps2: [f64; 3],
     /// Seconds simulated before the first rendered frame so the hair rests on the head.
     pub settle_s: f64,
+    /// Global shape stiffness at the root (1/s^2): the pull of every vertex toward its
+    /// head-carried rest position, linear from root to tip.
+    pub shape_stiffness_root_per_s2: f64,
+    /// Global shape stiffness at the tip (1/s^2).
+    pub shape_stiffness_tip_per_s2: f64,
+    /// The local bending term: "off", "xpbd" or "tressfx".
+    pub bend: BendKey,
+    /// Local bending stiffness at the root (1/s^2): a vertex whose parent is held sags `g / k`
+    /// from its rest offset. Short upright styles want about 1e6 (a 7 cm mohawk keeps 99 % of
+    /// its height), long hair that should swing far less.
+    pub bend_stiffness_root_per_s2: f64,
+    /// Local bending stiffness at the tip (1/s^2).
+    pub bend_stiffness_tip_per_s2: f64,
 }
 
 impl Default for SimSettings {
@@ -334,6 +347,11 @@ impl Default for SimSettings {
             damping_per_s: 2.0,
             gravity_mps2: [0.0, -9.81, 0.0],
             settle_s: 1.0,
+            shape_stiffness_root_per_s2: hair_sim::SimParams::default().shape_stiffness_root_per_s2,
+            shape_stiffness_tip_per_s2: hair_sim::SimParams::default().shape_stiffness_tip_per_s2,
+            bend: BendKey::Off,
+            bend_stiffness_root_per_s2: 0.0,
+            bend_stiffness_tip_per_s2: 0.0,
         }
     }
 }
@@ -416,6 +434,9 @@ pub mod limits {
     /// `motion.dt_s`: the frame time the simulation subdivides into `sim.substeps`; a second is
     /// already far past what its constraints hold together.
     pub const DT_S_MAX: f64 = 1.0;
+    /// `sim.shape_stiffness_*` and `sim.bend_stiffness_*`, 1/s^2: both terms are implicit (any
+    /// value is stable); past 1e9 a step's blend is 1 to f32 precision at every substep count.
+    pub const STIFFNESS_PER_S2_MAX: f64 = 1e9;
     /// `render.fragments_per_pixel`: 64 at 1920x1080 is a 2 GiB pool already (the device's
     /// own buffer range and memory are checked once the render size is known:
     /// [`super::Scene::check_device_limits`]).

@@ -126,6 +126,29 @@ scene_enum! {
 }
 
 scene_enum! {
+    /// `sim.bend`: the local bending term that keeps each strand's rest shape (curls, spikes).
+    BendKey, key = "sim.bend", {
+        /// None: the global shape force alone holds the style.
+        Off = "off",
+        /// XPBD on TressFX's rest-frame vectors, the parent held: the same shape at any substep
+        /// count.
+        Xpbd = "xpbd",
+        /// TressFX's local shape constraint, a fixed blend per step (kept for comparison).
+        TressFx = "tressfx",
+    }
+}
+
+impl From<BendKey> for hair_sim::BendModel {
+    fn from(k: BendKey) -> Self {
+        match k {
+            BendKey::Off => Self::Off,
+            BendKey::Xpbd => Self::Xpbd,
+            BendKey::TressFx => Self::TressFx,
+        }
+    }
+}
+
+scene_enum! {
     /// `groom.source`: where the guides come from.
     GroomSourceKind, key = "groom.source", {
         /// Grown on the project's head.

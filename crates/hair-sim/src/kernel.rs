@@ -3,7 +3,8 @@
 //!
 //! Order within a step: pin the root to the head-transformed rest root; move the free vertices and
 //! their previous positions by the head-motion transfer; Verlet with damping, shape damping,
-//! gravity, wind drag and the global shape force; distance constraints root to tip; collision
+//! gravity, wind drag and the global shape force; the local bending sweep (when on); distance
+//! constraints root to tip; collision
 //! with Coulomb and viscous friction; the DFTL velocity correction (after the contacts, see
 //! below); linear velocity clamp.
 //!
@@ -36,11 +37,38 @@
 //! marginal, pumping energy with all damping off and raising the wind scene's sensitivity to
 //! f32 rounding a hundredfold, so it was left out.)
 
-use glam::DVec3;
+//!
+//! Bending (local shape, [`crate::BendModel`]): one sweep root to tip after the prediction. A
+//! frame `R` starts as the head's rotation at the step end and is parallel-transported along the
+//! strand: segment `j` (vertex `j` to `j + 1`) has the target `t = x_j + R_j e_j`, with `e_j` its
+//! rest offset in head space, so each joint keeps its rest turn (a curl its curvature, a spike
+//! its lean on the scalp) whatever the strand does above it. After the segment is pulled,
+//! `R_{j+1} = arc(R_j e_j, x_{j+1} - x_j) R_j`, the minimal rotation that carries the rest
+//! segment onto the current one. The stiffness per unit mass `k` runs linearly from
+//! `bend.stiffness_root_per_s2` to `bend.stiffness_tip_per_s2` by the child vertex's place
+//! (`u = (j + 1) / (V - 1)`), like the global term, and `s2` is the model's squared step
+//! ([`crate::BendModel::blend_step_s2`]).
+//! - XPBD: one XPBD step of the vector constraint `C = x_{j+1} - x_j - R_j e_j` with compliance
+//!   `1 / k` per unit mass, the parent held as follow-the-leader holds it for the lengths
+//!   (`w_j = 0`; the gradient through `R_j` neglected, as in TressFX):
+//!   `x_{j+1} += w f (t - x_{j+1})`, `f = k s2 / (w k s2 + 1)`. Swept root to tip, every parent
+//!   is final before its child is pulled, so one sweep solves the chain exactly: each joint is
+//!   the implicit spring of the global term toward a target that moves with the strand, and a
+//!   cantilever sags `atan(g / (k l))` at any step (kernel tests). Moving the parent as well
+//!   (the mass-weighted XPBD step) left a 24-vertex curl 34 % of its tip height after 2 s at
+//!   the same stiffness: one Gauss-Seidel sweep does not converge that chain.
+//! - TressFX: its local shape constraint, a fixed blend `s = k h0^2 / (1 + k h0^2)` at the
+//!   reference step, the pair moved by inverse-mass shares (half each when both are free):
+//!   `x_{j+1} += s w_{j+1} / (w_j + w_{j+1}) (t - x_{j+1})`, `x_j -= s w_j / (w_j + w_{j+1}) (...)`.
+//!
+//! The distance constraints come after it, so the lengths stay the solver's and bending only
+//! turns segments.
+
+use glam::{DMat3, DVec3};
 
 use crate::strands::DEGENERATE_LENGTH_M;
 use crate::wind::air_velocity;
-use crate::{EllipsoidCollider, HeadPose, SimParams, SolverKind, StepCoefficients, StrandSet};
+use crate::{BendModel, EllipsoidCollider, HeadPose, SimParams, SolverKind, StepCoefficients, StrandSet};
 
 /// Passes over the collider list per vertex and step.
 pub const COLLISION_PASSES: usize = 2;
@@ -76,6 +104,74 @@ pub fn shape_stiffness_per_s2(params: &SimParams, i: usize, vcount: usize) -> f6
     let u = i as f64 / (vcount.max(2) - 1) as f64;
     params.shape_stiffness_root_per_s2
         + (params.shape_stiffness_tip_per_s2 - params.shape_stiffness_root_per_s2) * u
+}
+
+/// Local bending stiffness of the segment ending at vertex `i` of `vcount` (1/s^2): linear from
+/// the root value to the tip value (the GLSL computes the same expression).
+pub fn bend_stiffness_per_s2(params: &SimParams, i: usize, vcount: usize) -> f64 {
+    let u = i as f64 / (vcount.max(2) - 1) as f64;
+    let b = &params.bend;
+    b.stiffness_root_per_s2 + (b.stiffness_tip_per_s2 - b.stiffness_root_per_s2) * u
+}
+
+/// The minimal rotation taking unit vector `a` onto unit vector `b` (Rodrigues with `v = a x b`,
+/// `c = a . b`: `I + [v]x + [v]x^2 / (1 + c)`); for opposite vectors, the half turn about an axis
+/// perpendicular to `a`. `shaders/sim/step.comp`'s `rotation_arc` is the same formula in f32.
+pub fn rotation_arc(a: DVec3, b: DVec3) -> DMat3 {
+    let c = a.dot(b);
+    if c < -1.0 + 1e-6 {
+        let helper = if a.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let n = a.cross(helper).normalize();
+        // 2 n n^T - I.
+        return DMat3::from_cols(n * (2.0 * n.x), n * (2.0 * n.y), n * (2.0 * n.z)) - DMat3::IDENTITY;
+    }
+    let v = a.cross(b);
+    let k = 1.0 / (1.0 + c);
+    // Columns of I + [v]x + k [v]x^2, [v]x^2 = v v^T - |v|^2 I.
+    let vv = v.length_squared();
+    let col = |e: DVec3, cross_col: DVec3| e * (1.0 - k * vv) + cross_col + v * (k * v.dot(e));
+    DMat3::from_cols(
+        col(DVec3::X, DVec3::new(0.0, v.z, -v.y)),
+        col(DVec3::Y, DVec3::new(-v.z, 0.0, v.x)),
+        col(DVec3::Z, DVec3::new(v.y, -v.x, 0.0)),
+    )
+}
+
+/// The local bending sweep over one strand's predicted positions (see the module docs).
+fn bend_strand(
+    base: usize,
+    rest: &StrandSet,
+    params: &SimParams,
+    step: &StepCoefficients,
+    pos: &mut [DVec3],
+) {
+    let vcount = pos.len();
+    let s2 = params.bend.model.blend_step_s2(step.step_s);
+    let rest_pos = &rest.rest_positions_head_m()[base..base + vcount];
+    let mut frame = DMat3::from_quat(step.head_end.rotation);
+    for j in 0..vcount - 1 {
+        let e = rest_pos[j + 1] - rest_pos[j];
+        let rest_dir = frame * e;
+        let w0 = rest.inverse_mass(base + j);
+        let w1 = rest.inverse_mass(base + j + 1);
+        let k = bend_stiffness_per_s2(params, j + 1, vcount);
+        if w0 + w1 > 0.0 && k > 0.0 {
+            let ks = k * s2;
+            let gap = pos[j] + rest_dir - pos[j + 1];
+            if params.bend.model == BendModel::TressFx {
+                let pull = gap * (ks / (1.0 + ks) / (w0 + w1));
+                pos[j + 1] += pull * w1;
+                pos[j] -= pull * w0;
+            } else {
+                pos[j + 1] += gap * (w1 * ks / (w1 * ks + 1.0));
+            }
+        }
+        let d = pos[j + 1] - pos[j];
+        let (d_len, e_len) = (d.length(), rest_dir.length());
+        if d_len > DEGENERATE_LENGTH_M && e_len > DEGENERATE_LENGTH_M {
+            frame = rotation_arc(rest_dir / e_len, d / d_len) * frame;
+        }
+    }
 }
 
 /// The mutable state of one strand: its V positions, V previous positions and V XPBD multipliers.
@@ -163,6 +259,10 @@ pub fn step_strand(
         }
         pos[i] = predicted;
         prev[i] = x;
+    }
+
+    if params.bend.is_active() {
+        bend_strand(base, rest, params, step, pos);
     }
 
     let rest_len = &rest.rest_lengths_m()[base..base + vcount];

@@ -178,7 +178,7 @@ pub struct GpuCollider {
 }
 
 /// One internal step's data: an element of binding 6 (`struct SimStep` in a std430
-/// `readonly buffer Steps { SimStep data[]; } steps`), 384 bytes, which is also the std430 array
+/// `readonly buffer Steps { SimStep data[]; } steps`), 400 bytes, which is also the std430 array
 /// stride (a multiple of the struct's 16-byte alignment). The name predates the move from a
 /// uniform block to a storage buffer; every member sits at an offset std140 would give too.
 ///
@@ -213,6 +213,10 @@ pub struct GpuCollider {
 /// float prev_over_this_step;         // 372 h_prev / h
 /// float contact_tangent_scale;       // 376 exp(-contact_damping h)
 /// float contact_shell_m;             // 380
+/// uint  bend_model;                  // 384 BendModel as u32 (0 off)
+/// float bend_stiffness_root_per_s2;  // 388
+/// float bend_stiffness_tip_per_s2;   // 392
+/// float bend_step_s2;                // 396 BendModel::blend_step_s2 (size 400)
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -275,9 +279,18 @@ pub struct SimStepUniforms {
     pub prev_over_this_step: f32,
     /// Share of a contact's tangential slide kept per step, exp(-contact_damping h).
     pub contact_tangent_scale: f32,
-    /// Contact shell (smooth-union blend radius and friction fade width), m. The struct is 384
-    /// bytes, a multiple of 16, with no padding.
+    /// Contact shell (smooth-union blend radius and friction fade width), m.
     pub contact_shell_m: f32,
+    /// [`crate::BendModel`] as u32; 0 (off) also when both stiffnesses are 0.
+    pub bend_model: u32,
+    /// Local bending stiffness at the root, 1/s^2.
+    pub bend_stiffness_root_per_s2: f32,
+    /// Local bending stiffness at the tip, 1/s^2.
+    pub bend_stiffness_tip_per_s2: f32,
+    /// The squared step the bending blend is derived from, s^2
+    /// ([`crate::BendModel::blend_step_s2`]). The struct is 400 bytes, a multiple of 16, with no
+    /// padding.
+    pub bend_step_s2: f32,
 }
 
 fn mat4_f32(m: DMat4) -> [[f32; 4]; 4] {
@@ -344,6 +357,14 @@ impl SimStepUniforms {
             prev_over_this_step: step.prev_over_this_step as f32,
             contact_tangent_scale: step.contact_tangent_scale as f32,
             contact_shell_m: params.contact_shell_m as f32,
+            bend_model: if params.bend.is_active() {
+                params.bend.model as u32
+            } else {
+                0
+            },
+            bend_stiffness_root_per_s2: params.bend.stiffness_root_per_s2 as f32,
+            bend_stiffness_tip_per_s2: params.bend.stiffness_tip_per_s2 as f32,
+            bend_step_s2: params.bend.model.blend_step_s2(step.step_s) as f32,
         }
     }
 }
@@ -383,7 +404,7 @@ mod tests {
 
     #[test]
     fn uniform_layout_matches_glsl_offsets() {
-        assert_eq!(size_of::<SimStepUniforms>(), 384);
+        assert_eq!(size_of::<SimStepUniforms>(), 400);
         assert_eq!(offset_of!(SimStepUniforms, head_end), 64);
         assert_eq!(offset_of!(SimStepUniforms, transfer), 128);
         assert_eq!(offset_of!(SimStepUniforms, collider_prev_from_end), 192);
@@ -413,6 +434,10 @@ mod tests {
         assert_eq!(offset_of!(SimStepUniforms, prev_over_this_step), 372);
         assert_eq!(offset_of!(SimStepUniforms, contact_tangent_scale), 376);
         assert_eq!(offset_of!(SimStepUniforms, contact_shell_m), 380);
+        assert_eq!(offset_of!(SimStepUniforms, bend_model), 384);
+        assert_eq!(offset_of!(SimStepUniforms, bend_stiffness_root_per_s2), 388);
+        assert_eq!(offset_of!(SimStepUniforms, bend_stiffness_tip_per_s2), 392);
+        assert_eq!(offset_of!(SimStepUniforms, bend_step_s2), 396);
     }
 
     /// Every member of a struct as (name, offset) for `check_struct`, from `offset_of!`.
@@ -439,7 +464,8 @@ mod tests {
             wind_drag_per_s, friction, collision_margin_m, xpbd_alpha_tilde,
             ftl_velocity_correction, max_step_displacement_m, shape_stiffness_root_per_s2,
             shape_stiffness_tip_per_s2, shape_velocity_scale, prev_over_this_step,
-            contact_tangent_scale, contact_shell_m,
+            contact_tangent_scale, contact_shell_m, bend_model, bend_stiffness_root_per_s2,
+            bend_stiffness_tip_per_s2, bend_step_s2,
         );
         let root: &[(&str, usize)] = members!(GpuRootRest: position_head, direction_head);
         let push: &[(&str, usize)] = members!(SimPush: step_index);

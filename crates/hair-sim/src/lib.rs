@@ -39,11 +39,13 @@ pub use layout::{
     dispatch_group_count, GpuCollider, GpuRootRest, SimLayout, SimPush, SimStepUniforms, FLAG_ALL_COLLIDERS,
     FLAG_TELEPORT, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
-pub use params::{SimParams, SolverKind, TimePolicy, WindParams};
+pub use params::{
+    BendModel, BendParams, SimParams, SolverKind, TimePolicy, WindParams, BEND_TRESSFX_REFERENCE_STEP_S,
+};
 pub use pose::{Collider, HeadPose};
 pub use simulator::{FrameReport, Simulator64};
 pub use strands::{StrandSet, DEGENERATE_LENGTH_M};
-pub use synthetic::SyntheticGuides;
+pub use synthetic::{SyntheticGuides, SyntheticStyle};
 
 /// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.
 pub mod shaders {

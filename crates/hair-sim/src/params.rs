@@ -36,6 +36,85 @@ impl SolverKind {
     }
 }
 
+/// Which local bending term keeps each strand's rest shape relative to its own neighbourhood
+/// (see [`crate::kernel`], "Bending"). Both hold the rest-frame relative vectors of TressFX's
+/// local shape constraints: the rest offset from each vertex to the next, carried by a frame
+/// parallel-transported from the head along the current strand; they differ in how strongly a
+/// step pulls toward it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(u32)]
+pub enum BendModel {
+    /// No local term: only the global shape force holds the style (the seed's design).
+    #[default]
+    Off = 0,
+    /// XPBD (Macklin et al. 2016) on the rest-frame vector constraint, compliance `1 / k` per
+    /// unit mass, the parent held as follow-the-leader holds it: the pull per step follows from
+    /// the stiffness and the step, so the shape held does not depend on the substep count, and
+    /// one root-to-tip sweep solves the chain.
+    Xpbd = 1,
+    /// TressFX 3/4's local shape constraint: a fixed blend per step toward the rest-frame
+    /// target, here `k h0^2 / (1 + k h0^2)` at the reference step
+    /// [`BEND_TRESSFX_REFERENCE_STEP_S`] whatever the actual step, as TressFX's blend is a per-
+    /// iteration constant (stiffer per second with more substeps), shared between the two
+    /// vertices of a segment by inverse mass as TressFX shares it.
+    TressFx = 2,
+}
+
+/// The step at which [`BendModel::TressFx`]'s fixed blend is derived from the stiffness, s (the
+/// default internal step, 1/60 s over 4 substeps).
+pub const BEND_TRESSFX_REFERENCE_STEP_S: f64 = 1.0 / 240.0;
+
+impl BendModel {
+    /// Every model, for sweeps.
+    pub const ALL: [BendModel; 3] = [BendModel::Off, BendModel::Xpbd, BendModel::TressFx];
+
+    /// Short name for tables and scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            BendModel::Off => "off",
+            BendModel::Xpbd => "xpbd",
+            BendModel::TressFx => "tressfx",
+        }
+    }
+
+    /// The squared step (s^2) from which a step's blend is derived for an internal step of
+    /// `step_s` (0 when off).
+    pub fn blend_step_s2(self, step_s: f64) -> f64 {
+        match self {
+            BendModel::Off => 0.0,
+            BendModel::Xpbd => step_s * step_s,
+            BendModel::TressFx => BEND_TRESSFX_REFERENCE_STEP_S * BEND_TRESSFX_REFERENCE_STEP_S,
+        }
+    }
+}
+
+/// The local bending term: its model and its stiffness per unit mass, linear from root to tip
+/// like the global shape stiffness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BendParams {
+    /// Which term (off by default).
+    pub model: BendModel,
+    /// Stiffness per unit mass at the root end, 1/s^2: a lone vertex whose parent is held sags
+    /// `g / k` from its rest offset.
+    pub stiffness_root_per_s2: f64,
+    /// Stiffness per unit mass at the tip, 1/s^2.
+    pub stiffness_tip_per_s2: f64,
+}
+
+impl BendParams {
+    /// No bending term.
+    pub const OFF: BendParams = BendParams {
+        model: BendModel::Off,
+        stiffness_root_per_s2: 0.0,
+        stiffness_tip_per_s2: 0.0,
+    };
+
+    /// Whether the term runs at all.
+    pub fn is_active(&self) -> bool {
+        self.model != BendModel::Off && (self.stiffness_root_per_s2 > 0.0 || self.stiffness_tip_per_s2 > 0.0)
+    }
+}
+
 /// How frame time becomes internal steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimePolicy {
@@ -131,6 +210,9 @@ pub struct SimParams {
     /// independent like `damping_per_s`, but it damps swinging about the style, not motion with
     /// the head). 0 turns it off.
     pub shape_damping_per_s: f64,
+    /// The local bending term that keeps the rest shape strand by strand (curls, spikes); off
+    /// by default.
+    pub bend: BendParams,
     /// Vertex speeds above this are clamped (linearly: the velocity is scaled to this length), m/s.
     pub max_speed_mps: f64,
     /// A head translation larger than this between two frames is a teleport, m.
@@ -183,6 +265,7 @@ impl Default for SimParams {
             shape_stiffness_root_per_s2: 1500.0,
             shape_stiffness_tip_per_s2: 40.0,
             shape_damping_per_s: 3.0,
+            bend: BendParams::OFF,
             max_speed_mps: 30.0,
             teleport_distance_m: 2.0,
             teleport_angle_rad: std::f64::consts::FRAC_PI_2,
@@ -228,6 +311,8 @@ impl SimParams {
             ("shape_stiffness_root_per_s2", self.shape_stiffness_root_per_s2),
             ("shape_stiffness_tip_per_s2", self.shape_stiffness_tip_per_s2),
             ("shape_damping_per_s", self.shape_damping_per_s),
+            ("bend.stiffness_root_per_s2", self.bend.stiffness_root_per_s2),
+            ("bend.stiffness_tip_per_s2", self.bend.stiffness_tip_per_s2),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

@@ -5,6 +5,26 @@ use glam::DVec3;
 
 use crate::{Collider, StrandSet};
 
+/// The rest shape of every synthetic strand.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum SyntheticStyle {
+    /// Straight strands over the cap, combed back (the default).
+    #[default]
+    Straight,
+    /// A mohawk: straight strands standing on the scalp's normal in a band 3 cm wide from the
+    /// forehead over the crown to the back of the head (short and upright: what bending has to
+    /// hold against gravity).
+    Mohawk,
+    /// Helical curls about each strand's growth direction, the chords kept at
+    /// `segment_length_m`.
+    Curly {
+        /// Curl radius, m.
+        radius_m: f64,
+        /// Rise of the helix per turn along the growth direction, m.
+        pitch_m: f64,
+    },
+}
+
 /// Shape of the synthetic guide set. Head space is Y up, face towards +Z.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SyntheticGuides {
@@ -21,6 +41,8 @@ pub struct SyntheticGuides {
     /// Backward lean of the growth direction (added -Z before normalising); combs the hair back so
     /// that strands near the crown do not start balanced upright.
     pub comb_back: f64,
+    /// The strands' rest shape.
+    pub style: SyntheticStyle,
 }
 
 impl Default for SyntheticGuides {
@@ -33,6 +55,7 @@ impl Default for SyntheticGuides {
             segment_length_m: 0.05,
             cap_angle_rad: std::f64::consts::FRAC_PI_2,
             comb_back: 0.3,
+            style: SyntheticStyle::Straight,
         }
     }
 }
@@ -46,9 +69,43 @@ impl SyntheticGuides {
         }
     }
 
+    /// A mohawk of `strand_count` strands of 8 vertices, 1 cm apart (7 cm standing), on the
+    /// default head.
+    pub fn mohawk(strand_count: usize) -> Self {
+        Self {
+            strand_count,
+            vertices_per_strand: 8,
+            segment_length_m: 0.01,
+            comb_back: 0.0,
+            style: SyntheticStyle::Mohawk,
+            ..Self::default()
+        }
+    }
+
+    /// Curly hair: `strand_count` strands of 25 vertices, 1 cm apart, in curls of 1 cm radius
+    /// rising 3 cm per turn about the scalp's normal, over the default cap.
+    pub fn curly(strand_count: usize) -> Self {
+        Self {
+            strand_count,
+            vertices_per_strand: 25,
+            segment_length_m: 0.01,
+            // Along the normal, so the curl's sideways swing stays off the scalp.
+            comb_back: 0.0,
+            style: SyntheticStyle::Curly {
+                radius_m: 0.01,
+                pitch_m: 0.03,
+            },
+            ..Self::default()
+        }
+    }
+
     /// Flat guide-major rest positions in head space, metres. Roots are spread evenly over the cap
-    /// with a Fibonacci spiral (equal-area rings, golden-angle azimuths).
+    /// with a Fibonacci spiral (equal-area rings, golden-angle azimuths); a mohawk's spread
+    /// evenly over its band.
     pub fn positions_head_m(&self) -> Vec<[f64; 3]> {
+        if self.style == SyntheticStyle::Mohawk {
+            return self.mohawk_positions();
+        }
         let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
         let n = self.strand_count.max(1) as f64;
         let cos_max = self.cap_angle_rad.cos();
@@ -64,12 +121,65 @@ impl SyntheticGuides {
                 dir = (dir + normal).normalize();
             }
             let root = normal * self.head_radius_m;
-            for v in 0..self.vertices_per_strand {
-                let p = root + dir * (self.segment_length_m * v as f64);
-                out.push(p.to_array());
+            match self.style {
+                SyntheticStyle::Curly { radius_m, pitch_m } => {
+                    self.push_helix(&mut out, root, dir, radius_m, pitch_m)
+                }
+                _ => {
+                    for v in 0..self.vertices_per_strand {
+                        let p = root + dir * (self.segment_length_m * v as f64);
+                        out.push(p.to_array());
+                    }
+                }
             }
         }
         out
+    }
+
+    /// Roots in a band 3 cm wide (five rows across) along the head's midline from 70 degrees
+    /// in front of the crown to 70 degrees behind it, each strand along its root's normal.
+    fn mohawk_positions(&self) -> Vec<[f64; 3]> {
+        const ROWS: usize = 5;
+        const HALF_WIDTH_M: f64 = 0.015;
+        let span = 70f64.to_radians();
+        let n = self.strand_count.max(1);
+        let per_row = n.div_ceil(ROWS);
+        let mut out = Vec::with_capacity(n * self.vertices_per_strand);
+        for i in 0..n {
+            let (row, k) = (i % ROWS, i / ROWS);
+            let t = if per_row > 1 {
+                k as f64 / (per_row - 1) as f64
+            } else {
+                0.5
+            };
+            let polar = -span + 2.0 * span * t;
+            let x = HALF_WIDTH_M * (2.0 * row as f64 / (ROWS - 1) as f64 - 1.0);
+            let yz = (self.head_radius_m * self.head_radius_m - x * x).sqrt();
+            let root = DVec3::new(x, yz * polar.cos(), yz * polar.sin());
+            let dir = root.normalize();
+            for v in 0..self.vertices_per_strand {
+                out.push((root + dir * (self.segment_length_m * v as f64)).to_array());
+            }
+        }
+        out
+    }
+
+    /// One helix about `dir` from `root`, its vertices `segment_length_m` apart along the curve
+    /// (so the chords are equal too).
+    fn push_helix(&self, out: &mut Vec<[f64; 3]>, root: DVec3, dir: DVec3, radius_m: f64, pitch_m: f64) {
+        let side = dir.any_orthonormal_vector();
+        let other = dir.cross(side);
+        let rise = pitch_m / std::f64::consts::TAU;
+        // Arc length per radian of the helix.
+        let arc_per_rad = (radius_m * radius_m + rise * rise).sqrt();
+        for v in 0..self.vertices_per_strand {
+            let angle = self.segment_length_m * v as f64 / arc_per_rad;
+            let p = root
+                + dir * (rise * angle)
+                + side * (radius_m * (angle.cos() - 1.0))
+                + other * (radius_m * angle.sin());
+            out.push(p.to_array());
+        }
     }
 
     /// The rest data for the simulator.

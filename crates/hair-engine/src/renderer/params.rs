@@ -34,6 +34,13 @@ pub fn sim_params_of(scene: &Scene) -> SimParams {
         damping_per_s: scene.sim.damping_per_s,
         gravity_mps2: DVec3::from_array(scene.sim.gravity_mps2),
         wind: motion_of(scene.motion.preset).map_or(defaults.wind, |m| m.wind()),
+        shape_stiffness_root_per_s2: scene.sim.shape_stiffness_root_per_s2,
+        shape_stiffness_tip_per_s2: scene.sim.shape_stiffness_tip_per_s2,
+        bend: hair_sim::BendParams {
+            model: scene.sim.bend.into(),
+            stiffness_root_per_s2: scene.sim.bend_stiffness_root_per_s2,
+            stiffness_tip_per_s2: scene.sim.bend_stiffness_tip_per_s2,
+        },
         ..defaults
     }
 }

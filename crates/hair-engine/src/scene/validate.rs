@@ -148,6 +148,14 @@ impl Scene {
         let g_len = sim.gravity_mps2.iter().map(|x| x * x).sum::<f64>().sqrt();
         in_range("sim.gravity_mps2 (length)", g_len, 0.0, 1e3, "m/s^2")?;
         in_range("sim.settle_s", sim.settle_s, 0.0, limits::SETTLE_S_MAX, "s")?;
+        for (key, v) in [
+            ("sim.shape_stiffness_root_per_s2", sim.shape_stiffness_root_per_s2),
+            ("sim.shape_stiffness_tip_per_s2", sim.shape_stiffness_tip_per_s2),
+            ("sim.bend_stiffness_root_per_s2", sim.bend_stiffness_root_per_s2),
+            ("sim.bend_stiffness_tip_per_s2", sim.bend_stiffness_tip_per_s2),
+        ] {
+            in_range(key, v, 0.0, limits::STIFFNESS_PER_S2_MAX, "per s^2")?;
+        }
         anyhow::ensure!(
             (1..=64).contains(&sim.iterations),
             "sim.iterations must be in 1..=64, got {}",

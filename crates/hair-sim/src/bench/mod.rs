@@ -8,6 +8,7 @@
 //! inextensible by construction at any step; the motion error shows what its substeps buy.
 
 pub mod pick;
+pub mod style;
 
 use std::sync::Arc;
 

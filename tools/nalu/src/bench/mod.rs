@@ -15,6 +15,7 @@ pub mod scale;
 pub mod shading;
 pub mod shadows;
 pub mod sim;
+pub mod sim_style;
 pub mod strand_aa;
 
 use std::io::IsTerminal as _;

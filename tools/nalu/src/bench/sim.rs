@@ -294,6 +294,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     ));
     tables.push(collision_table(env, &mut notes)?);
     tables.push(layout_table(env, &mut notes)?);
+    tables.push(super::sim_style::style_table(env, &mut notes)?);
     if env.long {
         tables.push(long_table(env));
     }
