@@ -28,7 +28,7 @@
 //                                     head-space centre, and its axes over its radii (1/m) so that
 //                                     u_k = dot(axis_k, x - c) puts the surface at |u| = 1
 //   5 SSBO rw  xpbd_lambda.data[]     float: scratch per vertex (Gauss-Seidel / XPBD only)
-//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (400 bytes,
+//   6 SSBO r   steps.data[]           SimStep per internal step of the frame (416 bytes,
 //                                     = hair_sim::SimStepUniforms, member offsets below)
 //   7 SSBO r   rest_positions.data[]  vec4: xyz rest position in head space m (shape target), w 0
 //   8 SSBO r   grid                   the collision broadphase (= hair_sim::broadphase::ColliderGrid
@@ -99,7 +99,11 @@ struct SimStep {
     uint bend_model;                   // 384 0 off, 1 XPBD, 2 TressFX (hair_sim::BendModel)
     float bend_stiffness_root_per_s2;  // 388 local bending stiffness at the root, 1/s^2
     float bend_stiffness_tip_per_s2;   // 392 ... at the tip
-    float bend_step_s2;                // 396 squared step of the blend (size 400)
+    float bend_step_s2;                // 396 squared step of the blend
+    float bend_damping_ratio;          // 400 joint dashpot, c = 2 zeta sqrt(k) (XPBD)
+    float pad0;                        // 404
+    float pad1;                        // 408
+    float pad2;                        // 412 (size 416)
 };
 
 // coherent: in the vertex-lane layout, lanes read what lane 0's chain wrote.
@@ -400,8 +404,16 @@ void bend_strand(SimStep u, uint base, uint vcount) {
                 a.xyz -= pull * a.w;
                 positions.data[base + j].xyz = a.xyz;
             } else {
-                // XPBD with the parent held: the implicit spring toward the target.
-                b.xyz += gap * (b.w * ks / (b.w * ks + 1.0));
+                // XPBD with the parent held: the implicit spring toward the target and dashpot
+                // toward the parent's motion (q); a pinned parent's previous position is not yet
+                // carried by the transfer, a free one's is.
+                float hc = u.step_s * 2.0 * u.bend_damping_ratio * sqrt(k);
+                vec3 parent_prev = prev_positions.data[base + j].xyz;
+                if (a.w == 0.0) {
+                    parent_prev = xform_point(u.transfer, parent_prev);
+                }
+                vec3 q = prev_positions.data[base + j + 1u].xyz + (a.xyz - parent_prev);
+                b.xyz += (gap * ks + (q - b.xyz) * hc) * (b.w / (1.0 + b.w * (ks + hc)));
             }
             positions.data[base + j + 1u].xyz = b.xyz;
         }

@@ -60,6 +60,7 @@ const BEND: hair_sim::BendParams = hair_sim::BendParams {
     model: BendModel::Xpbd,
     stiffness_root_per_s2: 1.0e6,
     stiffness_tip_per_s2: 1.0e5,
+    damping_ratio: hair_sim::BEND_DAMPING_RATIO,
 };
 
 #[test]

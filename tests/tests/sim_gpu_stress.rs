@@ -328,6 +328,7 @@ fn the_vertex_lane_layout_matches_the_per_strand_layout() {
         model,
         stiffness_root_per_s2: 2.0e4,
         stiffness_tip_per_s2: 2.0e3,
+        damping_ratio: hair_sim::BEND_DAMPING_RATIO,
     };
     let run = |strands: &hair_sim::StrandSet,
                colliders: &[hair_sim::EllipsoidCollider],

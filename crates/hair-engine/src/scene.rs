@@ -336,6 +336,9 @@ pub struct SimSettings {
     pub bend_stiffness_root_per_s2: f64,
     /// Local bending stiffness at the tip (1/s^2).
     pub bend_stiffness_tip_per_s2: f64,
+    /// Damping ratio of the bending joints ("xpbd"; 1 is critical, below about 0.5 a shake
+    /// resonates down stiff curls at 8 or more substeps).
+    pub bend_damping_ratio: f64,
 }
 
 impl Default for SimSettings {
@@ -352,6 +355,7 @@ impl Default for SimSettings {
             bend: BendKey::Off,
             bend_stiffness_root_per_s2: 0.0,
             bend_stiffness_tip_per_s2: 0.0,
+            bend_damping_ratio: hair_sim::BEND_DAMPING_RATIO,
         }
     }
 }

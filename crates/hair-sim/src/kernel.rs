@@ -56,7 +56,17 @@
 //!   the implicit spring of the global term toward a target that moves with the strand, and a
 //!   cantilever sags `atan(g / (k l))` at any step (kernel tests). Moving the parent as well
 //!   (the mass-weighted XPBD step) left a 24-vertex curl 34 % of its tip height after 2 s at
-//!   the same stiffness: one Gauss-Seidel sweep does not converge that chain.
+//!   the same stiffness: one Gauss-Seidel sweep does not converge that chain. A dashpot
+//!   `c = 2 zeta sqrt(k)` (`bend.damping_ratio`) on the child's velocity relative to its
+//!   parent's goes into the same implicit step: with `q = x'_{j+1} + (x_j - x'_j)` (primes:
+//!   previous positions in the transferred frame) the child moves by
+//!   `w (k s2 (t - x_{j+1}) + h c (q - x_{j+1})) / (1 + w (k s2 + h c))`. At rest `q` is the
+//!   child itself, so the sag above holds; in motion it damps each joint, which the chain
+//!   needs: each joint's spring drives the next with no reaction, a cascade of oscillators of
+//!   about one frequency, and undamped (zeta = 0) the shake resonated down 24-vertex curls to
+//!   9 m/s at 8 substeps and 17 m/s at 16 (0.56 m/s, the head's own speed, at 4, where the
+//!   implicit step's numerical damping hid it; zeta = 0.3 still reached 8 m/s at 16; zeta = 1
+//!   holds 0.56 m/s at 4, 8 and 16).
 //! - TressFX: its local shape constraint, a fixed blend `s = k h0^2 / (1 + k h0^2)` at the
 //!   reference step, the pair moved by inverse-mass shares (half each when both are free):
 //!   `x_{j+1} += s w_{j+1} / (w_j + w_{j+1}) (t - x_{j+1})`, `x_j -= s w_j / (w_j + w_{j+1}) (...)`.
@@ -144,6 +154,7 @@ fn bend_strand(
     params: &SimParams,
     step: &StepCoefficients,
     pos: &mut [DVec3],
+    prev: &[DVec3],
 ) {
     let vcount = pos.len();
     let s2 = params.bend.model.blend_step_s2(step.step_s);
@@ -163,7 +174,18 @@ fn bend_strand(
                 pos[j + 1] += pull * w1;
                 pos[j] -= pull * w0;
             } else {
-                pos[j + 1] += gap * (w1 * ks / (w1 * ks + 1.0));
+                // The implicit spring toward the target and dashpot toward the parent's motion
+                // (`q`: where the child would be moving with its parent; the root's and a pin's
+                // previous positions are not yet carried by the transfer, the free vertices' are).
+                let hc = step.step_s * 2.0 * params.bend.damping_ratio * k.sqrt();
+                let parent_prev = if rest.is_pinned(base + j) {
+                    step.transfer.transform_point3(prev[j])
+                } else {
+                    prev[j]
+                };
+                let q = prev[j + 1] + (pos[j] - parent_prev);
+                let pull = (gap * ks + (q - pos[j + 1]) * hc) * (w1 / (1.0 + w1 * (ks + hc)));
+                pos[j + 1] += pull;
             }
         }
         let d = pos[j + 1] - pos[j];
@@ -262,7 +284,7 @@ pub fn step_strand(
     }
 
     if params.bend.is_active() {
-        bend_strand(base, rest, params, step, pos);
+        bend_strand(base, rest, params, step, pos, prev);
     }
 
     let rest_len = &rest.rest_lengths_m()[base..base + vcount];

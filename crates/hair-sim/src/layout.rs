@@ -178,7 +178,7 @@ pub struct GpuCollider {
 }
 
 /// One internal step's data: an element of binding 6 (`struct SimStep` in a std430
-/// `readonly buffer Steps { SimStep data[]; } steps`), 400 bytes, which is also the std430 array
+/// `readonly buffer Steps { SimStep data[]; } steps`), 416 bytes, which is also the std430 array
 /// stride (a multiple of the struct's 16-byte alignment). The name predates the move from a
 /// uniform block to a storage buffer; every member sits at an offset std140 would give too.
 ///
@@ -216,7 +216,9 @@ pub struct GpuCollider {
 /// uint  bend_model;                  // 384 BendModel as u32 (0 off)
 /// float bend_stiffness_root_per_s2;  // 388
 /// float bend_stiffness_tip_per_s2;   // 392
-/// float bend_step_s2;                // 396 BendModel::blend_step_s2 (size 400)
+/// float bend_step_s2;                // 396 BendModel::blend_step_s2
+/// float bend_damping_ratio;          // 400 BendParams::damping_ratio
+/// float pad0, pad1, pad2;            // 404..416 (size 416)
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -288,9 +290,16 @@ pub struct SimStepUniforms {
     /// Local bending stiffness at the tip, 1/s^2.
     pub bend_stiffness_tip_per_s2: f32,
     /// The squared step the bending blend is derived from, s^2
-    /// ([`crate::BendModel::blend_step_s2`]). The struct is 400 bytes, a multiple of 16, with no
-    /// padding.
+    /// ([`crate::BendModel::blend_step_s2`]).
     pub bend_step_s2: f32,
+    /// The bending joints' damping ratio ([`crate::BendParams::damping_ratio`]).
+    pub bend_damping_ratio: f32,
+    /// Padding to the 16-byte multiple (416 bytes): the std430 array stride.
+    pub pad0: f32,
+    /// Padding.
+    pub pad1: f32,
+    /// Padding.
+    pub pad2: f32,
 }
 
 fn mat4_f32(m: DMat4) -> [[f32; 4]; 4] {
@@ -365,6 +374,10 @@ impl SimStepUniforms {
             bend_stiffness_root_per_s2: params.bend.stiffness_root_per_s2 as f32,
             bend_stiffness_tip_per_s2: params.bend.stiffness_tip_per_s2 as f32,
             bend_step_s2: params.bend.model.blend_step_s2(step.step_s) as f32,
+            bend_damping_ratio: params.bend.damping_ratio as f32,
+            pad0: 0.0,
+            pad1: 0.0,
+            pad2: 0.0,
         }
     }
 }
@@ -404,7 +417,7 @@ mod tests {
 
     #[test]
     fn uniform_layout_matches_glsl_offsets() {
-        assert_eq!(size_of::<SimStepUniforms>(), 400);
+        assert_eq!(size_of::<SimStepUniforms>(), 416);
         assert_eq!(offset_of!(SimStepUniforms, head_end), 64);
         assert_eq!(offset_of!(SimStepUniforms, transfer), 128);
         assert_eq!(offset_of!(SimStepUniforms, collider_prev_from_end), 192);
@@ -438,6 +451,7 @@ mod tests {
         assert_eq!(offset_of!(SimStepUniforms, bend_stiffness_root_per_s2), 388);
         assert_eq!(offset_of!(SimStepUniforms, bend_stiffness_tip_per_s2), 392);
         assert_eq!(offset_of!(SimStepUniforms, bend_step_s2), 396);
+        assert_eq!(offset_of!(SimStepUniforms, bend_damping_ratio), 400);
     }
 
     /// Every member of a struct as (name, offset) for `check_struct`, from `offset_of!`.
@@ -465,7 +479,7 @@ mod tests {
             ftl_velocity_correction, max_step_displacement_m, shape_stiffness_root_per_s2,
             shape_stiffness_tip_per_s2, shape_velocity_scale, prev_over_this_step,
             contact_tangent_scale, contact_shell_m, bend_model, bend_stiffness_root_per_s2,
-            bend_stiffness_tip_per_s2, bend_step_s2,
+            bend_stiffness_tip_per_s2, bend_step_s2, bend_damping_ratio, pad0, pad1, pad2,
         );
         let root: &[(&str, usize)] = members!(GpuRootRest: position_head, direction_head);
         let push: &[(&str, usize)] = members!(SimPush: step_index);

@@ -40,7 +40,8 @@ pub use layout::{
     FLAG_TELEPORT, SIM_BINDINGS, SIM_WORKGROUP_SIZE,
 };
 pub use params::{
-    BendModel, BendParams, SimParams, SolverKind, TimePolicy, WindParams, BEND_TRESSFX_REFERENCE_STEP_S,
+    BendModel, BendParams, SimParams, SolverKind, TimePolicy, WindParams, BEND_DAMPING_RATIO,
+    BEND_TRESSFX_REFERENCE_STEP_S,
 };
 pub use pose::{Collider, HeadPose};
 pub use simulator::{FrameReport, Simulator64};

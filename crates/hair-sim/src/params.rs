@@ -88,6 +88,10 @@ impl BendModel {
     }
 }
 
+/// The bending joints' damping ratio the engine suggests with [`BendModel::Xpbd`] (critical):
+/// the scene default for `sim.bend_damping_ratio`.
+pub const BEND_DAMPING_RATIO: f64 = 1.0;
+
 /// The local bending term: its model and its stiffness per unit mass, linear from root to tip
 /// like the global shape stiffness.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,6 +103,14 @@ pub struct BendParams {
     pub stiffness_root_per_s2: f64,
     /// Stiffness per unit mass at the tip, 1/s^2.
     pub stiffness_tip_per_s2: f64,
+    /// Damping ratio of each joint's spring ([`BendModel::Xpbd`] only): a dashpot
+    /// `c = 2 zeta sqrt(k)` on the child's velocity relative to its parent's, integrated
+    /// implicitly with the spring. Without it a stiff chain is a cascade of lightly damped
+    /// oscillators of about the same frequency, each driving the next (the pull has no
+    /// reaction on the parent), and the shake resonates down a curl: 24-vertex curls reached
+    /// 9 m/s at 8 substeps and 17 m/s at 16 with zeta = 0 (at 4 substeps the implicit step's own
+    /// damping, about k h / 2, hid it).
+    pub damping_ratio: f64,
 }
 
 impl BendParams {
@@ -107,6 +119,7 @@ impl BendParams {
         model: BendModel::Off,
         stiffness_root_per_s2: 0.0,
         stiffness_tip_per_s2: 0.0,
+        damping_ratio: 0.0,
     };
 
     /// Whether the term runs at all.
@@ -313,6 +326,7 @@ impl SimParams {
             ("shape_damping_per_s", self.shape_damping_per_s),
             ("bend.stiffness_root_per_s2", self.bend.stiffness_root_per_s2),
             ("bend.stiffness_tip_per_s2", self.bend.stiffness_tip_per_s2),
+            ("bend.damping_ratio", self.bend.damping_ratio),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

@@ -40,6 +40,7 @@ pub fn sim_params_of(scene: &Scene) -> SimParams {
             model: scene.sim.bend.into(),
             stiffness_root_per_s2: scene.sim.bend_stiffness_root_per_s2,
             stiffness_tip_per_s2: scene.sim.bend_stiffness_tip_per_s2,
+            damping_ratio: scene.sim.bend_damping_ratio,
         },
         ..defaults
     }

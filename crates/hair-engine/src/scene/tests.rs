@@ -49,6 +49,42 @@ fn bad_values_name_the_key() {
 }
 
 #[test]
+fn bending_keys_reach_the_simulation_and_bad_ones_name_the_key() {
+    let scene = Scene::parse(
+        "[sim]\nbend = \"xpbd\"\nbend_stiffness_root_per_s2 = 1e6\nbend_stiffness_tip_per_s2 = 1e5\n\
+         shape_stiffness_tip_per_s2 = 10.0\n",
+    )
+    .unwrap();
+    let p = crate::renderer::sim_params_of(&scene);
+    assert_eq!(p.bend.model, hair_sim::BendModel::Xpbd);
+    assert_eq!(
+        (p.bend.stiffness_root_per_s2, p.bend.stiffness_tip_per_s2),
+        (1e6, 1e5)
+    );
+    assert_eq!(p.shape_stiffness_tip_per_s2, 10.0);
+    // The default scene keeps the simulation's defaults: no bending, the global term's values.
+    let d = crate::renderer::sim_params_of(&Scene::default());
+    assert_eq!(d.bend.model, hair_sim::BendModel::Off);
+    assert!(!d.bend.is_active());
+    assert_eq!(
+        d.shape_stiffness_root_per_s2,
+        hair_sim::SimParams::default().shape_stiffness_root_per_s2
+    );
+    let err = Scene::parse("[sim]\nbend = \"cosserat\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("sim.bend") && err.contains("\"xpbd\""), "{err}");
+    let err = Scene::parse("[sim]\nbend_stiffness_tip_per_s2 = -1.0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("sim.bend_stiffness_tip_per_s2"), "{err}");
+    let err = Scene::parse("[sim]\nshape_stiffness_root_per_s2 = nan\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("sim.shape_stiffness_root_per_s2"), "{err}");
+}
+
+#[test]
 fn shipped_scenes_parse() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
     let mut n = 0;

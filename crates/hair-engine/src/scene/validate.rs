@@ -156,6 +156,13 @@ impl Scene {
         ] {
             in_range(key, v, 0.0, limits::STIFFNESS_PER_S2_MAX, "per s^2")?;
         }
+        in_range(
+            "sim.bend_damping_ratio",
+            sim.bend_damping_ratio,
+            0.0,
+            100.0,
+            "(1 is critical)",
+        )?;
         anyhow::ensure!(
             (1..=64).contains(&sim.iterations),
             "sim.iterations must be in 1..=64, got {}",

@@ -49,6 +49,9 @@ impl StyleRow {
     }
 }
 
+/// A groom whose mean rest turning angle is below this (rad, about 3 degrees) is straight.
+pub const STRAIGHT_TURNING_RAD: f64 = 0.05;
+
 /// Head-space positions of `world` under `pose`.
 fn to_head(pose: &HeadPose, world: &[DVec3]) -> Vec<DVec3> {
     let inv = pose.inverse();
@@ -134,7 +137,15 @@ pub fn style_keeping(
         shake_min_tip_height_m: f64::INFINITY,
         settled_angle_dev_rad: mean_angle_dev_rad(&settled, rest, vcount),
         shake_max_angle_dev_rad: 0.0,
-        settled_turning_ratio: mean_turning_rad(&settled, vcount) / mean_turning_rad(rest, vcount),
+        settled_turning_ratio: {
+            // A straight groom has no curvature to keep.
+            let rest_turn = mean_turning_rad(rest, vcount);
+            if rest_turn > STRAIGHT_TURNING_RAD {
+                mean_turning_rad(&settled, vcount) / rest_turn
+            } else {
+                f64::NAN
+            }
+        },
         strain_max: 0.0,
         tip_travel_m: 0.0,
         wall_ms: f64::NAN,

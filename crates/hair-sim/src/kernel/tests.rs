@@ -1,7 +1,10 @@
 //! Tests of `kernel`.
 
 use super::*;
-use crate::{BendModel, BendParams, FrameClock, HeadPose, SyntheticGuides, BEND_TRESSFX_REFERENCE_STEP_S};
+use crate::{
+    BendModel, BendParams, FrameClock, HeadPose, SyntheticGuides, BEND_DAMPING_RATIO,
+    BEND_TRESSFX_REFERENCE_STEP_S,
+};
 
 fn one_step(params: SimParams) -> StepCoefficients {
     let mut clock = FrameClock::new(HeadPose::IDENTITY, &params);
@@ -542,6 +545,7 @@ fn cantilever_sag_rad(model: BendModel, k: f64, l: f64, substeps: u32) -> f64 {
             model,
             stiffness_root_per_s2: k,
             stiffness_tip_per_s2: k,
+            damping_ratio: BEND_DAMPING_RATIO,
         },
         ..SimParams::default()
     };
@@ -631,6 +635,7 @@ fn xpbd_bending_keeps_curls_and_a_mohawk_on_a_still_head() {
         model: BendModel::Xpbd,
         stiffness_root_per_s2: 1.0e6,
         stiffness_tip_per_s2: 1.0e5,
+        damping_ratio: BEND_DAMPING_RATIO,
     };
     for (name, guides) in [
         ("curls", SyntheticGuides::curly(12)),
@@ -679,5 +684,76 @@ fn xpbd_bending_keeps_curls_and_a_mohawk_on_a_still_head() {
                 bend.model.name()
             );
         }
+    }
+}
+
+/// Curls settled 2 s on the still head, then shaken 2 s (B2) at `substeps`, with XPBD bending of
+/// damping ratio `zeta`: the largest vertex speed and the lowest mean tip height of the shake.
+fn shaken_curls(substeps: u32, zeta: f64) -> (f64, f64) {
+    use crate::scenes::{SceneId, MOTION_START_S};
+    use crate::{Simulator64, SyntheticGuides};
+    let g = SyntheticGuides::curly(24);
+    let vcount = g.vertices_per_strand;
+    let params = SimParams {
+        substeps,
+        bend: BendParams {
+            model: BendModel::Xpbd,
+            stiffness_root_per_s2: 1e6,
+            stiffness_tip_per_s2: 1e5,
+            damping_ratio: zeta,
+        },
+        ..SimParams::default()
+    };
+    let still = SceneId::Shake.head_pose(0.0);
+    let mut sim = Simulator64::new(g.strand_set(), params, g.colliders(), still).unwrap();
+    for _ in 0..120 {
+        sim.advance(1.0 / 60.0, still).unwrap();
+    }
+    let (mut vmax, mut lowest) = (0.0f64, f64::INFINITY);
+    for f in 1..=120 {
+        let pose = SceneId::Shake.head_pose(MOTION_START_S + f as f64 / 60.0);
+        sim.advance(1.0 / 60.0, pose).unwrap();
+        let inv = pose.inverse();
+        let head: Vec<DVec3> = sim.positions().iter().map(|p| inv.transform_point(*p)).collect();
+        lowest = lowest.min(turning_and_tip_height(&head, vcount).1);
+        vmax = sim
+            .velocities_mps()
+            .iter()
+            .map(|v| v.length())
+            .fold(vmax, f64::max);
+    }
+    (vmax, lowest)
+}
+
+#[test]
+fn damped_bending_is_stable_at_every_substep_count() {
+    // Undamped, the joints' springs drive one another down the strand and the shake resonates
+    // in the curls once the implicit step's own damping fades (more substeps); critically
+    // damped joints keep the curls at the head's own speed (about 0.6 m/s at the tips' radius)
+    // and their height at 2, 4, 8 and 16 substeps.
+    let (undamped_v, _) = shaken_curls(16, 0.0);
+    println!("undamped, 16 substeps: peak speed {undamped_v:.2} m/s");
+    assert!(undamped_v > 3.0, "the check must be able to fail");
+    let rest_height = {
+        let g = crate::SyntheticGuides::curly(24);
+        let rest: Vec<DVec3> = g
+            .positions_head_m()
+            .iter()
+            .map(|p| DVec3::from_array(*p))
+            .collect();
+        turning_and_tip_height(&rest, g.vertices_per_strand).1
+    };
+    for substeps in [2, 4, 8, 16] {
+        let (v, lowest) = shaken_curls(substeps, BEND_DAMPING_RATIO);
+        println!(
+            "zeta {BEND_DAMPING_RATIO}, {substeps} substeps: peak speed {v:.3} m/s, lowest mean tip \
+             height {:.1} % of rest",
+            100.0 * lowest / rest_height
+        );
+        assert!(v < 1.0, "{substeps} substeps: {v} m/s");
+        assert!(
+            lowest > 0.9 * rest_height,
+            "{substeps} substeps: tip height {lowest} m"
+        );
     }
 }

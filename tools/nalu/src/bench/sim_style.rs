@@ -55,6 +55,7 @@ fn bend(model: BendModel, (root, tip): (f64, f64)) -> BendParams {
         model,
         stiffness_root_per_s2: root,
         stiffness_tip_per_s2: tip,
+        damping_ratio: hair_sim::BEND_DAMPING_RATIO,
     }
 }
 
