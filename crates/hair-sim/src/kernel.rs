@@ -533,4 +533,6 @@ fn collide(
 }
 
 #[cfg(test)]
+mod bend_tests;
+#[cfg(test)]
 mod tests;
