@@ -7,7 +7,7 @@ use super::orbit::{angles_of, direction_of, PITCH_LIMIT_DEG};
 use super::timings::TimingAverages;
 use egui::emath::Numeric;
 use egui::{CollapsingHeader, ComboBox, Slider, SliderClamping, Ui};
-use hair_engine::scene::{LutAxes, MotionPreset, PlaneMethod, RenderPath, Scene, Shading};
+use hair_engine::scene::{BendKey, LutAxes, MotionPreset, PlaneMethod, RenderPath, Scene, Shading};
 use std::ops::RangeInclusive;
 
 /// Head motion presets the panel offers.
@@ -105,6 +105,17 @@ pub fn show(root: &mut Ui, scene: &mut Scene, info: &PanelInfo<'_>, open: bool) 
 fn slider<T: Numeric>(ui: &mut Ui, value: &mut T, range: RangeInclusive<T>, text: &str) -> bool {
     ui.add(
         Slider::new(value, range)
+            .text(text)
+            .clamping(SliderClamping::Edits),
+    )
+    .changed()
+}
+
+/// A slider over decades (stiffnesses span 0 and 1e2..1e7).
+fn log_slider(ui: &mut Ui, value: &mut f64, range: RangeInclusive<f64>, text: &str) -> bool {
+    ui.add(
+        Slider::new(value, range)
+            .logarithmic(true)
             .text(text)
             .clamping(SliderClamping::Edits),
     )
@@ -220,6 +231,22 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
             slider(ui, &mut sim.substeps, 1..=16, "substeps");
             slider(ui, &mut sim.damping_per_s, 0.0..=20.0, "damping (1/s)");
             slider(ui, &mut sim.gravity_mps2[1], -20.0..=0.0, "gravity y (m/s^2)");
+            combo(ui, "bending", &mut sim.bend, BendKey::ALL);
+            if sim.bend != BendKey::Off {
+                log_slider(
+                    ui,
+                    &mut sim.bend_stiffness_root_per_s2,
+                    0.0..=1e7,
+                    "bend root (1/s^2)",
+                );
+                log_slider(
+                    ui,
+                    &mut sim.bend_stiffness_tip_per_s2,
+                    0.0..=1e7,
+                    "bend tip (1/s^2)",
+                );
+                slider(ui, &mut sim.bend_damping_ratio, 0.0..=2.0, "bend damping ratio");
+            }
             combo(ui, "head motion", &mut scene.motion.preset, MOTION_PRESETS);
         });
 
