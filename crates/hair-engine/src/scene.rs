@@ -284,7 +284,8 @@ impl Default for GroomSettings {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct HeadSettings {
-    /// Head mesh (OBJ; relative paths: from the scene file's folder).
+    /// Head mesh: an OBJ, or a TressFX `.tfxmesh` by its extension (relative paths: from the
+    /// scene file's folder).
     pub obj: Option<PathBuf>,
     /// Metres per asset unit.
     pub scale: f64,

@@ -13,7 +13,7 @@ use glam::Vec3;
 
 use crate::formats::cem_hair::CemHair;
 use crate::formats::tfx::{TfxGroom, TFX_MAX_VERTICES_PER_STRAND};
-use crate::groom_transform::{load_obj_transformed, GroomTransform};
+use crate::groom_transform::{load_head_mesh_transformed, GroomTransform};
 use crate::head_colliders::fit_loaded_head_colliders;
 use crate::root_triangulation::{guides_from_strands, root_mesh, triangulate_loaded_guides};
 use crate::scalp_triangulation::layout_render_hairs;
@@ -235,7 +235,7 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
     let head_path = source.head_obj.as_ref().ok_or_else(|| GeomError::InvalidParams {
         what: "loaded guides need a head OBJ (for the head pass, shadows and colliders)".into(),
     })?;
-    let head = load_obj_transformed(head_path, &source.transform)?;
+    let head = load_head_mesh_transformed(head_path, &source.transform)?;
     let LoadedGuides {
         guides,
         inverse_masses: guide_inverse_masses,

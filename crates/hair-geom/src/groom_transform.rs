@@ -114,6 +114,21 @@ impl GroomTransform {
     }
 }
 
+/// A head mesh, then `transform`: a TressFX `.tfxmesh`
+/// ([`crate::formats::tfxmesh::load_tfxmesh`]) by its extension, otherwise an OBJ
+/// ([`load_obj_transformed`]).
+pub fn load_head_mesh_transformed(path: &Path, transform: &GroomTransform) -> Result<TriMesh, GeomError> {
+    let is_tfxmesh = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("tfxmesh"));
+    if !is_tfxmesh {
+        return load_obj_transformed(path, transform);
+    }
+    let mut mesh = crate::formats::tfxmesh::load_tfxmesh(path)?;
+    transform.apply_mesh(&mut mesh, &path.display().to_string())?;
+    Ok(mesh)
+}
+
 /// [`load_obj`] of a regular file of at most [`MAX_GROOM_FILE_BYTES`], then `transform`.
 pub fn load_obj_transformed(path: &Path, transform: &GroomTransform) -> Result<TriMesh, GeomError> {
     // Size and kind first: load_obj reads the whole text, which must be bounded.

@@ -1,5 +1,5 @@
-//! Groom files made by other tools: AMD TressFX `.tfx` guides ([`tfx`]) and Cem Yuksel's `.hair`
-//! strands ([`cem_hair`], read and write).
+//! Groom files made by other tools: AMD TressFX `.tfx` guides ([`tfx`]) and their `.tfxmesh`
+//! head meshes ([`tfxmesh`]), and Cem Yuksel's `.hair` strands ([`cem_hair`], read and write).
 //!
 //! Both readers treat the file as hostile: the whole file is read once (at most
 //! [`MAX_GROOM_FILE_BYTES`], regular files only, so `/dev/zero` or a huge file cannot exhaust
@@ -9,6 +9,7 @@
 
 pub mod cem_hair;
 pub mod tfx;
+pub mod tfxmesh;
 
 use std::io::Read as _;
 use std::path::Path;
