@@ -261,6 +261,25 @@ pub struct GroomSettings {
     pub length_m: f64,
     /// Random seed.
     pub seed: u64,
+    /// The loaded guides' own metres per asset unit (default: `head.scale`). Each of the
+    /// groom's transform keys falls back to the head's: set them when the groom was not made in
+    /// the head file's frame.
+    pub scale: Option<f64>,
+    /// The loaded guides' up axis (default: `head.up`).
+    pub up: Option<UpAxisKey>,
+    /// The loaded guides' turn about X, then Y, then Z (degrees; default: `head.rotation_deg`).
+    #[serde(deserialize_with = "some_exactly3")]
+    pub rotation_deg: Option<[f64; 3]>,
+    /// The loaded guides' offset after scaling (m; default: `head.offset_m`).
+    #[serde(deserialize_with = "some_exactly3")]
+    pub offset_m: Option<[f64; 3]>,
+}
+
+impl GroomSettings {
+    /// Whether any of the groom's own transform keys is given.
+    pub fn has_own_transform(&self) -> bool {
+        self.scale.is_some() || self.up.is_some() || self.rotation_deg.is_some() || self.offset_m.is_some()
+    }
 }
 
 impl Default for GroomSettings {
@@ -274,13 +293,17 @@ impl Default for GroomSettings {
             hair_count: 4095,
             length_m: 0.35,
             seed: 1,
+            scale: None,
+            up: None,
+            rotation_deg: None,
+            offset_m: None,
         }
     }
 }
 
-/// The head of a loaded groom: its OBJ and how the asset's units and frame map to the head frame
-/// (metres, Y up, face toward +Z): `p_m = scale * R_up(p) + offset_m`, for the head and the
-/// guides alike.
+/// The head of a loaded groom: its mesh and how the asset's units and frame map to the head frame
+/// (metres, Y up, face toward +Z): `p_m = scale * R(R_up(p)) + offset_m`, for the head and, unless
+/// the `[groom]` section gives its own, the guides.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct HeadSettings {
@@ -291,6 +314,9 @@ pub struct HeadSettings {
     pub scale: f64,
     /// The asset's up axis: "y" or "z".
     pub up: UpAxisKey,
+    /// Turns about X, then Y, then Z after the up-axis change (degrees).
+    #[serde(deserialize_with = "exactly3")]
+    pub rotation_deg: [f64; 3],
     /// Added after scaling (m): puts the skull centre at the origin, where head motion pivots.
     #[serde(deserialize_with = "exactly3")]
     pub offset_m: [f64; 3],
@@ -302,6 +328,7 @@ impl Default for HeadSettings {
             obj: None,
             scale: 1.0,
             up: UpAxisKey::Y,
+            rotation_deg: [0.0; 3],
             offset_m: [0.0; 3],
         }
     }
@@ -469,6 +496,15 @@ where
     <[T; 3]>::try_from(v).map_err(|_| serde::de::Error::invalid_length(n, &"exactly 3 numbers"))
 }
 
+/// [`exactly3`] for a key that may be absent (`None`).
+fn some_exactly3<'de, D, T>(d: D) -> Result<Option<[T; 3]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    exactly3(d).map(Some)
+}
+
 /// Groom sources: the keys `[groom] source / tfx / hair / points_per_segment` and `[head]`.
 impl Scene {
     /// Makes the relative asset paths relative to `dir` (the scene file's folder).
@@ -492,14 +528,26 @@ impl Scene {
             (GroomSourceKind::Hair, _, Some(p)) => GuideSource::CemHair(p.clone()),
             _ => GuideSource::Generated,
         };
+        let v3 = |a: [f64; 3]| glam::DVec3::from_array(a).as_vec3();
+        let transform = hair_geom::groom_transform::GroomTransform {
+            scale: h.scale as f32,
+            up: h.up.into(),
+            rotation_deg: v3(h.rotation_deg),
+            offset_m: v3(h.offset_m),
+        };
+        let guide_transform = g
+            .has_own_transform()
+            .then(|| hair_geom::groom_transform::GroomTransform {
+                scale: g.scale.map_or(transform.scale, |s| s as f32),
+                up: g.up.map_or(transform.up, Into::into),
+                rotation_deg: g.rotation_deg.map_or(transform.rotation_deg, v3),
+                offset_m: g.offset_m.map_or(transform.offset_m, v3),
+            });
         Ok(GroomSource {
             guides,
             head_obj: h.obj.clone(),
-            transform: hair_geom::groom_transform::GroomTransform {
-                scale: h.scale as f32,
-                up: h.up.into(),
-                offset_m: glam::DVec3::from_array(h.offset_m).as_vec3(),
-            },
+            transform,
+            guide_transform,
         })
     }
 

@@ -46,8 +46,19 @@ pub struct GroomSource {
     pub guides: GuideSource,
     /// The head OBJ (required for loaded guides; must be `None` for generated ones).
     pub head_obj: Option<PathBuf>,
-    /// Asset units/frame -> head frame, for the head and the loaded guides.
+    /// Asset units/frame -> head frame, for the head (and the loaded guides unless
+    /// `guide_transform` is set).
     pub transform: GroomTransform,
+    /// The loaded guides' own transform, when the groom was not made in the head's frame;
+    /// `None`: the head's.
+    pub guide_transform: Option<GroomTransform>,
+}
+
+impl GroomSource {
+    /// The transform the guides are loaded with.
+    pub fn guides_transform(&self) -> &GroomTransform {
+        self.guide_transform.as_ref().unwrap_or(&self.transform)
+    }
 }
 
 impl Default for GroomSource {
@@ -56,6 +67,7 @@ impl Default for GroomSource {
             guides: GuideSource::Generated,
             head_obj: None,
             transform: GroomTransform::default(),
+            guide_transform: None,
         }
     }
 }
@@ -84,7 +96,9 @@ pub fn sintel_source(dir: &std::path::Path) -> GroomSource {
             scale: SINTEL_SCALE_M_PER_UNIT,
             up: crate::groom_transform::UpAxis::Y,
             offset_m: SINTEL_OFFSET_M,
+            ..GroomTransform::default()
         },
+        guide_transform: None,
     }
 }
 
@@ -158,7 +172,7 @@ pub fn check_loaded_groom(
     let median = d[strands / 2];
     if median.is_nan() || median > MAX_MEDIAN_ROOT_SKIN_M {
         return Err(bad(format!(
-            "the strands miss the head {}: the median root lies {median:.3} m from its surface (at most {MAX_MEDIAN_ROOT_SKIN_M} m); check the groom transform (scale, offset, up axis) or that the two files belong together",
+            "the strands miss the head {}: the median root lies {median:.3} m from its surface (at most {MAX_MEDIAN_ROOT_SKIN_M} m); check the head's and the groom's transforms (scale, up axis, rotation, offset: the scene's head.* and groom.* keys) or that the two files belong together",
             head_path.display()
         )));
     }
@@ -240,7 +254,7 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         guides,
         inverse_masses: guide_inverse_masses,
         strand_uvs: guide_strand_uvs,
-    } = load_guides(&source.guides, &source.transform)?;
+    } = load_guides(&source.guides, source.guides_transform())?;
     check_loaded_groom(&guides, groom_path, &head, head_path)?;
     let mut params = params.clone();
     if params.points_per_segment == 0 {

@@ -1,16 +1,18 @@
 //! Bringing assets made in other units and frames into the head frame (metres, +Y up, face
-//! toward +Z): `p' = scale * R_up(p) + offset_m`.
+//! toward +Z): `p' = scale * R(R_up(p)) + offset_m`, where `R` turns by `rotation_deg` about the
+//! head frame's X, then Y, then Z axis (`R = Rz Ry Rx`).
 //!
 //! `R_up` is the identity for Y-up assets and, for Z-up assets (Blender's and 3ds Max's
 //! convention, front toward -Y), the rotation by -90 degrees about X, `(x, y, z) -> (x, z, -y)`:
 //! it takes +Z to +Y and -Y (the front) to +Z, and being a rotation it keeps the winding and the
 //! handedness. The same transform must be applied to a head and to its groom (they share the
-//! asset's frame).
+//! asset's frame) unless the scene gives the groom a transform of its own (a groom made
+//! for another pose of the same head, or placed on a head it was not made on).
 
 use std::path::Path;
 use std::str::FromStr;
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 
 use crate::formats::{read_file_limited, MAX_GROOM_FILE_BYTES};
 use crate::{load_obj, GeomError, TriMesh};
@@ -47,6 +49,8 @@ pub struct GroomTransform {
     pub scale: f32,
     /// The asset's up axis.
     pub up: UpAxis,
+    /// Turns about the head frame's X, then Y, then Z axis after the up-axis change, degrees.
+    pub rotation_deg: Vec3,
     /// Added after scaling and rotation, metres.
     pub offset_m: Vec3,
 }
@@ -56,6 +60,7 @@ impl Default for GroomTransform {
         Self {
             scale: 1.0,
             up: UpAxis::Y,
+            rotation_deg: Vec3::ZERO,
             offset_m: Vec3::ZERO,
         }
     }
@@ -64,36 +69,56 @@ impl Default for GroomTransform {
 impl GroomTransform {
     /// Checks that the scale is finite and positive and the offset finite.
     pub fn validate(&self) -> Result<(), GeomError> {
-        if !(self.scale.is_finite() && self.scale > 0.0 && self.offset_m.is_finite()) {
+        if !(self.scale.is_finite()
+            && self.scale > 0.0
+            && self.offset_m.is_finite()
+            && self.rotation_deg.is_finite())
+        {
             return Err(GeomError::InvalidParams {
                 what: format!(
-                    "groom transform: scale {} must be finite and > 0, offset {} finite",
-                    self.scale, self.offset_m
+                    "groom transform: scale {} must be finite and > 0, offset {} and rotation {} deg finite",
+                    self.scale, self.offset_m, self.rotation_deg
                 ),
             });
         }
         Ok(())
     }
 
-    /// `R_up(d)`: a direction or normal in the head frame (scaling does not turn directions).
-    pub fn direction(&self, d: Vec3) -> Vec3 {
+    /// `R`, the turn by `rotation_deg` (X, then Y, then Z).
+    pub fn rotation(&self) -> Quat {
+        let r = self.rotation_deg * (std::f32::consts::PI / 180.0);
+        Quat::from_rotation_z(r.z) * Quat::from_rotation_y(r.y) * Quat::from_rotation_x(r.x)
+    }
+
+    fn up_axis(&self, d: Vec3) -> Vec3 {
         match self.up {
             UpAxis::Y => d,
             UpAxis::Z => Vec3::new(d.x, d.z, -d.y),
         }
     }
 
+    /// `R(R_up(d))`: a direction or normal in the head frame (scaling does not turn directions).
+    pub fn direction(&self, d: Vec3) -> Vec3 {
+        self.rotation() * self.up_axis(d)
+    }
+
     /// A point in the head frame.
     pub fn point(&self, p: Vec3) -> Vec3 {
-        self.direction(p) * self.scale + self.offset_m
+        self.point_turned(self.rotation(), p)
+    }
+
+    /// [`Self::point`] with `R` computed once by the caller.
+    fn point_turned(&self, r: Quat, p: Vec3) -> Vec3 {
+        r * self.up_axis(p) * self.scale + self.offset_m
     }
 
     /// Transforms points in place; errors when a result is not finite (an overflowing scale),
     /// naming `what`.
     pub fn apply_points(&self, points: &mut [Vec3], what: &str) -> Result<(), GeomError> {
         self.validate()?;
+        let r = self.rotation();
         for (i, p) in points.iter_mut().enumerate() {
-            let q = self.point(*p);
+            let q = self.point_turned(r, *p);
             if !q.is_finite() {
                 return Err(GeomError::InvalidInput {
                     what: format!("{what}: point {i} {p} x scale {} is not finite", self.scale),
@@ -107,8 +132,9 @@ impl GroomTransform {
     /// Transforms a mesh's positions and normals in place.
     pub fn apply_mesh(&self, mesh: &mut TriMesh, what: &str) -> Result<(), GeomError> {
         self.apply_points(&mut mesh.positions, what)?;
+        let r = self.rotation();
         for n in &mut mesh.normals {
-            *n = self.direction(*n);
+            *n = r * self.up_axis(*n);
         }
         Ok(())
     }
@@ -155,6 +181,7 @@ mod tests {
             scale: 0.01,
             up: UpAxis::Z,
             offset_m: Vec3::new(0.0, -0.3, 0.0),
+            ..Default::default()
         };
         assert_eq!(t.direction(Vec3::Z), Vec3::Y);
         assert_eq!(t.direction(Vec3::NEG_Y), Vec3::Z);
@@ -168,6 +195,35 @@ mod tests {
         assert!(t.point(Vec3::new(0.0, 0.0, 30.0)).abs_diff_eq(Vec3::ZERO, 1e-7));
         assert_eq!("+Z".parse::<UpAxis>().unwrap(), UpAxis::Z);
         assert!("x".parse::<UpAxis>().is_err());
+    }
+
+    #[test]
+    fn rotation_turns_about_x_then_y_then_z_after_the_up_axis() {
+        let t = GroomTransform {
+            rotation_deg: Vec3::new(90.0, 0.0, 90.0),
+            scale: 2.0,
+            offset_m: Vec3::new(0.0, 0.0, 1.0),
+            ..Default::default()
+        };
+        // +Y turns to +Z about X, then stays +Z about Z; the point scales and shifts.
+        assert!(t.direction(Vec3::Y).abs_diff_eq(Vec3::Z, 1e-6));
+        // +X stays about X, then turns to +Y about Z.
+        assert!(t.direction(Vec3::X).abs_diff_eq(Vec3::Y, 1e-6));
+        assert!(t.point(Vec3::X).abs_diff_eq(Vec3::new(0.0, 2.0, 1.0), 1e-6));
+        // A Z-up asset: the up change comes first, then the turn.
+        let z = GroomTransform {
+            up: UpAxis::Z,
+            rotation_deg: Vec3::new(0.0, 90.0, 0.0),
+            ..Default::default()
+        };
+        // Front (-Y) -> +Z by the up change, then +Z -> +X about Y.
+        assert!(z.direction(Vec3::NEG_Y).abs_diff_eq(Vec3::X, 1e-6));
+        let mut pts = [Vec3::ONE];
+        let nan = GroomTransform {
+            rotation_deg: Vec3::new(f32::NAN, 0.0, 0.0),
+            ..Default::default()
+        };
+        assert!(nan.apply_points(&mut pts, "turned").is_err());
     }
 
     #[test]

@@ -185,3 +185,41 @@ fn sintel_loads_triangulates_and_interpolates_on_the_gpu() {
     let messages = ctx.validation_messages();
     assert!(messages.is_empty(), "validation: {messages:?}");
 }
+
+#[test]
+#[cfg_attr(
+    not(nalu_shared_sintel),
+    ignore = "needs ../shared/data/sintel beside the repository"
+)]
+fn the_head_and_the_groom_take_transforms_of_their_own() {
+    // Turning the head by 90 degrees about X (about the asset's origin at her feet) turns the guides with it (they share its transform
+    // unless given their own), so the groom still grows from the scalp; giving the guides the
+    // unturned transform of their own leaves them off the head, and the refusal says by how much
+    // and which keys to check; giving them the same turn of their own loads again.
+    let dir = sintel();
+    let base = sintel_source(&dir);
+    let mut turned = base.clone();
+    turned.transform.rotation_deg = Vec3::new(90.0, 0.0, 0.0);
+    let params = SceneParams::default();
+    let shared = build_scene_geometry(&turned, &params).unwrap();
+    let plain = build_scene_geometry(&base, &params).unwrap();
+    // The first root, turned about the asset's origin before the offset (T R S): with
+    // q = a - offset, (x, y, z) -> (x, -z, y) about X.
+    let (a, b) = (plain.guides.root(0), shared.guides.root(0));
+    let q = a - base.transform.offset_m;
+    println!("root 0 unturned {a}, turned with the head {b}");
+    assert!(b.abs_diff_eq(Vec3::new(q.x, -q.z, q.y) + base.transform.offset_m, 1e-5));
+
+    let mut apart = turned.clone();
+    apart.guide_transform = Some(base.transform);
+    let e = build_scene_geometry(&apart, &params).unwrap_err().to_string();
+    println!("guides left unturned on the turned head: {e}");
+    assert!(
+        e.contains("miss the head") && e.contains("median root lies") && e.contains("groom.*"),
+        "{e}"
+    );
+
+    apart.guide_transform = Some(turned.transform);
+    let own = build_scene_geometry(&apart, &params).unwrap();
+    assert_eq!(own.guides.positions, shared.guides.positions);
+}

@@ -85,6 +85,45 @@ fn bending_keys_reach_the_simulation_and_bad_ones_name_the_key() {
 }
 
 #[test]
+fn the_groom_takes_a_transform_of_its_own_falling_back_to_the_heads() {
+    let loaded = "[groom]\nsource = \"tfx\"\ntfx = \"g.tfx\"\n[head]\nobj = \"h.obj\"\nscale = 0.01\n\
+                  rotation_deg = [0.0, 90.0, 0.0]\noffset_m = [0.0, -0.3, 0.0]\n";
+    let same = Scene::parse(loaded).unwrap().groom_source().unwrap();
+    assert_eq!(same.transform.rotation_deg, glam::Vec3::new(0.0, 90.0, 0.0));
+    assert!(
+        same.guide_transform.is_none(),
+        "no groom keys: the guides take the head's transform"
+    );
+    let with_own = loaded.replace(
+        "tfx = \"g.tfx\"\n",
+        "tfx = \"g.tfx\"\nscale = 0.02\nrotation_deg = [10.0, 0.0, 0.0]\n",
+    );
+    let src = Scene::parse(&with_own).unwrap().groom_source().unwrap();
+    let g = src
+        .guide_transform
+        .expect("groom keys give the guides their own transform");
+    assert_eq!(g.scale, 0.02);
+    assert_eq!(g.rotation_deg, glam::Vec3::new(10.0, 0.0, 0.0));
+    // Keys not given fall back to the head's.
+    assert_eq!(g.offset_m, src.transform.offset_m);
+    assert_eq!(g.up, src.transform.up);
+    assert_eq!(src.transform.scale, 0.01);
+    // Checked: ranges name the key, and the generated groom takes no transform.
+    let e = Scene::parse(&with_own.replace("[10.0, 0.0, 0.0]", "[1000.0, 0.0, 0.0]"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("groom.rotation_deg"), "{e}");
+    let e = Scene::parse("[groom]\nrotation_deg = [0.0, 5.0, 0.0]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("generated") && e.contains("groom.rotation_deg"), "{e}");
+    let e = Scene::parse("[groom]\noffset_m = [0.0, 5.0]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("exactly 3"), "{e}");
+}
+
+#[test]
 fn shipped_scenes_parse() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
     let mut n = 0;

@@ -240,27 +240,47 @@ impl Scene {
         // neither, so a transform given for it would be silently ignored.
         let d = HeadSettings::default();
         anyhow::ensure!(
-            loaded || (h.scale == d.scale && h.up == d.up && h.offset_m == d.offset_m),
-            "head.scale, head.up and head.offset_m transform a loaded groom's head.obj and guides; \
+            loaded
+                || (h.scale == d.scale
+                    && h.up == d.up
+                    && h.offset_m == d.offset_m
+                    && h.rotation_deg == d.rotation_deg
+                    && !g.has_own_transform()),
+            "head.scale, head.up, head.rotation_deg and head.offset_m (and groom.scale, groom.up, \
+             groom.rotation_deg, groom.offset_m) transform a loaded groom's head mesh and guides; \
              the generated groom (groom.source = \"generated\") has no head mesh to apply them to: \
              remove them, or load a groom"
         );
-        anyhow::ensure!(
-            h.scale.is_finite() && (limits::HEAD_SCALE.0..=limits::HEAD_SCALE.1).contains(&h.scale),
-            "head.scale must be a finite number in {:e}..={} (metres per asset unit), got {}",
-            limits::HEAD_SCALE.0,
-            limits::HEAD_SCALE.1,
-            shown(h.scale)
-        );
-        for x in h.offset_m {
-            in_range(
-                "head.offset_m",
-                x,
-                -limits::SCENE_EXTENT_M,
-                limits::SCENE_EXTENT_M,
-                "m",
-            )?;
+        let scale = |key: &str, v: f64| {
+            anyhow::ensure!(
+                v.is_finite() && (limits::HEAD_SCALE.0..=limits::HEAD_SCALE.1).contains(&v),
+                "{key} must be a finite number in {:e}..={} (metres per asset unit), got {}",
+                limits::HEAD_SCALE.0,
+                limits::HEAD_SCALE.1,
+                shown(v)
+            );
+            Ok(())
+        };
+        let place = |prefix: &str, rotation_deg: &[f64; 3], offset_m: &[f64; 3]| -> anyhow::Result<()> {
+            for &x in rotation_deg {
+                in_range(&format!("{prefix}.rotation_deg"), x, -360.0, 360.0, "deg")?;
+            }
+            for &x in offset_m {
+                let e = limits::SCENE_EXTENT_M;
+                in_range(&format!("{prefix}.offset_m"), x, -e, e, "m")?;
+            }
+            Ok(())
+        };
+        scale("head.scale", h.scale)?;
+        place("head", &h.rotation_deg, &h.offset_m)?;
+        if let Some(s) = g.scale {
+            scale("groom.scale", s)?;
         }
+        place(
+            "groom",
+            &g.rotation_deg.unwrap_or(h.rotation_deg),
+            &g.offset_m.unwrap_or(h.offset_m),
+        )?;
         Ok(())
     }
 }

@@ -118,7 +118,7 @@ pub fn load_tfxmesh(path: &Path) -> Result<TriMesh, GeomError> {
             what: path.display().to_string(),
         });
     }
-    if mesh.normals.iter().any(|n| *n == Vec3::ZERO) {
+    if mesh.normals.contains(&Vec3::ZERO) {
         mesh.normals = TriMesh::compute_vertex_normals(&mesh.positions, &mesh.indices);
     }
     mesh.validate(&path.display().to_string())?;
