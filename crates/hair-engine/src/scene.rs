@@ -351,6 +351,10 @@ pub struct SimSettings {
     pub gravity_mps2: [f64; 3],
     /// Seconds simulated before the first rendered frame so the hair rests on the head.
     pub settle_s: f64,
+    /// Guides simulated for a loaded groom, chosen from its strands by farthest-point sampling
+    /// on the roots (the render hairs are interpolated between them); 0: every strand up to
+    /// 4,096, that many above (`hair_geom::guide_selection::AUTO_LOADED_GUIDES`).
+    pub guide_count: usize,
     /// Global shape stiffness at the root (1/s^2): the pull of every vertex toward its
     /// head-carried rest position, linear from root to tip.
     pub shape_stiffness_root_per_s2: f64,
@@ -378,6 +382,7 @@ impl Default for SimSettings {
             damping_per_s: 2.0,
             gravity_mps2: [0.0, -9.81, 0.0],
             settle_s: 1.0,
+            guide_count: 0,
             shape_stiffness_root_per_s2: hair_sim::SimParams::default().shape_stiffness_root_per_s2,
             shape_stiffness_tip_per_s2: hair_sim::SimParams::default().shape_stiffness_tip_per_s2,
             bend: BendKey::Off,
@@ -559,6 +564,7 @@ impl Scene {
         params.groom.seed = self.groom.seed;
         params.layout.hair_count = self.groom.hair_count;
         params.points_per_segment = self.groom.points_per_segment;
+        params.loaded_guide_count = self.sim.guide_count;
         params
     }
 

@@ -250,12 +250,21 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         what: "loaded guides need a head OBJ (for the head pass, shadows and colliders)".into(),
     })?;
     let head = load_head_mesh_transformed(head_path, &source.transform)?;
+    let loaded = load_guides(&source.guides, source.guides_transform())?;
+    check_loaded_groom(&loaded.guides, groom_path, &head, head_path)?;
+    let loaded_strand_count = loaded.guides.guide_count();
+    let target = crate::guide_selection::loaded_guide_target(loaded_strand_count, params.loaded_guide_count);
+    let loaded = if target < loaded_strand_count {
+        let picked = crate::guide_selection::select_guides(&loaded.guides, target);
+        crate::guide_selection::keep_strands(&loaded, &picked)
+    } else {
+        loaded
+    };
     let LoadedGuides {
         guides,
         inverse_masses: guide_inverse_masses,
         strand_uvs: guide_strand_uvs,
-    } = load_guides(&source.guides, source.guides_transform())?;
-    check_loaded_groom(&guides, groom_path, &head, head_path)?;
+    } = loaded;
     let mut params = params.clone();
     if params.points_per_segment == 0 {
         let n = guides.vertices_per_guide;
@@ -282,6 +291,7 @@ pub fn build_scene_geometry(source: &GroomSource, params: &SceneParams) -> Resul
         triangulation,
         layout,
         params,
+        loaded_strand_count,
     })
 }
 

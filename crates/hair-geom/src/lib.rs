@@ -23,6 +23,7 @@ pub mod gpu;
 pub mod gpu_layout;
 pub mod groom_scene;
 pub mod groom_transform;
+pub mod guide_selection;
 pub mod guides;
 pub mod head_colliders;
 pub mod head_model;

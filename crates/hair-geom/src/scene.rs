@@ -27,6 +27,9 @@ pub struct SceneParams {
     /// The largest buffer the device binds (`maxStorageBufferRange`), when known: an automatic
     /// `points_per_segment` keeps the smooth guides and the render vertices within it.
     pub max_buffer_bytes: Option<u64>,
+    /// How many of a loaded groom's strands become simulated guides
+    /// ([`crate::guide_selection::loaded_guide_target`]; 0: automatic).
+    pub loaded_guide_count: usize,
 }
 
 impl SceneParams {
@@ -73,6 +76,10 @@ pub struct SceneGeometry {
     pub layout: RenderHairLayout,
     /// The parameters used (with `points_per_segment` resolved).
     pub params: SceneParams,
+    /// Strands in the loaded groom file (0 for the generated groom); more than the guides when
+    /// the groom is simulated through guides chosen from them
+    /// ([`crate::guide_selection::select_guides`]).
+    pub loaded_strand_count: usize,
 }
 
 /// The default inverse masses of `guides`: roots pinned (0), every other vertex 1.
@@ -143,6 +150,7 @@ pub fn default_scene_geometry(assets_dir: &Path, params: &SceneParams) -> Result
         triangulation,
         layout,
         params,
+        loaded_strand_count: 0,
     })
 }
 

@@ -236,6 +236,17 @@ impl Scene {
             g.points_per_segment <= 64,
             "groom.points_per_segment must be in 0..=64"
         );
+        let guides = self.sim.guide_count;
+        anyhow::ensure!(
+            guides == 0 || loaded,
+            "sim.guide_count chooses the simulated guides among a loaded groom's strands; the \
+             generated groom's guides are groom.guide_count"
+        );
+        anyhow::ensure!(
+            guides == 0 || (3..=limits::RENDER_HAIRS_MAX).contains(&guides),
+            "sim.guide_count must be 0 (automatic) or in 3..={}, got {guides}",
+            limits::RENDER_HAIRS_MAX
+        );
         // The asset transform applies to a loaded head and its guides; the generated groom has
         // neither, so a transform given for it would be silently ignored.
         let d = HeadSettings::default();
