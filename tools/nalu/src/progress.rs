@@ -175,8 +175,17 @@ pub fn terminal_bar(len: u64, prefix: &str, unit: &str) -> Progress {
 }
 
 /// Settles `r` for `seconds` (the scene's `sim.settle_s`, up to a minute) with a
-/// [`terminal_bar`] in tenths of a second simulated.
+/// [`terminal_bar`] in tenths of a second simulated; says first when a dense groom is simulated
+/// through guides chosen from its strands.
 pub fn settle_with_bar(r: &mut hair_engine::Renderer, seconds: f64) -> anyhow::Result<()> {
+    let g = r.geometry();
+    if g.loaded_strand_count > g.guides.guide_count() {
+        eprintln!(
+            "nalu: simulating {} guides chosen from the groom's {} strands (sim.guide_count)",
+            g.guides.guide_count(),
+            g.loaded_strand_count
+        );
+    }
     let bar = terminal_bar(
         (seconds * 10.0).ceil() as u64,
         "settling",
