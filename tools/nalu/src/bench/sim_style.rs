@@ -3,8 +3,6 @@
 //! substep count ([`hair_sim::bench::style::style_keeping`]).
 
 use anyhow::Context as _;
-use hair_geom::collider::{default_ellipsoid_weight, fit_collision_ellipsoids, EllipsoidFitParams};
-use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 use hair_sim::bench::style::{style_keeping, StyleRow};
 use hair_sim::{BendModel, BendParams, EllipsoidCollider, SimParams, StrandSet, SyntheticGuides};
 
@@ -29,17 +27,13 @@ fn synthetic(label: &'static str, g: SyntheticGuides) -> Groom {
     }
 }
 
-/// The default scene's guides on the project's head with their fitted ellipsoids.
+/// The default scene's guides on the project's head with the colliders the renderer gives them.
 fn own_head() -> anyhow::Result<Groom> {
-    let geometry = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
+    let scene = hair_engine::scene::Scene::default();
+    let geometry = scene
+        .build_geometry()
         .context("the default scene's head and groom")?;
-    let colliders = fit_collision_ellipsoids(
-        &geometry.head,
-        &geometry.colliders,
-        &EllipsoidFitParams::default(),
-        default_ellipsoid_weight,
-    )
-    .context("fitting the head's collision ellipsoids")?;
+    let colliders = hair_engine::renderer::sim_colliders(&scene, &geometry)?;
     let positions: Vec<[f32; 3]> = geometry.guides.positions.iter().map(|p| p.to_array()).collect();
     let strands = StrandSet::from_positions_f32(&positions, geometry.guides.vertices_per_guide)
         .context("the default guides as simulation rest data")?;
