@@ -163,6 +163,12 @@ vec3 air_velocity(SimStep u, uint strand) {
     return u.wind_mps.xyz + n * u.wind_mps.w;
 }
 
+// A value running linearly from `root` at vertex 0 to `tip` at vertex vcount - 1 (kernel.rs
+// root_to_tip: the stiffness profile of both shape terms).
+float root_to_tip(float root, float tip, uint i, uint vcount) {
+    return root + (tip - root) * (float(i) / float(vcount - 1u));
+}
+
 vec3 xform_point(mat4 m, vec3 p) {
     return (m * vec4(p, 1.0)).xyz;
 }
@@ -356,8 +362,7 @@ void predict_vertex(SimStep u, uint base, uint i, uint vcount, vec3 root_world, 
     vec3 predicted = x + disp * u.velocity_scale + accel * u.accel_scale_s2;
     // Global shape force toward the head-carried rest position (stiffness linear root -> tip),
     // integrated implicitly: a blend toward the target by k a / (1 + k a).
-    float k_span = u.shape_stiffness_tip_per_s2 - u.shape_stiffness_root_per_s2;
-    float k = u.shape_stiffness_root_per_s2 + k_span * (float(i) / float(vcount - 1u));
+    float k = root_to_tip(u.shape_stiffness_root_per_s2, u.shape_stiffness_tip_per_s2, i, vcount);
     if (k > 0.0) {
         float ka = k * u.accel_scale_s2;
         predicted += (xform_point(u.head_end, rest_i) - predicted) * (ka / (1.0 + ka));
@@ -387,13 +392,12 @@ mat3 rotation_arc(vec3 a, vec3 b) {
 // segment is pulled toward its rest offset carried by a frame parallel-transported from the head.
 void bend_strand(SimStep u, uint base, uint vcount) {
     mat3 frame = mat3(u.head_end);
-    float k_span = u.bend_stiffness_tip_per_s2 - u.bend_stiffness_root_per_s2;
     for (uint j = 0u; j + 1u < vcount; ++j) {
         vec3 e = rest_positions.data[base + j + 1u].xyz - rest_positions.data[base + j].xyz;
         vec3 rest_dir = frame * e;
         vec4 a = positions.data[base + j];
         vec4 b = positions.data[base + j + 1u];
-        float k = u.bend_stiffness_root_per_s2 + k_span * (float(j + 1u) / float(vcount - 1u));
+        float k = root_to_tip(u.bend_stiffness_root_per_s2, u.bend_stiffness_tip_per_s2, j + 1u, vcount);
         if (a.w + b.w > 0.0 && k > 0.0) {
             float ks = k * u.bend_step_s2;
             vec3 gap = a.xyz + rest_dir - b.xyz;

@@ -111,17 +111,26 @@ impl WorldCollider {
 /// Global shape stiffness of vertex `i` of `vcount` (1/s^2): linear from the root value to the
 /// tip value (the GLSL computes the same expression).
 pub fn shape_stiffness_per_s2(params: &SimParams, i: usize, vcount: usize) -> f64 {
+    root_to_tip(
+        params.shape_stiffness_root_per_s2,
+        params.shape_stiffness_tip_per_s2,
+        i,
+        vcount,
+    )
+}
+
+/// A value running linearly from `root` at vertex 0 to `tip` at vertex `vcount - 1` (the
+/// stiffness profile of both shape terms; `root_to_tip` in the GLSL).
+fn root_to_tip(root: f64, tip: f64, i: usize, vcount: usize) -> f64 {
     let u = i as f64 / (vcount.max(2) - 1) as f64;
-    params.shape_stiffness_root_per_s2
-        + (params.shape_stiffness_tip_per_s2 - params.shape_stiffness_root_per_s2) * u
+    root + (tip - root) * u
 }
 
 /// Local bending stiffness of the segment ending at vertex `i` of `vcount` (1/s^2): linear from
 /// the root value to the tip value (the GLSL computes the same expression).
 pub fn bend_stiffness_per_s2(params: &SimParams, i: usize, vcount: usize) -> f64 {
-    let u = i as f64 / (vcount.max(2) - 1) as f64;
     let b = &params.bend;
-    b.stiffness_root_per_s2 + (b.stiffness_tip_per_s2 - b.stiffness_root_per_s2) * u
+    root_to_tip(b.stiffness_root_per_s2, b.stiffness_tip_per_s2, i, vcount)
 }
 
 /// The minimal rotation taking unit vector `a` onto unit vector `b` (Rodrigues with `v = a x b`,
@@ -178,7 +187,7 @@ fn bend_strand(
                 // (`q`: where the child would be moving with its parent; the root's and a pin's
                 // previous positions are not yet carried by the transfer, the free vertices' are).
                 let hc = step.step_s * 2.0 * params.bend.damping_ratio * k.sqrt();
-                let parent_prev = if rest.is_pinned(base + j) {
+                let parent_prev = if w0 == 0.0 {
                     step.transfer.transform_point3(prev[j])
                 } else {
                     prev[j]
