@@ -15,7 +15,7 @@
 //   offset 12: float s             (not read here)
 //   offset 16: vec3 tangent (unit) -> location 1, R32G32B32_SFLOAT
 //   offset 28: uint hair_id        (not read here)
-// Descriptors: set 0, binding 0: uniform buffer OsmBlock { OsmUniforms u; } osm (256 bytes,
+// Descriptors: set 0, binding 0: uniform buffer OsmBlock { OsmUniforms u; } osm (272 bytes,
 // osm_common.glsl). Push constants: osm_build.frag's layer (not read here). Also the vertex
 // stage of the deep maps' first-depth pre-pass (with osm_first_depth.frag), so both passes
 // rasterise the same fragments.

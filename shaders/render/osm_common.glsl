@@ -12,9 +12,10 @@
 // opacity. Deep planes (deep_spacing01 > 0): per texel at z0 + float(k + 1) * deep_spacing01,
 // z0 the texel's first hair depth; the last plane also takes everything behind it. Planes
 // 16 l .. 16 l + 15 live in array layer l of the 4 targets (target t channel c: plane
-// 16 l + 4 t + c).
+// 16 l + 4 t + c). Density volume (volume = 1): the planes are uniform, but plane k is layer k of
+// one R32F array image (osm_map0), built by osm_volume_splat.comp and osm_volume_prefix.comp.
 //
-// Uniform block layout (std140 == std430 here), 256 bytes: see the offsets below. Rust:
+// Uniform block layout (std140 == std430 here), 272 bytes: see the offsets below. Rust:
 // hair_render::shadow::OsmUniforms, built by hair_render::shadow::osm_uniforms().
 #ifndef OSM_COMMON_GLSL
 #define OSM_COMMON_GLSL
@@ -39,6 +40,10 @@ struct OsmUniforms {
     uint line_rule;              // offset 244: OSM_LINE_MAJOR_AXIS or OSM_LINE_RECTANGULAR
     float plane_spacing01;       // offset 248: 1 / N, uniform planes
     float deep_spacing01;        // offset 252: 0 = uniform planes; > 0: deep planes this far apart
+    uint volume;                 // offset 256: 1 = the planes are a density volume's layers
+    uint pad0;                   // offset 260..271: zero
+    uint pad1;
+    uint pad2;
 };
 
 // Depth01 of plane slots that hold nothing read (k >= N) or, in the build, everything (deep's last).

@@ -5,7 +5,7 @@
 // Descriptors: one push-descriptor set (vk-core), OSM_SET (default 0), descriptorCount 1 each, at
 // OSM_BINDING_BASE (default 0) + offset; define OSM_BINDING_BASE before including to move them,
 // e.g. `#define OSM_BINDING_BASE 8` puts them at 8..14:
-//   base + 0: uniform OsmLookupBlock { OsmUniforms u; } osm_lookup (std140, 256 bytes).
+//   base + 0: uniform OsmLookupBlock { OsmUniforms u; } osm_lookup (std140, 272 bytes).
 //   base + 1..4: sampler2DArray osm_map0..osm_map3: the 4 RGBA32F build targets, one array
 //     layer per 16 planes (map t layer l channel c = plane 16 l + 4 t + c); 2D-array views
 //     even for one layer; sampler: LINEAR min/mag, mipmap NEAREST, CLAMP_TO_BORDER with
@@ -24,7 +24,8 @@
 // Specialization constant OSM_LOOKUP (constant_id 8, hair_render::shadow::uniforms::
 // OSM_LOOKUP_CONSTANT_ID): which planes the maps hold, OsmLookupKind::spec_value() of the block
 // the maps were last written with (0 = uniform <= 16 slices, the seed's look-up; 1 = uniform in
-// several layers; 2 = deep). It is a constant, not a branch on the block: lavapipe (Mesa 22.3)
+// several layers; 2 = deep; 3 = a density volume, whose N cumulative R32F layers are bound as
+// osm_map0, one layer per plane: volume_cpu.rs DensityVolume::lookup_opacity). It is a constant, not a branch on the block: lavapipe (Mesa 22.3)
 // recompiles a shader on every bind whose big branches hang on uniform values, and leaks each
 // copy (issue 18: ~4 MB a frame). No push constants.
 #ifndef OSM_LOOKUP_GLSL
@@ -36,6 +37,7 @@ layout(constant_id = 8) const uint OSM_LOOKUP = 0u;
 const uint OSM_LOOKUP_SEED = 0u;
 const uint OSM_LOOKUP_LAYERED = 1u;
 const uint OSM_LOOKUP_DEEP = 2u;
+const uint OSM_LOOKUP_VOLUME = 3u;
 
 #ifndef OSM_SET
 #define OSM_SET 0
@@ -143,6 +145,18 @@ float osm_deep_opacity(vec2 uv, float d) {
     return sum;
 }
 
+// Density volume: plane b (b >= 1) at depth01 b / N is layer b - 1 of osm_map0 (plane 0 holds
+// nothing); the two planes around d are bilinearly filtered and mixed.
+float osm_volume_opacity(vec2 uv, float d) {
+    float n = float(osm_lookup.u.slice_count);
+    float v = clamp(d * n, 0.0, n);
+    float b0 = floor(v);
+    float f = v - b0;
+    float c0 = b0 >= 1.0 ? textureLod(osm_map0, vec3(uv, b0 - 1.0), 0.0).r : 0.0;
+    float c1 = b0 < n ? textureLod(osm_map0, vec3(uv, b0), 0.0).r : c0;
+    return c0 + (c1 - c0) * f;
+}
+
 float osm_transmittance_at(OsmCoords c) {
     if (c.valid < 0.5) {
         return 1.0;
@@ -156,7 +170,9 @@ float osm_transmittance_at(OsmCoords c) {
         }
     }
     float opacity_m;
-    if (OSM_LOOKUP == OSM_LOOKUP_DEEP) {
+    if (OSM_LOOKUP == OSM_LOOKUP_VOLUME) {
+        opacity_m = osm_volume_opacity(c.uv, c.depth01);
+    } else if (OSM_LOOKUP == OSM_LOOKUP_DEEP) {
         opacity_m = osm_deep_opacity(c.uv, c.depth01);
     } else if (OSM_LOOKUP == OSM_LOOKUP_SEED) {
         // The seed: 16 look-ups combined with 5 dot4s.

@@ -9,6 +9,7 @@ use super::{
     error_stats, reference_grid, BoundingSphere, ErrorStats, Light, OsmMethod, OsmParams, OsmSettings,
     ReferenceSample, ShadowError, Strands,
 };
+use super::volume_cpu::DensityVolume;
 
 /// Layer span of the deep-opacity-map rows, `depth01` units behind the first hair: half the
 /// bounding sphere's depth, enough to hold the hair behind the first strand (on the default
@@ -127,6 +128,40 @@ impl OsmErrorScene {
                 method,
             },
         )
+    }
+
+    /// Parameters with a bias in metres and in plane spacings, the planes placed by `method`.
+    pub fn params_biased(
+        &self,
+        slices: usize,
+        map_size: usize,
+        z_bias_m: f32,
+        z_bias_planes: f32,
+        method: OsmMethod,
+    ) -> Result<OsmParams, ShadowError> {
+        OsmParams::new(
+            &self.light,
+            &self.sphere,
+            &OsmSettings {
+                slices,
+                map_size,
+                kappa_per_m: self.kappa_per_m,
+                z_bias_m,
+                z_bias_planes,
+                strand_radius_m: self.groom.radius_m,
+                method,
+            },
+        )
+    }
+
+    /// Tau per vertex from a CPU density volume built for `params` (method
+    /// [`OsmMethod::Volume`]), no occluder.
+    pub fn volume_tau(&self, params: &OsmParams) -> Result<Vec<f64>, ShadowError> {
+        let volume = DensityVolume::build(&self.strands(), params)?;
+        let positions = &self.groom.positions;
+        Ok(parallel_map(positions.len(), |v| {
+            f64::from(volume.transmittance(None, params, positions[v]))
+        }))
     }
 
     /// Rasterised maps for `params`.

@@ -408,6 +408,11 @@ impl OccluderMap {
         map
     }
 
+    /// Texels per side.
+    pub fn map_size(&self) -> usize {
+        self.map_size
+    }
+
     /// Whether a point at `depth01` (already z-biased) in texel `(i, j)` is behind the occluder.
     pub fn occludes(&self, i: i64, j: i64, depth01: f32) -> bool {
         let r = self.map_size as i64;
@@ -443,7 +448,7 @@ impl Lookup {
     /// planes, deep for deep planes).
     pub fn mirroring(params: &OsmParams) -> Self {
         match params.method {
-            OsmMethod::Uniform => Self::Interpolated,
+            OsmMethod::Uniform | OsmMethod::Volume => Self::Interpolated,
             OsmMethod::Deep { span01 } => Self::Deep { span01 },
         }
     }
@@ -483,7 +488,7 @@ fn hat(d: f32, plane01: f32, inv_spacing01: f32) -> f32 {
 }
 
 /// Bilinear taps at `uv`: `((i, j), weight)` for the 4 texels around it.
-fn bilinear_taps(uv: [f32; 2], map_size: usize) -> [((i64, i64), f32); 4] {
+pub(crate) fn bilinear_taps(uv: [f32; 2], map_size: usize) -> [((i64, i64), f32); 4] {
     let x = uv[0] * map_size as f32 - 0.5;
     let y = uv[1] * map_size as f32 - 0.5;
     let (i0, j0) = (x.floor(), y.floor());

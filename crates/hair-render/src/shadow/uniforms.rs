@@ -50,7 +50,18 @@ pub enum OsmMethod {
         /// sphere's depth range), in (0, 1].
         span01: f32,
     },
+    /// A light-space density volume built by compute ([`super::volume_cpu`],
+    /// `osm_volume_splat.comp`): every render-hair segment splatted, trilinearly, into `R x R x
+    /// N` slabs spread uniformly through the bounding sphere like the seed's planes, then summed
+    /// front to back into `N` cumulative layers; the look-up reads the two layers around the
+    /// point (the planes at `(k + 1) / N`, as [`Self::Uniform`]'s). No lines are rasterised, so
+    /// the cost follows the segments rather than their fragments, and the slab count (up to
+    /// [`MAX_VOLUME_SLABS`]) costs memory, not passes.
+    Volume,
 }
+
+/// Most slabs a density volume ([`OsmMethod::Volume`]) holds.
+pub const MAX_VOLUME_SLABS: usize = super::light_space::MAX_SLICES;
 
 /// Specialization-constant id of `OSM_LOOKUP` in osm_lookup.glsl (checked by reflection in the
 /// pass tests).
@@ -70,12 +81,16 @@ pub enum OsmLookupKind {
     Layered,
     /// Deep planes, per-tap first depths.
     Deep,
+    /// A density volume's cumulative layers ([`OsmMethod::Volume`]), one R32F layer per plane.
+    Volume,
 }
 
 impl OsmLookupKind {
     /// The look-up that reads maps built from `u`.
     pub fn of(u: &OsmUniforms) -> Self {
-        if u.deep_spacing01 > 0.0 {
+        if u.volume != 0 {
+            Self::Volume
+        } else if u.deep_spacing01 > 0.0 {
             Self::Deep
         } else if u.slice_count as usize <= GPU_SLICES_PER_PASS {
             Self::Seed
@@ -90,6 +105,7 @@ impl OsmLookupKind {
             Self::Seed => 0,
             Self::Layered => 1,
             Self::Deep => 2,
+            Self::Volume => 3,
         }
     }
 
@@ -230,7 +246,7 @@ impl OsmParams {
         let planes = frame.slice_planes(settings.slices)?;
         let (a, b) = frame.texel_size_coefficients(settings.map_size);
         let spacing01 = match settings.method {
-            OsmMethod::Uniform => 1.0 / planes.count() as f32,
+            OsmMethod::Uniform | OsmMethod::Volume => 1.0 / planes.count() as f32,
             OsmMethod::Deep { span01 } => span01 / planes.count() as f32,
         };
         Ok(Self {
@@ -251,7 +267,7 @@ impl OsmParams {
     /// uniform planes.
     pub fn deep_spacing01(&self) -> f32 {
         match self.method {
-            OsmMethod::Uniform => 0.0,
+            OsmMethod::Uniform | OsmMethod::Volume => 0.0,
             OsmMethod::Deep { span01 } => span01 / self.planes.count() as f32,
         }
     }
@@ -276,7 +292,7 @@ fn check(name: &'static str, value: f32, sign_ok: bool) -> Result<(), ShadowErro
 }
 
 /// Uniform block `OsmUniforms` of `shaders/render/osm_common.glsl` (std140; every member is a
-/// mat4, a vec4 array or a 4-byte scalar, so std140 and std430 agree). 256 bytes:
+/// mat4, a vec4 array or a 4-byte scalar, so std140 and std430 agree). 272 bytes:
 ///
 /// | offset | GLSL | field |
 /// |---|---|---|
@@ -299,6 +315,8 @@ fn check(name: &'static str, value: f32, sign_ok: bool) -> Result<(), ShadowErro
 /// | 244 | `uint line_rule` | [`LineRule::gpu_code`] |
 /// | 248 | `float plane_spacing01` | uniform plane spacing `1 / N` (plane `k` at `(k + 1)` times it) |
 /// | 252 | `float deep_spacing01` | 0: uniform planes; > 0: deep planes at `z0 + (k + 1)` times it |
+/// | 256 | `uint volume` | 1: the planes are a density volume's layers ([`OsmMethod::Volume`]) |
+/// | 260 | `uint pad0..pad2` | zero |
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct OsmUniforms {
@@ -340,18 +358,22 @@ pub struct OsmUniforms {
     pub plane_spacing01: f32,
     /// Deep plane spacing in `depth01` ([`OsmParams::deep_spacing01`]); 0 for uniform planes.
     pub deep_spacing01: f32,
+    /// 1 when the planes are a density volume's cumulative layers ([`OsmMethod::Volume`]).
+    pub volume: u32,
+    /// Padding to a 16-byte multiple (zero).
+    pub pad: [u32; 3],
 }
 
 impl OsmUniforms {
-    /// Packs `params`; refuses more slices than the GPU maps hold ([`MAX_GPU_SLICES`]).
-    /// `planes01` holds the first build layer's planes (the seed's single pass).
+    /// Packs `params`; refuses more slices than the GPU maps hold ([`MAX_GPU_SLICES`], or
+    /// [`MAX_VOLUME_SLABS`] for a density volume). `planes01` holds the first build layer's
+    /// planes (the seed's single pass).
     pub fn from_params(params: &OsmParams) -> Result<Self, ShadowError> {
         let n = params.planes.count();
-        if n > MAX_GPU_SLICES {
-            return Err(ShadowError::BadSliceCount {
-                count: n,
-                max: MAX_GPU_SLICES,
-            });
+        let volume = params.method == OsmMethod::Volume;
+        let max = if volume { MAX_VOLUME_SLABS } else { MAX_GPU_SLICES };
+        if n > max {
+            return Err(ShadowError::BadSliceCount { count: n, max });
         }
         let mut planes01 = [[UNUSED_PLANE01; 4]; 4];
         for (k, &d) in params
@@ -384,6 +406,8 @@ impl OsmUniforms {
             line_rule: params.line_rule.gpu_code(),
             plane_spacing01: params.planes.spacing01,
             deep_spacing01: params.deep_spacing01(),
+            volume: u32::from(volume),
+            pad: [0; 3],
         })
     }
 }
@@ -423,7 +447,7 @@ mod tests {
 
     #[test]
     fn std140_layout_matches_the_glsl_block() {
-        assert_eq!(size_of::<OsmUniforms>(), 256);
+        assert_eq!(size_of::<OsmUniforms>(), 272);
         assert_eq!(offset_of!(OsmUniforms, light_view_proj), 0);
         assert_eq!(offset_of!(OsmUniforms, light_view), 64);
         assert_eq!(offset_of!(OsmUniforms, planes01), 128);
@@ -443,6 +467,8 @@ mod tests {
         assert_eq!(offset_of!(OsmUniforms, line_rule), 244);
         assert_eq!(offset_of!(OsmUniforms, plane_spacing01), 248);
         assert_eq!(offset_of!(OsmUniforms, deep_spacing01), 252);
+        assert_eq!(offset_of!(OsmUniforms, volume), 256);
+        assert_eq!(offset_of!(OsmUniforms, pad), 260);
     }
 
     #[test]

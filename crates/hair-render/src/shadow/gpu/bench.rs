@@ -165,7 +165,7 @@ pub fn bench_gpu_osm_scene(
                     source: "gpu",
                     method: method_name(method),
                     deep_span01: match method {
-                        OsmMethod::Uniform => 0.0,
+                        OsmMethod::Uniform | OsmMethod::Volume => 0.0,
                         OsmMethod::Deep { span01 } => span01,
                     },
                     slices,
@@ -221,6 +221,7 @@ pub fn method_name(method: OsmMethod) -> &'static str {
     match method {
         OsmMethod::Uniform => "osm",
         OsmMethod::Deep { .. } => "deep",
+        OsmMethod::Volume => "volume",
     }
 }
 

@@ -16,6 +16,7 @@ use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipel
 use vk_core::rendering::{cleared_colour, cleared_depth};
 use vk_core::{vk, Context};
 
+use super::volume::VolumeBuildPass;
 use super::maps::{
     OpacityMaps, FIRST_DEPTH_FORMAT, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT,
     SLICE_TARGETS,
@@ -134,6 +135,8 @@ pub struct OsmBuildPass {
     hair: [GraphicsPipeline; 2],
     occluder: GraphicsPipeline,
     first_depth: GraphicsPipeline,
+    /// The density volume's compute build.
+    volume: VolumeBuildPass,
 }
 
 impl OsmBuildPass {
@@ -218,6 +221,7 @@ impl OsmBuildPass {
             hair,
             occluder,
             first_depth,
+            volume: VolumeBuildPass::new(ctx)?,
         })
     }
 
@@ -231,13 +235,21 @@ impl OsmBuildPass {
     }
 
     /// What the build ([`Self::record`]) does to the maps, for a frame graph: the first-depth map
-    /// read (statically, whatever the planes), every build target cleared and redrawn.
+    /// read (statically, whatever the planes), every build target cleared and redrawn; for a
+    /// density volume only the occluder's targets (the volume's passes are
+    /// [`VolumeBuildPass::splat_uses`] and [`VolumeBuildPass::sum_uses`]).
     pub fn build_uses(maps: &OpacityMaps) -> Vec<Use> {
         let first = access(maps.first_depth_image(), Self::FIRST_DEPTH_READ_ACCESS);
         let targets = maps.build_targets();
+        let skip = if maps.is_volume() { SLICE_TARGETS } else { 0 };
         std::iter::once(first)
-            .chain(targets.iter().map(|t| overwrite(t.image, t.access)))
+            .chain(targets.iter().skip(skip).map(|t| overwrite(t.image, t.access)))
             .collect()
+    }
+
+    /// The density volume's compute build.
+    pub fn volume(&self) -> &VolumeBuildPass {
+        &self.volume
     }
 
     /// The build as a renderer's frame records it, for a caller without one (tests, probes, the
@@ -269,13 +281,19 @@ impl OsmBuildPass {
         graph.pass(ctx, cmd, None, "opacity maps", &uses, |pass| {
             self.record(ctx, pass.cmd(), maps, hair, occluder)
         });
-        let targets = maps.build_targets();
-        let first = maps.first_depth_targets();
-        let readers: Vec<Use> = targets
-            .iter()
-            .chain(&first)
-            .filter(|t| t.sampled)
-            .map(|t| access(t.image, then))
+        if maps.is_volume() {
+            // The caller ordered the hair buffers' writes before this build.
+            let uses = VolumeBuildPass::splat_uses(maps);
+            graph.pass(ctx, cmd, None, "opacity volume", &uses, |pass| {
+                self.volume.record_splat(pass.cmd(), maps, hair);
+                pass.sync(&VolumeBuildPass::sum_uses(maps));
+                self.volume.record_sum(pass.cmd(), maps);
+            });
+        }
+        let readers: Vec<Use> = maps
+            .sampled_images()
+            .into_iter()
+            .map(|image| access(image, then))
             .collect();
         graph.pass(ctx, cmd, None, "opacity maps: readers", &readers, |_| {});
     }
@@ -343,7 +361,9 @@ impl OsmBuildPass {
         // unused.
         let block = maps.uniforms().copied().unwrap_or_else(OsmUniforms::zeroed);
         ctx.cmd_begin_label(cmd, "opacity maps: hair");
-        for layer in 0..maps.layers_in_use() {
+        // A density volume is splatted by compute instead (VolumeBuildPass).
+        let layers = if maps.is_volume() { 0 } else { maps.layers_in_use() };
+        for layer in 0..layers {
             // A missing layer view (past the allocated layers) is refused by write_uniforms, so
             // the null fallback is never recorded.
             let slice_attachments: Vec<_> = maps

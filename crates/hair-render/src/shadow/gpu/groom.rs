@@ -54,13 +54,14 @@ impl GpuGroom {
             vertices: Buffer::from_slice(
                 ctx,
                 "groom vertices",
-                vk::BufferUsageFlags::VERTEX_BUFFER,
+                // Storage too: the density volume's splat reads them by compute.
+                vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
                 vertex_bytes,
             )?,
             indices: Buffer::from_slice(
                 ctx,
                 "groom indices",
-                vk::BufferUsageFlags::INDEX_BUFFER,
+                vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
                 index_data,
             )?,
             index_count: indices.len() as u32,

@@ -15,6 +15,7 @@ use super::LOOKUP_BINDING_COUNT;
 use crate::shadow::uniforms::MAX_MAP_SIZE;
 use crate::shadow::{
     gpu_layers, LineRule, OsmLookupKind, OsmUniforms, ShadowError, GPU_SLICES_PER_PASS, MAX_GPU_SLICES,
+    MAX_VOLUME_SLABS,
 };
 
 /// Format of the 4 slice targets: f32, since f16 additive blending stalls after ~2048 fragments'
@@ -29,6 +30,9 @@ pub const BUILD_TARGETS: usize = SLICE_TARGETS + 2;
 
 /// Images the deep maps' first-depth pre-pass writes: the first-depth map and its depth buffer.
 pub const FIRST_DEPTH_TARGETS: usize = 2;
+
+/// Format of the density volume's cumulative layers ([`crate::shadow::OsmMethod::Volume`]).
+pub const VOLUME_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
 /// Format of the first-depth map: the smallest hair `depth01` per texel (+inf where none).
 pub const FIRST_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
@@ -76,8 +80,12 @@ pub fn device_line_rule(ctx: &Context) -> LineRule {
 /// - `occluder_depth`: R x R [`OCCLUDER_DEPTH_FORMAT`], internal to the build pass.
 /// - `first_depth`: R x R [`FIRST_DEPTH_FORMAT`], same usage as the slices, written by the deep
 ///   maps' pre-pass, cleared to +inf; `first_depth_depth` its depth buffer.
-/// - `uniforms`: a 256-byte host-visible uniform buffer holding [`OsmUniforms`] (one copy: write
+/// - `uniforms`: a 272-byte host-visible uniform buffer holding [`OsmUniforms`] (one copy: write
 ///   it only while no submission that reads it is in flight).
+/// - `volume_units`: the density volume's fixed-point voxel masses (u32, R x R x N slab-major;
+///   zero between builds), `volume`: its N cumulative layers (R x R x N [`VOLUME_FORMAT`] array,
+///   usage STORAGE | SAMPLED | TRANSFER_SRC). 1 x 1 x 1 unless made by
+///   [`OpacityMaps::with_volume_capacity`].
 /// - `sampler`: linear, clamp-to-border transparent black (zero opacity outside the map).
 pub struct OpacityMaps {
     slices: [Image; SLICE_TARGETS],
@@ -85,6 +93,9 @@ pub struct OpacityMaps {
     occluder_depth: Image,
     first_depth: Image,
     first_depth_depth: Image,
+    volume_units: Buffer,
+    volume: Image,
+    volume_slabs: usize,
     uniforms: Buffer,
     sampler: Sampler,
     map_size: u32,
@@ -107,6 +118,32 @@ impl OpacityMaps {
         ctx: &Arc<Context>,
         map_size: usize,
         slices: usize,
+    ) -> Result<Self, ShadowError> {
+        Self::allocate(ctx, map_size, slices, 0)
+    }
+
+    /// Allocates the maps for a density volume of `map_size` x `map_size` texels and up to
+    /// `slabs` slabs (1..=[`MAX_VOLUME_SLABS`]), with slice targets for up to 16 uniform planes
+    /// beside it (so the same maps serve the seed's look-up too).
+    pub fn with_volume_capacity(
+        ctx: &Arc<Context>,
+        map_size: usize,
+        slabs: usize,
+    ) -> Result<Self, ShadowError> {
+        if slabs == 0 || slabs > MAX_VOLUME_SLABS {
+            return Err(ShadowError::BadSliceCount {
+                count: slabs,
+                max: MAX_VOLUME_SLABS,
+            });
+        }
+        Self::allocate(ctx, map_size, GPU_SLICES_PER_PASS, slabs)
+    }
+
+    fn allocate(
+        ctx: &Arc<Context>,
+        map_size: usize,
+        slices: usize,
+        volume_slabs: usize,
     ) -> Result<Self, ShadowError> {
         if map_size == 0 || map_size > MAX_MAP_SIZE {
             return Err(ShadowError::BadMapSize {
@@ -165,6 +202,24 @@ impl OpacityMaps {
             1,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
         )?;
+        // Without a volume, 1 x 1 x 1 stand-ins keep every binding valid.
+        let (vr, vn) = if volume_slabs > 0 { (r, volume_slabs as u32) } else { (1, 1) };
+        let volume_units = Buffer::new(
+            ctx,
+            "opacity volume units",
+            u64::from(vr) * u64::from(vr) * u64::from(vn) * 4,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
+        )?;
+        let mut volume = Image::new_2d_array(
+            ctx,
+            "opacity volume layers",
+            VOLUME_FORMAT,
+            vr,
+            vr,
+            vn,
+            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+        )?;
         let mut uniforms = Buffer::new(
             ctx,
             "opacity map uniforms",
@@ -179,7 +234,20 @@ impl OpacityMaps {
         };
         uniforms.write_pod(&[blank])?;
         ctx.submit_and_wait(|cmd| {
-            for image in slices.iter().chain([&occluder, &first_depth]) {
+            // The splat adds to zero; the sum clears what it read, so this is the only fill.
+            // SAFETY: the buffer is live, not in use, and TRANSFER_DST.
+            unsafe {
+                ctx.device()
+                    .cmd_fill_buffer(cmd, volume_units.raw(), 0, vk::WHOLE_SIZE, 0)
+            };
+            vk_core::access::cmd_buffer_barrier(
+                ctx,
+                cmd,
+                volume_units.raw(),
+                &[AccessType::TransferWrite],
+                &[AccessType::ComputeShaderWrite],
+            );
+            for image in slices.iter().chain([&occluder, &first_depth, &volume]) {
                 vk_core::access::cmd_image_barrier(
                     ctx,
                     cmd,
@@ -193,7 +261,7 @@ impl OpacityMaps {
             Ok(())
         })?;
         // What a frame graph starts from.
-        for image in slices.iter_mut().chain([&mut occluder, &mut first_depth]) {
+        for image in slices.iter_mut().chain([&mut occluder, &mut first_depth, &mut volume]) {
             image.set_initial_access(AccessType::FragmentShaderReadSampledImage);
         }
         Ok(Self {
@@ -202,6 +270,9 @@ impl OpacityMaps {
             occluder_depth,
             first_depth,
             first_depth_depth,
+            volume_units,
+            volume,
+            volume_slabs,
             uniforms,
             sampler: Sampler::linear_border(ctx, "opacity map sampler")?,
             map_size: r,
@@ -212,8 +283,9 @@ impl OpacityMaps {
 
     /// Stores the uniform block for the next submission, with `line_rule` set to this device's
     /// rule (the build's per-fragment opacity depends on it; see [`LineRule`]). Refuses a block
-    /// for another map size or with a slice count outside 1..=[`Self::slice_capacity`]. Call
-    /// only while no submission that reads the maps is in flight (one host-visible copy).
+    /// for another map size or with a slice count outside 1..=[`Self::slice_capacity`] (for a
+    /// density volume, 1..=[`Self::volume_capacity`]). Call only while no submission that reads
+    /// the maps is in flight (one host-visible copy).
     pub fn write_uniforms(&mut self, uniforms: &OsmUniforms) -> Result<(), ShadowError> {
         if uniforms.map_size != self.map_size {
             return Err(ShadowError::LengthMismatch {
@@ -223,11 +295,13 @@ impl OpacityMaps {
             });
         }
         let slices = uniforms.slice_count as usize;
-        if slices == 0 || slices > self.slice_capacity() {
-            return Err(ShadowError::BadSliceCount {
-                count: slices,
-                max: self.slice_capacity(),
-            });
+        let max = if uniforms.volume != 0 {
+            self.volume_slabs
+        } else {
+            self.slice_capacity()
+        };
+        if slices == 0 || slices > max {
+            return Err(ShadowError::BadSliceCount { count: slices, max });
         }
         let block = OsmUniforms {
             line_rule: self.line_rule.gpu_code(),
@@ -263,6 +337,59 @@ impl OpacityMaps {
     /// `map_size` and `slices`: the same side and the same number of build layers.
     pub fn is_allocated_for(&self, map_size: u32, slices: usize) -> bool {
         self.map_size == map_size && self.slices[0].layers() as usize == gpu_layers(slices)
+    }
+
+    /// Most slabs the density volume holds (0: made without one).
+    pub fn volume_capacity(&self) -> usize {
+        self.volume_slabs
+    }
+
+    /// Whether these maps are the ones [`Self::with_volume_capacity`] would make for `map_size`
+    /// and `slabs`.
+    pub fn is_allocated_for_volume(&self, map_size: u32, slabs: usize) -> bool {
+        self.map_size == map_size && self.volume_slabs == slabs
+    }
+
+    /// Whether the last written block asks for a density volume (the build then splats by
+    /// compute and rasterises only the occluder).
+    pub fn is_volume(&self) -> bool {
+        self.lookup_kind() == OsmLookupKind::Volume
+    }
+
+    /// The density volume's fixed-point voxel masses (zero between builds).
+    pub fn volume_units(&self) -> &Buffer {
+        &self.volume_units
+    }
+
+    /// The density volume's cumulative layers.
+    pub fn volume_image(&self) -> &Image {
+        &self.volume
+    }
+
+    /// Reads the density volume's layers back (layer-major, row-major, row 0 at the top, as
+    /// [`crate::shadow::DensityVolume::layers`] lays them out); the first `slabs` layers.
+    pub fn download_volume(&self, slabs: u32, last: AccessType) -> Result<Vec<f32>, ShadowError> {
+        let mut out = Vec::new();
+        for k in 0..slabs.min(self.volume.layers()) {
+            let bytes = self.volume.download_layer(k, last, 4)?;
+            out.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, f32>(&bytes));
+        }
+        Ok(out)
+    }
+
+    /// Every image a look-up may sample (whichever planes it reads): the slice targets, the
+    /// occluder, the first-depth map and the volume's layers. A frame graph declares them all
+    /// read where a shader that includes `osm_lookup.glsl` runs.
+    pub fn sampled_images(&self) -> [&Image; SLICE_TARGETS + 3] {
+        [
+            &self.slices[0],
+            &self.slices[1],
+            &self.slices[2],
+            &self.slices[3],
+            &self.occluder,
+            &self.first_depth,
+            &self.volume,
+        ]
     }
 
     /// Build layers the last written block uses (1 before any write).
@@ -365,7 +492,7 @@ impl OpacityMaps {
         })
     }
 
-    /// The uniform buffer (256 bytes, [`OsmUniforms`]).
+    /// The uniform buffer (272 bytes, [`OsmUniforms`]).
     pub fn uniform_buffer(&self) -> vk::Buffer {
         self.uniforms.raw()
     }
@@ -375,14 +502,20 @@ impl OpacityMaps {
         self.sampler.raw()
     }
 
-    /// The resources of [`super::lookup_bindings`], in its order: uniforms, maps 0..3, occluder,
-    /// first depth. The images must be in SHADER_READ_ONLY_OPTIMAL (what
+    /// The resources of [`super::lookup_bindings`], in its order: uniforms, maps 0..3 (map 0 is
+    /// the volume's layers when the block asks for a volume), occluder, first depth. The images must be in SHADER_READ_ONLY_OPTIMAL (what
     /// [`super::OsmBuildPass::record`] leaves).
     pub fn lookup_bound(&self) -> [Bound; LOOKUP_BINDING_COUNT] {
         let s = self.sampler.raw();
+        // A density volume's layers take osm_map0's place (osm_lookup.glsl OSM_LOOKUP_VOLUME).
+        let map0 = if self.is_volume() {
+            self.volume.view()
+        } else {
+            self.slices[0].view()
+        };
         [
             Bound::Buffer(self.uniforms.raw()),
-            Bound::Sampled(self.slices[0].view(), s),
+            Bound::Sampled(map0, s),
             Bound::Sampled(self.slices[1].view(), s),
             Bound::Sampled(self.slices[2].view(), s),
             Bound::Sampled(self.slices[3].view(), s),

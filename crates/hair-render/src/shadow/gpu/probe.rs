@@ -56,7 +56,7 @@ pub struct OsmProbePush {
 /// The probe pipeline.
 pub struct OsmProbe {
     /// One per [`OsmLookupKind`], in [`OsmLookupKind::spec_value`] order.
-    pipelines: [ComputePipeline; 3],
+    pipelines: [ComputePipeline; 4],
 }
 
 impl OsmProbe {
@@ -77,6 +77,7 @@ impl OsmProbe {
                 make(OsmLookupKind::Seed)?,
                 make(OsmLookupKind::Layered)?,
                 make(OsmLookupKind::Deep)?,
+                make(OsmLookupKind::Volume)?,
             ],
         })
     }

@@ -7,7 +7,7 @@ use vk_core::reflect::{check_bindings, check_struct};
 use super::*;
 use crate::shaders::{
     OSM_BUILD_FRAG, OSM_BUILD_VERT, OSM_FIRST_DEPTH_FRAG, OSM_OCCLUDER_FRAG, OSM_OCCLUDER_VERT,
-    OSM_PROBE_COMP,
+    OSM_PROBE_COMP, OSM_VOLUME_PREFIX_COMP, OSM_VOLUME_SPLAT_COMP,
 };
 use crate::shadow::OsmUniforms;
 
@@ -64,17 +64,20 @@ fn uniform_members() -> Vec<(&'static str, usize)> {
         ("line_rule", offset_of!(U, line_rule)),
         ("plane_spacing01", offset_of!(U, plane_spacing01)),
         ("deep_spacing01", offset_of!(U, deep_spacing01)),
+        ("volume", offset_of!(U, volume)),
     ]
 }
 
 #[test]
 fn uniform_block_layout_matches_every_shader() {
-    assert_eq!(size_of::<OsmUniforms>(), 256);
+    assert_eq!(size_of::<OsmUniforms>(), 272);
     for (name, spirv) in [
         ("osm_build.vert", OSM_BUILD_VERT),
         ("osm_build.frag", OSM_BUILD_FRAG),
         ("osm_occluder.vert", OSM_OCCLUDER_VERT),
         ("osm_probe.comp (osm_lookup.glsl)", OSM_PROBE_COMP),
+        ("osm_volume_splat.comp", OSM_VOLUME_SPLAT_COMP),
+        ("osm_volume_prefix.comp", OSM_VOLUME_PREFIX_COMP),
     ] {
         check_struct(spirv, "OsmUniforms", &uniform_members(), size_of::<OsmUniforms>())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -123,4 +126,30 @@ fn hair_vertex_input_reads_render_vertex_fields() {
     );
     let (occ, occ_attr) = occluder_vertex_input();
     assert_eq!((occ[0].stride, occ_attr[0].offset), (24, 0));
+}
+
+#[test]
+fn volume_bindings_push_constants_and_vertex_match_the_shaders() {
+    check_bindings(OSM_VOLUME_SPLAT_COMP, &VOLUME_SPLAT_BINDINGS).unwrap();
+    check_bindings(OSM_VOLUME_PREFIX_COMP, &VOLUME_PREFIX_BINDINGS).unwrap();
+    check_struct(
+        OSM_VOLUME_SPLAT_COMP,
+        "VolumeSplatPush",
+        &[("segment_count", offset_of!(VolumeSplatPush, segment_count))],
+        size_of::<VolumeSplatPush>(),
+    )
+    .unwrap();
+    // The splat reads the render vertex through common/render_vertex.glsl.
+    check_struct(
+        OSM_VOLUME_SPLAT_COMP,
+        "RenderVertex",
+        &[
+            ("position", offset_of!(HairVertex, position)),
+            ("s", offset_of!(HairVertex, s)),
+            ("tangent", offset_of!(HairVertex, tangent)),
+            ("hair_id", offset_of!(HairVertex, hair_id)),
+        ],
+        size_of::<HairVertex>(),
+    )
+    .unwrap();
 }

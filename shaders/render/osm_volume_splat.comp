@@ -1,0 +1,114 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Density-volume shadows, step 1 of 2: every render-hair segment splatted into the light-space
+// volume (OsmMethod::Volume). Mirrors crates/hair-render/src/shadow/volume_cpu.rs
+// splat_segment() in the same f32 operations; the module docs there say why and how.
+// Rust: hair_render::shadow::gpu::VolumeBuildPass (VOLUME_SPLAT_BINDINGS, VolumeSplatPush).
+//
+// One invocation per segment (the line-list index pairs the seed's build draws), local_size_x
+// = 64, dispatched as a linear grid (common/dispatch.glsl). A segment is cut into steps of at
+// most one texel and one slab; each step adds its chord mass, in fixed-point units
+// (VOLUME_UNITS_PER_M), to the 8 voxels around it with trilinear weights: atomicAdd on uint,
+// so the sums are exact and independent of order.
+// Descriptors (set 0, push descriptors):
+//   binding 0: uniform OsmBlock { OsmUniforms u; } osm (osm_common.glsl, 272 bytes)
+//   binding 1: buffer RenderVertices { RenderVertex v[]; } (readonly, std430, 32 bytes each)
+//   binding 2: buffer LineIndices { uint i[]; } (readonly; 2 per segment)
+//   binding 3: buffer VolumeUnits { uint units[]; } (R * R * N, slab-major [k][j][i]; zero on
+//     entry: osm_volume_prefix.comp clears what it consumed)
+// Push constants (4 bytes): uint segment_count.
+#include "osm_common.glsl"
+#include "common/dispatch.glsl"
+#include "common/render_vertex.glsl"
+
+layout(local_size_x = 64) in;
+
+// volume_cpu.rs VOLUME_UNITS_PER_M and MAX_SPLAT_STEPS (checked by the pass tests).
+layout(constant_id = 0) const float VOLUME_UNITS_PER_M = 1.0e9;
+layout(constant_id = 1) const uint MAX_SPLAT_STEPS = 64u;
+
+layout(std140, set = 0, binding = 0) uniform OsmBlock {
+    OsmUniforms u;
+} osm;
+layout(std430, set = 0, binding = 1) readonly buffer RenderVertices {
+    RenderVertex v[];
+} vertices;
+layout(std430, set = 0, binding = 2) readonly buffer LineIndices {
+    uint i[];
+} indices;
+layout(std430, set = 0, binding = 3) buffer VolumeUnits {
+    uint units[];
+} volume;
+
+layout(push_constant) uniform VolumeSplatPush {
+    uint segment_count;
+} pc;
+
+// Continuous voxel coordinates (centres at integers), texel side and ray cosine of a world
+// point; false at or behind a point light. volume_cpu.rs voxel_coords().
+bool voxel_coords(vec3 world, out vec3 c, out float texel_m, out float cos_ray) {
+    vec4 clip = osm.u.light_view_proj * vec4(world, 1.0);
+    if (!(clip.w > 0.0)) {
+        return false;
+    }
+    vec3 view = (osm.u.light_view * vec4(world, 1.0)).xyz;
+    float depth_m = -view.z;
+    float r = float(osm.u.map_size);
+    float n = float(osm.u.slice_count);
+    float u = clip.x / clip.w * 0.5 + 0.5;
+    float v = clip.y / clip.w * 0.5 + 0.5;
+    float depth01 = (depth_m - osm.u.near_m) * osm.u.inv_depth_range_per_m;
+    texel_m = osm.u.texel_m_at_zero_depth + osm.u.texel_m_per_m_depth * depth_m;
+    cos_ray = osm.u.is_perspective != 0u ? depth_m / length(view) : 1.0;
+    c = vec3(u * r - 0.5, v * r - 0.5, depth01 * n - 0.5);
+    return true;
+}
+
+void main() {
+    uint seg = linear_invocation_index();
+    if (seg >= pc.segment_count) {
+        return;
+    }
+    vec3 a = vertices.v[indices.i[2u * seg]].position;
+    vec3 b = vertices.v[indices.i[2u * seg + 1u]].position;
+    vec3 ca, cb;
+    float texel_m, cos_ray;
+    if (!voxel_coords(a, ca, texel_m, cos_ray) || !voxel_coords(b, cb, texel_m, cos_ray)) {
+        return;
+    }
+    vec3 delta = abs(cb - ca);
+    float reach = max(delta.x, max(delta.y, delta.z));
+    uint steps = clamp(uint(ceil(reach)), 1u, MAX_SPLAT_STEPS);
+    float piece_m = length(b - a) / float(steps);
+    int r = int(osm.u.map_size);
+    int n = int(osm.u.slice_count);
+    for (uint s = 0u; s < steps; s++) {
+        float t = (float(s) + 0.5) / float(steps);
+        vec3 p = a + (b - a) * t;
+        vec3 c;
+        if (!voxel_coords(p, c, texel_m, cos_ray)) {
+            continue;
+        }
+        float mass_m = osm.u.fragment_mass_m2 * piece_m / (texel_m * texel_m * cos_ray);
+        vec3 base = floor(c);
+        vec3 f = c - base;
+        ivec3 b0 = ivec3(base);
+        for (uint corner = 0u; corner < 8u; corner++) {
+            ivec3 d = ivec3(corner & 1u, (corner >> 1u) & 1u, corner >> 2u);
+            ivec2 texel = b0.xy + d.xy;
+            if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
+                continue;
+            }
+            int k = clamp(b0.z + d.z, 0, n - 1);
+            float wx = d.x == 1 ? f.x : 1.0 - f.x;
+            float wy = d.y == 1 ? f.y : 1.0 - f.y;
+            float wz = d.z == 1 ? f.z : 1.0 - f.z;
+            precise float w = wx * wy * wz;
+            precise float scaled = mass_m * w * VOLUME_UNITS_PER_M + 0.5;
+            uint units = uint(scaled);
+            if (units > 0u) {
+                atomicAdd(volume.units[(k * r + texel.y) * r + texel.x], units);
+            }
+        }
+    }
+}
