@@ -8,8 +8,8 @@
 // One invocation per segment (the line-list index pairs the seed's build draws), local_size_x
 // = 64, dispatched as a linear grid (common/dispatch.glsl). A segment is cut into steps of at
 // most one texel and one slab; each step adds its chord mass, in fixed-point units
-// (VOLUME_UNITS_PER_M), to the 8 voxels around it with trilinear weights: atomicAdd on uint,
-// so the sums are exact and independent of order.
+// (VOLUME_UNITS_PER_M), to its texel and the two slabs around it with linear weights: atomicAdd
+// on uint, so the sums are exact and independent of order.
 // Descriptors (set 0, push descriptors):
 //   binding 0: uniform OsmBlock { OsmUniforms u; } osm (osm_common.glsl, 272 bytes)
 //   binding 1: buffer RenderVertices { RenderVertex v[]; } (readonly, std430, 32 bytes each)
@@ -60,7 +60,7 @@ bool voxel_coords(vec3 world, out vec3 c, out float texel_m, out float cos_ray) 
     float depth01 = (depth_m - osm.u.near_m) * osm.u.inv_depth_range_per_m;
     texel_m = osm.u.texel_m_at_zero_depth + osm.u.texel_m_per_m_depth * depth_m;
     cos_ray = osm.u.is_perspective != 0u ? depth_m / length(view) : 1.0;
-    c = vec3(u * r - 0.5, v * r - 0.5, depth01 * n - 0.5);
+    c = vec3(u * r, v * r, depth01 * n - 0.5);
     return true;
 }
 
@@ -91,20 +91,16 @@ void main() {
         }
         float mass_m = osm.u.fragment_mass_m2 * piece_m / (texel_m * texel_m * cos_ray);
         vec3 base = floor(c);
-        vec3 f = c - base;
+        float fz = c.z - base.z;
         ivec3 b0 = ivec3(base);
-        for (uint corner = 0u; corner < 8u; corner++) {
-            ivec3 d = ivec3(corner & 1u, (corner >> 1u) & 1u, corner >> 2u);
-            ivec2 texel = b0.xy + d.xy;
-            if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
-                continue;
-            }
-            int k = clamp(b0.z + d.z, 0, n - 1);
-            float wx = d.x == 1 ? f.x : 1.0 - f.x;
-            float wy = d.y == 1 ? f.y : 1.0 - f.y;
-            float wz = d.z == 1 ? f.z : 1.0 - f.z;
-            precise float w = wx * wy * wz;
-            precise float scaled = mass_m * w * VOLUME_UNITS_PER_M + 0.5;
+        ivec2 texel = b0.xy;
+        if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
+            continue;
+        }
+        for (int dk = 0; dk < 2; dk++) {
+            int k = clamp(b0.z + dk, 0, n - 1);
+            float wz = dk == 1 ? fz : 1.0 - fz;
+            precise float scaled = mass_m * wz * VOLUME_UNITS_PER_M + 0.5;
             uint units = uint(scaled);
             if (units > 0u) {
                 atomicAdd(volume.units[(k * r + texel.y) * r + texel.x], units);

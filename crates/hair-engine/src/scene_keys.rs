@@ -122,6 +122,9 @@ scene_enum! {
         Uniform = "uniform",
         /// Deep opacity maps: from the first hair depth in each texel.
         Deep = "deep",
+        /// A light-space density volume splatted by compute: the seed's uniform planes, built
+        /// from the segments instead of rasterised lines, up to 256 of them.
+        Volume = "volume",
     }
 }
 

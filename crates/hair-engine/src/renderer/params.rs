@@ -79,20 +79,31 @@ pub(super) fn osm_method_of(s: &ShadowSettings) -> OsmMethod {
     match s.method {
         PlaneMethod::Uniform => OsmMethod::Uniform,
         PlaneMethod::Deep => OsmMethod::Deep { span01: s.deep_span },
+        PlaneMethod::Volume => OsmMethod::Volume,
     }
 }
 
-/// Opacity maps for `slices` planes whose images are already in the sampled layout (contents
-/// undefined), so the main pass may bind them before the first build (shadows off) and every
-/// build starts from the same state.
-pub(super) fn new_opacity_maps(
-    ctx: &Arc<Context>,
-    map_size: u32,
-    slices: u32,
-) -> anyhow::Result<OpacityMaps> {
-    let osm =
-        OpacityMaps::with_slice_capacity(ctx, map_size as usize, slices as usize).context("opacity maps")?;
-    Ok(osm)
+/// Opacity maps for the scene's planes (a density volume's slabs for `shadows.method =
+/// "volume"`) whose images are already in the sampled layout (contents undefined), so the main
+/// pass may bind them before the first build (shadows off) and every build starts from the same
+/// state.
+pub(super) fn new_opacity_maps(ctx: &Arc<Context>, s: &ShadowSettings) -> anyhow::Result<OpacityMaps> {
+    let (r, n) = (s.map_size as usize, s.slices as usize);
+    let maps = if s.method == PlaneMethod::Volume {
+        OpacityMaps::with_volume_capacity(ctx, r, n).context("opacity volume")?
+    } else {
+        OpacityMaps::with_slice_capacity(ctx, r, n).context("opacity maps")?
+    };
+    Ok(maps)
+}
+
+/// Whether `maps` are what [`new_opacity_maps`] makes for `s`.
+pub(super) fn opacity_maps_fit(maps: &OpacityMaps, s: &ShadowSettings) -> bool {
+    if s.method == PlaneMethod::Volume {
+        maps.is_allocated_for_volume(s.map_size, s.slices as usize)
+    } else {
+        maps.volume_capacity() == 0 && maps.is_allocated_for(s.map_size, s.slices as usize)
+    }
 }
 
 /// The simulation's colliders. For the project's own head: the ellipsoids fitted to its mesh

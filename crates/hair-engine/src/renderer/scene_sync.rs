@@ -67,8 +67,8 @@ impl Renderer {
             self.tables.replace_luts(luts);
         }
         let s = &self.scene.shadows;
-        if !self.shadows.maps.is_allocated_for(s.map_size, s.slices as usize) {
-            let maps = new_opacity_maps(&self.ctx, s.map_size, s.slices)?;
+        if !super::params::opacity_maps_fit(&self.shadows.maps, s) {
+            let maps = new_opacity_maps(&self.ctx, s)?;
             self.shadows.replace_maps(maps);
         }
         Ok(())

@@ -2,7 +2,7 @@
 //! it, before any device work ([`Scene::validate`]).
 
 use super::GroomSourceKind;
-use super::{limits, HeadSettings, RasterKey, RenderPath, Scene};
+use super::{limits, HeadSettings, PlaneMethod, RasterKey, RenderPath, Scene};
 use crate::error::{EngineError, EngineResult};
 
 impl Scene {
@@ -101,11 +101,20 @@ impl Scene {
         crate::renderer::material_params(m)?;
 
         let s = &self.shadows;
-        anyhow::ensure!(
-            matches!(s.slices, 4 | 8 | 16 | 32 | 64),
-            "shadows.slices must be 4, 8, 16, 32 or 64, got {}",
-            s.slices
-        );
+        if s.method == PlaneMethod::Volume {
+            anyhow::ensure!(
+                (4..=hair_render::shadow::MAX_VOLUME_SLABS as u32).contains(&s.slices),
+                "shadows.slices must be in 4..={} for shadows.method = \"volume\", got {}",
+                hair_render::shadow::MAX_VOLUME_SLABS,
+                s.slices
+            );
+        } else {
+            anyhow::ensure!(
+                matches!(s.slices, 4 | 8 | 16 | 32 | 64),
+                "shadows.slices must be 4, 8, 16, 32 or 64 (up to 256 with shadows.method = \"volume\"), got {}",
+                s.slices
+            );
+        }
         anyhow::ensure!(
             s.deep_span.is_finite() && s.deep_span > 0.0 && s.deep_span <= 1.0,
             "shadows.deep_span must be in (0, 1], got {}",

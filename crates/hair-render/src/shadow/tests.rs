@@ -404,15 +404,15 @@ fn explore_volume_error() {
         let reference = scene.reference_tau();
         println!("groom {hairs} x {verts}, kappa {}", scene.kappa_per_m);
         for map in [256, 512] {
-            for (n, bias) in [(16, 0.375), (16, 0.5), (64, 0.375), (64, 1.0)] {
+            for (n, bias) in [(16, 0.375), (64, 0.375)] {
                 let p = scene.params_biased(n, map, 0.0, bias, OsmMethod::Uniform).unwrap();
                 let maps = scene.rasterize(&p).unwrap();
                 let tau = scene.map_tau(&maps, None, &p, Lookup::Interpolated);
                 let e = error_stats(&reference, &tau).unwrap();
                 println!("  osm {n} @{map} bias {bias}: rms {:.4} bias {:+.4} p99 {:.4}", e.rms, e.bias, e.p99_abs);
             }
-            for n in [32, 64, 128] {
-                for bias in [0.0, 0.5, 1.0, 2.0] {
+            for n in [32, 64] {
+                for bias in [0.5, 1.0] {
                     let p = scene.params_biased(n, map, 0.0, bias, OsmMethod::Volume).unwrap();
                     let tau = scene.volume_tau(&p).unwrap();
                     let e = error_stats(&reference, &tau).unwrap();

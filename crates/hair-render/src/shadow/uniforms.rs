@@ -51,8 +51,8 @@ pub enum OsmMethod {
         span01: f32,
     },
     /// A light-space density volume built by compute ([`super::volume_cpu`],
-    /// `osm_volume_splat.comp`): every render-hair segment splatted, trilinearly, into `R x R x
-    /// N` slabs spread uniformly through the bounding sphere like the seed's planes, then summed
+    /// `osm_volume_splat.comp`): every render-hair segment splatted, linearly in depth, into `R x
+    /// R x N` slabs spread uniformly through the bounding sphere like the seed's planes, then summed
     /// front to back into `N` cumulative layers; the look-up reads the two layers around the
     /// point (the planes at `(k + 1) / N`, as [`Self::Uniform`]'s). No lines are rasterised, so
     /// the cost follows the segments rather than their fragments, and the slab count (up to

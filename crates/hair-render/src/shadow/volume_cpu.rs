@@ -7,17 +7,21 @@
 //! the deposit is nearest-texel and nearest-plane, and a plane spacing that holds many strands
 //! (a dense groom under opaque-fibre extinction) turns the slab structure into bands. The volume
 //! instead walks each segment in steps of at most one texel and one slab, and adds each step's
-//! chord mass to the 8 voxels around it with trilinear weights (a box one slab deep centred on
-//! the step, a tent two texels wide across): the deposit no longer depends on where a strand sits
-//! inside its slab, which is what draws bands, and the cost follows the segments.
+//! chord mass to its texel and the two slabs around it with linear weights (a box one slab deep
+//! centred on the step): the deposit no longer depends on where a strand sits inside its slab,
+//! which is what draws bands, and the cost follows the segments. Across the light the deposit is
+//! the texel, as a fragment's: a bilinear (2 x 2 texel) footprint measured the same per-vertex
+//! error on the draped grooms (RMS 0.1213 against 0.1212 at 64 slabs, 256 texels) at 4x the
+//! atomics, 78 against 44 ms of frame wall time on Sintel at 256 x 32 on lavapipe.
 //!
 //! Splat. Segment `a..b` (the line-list pairs of [`super::Strands`]) is cut into `steps =
 //! ceil(max |delta| in texels, texels, slabs)` (1..=[`MAX_SPLAT_STEPS`]) equal pieces; the
-//! piece's midpoint `p` is projected (`x = u R - 1/2`, `y = v R - 1/2`, `z = depth01 N - 1/2`)
-//! and its chord mass `pi r^2 (L / steps) / (texel_m^2 cos_ray)` (metres of chord, as a fragment
-//! of the seed's build carries) goes to texels `floor(x) + {0, 1}`, `floor(y) + {0, 1}` (dropped
-//! outside the map: zero opacity outside, as the maps' border) and slabs `floor(z) + {0, 1}`
-//! (clamped to `0..N`: in front of the sphere counts as its first slab, behind as its last).
+//! piece's midpoint `p` is projected (`x = u R`, `y = v R`, `z = depth01 N - 1/2`) and its chord
+//! mass `pi r^2 (L / steps) / (texel_m^2 cos_ray)` (metres of chord, as a fragment of the seed's
+//! build carries) goes to texel `(floor(x), floor(y))` (dropped outside the map: zero opacity
+//! outside, as the maps' border) and slabs `floor(z) + {0, 1}` with weights `1 - fract(z)`,
+//! `fract(z)` (clamped to `0..N`: in front of the sphere counts as its first slab, behind as its
+//! last).
 //! Masses are added as fixed-point integers ([`VOLUME_UNITS_PER_M`] per metre, rounded per
 //! deposit), so the GPU's atomic sums are exact and independent of order.
 //!
@@ -61,9 +65,9 @@ pub struct Deposit {
     pub units: u32,
 }
 
-/// Where a world point falls in the volume, continuous voxel coordinates with voxel centres at
-/// integers (`u R - 1/2`, `v R - 1/2`, `depth01 N - 1/2`), with the texel side and the ray's
-/// cosine there; `None` at or behind a point light.
+/// Where a world point falls in the volume, continuous voxel coordinates (`u R`, `v R`: the
+/// texel is their floor, as a fragment's; `depth01 N - 1/2`: slab centres at integers), with
+/// the texel side and the ray's cosine there; `None` at or behind a point light.
 fn voxel_coords(params: &OsmParams, world: Vec3) -> Option<(Vec3, f32, f32)> {
     let frame = &params.frame;
     let clip = frame.view_proj * world.extend(1.0);
@@ -83,7 +87,7 @@ fn voxel_coords(params: &OsmParams, world: Vec3) -> Option<(Vec3, f32, f32)> {
         LightProjection::Perspective => depth_m / view.length(),
     };
     Some((
-        Vec3::new(u * r - 0.5, v * r - 0.5, depth01 * n - 0.5),
+        Vec3::new(u * r, v * r, depth01 * n - 0.5),
         texel_m,
         cos_ray,
     ))
@@ -110,19 +114,15 @@ pub fn splat_segment(params: &OsmParams, a: Vec3, b: Vec3, mut deposit: impl FnM
         };
         let mass_m = params.fragment_mass_m2 * piece_m / (texel_m * texel_m * cos_ray);
         let base = c.floor();
-        let f = c - base;
-        let (i0, j0, k0) = (base.x as i64, base.y as i64, base.z as i64);
-        for corner in 0..8_u32 {
-            let (di, dj, dk) = (i64::from(corner & 1), i64::from((corner >> 1) & 1), i64::from(corner >> 2));
-            let (i, j) = (i0 + di, j0 + dj);
-            if i < 0 || j < 0 || i >= r || j >= r {
-                continue;
-            }
+        let fz = c.z - base.z;
+        let (i, j, k0) = (base.x as i64, base.y as i64, base.z as i64);
+        if i < 0 || j < 0 || i >= r || j >= r {
+            continue;
+        }
+        for dk in 0..2_i64 {
             let k = (k0 + dk).clamp(0, n - 1);
-            let wx = if di == 1 { f.x } else { 1.0 - f.x };
-            let wy = if dj == 1 { f.y } else { 1.0 - f.y };
-            let wz = if dk == 1 { f.z } else { 1.0 - f.z };
-            let units = (mass_m * (wx * wy * wz) * VOLUME_UNITS_PER_M + 0.5) as u32;
+            let wz = if dk == 1 { fz } else { 1.0 - fz };
+            let units = (mass_m * wz * VOLUME_UNITS_PER_M + 0.5) as u32;
             if units > 0 {
                 deposit(Deposit {
                     voxel: ((k * r + j) * r + i) as usize,

@@ -62,17 +62,15 @@ fn draw_uniforms(block: &vk_core::Buffer) -> [Use; 2] {
 }
 
 /// What the hair shading reads: the lookup tables and the opacity maps it samples (as
-/// `sampled`; the deep maps' first-depth target too, bound whether or not the planes are deep)
+/// `sampled`; the deep maps' first-depth target and the volume's layers too, bound whether or
+/// not the planes are deep or a volume)
 /// and the dual-scattering table (as `table`).
 fn shading_reads(r: &Renderer, sampled: AccessType, table: AccessType) -> Vec<Use> {
-    let maps = r.shadows.maps.build_targets();
-    let first = r.shadows.maps.first_depth_targets();
-    let sampled_maps = maps.iter().chain(&first).filter(|t| t.sampled);
     r.tables
         .luts
         .images()
         .into_iter()
-        .chain(sampled_maps.map(|t| t.image))
+        .chain(r.shadows.maps.sampled_images())
         .map(|image| access(image, sampled))
         .chain(std::iter::once(access(r.tables.luts.dual_image(), table)))
         .collect()
@@ -151,6 +149,7 @@ macro_rules! frame_with {
             &luts::Luts,
             &opacity_maps::FirstDepth,
             &opacity_maps::Build,
+            &opacity_maps::Volume,
             $($draw),+,
             // The debug views, over the finished frame.
             &shadow_view::ShadowView,

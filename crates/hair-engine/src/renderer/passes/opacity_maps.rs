@@ -1,16 +1,17 @@
 //! The opacity shadow maps (hair-render): for deep planes the first-hair-depth pre-pass, then
-//! the build: the head as occluder and the hair lines into the slice targets.
+//! the build: the head as occluder and the hair lines into the slice targets; for a density
+//! volume the head alone, then the segments splatted and summed by compute.
 
 use super::{FrameInputs, FramePass};
 use crate::renderer::params::osm_method_of;
 use crate::renderer::params::{new_opacity_maps, points_of};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::SPHERE_PAD_M;
-use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH};
+use crate::renderer::{pose_matrix, Renderer, PASS_OSM, PASS_OSM_FIRST_DEPTH, PASS_OSM_VOLUME};
 use crate::scene::Scene;
 use anyhow::Context as _;
 use glam::Mat4;
-use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OpacityMaps, OsmBuildPass};
+use hair_render::shadow::gpu::{HairDraw, OccluderDraw, OpacityMaps, OsmBuildPass, VolumeBuildPass};
 use hair_render::shadow::light_space::{BoundingSphere, Light};
 use hair_render::shadow::uniforms::{osm_uniforms, OsmLookupKind, OsmSettings, OsmUniforms};
 use std::sync::Arc;
@@ -37,7 +38,7 @@ impl ShadowState {
         scene: &Scene,
         start: &[[f32; 4]],
     ) -> anyhow::Result<Self> {
-        let maps = new_opacity_maps(ctx, scene.shadows.map_size, scene.shadows.slices)?;
+        let maps = new_opacity_maps(ctx, &scene.shadows)?;
         Ok(Self {
             pass: OsmBuildPass::new(ctx).context("opacity-map pass")?,
             maps,
@@ -215,6 +216,45 @@ impl FramePass for Build {
         r.shadows
             .pass
             .record(&r.ctx, cmd, &r.shadows.maps, &hair, Some(&occluder));
+        Ok(())
+    }
+}
+
+/// A density volume (`shadows.method = "volume"`): the segments splatted into the voxels,
+/// then summed into the layers the look-up reads; after [`Build`], which drew the head alone.
+pub(super) struct Volume;
+
+impl FramePass for Volume {
+    fn name(&self) -> &'static str {
+        PASS_OSM_VOLUME
+    }
+
+    fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
+        // The build's plan has written this frame's block and decided the rebuild.
+        Ok(if !r.shadows.maps.is_volume() {
+            Need::Skip("opacity planes, not a volume".into())
+        } else if plan.runs(PASS_OSM) {
+            Need::Run("the opacity maps are rebuilt".into())
+        } else {
+            Need::Skip("the opacity maps keep their build".into())
+        })
+    }
+
+    fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
+        let mut uses = vec![
+            access(r.geom.buffers.vertices(), VolumeBuildPass::HAIR_ACCESS),
+            access(&r.geom.hair_indices, VolumeBuildPass::HAIR_ACCESS),
+        ];
+        uses.extend(VolumeBuildPass::splat_uses(&r.shadows.maps));
+        uses
+    }
+
+    fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
+        let hair = hair_draw(r, scope);
+        let volume = r.shadows.pass.volume();
+        volume.record_splat(scope.cmd(), &r.shadows.maps, &hair);
+        scope.sync(&VolumeBuildPass::sum_uses(&r.shadows.maps));
+        volume.record_sum(scope.cmd(), &r.shadows.maps);
         Ok(())
     }
 }
