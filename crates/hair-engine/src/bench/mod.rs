@@ -10,9 +10,11 @@
 //!   cost the skipping avoids.
 
 mod main_pass;
+mod shadow_cost;
 mod strand_aa;
 
 pub use main_pass::{main_pass_bench, MainPassBench, MainPathRow, MAIN_PATH_PASSES};
+pub use shadow_cost::{shadow_frame_costs, ShadowCostRow};
 pub use strand_aa::{strand_aa_bench, StrandAaBench, StrandAaRow, SLOW_ORBIT_DEG_PER_FRAME};
 
 use std::time::Instant;

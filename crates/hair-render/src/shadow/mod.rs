@@ -5,6 +5,8 @@
 
 #[cfg(any(test, feature = "bench"))]
 pub mod bench;
+#[cfg(any(test, feature = "bench"))]
+pub mod candidates;
 pub mod error;
 pub mod error_stats;
 pub mod gpu;
@@ -22,7 +24,7 @@ mod tests;
 pub use error::ShadowError;
 pub use error_stats::{error_stats, ErrorStats};
 pub use light_space::{BoundingSphere, Light, LightFrame, LightProjection, SlicePlanes};
-pub use reference::{reference_brute_force, reference_grid, ReferenceSample};
+pub use reference::{reference_brute_force, reference_grid, reference_grid_at, ReferenceSample};
 pub use strands::{line_list_indices, Strands};
 pub use volume_cpu::DensityVolume;
 pub use uniforms::{

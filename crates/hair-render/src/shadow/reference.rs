@@ -418,6 +418,29 @@ pub fn reference_grid(
     }))
 }
 
+/// [`reference_grid`] at the listed vertices only (for grooms whose every vertex would take
+/// minutes): entry `i` is vertex `vertices[i]`'s sample. An index past the groom is refused.
+pub fn reference_grid_at(
+    strands: &Strands<'_>,
+    light: &Light,
+    occluder: Option<&BoundingSphere>,
+    vertices: &[usize],
+) -> Result<Vec<ReferenceSample>, ShadowError> {
+    let count = strands.positions().len();
+    if let Some(&bad) = vertices.iter().find(|&&v| v >= count) {
+        return Err(ShadowError::LengthMismatch {
+            what: "sample vertex index against the groom's vertex count",
+            expected: count,
+            got: bad,
+        });
+    }
+    let grid = SegmentGrid::new(strands, light)?;
+    Ok(parallel_map(vertices.len(), |i| {
+        let v = vertices[i];
+        sample_depth(strands, light, occluder, v, grid.candidates(v).iter())
+    }))
+}
+
 /// Every other segment the whole ray line through vertex `vertex` crosses, in front of and behind
 /// the vertex: `(world midpoint of the chord, chord length m)`. This is what a map of ideal
 /// resolution holds along the vertex's texel (less the vertex's own segments), used to measure

@@ -45,6 +45,18 @@ impl SplitMix {
 /// few millimetres above the surface (the layer thickens towards the tips) and hangs straight down
 /// below the equator, with millimetre jitter. Lengths 0.15-0.25 m. Deterministic for a `seed`.
 pub fn draped_sphere_groom(hairs: usize, vertices_per_hair: usize, seed: u64) -> TestGroom {
+    draped_groom(hairs, vertices_per_hair, seed, |u| u)
+}
+
+/// [`draped_sphere_groom`] with uneven density: the roots' azimuth is `2 pi u^2` for uniform
+/// `u`, so the strands crowd towards azimuth 0 (density falling as `1 / sqrt(azimuth)`: about
+/// 30 % of them in the first tenth of the turn, 5 % in the last) and thin out around the head.
+pub fn uneven_draped_groom(hairs: usize, vertices_per_hair: usize, seed: u64) -> TestGroom {
+    draped_groom(hairs, vertices_per_hair, seed, |u| u * u)
+}
+
+/// The draped groom with the roots' azimuth `2 pi azimuth01(u)`.
+fn draped_groom(hairs: usize, vertices_per_hair: usize, seed: u64, azimuth01: impl Fn(f32) -> f32) -> TestGroom {
     let mut rng = SplitMix(seed);
     let r_head = TEST_HEAD_RADIUS_M;
     let n = vertices_per_hair.max(2);
@@ -53,7 +65,7 @@ pub fn draped_sphere_groom(hairs: usize, vertices_per_hair: usize, seed: u64) ->
     for _ in 0..hairs {
         let cos_theta = cos_max + (1.0 - cos_max) * rng.next_f32();
         let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
-        let phi = std::f32::consts::TAU * rng.next_f32();
+        let phi = std::f32::consts::TAU * azimuth01(rng.next_f32());
         let azimuth = Vec3::new(phi.cos(), 0.0, phi.sin());
         let normal = Vec3::new(sin_theta * phi.cos(), cos_theta, sin_theta * phi.sin());
         let length = 0.15 + 0.1 * rng.next_f32();

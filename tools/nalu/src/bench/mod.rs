@@ -13,6 +13,7 @@ pub mod main_pass;
 pub mod output;
 pub mod scale;
 pub mod shading;
+pub mod shadow_candidates;
 pub mod shadows;
 pub mod sim;
 pub mod sim_style;

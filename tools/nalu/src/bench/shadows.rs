@@ -204,6 +204,16 @@ fn deep_vs_uniform(label: &str, rows: &[GpuOsmRow]) -> String {
 
 /// Runs the sweep.
 pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
+    let (candidate_tables, candidate_notes) =
+        super::shadow_candidates::candidate_tables(env).context("shadow candidates")?;
+    if std::env::var("NALU_ONLY_CANDIDATES").is_ok() {
+        return Ok(SweepReport {
+            name: "shadows".into(),
+            tables: candidate_tables,
+            plots: vec![],
+            notes: candidate_notes,
+        });
+    }
     let (gpu, cpu, groom) = if env.quick {
         let pb = env.spinner("shadows", "quick groom: GPU maps, CPU model, variants");
         let (g, c) = quick_rows(env).context("quick opacity-map benchmark")?;
@@ -449,7 +459,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         .collect();
     Ok(SweepReport {
         name: "shadows".into(),
-        tables: vec![gpu_table, cpu_table, own_table],
+        tables: [vec![gpu_table, cpu_table, own_table], candidate_tables].concat(),
         plots: vec![time_plot, slice_plot],
         notes: vec![
             format!(
@@ -470,6 +480,9 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             ),
             deep_vs_uniform("draped groom", &gpu),
             deep_vs_uniform("default groom", &own_gpu),
-        ],
+        ]
+        .into_iter()
+        .chain(candidate_notes)
+        .collect(),
     })
 }

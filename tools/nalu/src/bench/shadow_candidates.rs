@@ -1,0 +1,294 @@
+//! `nalu bench shadows`, the candidates' table: every shadow structure the engine builds (the
+//! seed's 16 uniform slices, 64 slices, deep opacity maps, the density volume at several slab
+//! counts and map sizes) on grooms it was tuned on and grooms it was not, at the scenes' real
+//! extinction (opaque fibres of the default 0.6 mm width: 2122 /m), against the exact per-vertex
+//! transmittance (`hair_render::shadow::candidates`, which says what is measured), with the
+//! whole-frame cost of each in the engine (Sintel at 1280x720 with the head shaking).
+
+use anyhow::Context as _;
+use glam::Vec3;
+use hair_engine::scene::{PlaneMethod, Scene};
+use hair_render::shadow::candidates::{
+    tuned_biases, Candidate, CandidateRow, ShadowCase, BANDING_BAR, SEED_PLANES,
+};
+use hair_render::shadow::light_space::BoundingSphere;
+use hair_render::shadow::test_groom::{draped_sphere_groom, uneven_draped_groom, TestGroom};
+use hair_render::shadow::{opaque_fibre_kappa_per_m, Light, OsmMethod};
+
+use super::output::{Cell, Table};
+use super::BenchEnv;
+
+/// Look-up biases tried per candidate, in plane spacings (the tuning set picks one).
+const BIASES: [f32; 5] = [0.25, 0.375, 0.5, 0.75, 1.0];
+
+/// The candidates, the seed first.
+fn candidates(quick: bool) -> Vec<Candidate> {
+    let planes = |label, planes, map_size, method| Candidate {
+        label,
+        planes,
+        map_size,
+        method,
+    };
+    let mut out = vec![
+        planes("seed osm", SEED_PLANES, 512, OsmMethod::Uniform),
+        planes("osm", 64, 512, OsmMethod::Uniform),
+        planes("deep 0.5", SEED_PLANES, 512, OsmMethod::Deep { span01: 0.5 }),
+    ];
+    let volumes: &[(usize, usize)] = if quick {
+        &[(64, 256)]
+    } else {
+        &[(32, 256), (64, 256), (128, 256), (32, 512), (64, 512), (128, 512)]
+    };
+    out.extend(volumes.iter().map(|&(n, r)| planes("volume", n, r, OsmMethod::Volume)));
+    out
+}
+
+/// A scene's render hairs (rest pose, the f64 chain) as a test groom, its light and extinction.
+fn scene_groom(scene: &Scene) -> anyhow::Result<(TestGroom, Light, f32)> {
+    let geometry = scene.build_geometry().context("building the scene's geometry")?;
+    let hairs = geometry.render_hairs_ref()?;
+    let groom = TestGroom {
+        positions: hairs.iter().map(|v| v.position.as_vec3()).collect(),
+        vertices_per_hair: geometry.points_per_hair(),
+        radius_m: scene.material.strand_width_m * 0.5,
+        head: BoundingSphere {
+            center: Vec3::ZERO,
+            radius_m: 0.08,
+        },
+    };
+    let light = Light::Directional {
+        toward_light: Vec3::from_array(scene.light.toward),
+    };
+    Ok((groom, light, scene.shadows.kappa_per_m))
+}
+
+/// Synthetic grooms get the default strand width and its opaque-fibre extinction.
+fn synthetic(mut groom: TestGroom) -> (TestGroom, Light, f32) {
+    let width = Scene::default().material.strand_width_m;
+    groom.radius_m = width * 0.5;
+    let light = Light::Directional {
+        toward_light: Vec3::new(0.3, 1.0, 0.5),
+    };
+    (groom, light, opaque_fibre_kappa_per_m(width))
+}
+
+/// The cases: tuning (the default groom, a 3,000-strand draped groom), held out (Sintel, a
+/// 20,000-strand and a 100,000-strand uneven groom).
+fn cases(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Vec<ShadowCase>> {
+    let samples = if env.quick { 4_000 } else { 40_000 };
+    let mut out = Vec::new();
+    let default = scene_groom(&Scene::default())?;
+    let mut push = |name: &str, tuning: bool, (groom, light, kappa): (TestGroom, Light, f32)| {
+        let pb = env.spinner("shadows", &format!("candidates: exact reference of {name}"));
+        let case = ShadowCase::new(name, tuning, groom, light, kappa, samples);
+        pb.finish_and_clear();
+        case.map(|c| out.push(c))
+    };
+    push("default", true, default)?;
+    let (draped, dense, uneven) = if env.quick {
+        (400, 2_000, 4_000)
+    } else {
+        (3_000, 20_000, 100_000)
+    };
+    push(
+        &format!("draped {draped}"),
+        true,
+        synthetic(draped_sphere_groom(draped, 32, 0x5eed)),
+    )?;
+    if hair_geom::groom_scene::shared_sintel_dir().is_some() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
+        let sintel = Scene::load(&dir.join("sintel.toml"))?;
+        push("sintel", false, scene_groom(&sintel)?)?;
+    } else {
+        notes.push("sintel left out of the candidates: the shared Sintel data is not on this machine".into());
+    }
+    push(
+        &format!("draped {dense}"),
+        false,
+        synthetic(draped_sphere_groom(dense, 32, 11)),
+    )?;
+    push(
+        &format!("uneven {uneven}"),
+        false,
+        synthetic(uneven_draped_groom(uneven, 32, 13)),
+    )?;
+    Ok(out)
+}
+
+fn candidate_name(c: &Candidate) -> String {
+    format!("{} {} x {}²", c.label, c.planes, c.map_size)
+}
+
+/// The candidates' table (every case at each candidate's tuned bias) and the notes: which bias
+/// each took, and which candidates pass the banding bar on every held-out case.
+pub fn candidate_tables(env: &BenchEnv) -> anyhow::Result<(Vec<Table>, Vec<String>)> {
+    let mut notes = Vec::new();
+    let cases = cases(env, &mut notes)?;
+    let list = candidates(env.quick);
+    let bar = env.bar((cases.len() * list.len()) as u64, "shadows");
+    let mut rows: Vec<CandidateRow> = Vec::new();
+    for case in &cases {
+        for c in &list {
+            bar.set_message(format!("{} on {}", candidate_name(c), case.name));
+            rows.extend(case.evaluate(c, &BIASES)?);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let tuned = tuned_biases(&rows);
+    let columns = [
+        ("case", "case"),
+        ("set", "set"),
+        ("candidate", "candidate"),
+        ("planes", "planes"),
+        ("map", "map_size"),
+        ("z-bias planes", "z_bias_planes"),
+        ("mean |err|", "mean_abs"),
+        ("RMS", "rms"),
+        ("bias", "bias"),
+        ("p99", "p99_abs"),
+        ("banding @1/16", "banding_seed"),
+        ("banding @own", "banding_own"),
+        ("band noise", "banding_noise"),
+    ];
+    let mut table = Table::new(
+        format!(
+            "shadow candidates against the exact per-vertex transmittance at the scenes' extinction, each at the \
+             z-bias the tuning cases chose; banding = amplitude of the error's plane-periodic part (bar {BANDING_BAR}; band noise = what a band-free structure scores)"
+        ),
+        "shadows_candidates",
+        &columns,
+    );
+    for case in &cases {
+        for &(c, bias) in &tuned {
+            let Some(r) = rows
+                .iter()
+                .find(|r| r.case == case.name && r.candidate == c && r.z_bias_planes == bias)
+            else {
+                continue;
+            };
+            table.push(vec![
+                Cell::text(&r.case),
+                Cell::text(if r.tuning { "tuning" } else { "held out" }),
+                Cell::text(c.label),
+                Cell::count(c.planes),
+                Cell::count(c.map_size),
+                Cell::Fixed(f64::from(bias), 3),
+                Cell::Fixed(r.mean_abs, 4),
+                Cell::Fixed(r.stats.rms, 4),
+                Cell::Fixed(r.stats.bias, 4),
+                Cell::Fixed(r.stats.p99_abs, 3),
+                Cell::Fixed(r.banding_seed, 4),
+                Cell::Fixed(r.banding_own, 4),
+                Cell::Fixed(r.banding_noise, 4),
+            ]);
+        }
+    }
+    notes.push(format!(
+        "candidates' cases: {}; samples per case: {}",
+        cases
+            .iter()
+            .map(|c| format!(
+                "{} ({}, kappa {:.0} /m)",
+                c.name,
+                if c.tuning { "tuning" } else { "held out" },
+                c.kappa_per_m
+            ))
+            .collect::<Vec<_>>()
+            .join(", "),
+        cases.iter().map(|c| c.sample_count().to_string()).collect::<Vec<_>>().join(", ")
+    ));
+    // Held-out summary: mean |err| relative to the seed's on the same case, worst banding.
+    let seed = list[0];
+    let held: Vec<&ShadowCase> = cases.iter().filter(|c| !c.tuning).collect();
+    for &(c, bias) in &tuned {
+        let mut ratios = Vec::new();
+        let mut worst_band: f64 = 0.0;
+        for case in &held {
+            let pick = |cand: Candidate| {
+                let b = tuned.iter().find(|t| t.0 == cand).map_or(0.0, |t| t.1);
+                rows.iter()
+                    .find(|r| r.case == case.name && r.candidate == cand && r.z_bias_planes == b)
+            };
+            if let (Some(mine), Some(base)) = (pick(c), pick(seed)) {
+                ratios.push(mine.mean_abs / base.mean_abs.max(1e-12));
+                worst_band = worst_band.max(mine.banding_seed.max(mine.banding_own));
+            }
+        }
+        notes.push(format!(
+            "{} (z-bias {bias} planes): held-out mean |err| / the seed's = {}; worst banding {worst_band:.4} ({})",
+            candidate_name(&c),
+            ratios.iter().map(|r| format!("{r:.2}")).collect::<Vec<_>>().join(", "),
+            if worst_band <= BANDING_BAR { "passes" } else { "fails" }
+        ));
+    }
+    let cost = cost_table(env, &tuned, &mut notes)?;
+    Ok((vec![table, cost], notes))
+}
+
+/// Each candidate's whole-frame cost on Sintel (the default scene without the shared data) with
+/// the head shaking, 1280x720 (`--quick`: 320x240), against the same frame with shadows off.
+fn cost_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<String>) -> anyhow::Result<Table> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
+    let (name, base) = if hair_geom::groom_scene::shared_sintel_dir().is_some() {
+        ("sintel", Scene::load(&dir.join("sintel.toml"))?)
+    } else {
+        ("default", Scene::default())
+    };
+    let ((w, h), rounds) = if env.quick { ((320, 240), 2) } else { ((1280, 720), 6) };
+    let mut off = base.clone();
+    off.shadows.enabled = false;
+    let mut variants = vec![("shadows off".to_string(), off)];
+    for (c, bias) in tuned {
+        let mut s = base.clone();
+        apply(&mut s, c, *bias);
+        variants.push((candidate_name(c), s));
+    }
+    let bar = env.bar(rounds as u64, "shadows");
+    bar.set_message(format!("frame cost of each candidate, {name} shaking, {w}x{h}"));
+    let rows = hair_engine::bench::shadow_frame_costs(&env.ctx, &variants, w, h, rounds, || bar.inc(1))?;
+    bar.finish_and_clear();
+    let columns = [
+        ("variant", "variant"),
+        ("frame wall ms", "wall_ms"),
+        ("x shadows off", "ratio"),
+        ("shadow ms (difference)", "shadow_ms"),
+        ("GPU ms (timestamps)", "gpu_ms"),
+    ];
+    let mut table = Table::new(
+        format!(
+            "whole-frame cost of each shadow candidate: {name}, head shaking, {w}x{h}, median of {} frames each,              variants interleaved",
+            rounds * 2
+        ),
+        "shadows_frame_cost",
+        &columns,
+    );
+    let base_ms = rows.first().map_or(0.0, |r| r.wall_ms);
+    for r in &rows {
+        table.push(vec![
+            Cell::text(&r.label),
+            Cell::Fixed(r.wall_ms, 1),
+            Cell::Fixed(r.wall_ms / base_ms.max(1e-9), 2),
+            Cell::Fixed(r.wall_ms - base_ms, 1),
+            Cell::Fixed(r.gpu_ms, 1),
+        ]);
+    }
+    notes.push(format!(
+        "frame cost: wall-clock ms of Renderer::frame on {}; the seed's row is today's default",
+        env.ctx.info().name
+    ));
+    Ok(table)
+}
+
+/// The scene keys that select `c` (for the frame-cost rows).
+pub fn apply(scene: &mut Scene, c: &Candidate, z_bias_planes: f32) {
+    let s = &mut scene.shadows;
+    s.slices = c.planes as u32;
+    s.map_size = c.map_size as u32;
+    s.z_bias_planes = z_bias_planes;
+    (s.method, s.deep_span) = match c.method {
+        OsmMethod::Uniform => (PlaneMethod::Uniform, s.deep_span),
+        OsmMethod::Deep { span01 } => (PlaneMethod::Deep, span01),
+        OsmMethod::Volume => (PlaneMethod::Volume, s.deep_span),
+    };
+}
