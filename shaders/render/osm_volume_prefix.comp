@@ -3,14 +3,17 @@
 // Density-volume shadows, step 2 of 2: per texel, the splatted slabs summed front to back into
 // the cumulative layers the look-up reads (layer k = opacity in front of the plane at depth01
 // (k + 1) / N, what the seed's uniform plane k holds). Mirrors crates/hair-render/src/shadow/
-// volume_cpu.rs prefix_layers(). Each slab is cleared once read, so the next splat starts from
-// zero without a fill. Rust: hair_render::shadow::gpu::VolumeBuildPass (VOLUME_PREFIX_BINDINGS).
+// volume_cpu.rs prefix_layers(). In place: each voxel's fixed-point units are replaced by the
+// f32 bits of its layer value, so the buffer can be copied into the sampled image as it is
+// (a copy and a fill cost a fraction of per-layer image stores on lavapipe); the pass then
+// fills the buffer with zeros for the next splat. Rust: hair_render::shadow::gpu::
+// VolumeBuildPass (VOLUME_PREFIX_BINDINGS).
 //
 // One invocation per texel, local_size 8 x 8, dispatched ceil(R / 8) x ceil(R / 8).
 // Descriptors (set 0, push descriptors):
 //   binding 0: uniform OsmBlock { OsmUniforms u; } osm (osm_common.glsl, 272 bytes)
-//   binding 1: buffer VolumeUnits { uint units[]; } (R * R * N, slab-major; read, then zeroed)
-//   binding 2: image2DArray r32f volume_layers (writeonly, GENERAL; N layers of R x R)
+//   binding 1: buffer VolumeUnits { uint units[]; } (R * R * N, slab-major [k][j][i]: units in,
+//     f32 bits of the layers out)
 // No push constants.
 #include "osm_common.glsl"
 
@@ -25,7 +28,6 @@ layout(std140, set = 0, binding = 0) uniform OsmBlock {
 layout(std430, set = 0, binding = 1) buffer VolumeUnits {
     uint units[];
 } volume;
-layout(set = 0, binding = 2, r32f) uniform writeonly image2DArray volume_layers;
 
 void main() {
     uint r = osm.u.map_size;
@@ -40,9 +42,11 @@ void main() {
     for (uint k = 0u; k < osm.u.slice_count; k++) {
         uint i = k * texels + at;
         uint units = volume.units[i];
-        volume.units[i] = 0u;
-        precise float mass = float(units) * scale;
-        sum = sum + mass;
-        imageStore(volume_layers, ivec3(texel, k), vec4(sum));
+        // Runs of empty voxels in front of the hair stay 0 (0.0's bits): no store.
+        if (units != 0u || sum != 0.0) {
+            precise float mass = float(units) * scale;
+            sum = sum + mass;
+            volume.units[i] = floatBitsToUint(sum);
+        }
     }
 }

@@ -82,6 +82,10 @@ void main() {
     float piece_m = length(b - a) / float(steps);
     int r = int(osm.u.map_size);
     int n = int(osm.u.slice_count);
+    // Consecutive steps often land in the same voxels: their integer units are added up here
+    // and sent in one atomic when the voxel changes (the sums are the same integers).
+    int pending_voxel[2] = int[2](-1, -1);
+    uint pending_units[2] = uint[2](0u, 0u);
     for (uint s = 0u; s < steps; s++) {
         float t = (float(s) + 0.5) / float(steps);
         vec3 p = a + (b - a) * t;
@@ -102,9 +106,20 @@ void main() {
             float wz = dk == 1 ? fz : 1.0 - fz;
             precise float scaled = mass_m * wz * VOLUME_UNITS_PER_M + 0.5;
             uint units = uint(scaled);
-            if (units > 0u) {
-                atomicAdd(volume.units[(k * r + texel.y) * r + texel.x], units);
+            int voxel = (k * r + texel.y) * r + texel.x;
+            if (voxel != pending_voxel[dk]) {
+                if (pending_units[dk] > 0u) {
+                    atomicAdd(volume.units[pending_voxel[dk]], pending_units[dk]);
+                }
+                pending_voxel[dk] = voxel;
+                pending_units[dk] = 0u;
             }
+            pending_units[dk] += units;
+        }
+    }
+    for (int dk = 0; dk < 2; dk++) {
+        if (pending_units[dk] > 0u) {
+            atomicAdd(volume.units[pending_voxel[dk]], pending_units[dk]);
         }
     }
 }

@@ -196,6 +196,11 @@ impl PassScope<'_> {
         self.cmd
     }
 
+    /// The context the pass records with.
+    pub fn ctx(&self) -> &Context {
+        self.ctx
+    }
+
     /// `buffer`'s handle, to bind: a pass binds only what it declared (checked in debug builds).
     pub fn buffer(&self, buffer: &Buffer) -> vk::Buffer {
         self.check_declared(buffer.into(), buffer.name());

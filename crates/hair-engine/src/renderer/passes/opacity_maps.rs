@@ -221,7 +221,8 @@ impl FramePass for Build {
 }
 
 /// A density volume (`shadows.method = "volume"`): the segments splatted into the voxels,
-/// then summed into the layers the look-up reads; after [`Build`], which drew the head alone.
+/// summed, copied into the layers the look-up reads, the voxels zeroed; after [`Build`], which
+/// drew the head alone.
 pub(super) struct Volume;
 
 impl FramePass for Volume {
@@ -251,10 +252,7 @@ impl FramePass for Volume {
 
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         let hair = hair_draw(r, scope);
-        let volume = r.shadows.pass.volume();
-        volume.record_splat(scope.cmd(), &r.shadows.maps, &hair);
-        scope.sync(&VolumeBuildPass::sum_uses(&r.shadows.maps));
-        volume.record_sum(scope.cmd(), &r.shadows.maps);
+        r.shadows.pass.volume().record_all(scope, &r.shadows.maps, &hair);
         Ok(())
     }
 }

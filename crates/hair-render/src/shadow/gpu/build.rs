@@ -285,9 +285,7 @@ impl OsmBuildPass {
             // The caller ordered the hair buffers' writes before this build.
             let uses = VolumeBuildPass::splat_uses(maps);
             graph.pass(ctx, cmd, None, "opacity volume", &uses, |pass| {
-                self.volume.record_splat(pass.cmd(), maps, hair);
-                pass.sync(&VolumeBuildPass::sum_uses(maps));
-                self.volume.record_sum(pass.cmd(), maps);
+                self.volume.record_all(pass, maps, hair);
             });
         }
         let readers: Vec<Use> = maps

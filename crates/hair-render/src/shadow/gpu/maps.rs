@@ -83,8 +83,9 @@ pub fn device_line_rule(ctx: &Context) -> LineRule {
 /// - `uniforms`: a 272-byte host-visible uniform buffer holding [`OsmUniforms`] (one copy: write
 ///   it only while no submission that reads it is in flight).
 /// - `volume_units`: the density volume's fixed-point voxel masses (u32, R x R x N slab-major;
-///   zero between builds), `volume`: its N cumulative layers (R x R x N [`VOLUME_FORMAT`] array,
-///   usage STORAGE | SAMPLED | TRANSFER_SRC). 1 x 1 x 1 unless made by
+///   zero between builds; usage STORAGE | TRANSFER_SRC | TRANSFER_DST), `volume`: its N
+///   cumulative layers (R x R x N [`VOLUME_FORMAT`] array, usage TRANSFER_DST | SAMPLED |
+///   TRANSFER_SRC, copied from the summed voxels). 1 x 1 x 1 unless made by
 ///   [`OpacityMaps::with_volume_capacity`].
 /// - `sampler`: linear, clamp-to-border transparent black (zero opacity outside the map).
 pub struct OpacityMaps {
@@ -208,7 +209,7 @@ impl OpacityMaps {
             ctx,
             "opacity volume units",
             u64::from(vr) * u64::from(vr) * u64::from(vn) * 4,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
         let mut volume = Image::new_2d_array(
@@ -218,7 +219,7 @@ impl OpacityMaps {
             vr,
             vr,
             vn,
-            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
         let mut uniforms = Buffer::new(
             ctx,
@@ -234,7 +235,7 @@ impl OpacityMaps {
         };
         uniforms.write_pod(&[blank])?;
         ctx.submit_and_wait(|cmd| {
-            // The splat adds to zero; the sum clears what it read, so this is the only fill.
+            // The splat adds to zero (each build fills the buffer again after its copy).
             // SAFETY: the buffer is live, not in use, and TRANSFER_DST.
             unsafe {
                 ctx.device()

@@ -1,7 +1,7 @@
 //! The density volume's build ([`crate::shadow::OsmMethod::Volume`]): the render-hair segments
 //! splatted by compute into the maps' fixed-point voxels (`shaders/render/osm_volume_splat.comp`),
-//! then summed front to back into the cumulative layers the look-up samples
-//! (`osm_volume_prefix.comp`). CPU model: [`crate::shadow::volume_cpu`]. The head still goes
+//! summed front to back in place into the cumulative layers (`osm_volume_prefix.comp`), copied
+//! into the image the look-up samples, and the voxels filled with zeros for the next build. CPU model: [`crate::shadow::volume_cpu`]. The head still goes
 //! into the occluder map by rasterisation ([`super::OsmBuildPass::record`] draws only that when
 //! the maps hold a volume).
 
@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
 use vk_core::access::AccessType;
-use vk_core::graph::{access, overwrite, Use};
+use vk_core::graph::{access, overwrite, PassScope, Use};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
 use vk_core::{group_count, vk, Context};
 
@@ -49,9 +49,9 @@ pub const VOLUME_SPLAT_BINDINGS: [BindingDesc; 4] = [
     },
 ];
 
-/// Bindings of `osm_volume_prefix.comp`: 0 the uniform block `osm`, 1 the voxel units, 2 the
-/// cumulative layers (storage image).
-pub const VOLUME_PREFIX_BINDINGS: [BindingDesc; 3] = [
+/// Bindings of `osm_volume_prefix.comp`: 0 the uniform block `osm`, 1 the voxel units (summed
+/// in place).
+pub const VOLUME_PREFIX_BINDINGS: [BindingDesc; 2] = [
     BindingDesc {
         binding: 0,
         kind: DescriptorKind::UniformBuffer,
@@ -61,11 +61,6 @@ pub const VOLUME_PREFIX_BINDINGS: [BindingDesc; 3] = [
         binding: 1,
         kind: DescriptorKind::StorageBuffer,
         name: "volume",
-    },
-    BindingDesc {
-        binding: 2,
-        kind: DescriptorKind::StorageImage,
-        name: "volume_layers",
     },
 ];
 
@@ -115,13 +110,36 @@ impl VolumeBuildPass {
         vec![access(maps.volume_units(), AccessType::ComputeShaderWrite)]
     }
 
-    /// What the sum does, for a frame graph: the voxel units read and cleared, the layers
-    /// overwritten. Later readers sample the layers (`*ShaderReadSampledImage`).
+    /// What the sum does, for a frame graph: the voxels summed in place.
     pub fn sum_uses(maps: &OpacityMaps) -> Vec<Use> {
+        vec![access(maps.volume_units(), AccessType::ComputeShaderWrite)]
+    }
+
+    /// What the copy into the sampled layers does: the voxels read, the layers overwritten.
+    /// Later readers sample the layers (`*ShaderReadSampledImage`).
+    pub fn copy_uses(maps: &OpacityMaps) -> Vec<Use> {
         vec![
-            access(maps.volume_units(), AccessType::ComputeShaderWrite),
-            overwrite(maps.volume_image(), AccessType::ComputeShaderWrite),
+            access(maps.volume_units(), AccessType::TransferRead),
+            overwrite(maps.volume_image(), AccessType::TransferWrite),
         ]
+    }
+
+    /// What the fill does: the voxels zeroed for the next splat.
+    pub fn clear_uses(maps: &OpacityMaps) -> Vec<Use> {
+        vec![access(maps.volume_units(), AccessType::TransferWrite)]
+    }
+
+    /// The whole build in one frame-graph pass that declared [`Self::splat_uses`] (and the
+    /// hair's buffers): splat, sum, copy, fill, with the barriers between them derived by
+    /// `scope` from each step's uses.
+    pub fn record_all(&self, scope: &mut PassScope<'_>, maps: &OpacityMaps, hair: &HairDraw) {
+        self.record_splat(scope.cmd(), maps, hair);
+        scope.sync(&Self::sum_uses(maps));
+        self.record_sum(scope.cmd(), maps);
+        scope.sync(&Self::copy_uses(maps));
+        self.record_copy(scope.ctx(), scope.cmd(), maps);
+        scope.sync(&Self::clear_uses(maps));
+        Self::record_clear(scope.ctx(), scope.cmd(), maps);
     }
 
     /// Records the splat of `hair`'s segments (its index buffer read as storage: 2 indices per
@@ -145,14 +163,54 @@ impl VolumeBuildPass {
         );
     }
 
-    /// Records the sum into the layers (in [`AccessType::ComputeShaderWrite`], GENERAL).
+    /// Records the in-place sum of the voxels.
     pub fn record_sum(&self, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
         let resources = [
             Bound::Buffer(maps.uniform_buffer()),
             Bound::Buffer(maps.volume_units().raw()),
-            Bound::StorageImage(maps.volume_image().view()),
         ];
         let groups = group_count(maps.map_size(), SUM_GROUP_SIDE);
         self.sum.dispatch(cmd, &resources, &[], [groups, groups, 1]);
+    }
+
+    /// Records the copy of the summed voxels (the first `slice_count` slabs of the written
+    /// block) into the layers, which must be in [`AccessType::TransferWrite`].
+    pub fn record_copy(&self, ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
+        let r = maps.map_size();
+        let slabs = maps.uniforms().map_or(1, |u| u.slice_count).min(maps.volume_image().layers());
+        let region = vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .mip_level(0)
+                    .base_array_layer(0)
+                    .layer_count(slabs),
+            )
+            .image_extent(vk::Extent3D {
+                width: r,
+                height: r,
+                depth: 1,
+            });
+        // SAFETY: the buffer holds R * R * capacity floats, slab-major, tightly packed (row length
+        // and image height 0); the image has at least `slabs` layers of R x R and is in
+        // TRANSFER_DST_OPTIMAL (the caller's barrier).
+        unsafe {
+            ctx.device().cmd_copy_buffer_to_image(
+                cmd,
+                maps.volume_units().raw(),
+                maps.volume_image().raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+            )
+        };
+    }
+
+    /// Records the fill of the voxels with zeros (they must be in [`AccessType::TransferWrite`]).
+    pub fn record_clear(ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
+        // SAFETY: the buffer is live, TRANSFER_DST, and the caller ordered earlier accesses.
+        unsafe {
+            ctx.device()
+                .cmd_fill_buffer(cmd, maps.volume_units().raw(), 0, vk::WHOLE_SIZE, 0)
+        };
     }
 }
