@@ -88,19 +88,25 @@ fn display_of(radiance: &[[f32; 3]], exposure: f64) -> Vec<[f32; 3]> {
 }
 
 /// The hair pixels: those where more than half of the reference's paths first hit a fibre.
-fn hair_mask(reference: &TraceImage) -> Vec<bool> {
+pub(crate) fn hair_mask(reference: &TraceImage) -> Vec<bool> {
     reference.hair_coverage.iter().map(|&c| c > 0.5).collect()
 }
 
-fn blocks(radiance: &[[f32; 3]], cover: &[f32], w: u32, h: u32) -> (Vec<[f32; 3]>, Vec<bool>, u32, u32) {
-    let (bw, bh) = (w / BLOCK_PX, h / BLOCK_PX);
+fn blocks(
+    radiance: &[[f32; 3]],
+    cover: &[f32],
+    w: u32,
+    h: u32,
+    block_px: u32,
+) -> (Vec<[f32; 3]>, Vec<bool>, u32, u32) {
+    let (bw, bh) = (w / block_px, h / block_px);
     let mut out = vec![[0.0f32; 3]; (bw * bh) as usize];
     let mut mask = vec![false; (bw * bh) as usize];
     for by in 0..bh {
         for bx in 0..bw {
             let (mut sum, mut c) = ([0.0f32; 3], 0.0f32);
-            for y in by * BLOCK_PX..(by + 1) * BLOCK_PX {
-                for x in bx * BLOCK_PX..(bx + 1) * BLOCK_PX {
+            for y in by * block_px..(by + 1) * block_px {
+                for x in bx * block_px..(bx + 1) * block_px {
                     let i = (y * w + x) as usize;
                     for k in 0..3 {
                         sum[k] += radiance[i][k];
@@ -108,7 +114,7 @@ fn blocks(radiance: &[[f32; 3]], cover: &[f32], w: u32, h: u32) -> (Vec<[f32; 3]
                     c += cover[i];
                 }
             }
-            let n = (BLOCK_PX * BLOCK_PX) as f32;
+            let n = (block_px * block_px) as f32;
             out[(by * bw + bx) as usize] = sum.map(|s| s / n);
             mask[(by * bw + bx) as usize] = c / n > 0.5;
         }
@@ -125,7 +131,7 @@ fn luminance_sum(pixels: &[[f32; 3]], mask: &[bool]) -> f64 {
         .sum()
 }
 
-/// Measures `test` (radiance) against the reference.
+/// Measures `test` (radiance) against the reference, blocks of [`BLOCK_PX`].
 fn measure(
     scene: &str,
     variant: String,
@@ -133,6 +139,19 @@ fn measure(
     test: &[[f32; 3]],
     exposure: f64,
     frame_ms: f64,
+) -> anyhow::Result<(LightRow, ImageComparison)> {
+    measure_blocks(scene, variant, reference, test, exposure, frame_ms, BLOCK_PX)
+}
+
+/// [`measure`] with the block error over `block_px`-square blocks.
+pub(crate) fn measure_blocks(
+    scene: &str,
+    variant: String,
+    reference: &TraceImage,
+    test: &[[f32; 3]],
+    exposure: f64,
+    frame_ms: f64,
+    block_px: u32,
 ) -> anyhow::Result<(LightRow, ImageComparison)> {
     let (w, h) = (reference.width, reference.height);
     let mask = hair_mask(reference);
@@ -149,8 +168,8 @@ fn measure(
         Some(&mask),
     )
     .context("comparison through the film")?;
-    let (rb, bmask, bw, bh) = blocks(&reference.radiance, &reference.hair_coverage, w, h);
-    let (tb, _, _, _) = blocks(test, &reference.hair_coverage, w, h);
+    let (rb, bmask, bw, bh) = blocks(&reference.radiance, &reference.hair_coverage, w, h, block_px);
+    let (tb, _, _, _) = blocks(test, &reference.hair_coverage, w, h, block_px);
     let block = compare(
         &LinearImage {
             width: bw,
@@ -182,7 +201,7 @@ fn measure(
 }
 
 /// The frame of `scene` at `width` x `height` after settling, as radiance, and its GPU ms.
-fn frame_radiance(
+pub(crate) fn frame_radiance(
     ctx: &Arc<Context>,
     scene: &Scene,
     width: u32,

@@ -149,6 +149,7 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
+    let volume = r.scene.shadows.method == PlaneMethod::Volume;
     // The debug views are off.
     let views = Renderer::debug_views();
     let expect: Vec<&str> = frame_passes(r.render_path())
@@ -156,6 +157,7 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
         .filter(|p| !views.contains(p))
         .filter(|&p| sim_on || p != PASS_SIM)
         .filter(|&p| deep || p != PASS_OSM_FIRST_DEPTH)
+        .filter(|&p| volume || p != PASS_OSM_VOLUME)
         .collect();
     assert_eq!(ran(r), names(&expect), "{}", r.graph().describe());
     let p = r.read_pixels().unwrap();
@@ -268,6 +270,16 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
             &[PASS_OSM_FIRST_DEPTH, PASS_OSM, PASS_MAIN],
         );
         check(&mut r, "after deep planes", &[]);
+        // A density volume: new maps, the head's occluder and the compute build.
+        s.shadows.method = PlaneMethod::Volume;
+        s.shadows.slices = 48;
+        r.apply_scene(s.clone()).unwrap();
+        check(
+            &mut r,
+            "density volume",
+            &[PASS_OSM, PASS_OSM_VOLUME, PASS_MAIN],
+        );
+        check(&mut r, "after the volume", &[]);
         s.shadows.method = PlaneMethod::Uniform;
         s.shadows.slices = 16;
         r.apply_scene(s.clone()).unwrap();
@@ -497,6 +509,41 @@ fn the_render_path_switches_between_frames() {
         r.frame(DT).unwrap();
         let d = max_diff(&first, &r.read_pixels().unwrap());
         assert!(d <= 1, "back to the first path: max difference {d}/255");
+    }
+    finish(ctx);
+}
+
+/// The density volume (`shadows.method = "volume"`) is what the frame's look-up reads: its
+/// picture is within a fraction of the 64 uniform planes' distance from the unshadowed one, and
+/// a forced frame reruns its build to the same image.
+#[test]
+fn the_density_volume_shadows_the_frame_as_the_planes_do() {
+    let ctx = gpu();
+    {
+        let mut scene = test_scene();
+        scene.sim.enabled = false;
+        scene.shadows.slices = 64;
+        let frame = |s: &Scene| {
+            let mut r = Renderer::new(&ctx, s.clone(), W, H).unwrap();
+            r.frame(DT).unwrap();
+            (r.read_pixels().unwrap(), r)
+        };
+        let (planes, _) = frame(&scene);
+        let mut v = scene.clone();
+        v.shadows.method = PlaneMethod::Volume;
+        let (volume, mut r) = frame(&v);
+        let mut off = scene.clone();
+        off.shadows.enabled = false;
+        let (unshadowed, _) = frame(&off);
+        let mean = |a: &[u8], b: &[u8]| {
+            a.iter().zip(b).map(|(x, y)| f64::from(x.abs_diff(*y))).sum::<f64>() / a.len() as f64
+        };
+        let (to_planes, shadow) = (mean(&planes, &volume), mean(&planes, &unshadowed));
+        println!("mean |volume - planes| {to_planes:.3} levels, |planes - unshadowed| {shadow:.3}");
+        assert!(shadow > 0.5, "the planes shadow the test scene: {shadow}");
+        assert!(to_planes < 0.35 * shadow, "{to_planes} against {shadow}");
+        let forced = forced_pixels(&mut r, 0.0);
+        assert!(max_diff(&volume, &forced) <= 1, "the rebuilt volume draws the same frame");
     }
     finish(ctx);
 }

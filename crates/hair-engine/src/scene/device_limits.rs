@@ -119,6 +119,22 @@ impl Scene {
              use at most {max_side}",
             s.map_size
         );
+        let volume = s.method == crate::scene::PlaneMethod::Volume;
+        if volume {
+            let bytes = volume_bytes(s.map_size, s.slices);
+            if bytes > range {
+                let fits = (range / (u64::from(s.map_size).pow(2) * 4)).min(u64::from(s.slices));
+                anyhow::bail!(
+                    "shadows.method = \"volume\" at shadows.map_size = {} with shadows.slices = {} needs {} of \
+                     voxels in one storage buffer, over {dev}'s maxStorageBufferRange of {}: use shadows.slices = \
+                     {fits} or less at this map size, or a smaller shadows.map_size",
+                    s.map_size,
+                    s.slices,
+                    mib(bytes),
+                    mib(range)
+                );
+            }
+        }
         let pixels = u64::from(width) * u64::from(height);
         let r = &self.render;
         let path_limits = PathLimits {
@@ -136,7 +152,12 @@ impl Scene {
                     "shadows.map_size = {} with shadows.slices = {}",
                     s.map_size, s.slices
                 ),
-                opacity_map_bytes(s.map_size, s.slices),
+                if volume {
+                    // The voxels and their sampled copy, beside one layer of slice targets.
+                    opacity_map_bytes(s.map_size, 16) + 2 * volume_bytes(s.map_size, s.slices)
+                } else {
+                    opacity_map_bytes(s.map_size, s.slices)
+                },
             ),
         ];
         match path {
@@ -266,6 +287,11 @@ impl Scene {
     }
 }
 
+/// Bytes of a density volume's voxels (one u32 per texel and slab; its sampled copy is as large).
+fn volume_bytes(map_size: u32, slabs: u32) -> u64 {
+    u64::from(map_size).pow(2) * u64::from(slabs) * 4
+}
+
 /// Bytes of the opacity maps for `map_size` and `slices`: four RGBA32F targets of one layer per
 /// 16 planes, and two single-channel maps (occluders, first depth).
 fn opacity_map_bytes(map_size: u32, slices: u32) -> u64 {
@@ -390,5 +416,22 @@ mod tests {
         );
         let e = refused(&s, (20_000, 100), None, &l);
         assert!(e.contains("maxImageDimension2D"), "{e}");
+    }
+
+    #[test]
+    fn a_volume_past_the_storage_range_names_the_slab_count_that_fits() {
+        let l = lavapipe();
+        let mut s = Scene::default();
+        s.shadows.method = crate::scene::PlaneMethod::Volume;
+        s.shadows.map_size = 512;
+        s.shadows.slices = 256;
+        // 512^2 x 256 x 4 bytes = 256 MiB of voxels over lavapipe's 128 MiB range.
+        let e = refused(&s, (64, 64), None, &l);
+        assert!(
+            e.contains("maxStorageBufferRange") && e.contains("shadows.slices = 128 or less"),
+            "{e}"
+        );
+        s.shadows.slices = 128;
+        assert!(s.check_device_limits((64, 64), None, &l).is_ok());
     }
 }

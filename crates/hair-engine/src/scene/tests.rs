@@ -28,6 +28,15 @@ fn wrong_types_name_the_place() {
 fn bad_values_name_the_key() {
     let err = Scene::parse("[shadows]\nslices = 12\n").unwrap_err().to_string();
     assert!(err.contains("shadows.slices"), "{err}");
+    // A density volume takes any slab count in 4..=256; the rasterised planes do not.
+    let volume = Scene::parse("[shadows]\nmethod = \"volume\"\nslices = 48\n").unwrap();
+    assert_eq!(volume.shadows.method, crate::scene::PlaneMethod::Volume);
+    let err = Scene::parse("[shadows]\nmethod = \"volume\"\nslices = 512\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("shadows.slices") && err.contains("4..=256"), "{err}");
+    let err = Scene::parse("[shadows]\nslices = 128\n").unwrap_err().to_string();
+    assert!(err.contains("volume"), "{err}");
     let err = Scene::parse("[material]\neta = nan\n").unwrap_err().to_string();
     assert!(err.contains("material"), "{err}");
     // The compute rasterizer is the k-buffer's (and "auto"'s, the default); the k-buffer

@@ -223,7 +223,117 @@ pub fn candidate_tables(env: &BenchEnv) -> anyhow::Result<(Vec<Table>, Vec<Strin
         ));
     }
     let cost = cost_table(env, &tuned, &mut notes)?;
-    Ok((vec![table, cost], notes))
+    let image = image_table(env, &tuned, &mut notes)?;
+    Ok((vec![table, cost, image], notes))
+}
+
+/// The candidates whose key-light frames are pictured and measured against the tracer (the
+/// rasterised ones at their single configuration, the volumes at the cheapest two and the
+/// finest map).
+fn pictured(c: &Candidate) -> bool {
+    c.method != OsmMethod::Volume || matches!((c.planes, c.map_size), (32, 256) | (64, 256) | (64, 512))
+}
+
+/// The scenes of the picture table: the default and Sintel (as their files are), and the default
+/// head grown twice and five times as dense as Sintel's 8,192 hairs (20,000 and 40,000 render
+/// hairs, which the candidates were not tuned on).
+fn image_scenes(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Vec<(String, Scene)>> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
+    let mut out = vec![("default".to_string(), Scene::default())];
+    if hair_geom::groom_scene::shared_sintel_dir().is_some() {
+        out.push(("sintel".into(), Scene::load(&dir.join("sintel.toml"))?));
+    } else {
+        notes.push("sintel left out of the pictures: the shared Sintel data is not on this machine".into());
+    }
+    let dense: &[usize] = if env.quick { &[12_000] } else { &[20_000, 40_000] };
+    for &n in dense {
+        let mut s = Scene::default();
+        s.groom.hair_count = n;
+        out.push((format!("default x {n} hairs"), s));
+    }
+    Ok(out)
+}
+
+/// Each pictured candidate's key-light frame against the tracer's exact single scattering, per
+/// scene; writes `shadows_<scene>.png` (top: the reference and each frame; bottom: each frame's
+/// FLIP heat-map) into the bench folder.
+fn image_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<String>) -> anyhow::Result<Table> {
+    use nalu_lab::shadow_image_bench::{shadow_image_bench, SHADOW_BLOCK_PX};
+    let ((w, h), spp) = if env.quick { ((160, 120), 8) } else { ((320, 240), 64) };
+    let columns = [
+        ("scene", "scene"),
+        ("variant", "variant"),
+        ("8x8 block error", "block_rel_mean"),
+        ("x seed's", "block_vs_seed"),
+        ("lum. error mean", "luminance_rel_mean"),
+        ("lum. ratio", "luminance_ratio"),
+        ("FLIP mean", "flip_mean"),
+    ];
+    let mut table = Table::new(
+        format!(
+            "the key light's frame (single scattering, no ambient) under each candidate against the tracer's exact single scattering, {w}x{h}, {spp} paths per pixel, hair pixels, {SHADOW_BLOCK_PX}x{SHADOW_BLOCK_PX} blocks"
+        ),
+        "shadows_key_light",
+        &columns,
+    );
+    for (name, base) in image_scenes(env, notes)? {
+        let variants: Vec<(String, Scene)> = tuned
+            .iter()
+            .filter(|(c, _)| pictured(c))
+            .map(|(c, bias)| {
+                let mut s = base.clone();
+                apply(&mut s, c, *bias);
+                (candidate_name(c), s)
+            })
+            .collect();
+        let bar = env.bar(u64::from(h) * 2, "shadows");
+        bar.set_message(format!("key light on {name}: tracing, then {} frames", variants.len()));
+        let r = shadow_image_bench(&env.ctx, &name, &base, &variants, (w, h), spp, &|_, _| bar.inc(1))?;
+        bar.finish_and_clear();
+        // Row 1 is the seed's (row 0 the reference's own noise).
+        let seed_block = r.rows.get(1).map_or(1.0, |s| s.block_rel_mean);
+        for row in &r.rows {
+            table.push(vec![
+                Cell::text(&name),
+                Cell::text(&row.variant),
+                Cell::Fixed(row.block_rel_mean, 3),
+                Cell::Fixed(row.block_rel_mean / seed_block.max(1e-12), 2),
+                Cell::Fixed(row.luminance_rel_mean, 3),
+                Cell::Fixed(row.luminance_ratio, 3),
+                Cell::Fixed(row.flip_mean, 3),
+            ]);
+        }
+        notes.push(format!("key light on {name}: {} hair pixels", r.hair_pixels));
+        let columns = 1 + variants.len() as u32;
+        let mut sheet = image::RgbImage::new(r.width * columns, r.height * 2);
+        for (k, panel) in r.panels.iter().enumerate() {
+            let img = image::RgbImage::from_raw(r.width, r.height, panel.clone()).context("panel size")?;
+            // Panel 0 the reference, 1..=n the frames, then the n heat-maps under the frames.
+            let (col, row) = if k <= variants.len() { (k, 0) } else { (k - variants.len(), 1) };
+            image::imageops::replace(
+                &mut sheet,
+                &img,
+                i64::from(r.width) * col as i64,
+                i64::from(r.height) * row,
+            );
+        }
+        let stem: String = name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        let path = env.out.join(format!("shadows_{stem}.png"));
+        crate::output::write_atomically(&path, |partial| Ok(sheet.save(partial)?))?;
+    }
+    notes.push(format!(
+        "pictures shadows_<scene>.png: top the traced reference then {}; bottom each frame's FLIP heat-map",
+        tuned
+            .iter()
+            .filter(|(c, _)| pictured(c))
+            .map(|(c, _)| candidate_name(c))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    Ok(table)
 }
 
 /// Each candidate's whole-frame cost on Sintel (the default scene without the shared data) with
@@ -257,7 +367,7 @@ fn cost_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<String
     ];
     let mut table = Table::new(
         format!(
-            "whole-frame cost of each shadow candidate: {name}, head shaking, {w}x{h}, median of {} frames each,              variants interleaved",
+            "whole-frame cost of each shadow candidate: {name}, head shaking, {w}x{h}, median of {} frames each, variants interleaved",
             rounds * 2
         ),
         "shadows_frame_cost",
