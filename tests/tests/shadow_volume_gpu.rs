@@ -17,9 +17,13 @@ const PROBED: AccessType = AccessType::ComputeShaderReadSampledImage;
 #[test]
 fn gpu_volume_matches_the_cpu_model_build_after_build() {
     let gpu = gpu();
-    let scene = OsmErrorScene::draped(150, 16, Light::Directional {
-        toward_light: Vec3::new(0.3, 1.0, 0.5),
-    })
+    let scene = OsmErrorScene::draped(
+        150,
+        16,
+        Light::Directional {
+            toward_light: Vec3::new(0.3, 1.0, 0.5),
+        },
+    )
     .unwrap();
     let (map_size, slabs) = (96, 48);
     let mut maps = OpacityMaps::with_volume_capacity(&gpu, map_size, slabs).unwrap();
@@ -63,7 +67,10 @@ fn gpu_volume_matches_the_cpu_model_build_after_build() {
         );
         assert!(peak > 1e-4, "the groom deposited nothing: {peak}");
         assert!(worst <= 64.0 / VOLUME_UNITS_PER_M, "{worst} against peak {peak}");
-        assert!((total_gpu - total_cpu).abs() <= 1e-5 * total_cpu, "{total_gpu} {total_cpu}");
+        assert!(
+            (total_gpu - total_cpu).abs() <= 1e-5 * total_cpu,
+            "{total_gpu} {total_cpu}"
+        );
 
         let tau_gpu: Vec<f64> = probe
             .run(&gpu, &maps, &scene.groom.positions)
@@ -82,6 +89,9 @@ fn gpu_volume_matches_the_cpu_model_build_after_build() {
         // NVIDIA): at this groom's kappa a weight off by 1/256 moves tau by < 0.01.
         assert!(diff.max_abs < 0.02, "{diff:?}");
         assert!(diff.rms < 0.003, "{diff:?}");
-        assert!((gpu_err.rms - cpu_err.rms).abs() < 0.01 * cpu_err.rms, "{gpu_err:?} {cpu_err:?}");
+        assert!(
+            (gpu_err.rms - cpu_err.rms).abs() < 0.01 * cpu_err.rms,
+            "{gpu_err:?} {cpu_err:?}"
+        );
     }
 }

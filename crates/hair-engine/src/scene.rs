@@ -199,10 +199,13 @@ pub const DEFAULT_STRAND_WIDTH_M: f32 = 0.6e-3;
 pub struct ShadowSettings {
     /// Shadows on.
     pub enabled: bool,
-    /// Slicing planes (4, 8, 16, 32 or 64; one build pass per 16).
+    /// Slicing planes: 4, 8, 16, 32 or 64 rasterised (one build pass per 16), 4..=256 slabs of
+    /// a density volume.
     pub slices: u32,
-    /// Where the planes sit: `"uniform"` (the seed's, spread through the hair's bounding sphere)
-    /// or `"deep"` (deep opacity maps: from the first hair depth in each texel).
+    /// Where the planes sit: `"volume"` (the default: a density volume splatted by compute),
+    /// `"uniform"` (the seed's planes, spread through the hair's bounding sphere) or `"deep"`
+    /// (deep opacity maps: from the first hair depth in each texel). The seed's shadows are
+    /// `method = "uniform"`, `slices = 16`, `map_size = 512`.
     pub method: PlaneMethod,
     /// Depth the deep planes cover behind the first hair, as a fraction of the bounding
     /// sphere's depth range, in (0, 1].
@@ -215,26 +218,53 @@ pub struct ShadowSettings {
     pub kappa_per_m: f32,
     /// Look-up z-bias toward the light (m), added to `z_bias_planes`'s.
     pub z_bias_m: f32,
-    /// Look-up z-bias toward the light in plane spacings (scales with the groom's bounds). The
-    /// default, 3/8 of a spacing, is the measured choice for the default (k-buffer) path:
-    /// against the path-traced reference (`nalu bench light --quick`) it is the closest of
-    /// 1/4, 3/8 and 1/2 over the default, backlit, dark and Sintel scenes (dual scattering's
-    /// luminance ratio 0.93 / 0.98 / 1.01 / 1.07; 1/2 gave 1.00 / 1.06 / 1.16 / 1.16). The
-    /// forward pass's unsorted blend weighs the far strands more and was closest at 1/2.
-    pub z_bias_planes: f32,
+    /// Look-up z-bias toward the light in plane spacings (scales with the groom's bounds); left
+    /// out, the method's own ([`ShadowSettings::z_bias_planes`]).
+    #[serde(rename = "z_bias_planes")]
+    pub z_bias_planes_set: Option<f32>,
+}
+
+/// `shadows.z_bias_planes` of rasterised planes (uniform or deep) when the file leaves it out:
+/// 3/8 of a spacing, the measured choice for the default (k-buffer) path with the seed's 16
+/// planes: against the path-traced reference (`nalu bench light --quick`) it was the closest of
+/// 1/4, 3/8 and 1/2 over the default, backlit, dark and Sintel scenes (dual scattering's
+/// luminance ratio 0.93 / 0.98 / 1.01 / 1.07; 1/2 gave 1.00 / 1.06 / 1.16 / 1.16). The forward
+/// pass's unsorted blend weighs the far strands more and was closest at 1/2.
+pub const PLANES_Z_BIAS: f32 = 0.375;
+
+/// `shadows.z_bias_planes` of a density volume when the file leaves it out: half a slab,
+/// chosen on the default scene's key-light frame against the tracer's exact single scattering
+/// (`nalu bench shadows`, 64 slabs of 256 texels): 1/4, 3/8, 1/2, 3/4 gave luminance ratios 0.83,
+/// 0.94, 1.04, 1.23 (the seed's maps 1.04) and 8x8-block errors 1.17, 1.06, 0.97, 0.81 of the
+/// seed's. 3/4 had the lowest block error and the lowest summed per-vertex RMS of tau over the
+/// tuning grooms (where the vertices inside the groom weigh in), but brightens the lit surface
+/// by a fifth over the seed; 1/2 keeps the frame's brightness where the seed's bias left it. On
+/// Sintel (held out) 1/2 gave 0.87 of the seed's block error at a luminance ratio of 1.24
+/// (seed 1.28).
+pub const VOLUME_Z_BIAS: f32 = 0.5;
+
+impl ShadowSettings {
+    /// The look-up z-bias in plane spacings: the file's, or the method's default
+    /// ([`PLANES_Z_BIAS`], [`VOLUME_Z_BIAS`]).
+    pub fn z_bias_planes(&self) -> f32 {
+        self.z_bias_planes_set.unwrap_or(match self.method {
+            PlaneMethod::Volume => VOLUME_Z_BIAS,
+            PlaneMethod::Uniform | PlaneMethod::Deep => PLANES_Z_BIAS,
+        })
+    }
 }
 
 impl Default for ShadowSettings {
     fn default() -> Self {
         Self {
             enabled: true,
-            slices: 16,
-            method: PlaneMethod::Uniform,
+            slices: 64,
+            method: PlaneMethod::Volume,
             deep_span: 0.5,
-            map_size: 512,
+            map_size: 256,
             kappa_per_m: hair_render::shadow::opaque_fibre_kappa_per_m(DEFAULT_STRAND_WIDTH_M),
             z_bias_m: 0.0,
-            z_bias_planes: 0.375,
+            z_bias_planes_set: None,
         }
     }
 }

@@ -10,6 +10,6 @@
 
 pub mod image_compare;
 pub mod light_bench;
-pub mod shadow_image_bench;
 pub mod settled_hair;
+pub mod shadow_image_bench;
 pub mod trace_scene;

@@ -223,7 +223,11 @@ fn check(r: &mut Renderer, what: &str, expect: &[&str]) {
 fn one_changed_parameter_reruns_exactly_its_passes() {
     let ctx = gpu();
     {
-        let mut r = still(&ctx, test_scene());
+        // From the seed's 16 rasterised planes (the walk below goes through the other kinds).
+        let mut scene = test_scene();
+        scene.shadows.method = PlaneMethod::Uniform;
+        scene.shadows.slices = 16;
+        let mut r = still(&ctx, scene);
         let mut s = r.scene.clone();
 
         // Each change, then (for some) a quiet frame: the change's passes ran once.
@@ -274,11 +278,7 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         s.shadows.method = PlaneMethod::Volume;
         s.shadows.slices = 48;
         r.apply_scene(s.clone()).unwrap();
-        check(
-            &mut r,
-            "density volume",
-            &[PASS_OSM, PASS_OSM_VOLUME, PASS_MAIN],
-        );
+        check(&mut r, "density volume", &[PASS_OSM, PASS_OSM_VOLUME, PASS_MAIN]);
         check(&mut r, "after the volume", &[]);
         s.shadows.method = PlaneMethod::Uniform;
         s.shadows.slices = 16;
@@ -536,14 +536,21 @@ fn the_density_volume_shadows_the_frame_as_the_planes_do() {
         off.shadows.enabled = false;
         let (unshadowed, _) = frame(&off);
         let mean = |a: &[u8], b: &[u8]| {
-            a.iter().zip(b).map(|(x, y)| f64::from(x.abs_diff(*y))).sum::<f64>() / a.len() as f64
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| f64::from(x.abs_diff(*y)))
+                .sum::<f64>()
+                / a.len() as f64
         };
         let (to_planes, shadow) = (mean(&planes, &volume), mean(&planes, &unshadowed));
         println!("mean |volume - planes| {to_planes:.3} levels, |planes - unshadowed| {shadow:.3}");
         assert!(shadow > 0.5, "the planes shadow the test scene: {shadow}");
         assert!(to_planes < 0.35 * shadow, "{to_planes} against {shadow}");
         let forced = forced_pixels(&mut r, 0.0);
-        assert!(max_diff(&volume, &forced) <= 1, "the rebuilt volume draws the same frame");
+        assert!(
+            max_diff(&volume, &forced) <= 1,
+            "the rebuilt volume draws the same frame"
+        );
     }
     finish(ctx);
 }

@@ -130,7 +130,7 @@ impl Scene {
         in_range("shadows.z_bias_m", s.z_bias_m.into(), -1.0, 1.0, "m")?;
         in_range(
             "shadows.z_bias_planes",
-            s.z_bias_planes.into(),
+            s.z_bias_planes().into(),
             -4.0,
             4.0,
             "plane spacings",

@@ -5,11 +5,11 @@ use glam::Vec3;
 use super::osm_cpu::{transmittance, Lookup, OccluderMap, OpacityFragments};
 use super::reference::{parallel_map, ray_line_profile, SegmentGrid};
 use super::test_groom::{draped_sphere_groom, TestGroom};
+use super::volume_cpu::DensityVolume;
 use super::{
     error_stats, reference_grid, BoundingSphere, ErrorStats, Light, OsmMethod, OsmParams, OsmSettings,
     ReferenceSample, ShadowError, Strands,
 };
-use super::volume_cpu::DensityVolume;
 
 /// Layer span of the deep-opacity-map rows, `depth01` units behind the first hair: half the
 /// bounding sphere's depth, enough to hold the hair behind the first strand (on the default

@@ -72,7 +72,10 @@ impl ShadowCase {
         let reference_tau = reference.iter().map(|s| s.transmittance(kappa)).collect();
         let sphere = BoundingSphere::of_strands(&strands);
         let frame = LightFrame::new(&light, &sphere)?;
-        let depth01 = samples.iter().map(|&v| frame.depth01(groom.positions[v])).collect();
+        let depth01 = samples
+            .iter()
+            .map(|&v| frame.depth01(groom.positions[v]))
+            .collect();
         Ok(Self {
             name: name.to_string(),
             tuning,
@@ -124,6 +127,16 @@ impl ShadowCase {
 
     /// Builds `candidate` once and looks it up at the samples for each bias.
     pub fn evaluate(&self, candidate: &Candidate, biases: &[f32]) -> Result<Vec<CandidateRow>, ShadowError> {
+        let taus = self.taus(candidate, biases)?;
+        biases
+            .iter()
+            .zip(&taus)
+            .map(|(&bias, tau)| self.row(candidate, bias, tau))
+            .collect()
+    }
+
+    /// `candidate`'s tau at the samples, one list per bias (one build).
+    pub fn taus(&self, candidate: &Candidate, biases: &[f32]) -> Result<Vec<Vec<f64>>, ShadowError> {
         let strands = self.strands();
         let positions = &self.groom.positions;
         let first = self.params(candidate, biases.first().copied().unwrap_or(0.0))?;
@@ -139,20 +152,19 @@ impl ShadowCase {
                 &first,
             )?),
         };
-        let mut rows = Vec::with_capacity(biases.len());
+        let mut out = Vec::with_capacity(biases.len());
         for &bias in biases {
             let params = self.params(candidate, bias)?;
             let lookup = Lookup::mirroring(&params);
-            let tau: Vec<f64> = parallel_map(self.samples.len(), |i| {
+            out.push(parallel_map(self.samples.len(), |i| {
                 let p = positions[self.samples[i]];
                 f64::from(match &built {
                     Built::Maps(maps) => transmittance(maps, None, &params, p, lookup),
                     Built::Volume(volume) => volume.transmittance(None, &params, p),
                 })
-            });
-            rows.push(self.row(candidate, bias, &tau)?);
+            }));
         }
-        Ok(rows)
+        Ok(out)
     }
 
     fn row(&self, candidate: &Candidate, bias: f32, tau: &[f64]) -> Result<CandidateRow, ShadowError> {
@@ -316,12 +328,18 @@ mod tests {
         let mut state = 1_u64;
         let noise: Vec<f64> = (0..n)
             .map(|_| {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((state >> 11) as f64 / (1_u64 << 53) as f64 - 0.5) * 0.6
             })
             .collect();
         let score = banding_amplitude(&noise, &depth01, planes);
-        assert!(score < 3.0 * banding_noise(&noise), "{score} {}", banding_noise(&noise));
+        assert!(
+            score < 3.0 * banding_noise(&noise),
+            "{score} {}",
+            banding_noise(&noise)
+        );
     }
 
     #[test]

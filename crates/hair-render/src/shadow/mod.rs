@@ -26,8 +26,9 @@ pub use error_stats::{error_stats, ErrorStats};
 pub use light_space::{BoundingSphere, Light, LightFrame, LightProjection, SlicePlanes};
 pub use reference::{reference_brute_force, reference_grid, reference_grid_at, ReferenceSample};
 pub use strands::{line_list_indices, Strands};
-pub use volume_cpu::DensityVolume;
 pub use uniforms::{
     gpu_layers, opaque_fibre_kappa_per_m, osm_uniforms, LineRule, OsmLookupKind, OsmMethod, OsmParams,
-    OsmSettings, OsmUniforms, GPU_SLICES_PER_PASS, MAX_GPU_SLICES, MAX_VOLUME_SLABS, MIN_TANGENT_TEXELS, UNUSED_PLANE01,
+    OsmSettings, OsmUniforms, GPU_SLICES_PER_PASS, MAX_GPU_SLICES, MAX_VOLUME_SLABS, MIN_TANGENT_TEXELS,
+    UNUSED_PLANE01,
 };
+pub use volume_cpu::DensityVolume;

@@ -56,7 +56,12 @@ pub fn uneven_draped_groom(hairs: usize, vertices_per_hair: usize, seed: u64) ->
 }
 
 /// The draped groom with the roots' azimuth `2 pi azimuth01(u)`.
-fn draped_groom(hairs: usize, vertices_per_hair: usize, seed: u64, azimuth01: impl Fn(f32) -> f32) -> TestGroom {
+fn draped_groom(
+    hairs: usize,
+    vertices_per_hair: usize,
+    seed: u64,
+    azimuth01: impl Fn(f32) -> f32,
+) -> TestGroom {
     let mut rng = SplitMix(seed);
     let r_head = TEST_HEAD_RADIUS_M;
     let n = vertices_per_hair.max(2);

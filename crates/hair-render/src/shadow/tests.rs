@@ -392,33 +392,3 @@ fn interpolation_beats_single_plane_lookups() {
         assert!(front.bias > 0.0 && back.bias < 0.0);
     }
 }
-
-#[test]
-#[ignore = "exploration"]
-fn explore_volume_error() {
-    let light = Light::Directional {
-        toward_light: glam::Vec3::new(0.3, 1.0, 0.5),
-    };
-    for (hairs, verts) in [(400, 32), (3000, 32)] {
-        let scene = OsmErrorScene::draped(hairs, verts, light).unwrap();
-        let reference = scene.reference_tau();
-        println!("groom {hairs} x {verts}, kappa {}", scene.kappa_per_m);
-        for map in [256, 512] {
-            for (n, bias) in [(16, 0.375), (64, 0.375)] {
-                let p = scene.params_biased(n, map, 0.0, bias, OsmMethod::Uniform).unwrap();
-                let maps = scene.rasterize(&p).unwrap();
-                let tau = scene.map_tau(&maps, None, &p, Lookup::Interpolated);
-                let e = error_stats(&reference, &tau).unwrap();
-                println!("  osm {n} @{map} bias {bias}: rms {:.4} bias {:+.4} p99 {:.4}", e.rms, e.bias, e.p99_abs);
-            }
-            for n in [32, 64] {
-                for bias in [0.5, 1.0] {
-                    let p = scene.params_biased(n, map, 0.0, bias, OsmMethod::Volume).unwrap();
-                    let tau = scene.volume_tau(&p).unwrap();
-                    let e = error_stats(&reference, &tau).unwrap();
-                    println!("  vol {n} @{map} bias {bias}: rms {:.4} bias {:+.4} p99 {:.4}", e.rms, e.bias, e.p99_abs);
-                }
-            }
-        }
-    }
-}

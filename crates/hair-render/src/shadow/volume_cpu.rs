@@ -86,11 +86,7 @@ fn voxel_coords(params: &OsmParams, world: Vec3) -> Option<(Vec3, f32, f32)> {
         LightProjection::Orthographic => 1.0,
         LightProjection::Perspective => depth_m / view.length(),
     };
-    Some((
-        Vec3::new(u * r, v * r, depth01 * n - 0.5),
-        texel_m,
-        cos_ray,
-    ))
+    Some((Vec3::new(u * r, v * r, depth01 * n - 0.5), texel_m, cos_ray))
 }
 
 /// The deposits of segment `a..b` (see the module docs), in the order the shader makes them.

@@ -5,7 +5,7 @@
 //!   interpolation, medians over several submissions);
 //! - whole frames through the [`hair_engine::Renderer`] with every pass forced on (no culling, no skipping),
 //!   640 x 480, median per pass over the timed frames: sim, tessellate, interpolate, opacity
-//!   maps, main.
+//!   maps (the head's occluder), the opacity volume (the hair's shadow), main.
 //!
 //! Memory: device bytes allocated by each renderer (the allocator's report before and after
 //! building it) and the linear fit of those bytes against render vertices: its slope is the
@@ -30,7 +30,9 @@ use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
 use super::BenchEnv;
 use hair_engine::bench::{forced_frame_timings, super_linear_reason, FrameRow};
-use hair_engine::renderer::{PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_SIM, PASS_TESSELLATE};
+use hair_engine::renderer::{
+    PASS_INTERPOLATE, PASS_MAIN, PASS_OSM, PASS_OSM_VOLUME, PASS_SIM, PASS_TESSELLATE,
+};
 use hair_engine::scene::Scene;
 
 /// Largest hair count of the quick and the full sweep (the full one goes on doubling past
@@ -48,7 +50,14 @@ const LOAD_STRANDS: (&[usize], &[usize]) = (&[500, 1_000], &[1_000, 4_000, 16_00
 /// Points per strand of the groom-load sweep.
 const LOAD_POINTS: usize = 32;
 /// Passes whose cost is fitted.
-const PASSES: [&str; 5] = [PASS_SIM, PASS_TESSELLATE, PASS_INTERPOLATE, PASS_OSM, PASS_MAIN];
+const PASSES: [&str; 6] = [
+    PASS_SIM,
+    PASS_TESSELLATE,
+    PASS_INTERPOLATE,
+    PASS_OSM,
+    PASS_OSM_VOLUME,
+    PASS_MAIN,
+];
 
 fn frame_row(env: &BenchEnv, hairs: usize, frames: usize) -> anyhow::Result<FrameRow> {
     let mut scene = Scene::default();

@@ -39,7 +39,11 @@ fn candidates(quick: bool) -> Vec<Candidate> {
     } else {
         &[(32, 256), (64, 256), (128, 256), (32, 512), (64, 512), (128, 512)]
     };
-    out.extend(volumes.iter().map(|&(n, r)| planes("volume", n, r, OsmMethod::Volume)));
+    out.extend(
+        volumes
+            .iter()
+            .map(|&(n, r)| planes("volume", n, r, OsmMethod::Volume)),
+    );
     out
 }
 
@@ -196,7 +200,11 @@ pub fn candidate_tables(env: &BenchEnv) -> anyhow::Result<(Vec<Table>, Vec<Strin
             ))
             .collect::<Vec<_>>()
             .join(", "),
-        cases.iter().map(|c| c.sample_count().to_string()).collect::<Vec<_>>().join(", ")
+        cases
+            .iter()
+            .map(|c| c.sample_count().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     ));
     // Held-out summary: mean |err| relative to the seed's on the same case, worst banding.
     let seed = list[0];
@@ -225,6 +233,18 @@ pub fn candidate_tables(env: &BenchEnv) -> anyhow::Result<(Vec<Table>, Vec<Strin
     let cost = cost_table(env, &tuned, &mut notes)?;
     let image = image_table(env, &tuned, &mut notes)?;
     Ok((vec![table, cost, image], notes))
+}
+
+/// The row name of a scene's own shadow settings.
+fn default_label(scene: &Scene) -> String {
+    let s = &scene.shadows;
+    format!(
+        "scene's own: {} {} x {}², z-bias {}",
+        s.method,
+        s.slices,
+        s.map_size,
+        s.z_bias_planes()
+    )
 }
 
 /// The candidates whose key-light frames are pictured and measured against the tracer (the
@@ -259,7 +279,11 @@ fn image_scenes(env: &BenchEnv, notes: &mut Vec<String>) -> anyhow::Result<Vec<(
 /// FLIP heat-map) into the bench folder.
 fn image_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<String>) -> anyhow::Result<Table> {
     use nalu_lab::shadow_image_bench::{shadow_image_bench, SHADOW_BLOCK_PX};
-    let ((w, h), spp) = if env.quick { ((160, 120), 8) } else { ((320, 240), 64) };
+    let ((w, h), spp) = if env.quick {
+        ((160, 120), 8)
+    } else {
+        ((320, 240), 64)
+    };
     let columns = [
         ("scene", "scene"),
         ("variant", "variant"),
@@ -277,7 +301,7 @@ fn image_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<Strin
         &columns,
     );
     for (name, base) in image_scenes(env, notes)? {
-        let variants: Vec<(String, Scene)> = tuned
+        let mut variants: Vec<(String, Scene)> = tuned
             .iter()
             .filter(|(c, _)| pictured(c))
             .map(|(c, bias)| {
@@ -286,8 +310,13 @@ fn image_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<Strin
                 (candidate_name(c), s)
             })
             .collect();
+        // The scene as it is: the engine's default shadows (or the scene file's).
+        variants.push((default_label(&base), base.clone()));
         let bar = env.bar(u64::from(h) * 2, "shadows");
-        bar.set_message(format!("key light on {name}: tracing, then {} frames", variants.len()));
+        bar.set_message(format!(
+            "key light on {name}: tracing, then {} frames",
+            variants.len()
+        ));
         let r = shadow_image_bench(&env.ctx, &name, &base, &variants, (w, h), spp, &|_, _| bar.inc(1))?;
         bar.finish_and_clear();
         // Row 1 is the seed's (row 0 the reference's own noise).
@@ -309,7 +338,11 @@ fn image_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<Strin
         for (k, panel) in r.panels.iter().enumerate() {
             let img = image::RgbImage::from_raw(r.width, r.height, panel.clone()).context("panel size")?;
             // Panel 0 the reference, 1..=n the frames, then the n heat-maps under the frames.
-            let (col, row) = if k <= variants.len() { (k, 0) } else { (k - variants.len(), 1) };
+            let (col, row) = if k <= variants.len() {
+                (k, 0)
+            } else {
+                (k - variants.len(), 1)
+            };
             image::imageops::replace(
                 &mut sheet,
                 &img,
@@ -345,10 +378,17 @@ fn cost_table(env: &BenchEnv, tuned: &[(Candidate, f32)], notes: &mut Vec<String
     } else {
         ("default", Scene::default())
     };
-    let ((w, h), rounds) = if env.quick { ((320, 240), 2) } else { ((1280, 720), 6) };
+    let ((w, h), rounds) = if env.quick {
+        ((320, 240), 2)
+    } else {
+        ((1280, 720), 6)
+    };
     let mut off = base.clone();
     off.shadows.enabled = false;
-    let mut variants = vec![("shadows off".to_string(), off)];
+    let mut variants = vec![
+        ("shadows off".to_string(), off),
+        (default_label(&base), base.clone()),
+    ];
     for (c, bias) in tuned {
         let mut s = base.clone();
         apply(&mut s, c, *bias);
@@ -395,7 +435,7 @@ pub fn apply(scene: &mut Scene, c: &Candidate, z_bias_planes: f32) {
     let s = &mut scene.shadows;
     s.slices = c.planes as u32;
     s.map_size = c.map_size as u32;
-    s.z_bias_planes = z_bias_planes;
+    s.z_bias_planes_set = Some(z_bias_planes);
     (s.method, s.deep_span) = match c.method {
         OsmMethod::Uniform => (PlaneMethod::Uniform, s.deep_span),
         OsmMethod::Deep { span01 } => (PlaneMethod::Deep, span01),

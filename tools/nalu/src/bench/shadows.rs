@@ -206,14 +206,6 @@ fn deep_vs_uniform(label: &str, rows: &[GpuOsmRow]) -> String {
 pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     let (candidate_tables, candidate_notes) =
         super::shadow_candidates::candidate_tables(env).context("shadow candidates")?;
-    if std::env::var("NALU_ONLY_CANDIDATES").is_ok() {
-        return Ok(SweepReport {
-            name: "shadows".into(),
-            tables: candidate_tables,
-            plots: vec![],
-            notes: candidate_notes,
-        });
-    }
     let (gpu, cpu, groom) = if env.quick {
         let pb = env.spinner("shadows", "quick groom: GPU maps, CPU model, variants");
         let (g, c) = quick_rows(env).context("quick opacity-map benchmark")?;

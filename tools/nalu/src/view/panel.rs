@@ -206,7 +206,11 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
                     .clamping(SliderClamping::Edits),
             );
             slider(ui, &mut s.z_bias_m, 0.0..=0.05, "z bias (m)");
-            slider(ui, &mut s.z_bias_planes, 0.0..=1.0, "z bias (plane spacings)");
+            // The method's default until moved.
+            let mut bias = s.z_bias_planes();
+            if slider(ui, &mut bias, 0.0..=1.0, "z bias (plane spacings)") {
+                s.z_bias_planes_set = Some(bias);
+            }
         });
 
     CollapsingHeader::new("Main pass")
@@ -385,6 +389,8 @@ mod tests {
             s.shadows.slices = n;
             s.validate().unwrap();
             s.shadows.method = PlaneMethod::Deep;
+            s.validate().unwrap();
+            s.shadows.method = PlaneMethod::Volume;
             s.validate().unwrap();
         }
         for (&m, &l) in MAP_SIZES.iter().zip(LUT_SIZES) {

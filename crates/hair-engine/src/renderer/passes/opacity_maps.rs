@@ -87,7 +87,7 @@ fn rebuild(r: &Renderer, plan: &Plan) -> anyhow::Result<(Need, OsmBuild, OsmUnif
         map_size: s.map_size as usize,
         kappa_per_m: if shadows { s.kappa_per_m } else { 0.0 },
         z_bias_m: s.z_bias_m,
-        z_bias_planes: s.z_bias_planes,
+        z_bias_planes: s.z_bias_planes(),
         strand_radius_m: r.scene.material.strand_width_m * 0.5,
         method: osm_method_of(s),
     };

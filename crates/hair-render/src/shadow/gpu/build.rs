@@ -16,11 +16,11 @@ use vk_core::pipeline::{BindingDesc, Blend, Bound, DescriptorKind, GraphicsPipel
 use vk_core::rendering::{cleared_colour, cleared_depth};
 use vk_core::{vk, Context};
 
-use super::volume::VolumeBuildPass;
 use super::maps::{
     OpacityMaps, FIRST_DEPTH_FORMAT, OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT,
     SLICE_TARGETS,
 };
+use super::volume::VolumeBuildPass;
 use crate::shadow::{OsmUniforms, ShadowError};
 
 /// The one binding of the occluder and first-depth passes: set 0, binding 0, the uniform block

@@ -204,12 +204,18 @@ impl OpacityMaps {
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
         )?;
         // Without a volume, 1 x 1 x 1 stand-ins keep every binding valid.
-        let (vr, vn) = if volume_slabs > 0 { (r, volume_slabs as u32) } else { (1, 1) };
+        let (vr, vn) = if volume_slabs > 0 {
+            (r, volume_slabs as u32)
+        } else {
+            (1, 1)
+        };
         let volume_units = Buffer::new(
             ctx,
             "opacity volume units",
             u64::from(vr) * u64::from(vr) * u64::from(vn) * 4,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
+            vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::TRANSFER_DST
+                | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
         let mut volume = Image::new_2d_array(
@@ -219,7 +225,9 @@ impl OpacityMaps {
             vr,
             vr,
             vn,
-            vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageUsageFlags::TRANSFER_DST
+                | vk::ImageUsageFlags::SAMPLED
+                | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
         let mut uniforms = Buffer::new(
             ctx,
@@ -262,7 +270,10 @@ impl OpacityMaps {
             Ok(())
         })?;
         // What a frame graph starts from.
-        for image in slices.iter_mut().chain([&mut occluder, &mut first_depth, &mut volume]) {
+        for image in slices
+            .iter_mut()
+            .chain([&mut occluder, &mut first_depth, &mut volume])
+        {
             image.set_initial_access(AccessType::FragmentShaderReadSampledImage);
         }
         Ok(Self {

@@ -31,9 +31,9 @@ pub use maps::{
     device_line_rule, BuildTarget, OpacityMaps, BUILD_TARGETS, FIRST_DEPTH_FORMAT, FIRST_DEPTH_TARGETS,
     OCCLUDER_CLEAR, OCCLUDER_DEPTH_FORMAT, OCCLUDER_FORMAT, SLICE_FORMAT, SLICE_TARGETS, VOLUME_FORMAT,
 };
-pub use volume::{VolumeBuildPass, VolumeSplatPush, VOLUME_PREFIX_BINDINGS, VOLUME_SPLAT_BINDINGS};
 #[cfg(any(test, feature = "bench"))]
 pub use probe::{OsmProbe, OsmProbePush, PROBE_BINDINGS, PROBE_GROUP_SIZE};
+pub use volume::{VolumeBuildPass, VolumeSplatPush, VOLUME_PREFIX_BINDINGS, VOLUME_SPLAT_BINDINGS};
 
 use vk_core::pipeline::{BindingDesc, DescriptorKind};
 

@@ -177,7 +177,10 @@ impl VolumeBuildPass {
     /// block) into the layers, which must be in [`AccessType::TransferWrite`].
     pub fn record_copy(&self, ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
         let r = maps.map_size();
-        let slabs = maps.uniforms().map_or(1, |u| u.slice_count).min(maps.volume_image().layers());
+        let slabs = maps
+            .uniforms()
+            .map_or(1, |u| u.slice_count)
+            .min(maps.volume_image().layers());
         let region = vk::BufferImageCopy::default()
             .image_subresource(
                 vk::ImageSubresourceLayers::default()
