@@ -29,7 +29,7 @@ fn each_failure_has_its_kind() {
         let mut r = Renderer::new(&ctx, scene.clone(), 32, 32).unwrap();
         // A bad value through apply_scene: the scene, and the renderer keeps its own.
         let mut bad = scene.clone();
-        bad.shadows.slices = 12;
+        bad.shadows.slices = 300;
         let e = r.apply_scene(bad).unwrap_err();
         assert!(
             matches!(e, EngineError::Scene(_)) && e.to_string().contains("shadows.slices"),

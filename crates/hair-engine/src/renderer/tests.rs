@@ -280,6 +280,14 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "density volume", &[PASS_OSM, PASS_OSM_VOLUME, PASS_MAIN]);
         check(&mut r, "after the volume", &[]);
+        // The head alone moves (one frame of the nod preset; the simulation is off, so the
+        // guides stay): the occluder is redrawn, the hair's volume kept.
+        s.motion.preset = MotionPreset::Nod;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "head pose, volume", &[PASS_OSM, PASS_MAIN]);
+        s.motion.preset = MotionPreset::None;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "head held, volume", &[]);
         s.shadows.method = PlaneMethod::Uniform;
         s.shadows.slices = 16;
         r.apply_scene(s.clone()).unwrap();
@@ -317,7 +325,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
         let mut s = r.scene.clone();
 
         // The head turns (one frame of the nod preset, then held where it is): everything
-        // downstream of the guides, and the maps' occluder.
+        // downstream of the guides, the maps' occluder and the hair's density volume.
         s.motion.preset = MotionPreset::Nod;
         r.apply_scene(s.clone()).unwrap();
         let moved = [
@@ -327,6 +335,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
             PASS_GUIDE_BOUNDS,
             PASS_HOST_READ,
             PASS_OSM,
+            PASS_OSM_VOLUME,
             PASS_MAIN,
         ];
         check(&mut r, "head pose", &moved);
@@ -397,7 +406,10 @@ fn culled_hairs_change_nothing_on_screen() {
 
         // After the forced frame the hidden hairs are collapsed once...
         r.frame(DT).unwrap();
-        assert_eq!(ran(&r), main_names(&r, &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
+        assert_eq!(
+            ran(&r),
+            main_names(&r, &[PASS_INTERPOLATE, PASS_OSM, PASS_OSM_VOLUME, PASS_MAIN])
+        );
         let why = r.graph().entry(PASS_INTERPOLATE).unwrap().why.clone().unwrap();
         assert!(why.starts_with(&format!("{culled} hairs to write")), "{why}");
         check(&mut r, "right side, still", &[]);
@@ -426,7 +438,10 @@ fn culled_hairs_change_nothing_on_screen() {
                 .starts_with(&format!("{back} hairs to write")),
             "{entry:?}"
         );
-        assert_eq!(ran(&r), main_names(&r, &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]));
+        assert_eq!(
+            ran(&r),
+            main_names(&r, &[PASS_INTERPOLATE, PASS_OSM, PASS_OSM_VOLUME, PASS_MAIN])
+        );
         let turned = r.read_pixels().unwrap();
         let all = forced_pixels(&mut r, 0.0);
         let d = max_diff(&turned, &all);

@@ -407,6 +407,7 @@ mod tests {
             ..l.clone()
         };
         let mut maps = Scene::default();
+        maps.shadows.method = crate::scene::PlaneMethod::Uniform;
         maps.shadows.map_size = 4096;
         maps.shadows.slices = 64;
         let e = refused(&maps, (640, 480), None, &small);

@@ -26,7 +26,11 @@ fn wrong_types_name_the_place() {
 
 #[test]
 fn bad_values_name_the_key() {
-    let err = Scene::parse("[shadows]\nslices = 12\n").unwrap_err().to_string();
+    let err = Scene::parse("[shadows]\nslices = 300\n").unwrap_err().to_string();
+    assert!(err.contains("shadows.slices"), "{err}");
+    let err = Scene::parse("[shadows]\nmethod = \"uniform\"\nslices = 12\n")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("shadows.slices"), "{err}");
     // A density volume takes any slab count in 4..=256; the rasterised planes do not.
     let volume = Scene::parse("[shadows]\nmethod = \"volume\"\nslices = 48\n").unwrap();
@@ -35,7 +39,9 @@ fn bad_values_name_the_key() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("shadows.slices") && err.contains("4..=256"), "{err}");
-    let err = Scene::parse("[shadows]\nslices = 128\n").unwrap_err().to_string();
+    let err = Scene::parse("[shadows]\nmethod = \"deep\"\nslices = 128\n")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("volume"), "{err}");
     let err = Scene::parse("[material]\neta = nan\n").unwrap_err().to_string();
     assert!(err.contains("material"), "{err}");

@@ -29,6 +29,10 @@ pub(in crate::renderer) struct ShadowState {
     pub(in crate::renderer) built: Option<(OsmBuild, OsmUniforms)>,
     /// The block as written for this frame's look-up.
     pub(in crate::renderer) lookup: OsmUniforms,
+    /// What the density volume was last built from: the build's light frame and slabs (the
+    /// block with the look-up-only members zeroed) and the render vertices' version. The head
+    /// is not in it: the volume holds hair alone, the occluder map the head.
+    pub(in crate::renderer) volume_built: Option<(OsmUniforms, u64)>,
 }
 
 impl ShadowState {
@@ -45,6 +49,7 @@ impl ShadowState {
             sphere: BoundingSphere::from_points(&points_of(start), SPHERE_PAD_M),
             built: None,
             lookup: bytemuck::Zeroable::zeroed(),
+            volume_built: None,
         })
     }
 
@@ -53,6 +58,7 @@ impl ShadowState {
     pub(in crate::renderer) fn replace_maps(&mut self, maps: OpacityMaps) {
         self.maps = maps;
         self.built = None;
+        self.volume_built = None;
     }
 }
 
@@ -231,14 +237,29 @@ impl FramePass for Volume {
     }
 
     fn plan(&self, r: &mut Renderer, plan: &Plan) -> anyhow::Result<Need> {
-        // The build's plan has written this frame's block and decided the rebuild.
-        Ok(if !r.shadows.maps.is_volume() {
-            Need::Skip("opacity planes, not a volume".into())
-        } else if plan.runs(PASS_OSM) {
-            Need::Run("the opacity maps are rebuilt".into())
+        // The build's plan has written this frame's block and decided the rebuild; the volume
+        // follows it unless only the head moved (the occluder map holds the head).
+        if !r.shadows.maps.is_volume() {
+            return Ok(Need::Skip("opacity planes, not a volume".into()));
+        }
+        if !plan.runs(PASS_OSM) {
+            return Ok(Need::Skip("the opacity maps keep their build".into()));
+        }
+        let Some((built, _)) = &r.shadows.built else {
+            return Ok(Need::Skip("no build planned".into()));
+        };
+        let key = (built.uniforms, built.vertices_version);
+        let need = if r.frame.debug.force_all {
+            Need::Run("forced".into())
+        } else if r.shadows.volume_built == Some(key) {
+            Need::Skip("hair and light unchanged (the head is the occluder map's)".into())
         } else {
-            Need::Skip("the opacity maps keep their build".into())
-        })
+            Need::Run("the hair or the light frame changed".into())
+        };
+        if need.runs() {
+            r.shadows.volume_built = Some(key);
+        }
+        Ok(need)
     }
 
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
