@@ -65,6 +65,9 @@ fn uniform_members() -> Vec<(&'static str, usize)> {
         ("plane_spacing01", offset_of!(U, plane_spacing01)),
         ("deep_spacing01", offset_of!(U, deep_spacing01)),
         ("volume", offset_of!(U, volume)),
+        ("pad0", offset_of!(U, pad)),
+        ("pad1", offset_of!(U, pad) + 4),
+        ("pad2", offset_of!(U, pad) + 8),
     ]
 }
 
