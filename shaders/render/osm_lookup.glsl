@@ -25,7 +25,8 @@
 // OSM_LOOKUP_CONSTANT_ID): which planes the maps hold, OsmLookupKind::spec_value() of the block
 // the maps were last written with (0 = uniform <= 16 slices, the seed's look-up; 1 = uniform in
 // several layers; 2 = deep; 3 = a density volume, whose N cumulative R32F layers are bound as
-// osm_map0, one layer per plane: volume_cpu.rs DensityVolume::lookup_opacity). It is a constant, not a branch on the block: lavapipe (Mesa 22.3)
+// osm_map0, one layer per plane: volume_cpu.rs DensityVolume::lookup_opacity; 4 = a deep
+// density volume, its layers as osm_map0 and its first hair depths as osm_first_depth). It is a constant, not a branch on the block: lavapipe (Mesa 22.3)
 // recompiles a shader on every bind whose big branches hang on uniform values, and leaks each
 // copy (issue 18: ~4 MB a frame). No push constants.
 #ifndef OSM_LOOKUP_GLSL
@@ -38,6 +39,7 @@ const uint OSM_LOOKUP_SEED = 0u;
 const uint OSM_LOOKUP_LAYERED = 1u;
 const uint OSM_LOOKUP_DEEP = 2u;
 const uint OSM_LOOKUP_VOLUME = 3u;
+const uint OSM_LOOKUP_DEEP_VOLUME = 4u;
 
 #ifndef OSM_SET
 #define OSM_SET 0
@@ -157,6 +159,38 @@ float osm_volume_opacity(vec2 uv, float d) {
     return c0 + (c1 - c0) * f;
 }
 
+// Deep density volume: per bilinear tap, the depth behind that texel's first hair in slab
+// units, its two layers mixed (texel by texel, as osm_deep_opacity); a tap without hair adds
+// nothing. volume_cpu.rs DensityVolume::lookup_opacity.
+float osm_deep_volume_opacity(vec2 uv, float d) {
+    int r = int(osm_lookup.u.map_size);
+    float inv = 1.0 / osm_lookup.u.deep_spacing01;
+    float n = float(osm_lookup.u.slice_count);
+    vec2 x = uv * float(r) - 0.5;
+    vec2 i0 = floor(x);
+    vec2 f = x - i0;
+    float sum = 0.0;
+    for (int tap = 0; tap < 4; tap++) {
+        ivec2 o = ivec2(tap & 1, tap >> 1);
+        ivec2 texel = ivec2(i0) + o;
+        float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+        if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
+            continue;
+        }
+        float z0 = texelFetch(osm_first_depth, texel, 0).r;
+        if (isinf(z0)) {
+            continue;
+        }
+        float v = clamp((d - z0) * inv, 0.0, n);
+        float b0 = floor(v);
+        float fv = v - b0;
+        float c0 = b0 >= 1.0 ? texelFetch(osm_map0, ivec3(texel, int(b0) - 1), 0).r : 0.0;
+        float c1 = b0 < n ? texelFetch(osm_map0, ivec3(texel, int(b0)), 0).r : c0;
+        sum += w * (c0 + (c1 - c0) * fv);
+    }
+    return sum;
+}
+
 float osm_transmittance_at(OsmCoords c) {
     if (c.valid < 0.5) {
         return 1.0;
@@ -170,7 +204,9 @@ float osm_transmittance_at(OsmCoords c) {
         }
     }
     float opacity_m;
-    if (OSM_LOOKUP == OSM_LOOKUP_VOLUME) {
+    if (OSM_LOOKUP == OSM_LOOKUP_DEEP_VOLUME) {
+        opacity_m = osm_deep_volume_opacity(c.uv, c.depth01);
+    } else if (OSM_LOOKUP == OSM_LOOKUP_VOLUME) {
         opacity_m = osm_volume_opacity(c.uv, c.depth01);
     } else if (OSM_LOOKUP == OSM_LOOKUP_DEEP) {
         opacity_m = osm_deep_opacity(c.uv, c.depth01);

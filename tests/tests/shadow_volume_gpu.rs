@@ -16,6 +16,17 @@ const PROBED: AccessType = AccessType::ComputeShaderReadSampledImage;
 
 #[test]
 fn gpu_volume_matches_the_cpu_model_build_after_build() {
+    volume_matches_the_cpu_model(OsmMethod::Volume);
+}
+
+/// The deep volume: the first depths found by the walk's atomicMin (copied into the maps'
+/// first-depth map) are the CPU model's, and the slabs behind them too.
+#[test]
+fn gpu_deep_volume_matches_the_cpu_model_build_after_build() {
+    volume_matches_the_cpu_model(OsmMethod::DeepVolume { span01: 0.5 });
+}
+
+fn volume_matches_the_cpu_model(method: OsmMethod) {
     let gpu = gpu();
     let scene = OsmErrorScene::draped(
         150,
@@ -32,7 +43,7 @@ fn gpu_volume_matches_the_cpu_model_build_after_build() {
     let probe = OsmProbe::new(&gpu).unwrap();
     let reference = scene.reference_tau();
     let params = scene
-        .params_biased(slabs, map_size, 0.0, 0.5, OsmMethod::Volume)
+        .params_biased(slabs, map_size, 0.0, 0.5, method)
         .unwrap();
     let cpu = DensityVolume::build(&scene.strands(), &params).unwrap();
     let tau_cpu: Vec<f64> = scene.volume_tau(&params).unwrap();
@@ -42,6 +53,7 @@ fn gpu_volume_matches_the_cpu_model_build_after_build() {
         maps.write_uniforms(&OsmUniforms::from_params(&params).unwrap())
             .unwrap();
         assert!(maps.is_volume());
+        assert_eq!(maps.is_deep_volume(), method != OsmMethod::Volume);
         gpu.submit_and_wait(|cmd| {
             graph.begin_frame();
             pass.record_in_graph(&gpu, cmd, &mut graph, &maps, &groom.draw(), None, PROBED);
@@ -50,6 +62,28 @@ fn gpu_volume_matches_the_cpu_model_build_after_build() {
         .unwrap();
         let layers = maps.download_volume(slabs as u32, PROBED).unwrap();
         assert_eq!(layers.len(), cpu.layers().len());
+        if let Some(first) = cpu.first_depths() {
+            // The same texels hold hair (a piece landing on a texel edge could fall either side
+            // by a rounding: at most a thousandth of them), at depths equal up to f32 rounding
+            // of the light transform (the device may fuse its multiply-adds).
+            let gpu_first = maps.download_first_depth(PROBED).unwrap();
+            let one_side = gpu_first
+                .iter()
+                .zip(first)
+                .filter(|(g, c)| g.is_finite() != c.is_finite())
+                .count();
+            let worst = gpu_first
+                .iter()
+                .zip(first)
+                .filter(|(g, c)| g.is_finite() && c.is_finite())
+                .map(|(g, c)| (g - c).abs())
+                .fold(0.0_f32, f32::max);
+            let hair = first.iter().filter(|c| c.is_finite()).count();
+            println!("first depths: {hair} texels with hair, {one_side} with hair on one side only, worst |gpu - cpu| {worst:.2e}");
+            assert!(hair > 500, "{hair}");
+            assert!(one_side * 1000 <= first.len(), "{one_side}");
+            assert!(worst < 1e-5, "first depth off by {worst}");
+        }
         // The integer sums are exact; what differs is a deposit whose f32 mass (the device's
         // division and length) rounds to the unit beside the CPU's, so a texel's layers agree to
         // a unit per differing deposit: 64 units (6.4e-8 m, an optical depth of 5e-5 here) is

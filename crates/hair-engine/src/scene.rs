@@ -248,7 +248,7 @@ impl ShadowSettings {
     /// ([`PLANES_Z_BIAS`], [`VOLUME_Z_BIAS`]).
     pub fn z_bias_planes(&self) -> f32 {
         self.z_bias_planes_set.unwrap_or(match self.method {
-            PlaneMethod::Volume => VOLUME_Z_BIAS,
+            PlaneMethod::Volume | PlaneMethod::DeepVolume => VOLUME_Z_BIAS,
             PlaneMethod::Uniform | PlaneMethod::Deep => PLANES_Z_BIAS,
         })
     }

@@ -115,6 +115,13 @@ scene_enum! {
     }
 }
 
+impl PlaneMethod {
+    /// Whether the planes are a density volume's (built by compute, up to 256 slabs).
+    pub const fn is_volume(self) -> bool {
+        matches!(self, Self::Volume | Self::DeepVolume)
+    }
+}
+
 scene_enum! {
     /// `shadows.method`: where the opacity maps' planes sit.
     PlaneMethod, key = "shadows.method", {
@@ -125,6 +132,9 @@ scene_enum! {
         /// A light-space density volume splatted by compute: the seed's uniform planes, built
         /// from the segments instead of rasterised lines, up to 256 of them.
         Volume = "volume",
+        /// The density volume with deep opacity maps' placement: per texel the slabs start at
+        /// the first hair depth (`deep_span` deep in all).
+        DeepVolume = "deep-volume",
     }
 }
 

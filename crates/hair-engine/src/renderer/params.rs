@@ -80,6 +80,7 @@ pub(super) fn osm_method_of(s: &ShadowSettings) -> OsmMethod {
         PlaneMethod::Uniform => OsmMethod::Uniform,
         PlaneMethod::Deep => OsmMethod::Deep { span01: s.deep_span },
         PlaneMethod::Volume => OsmMethod::Volume,
+        PlaneMethod::DeepVolume => OsmMethod::DeepVolume { span01: s.deep_span },
     }
 }
 
@@ -89,7 +90,7 @@ pub(super) fn osm_method_of(s: &ShadowSettings) -> OsmMethod {
 /// state.
 pub(super) fn new_opacity_maps(ctx: &Arc<Context>, s: &ShadowSettings) -> anyhow::Result<OpacityMaps> {
     let (r, n) = (s.map_size as usize, s.slices as usize);
-    let maps = if s.method == PlaneMethod::Volume {
+    let maps = if s.method.is_volume() {
         OpacityMaps::with_volume_capacity(ctx, r, n).context("opacity volume")?
     } else {
         OpacityMaps::with_slice_capacity(ctx, r, n).context("opacity maps")?
@@ -99,7 +100,7 @@ pub(super) fn new_opacity_maps(ctx: &Arc<Context>, s: &ShadowSettings) -> anyhow
 
 /// Whether `maps` are what [`new_opacity_maps`] makes for `s`.
 pub(super) fn opacity_maps_fit(maps: &OpacityMaps, s: &ShadowSettings) -> bool {
-    if s.method == PlaneMethod::Volume {
+    if s.method.is_volume() {
         maps.is_allocated_for_volume(s.map_size, s.slices as usize)
     } else {
         maps.volume_capacity() == 0 && maps.is_allocated_for(s.map_size, s.slices as usize)

@@ -119,15 +119,16 @@ impl Scene {
              use at most {max_side}",
             s.map_size
         );
-        let volume = s.method == crate::scene::PlaneMethod::Volume;
+        let volume = s.method.is_volume();
         if volume {
             let bytes = volume_bytes(s.map_size, s.slices);
             if bytes > range {
                 let fits = (range / (u64::from(s.map_size).pow(2) * 4)).min(u64::from(s.slices));
                 anyhow::bail!(
-                    "shadows.method = \"volume\" at shadows.map_size = {} with shadows.slices = {} needs {} of \
+                    "shadows.method = \"{}\" at shadows.map_size = {} with shadows.slices = {} needs {} of \
                      voxels in one storage buffer, over {dev}'s maxStorageBufferRange of {}: use shadows.slices = \
                      {fits} or less at this map size, or a smaller shadows.map_size",
+                    s.method,
                     s.map_size,
                     s.slices,
                     mib(bytes),

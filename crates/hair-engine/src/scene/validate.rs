@@ -2,7 +2,7 @@
 //! it, before any device work ([`Scene::validate`]).
 
 use super::GroomSourceKind;
-use super::{limits, HeadSettings, PlaneMethod, RasterKey, RenderPath, Scene};
+use super::{limits, HeadSettings, RasterKey, RenderPath, Scene};
 use crate::error::{EngineError, EngineResult};
 
 impl Scene {
@@ -101,11 +101,12 @@ impl Scene {
         crate::renderer::material_params(m)?;
 
         let s = &self.shadows;
-        if s.method == PlaneMethod::Volume {
+        if s.method.is_volume() {
             anyhow::ensure!(
                 (4..=hair_render::shadow::MAX_VOLUME_SLABS as u32).contains(&s.slices),
-                "shadows.slices must be in 4..={} for shadows.method = \"volume\", got {}",
+                "shadows.slices must be in 4..={} for shadows.method = \"{}\", got {}",
                 hair_render::shadow::MAX_VOLUME_SLABS,
+                s.method,
                 s.slices
             );
         } else {

@@ -449,7 +449,7 @@ impl Lookup {
     pub fn mirroring(params: &OsmParams) -> Self {
         match params.method {
             OsmMethod::Uniform | OsmMethod::Volume => Self::Interpolated,
-            OsmMethod::Deep { span01 } => Self::Deep { span01 },
+            OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } => Self::Deep { span01 },
         }
     }
 }

@@ -58,6 +58,21 @@ pub enum OsmMethod {
     /// the cost follows the segments rather than their fragments, and the slab count (up to
     /// [`MAX_VOLUME_SLABS`]) costs memory, not passes.
     Volume,
+    /// The density volume with deep opacity maps' placement: per texel the slabs start at the
+    /// first hair depth `z0` (found by the same compute walk over the segments) and are `span01
+    /// / N` deep, the last also taking everything behind it. The surface layer of a dense groom
+    /// then sits in the first slabs instead of sharing one with the hair behind it.
+    DeepVolume {
+        /// Depth the slabs cover behind `z0`, `depth01` units, in (0, 1].
+        span01: f32,
+    },
+}
+
+impl OsmMethod {
+    /// Whether the planes are a density volume's layers (built by compute).
+    pub const fn is_volume(self) -> bool {
+        matches!(self, Self::Volume | Self::DeepVolume { .. })
+    }
 }
 
 /// Most slabs a density volume ([`OsmMethod::Volume`]) holds.
@@ -83,12 +98,16 @@ pub enum OsmLookupKind {
     Deep,
     /// A density volume's cumulative layers ([`OsmMethod::Volume`]), one R32F layer per plane.
     Volume,
+    /// A deep density volume's layers ([`OsmMethod::DeepVolume`]), per-tap first depths.
+    DeepVolume,
 }
 
 impl OsmLookupKind {
     /// The look-up that reads maps built from `u`.
     pub fn of(u: &OsmUniforms) -> Self {
-        if u.volume != 0 {
+        if u.volume != 0 && u.deep_spacing01 > 0.0 {
+            Self::DeepVolume
+        } else if u.volume != 0 {
             Self::Volume
         } else if u.deep_spacing01 > 0.0 {
             Self::Deep
@@ -106,6 +125,7 @@ impl OsmLookupKind {
             Self::Layered => 1,
             Self::Deep => 2,
             Self::Volume => 3,
+            Self::DeepVolume => 4,
         }
     }
 
@@ -239,7 +259,7 @@ impl OsmParams {
             settings.strand_radius_m,
             settings.strand_radius_m > 0.0,
         )?;
-        if let OsmMethod::Deep { span01 } = settings.method {
+        if let OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } = settings.method {
             check("deep span01", span01, span01 > 0.0 && span01 <= 1.0)?;
         }
         let frame = LightFrame::new(light, sphere)?;
@@ -247,7 +267,7 @@ impl OsmParams {
         let (a, b) = frame.texel_size_coefficients(settings.map_size);
         let spacing01 = match settings.method {
             OsmMethod::Uniform | OsmMethod::Volume => 1.0 / planes.count() as f32,
-            OsmMethod::Deep { span01 } => span01 / planes.count() as f32,
+            OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } => span01 / planes.count() as f32,
         };
         Ok(Self {
             frame,
@@ -268,7 +288,7 @@ impl OsmParams {
     pub fn deep_spacing01(&self) -> f32 {
         match self.method {
             OsmMethod::Uniform | OsmMethod::Volume => 0.0,
-            OsmMethod::Deep { span01 } => span01 / self.planes.count() as f32,
+            OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } => span01 / self.planes.count() as f32,
         }
     }
 
@@ -370,7 +390,7 @@ impl OsmUniforms {
     /// planes (the seed's single pass).
     pub fn from_params(params: &OsmParams) -> Result<Self, ShadowError> {
         let n = params.planes.count();
-        let volume = params.method == OsmMethod::Volume;
+        let volume = params.method.is_volume();
         let max = if volume { MAX_VOLUME_SLABS } else { MAX_GPU_SLICES };
         if n > max {
             return Err(ShadowError::BadSliceCount { count: n, max });

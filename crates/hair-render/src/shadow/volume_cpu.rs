@@ -54,6 +54,8 @@ pub struct DensityVolume {
     units: Vec<u32>,
     /// Opacity (metres of chord) in front of plane `k` per texel, same layout.
     layers: Vec<f32>,
+    /// A deep volume's first hair depth per texel (+inf where none).
+    first: Option<Vec<f32>>,
 }
 
 /// One deposit of the splat: the voxel (slab-major index) and its fixed-point mass.
@@ -65,9 +67,9 @@ pub struct Deposit {
     pub units: u32,
 }
 
-/// Where a world point falls in the volume, continuous voxel coordinates (`u R`, `v R`: the
-/// texel is their floor, as a fragment's; `depth01 N - 1/2`: slab centres at integers), with
-/// the texel side and the ray's cosine there; `None` at or behind a point light.
+/// Where a world point falls in the volume: `u R`, `v R` (the texel is their floor, as a
+/// fragment's) and `depth01`, with the texel side and the ray's cosine there; `None` at or
+/// behind a point light.
 fn voxel_coords(params: &OsmParams, world: Vec3) -> Option<(Vec3, f32, f32)> {
     let frame = &params.frame;
     let clip = frame.view_proj * world.extend(1.0);
@@ -77,7 +79,6 @@ fn voxel_coords(params: &OsmParams, world: Vec3) -> Option<(Vec3, f32, f32)> {
     let view = frame.view.transform_point3(world);
     let depth_m = -view.z;
     let r = params.map_size as f32;
-    let n = params.planes.count() as f32;
     let u = clip.x / clip.w * 0.5 + 0.5;
     let v = clip.y / clip.w * 0.5 + 0.5;
     let depth01 = (depth_m - frame.near_m) * (1.0 / (frame.far_m - frame.near_m));
@@ -86,54 +87,115 @@ fn voxel_coords(params: &OsmParams, world: Vec3) -> Option<(Vec3, f32, f32)> {
         LightProjection::Orthographic => 1.0,
         LightProjection::Perspective => depth_m / view.length(),
     };
-    Some((Vec3::new(u * r, v * r, depth01 * n - 0.5), texel_m, cos_ray))
+    Some((Vec3::new(u * r, v * r, depth01), texel_m, cos_ray))
 }
 
-/// The deposits of segment `a..b` (see the module docs), in the order the shader makes them.
-pub fn splat_segment(params: &OsmParams, a: Vec3, b: Vec3, mut deposit: impl FnMut(Deposit)) {
+/// One piece of a segment's walk: its texel (inside the map), `depth01` and chord mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplatStep {
+    /// Texel column.
+    pub i: usize,
+    /// Texel row (0 at the top).
+    pub j: usize,
+    /// Light depth, `depth01`.
+    pub depth01: f32,
+    /// Chord mass, metres (as a seed fragment carries).
+    pub mass_m: f32,
+}
+
+/// The walk of segment `a..b` (see the module docs): `ceil(max |delta|)` texels or slabs
+/// equal pieces, each midpoint's texel, depth and mass; pieces outside the map are left out.
+/// `slabs_per_depth01` is how many slabs one unit of `depth01` spans (`N`, or `N / span01` for
+/// deep slabs), which sets the steps along the light.
+fn walk_segment(params: &OsmParams, a: Vec3, b: Vec3, slabs_per_depth01: f32, mut step: impl FnMut(SplatStep)) {
     let (Some((ca, _, _)), Some((cb, _, _))) = (voxel_coords(params, a), voxel_coords(params, b)) else {
         // A segment reaching to or behind a point light: the seed's lines clip there; the
         // volume drops it (no hair sits at the light).
         return;
     };
-    let reach = (cb - ca).abs().max_element();
+    let delta = (cb - ca).abs();
+    let reach = delta.x.max(delta.y).max(delta.z * slabs_per_depth01);
     let steps = (reach.ceil() as u32).clamp(1, MAX_SPLAT_STEPS);
-    let length_m = (b - a).length();
-    let piece_m = length_m / steps as f32;
-    let r = params.map_size as i64;
-    let n = params.planes.count() as i64;
+    let piece_m = (b - a).length() / steps as f32;
+    let r = params.map_size as f32;
     for s in 0..steps {
         let t = (s as f32 + 0.5) / steps as f32;
         let p = a + (b - a) * t;
         let Some((c, texel_m, cos_ray)) = voxel_coords(params, p) else {
             continue;
         };
-        let mass_m = params.fragment_mass_m2 * piece_m / (texel_m * texel_m * cos_ray);
-        let base = c.floor();
-        let fz = c.z - base.z;
-        let (i, j, k0) = (base.x as i64, base.y as i64, base.z as i64);
-        if i < 0 || j < 0 || i >= r || j >= r {
+        let (x, y) = (c.x.floor(), c.y.floor());
+        if x < 0.0 || y < 0.0 || x >= r || y >= r {
             continue;
         }
+        step(SplatStep {
+            i: x as usize,
+            j: y as usize,
+            depth01: c.z,
+            mass_m: params.fragment_mass_m2 * piece_m / (texel_m * texel_m * cos_ray),
+        });
+    }
+}
+
+/// `(slabs per depth01, deep)` of a volume method.
+fn slab_scale(params: &OsmParams) -> (f32, bool) {
+    let n = params.planes.count() as f32;
+    match params.method {
+        OsmMethod::DeepVolume { .. } => (1.0 / params.deep_spacing01(), true),
+        _ => (n, false),
+    }
+}
+
+/// The deep volume's first hair depth per texel (row-major): the smallest `depth01` (floored
+/// at 0) of any piece of the walk in it, +inf where none.
+pub fn first_depths(strands: &Strands<'_>, params: &OsmParams) -> Vec<f32> {
+    let r = params.map_size;
+    let (per01, _) = slab_scale(params);
+    let mut first = vec![f32::INFINITY; r * r];
+    let positions = strands.positions();
+    for s in 0..strands.segment_count() {
+        let (a, b) = strands.segment_vertices(s);
+        walk_segment(params, positions[a], positions[b], per01, |p| {
+            let t = &mut first[p.j * r + p.i];
+            *t = t.min(p.depth01.max(0.0));
+        });
+    }
+    first
+}
+
+/// The deposits of segment `a..b` (see the module docs), in the order the shader makes them;
+/// `first` the per-texel first depths of a deep volume ([`first_depths`]), `None` for uniform
+/// slabs.
+pub fn splat_segment(params: &OsmParams, a: Vec3, b: Vec3, first: Option<&[f32]>, mut deposit: impl FnMut(Deposit)) {
+    let r = params.map_size;
+    let n = params.planes.count() as i64;
+    let (per01, _) = slab_scale(params);
+    walk_segment(params, a, b, per01, |p| {
+        let z = match first {
+            Some(f) => (p.depth01 - f[p.j * r + p.i]) * per01 - 0.5,
+            None => p.depth01 * per01 - 0.5,
+        };
+        let base = z.floor();
+        let fz = z - base;
         for dk in 0..2_i64 {
-            let k = (k0 + dk).clamp(0, n - 1);
+            let k = (base as i64 + dk).clamp(0, n - 1) as usize;
             let wz = if dk == 1 { fz } else { 1.0 - fz };
-            let units = (mass_m * wz * VOLUME_UNITS_PER_M + 0.5) as u32;
+            let units = (p.mass_m * wz * VOLUME_UNITS_PER_M + 0.5) as u32;
             if units > 0 {
                 deposit(Deposit {
-                    voxel: ((k * r + j) * r + i) as usize,
+                    voxel: (k * r + p.j) * r + p.i,
                     units,
                 });
             }
         }
-    }
+    });
 }
 
 impl DensityVolume {
     /// Splats every segment of `strands` and sums the layers. `params.method` must be
-    /// [`OsmMethod::Volume`] (its planes are the slabs' back faces).
+    /// [`OsmMethod::Volume`] or [`OsmMethod::DeepVolume`].
     pub fn build(strands: &Strands<'_>, params: &OsmParams) -> Result<Self, ShadowError> {
-        if params.method != OsmMethod::Volume {
+        if !params.method.is_volume() {
             return Err(ShadowError::BadParameter {
                 name: "method",
                 value: 0.0,
@@ -144,9 +206,10 @@ impl DensityVolume {
         let n = params.planes.count();
         let mut units = vec![0_u32; r * r * n];
         let positions = strands.positions();
+        let first = slab_scale(params).1.then(|| first_depths(strands, params));
         for s in 0..strands.segment_count() {
             let (a, b) = strands.segment_vertices(s);
-            splat_segment(params, positions[a], positions[b], |d| {
+            splat_segment(params, positions[a], positions[b], first.as_deref(), |d| {
                 units[d.voxel] = units[d.voxel].wrapping_add(d.units);
             });
         }
@@ -156,6 +219,7 @@ impl DensityVolume {
             slabs: n,
             units,
             layers,
+            first,
         })
     }
 
@@ -189,25 +253,53 @@ impl DensityVolume {
         self.layers[(k * self.map_size + j as usize) * self.map_size + i as usize]
     }
 
-    /// Opacity (metres of chord) at `coords`, as `osm_volume_opacity`: the biased depth in plane
-    /// units, the two planes around it bilinearly filtered and mixed.
+    /// A deep volume's first hair depths (row-major, +inf where no hair): what the GPU copies
+    /// into the first-depth map; `None` for uniform slabs.
+    pub fn first_depths(&self) -> Option<&[f32]> {
+        self.first.as_deref()
+    }
+
+    /// Opacity (metres of chord) at `coords`, as `osm_volume_opacity` (uniform slabs: the
+    /// biased depth in plane units, the two planes around it bilinearly filtered and mixed) or
+    /// `osm_deep_volume_opacity` (deep slabs: per bilinear tap, the depth behind that texel's
+    /// first hair in slab units, its two layers mixed; a tap without hair adds nothing).
     pub fn lookup_opacity(&self, params: &OsmParams, coords: &MapCoords) -> f32 {
         let n = self.slabs as f32;
         let d = coords.depth01 - params.z_bias01;
-        let v = (d * n).clamp(0.0, n);
-        let b0 = v.floor();
-        let f = v - b0;
         let taps = bilinear_taps(coords.uv, self.map_size);
-        let filtered = |k: usize| -> f32 {
-            taps.iter()
-                .map(|&((i, j), w)| w * self.layer_value(i, j, k))
-                .sum()
-        };
         // Plane b (b >= 1) is layer b - 1; plane 0 holds nothing.
-        let b0 = b0 as usize;
-        let c0 = if b0 >= 1 { filtered(b0 - 1) } else { 0.0 };
-        let c1 = if b0 < self.slabs { filtered(b0) } else { c0 };
-        c0 + (c1 - c0) * f
+        let mix = |v: f32, value: &dyn Fn(usize) -> f32| -> f32 {
+            let v = v.clamp(0.0, n);
+            let b0 = v.floor();
+            let f = v - b0;
+            let b0 = b0 as usize;
+            let c0 = if b0 >= 1 { value(b0 - 1) } else { 0.0 };
+            let c1 = if b0 < self.slabs { value(b0) } else { c0 };
+            c0 + (c1 - c0) * f
+        };
+        match &self.first {
+            None => mix(d * n, &|k| {
+                taps.iter()
+                    .map(|&((i, j), w)| w * self.layer_value(i, j, k))
+                    .sum()
+            }),
+            Some(first) => {
+                let inv = 1.0 / params.deep_spacing01();
+                let r = self.map_size as i64;
+                taps.iter()
+                    .map(|&((i, j), w)| {
+                        if i < 0 || j < 0 || i >= r || j >= r {
+                            return 0.0;
+                        }
+                        let z0 = first[(j * r + i) as usize];
+                        if z0.is_infinite() {
+                            return 0.0;
+                        }
+                        w * mix((d - z0) * inv, &|k| self.layer_value(i, j, k))
+                    })
+                    .sum()
+            }
+        }
     }
 
     /// Transmittance at `world`: `exp(-kappa * opacity)`, 0 behind the occluder, 1 where the

@@ -440,5 +440,6 @@ pub fn apply(scene: &mut Scene, c: &Candidate, z_bias_planes: f32) {
         OsmMethod::Uniform => (PlaneMethod::Uniform, s.deep_span),
         OsmMethod::Deep { span01 } => (PlaneMethod::Deep, span01),
         OsmMethod::Volume => (PlaneMethod::Volume, s.deep_span),
+        OsmMethod::DeepVolume { span01 } => (PlaneMethod::DeepVolume, span01),
     };
 }

@@ -166,7 +166,7 @@ pub fn bench_gpu_osm_scene(
                     method: method_name(method),
                     deep_span01: match method {
                         OsmMethod::Uniform | OsmMethod::Volume => 0.0,
-                        OsmMethod::Deep { span01 } => span01,
+                        OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } => span01,
                     },
                     slices,
                     map_size,
@@ -222,6 +222,7 @@ pub fn method_name(method: OsmMethod) -> &'static str {
         OsmMethod::Uniform => "osm",
         OsmMethod::Deep { .. } => "deep",
         OsmMethod::Volume => "volume",
+        OsmMethod::DeepVolume { .. } => "deep volume",
     }
 }
 

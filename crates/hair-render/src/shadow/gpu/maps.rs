@@ -95,6 +95,7 @@ pub struct OpacityMaps {
     first_depth: Image,
     first_depth_depth: Image,
     volume_units: Buffer,
+    volume_first: Buffer,
     volume: Image,
     volume_slabs: usize,
     uniforms: Buffer,
@@ -192,7 +193,8 @@ impl OpacityMaps {
             r,
             r,
             1,
-            usage,
+            // Also a copy destination: a deep volume's first depths come from a buffer.
+            usage | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
         let first_depth_depth = Image::new_2d(
             ctx,
@@ -216,6 +218,14 @@ impl OpacityMaps {
             vk::BufferUsageFlags::STORAGE_BUFFER
                 | vk::BufferUsageFlags::TRANSFER_DST
                 | vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        )?;
+        // A deep volume's first hair depths (f32 bits, atomicMin), copied into `first_depth`.
+        let volume_first = Buffer::new(
+            ctx,
+            "opacity volume first depth",
+            u64::from(vr) * u64::from(vr) * 4,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
         let mut volume = Image::new_2d_array(
@@ -283,6 +293,7 @@ impl OpacityMaps {
             first_depth,
             first_depth_depth,
             volume_units,
+            volume_first,
             volume,
             volume_slabs,
             uniforms,
@@ -365,7 +376,18 @@ impl OpacityMaps {
     /// Whether the last written block asks for a density volume (the build then splats by
     /// compute and rasterises only the occluder).
     pub fn is_volume(&self) -> bool {
-        self.lookup_kind() == OsmLookupKind::Volume
+        matches!(self.lookup_kind(), OsmLookupKind::Volume | OsmLookupKind::DeepVolume)
+    }
+
+    /// Whether the last written block asks for a deep density volume (slabs behind each
+    /// texel's first hair).
+    pub fn is_deep_volume(&self) -> bool {
+        self.lookup_kind() == OsmLookupKind::DeepVolume
+    }
+
+    /// A deep density volume's first hair depths per texel (f32 bits), R x R u32.
+    pub fn volume_first(&self) -> &Buffer {
+        &self.volume_first
     }
 
     /// The density volume's fixed-point voxel masses (zero between builds).

@@ -56,7 +56,7 @@ pub struct OsmProbePush {
 /// The probe pipeline.
 pub struct OsmProbe {
     /// One per [`OsmLookupKind`], in [`OsmLookupKind::spec_value`] order.
-    pipelines: [ComputePipeline; 4],
+    pipelines: [ComputePipeline; 5],
 }
 
 impl OsmProbe {
@@ -78,6 +78,7 @@ impl OsmProbe {
                 make(OsmLookupKind::Layered)?,
                 make(OsmLookupKind::Deep)?,
                 make(OsmLookupKind::Volume)?,
+                make(OsmLookupKind::DeepVolume)?,
             ],
         })
     }

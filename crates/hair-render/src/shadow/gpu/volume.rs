@@ -25,8 +25,8 @@ pub const SPLAT_GROUP_SIZE: u32 = 64;
 pub const SUM_GROUP_SIDE: u32 = 8;
 
 /// Bindings of `osm_volume_splat.comp`: 0 the uniform block `osm`, 1 the render vertices, 2 the
-/// line-list indices, 3 the voxel units.
-pub const VOLUME_SPLAT_BINDINGS: [BindingDesc; 4] = [
+/// line-list indices, 3 the voxel units, 4 a deep volume's first depths.
+pub const VOLUME_SPLAT_BINDINGS: [BindingDesc; 5] = [
     BindingDesc {
         binding: 0,
         kind: DescriptorKind::UniformBuffer,
@@ -47,7 +47,26 @@ pub const VOLUME_SPLAT_BINDINGS: [BindingDesc; 4] = [
         kind: DescriptorKind::StorageBuffer,
         name: "volume",
     },
+    BindingDesc {
+        binding: 4,
+        kind: DescriptorKind::StorageBuffer,
+        name: "first",
+    },
 ];
+
+/// `SPLAT_MODE` of `osm_volume_splat.comp` (specialization constant 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SplatMode {
+    /// Uniform slabs.
+    Uniform = 0,
+    /// Deep slabs behind each texel's first hair depth.
+    Deep = 1,
+    /// The first hair depth per texel (atomicMin).
+    FirstDepth = 2,
+}
+
+/// The fill value of the first depths: +inf's bits (no hair).
+const FIRST_DEPTH_CLEAR: u32 = 0x7f80_0000;
 
 /// Bindings of `osm_volume_prefix.comp`: 0 the uniform block `osm`, 1 the voxel units (summed
 /// in place).
@@ -72,9 +91,10 @@ pub struct VolumeSplatPush {
     pub segment_count: u32,
 }
 
-/// The two compute pipelines of the volume's build.
+/// The compute pipelines of the volume's build.
 pub struct VolumeBuildPass {
-    splat: ComputePipeline,
+    /// One per [`SplatMode`], in its order.
+    splat: [ComputePipeline; 3],
     sum: ComputePipeline,
 }
 
@@ -85,14 +105,21 @@ impl VolumeBuildPass {
     /// Builds both pipelines with the CPU model's constants.
     pub fn new(ctx: &Arc<Context>) -> Result<Self, ShadowError> {
         let units = VOLUME_UNITS_PER_M.to_bits();
-        let splat = ComputePipeline::new(
-            ctx,
-            "opacity volume: splat",
-            crate::shaders::OSM_VOLUME_SPLAT_COMP,
-            &VOLUME_SPLAT_BINDINGS,
-            std::mem::size_of::<VolumeSplatPush>() as u32,
-            &[(0, units), (1, MAX_SPLAT_STEPS)],
-        )?;
+        let splat = |mode: SplatMode, name: &str| {
+            ComputePipeline::new(
+                ctx,
+                name,
+                crate::shaders::OSM_VOLUME_SPLAT_COMP,
+                &VOLUME_SPLAT_BINDINGS,
+                std::mem::size_of::<VolumeSplatPush>() as u32,
+                &[(0, units), (1, MAX_SPLAT_STEPS), (2, mode as u32)],
+            )
+        };
+        let splat = [
+            splat(SplatMode::Uniform, "opacity volume: splat")?,
+            splat(SplatMode::Deep, "opacity volume: deep splat")?,
+            splat(SplatMode::FirstDepth, "opacity volume: first depth")?,
+        ];
         let sum = ComputePipeline::new(
             ctx,
             "opacity volume: sum",
@@ -104,10 +131,15 @@ impl VolumeBuildPass {
         Ok(Self { splat, sum })
     }
 
-    /// What the splat does to the maps, for a frame graph (the caller adds the hair's vertex and
-    /// index buffers as [`Self::HAIR_ACCESS`]): the voxel units added to.
+    /// What the build's first step does to the maps, for a frame graph (the caller adds the
+    /// hair's vertex and index buffers as [`Self::HAIR_ACCESS`]): the voxel units added to, or
+    /// for a deep volume the first depths filled.
     pub fn splat_uses(maps: &OpacityMaps) -> Vec<Use> {
-        vec![access(maps.volume_units(), AccessType::ComputeShaderWrite)]
+        if maps.is_deep_volume() {
+            vec![access(maps.volume_first(), AccessType::TransferWrite)]
+        } else {
+            vec![access(maps.volume_units(), AccessType::ComputeShaderWrite)]
+        }
     }
 
     /// What the sum does, for a frame graph: the voxels summed in place.
@@ -133,34 +165,103 @@ impl VolumeBuildPass {
     /// hair's buffers): splat, sum, copy, fill, with the barriers between them derived by
     /// `scope` from each step's uses.
     pub fn record_all(&self, scope: &mut PassScope<'_>, maps: &OpacityMaps, hair: &HairDraw) {
+        let deep = maps.is_deep_volume();
+        if deep {
+            // The first depths: filled with +inf, then the walk's atomicMin; the splat reads them.
+            // SAFETY: the buffer is live and TRANSFER_DST; the pass declared it TransferWrite.
+            unsafe {
+                scope.ctx().device().cmd_fill_buffer(
+                    scope.cmd(),
+                    maps.volume_first().raw(),
+                    0,
+                    vk::WHOLE_SIZE,
+                    FIRST_DEPTH_CLEAR,
+                )
+            };
+            scope.sync(&[access(maps.volume_first(), AccessType::ComputeShaderWrite)]);
+            self.dispatch_walk(scope.cmd(), maps, hair, SplatMode::FirstDepth);
+            scope.sync(&[
+                access(maps.volume_first(), AccessType::ComputeShaderReadOther),
+                access(maps.volume_units(), AccessType::ComputeShaderWrite),
+            ]);
+        }
         self.record_splat(scope.cmd(), maps, hair);
         scope.sync(&Self::sum_uses(maps));
         self.record_sum(scope.cmd(), maps);
-        scope.sync(&Self::copy_uses(maps));
+        let mut copies = Self::copy_uses(maps);
+        if deep {
+            copies.push(access(maps.volume_first(), AccessType::TransferRead));
+            copies.push(overwrite(maps.first_depth_image(), AccessType::TransferWrite));
+        }
+        scope.sync(&copies);
         self.record_copy(scope.ctx(), scope.cmd(), maps);
+        if deep {
+            Self::record_first_copy(scope.ctx(), scope.cmd(), maps);
+        }
         scope.sync(&Self::clear_uses(maps));
         Self::record_clear(scope.ctx(), scope.cmd(), maps);
     }
 
     /// Records the splat of `hair`'s segments (its index buffer read as storage: 2 indices per
-    /// segment). The block must ask for a volume ([`OpacityMaps::is_volume`]).
+    /// segment). The block must ask for a volume ([`OpacityMaps::is_volume`]); a deep one reads
+    /// the first depths [`Self::record_all`] found before.
     pub fn record_splat(&self, cmd: vk::CommandBuffer, maps: &OpacityMaps, hair: &HairDraw) {
+        let mode = if maps.is_deep_volume() {
+            SplatMode::Deep
+        } else {
+            SplatMode::Uniform
+        };
+        self.dispatch_walk(cmd, maps, hair, mode);
+    }
+
+    fn dispatch_walk(&self, cmd: vk::CommandBuffer, maps: &OpacityMaps, hair: &HairDraw, mode: SplatMode) {
         let segments = hair.index_count / 2;
         let resources = [
             Bound::Buffer(maps.uniform_buffer()),
             Bound::Buffer(hair.vertex_buffer),
             Bound::Buffer(hair.index_buffer),
             Bound::Buffer(maps.volume_units().raw()),
+            Bound::Buffer(maps.volume_first().raw()),
         ];
         let push = VolumeSplatPush {
             segment_count: segments,
         };
-        self.splat.dispatch_linear(
+        self.splat[mode as usize].dispatch_linear(
             cmd,
             &resources,
             bytemuck::bytes_of(&push),
             group_count(segments, SPLAT_GROUP_SIZE),
         );
+    }
+
+    /// Records the copy of a deep volume's first depths into the maps' first-depth image (in
+    /// [`AccessType::TransferWrite`]), where the look-up reads them.
+    pub fn record_first_copy(ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
+        let r = maps.map_size();
+        let region = vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .mip_level(0)
+                    .base_array_layer(0)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width: r,
+                height: r,
+                depth: 1,
+            });
+        // SAFETY: the buffer holds R * R floats' bits, row-major; the image is R x R R32F in
+        // TRANSFER_DST_OPTIMAL (the caller's barrier).
+        unsafe {
+            ctx.device().cmd_copy_buffer_to_image(
+                cmd,
+                maps.volume_first().raw(),
+                maps.first_depth_image().raw(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+            )
+        };
     }
 
     /// Records the in-place sum of the voxels.
