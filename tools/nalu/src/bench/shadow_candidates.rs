@@ -21,7 +21,8 @@ use super::BenchEnv;
 /// Look-up biases tried per candidate, in plane spacings (the tuning set picks one).
 const BIASES: [f32; 5] = [0.25, 0.375, 0.5, 0.75, 1.0];
 
-/// The candidates, the seed first.
+/// The candidates, the seed first: the rasterised planes (16 and 64 uniform, deep 16), the
+/// density volume and the deep density volume.
 fn candidates(quick: bool) -> Vec<Candidate> {
     let planes = |label, planes, map_size, method| Candidate {
         label,
@@ -43,6 +44,11 @@ fn candidates(quick: bool) -> Vec<Candidate> {
         volumes
             .iter()
             .map(|&(n, r)| planes("volume", n, r, OsmMethod::Volume)),
+    );
+    let deep: &[(usize, usize)] = if quick { &[(64, 256)] } else { &[(32, 256), (64, 256)] };
+    out.extend(
+        deep.iter()
+            .map(|&(n, r)| planes("deep volume 0.5", n, r, OsmMethod::DeepVolume { span01: 0.5 })),
     );
     out
 }
@@ -251,7 +257,7 @@ fn default_label(scene: &Scene) -> String {
 /// rasterised ones at their single configuration, the volumes at the cheapest two and the
 /// finest map).
 fn pictured(c: &Candidate) -> bool {
-    c.method != OsmMethod::Volume || matches!((c.planes, c.map_size), (32, 256) | (64, 256) | (64, 512))
+    !c.method.is_volume() || matches!((c.planes, c.map_size), (32, 256) | (64, 256) | (64, 512))
 }
 
 /// The scenes of the picture table: the default and Sintel (as their files are), and the default
