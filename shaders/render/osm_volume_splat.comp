@@ -93,14 +93,23 @@ void main() {
     uint steps = clamp(uint(ceil(reach)), 1u, MAX_SPLAT_STEPS);
     float piece_m = length(b - a) / float(steps);
     // Consecutive steps often land in the same voxels: their integer units are added up here
-    // and sent in one atomic when the voxel changes (the sums are the same integers).
+    // and sent in one atomic when the voxel changes (the sums are the same integers); the
+    // first-depth walk keeps its running minimum per texel the same way.
     int pending_voxel[2] = int[2](-1, -1);
     uint pending_units[2] = uint[2](0u, 0u);
+    // A directional light projects linearly: the pieces' coordinates are the ends' mixed, with
+    // the texel side and cosine of the segment's start (volume_cpu.rs walk_segment()).
+    bool orthographic = osm.u.is_perspective == 0u;
+    float ortho_texel_m = texel_m;
+    voxel_coords(a, ca, ortho_texel_m, cos_ray);
     for (uint s = 0u; s < steps; s++) {
         float t = (float(s) + 0.5) / float(steps);
-        vec3 p = a + (b - a) * t;
         vec3 c;
-        if (!voxel_coords(p, c, texel_m, cos_ray)) {
+        if (orthographic) {
+            c = ca + (cb - ca) * t;
+            texel_m = ortho_texel_m;
+            cos_ray = 1.0;
+        } else if (!voxel_coords(a + (b - a) * t, c, texel_m, cos_ray)) {
             continue;
         }
         vec2 xy = floor(c.xy);
@@ -111,7 +120,15 @@ void main() {
         int column = texel.y * r + texel.x;
         if (SPLAT_MODE == 2u) {
             // Non-negative floats order as their bits.
-            atomicMin(first.bits[column], floatBitsToUint(max(c.z, 0.0)));
+            uint bits = floatBitsToUint(max(c.z, 0.0));
+            if (column != pending_voxel[0]) {
+                if (pending_voxel[0] >= 0) {
+                    atomicMin(first.bits[pending_voxel[0]], pending_units[0]);
+                }
+                pending_voxel[0] = column;
+                pending_units[0] = bits;
+            }
+            pending_units[0] = min(pending_units[0], bits);
             continue;
         }
         float mass_m = osm.u.fragment_mass_m2 * piece_m / (texel_m * texel_m * cos_ray);
@@ -134,6 +151,12 @@ void main() {
             }
             pending_units[dk] += units;
         }
+    }
+    if (SPLAT_MODE == 2u) {
+        if (pending_voxel[0] >= 0) {
+            atomicMin(first.bits[pending_voxel[0]], pending_units[0]);
+        }
+        return;
     }
     for (int dk = 0; dk < 2; dk++) {
         if (pending_units[dk] > 0u) {

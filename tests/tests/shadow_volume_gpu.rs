@@ -42,9 +42,7 @@ fn volume_matches_the_cpu_model(method: OsmMethod) {
     let pass = OsmBuildPass::new(&gpu).unwrap();
     let probe = OsmProbe::new(&gpu).unwrap();
     let reference = scene.reference_tau();
-    let params = scene
-        .params_biased(slabs, map_size, 0.0, 0.5, method)
-        .unwrap();
+    let params = scene.params_biased(slabs, map_size, 0.0, 0.5, method).unwrap();
     let cpu = DensityVolume::build(&scene.strands(), &params).unwrap();
     let tau_cpu: Vec<f64> = scene.volume_tau(&params).unwrap();
     let mut graph = FrameGraph::new();

@@ -203,12 +203,13 @@ pub struct ShadowSettings {
     /// a density volume.
     pub slices: u32,
     /// Where the planes sit: `"volume"` (the default: a density volume splatted by compute),
-    /// `"uniform"` (the seed's planes, spread through the hair's bounding sphere) or `"deep"`
-    /// (deep opacity maps: from the first hair depth in each texel). The seed's shadows are
+    /// `"deep-volume"` (the volume's slabs from the first hair depth in each texel), `"uniform"`
+    /// (the seed's planes, spread through the hair's bounding sphere) or `"deep"` (deep opacity
+    /// maps: from the first hair depth in each texel). The seed's shadows are
     /// `method = "uniform"`, `slices = 16`, `map_size = 512`.
     pub method: PlaneMethod,
-    /// Depth the deep planes cover behind the first hair, as a fraction of the bounding
-    /// sphere's depth range, in (0, 1].
+    /// Depth the deep planes (or the deep volume's slabs) cover behind the first hair, as a
+    /// fraction of the bounding sphere's depth range, in (0, 1].
     pub deep_span: f32,
     /// Map side (texels).
     pub map_size: u32,

@@ -288,7 +288,9 @@ impl OsmParams {
     pub fn deep_spacing01(&self) -> f32 {
         match self.method {
             OsmMethod::Uniform | OsmMethod::Volume => 0.0,
-            OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } => span01 / self.planes.count() as f32,
+            OsmMethod::Deep { span01 } | OsmMethod::DeepVolume { span01 } => {
+                span01 / self.planes.count() as f32
+            }
         }
     }
 

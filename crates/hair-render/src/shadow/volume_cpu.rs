@@ -107,7 +107,13 @@ pub struct SplatStep {
 /// equal pieces, each midpoint's texel, depth and mass; pieces outside the map are left out.
 /// `slabs_per_depth01` is how many slabs one unit of `depth01` spans (`N`, or `N / span01` for
 /// deep slabs), which sets the steps along the light.
-fn walk_segment(params: &OsmParams, a: Vec3, b: Vec3, slabs_per_depth01: f32, mut step: impl FnMut(SplatStep)) {
+fn walk_segment(
+    params: &OsmParams,
+    a: Vec3,
+    b: Vec3,
+    slabs_per_depth01: f32,
+    mut step: impl FnMut(SplatStep),
+) {
     let (Some((ca, _, _)), Some((cb, _, _))) = (voxel_coords(params, a), voxel_coords(params, b)) else {
         // A segment reaching to or behind a point light: the seed's lines clip there; the
         // volume drops it (no hair sits at the light).
@@ -118,11 +124,19 @@ fn walk_segment(params: &OsmParams, a: Vec3, b: Vec3, slabs_per_depth01: f32, mu
     let steps = (reach.ceil() as u32).clamp(1, MAX_SPLAT_STEPS);
     let piece_m = (b - a).length() / steps as f32;
     let r = params.map_size as f32;
+    // A directional light projects linearly: the pieces' coordinates are the ends' mixed,
+    // with one texel side and cosine for the whole segment (a point light projects each).
+    let orthographic = params.frame.projection == LightProjection::Orthographic;
+    let (_, ortho_texel_m, _) = voxel_coords(params, a).unwrap_or((Vec3::ZERO, 1.0, 1.0));
     for s in 0..steps {
         let t = (s as f32 + 0.5) / steps as f32;
-        let p = a + (b - a) * t;
-        let Some((c, texel_m, cos_ray)) = voxel_coords(params, p) else {
-            continue;
+        let (c, texel_m, cos_ray) = if orthographic {
+            (ca + (cb - ca) * t, ortho_texel_m, 1.0)
+        } else {
+            let Some(v) = voxel_coords(params, a + (b - a) * t) else {
+                continue;
+            };
+            v
         };
         let (x, y) = (c.x.floor(), c.y.floor());
         if x < 0.0 || y < 0.0 || x >= r || y >= r {
@@ -166,7 +180,13 @@ pub fn first_depths(strands: &Strands<'_>, params: &OsmParams) -> Vec<f32> {
 /// The deposits of segment `a..b` (see the module docs), in the order the shader makes them;
 /// `first` the per-texel first depths of a deep volume ([`first_depths`]), `None` for uniform
 /// slabs.
-pub fn splat_segment(params: &OsmParams, a: Vec3, b: Vec3, first: Option<&[f32]>, mut deposit: impl FnMut(Deposit)) {
+pub fn splat_segment(
+    params: &OsmParams,
+    a: Vec3,
+    b: Vec3,
+    first: Option<&[f32]>,
+    mut deposit: impl FnMut(Deposit),
+) {
     let r = params.map_size;
     let n = params.planes.count() as i64;
     let (per01, _) = slab_scale(params);

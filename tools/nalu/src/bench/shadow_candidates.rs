@@ -45,7 +45,11 @@ fn candidates(quick: bool) -> Vec<Candidate> {
             .iter()
             .map(|&(n, r)| planes("volume", n, r, OsmMethod::Volume)),
     );
-    let deep: &[(usize, usize)] = if quick { &[(64, 256)] } else { &[(32, 256), (64, 256)] };
+    let deep: &[(usize, usize)] = if quick {
+        &[(64, 256)]
+    } else {
+        &[(32, 256), (64, 256)]
+    };
     out.extend(
         deep.iter()
             .map(|&(n, r)| planes("deep volume 0.5", n, r, OsmMethod::DeepVolume { span01: 0.5 })),

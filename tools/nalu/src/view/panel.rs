@@ -392,6 +392,8 @@ mod tests {
             s.validate().unwrap();
             s.shadows.method = PlaneMethod::Volume;
             s.validate().unwrap();
+            s.shadows.method = PlaneMethod::DeepVolume;
+            s.validate().unwrap();
         }
         for (&m, &l) in MAP_SIZES.iter().zip(LUT_SIZES) {
             let mut s = Scene::default();

@@ -225,7 +225,9 @@ impl OpacityMaps {
             ctx,
             "opacity volume first depth",
             u64::from(vr) * u64::from(vr) * 4,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
+            vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::TRANSFER_DST
+                | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuOnly,
         )?;
         let mut volume = Image::new_2d_array(
@@ -376,7 +378,10 @@ impl OpacityMaps {
     /// Whether the last written block asks for a density volume (the build then splats by
     /// compute and rasterises only the occluder).
     pub fn is_volume(&self) -> bool {
-        matches!(self.lookup_kind(), OsmLookupKind::Volume | OsmLookupKind::DeepVolume)
+        matches!(
+            self.lookup_kind(),
+            OsmLookupKind::Volume | OsmLookupKind::DeepVolume
+        )
     }
 
     /// Whether the last written block asks for a deep density volume (slabs behind each
