@@ -97,19 +97,13 @@ void main() {
     // first-depth walk keeps its running minimum per texel the same way.
     int pending_voxel[2] = int[2](-1, -1);
     uint pending_units[2] = uint[2](0u, 0u);
-    // A directional light projects linearly: the pieces' coordinates are the ends' mixed, with
-    // the texel side and cosine of the segment's start (volume_cpu.rs walk_segment()).
-    bool orthographic = osm.u.is_perspective == 0u;
-    float ortho_texel_m = texel_m;
-    voxel_coords(a, ca, ortho_texel_m, cos_ray);
+    // Every piece is projected: a branch on the uniform block (a directional light's linear
+    // projection, say) makes lavapipe recompile the shader at each bind and leak the copy
+    // (issue 18; tools/nalu/tests/robustness.rs measured 0.4 MB a frame).
     for (uint s = 0u; s < steps; s++) {
         float t = (float(s) + 0.5) / float(steps);
         vec3 c;
-        if (orthographic) {
-            c = ca + (cb - ca) * t;
-            texel_m = ortho_texel_m;
-            cos_ray = 1.0;
-        } else if (!voxel_coords(a + (b - a) * t, c, texel_m, cos_ray)) {
+        if (!voxel_coords(a + (b - a) * t, c, texel_m, cos_ray)) {
             continue;
         }
         vec2 xy = floor(c.xy);

@@ -46,17 +46,25 @@ fn frames_of(doc: &serde_json::Value, pass: &str) -> u64 {
 
 #[test]
 fn memory_stays_flat_while_the_opacity_maps_are_rebuilt_every_frame() {
+    // The default density volume, then the deep one (their walk once branched on the uniform
+    // block and leaked 0.4 MB a frame the same way).
+    memory_stays_flat_with("volume", 300);
+    memory_stays_flat_with("deep-volume", 200);
+}
+
+fn memory_stays_flat_with(method: &str, frames: u64) {
     // A small groom whose head shakes: the simulation, the opacity maps and the main pass run
     // in every frame. Before the fix each frame leaked a recompiled shader (~4 MB).
-    let dir = temp_dir("rss");
+    let dir = temp_dir(&format!("rss-{method}"));
     let scene = dir.join("shake.toml");
     std::fs::write(
         &scene,
-        "[groom]\nguide_count = 60\nhair_count = 200\n[shadows]\nmap_size = 64\n\
-         [motion]\npreset = \"shake\"\n[sim]\nsettle_s = 0.0\n",
+        format!(
+            "[groom]\nguide_count = 60\nhair_count = 200\n[shadows]\nmap_size = 64\nmethod = \"{method}\"\n\
+             [motion]\npreset = \"shake\"\n[sim]\nsettle_s = 0.0\n"
+        ),
     )
     .unwrap();
-    let frames = 300;
     let doc = profile_json(&[
         "--frames",
         &frames.to_string(),
@@ -74,7 +82,7 @@ fn memory_stays_flat_while_the_opacity_maps_are_rebuilt_every_frame() {
     let last = doc["rss_mib"]["after_last_frame"]
         .as_f64()
         .expect("RSS after the last frame");
-    println!("resident memory over {frames} frames: {first:.1} -> {last:.1} MiB");
+    println!("{method}: resident memory over {frames} frames: {first:.1} -> {last:.1} MiB");
     assert!(
         last - first <= 32.0,
         "grew {:.1} MiB over {frames} frames",

@@ -124,19 +124,10 @@ fn walk_segment(
     let steps = (reach.ceil() as u32).clamp(1, MAX_SPLAT_STEPS);
     let piece_m = (b - a).length() / steps as f32;
     let r = params.map_size as f32;
-    // A directional light projects linearly: the pieces' coordinates are the ends' mixed,
-    // with one texel side and cosine for the whole segment (a point light projects each).
-    let orthographic = params.frame.projection == LightProjection::Orthographic;
-    let (_, ortho_texel_m, _) = voxel_coords(params, a).unwrap_or((Vec3::ZERO, 1.0, 1.0));
     for s in 0..steps {
         let t = (s as f32 + 0.5) / steps as f32;
-        let (c, texel_m, cos_ray) = if orthographic {
-            (ca + (cb - ca) * t, ortho_texel_m, 1.0)
-        } else {
-            let Some(v) = voxel_coords(params, a + (b - a) * t) else {
-                continue;
-            };
-            v
+        let Some((c, texel_m, cos_ray)) = voxel_coords(params, a + (b - a) * t) else {
+            continue;
         };
         let (x, y) = (c.x.floor(), c.y.floor());
         if x < 0.0 || y < 0.0 || x >= r || y >= r {
