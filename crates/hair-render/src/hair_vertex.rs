@@ -96,6 +96,7 @@ mod tests {
         for (name, spirv) in [
             ("hair_shade.comp", crate::shaders::HAIR_SHADE_COMP),
             ("hair_raster.comp", crate::shaders::HAIR_RASTER_COMP),
+            ("osm_volume_splat.comp", crate::shaders::OSM_VOLUME_SPLAT_COMP),
         ] {
             vk_core::reflect::check_struct(
                 spirv,

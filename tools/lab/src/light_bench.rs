@@ -270,10 +270,7 @@ pub fn light_bench(
         },
         progress,
     )?;
-    let mut key_only = scene.clone();
-    key_only.material.multiple_scattering = 0.0;
-    key_only.material.dual_scattering = false;
-    key_only.light.ambient = [0.0; 3];
+    let key_only = crate::shadow_image_bench::key_light_only(&scene);
     let (radiance, _, ms) = frame_radiance(ctx, &key_only, width, height)?;
     let (check, _) = measure(
         name,

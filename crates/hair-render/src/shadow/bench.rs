@@ -115,19 +115,7 @@ impl OsmErrorScene {
         z_bias_m: f32,
         method: OsmMethod,
     ) -> Result<OsmParams, ShadowError> {
-        OsmParams::new(
-            &self.light,
-            &self.sphere,
-            &OsmSettings {
-                slices,
-                map_size,
-                kappa_per_m: self.kappa_per_m,
-                z_bias_m,
-                z_bias_planes: 0.0,
-                strand_radius_m: self.groom.radius_m,
-                method,
-            },
-        )
+        self.params_biased(slices, map_size, z_bias_m, 0.0, method)
     }
 
     /// Parameters with a bias in metres and in plane spacings, the planes placed by `method`.

@@ -58,7 +58,7 @@ fn candidates(quick: bool) -> Vec<Candidate> {
 }
 
 /// A scene's render hairs (rest pose, the f64 chain) as a test groom, its light and extinction.
-fn scene_groom(scene: &Scene) -> anyhow::Result<(TestGroom, Light, f32)> {
+pub(super) fn scene_groom(scene: &Scene) -> anyhow::Result<(TestGroom, Light, f32)> {
     let geometry = scene.build_geometry().context("building the scene's geometry")?;
     let hairs = geometry.render_hairs_ref()?;
     let groom = TestGroom {

@@ -7,8 +7,6 @@ use anyhow::Context as _;
 use glam::Vec3;
 use hair_render::shadow::bench::{bench_osm_error, OsmErrorRow, OsmErrorScene, BENCH_Z_BIAS_M, DEEP_SPAN01};
 use hair_render::shadow::gpu::{bench_gpu_osm, bench_gpu_osm_scene, GpuBenchConfig, GpuOsmRow};
-use hair_render::shadow::light_space::BoundingSphere;
-use hair_render::shadow::test_groom::TestGroom;
 use hair_render::shadow::{ErrorStats, Light, OsmMethod};
 
 use super::output::{Cell, Plot, Scale, ScatterPlot, Series, SeriesStyle, SweepReport, Table};
@@ -64,23 +62,7 @@ fn quick_rows(env: &BenchEnv) -> anyhow::Result<(Vec<GpuOsmRow>, Vec<OsmErrorRow
 /// render-hair vertices. The strand radius is the scene's (half the strand width). The head is
 /// not drawn into these maps (hair-on-hair error, as for the draped groom).
 fn default_groom_scene() -> anyhow::Result<OsmErrorScene> {
-    use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
-    let scene = hair_engine::scene::Scene::default();
-    let geometry = default_scene_geometry(&default_assets_dir(), &SceneParams::default())
-        .context("building the default scene")?;
-    let hairs = geometry.render_hairs_ref()?;
-    let groom = TestGroom {
-        positions: hairs.iter().map(|v| v.position.as_vec3()).collect(),
-        vertices_per_hair: geometry.points_per_hair(),
-        radius_m: scene.material.strand_width_m * 0.5,
-        head: BoundingSphere {
-            center: Vec3::ZERO,
-            radius_m: 0.08,
-        },
-    };
-    let light = Light::Directional {
-        toward_light: Vec3::from_array(scene.light.toward),
-    };
+    let (groom, light, _) = super::shadow_candidates::scene_groom(&hair_engine::scene::Scene::default())?;
     Ok(OsmErrorScene::new(groom, light)?)
 }
 

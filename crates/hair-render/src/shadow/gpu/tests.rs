@@ -132,7 +132,7 @@ fn hair_vertex_input_reads_render_vertex_fields() {
 }
 
 #[test]
-fn volume_bindings_push_constants_and_vertex_match_the_shaders() {
+fn volume_bindings_and_push_constants_match_the_shaders() {
     check_bindings(OSM_VOLUME_SPLAT_COMP, &VOLUME_SPLAT_BINDINGS).unwrap();
     check_bindings(OSM_VOLUME_PREFIX_COMP, &VOLUME_PREFIX_BINDINGS).unwrap();
     check_struct(
@@ -142,17 +142,5 @@ fn volume_bindings_push_constants_and_vertex_match_the_shaders() {
         size_of::<VolumeSplatPush>(),
     )
     .unwrap();
-    // The splat reads the render vertex through common/render_vertex.glsl.
-    check_struct(
-        OSM_VOLUME_SPLAT_COMP,
-        "RenderVertex",
-        &[
-            ("position", offset_of!(HairVertex, position)),
-            ("s", offset_of!(HairVertex, s)),
-            ("tangent", offset_of!(HairVertex, tangent)),
-            ("hair_id", offset_of!(HairVertex, hair_id)),
-        ],
-        size_of::<HairVertex>(),
-    )
-    .unwrap();
+    // The splat's RenderVertex is checked with the other readers in hair_vertex.rs.
 }

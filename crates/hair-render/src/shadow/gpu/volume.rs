@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use vk_core::access::AccessType;
 use vk_core::graph::{access, overwrite, PassScope, Use};
 use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
-use vk_core::{group_count, vk, Context};
+use vk_core::{group_count, vk, Buffer, Context, Image};
 
 use super::maps::OpacityMaps;
 use super::HairDraw;
@@ -237,31 +237,14 @@ impl VolumeBuildPass {
     /// Records the copy of a deep volume's first depths into the maps' first-depth image (in
     /// [`AccessType::TransferWrite`]), where the look-up reads them.
     pub fn record_first_copy(ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
-        let r = maps.map_size();
-        let region = vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .mip_level(0)
-                    .base_array_layer(0)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: r,
-                height: r,
-                depth: 1,
-            });
-        // SAFETY: the buffer holds R * R floats' bits, row-major; the image is R x R R32F in
-        // TRANSFER_DST_OPTIMAL (the caller's barrier).
-        unsafe {
-            ctx.device().cmd_copy_buffer_to_image(
-                cmd,
-                maps.volume_first().raw(),
-                maps.first_depth_image().raw(),
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
-            )
-        };
+        copy_into_layers(
+            ctx,
+            cmd,
+            maps.volume_first(),
+            maps.first_depth_image(),
+            maps.map_size(),
+            1,
+        );
     }
 
     /// Records the in-place sum of the voxels.
@@ -277,36 +260,18 @@ impl VolumeBuildPass {
     /// Records the copy of the summed voxels (the first `slice_count` slabs of the written
     /// block) into the layers, which must be in [`AccessType::TransferWrite`].
     pub fn record_copy(&self, ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
-        let r = maps.map_size();
         let slabs = maps
             .uniforms()
             .map_or(1, |u| u.slice_count)
             .min(maps.volume_image().layers());
-        let region = vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .mip_level(0)
-                    .base_array_layer(0)
-                    .layer_count(slabs),
-            )
-            .image_extent(vk::Extent3D {
-                width: r,
-                height: r,
-                depth: 1,
-            });
-        // SAFETY: the buffer holds R * R * capacity floats, slab-major, tightly packed (row length
-        // and image height 0); the image has at least `slabs` layers of R x R and is in
-        // TRANSFER_DST_OPTIMAL (the caller's barrier).
-        unsafe {
-            ctx.device().cmd_copy_buffer_to_image(
-                cmd,
-                maps.volume_units().raw(),
-                maps.volume_image().raw(),
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
-            )
-        };
+        copy_into_layers(
+            ctx,
+            cmd,
+            maps.volume_units(),
+            maps.volume_image(),
+            maps.map_size(),
+            slabs,
+        );
     }
 
     /// Records the fill of the voxels with zeros (they must be in [`AccessType::TransferWrite`]).
@@ -317,4 +282,41 @@ impl VolumeBuildPass {
                 .cmd_fill_buffer(cmd, maps.volume_units().raw(), 0, vk::WHOLE_SIZE, 0)
         };
     }
+}
+
+/// Copies `layers` tightly packed R x R layers of 4-byte texels from `buffer` into the first
+/// `layers` layers of `image` (in TRANSFER_DST_OPTIMAL: the caller's barrier).
+fn copy_into_layers(
+    ctx: &Context,
+    cmd: vk::CommandBuffer,
+    buffer: &Buffer,
+    image: &Image,
+    r: u32,
+    layers: u32,
+) {
+    let region = vk::BufferImageCopy::default()
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .mip_level(0)
+                .base_array_layer(0)
+                .layer_count(layers),
+        )
+        .image_extent(vk::Extent3D {
+            width: r,
+            height: r,
+            depth: 1,
+        });
+    // SAFETY: the callers' buffers hold at least R * R * layers texels, slab-major and tightly
+    // packed (row length and image height 0), their images at least `layers` layers of R x R,
+    // in TRANSFER_DST_OPTIMAL after their barriers.
+    unsafe {
+        ctx.device().cmd_copy_buffer_to_image(
+            cmd,
+            buffer.raw(),
+            image.raw(),
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &[region],
+        )
+    };
 }
