@@ -109,27 +109,37 @@ float osm_uniform_opacity(vec2 uv, float d) {
     return sum;
 }
 
+// Bilinear tap `tap` (0..3) at uv, fetched by hand where each texel has its own first hair
+// depth: its texel, weight and first depth z0; false outside the map (clamp-to-border: zero
+// opacity) or where the texel holds no hair. The deep planes and the deep volume read through it.
+bool osm_first_depth_tap(vec2 uv, int tap, out ivec2 texel, out float w, out float z0) {
+    int r = int(osm_lookup.u.map_size);
+    vec2 x = uv * float(r) - 0.5;
+    vec2 i0 = floor(x);
+    vec2 f = x - i0;
+    ivec2 o = ivec2(tap & 1, tap >> 1);
+    texel = ivec2(i0) + o;
+    w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+    z0 = 0.0;
+    if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
+        return false;
+    }
+    z0 = texelFetch(osm_first_depth, texel, 0).r;
+    return !isinf(z0);
+}
+
 // Deep planes: each of the 4 bilinear taps has its own first depth z0, so the taps are fetched
 // texel by texel and weighted by hand (clamp-to-border: zero outside the map and where a texel
 // holds no hair).
 float osm_deep_opacity(vec2 uv, float d) {
-    int r = int(osm_lookup.u.map_size);
     float s = osm_lookup.u.deep_spacing01;
     float inv = 1.0 / s;
     float n = float(osm_lookup.u.slice_count);
-    vec2 x = uv * float(r) - 0.5;
-    vec2 i0 = floor(x);
-    vec2 f = x - i0;
     float sum = 0.0;
     for (int tap = 0; tap < 4; tap++) {
-        ivec2 o = ivec2(tap & 1, tap >> 1);
-        ivec2 texel = ivec2(i0) + o;
-        float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-        if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
-            continue;
-        }
-        float z0 = texelFetch(osm_first_depth, texel, 0).r;
-        if (isinf(z0)) {
+        ivec2 texel;
+        float w, z0;
+        if (!osm_first_depth_tap(uv, tap, texel, w, z0)) {
             continue;
         }
         float dc = min(d, z0 + n * s);
@@ -163,22 +173,13 @@ float osm_volume_opacity(vec2 uv, float d) {
 // units, its two layers mixed (texel by texel, as osm_deep_opacity); a tap without hair adds
 // nothing. volume_cpu.rs DensityVolume::lookup_opacity.
 float osm_deep_volume_opacity(vec2 uv, float d) {
-    int r = int(osm_lookup.u.map_size);
     float inv = 1.0 / osm_lookup.u.deep_spacing01;
     float n = float(osm_lookup.u.slice_count);
-    vec2 x = uv * float(r) - 0.5;
-    vec2 i0 = floor(x);
-    vec2 f = x - i0;
     float sum = 0.0;
     for (int tap = 0; tap < 4; tap++) {
-        ivec2 o = ivec2(tap & 1, tap >> 1);
-        ivec2 texel = ivec2(i0) + o;
-        float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-        if (any(lessThan(texel, ivec2(0))) || any(greaterThanEqual(texel, ivec2(r)))) {
-            continue;
-        }
-        float z0 = texelFetch(osm_first_depth, texel, 0).r;
-        if (isinf(z0)) {
+        ivec2 texel;
+        float w, z0;
+        if (!osm_first_depth_tap(uv, tap, texel, w, z0)) {
             continue;
         }
         float v = clamp((d - z0) * inv, 0.0, n);

@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use hair_render::fragment_list::linear;
-use hair_trace::{TraceImage, TraceSettings, Tracer, Transport};
+use hair_trace::{TraceCamera, TraceImage, TraceSettings, Tracer, Transport};
 use vk_core::Context;
 
 use crate::image_compare::{compare, ImageComparison, LinearImage};
@@ -224,6 +224,21 @@ pub(crate) fn frame_radiance(
     Ok((radiance, srgb, ms))
 }
 
+/// The reference (seed 1, with its wall seconds) and a second trace of it (seed 2) whose
+/// difference from it is the reference's own noise.
+pub(crate) fn trace_twice(
+    tracer: &Tracer<'_>,
+    camera: &TraceCamera,
+    settings: &dyn Fn(u64) -> TraceSettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> anyhow::Result<(TraceImage, TraceImage, f64)> {
+    let start = Instant::now();
+    let reference = tracer.render(camera, &settings(1), progress)?;
+    let trace_s = start.elapsed().as_secs_f64();
+    let second = tracer.render(camera, &settings(2), progress)?;
+    Ok((reference, second, trace_s))
+}
+
 /// Traces `scene` and measures the frame's variants against it; `progress(rows, rows)` per
 /// traced row.
 pub fn light_bench(
@@ -246,10 +261,7 @@ pub fn light_bench(
         transport: Transport::Full,
         seed,
     };
-    let start = Instant::now();
-    let reference = tracer.render(&inputs.camera, &settings(1), progress)?;
-    let trace_s = start.elapsed().as_secs_f64();
-    let second = tracer.render(&inputs.camera, &settings(2), progress)?;
+    let (reference, second, trace_s) = trace_twice(&tracer, &inputs.camera, &settings, progress)?;
     let mut rows = Vec::new();
     let (noise, _) = measure(
         name,

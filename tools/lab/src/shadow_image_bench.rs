@@ -15,7 +15,7 @@ use anyhow::Context as _;
 use hair_trace::{TraceSettings, Tracer, Transport};
 use vk_core::Context;
 
-use crate::light_bench::{frame_radiance, hair_mask, measure_blocks, LightRow};
+use crate::light_bench::{frame_radiance, hair_mask, measure_blocks, trace_twice, LightRow};
 use crate::trace_scene::{srgb8_through_film, trace_inputs};
 use hair_engine::scene::{MotionPreset, Scene};
 
@@ -70,8 +70,7 @@ pub fn shadow_image_bench(
         transport: Transport::SingleScattering,
         seed,
     };
-    let reference = tracer.render(&inputs.camera, &settings(1), progress)?;
-    let second = tracer.render(&inputs.camera, &settings(2), progress)?;
+    let (reference, second, _) = trace_twice(&tracer, &inputs.camera, &settings, progress)?;
     let (noise, _) = measure_blocks(
         name,
         "traced single, 2nd seed".into(),

@@ -133,7 +133,8 @@ pub struct SettleOutcome {
 pub const PASS_OSM: &str = "opacity maps";
 /// Pass name: the deep opacity maps' first-depth pre-pass (skipped for uniform planes).
 pub const PASS_OSM_FIRST_DEPTH: &str = "opacity first depth";
-/// Pass name: the density volume's splat and sum (`shadows.method = "volume"`; skipped otherwise).
+/// Pass name: the density volume's compute build (`shadows.method = "volume"` or
+/// `"deep-volume"`; skipped otherwise).
 pub const PASS_OSM_VOLUME: &str = "opacity volume";
 /// Pass name: head and hair into the colour target.
 pub const PASS_MAIN: &str = "main";

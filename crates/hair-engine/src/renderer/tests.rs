@@ -149,7 +149,7 @@ fn forced_pixels(r: &mut Renderer, dt_s: f64) -> Vec<u8> {
     // uniform planes.
     let sim_on = r.scene.sim.enabled;
     let deep = r.scene.shadows.method == PlaneMethod::Deep;
-    let volume = r.scene.shadows.method == PlaneMethod::Volume;
+    let volume = r.scene.shadows.method.is_volume();
     // The debug views are off.
     let views = Renderer::debug_views();
     let expect: Vec<&str> = frame_passes(r.render_path())

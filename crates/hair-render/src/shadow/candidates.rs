@@ -15,8 +15,6 @@
 //! tau, `tests/tests/shadow_volume_gpu.rs`; the rasterised maps within their line-rule tolerance,
 //! `shadow_gpu.rs`), so the models stand in for the devices here.
 
-use glam::Vec3;
-
 use super::osm_cpu::{transmittance, Lookup, OpacityFragments};
 use super::reference::parallel_map;
 use super::test_groom::TestGroom;
@@ -182,11 +180,6 @@ impl ShadowCase {
             banding_noise: banding_noise(&errors),
         })
     }
-
-    /// The light-space point of sample `i` (for pictures and checks).
-    pub fn sample_position(&self, i: usize) -> Vec3 {
-        self.groom.positions[self.samples[i]]
-    }
 }
 
 /// One shadow structure.
@@ -296,6 +289,7 @@ pub fn tuned_biases(rows: &[CandidateRow]) -> Vec<(Candidate, f32)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     /// An error that repeats with the plane spacing scores its amplitude; a constant or a
     /// depth-smooth error of the same size scores (near) nothing: the measure tells banded from

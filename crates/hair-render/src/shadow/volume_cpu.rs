@@ -44,15 +44,14 @@ pub const VOLUME_UNITS_PER_M: f32 = 1.0e9;
 /// deposits in longer steps; render-hair segments are a few texels).
 pub const MAX_SPLAT_STEPS: u32 = 64;
 
-/// A light-space density volume: per texel and slab the splatted chord mass, and the cumulative
-/// layers the look-up reads.
+/// A light-space density volume: per texel the cumulative layers of the splatted chord mass that
+/// the look-up reads.
 #[derive(Debug, Clone)]
 pub struct DensityVolume {
     map_size: usize,
     slabs: usize,
-    /// Fixed-point mass per voxel, slab-major (`[k][j][i]`, row 0 at the top).
-    units: Vec<u32>,
-    /// Opacity (metres of chord) in front of plane `k` per texel, same layout.
+    /// Opacity (metres of chord) in front of plane `k` per texel, slab-major (`[k][j][i]`, row 0
+    /// at the top).
     layers: Vec<f32>,
     /// A deep volume's first hair depth per texel (+inf where none).
     first: Option<Vec<f32>>,
@@ -228,7 +227,6 @@ impl DensityVolume {
         Ok(Self {
             map_size: r,
             slabs: n,
-            units,
             layers,
             first,
         })
@@ -242,11 +240,6 @@ impl DensityVolume {
     /// Slabs (and layers).
     pub fn slabs(&self) -> usize {
         self.slabs
-    }
-
-    /// The fixed-point mass per voxel, slab-major.
-    pub fn units(&self) -> &[u32] {
-        &self.units
     }
 
     /// The cumulative layers, slab-major: what the GPU's volume image holds (layer `k`, row-major,

@@ -256,11 +256,7 @@ impl OpacityMaps {
         uniforms.write_pod(&[blank])?;
         ctx.submit_and_wait(|cmd| {
             // The splat adds to zero (each build fills the buffer again after its copy).
-            // SAFETY: the buffer is live, not in use, and TRANSFER_DST.
-            unsafe {
-                ctx.device()
-                    .cmd_fill_buffer(cmd, volume_units.raw(), 0, vk::WHOLE_SIZE, 0)
-            };
+            super::volume::fill_buffer(ctx, cmd, &volume_units, 0);
             vk_core::access::cmd_buffer_barrier(
                 ctx,
                 cmd,

@@ -168,16 +168,8 @@ impl VolumeBuildPass {
         let deep = maps.is_deep_volume();
         if deep {
             // The first depths: filled with +inf, then the walk's atomicMin; the splat reads them.
-            // SAFETY: the buffer is live and TRANSFER_DST; the pass declared it TransferWrite.
-            unsafe {
-                scope.ctx().device().cmd_fill_buffer(
-                    scope.cmd(),
-                    maps.volume_first().raw(),
-                    0,
-                    vk::WHOLE_SIZE,
-                    FIRST_DEPTH_CLEAR,
-                )
-            };
+            // The pass declared the buffer TransferWrite.
+            fill_buffer(scope.ctx(), scope.cmd(), maps.volume_first(), FIRST_DEPTH_CLEAR);
             scope.sync(&[access(maps.volume_first(), AccessType::ComputeShaderWrite)]);
             self.dispatch_walk(scope.cmd(), maps, hair, SplatMode::FirstDepth);
             scope.sync(&[
@@ -276,11 +268,7 @@ impl VolumeBuildPass {
 
     /// Records the fill of the voxels with zeros (they must be in [`AccessType::TransferWrite`]).
     pub fn record_clear(ctx: &Context, cmd: vk::CommandBuffer, maps: &OpacityMaps) {
-        // SAFETY: the buffer is live, TRANSFER_DST, and the caller ordered earlier accesses.
-        unsafe {
-            ctx.device()
-                .cmd_fill_buffer(cmd, maps.volume_units().raw(), 0, vk::WHOLE_SIZE, 0)
-        };
+        fill_buffer(ctx, cmd, maps.volume_units(), 0);
     }
 }
 
@@ -318,5 +306,16 @@ fn copy_into_layers(
             vk::ImageLayout::TRANSFER_DST_OPTIMAL,
             &[region],
         )
+    };
+}
+
+/// Fills the whole of `buffer` (created with TRANSFER_DST) with the 32-bit `value`; the caller
+/// has ordered earlier accesses before it (a barrier to [`AccessType::TransferWrite`]).
+pub(super) fn fill_buffer(ctx: &Context, cmd: vk::CommandBuffer, buffer: &Buffer, value: u32) {
+    // SAFETY: `cmd` is recording outside a render pass; the buffer is live and TRANSFER_DST
+    // (every buffer of the volume is), its earlier accesses ordered by the caller.
+    unsafe {
+        ctx.device()
+            .cmd_fill_buffer(cmd, buffer.raw(), 0, vk::WHOLE_SIZE, value)
     };
 }
