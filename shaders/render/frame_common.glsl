@@ -15,6 +15,7 @@ struct FrameUniforms {
     vec4 hair_ambient;    // rgb: hair colour for the ambient term
     vec4 skin;            // rgb: skin albedo; w: specular strength
     vec4 dual;            // x: strands per unit -ln(tau); y: d_f; z: d_b (dual scattering)
+    vec4 lod;             // strand LOD: x hairs kept F; y 1 / fade band; z coverage scale
 };
 
 layout(std140, binding = 0) uniform Frame { FrameUniforms u; } frame;

@@ -12,5 +12,5 @@ layout(location = 3) flat in uint v_hair_id;
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    out_color = hair_shade(v_world, v_tangent, v_s);
+    out_color = hair_shade(v_world, v_tangent, v_s, v_hair_id);
 }

@@ -38,5 +38,5 @@ void main() {
     }
     RenderVertex rv = render_vertices.v[i];
     // A collapsed (culled or degenerate) hair has a zero tangent and draws no fragment.
-    shaded_vertices.c[i] = dot(rv.tangent, rv.tangent) > 0.0 ? hair_shade(rv.position, rv.tangent, rv.s) : vec4(0.0);
+    shaded_vertices.c[i] = dot(rv.tangent, rv.tangent) > 0.0 ? hair_shade(rv.position, rv.tangent, rv.s, rv.hair_id) : vec4(0.0);
 }

@@ -163,9 +163,16 @@ vec3 hair_multiple_scattering(float strength, vec3 colour, float sin_tl, float t
     return colour * (strength * (1.0 / MARSCHNER_PI) * max(sin_tl, 0.0) * sqrt(max(tau, 0.0)));
 }
 
-// The shaded strand at `world` with tangent `tangent` (not necessarily unit) and parameter `s`:
-// premultiplied colour through the film curve, and the strand's pixel coverage as alpha.
-vec4 hair_shade(vec3 world, vec3 tangent, float s) {
+// Render hair `hair_id`'s weight at this frame's strand level of detail: 1 below the kept count,
+// down to 0 over the fade band (hair_geom::strand_lod::StrandLod::weight).
+float hair_lod_weight(uint hair_id) {
+    return clamp((frame.u.lod.x - float(hair_id)) * frame.u.lod.y + 1.0, 0.0, 1.0);
+}
+
+// The shaded strand at `world` with tangent `tangent` (not necessarily unit) and parameter `s`
+// of render hair `hair_id`: premultiplied colour through the film curve, and the strand's pixel
+// coverage as alpha (scaled for the hairs the level of detail leaves out, at most a pixel).
+vec4 hair_shade(vec3 world, vec3 tangent, float s, uint hair_id) {
     vec3 T = normalize(tangent);
     vec3 L = frame.u.light_dir.xyz;
     vec3 to_eye = frame.u.camera_pos.xyz - world;
@@ -201,6 +208,7 @@ vec4 hair_shade(vec3 world, vec3 tangent, float s) {
 
     float pixel_m = frame.u.hair_style.y * dist;
     float coverage = clamp(frame.u.hair_style.x / max(pixel_m, 1e-9), frame.u.hair_style.z, 1.0);
+    coverage = min(coverage * frame.u.lod.z, 1.0) * hair_lod_weight(hair_id);
     return vec4(frame_tonemap(radiance) * coverage, coverage);
 }
 

@@ -15,6 +15,7 @@ use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::reference::scattering_from_dots;
 use hair_render::marschner::LutVariant;
 use hair_render::shadow::gpu::OpacityMaps;
+use hair_render::strand_lod::StrandLod;
 use nalu_tests::gpu;
 use std::sync::Arc;
 use vk_core::access::{cmd_image_barrier, AccessType};
@@ -253,10 +254,27 @@ fn the_head_draw_is_lambert_plus_blinn_phong_through_the_film_curve() {
 
 #[test]
 fn a_hair_line_shades_as_the_f64_marschner_reference_with_its_coverage() {
+    check_hair_line(StrandLod::full(1), 0);
+}
+
+/// The same line as render hair 7 of 100 at a level of detail that keeps 6.5 of them: in the
+/// fade band (weight 1 - 0.5 / 2.6), its coverage scaled by 100 over the weights' sum and
+/// clamped to a pixel (`StrandLod::weight` and `coverage_scale` mirrored).
+#[test]
+fn a_hair_line_at_a_level_of_detail_takes_its_weight_and_coverage_scale() {
+    let lod = StrandLod::with_kept(100, 6.5, 0.4);
+    assert!(lod.weight(7) > 0.0 && lod.weight(7) < 1.0);
+    check_hair_line(lod, 7);
+}
+
+/// One straight hair (`hair_id` of `lod`) through the view against the f64 Marschner
+/// reference, with its coverage as the level of detail scales and fades it.
+fn check_hair_line(lod: StrandLod, hair_id: u32) {
     let ctx = gpu();
     let cam = camera();
     let light = lighting();
-    let frame = FrameUniforms::new(&cam, W, H, Mat4::IDENTITY, &light);
+    let mut frame = FrameUniforms::new(&cam, W, H, Mat4::IDENTITY, &light);
+    frame.lod = lod.uniform();
     let frame_ubo = uniform_buffer(&ctx, "frame", &frame);
     let params = MarschnerParams::default();
     let luts = MarschnerLuts::new(&ctx, 32, 32, LutVariant::Sine).unwrap();
@@ -285,7 +303,7 @@ fn a_hair_line_shades_as_the_f64_marschner_reference_with_its_coverage() {
         position: [x, 0.0, 0.0],
         s: 1.0,
         tangent: [1.0, 0.0, 0.0],
-        hair_id: 0,
+        hair_id,
     };
     let vb = device_buffer(
         &ctx,
@@ -352,6 +370,8 @@ fn a_hair_line_shades_as_the_f64_marschner_reference_with_its_coverage() {
             let coverage = (f64::from(light.strand_width_m) / (pixel_at_1m * dist))
                 .clamp(f64::from(light.min_coverage), 1.0);
             min_coverage = min_coverage.min(coverage);
+            let coverage =
+                (coverage * f64::from(lod.coverage_scale())).min(1.0) * f64::from(lod.weight(hair_id));
             let want = film(radiance, light.exposure.into()) * coverage + bg * (1.0 - coverage);
             for c in 0..3 {
                 worst = worst.max((f64::from(got[c]) - 255.0 * srgb(want[c])).abs());

@@ -63,6 +63,27 @@ pub struct RenderSettings {
     /// Room in the fragment pool, per pixel on average (16 bytes each); fragments past it are
     /// dropped and counted.
     pub fragments_per_pixel: u32,
+    /// Strand level of detail (`hair_render::strand_lod`): where render hairs are thinner than
+    /// a pixel, draw a share of them with their coverage scaled up. Default on.
+    pub lod: bool,
+    /// The coverage of a pixel each hair the level of detail keeps aims at, in 0.05..=1 (lower
+    /// keeps more hairs). Default 0.5.
+    pub lod_coverage: f32,
+    /// The level of detail's fade band, a share of the hairs it keeps, in 0..=1 (hairs join
+    /// and leave over it as the groom's size on screen changes). Default 0.25.
+    pub lod_fade: f32,
+}
+
+impl RenderSettings {
+    /// The level-of-detail switches as `hair_render::strand_lod` takes them.
+    pub fn lod_settings(&self) -> hair_render::strand_lod::LodSettings {
+        hair_render::strand_lod::LodSettings {
+            enabled: self.lod,
+            coverage: self.lod_coverage,
+            fade: self.lod_fade,
+            ..Default::default()
+        }
+    }
 }
 
 impl Default for RenderSettings {
@@ -72,6 +93,9 @@ impl Default for RenderSettings {
             resolve_k: 4,
             raster: RasterKey::Hardware,
             fragments_per_pixel: 16,
+            lod: true,
+            lod_coverage: 0.5,
+            lod_fade: 0.25,
         }
     }
 }

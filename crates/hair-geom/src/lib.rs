@@ -28,6 +28,7 @@ pub mod guides;
 pub mod head_colliders;
 pub mod head_model;
 pub mod interpolate;
+pub mod lod_order;
 pub mod mesh;
 pub mod obj;
 mod point_search;

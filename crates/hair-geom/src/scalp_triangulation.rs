@@ -11,7 +11,9 @@
 //! Render hairs go to triangles in proportion to 3D root-triangle area by the largest-remainder
 //! rule (each triangle gets floor or ceil of its exact share); within a triangle the barycentric
 //! weights are uniform (the square-root method), and each hair gets a uniform random tip offset in
-//! a disc of radius `offset_radius_m` across the strand.
+//! a disc of radius `offset_radius_m` across the strand. The hairs are then put in
+//! level-of-detail order ([`crate::lod_order::lod_order`]), so the first K of them, what a frame
+//! draws when its strands are thinner than a pixel, cover the scalp as all of them do.
 
 use glam::{Vec2, Vec3};
 use rand::{Rng, SeedableRng};
@@ -142,7 +144,8 @@ pub struct RenderHair {
     pub offset_tip_m: Vec2,
 }
 
-/// All render hairs, in triangle order.
+/// All render hairs, in level-of-detail order ([`crate::lod_order::lod_order`]): every prefix
+/// spreads over the root triangles in proportion to their areas.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderHairLayout {
     /// The hairs.
@@ -232,6 +235,8 @@ pub fn layout_render_hairs(
             });
         }
     }
+    // Level-of-detail order: a frame that draws the first K hairs draws them all over the scalp.
+    let hairs = crate::lod_order::lod_order(hairs, &counts, params.seed);
     Ok(RenderHairLayout { hairs })
 }
 
@@ -301,6 +306,28 @@ mod tests {
             assert!((m - 1.0 / 3.0).abs() < 0.02);
         }
         assert_eq!(lay, layout_render_hairs(&g, &tri, &p).unwrap());
+        // Level-of-detail order: the first tenth holds a tenth of every triangle's hairs (within
+        // one), so it covers the scalp by area too.
+        let mut first = vec![0usize; tri.triangles.len()];
+        for h in &lay.hairs[..410] {
+            first[h.triangle as usize] += 1;
+        }
+        let f = 410.0 / 4095.0;
+        let worst = first
+            .iter()
+            .zip(&counts)
+            .map(|(&a, &c)| (a as f64 - f * c as f64).abs())
+            .fold(0.0, f64::max);
+        let area_first: f64 = first
+            .iter()
+            .zip(&tri.triangles)
+            .map(|(&a, &t)| a as f64 * root_triangle_area(&g, t))
+            .sum::<f64>()
+            / area;
+        println!(
+            "first 410 hairs: worst |count - share| {worst:.3}; area-weighted mean count {area_first:.4}"
+        );
+        assert!(worst <= 1.5);
     }
 
     #[test]

@@ -30,6 +30,9 @@ pub struct FrameUniforms {
     /// Dual scattering: x strands per unit `-ln(tau)` (`1 / (kappa * mean chord)`), y `d_f`,
     /// z `d_b`, w unused.
     pub dual: [f32; 4],
+    /// Strand level of detail ([`crate::strand_lod::StrandLod::uniform`]): x hairs kept, y one
+    /// over the fade band, z coverage scale, w unused.
+    pub lod: [f32; 4],
 }
 
 /// What the frame uniforms are made from.
@@ -133,6 +136,7 @@ impl FrameUniforms {
                 crate::marschner::dual_scattering::DENSITY_BACKWARD as f32,
                 0.0,
             ],
+            lod: crate::strand_lod::StrandLod::full(u32::MAX).uniform(),
         }
     }
 }

@@ -303,6 +303,7 @@ mod tests {
                 ("hair_ambient", offset_of!(F, hair_ambient)),
                 ("skin", offset_of!(F, skin)),
                 ("dual", offset_of!(F, dual)),
+                ("lod", offset_of!(F, lod)),
             ],
             std::mem::size_of::<F>(),
         )

@@ -13,6 +13,7 @@ pub mod marschner;
 pub mod push_constants;
 pub mod resolve;
 pub mod shadow;
+pub mod strand_lod;
 
 /// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.
 pub mod shaders {

@@ -5,11 +5,13 @@
 //! - [`trace_scene`]: the path tracer's copy of a scene, the film curve and its inverse;
 //! - [`settled_hair`]: the guides after settling and the render hairs, read back from the GPU;
 //! - [`light_bench`]: the frame's lighting against the path-traced reference;
+//! - [`lod_bench`]: the strand level of detail's cost and picture against full detail;
 //! - [`shadow_image_bench`]: the key light's frame under each shadow structure against the
 //!   tracer's exact single scattering.
 
 pub mod image_compare;
 pub mod light_bench;
+pub mod lod_bench;
 pub mod settled_hair;
 pub mod shadow_image_bench;
 pub mod trace_scene;

@@ -199,9 +199,11 @@ pub fn visible_hairs(
 
 /// The interpolation flags for this frame and the new state of every hair's vertices.
 /// `guides_moved`: the smooth guides are rewritten before the interpolation (so no hair is
-/// [`HairWritten::Current`] any more). Visible hairs that are not current are interpolated,
-/// hidden hairs that are not collapsed are collapsed, the rest are kept. Returns how many hairs
-/// the dispatch does work for (0: the interpolation can be skipped).
+/// [`HairWritten::Current`] any more). `visible` covers the hairs the level of detail draws
+/// (the first of `written`); those after it are not dispatched and only go stale. Visible hairs
+/// that are not current are interpolated, hidden hairs that are not collapsed are collapsed,
+/// the rest are kept. Returns how many hairs the dispatch does work for (0: the interpolation
+/// can be skipped).
 pub fn interpolation_flags(
     visible: &[bool],
     written: &mut [HairWritten],
@@ -209,8 +211,14 @@ pub fn interpolation_flags(
     flags: &mut Vec<u32>,
 ) -> usize {
     flags.clear();
+    let (drawn, left_out) = written.split_at_mut(visible.len().min(written.len()));
+    if guides_moved {
+        for w in left_out.iter_mut().filter(|w| **w == HairWritten::Current) {
+            *w = HairWritten::Stale;
+        }
+    }
     let mut work = 0;
-    for (w, &vis) in written.iter_mut().zip(visible) {
+    for (w, &vis) in drawn.iter_mut().zip(visible) {
         if guides_moved && *w == HairWritten::Current {
             *w = HairWritten::Stale;
         }
@@ -420,5 +428,15 @@ mod tests {
             (2, vec![HAIR_COLLAPSE, HAIR_KEEP, HAIR_INTERPOLATE])
         );
         assert_eq!(w, vec![Collapsed, Current, Current]);
+        // The level of detail draws hair 0 alone: hair 2 is not dispatched and, once the
+        // guides move, stale; hair 1 too. Drawn again later, both are interpolated afresh.
+        let n = interpolation_flags(&[true], &mut w, true, &mut flags);
+        assert_eq!((n, flags.clone()), (1, vec![HAIR_INTERPOLATE]));
+        assert_eq!(w, vec![Current, Stale, Stale]);
+        let n = interpolation_flags(&[true, true, true], &mut w, false, &mut flags);
+        assert_eq!(
+            (n, flags.clone()),
+            (2, vec![HAIR_KEEP, HAIR_INTERPOLATE, HAIR_INTERPOLATE])
+        );
     }
 }

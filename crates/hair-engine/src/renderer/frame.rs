@@ -173,13 +173,22 @@ impl Renderer {
         }
         let lighting = self.lighting();
         let camera = self.camera();
-        let uniforms = FrameUniforms::new(
+        let mut uniforms = FrameUniforms::new(
             &camera,
             self.targets.width,
             self.targets.height,
             pose_matrix(&self.frame.head_pose),
             &lighting,
         );
+        self.geom.lod = super::lod::frame_strand_lod(
+            &camera,
+            self.targets.height,
+            &self.shadows.sphere,
+            &lighting,
+            &self.scene.render.lod_settings(),
+            self.geom.written.len() as u32,
+        );
+        uniforms.lod = self.geom.lod.uniform();
         self.main.frame_ubo.write_pod(&[uniforms])?;
         let variant = self.tables.luts.variant();
         let gpu_material =
@@ -234,6 +243,9 @@ pub fn scene_camera(scene: &Scene) -> Camera {
         c.pitch_deg.to_radians(),
     );
     cam.fov_y_rad = c.fov_y_deg.to_radians();
+    // A camera far away (a head a tenth of the screen high is 11 m off at 30 degrees) still
+    // sees the groom: the far plane stays 5 m behind the target at least.
+    cam.far_m = cam.far_m.max(c.distance_m + 5.0);
     cam
 }
 

@@ -37,6 +37,7 @@ mod frame_types;
 mod isolate_tests;
 #[cfg(test)]
 mod kbuffer_tests;
+mod lod;
 mod params;
 mod passes;
 mod path;
@@ -276,6 +277,12 @@ impl Renderer {
             kinetic_energy_per_kg: last.map(|m| m.kinetic_energy_per_kg),
             at_rest: self.sim.rest.at_rest(),
         }
+    }
+
+    /// The last frame's strand level of detail (how many render hairs it drew, and their
+    /// weights and scales).
+    pub fn strand_lod(&self) -> hair_render::strand_lod::StrandLod {
+        self.geom.lod
     }
 
     /// Render hairs culled by the last frame's view-frustum test (0 when forced).

@@ -216,6 +216,20 @@ impl Scene {
             limits::FRAGMENTS_PER_PIXEL_MAX.into(),
             "fragments",
         )?;
+        in_range(
+            "render.lod_coverage",
+            r.lod_coverage.into(),
+            0.05,
+            1.0,
+            "of a pixel",
+        )?;
+        in_range(
+            "render.lod_fade",
+            r.lod_fade.into(),
+            0.0,
+            1.0,
+            "of the hairs kept",
+        )?;
         self.validate_groom_source()
     }
 

@@ -9,6 +9,7 @@
 pub mod frame;
 pub mod geom;
 pub mod light;
+pub mod lod;
 pub mod main_pass;
 pub mod output;
 pub mod scale;
@@ -61,6 +62,10 @@ pub enum BenchKind {
     /// path-traced reference of the default, backlit, dark and sintel scenes, with each one's
     /// cost and side-by-side pictures. Not part of `all` (minutes of tracing on a CPU).
     Light,
+    /// LOD: the strand level of detail with the groom at 100, 50, 25 and 10 % of the screen
+    /// height, on and off: frame wall ms, isolated per-pass ms, the picture against full detail
+    /// and a slow dolly's popping. Not part of `all` (minutes on a CPU).
+    Lod,
     /// Every sweep of [`BenchKind::SWEEPS`] in turn.
     All,
 }
@@ -87,6 +92,7 @@ impl BenchKind {
             BenchKind::Aa => "aa",
             BenchKind::Scale => "scale",
             BenchKind::Light => "light",
+            BenchKind::Lod => "lod",
             BenchKind::All => "all",
         }
     }
@@ -169,6 +175,7 @@ pub fn run_sweep(kind: BenchKind, env: &BenchEnv) -> anyhow::Result<SweepReport>
         BenchKind::Aa => strand_aa::run(env),
         BenchKind::Scale => scale::run(env),
         BenchKind::Light => light::run(env, &env.out),
+        BenchKind::Lod => lod::run(env),
         BenchKind::All => bail!("`all` is a list of sweeps, not one sweep"),
     }
 }

@@ -7,8 +7,10 @@ use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_INTERPOLATE, PASS_SIM, PASS_TESSELLATE, SPHERE_PAD_M};
 use glam::{DVec3, Vec3};
 use hair_geom::gpu::{GeomBuffers, GeomPasses, InterpolatePass, INTERPOLATE_BINDINGS};
+use hair_geom::gpu_layout::InterpolatePush;
 use hair_geom::scene::SceneGeometry;
 use hair_render::camera::Camera;
+use hair_render::strand_lod::StrandLod;
 use std::sync::Arc;
 use vk_core::access::AccessType;
 use vk_core::graph::{access, PassScope, Use};
@@ -32,9 +34,9 @@ pub(in crate::renderer) struct GeomState {
     pub(in crate::renderer) interpolate_culled: ComputePipeline,
     /// One flag per render hair: interpolate it, collapse it or leave it.
     pub(in crate::renderer) visibility: Buffer,
-    /// The render hairs as a line list.
+    /// The render hairs as a line list (every hair; a frame draws the first
+    /// [`Self::drawn_index_count`]).
     pub(in crate::renderer) hair_indices: Buffer,
-    pub(in crate::renderer) hair_index_count: u32,
     /// The guide positions changed since the last tessellation.
     pub(in crate::renderer) smooth_stale: bool,
     /// Per render hair: what its vertices hold.
@@ -45,6 +47,11 @@ pub(in crate::renderer) struct GeomState {
     pub(in crate::renderer) culled: usize,
     /// This frame interpolates with the visibility flags (false: every hair, the plain shader).
     pub(in crate::renderer) culled_interpolation: bool,
+    /// This frame's strand level of detail: the first `lod.drawn` hairs are interpolated,
+    /// shaded, drawn and shadowed.
+    pub(in crate::renderer) lod: StrandLod,
+    /// Samples per render hair.
+    pub(in crate::renderer) points_per_hair: u32,
 }
 
 impl GeomState {
@@ -86,14 +93,25 @@ impl GeomState {
             buffers,
             interpolate_culled,
             visibility,
-            hair_index_count: indices.len() as u32,
             hair_indices,
             smooth_stale: true,
             written: vec![HairWritten::Stale; hair_count],
             flags: Vec::with_capacity(hair_count),
             culled: 0,
             culled_interpolation: false,
+            lod: StrandLod::full(hair_count as u32),
+            points_per_hair: points,
         })
+    }
+
+    /// The line-list indices of the hairs this frame draws (the first `lod.drawn`).
+    pub(in crate::renderer) fn drawn_index_count(&self) -> u32 {
+        self.lod.drawn * self.points_per_hair.saturating_sub(1) * 2
+    }
+
+    /// The render vertices of the hairs this frame draws.
+    pub(in crate::renderer) fn drawn_vertex_count(&self) -> u32 {
+        self.lod.drawn * self.points_per_hair
     }
 }
 
@@ -121,20 +139,26 @@ impl FramePass for Interpolate {
                 plan.runs(PASS_SIM),
                 shadows,
             );
-            r.geom.culled = visible.iter().filter(|&&v| !v).count();
+            let drawn = r.geom.lod.drawn as usize;
+            r.geom.culled = visible[..drawn].iter().filter(|&&v| !v).count();
             let work = cull::interpolation_flags(
-                &visible,
+                &visible[..drawn],
                 &mut r.geom.written,
                 plan.runs(PASS_TESSELLATE),
                 &mut r.geom.flags,
             );
             r.geom.culled_interpolation = true;
-            let (culled, hairs) = (r.geom.culled, r.geom.flags.len());
+            let (culled, hairs) = (r.geom.culled, r.geom.written.len());
+            let lod = if drawn < hairs {
+                format!(", {drawn} of {hairs} drawn")
+            } else {
+                String::new()
+            };
             if work > 0 {
-                Need::Run(format!("{work} hairs to write ({culled} of {hairs} culled)"))
+                Need::Run(format!("{work} hairs to write ({culled} of {hairs} culled{lod})"))
             } else {
                 Need::Skip(format!(
-                    "no hair to write: guides and visibility unchanged ({culled} of {hairs} culled)"
+                    "no hair to write: guides and visibility unchanged ({culled} of {hairs} culled{lod})"
                 ))
             }
         };
@@ -160,7 +184,11 @@ impl FramePass for Interpolate {
         let cmd = scope.cmd();
         let geom = &r.geom.buffers;
         if r.geom.culled_interpolation {
-            let push = geom.counts().interpolate_push();
+            // The flags cover the drawn hairs only.
+            let push = InterpolatePush {
+                hair_count: r.geom.lod.drawn,
+                ..geom.counts().interpolate_push()
+            };
             r.geom.interpolate_culled.dispatch_linear(
                 cmd,
                 &[

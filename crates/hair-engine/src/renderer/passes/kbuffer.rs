@@ -176,7 +176,7 @@ impl FramePass for BuildKBuffer {
                 vertices: scope.buffer(r.geom.buffers.vertices()),
                 shaded: scope.buffer(&r.main.resolve.shaded),
                 index_buffer: scope.buffer(&r.geom.hair_indices),
-                index_count: r.geom.hair_index_count,
+                index_count: r.geom.drawn_index_count(),
                 head_depth: depth_view,
                 split: r.raster() == RasterKey::ComputeAa,
             };
@@ -199,7 +199,7 @@ impl FramePass for BuildKBuffer {
             vertices: scope.buffer(r.geom.buffers.vertices()),
             shaded: scope.buffer(&r.main.resolve.shaded),
             index_buffer: scope.buffer(&r.geom.hair_indices),
-            index_count: r.geom.hair_index_count,
+            index_count: r.geom.drawn_index_count(),
             _resources: std::marker::PhantomData,
         };
         // SAFETY: cmd is recording outside a scope; the graph put the tail target in its

@@ -298,14 +298,14 @@ impl FramePass for Main {
             osm: &r.shadows.maps,
             vertex_buffer: scope.buffer(r.geom.buffers.vertices()),
             index_buffer: scope.buffer(&r.geom.hair_indices),
-            index_count: r.geom.hair_index_count,
+            index_count: r.geom.drawn_index_count(),
         });
         let list = matches!(path, DrawPath::Resolve | DrawPath::VertexUnsorted).then(|| HairListDraw {
             frame_ubo: scope.buffer(&r.main.frame_ubo),
             vertices: scope.buffer(r.geom.buffers.vertices()),
             shaded: scope.buffer(&r.main.resolve.shaded),
             index_buffer: scope.buffer(&r.geom.hair_indices),
-            index_count: r.geom.hair_index_count,
+            index_count: r.geom.drawn_index_count(),
             _resources: std::marker::PhantomData,
         });
         let lists = r.main.resolve.lists.as_ref();

@@ -67,7 +67,7 @@ fn hair_draw(r: &Renderer, scope: &PassScope<'_>) -> HairDraw {
     HairDraw {
         vertex_buffer: scope.buffer(r.geom.buffers.vertices()),
         index_buffer: scope.buffer(&r.geom.hair_indices),
-        index_count: r.geom.hair_index_count,
+        index_count: r.geom.drawn_index_count(),
     }
 }
 
@@ -94,7 +94,8 @@ fn rebuild(r: &Renderer, plan: &Plan) -> anyhow::Result<(Need, OsmBuild, OsmUnif
         kappa_per_m: if shadows { s.kappa_per_m } else { 0.0 },
         z_bias_m: s.z_bias_m,
         z_bias_planes: s.z_bias_planes(),
-        strand_radius_m: r.scene.material.strand_width_m * 0.5,
+        // The drawn hairs carry the groom's mass: a cross-section N / K times the strand's.
+        strand_radius_m: r.scene.material.strand_width_m * 0.5 * r.geom.lod.mass_scale().sqrt(),
         method: osm_method_of(s),
     };
     let light = Light::Directional { toward_light };

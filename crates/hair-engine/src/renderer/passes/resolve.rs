@@ -127,7 +127,7 @@ impl FramePass for ShadeVertices {
             osm: &r.shadows.maps,
             vertices: scope.buffer(r.geom.buffers.vertices()),
             shaded: scope.buffer(&r.main.resolve.shaded),
-            vertex_count: r.geom.buffers.counts().vertex_count(),
+            vertex_count: r.geom.drawn_vertex_count(),
         };
         let variant = main_pass::hair_variant(r);
         r.main

@@ -1,0 +1,67 @@
+//! This frame's strand level of detail (`hair_render::strand_lod`): the render hairs' coverage
+//! at the groom's nearest point decides how many of them the frame draws.
+
+use super::*;
+use hair_render::strand_lod::{LodSettings, StrandLod};
+
+/// The level of detail for `hair_count` render hairs inside `sphere`, seen by `camera` at
+/// `height_px` rows: the full-detail coverage of a hair (`strand_width_m` over a pixel's width,
+/// clamped to `[min_coverage, 1]` as the shading clamps it) taken where the sphere comes
+/// nearest the eye, so no part of the groom gets less than the level aims at. An eye inside the
+/// sphere sees the groom at full detail.
+pub(super) fn frame_strand_lod(
+    camera: &Camera,
+    height_px: u32,
+    sphere: &BoundingSphere,
+    lighting: &FrameLighting,
+    settings: &LodSettings,
+    hair_count: u32,
+) -> StrandLod {
+    let nearest_m = camera.eye_m.distance(sphere.center) - sphere.radius_m;
+    if nearest_m <= 0.0 {
+        return StrandLod::full(hair_count);
+    }
+    let pixel_m = camera.pixel_size_m(nearest_m, height_px);
+    let coverage = (lighting.strand_width_m / pixel_m).clamp(lighting.min_coverage, 1.0);
+    StrandLod::for_coverage(hair_count, coverage, settings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_level_follows_the_pixels_the_groom_covers() {
+        let sphere = BoundingSphere {
+            center: Vec3::ZERO,
+            radius_m: 0.2,
+        };
+        let lighting = FrameLighting::default();
+        let settings = LodSettings::default();
+        let lod_at = |distance_m: f32, height: u32| {
+            let camera = Camera::orbit(Vec3::ZERO, distance_m, 0.3, 0.1);
+            frame_strand_lod(&camera, height, &sphere, &lighting, &settings, 4095)
+        };
+        // Coverage by hand: 0.6 mm strands, the nearest point 0.75 m away, 240 rows at the
+        // default field of view.
+        let camera = Camera::orbit(Vec3::ZERO, 0.95, 0.3, 0.1);
+        let pixel_m = camera.pixel_size_m(0.75, 240);
+        let want = (0.6e-3 / pixel_m / settings.coverage * 4095.0).max(64.0);
+        let lod = lod_at(0.95, 240);
+        assert!((lod.kept - want).abs() < 0.5, "{} vs {want}", lod.kept);
+        assert!(lod.drawn < 4095);
+        // Twice the rows, twice the hairs; far away, the floor; inside the sphere, all.
+        let twice = lod_at(0.95, 480);
+        assert!((twice.kept / lod.kept - 2.0).abs() < 1e-3);
+        assert!(lod_at(0.95, 4000).is_full());
+        assert_eq!(lod_at(50.0, 240).kept, settings.min_hairs as f32);
+        assert!(lod_at(0.1, 240).is_full());
+        // Switched off: every hair, anywhere.
+        let off = LodSettings {
+            enabled: false,
+            ..settings
+        };
+        let camera = Camera::orbit(Vec3::ZERO, 50.0, 0.3, 0.1);
+        assert!(frame_strand_lod(&camera, 240, &sphere, &lighting, &off, 4095).is_full());
+    }
+}
