@@ -50,11 +50,15 @@ mod tests {
         let lod = lod_at(0.95, 240);
         assert!((lod.kept - want).abs() < 0.5, "{} vs {want}", lod.kept);
         assert!(lod.drawn < 4095);
-        // Twice the rows, twice the hairs; far away, the floor; inside the sphere, all.
-        let twice = lod_at(0.95, 480);
-        assert!((twice.kept / lod.kept - 2.0).abs() < 1e-3);
+        // Half the rows, half the hairs; far away, the floor; inside the sphere, all.
+        let half = lod_at(0.95, 120);
+        assert!((lod.kept / half.kept - 2.0).abs() < 1e-3, "{half:?}");
         assert!(lod_at(0.95, 4000).is_full());
-        assert_eq!(lod_at(50.0, 240).kept, settings.min_hairs as f32);
+        // Far away the shading's minimum coverage holds the hairs' alpha, so the level keeps
+        // that share of them (the full-detail picture is that dense too).
+        let far = lod_at(50.0, 240);
+        let floor = lighting.min_coverage / settings.coverage * 4095.0;
+        assert!((far.kept - floor).abs() < 0.5, "{far:?}");
         assert!(lod_at(0.1, 240).is_full());
         // Switched off: every hair, anywhere.
         let off = LodSettings {

@@ -227,6 +227,9 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         let mut scene = test_scene();
         scene.shadows.method = PlaneMethod::Uniform;
         scene.shadows.slices = 16;
+        // Without the strand level of detail first (a camera move would change the hairs drawn:
+        // the last steps below turn it on).
+        scene.render.lod = false;
         let mut r = still(&ctx, scene);
         let mut s = r.scene.clone();
 
@@ -312,6 +315,24 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
             why,
             vk_core::graph::PassStatus::Skipped("simulation switched off".into())
         );
+
+        // The strand level of detail: a share of the hairs drawn, carrying the groom's mass
+        // into the maps; the guides are still, so the hairs it keeps hold current vertices.
+        s.render.lod = true;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "level of detail on", &[PASS_OSM, PASS_MAIN]);
+        let near = r.strand_lod();
+        assert!(near.drawn < near.hair_count, "{near:?}");
+        check(&mut r, "after level of detail on", &[]);
+        // Dolly out: fewer hairs; back in: the hairs left out since come back as they were.
+        s.camera.distance_m *= 1.5;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "dolly out", &[PASS_OSM, PASS_MAIN]);
+        assert!(r.strand_lod().drawn < near.drawn);
+        s.camera.distance_m /= 1.5;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "dolly in", &[PASS_OSM, PASS_MAIN]);
+        assert_eq!(r.strand_lod(), near);
     }
     finish(ctx);
 }
