@@ -67,7 +67,8 @@ pub struct RenderSettings {
     /// a pixel, draw a share of them with their coverage scaled up. Default on.
     pub lod: bool,
     /// The coverage of a pixel each hair the level of detail keeps aims at, in 0.05..=1 (lower
-    /// keeps more hairs). Default 0.5.
+    /// keeps more hairs). Default 0.25 (`nalu bench lod`: the largest whose FLIP against full detail
+    /// stays within 0.05 on the tuning scene).
     pub lod_coverage: f32,
     /// The level of detail's fade band, a share of the hairs it keeps, in 0..=1 (hairs join
     /// and leave over it as the groom's size on screen changes). Default 0.25.
@@ -94,7 +95,7 @@ impl Default for RenderSettings {
             raster: RasterKey::Hardware,
             fragments_per_pixel: 16,
             lod: true,
-            lod_coverage: 0.5,
+            lod_coverage: 0.25,
             lod_fade: 0.25,
         }
     }

@@ -39,7 +39,7 @@ impl Default for LodSettings {
     fn default() -> Self {
         Self {
             enabled: true,
-            coverage: 0.5,
+            coverage: 0.25,
             fade: 0.25,
             min_hairs: 64,
         }

@@ -37,7 +37,10 @@ mod tests {
             radius_m: 0.2,
         };
         let lighting = FrameLighting::default();
-        let settings = LodSettings::default();
+        let settings = LodSettings {
+            coverage: 0.5,
+            ..LodSettings::default()
+        };
         let lod_at = |distance_m: f32, height: u32| {
             let camera = Camera::orbit(Vec3::ZERO, distance_m, 0.3, 0.1);
             frame_strand_lod(&camera, height, &sphere, &lighting, &settings, 4095)
