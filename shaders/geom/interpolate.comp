@@ -6,12 +6,18 @@
 //   0: readonly  SmoothGuides   { SmoothVertex data[]; } smooth_guides;     from tessellate.comp.
 //   1: readonly  HairParams     { HairInterpParams data[]; } hair_params;   one per render hair.
 //   2: writeonly RenderVertices { RenderVertex data[]; } render_vertices;   hair-major,
-//      points_per_hair per hair (also the hair pass's vertex buffer).
+//      kept_points per hair (also the hair pass's vertex buffer).
+//   3: readonly  SampleMap { uint index[]; } sample_map;  the curve level of detail: vertex q
+//      of every hair at smooth sample index[q] (increasing, 0 first and P - 1 last; the
+//      identity 0..P keeps every sample).
 // Push constants (InterpolatePush, 16 B): uint hair_count @0, uint guide_count @4,
-//   uint points_per_hair @8 (>= 2), uint pad @12.
+//   uint points_per_hair @8 (P >= 2, the smooth guides'), uint kept_points @12 (Q, 2..=P).
 // One invocation per render hair, looping root to tip (the across-strand frame is carried along
 // the hair); local_size_x = 64; dispatch ceil(hair_count / 64) groups; out-of-range ids return,
 // and a hair naming a guide >= guide_count writes zero vertices instead of reading out of bounds.
+//
+// Vertex q is written at h * Q + q from smooth sample j = index[q], clamped below P
+// (hair_geom::interpolate::interpolate_ref_sampled).
 //
 // Sample j: s = j / (P - 1); X_k = smooth[g_k * P + j]; position = sum w_k X_k.pos;
 // T = normalize(sum w_k X_k.tangent) (fallback X_0.tangent);
@@ -22,7 +28,7 @@
 //
 // Optional per-hair visibility (compiled with -DHAIR_VISIBILITY=1 as INTERPOLATE_CULLED_COMP, a
 // variant in crates/hair-geom/build.rs; the plain shader is unchanged):
-//   3: readonly  HairVisibility { uint flags[]; } hair_visibility;  one per render hair, written
+//   4: readonly  HairVisibility { uint flags[]; } hair_visibility;  one per render hair, written
 //      by the host before the submission (the app's view-frustum culling):
 //      HAIR_INTERPOLATE (0) interpolate as above; HAIR_COLLAPSE (1) write the same zero vertices
 //      as a hair with a bad guide index (zero-length lines: nothing is drawn, nothing shadows);
@@ -36,19 +42,20 @@ layout(local_size_x = GEOM_WORKGROUP_SIZE) in;
 layout(std430, set = 0, binding = 0) readonly buffer SmoothGuides { SmoothVertex data[]; } smooth_guides;
 layout(std430, set = 0, binding = 1) readonly buffer HairParams { HairInterpParams data[]; } hair_params;
 layout(std430, set = 0, binding = 2) writeonly buffer RenderVertices { RenderVertex data[]; } render_vertices;
+layout(std430, set = 0, binding = 3) readonly buffer SampleMap { uint index[]; } sample_map;
 
 #ifdef HAIR_VISIBILITY
 #define HAIR_INTERPOLATE 0u
 #define HAIR_COLLAPSE 1u
 #define HAIR_KEEP 2u
-layout(std430, set = 0, binding = 3) readonly buffer HairVisibility { uint flags[]; } hair_visibility;
+layout(std430, set = 0, binding = 4) readonly buffer HairVisibility { uint flags[]; } hair_visibility;
 #endif
 
 layout(push_constant) uniform InterpolatePush {
     uint hair_count;
     uint guide_count;
     uint points_per_hair;
-    uint pad;
+    uint kept_points;
 } pc;
 
 // Duff et al. 2017 branchless orthonormal basis: a unit vector perpendicular to unit t.
@@ -62,7 +69,8 @@ vec3 orthonormal_to(vec3 t) {
 void main() {
     uint h = linear_invocation_index();
     uint P = pc.points_per_hair;
-    if (P < 2u || h >= pc.hair_count) {
+    uint Q = pc.kept_points;
+    if (P < 2u || Q < 2u || h >= pc.hair_count) {
         return;
     }
 #ifdef HAIR_VISIBILITY
@@ -76,23 +84,24 @@ void main() {
 #endif
     HairInterpParams hp = hair_params.data[h];
     if (collapse || any(greaterThanEqual(hp.guides.xyz, uvec3(pc.guide_count)))) {
-        for (uint j = 0u; j < P; ++j) {
-            render_vertices.data[h * P + j] = RenderVertex(vec3(0.0), 0.0, vec3(0.0, -1.0, 0.0), h);
+        for (uint q = 0u; q < Q; ++q) {
+            render_vertices.data[h * Q + q] = RenderVertex(vec3(0.0), 0.0, vec3(0.0, -1.0, 0.0), h);
         }
         return;
     }
     vec3 w = hp.weights.xyz;
     vec3 e1 = vec3(0.0);
-    for (uint j = 0u; j < P; ++j) {
+    for (uint q = 0u; q < Q; ++q) {
+        uint j = min(sample_map.index[q], P - 1u);
         SmoothVertex x0 = smooth_guides.data[hp.guides.x * P + j];
         SmoothVertex x1 = smooth_guides.data[hp.guides.y * P + j];
         SmoothVertex x2 = smooth_guides.data[hp.guides.z * P + j];
         vec3 pos = x0.position_u.xyz * w.x + x1.position_u.xyz * w.y + x2.position_u.xyz * w.z;
         vec3 tsum = x0.tangent.xyz * w.x + x1.tangent.xyz * w.y + x2.tangent.xyz * w.z;
         vec3 T = dot(tsum, tsum) > GEOM_FRAME_EPS_M2 ? normalize(tsum) : x0.tangent.xyz;
-        if (j > 0u) {
-            vec3 q = e1 - T * dot(e1, T);
-            e1 = dot(q, q) > GEOM_TRANSPORT_EPS ? normalize(q) : orthonormal_to(T);
+        if (q > 0u) {
+            vec3 r = e1 - T * dot(e1, T);
+            e1 = dot(r, r) > GEOM_TRANSPORT_EPS ? normalize(r) : orthonormal_to(T);
         } else {
             vec3 a = x1.position_u.xyz - x0.position_u.xyz;
             vec3 b = x2.position_u.xyz - x0.position_u.xyz;
@@ -109,6 +118,6 @@ void main() {
         vec3 e2 = cross(T, e1);
         float s = float(j) / float(P - 1u);
         pos += (e1 * hp.offset.x + e2 * hp.offset.y) * s;
-        render_vertices.data[h * P + j] = RenderVertex(pos, s, T, h);
+        render_vertices.data[h * Q + q] = RenderVertex(pos, s, T, h);
     }
 }

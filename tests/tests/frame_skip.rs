@@ -9,7 +9,7 @@ use hair_geom::gpu_layout::{InterpolatePush, RenderVertex};
 use hair_geom::scene::{default_assets_dir, default_scene_geometry, SceneParams};
 use nalu_tests::gpu;
 use vk_core::access::{buffer_barrier, cmd_barriers, AccessType};
-use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
+use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline};
 use vk_core::{vk, Buffer, MemoryLocation};
 
 /// The flag values documented in interpolate.comp.
@@ -19,11 +19,7 @@ const KEEP: u32 = 2;
 
 fn culled_bindings() -> Vec<BindingDesc> {
     let mut b = INTERPOLATE_BINDINGS.to_vec();
-    b.push(BindingDesc {
-        binding: 3,
-        kind: DescriptorKind::StorageBuffer,
-        name: "hair_visibility",
-    });
+    b.push(hair_geom::gpu::INTERPOLATE_VISIBILITY_BINDING);
     b
 }
 
@@ -31,7 +27,7 @@ fn culled_bindings() -> Vec<BindingDesc> {
 fn culled_interpolation_bindings_match_the_shader() {
     vk_core::reflect::check_bindings(hair_geom::shaders::INTERPOLATE_CULLED_COMP, &culled_bindings())
         .unwrap();
-    // The variant does read the visibility flags: without binding 3 the check fails.
+    // The variant does read the visibility flags: without their binding the check fails.
     assert!(vk_core::reflect::check_bindings(
         hair_geom::shaders::INTERPOLATE_CULLED_COMP,
         INTERPOLATE_BINDINGS
@@ -87,7 +83,7 @@ fn visibility_flags_interpolate_collapse_or_keep_each_hair() {
             &[],
         )
         .unwrap();
-        let push = counts.interpolate_push();
+        let push = bufs.interpolate_push();
         gpu.submit_and_wait(|cmd| {
             let before: Vec<_> = [
                 bufs.smooth().raw(),
@@ -104,6 +100,7 @@ fn visibility_flags_interpolate_collapse_or_keep_each_hair() {
                     Bound::Buffer(bufs.smooth().raw()),
                     Bound::Buffer(bufs.hair_params().raw()),
                     Bound::Buffer(bufs.vertices().raw()),
+                    Bound::Buffer(bufs.sample_map().raw()),
                     Bound::Buffer(flag_buffer.raw()),
                 ],
                 bytemuck::bytes_of(&push),

@@ -331,6 +331,77 @@ fn interpolation_matches_the_f64_reference() {
     assert!(e.param <= PARAM_TOL, "{e:?}");
 }
 
+/// The curve level of detail: each hair's vertices at the sample map's smooth samples,
+/// hair-major at the map's count, against the f64 reference on the same samples; the buffer past
+/// them is not touched. Then the identity map again: every sample, as before.
+#[test]
+fn sampled_interpolation_matches_the_f64_reference_on_its_samples() {
+    let guides = synthetic_guides(40, 7);
+    let layout = synthetic_layout(300, 40);
+    let smooth64 = tessellate_ref(&guides_f64(&guides), 7, 5).unwrap();
+    let smooth32: Vec<SmoothVertex> = smooth64.iter().map(SmoothVertex::from).collect();
+    let smooth_in: Vec<SmoothVertex64> = smooth32
+        .iter()
+        .map(|v| SmoothVertex64 {
+            position: widen([v.position_u[0], v.position_u[1], v.position_u[2]]),
+            u: v.position_u[3].into(),
+            tangent: widen([v.tangent[0], v.tangent[1], v.tangent[2]]),
+        })
+        .collect();
+    let gpu = gpu();
+    let pass = InterpolatePass::new(&gpu).unwrap();
+    let mut bufs = GeomBuffers::new(&gpu, &guides, &layout, 5).unwrap();
+    bufs.smooth().upload(bytemuck::cast_slice(&smooth32)).unwrap();
+    let every: Vec<u32> = (0..30).collect();
+    let maps: [Vec<u32>; 4] = [
+        (0..30).step_by(3).chain([29]).collect(),
+        vec![0, 1, 2, 4, 7, 12, 20, 29],
+        vec![0, 29],
+        every.clone(),
+    ];
+    for kept in &maps {
+        bufs.write_sample_map(kept).unwrap();
+        let reference =
+            hair_geom::interpolate::interpolate_ref_sampled(&smooth_in, 40, 30, kept, &layout).unwrap();
+        assert_eq!(reference.len(), 300 * kept.len());
+        bufs.vertices()
+            .upload(bytemuck::cast_slice(&nan_vertices(bufs.counts().vertex_count())))
+            .unwrap();
+        submit_between_barriers(
+            &gpu,
+            &[
+                (bufs.smooth().raw(), InterpolatePass::SMOOTH_ACCESS),
+                (bufs.hair_params().raw(), InterpolatePass::HAIR_PARAMS_ACCESS),
+                (bufs.vertices().raw(), InterpolatePass::VERTICES_ACCESS),
+            ],
+            |cmd| pass.record(cmd, &bufs),
+        );
+        let out: Vec<RenderVertex> = bufs.vertices().download().unwrap();
+        let e = vertex_errors(&out[..reference.len()], &reference);
+        println!(
+            "interpolate on {} samples: max |dp| {:.2e} m, max tangent angle {:.2e} rad, max |ds| {:.2e}",
+            kept.len(),
+            e.position_m,
+            e.tangent_rad,
+            e.param
+        );
+        assert!(e.position_m <= POSITION_TOL_M && e.param <= PARAM_TOL, "{e:?}");
+        assert!(e.tangent_rad <= 1e-5, "{e:?}");
+        // Each hair ends at its tip (s = 1); nothing past the kept vertices was written.
+        assert!(reference.chunks(kept.len()).all(|h| h[kept.len() - 1].s == 1.0));
+        assert!(out[reference.len()..].iter().all(|v| v.position[0].is_nan()));
+    }
+    // The identity map is the plain interpolation's output.
+    let plain = interpolate_ref(&smooth_in, 40, 30, &layout).unwrap();
+    let last = hair_geom::interpolate::interpolate_ref_sampled(&smooth_in, 40, 30, &every, &layout).unwrap();
+    assert_eq!(plain, last);
+    // A map that skips the root or the tip, or goes back, is refused by name.
+    for bad in [vec![1u32, 29], vec![0, 28], vec![0, 5, 3, 29], vec![0]] {
+        let err = bufs.write_sample_map(&bad).unwrap_err().to_string();
+        assert!(err.contains("sample map"), "{err}");
+    }
+}
+
 #[test]
 fn counts_that_are_not_multiples_of_64_write_every_element() {
     // 37 guides x 30 = 1,110 samples (17.3 groups of 64 samples) and 101 hairs (1.6 groups of
@@ -421,9 +492,12 @@ fn counts_that_are_not_multiples_of_64_write_every_element() {
         |cmd| {
             passes.interpolate.record_raw(
                 cmd,
-                bufs.smooth().raw(),
-                bufs.hair_params().raw(),
-                bufs.vertices().raw(),
+                [
+                    bufs.smooth().raw(),
+                    bufs.hair_params().raw(),
+                    bufs.vertices().raw(),
+                    bufs.sample_map().raw(),
+                ],
                 &ip,
             )
         },

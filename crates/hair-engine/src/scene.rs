@@ -73,6 +73,10 @@ pub struct RenderSettings {
     /// The level of detail's fade band, a share of the hairs it keeps, in 0..=1 (hairs join
     /// and leave over it as the groom's size on screen changes). Default 0.25.
     pub lod_fade: f32,
+    /// With `lod`: how far, in pixels, a render hair's curve may stray when the frame keeps
+    /// fewer of its smooth samples (`hair_geom::curve_lod`: the straight runs first), in 0..=4;
+    /// 0 keeps every sample. Default 0.5.
+    pub lod_curve_px: f32,
 }
 
 impl RenderSettings {
@@ -97,6 +101,7 @@ impl Default for RenderSettings {
             lod: true,
             lod_coverage: 0.25,
             lod_fade: 0.25,
+            lod_curve_px: 0.5,
         }
     }
 }

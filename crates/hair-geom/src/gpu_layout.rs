@@ -82,7 +82,7 @@ pub struct TessellatePush {
 }
 
 /// Push constants of `interpolate.comp`, 16 bytes: `uint hair_count` at 0, `uint guide_count` at
-/// 4, `uint points_per_hair` at 8 (>= 2), `uint pad` at 12.
+/// 4, `uint points_per_hair` at 8 (>= 2), `uint kept_points` at 12.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct InterpolatePush {
@@ -90,10 +90,12 @@ pub struct InterpolatePush {
     pub hair_count: u32,
     /// Number of guides (bounds the guide indices).
     pub guide_count: u32,
-    /// Samples per hair (same as the smooth guides').
+    /// Samples per smooth guide.
     pub points_per_hair: u32,
-    /// Keeps the block 16 bytes; write 0.
-    pub pad: u32,
+    /// Vertices per render hair, `2..=points_per_hair`: the curve level of detail's samples,
+    /// the first `kept_points` entries of the sample map (`points_per_hair` with the identity
+    /// map keeps every sample).
+    pub kept_points: u32,
 }
 
 impl TessellatePush {
@@ -225,7 +227,7 @@ mod tests {
             hair_count: 4095,
             guide_count: 762,
             points_per_hair: 30,
-            pad: 0,
+            kept_points: 30,
         };
         assert_eq!(q.group_count(), 64);
     }

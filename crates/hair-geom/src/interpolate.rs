@@ -109,6 +109,20 @@ pub fn interpolate_ref(
     points_per_hair: usize,
     layout: &RenderHairLayout,
 ) -> Result<Vec<RenderVertex64>, GeomError> {
+    let every: Vec<u32> = (0..points_per_hair as u32).collect();
+    interpolate_ref_sampled(smooth, guide_count, points_per_hair, &every, layout)
+}
+
+/// [`interpolate_ref`] at a curve level of detail: each hair's vertices at the smooth samples
+/// `kept` (increasing, clamped below `points_per_hair`; [`crate::curve_lod`]), the
+/// across-strand frame carried from vertex to vertex.
+pub fn interpolate_ref_sampled(
+    smooth: &[SmoothVertex64],
+    guide_count: usize,
+    points_per_hair: usize,
+    kept: &[u32],
+    layout: &RenderHairLayout,
+) -> Result<Vec<RenderVertex64>, GeomError> {
     if points_per_hair < 2 || smooth.len() != guide_count * points_per_hair {
         return Err(GeomError::InvalidInput {
             what: format!(
@@ -117,7 +131,12 @@ pub fn interpolate_ref(
             ),
         });
     }
-    let mut out = Vec::with_capacity(layout.hairs.len() * points_per_hair);
+    if kept.len() < 2 {
+        return Err(GeomError::InvalidInput {
+            what: format!("interpolate: {} kept samples (at least 2)", kept.len()),
+        });
+    }
+    let mut out = Vec::with_capacity(layout.hairs.len() * kept.len());
     for (h, hair) in layout.hairs.iter().enumerate() {
         if let Some(&g) = hair.guides.iter().find(|&&g| g as usize >= guide_count) {
             return Err(GeomError::InvalidInput {
@@ -127,7 +146,8 @@ pub fn interpolate_ref(
         let w = hair.weights.map(f64::from);
         let o = hair.offset_tip_m.as_dvec2();
         let mut e1 = None;
-        for j in 0..points_per_hair {
+        for &j in kept {
+            let j = (j as usize).min(points_per_hair - 1);
             let x = hair.guides.map(|g| &smooth[g as usize * points_per_hair + j]);
             let s = j as f64 / (points_per_hair - 1) as f64;
             let (v, e) = interpolate_vertex(x, w, o, s, h as u32, e1);

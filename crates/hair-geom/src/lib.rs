@@ -17,6 +17,7 @@
 #[cfg(any(test, feature = "bench"))]
 pub mod bench;
 pub mod collider;
+pub mod curve_lod;
 pub mod error;
 pub mod formats;
 pub mod gpu;

@@ -36,7 +36,7 @@ mod tests {
         let hairs: Vec<usize> = counts
             .iter()
             .enumerate()
-            .flat_map(|(t, &c)| std::iter::repeat(t).take(c))
+            .flat_map(|(t, &c)| std::iter::repeat_n(t, c))
             .collect();
         let n = hairs.len();
         let ordered = lod_order(hairs.clone(), &counts, 5);

@@ -41,6 +41,8 @@ pub struct LodRow {
     pub drawn: u32,
     /// Render hairs of the groom.
     pub hairs: u32,
+    /// Vertices per drawn hair (the curve level of detail).
+    pub points: u32,
     /// Median whole-frame wall time, ms.
     pub wall_ms: f64,
     /// Each pass's isolated wall time (its own submission behind a fence), ms, in frame order.
@@ -192,6 +194,7 @@ pub fn lod_bench(
                 lod,
                 drawn: lod_now.drawn,
                 hairs: lod_now.hair_count,
+                points: r.curve_points(),
                 wall_ms: wall[wall.len() / 2],
                 isolated_ms: isolated,
                 flip,

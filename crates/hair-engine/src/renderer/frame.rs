@@ -189,6 +189,19 @@ impl Renderer {
             self.geom.written.len() as u32,
         );
         uniforms.lod = self.geom.lod.uniform();
+        let r = &self.scene.render;
+        let removed = if r.lod {
+            super::lod::frame_curve_level(
+                &camera,
+                self.targets.height,
+                &self.shadows.sphere,
+                &self.geom.curve,
+                r.lod_curve_px,
+            )
+        } else {
+            0
+        };
+        self.geom.set_curve_level(&self.ctx, removed)?;
         self.main.frame_ubo.write_pod(&[uniforms])?;
         let variant = self.tables.luts.variant();
         let gpu_material =

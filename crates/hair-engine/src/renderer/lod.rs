@@ -1,7 +1,9 @@
-//! This frame's strand level of detail (`hair_render::strand_lod`): the render hairs' coverage
-//! at the groom's nearest point decides how many of them the frame draws.
+//! This frame's level of detail: the render hairs' coverage at the groom's nearest point decides
+//! how many of them the frame draws (`hair_render::strand_lod`), and the size of a pixel there
+//! how coarsely their curves are sampled (`hair_geom::curve_lod`).
 
 use super::*;
+use hair_geom::curve_lod::CurveLevels;
 use hair_render::strand_lod::{LodSettings, StrandLod};
 
 /// The level of detail for `hair_count` render hairs inside `sphere`, seen by `camera` at
@@ -24,6 +26,25 @@ pub(super) fn frame_strand_lod(
     let pixel_m = camera.pixel_size_m(nearest_m, height_px);
     let coverage = (lighting.strand_width_m / pixel_m).clamp(lighting.min_coverage, 1.0);
     StrandLod::for_coverage(hair_count, coverage, settings)
+}
+
+/// The curve level: how many samples `curve` may remove while the rest groom's curves stray at
+/// most `tolerance_px` pixels where `sphere` comes nearest the eye; none with the eye inside the
+/// sphere or a tolerance of 0.
+pub(super) fn frame_curve_level(
+    camera: &Camera,
+    height_px: u32,
+    sphere: &BoundingSphere,
+    curve: &CurveLevels,
+    tolerance_px: f32,
+) -> usize {
+    let nearest_m = camera.eye_m.distance(sphere.center) - sphere.radius_m;
+    if nearest_m <= 0.0 || tolerance_px.is_nan() || tolerance_px <= 0.0 {
+        return 0;
+    }
+    curve.removable(f64::from(
+        camera.pixel_size_m(nearest_m, height_px) * tolerance_px,
+    ))
 }
 
 #[cfg(test)]
@@ -70,5 +91,29 @@ mod tests {
         };
         let camera = Camera::orbit(Vec3::ZERO, 50.0, 0.3, 0.1);
         assert!(frame_strand_lod(&camera, 240, &sphere, &lighting, &off, 4095).is_full());
+    }
+
+    #[test]
+    fn the_curves_coarsen_as_their_pixels_grow() {
+        let sphere = BoundingSphere {
+            center: Vec3::ZERO,
+            radius_m: 0.2,
+        };
+        // Levels by hand: removing k samples strays 0.1 mm x 2^k.
+        let curve = CurveLevels {
+            points_per_hair: 12,
+            removal: (1..11).collect(),
+            error_m: (0..10).map(|k| 1e-4 * 2f64.powi(k)).collect(),
+        };
+        let level_at = |distance_m: f32, tol: f32| {
+            let camera = Camera::orbit(Vec3::ZERO, distance_m, 0.3, 0.1);
+            frame_curve_level(&camera, 240, &sphere, &curve, tol)
+        };
+        // 0.95 m: the nearest point 0.75 m off, a pixel 1.67 mm; half of it (0.84 mm) allows
+        // 0.1, 0.2, 0.4 and 0.8 mm: four samples.
+        assert_eq!(level_at(0.95, 0.5), 4);
+        assert!(level_at(5.0, 0.5) > 4 && level_at(500.0, 0.5) == 10);
+        assert_eq!(level_at(0.1, 0.5), 0, "inside the sphere");
+        assert_eq!(level_at(50.0, 0.0), 0, "a tolerance of 0 keeps every sample");
     }
 }

@@ -285,6 +285,12 @@ impl Renderer {
         self.geom.lod
     }
 
+    /// Vertices per render hair in the last frame (fewer than the smooth guides' samples where
+    /// the curve level of detail sampled them more coarsely).
+    pub fn curve_points(&self) -> u32 {
+        self.geom.drawn_points()
+    }
+
     /// Render hairs culled by the last frame's view-frustum test (0 when forced).
     pub fn culled_hairs(&self) -> usize {
         self.geom.culled

@@ -38,12 +38,14 @@ impl Renderer {
     /// depth is then in the rasterizer's read access).
     fn raster_inputs(&self) -> anyhow::Result<RasterInputs> {
         let last = hair_render::kbuffer_raster::HairRasterPass::DEPTH_ACCESS;
+        let drawn = self.geom.drawn_vertex_count() as usize;
         Ok(RasterInputs {
             frame: self.main.frame_ubo.read_pod()?[0],
-            vertices: self.geom.buffers.vertices().download()?,
-            colours: self.main.resolve.shaded.download()?,
+            // The hairs the frame drew, at its level of detail.
+            vertices: self.geom.buffers.vertices().download()?[..drawn].to_vec(),
+            colours: self.main.resolve.shaded.download()?[..drawn].to_vec(),
             depth: bytemuck::pod_collect_to_vec(&self.targets.depth.download_layer(0, last, 4)?),
-            per_hair: self.groom.geometry.points_per_hair(),
+            per_hair: self.geom.drawn_points() as usize,
         })
     }
 

@@ -316,23 +316,39 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
             vk_core::graph::PassStatus::Skipped("simulation switched off".into())
         );
 
-        // The strand level of detail: a share of the hairs drawn, carrying the groom's mass
-        // into the maps; the guides are still, so the hairs it keeps hold current vertices.
+        // The level of detail: a share of the hairs drawn, carrying the groom's mass into the
+        // maps, each through fewer samples (so laid out anew).
         s.render.lod = true;
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "level of detail on", &[PASS_OSM, PASS_MAIN]);
+        check(
+            &mut r,
+            "level of detail on",
+            &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN],
+        );
         let near = r.strand_lod();
         assert!(near.drawn < near.hair_count, "{near:?}");
+        assert!(r.curve_points() < r.geometry().points_per_hair() as u32);
         check(&mut r, "after level of detail on", &[]);
-        // Dolly out: fewer hairs; back in: the hairs left out since come back as they were.
+        let near_points = r.curve_points();
+        // Dolly out: fewer hairs, and coarser curves (every hair laid out anew); back in: the
+        // first level again.
         s.camera.distance_m *= 1.5;
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "dolly out", &[PASS_OSM, PASS_MAIN]);
+        check(&mut r, "dolly out", &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]);
         assert!(r.strand_lod().drawn < near.drawn);
+        assert!(r.curve_points() < near_points, "{} points", r.curve_points());
         s.camera.distance_m /= 1.5;
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "dolly in", &[PASS_OSM, PASS_MAIN]);
-        assert_eq!(r.strand_lod(), near);
+        check(&mut r, "dolly in", &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]);
+        assert_eq!((r.strand_lod(), r.curve_points()), (near, near_points));
+        // Curves only (no fewer hairs): the hairs at the coarser stride, nothing else drawn anew
+        // but what they feed.
+        s.render.lod_coverage = 0.05;
+        s.camera.distance_m *= 1.5;
+        r.apply_scene(s.clone()).unwrap();
+        check(&mut r, "coarser curves", &[PASS_INTERPOLATE, PASS_OSM, PASS_MAIN]);
+        // (The shading's minimum coverage, 0.08, is above 0.05: every hair is drawn.)
+        assert!(r.strand_lod().is_full() && r.curve_points() < near_points);
     }
     finish(ctx);
 }
@@ -409,6 +425,9 @@ fn culled_hairs_change_nothing_on_screen() {
         scene.camera.distance_m = 0.3;
         scene.camera.yaw_deg = 0.0;
         scene.camera.pitch_deg = 0.0;
+        // Culling alone: with the level of detail a camera move may also change the hairs drawn
+        // and their samples (the pass-rerun walk checks that).
+        scene.render.lod = false;
         let mut r = still(&ctx, scene.clone());
         let culled = r.culled_hairs();
         let hairs = r.geometry().layout.hairs.len();

@@ -158,7 +158,7 @@ impl GeomCounts {
             hair_count: self.hair_count,
             guide_count: self.guide_count,
             points_per_hair: self.points_per_hair,
-            pad: 0,
+            kept_points: self.points_per_hair,
         }
     }
 }
@@ -175,6 +175,8 @@ pub struct GeomBuffers {
     smooth: Buffer,
     hair_params: Buffer,
     vertices: Buffer,
+    sample_map: Buffer,
+    kept_points: u32,
     counts: GeomCounts,
 }
 
@@ -214,10 +216,21 @@ impl GeomBuffers {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::VERTEX_BUFFER | transfer,
             MemoryLocation::GpuOnly,
         )?;
+        let every: Vec<u32> = (0..counts.points_per_hair).collect();
+        let mut sample_map = Buffer::new(
+            ctx,
+            "geom sample map",
+            u64::from(counts.points_per_hair) * 4,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        sample_map.write_pod(&every)?;
         Ok(Self {
             smooth,
             hair_params,
             vertices,
+            sample_map,
+            kept_points: counts.points_per_hair,
             counts,
         })
     }
@@ -240,6 +253,41 @@ impl GeomBuffers {
     /// Render-hair vertices ([`RenderVertex`], hair-major); the hair pass's vertex buffer.
     pub fn vertices(&self) -> &Buffer {
         &self.vertices
+    }
+
+    /// The curve level of detail's sample map (host-written `u32`s: vertex `q` of every hair
+    /// at smooth sample `map[q]`; every sample at first).
+    pub fn sample_map(&self) -> &Buffer {
+        &self.sample_map
+    }
+
+    /// Vertices per render hair as the sample map stands.
+    pub fn kept_points(&self) -> u32 {
+        self.kept_points
+    }
+
+    /// Writes the sample map: the smooth samples every hair keeps, increasing, the root first
+    /// and the tip last (`hair_geom::curve_lod::CurveLevels::kept`). Host-visible: call it
+    /// with no interpolation in flight.
+    pub fn write_sample_map(&mut self, kept: &[u32]) -> Result<(), GeomError> {
+        let p = self.counts.points_per_hair;
+        let ordered = kept.windows(2).all(|w| w[0] < w[1]);
+        if kept.len() < 2 || !ordered || kept[0] != 0 || kept[kept.len() - 1] != p - 1 {
+            return Err(GeomError::InvalidInput {
+                what: format!("sample map {kept:?}: increasing from 0 to {} needed", p - 1),
+            });
+        }
+        self.sample_map.write_pod(kept)?;
+        self.kept_points = kept.len() as u32;
+        Ok(())
+    }
+
+    /// The interpolation's push constants at the sample map's level of detail.
+    pub fn interpolate_push(&self) -> InterpolatePush {
+        InterpolatePush {
+            kept_points: self.kept_points,
+            ..self.counts.interpolate_push()
+        }
     }
 
     /// The counts the buffers were sized for.

@@ -28,7 +28,20 @@ pub const INTERPOLATE_BINDINGS: &[BindingDesc] = &[
         kind: DescriptorKind::StorageBuffer,
         name: "render_vertices",
     },
+    BindingDesc {
+        binding: 3,
+        kind: DescriptorKind::StorageBuffer,
+        name: "sample_map",
+    },
 ];
+
+/// The per-hair visibility flags of the culled variant (`INTERPOLATE_CULLED_COMP`,
+/// `HAIR_VISIBILITY`), after [`INTERPOLATE_BINDINGS`].
+pub const INTERPOLATE_VISIBILITY_BINDING: BindingDesc = BindingDesc {
+    binding: 4,
+    kind: DescriptorKind::StorageBuffer,
+    name: "hair_visibility",
+};
 
 /// Smooth guides -> render-hair vertices (one invocation per render hair, root to tip).
 pub struct InterpolatePass {
@@ -42,6 +55,8 @@ impl InterpolatePass {
     pub const HAIR_PARAMS_ACCESS: AccessType = AccessType::ComputeShaderReadOther;
     /// How [`Self::record`] accesses [`GeomBuffers::vertices`].
     pub const VERTICES_ACCESS: AccessType = AccessType::ComputeShaderWrite;
+    /// How [`Self::record`] accesses [`GeomBuffers::sample_map`].
+    pub const SAMPLE_MAP_ACCESS: AccessType = AccessType::ComputeShaderReadOther;
 
     /// What [`Self::record`] (or the culled variant over the same buffers) does to `bufs`, for
     /// a frame graph.
@@ -51,6 +66,7 @@ impl InterpolatePass {
             access(bufs.smooth(), Self::SMOOTH_ACCESS),
             access(bufs.hair_params(), Self::HAIR_PARAMS_ACCESS),
             overwrite(bufs.vertices(), Self::VERTICES_ACCESS),
+            access(bufs.sample_map(), Self::SAMPLE_MAP_ACCESS),
         ]
     }
 
@@ -75,38 +91,32 @@ impl InterpolatePass {
     /// Reads [`GeomBuffers::smooth`] and [`GeomBuffers::hair_params`] as
     /// [`AccessType::ComputeShaderReadOther`]; writes every element of [`GeomBuffers::vertices`]
     /// as [`AccessType::ComputeShaderWrite`] (the hair pass then reads it as
-    /// [`AccessType::VertexBuffer`]).
+    /// [`AccessType::VertexBuffer`]), [`GeomBuffers::kept_points`] per hair at the samples of
+    /// [`GeomBuffers::sample_map`] (read as [`AccessType::ComputeShaderReadOther`]).
     pub fn record(&self, cmd: vk::CommandBuffer, bufs: &GeomBuffers) {
         self.record_raw(
             cmd,
-            bufs.smooth().raw(),
-            bufs.hair_params().raw(),
-            bufs.vertices().raw(),
-            &bufs.counts().interpolate_push(),
+            [
+                bufs.smooth().raw(),
+                bufs.hair_params().raw(),
+                bufs.vertices().raw(),
+                bufs.sample_map().raw(),
+            ],
+            &bufs.interpolate_push(),
         );
     }
 
-    /// [`Self::record`] on caller-owned buffers sized for `push` (`smooth`:
-    /// `guide_count * points_per_hair` samples, `hair_params`: `hair_count` entries whose guide
-    /// indices are below `guide_count`, `vertices`: `hair_count * points_per_hair`). Dispatches
+    /// [`Self::record`] on caller-owned buffers `[smooth, hair_params, vertices, sample_map]`
+    /// sized for `push` (`smooth`: `guide_count * points_per_hair` samples, `hair_params`:
+    /// `hair_count` entries whose guide indices are below `guide_count`, `vertices`:
+    /// `hair_count * kept_points`, `sample_map`: `kept_points` sample indices). Dispatches
     /// `ceil(hair_count / 64)` groups, one invocation per hair (rounded up with
     /// [`vk_core::group_count`]); vertices of hairs past the count are not touched. Same
     /// accesses as [`Self::record`].
-    pub fn record_raw(
-        &self,
-        cmd: vk::CommandBuffer,
-        smooth: vk::Buffer,
-        hair_params: vk::Buffer,
-        vertices: vk::Buffer,
-        push: &InterpolatePush,
-    ) {
+    pub fn record_raw(&self, cmd: vk::CommandBuffer, buffers: [vk::Buffer; 4], push: &InterpolatePush) {
         self.pipeline.dispatch_linear(
             cmd,
-            &[
-                Bound::Buffer(smooth),
-                Bound::Buffer(hair_params),
-                Bound::Buffer(vertices),
-            ],
+            &buffers.map(Bound::Buffer),
             bytemuck::bytes_of(push),
             push.group_count(),
         );
@@ -173,7 +183,7 @@ mod tests {
                 ("hair_count", offset_of!(InterpolatePush, hair_count)),
                 ("guide_count", offset_of!(InterpolatePush, guide_count)),
                 ("points_per_hair", offset_of!(InterpolatePush, points_per_hair)),
-                ("pad", offset_of!(InterpolatePush, pad)),
+                ("kept_points", offset_of!(InterpolatePush, kept_points)),
             ],
             size_of::<InterpolatePush>(),
         )

@@ -17,7 +17,7 @@ use vk_core::profiler::GpuProfiler;
 use vk_core::{vk, Buffer, Context};
 
 pub use buffers::{guide_position_buffer, GeomBuffers, GeomCounts};
-pub use interpolate_pass::{InterpolatePass, INTERPOLATE_BINDINGS};
+pub use interpolate_pass::{InterpolatePass, INTERPOLATE_BINDINGS, INTERPOLATE_VISIBILITY_BINDING};
 pub use tessellate_pass::{TessellatePass, TESSELLATE_BINDINGS};
 
 use crate::GeomError;

@@ -6,6 +6,7 @@ use crate::renderer::cull::{self, Frustum, HairWritten};
 use crate::renderer::plan::{Need, Plan};
 use crate::renderer::{Renderer, PASS_INTERPOLATE, PASS_SIM, PASS_TESSELLATE, SPHERE_PAD_M};
 use glam::{DVec3, Vec3};
+use hair_geom::curve_lod::CurveLevels;
 use hair_geom::gpu::{GeomBuffers, GeomPasses, InterpolatePass, INTERPOLATE_BINDINGS};
 use hair_geom::gpu_layout::InterpolatePush;
 use hair_geom::scene::SceneGeometry;
@@ -14,15 +15,8 @@ use hair_render::strand_lod::StrandLod;
 use std::sync::Arc;
 use vk_core::access::AccessType;
 use vk_core::graph::{access, PassScope, Use};
-use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind};
+use vk_core::pipeline::{Bound, ComputePipeline};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
-
-/// Binding of the per-hair visibility flags of `interpolate.comp` built with `HAIR_VISIBILITY`.
-const VISIBILITY_BINDING: BindingDesc = BindingDesc {
-    binding: 3,
-    kind: DescriptorKind::StorageBuffer,
-    name: "hair_visibility",
-};
 
 /// The geometry's state (tessellation and interpolation): the passes, the smooth guides and
 /// render vertices, the hair line indices every hair draw reads, and the culling's record of
@@ -34,9 +28,10 @@ pub(in crate::renderer) struct GeomState {
     pub(in crate::renderer) interpolate_culled: ComputePipeline,
     /// One flag per render hair: interpolate it, collapse it or leave it.
     pub(in crate::renderer) visibility: Buffer,
-    /// The render hairs as a line list (every hair; a frame draws the first
-    /// [`Self::drawn_index_count`]).
-    pub(in crate::renderer) hair_indices: Buffer,
+    /// The render hairs as line lists, one per curve level of detail used so far (vertices per
+    /// hair, the buffer): every hair; a frame draws the first [`Self::drawn_index_count`] of
+    /// [`Self::indices`].
+    index_buffers: Vec<(u32, Buffer)>,
     /// The guide positions changed since the last tessellation.
     pub(in crate::renderer) smooth_stale: bool,
     /// Per render hair: what its vertices hold.
@@ -50,8 +45,10 @@ pub(in crate::renderer) struct GeomState {
     /// This frame's strand level of detail: the first `lod.drawn` hairs are interpolated,
     /// shaded, drawn and shadowed.
     pub(in crate::renderer) lod: StrandLod,
-    /// Samples per render hair.
-    pub(in crate::renderer) points_per_hair: u32,
+    /// The rest groom's nested curve levels (`hair_geom::curve_lod`).
+    pub(in crate::renderer) curve: CurveLevels,
+    /// This frame's curve level: the smooth samples removed (the first of `curve.removal`).
+    pub(in crate::renderer) removed: usize,
 }
 
 impl GeomState {
@@ -61,7 +58,7 @@ impl GeomState {
         let passes = GeomPasses::new(ctx).context("geometry passes")?;
         let buffers = GeomBuffers::for_scene(ctx, geometry).context("geometry buffers")?;
         let mut culled_bindings = INTERPOLATE_BINDINGS.to_vec();
-        culled_bindings.push(VISIBILITY_BINDING);
+        culled_bindings.push(hair_geom::gpu::INTERPOLATE_VISIBILITY_BINDING);
         let interpolate_culled = ComputePipeline::new(
             ctx,
             "interpolate culled",
@@ -79,40 +76,90 @@ impl GeomState {
             MemoryLocation::CpuToGpu,
         )?;
         let points = geometry.points_per_hair() as u32;
-        let indices = hair_render::shadow::line_list_indices(hair_count as u32, points);
-        let hair_indices = Buffer::from_slice(
-            ctx,
-            "hair line indices",
-            // Read as storage by the k-buffer's compute rasterizer.
-            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
-            &indices,
-        )?;
+        let hair_indices = line_indices(ctx, hair_count as u32, points)?;
         debug_assert_eq!(buffers.counts().vertex_count(), hair_count as u32 * points);
+        let rest = hair_geom::tessellate::tessellate_ref(
+            &hair_geom::tessellate::guides_f64(&geometry.guides),
+            geometry.guides.vertices_per_guide,
+            geometry.params.points_per_segment,
+        )
+        .context("the rest groom's curves")?;
+        let curve = CurveLevels::new(&rest, geometry.guides.guide_count(), points as usize);
         Ok(Self {
             passes,
             buffers,
             interpolate_culled,
             visibility,
-            hair_indices,
+            index_buffers: vec![(points, hair_indices)],
             smooth_stale: true,
             written: vec![HairWritten::Stale; hair_count],
             flags: Vec::with_capacity(hair_count),
             culled: 0,
             culled_interpolation: false,
             lod: StrandLod::full(hair_count as u32),
-            points_per_hair: points,
+            curve,
+            removed: 0,
         })
+    }
+
+    /// Vertices per render hair at this frame's curve level of detail.
+    pub(in crate::renderer) fn drawn_points(&self) -> u32 {
+        self.buffers.kept_points()
     }
 
     /// The line-list indices of the hairs this frame draws (the first `lod.drawn`).
     pub(in crate::renderer) fn drawn_index_count(&self) -> u32 {
-        self.lod.drawn * self.points_per_hair.saturating_sub(1) * 2
+        self.lod.drawn * self.drawn_points().saturating_sub(1) * 2
     }
 
     /// The render vertices of the hairs this frame draws.
     pub(in crate::renderer) fn drawn_vertex_count(&self) -> u32 {
-        self.lod.drawn * self.points_per_hair
+        self.lod.drawn * self.drawn_points()
     }
+
+    /// The line list of this frame's curve level of detail.
+    pub(in crate::renderer) fn indices(&self) -> &Buffer {
+        let points = self.drawn_points();
+        self.index_buffers
+            .iter()
+            .find(|(p, _)| *p == points)
+            .map_or(&self.index_buffers[0].1, |(_, b)| b)
+    }
+
+    /// Moves to the curve level that removes `removed` samples: every hair's vertices are laid
+    /// out anew (so none is current), and its line list is made the first time it is used.
+    pub(in crate::renderer) fn set_curve_level(
+        &mut self,
+        ctx: &Arc<Context>,
+        removed: usize,
+    ) -> anyhow::Result<()> {
+        let removed = removed.min(self.curve.removal.len());
+        if removed == self.removed {
+            return Ok(());
+        }
+        self.buffers.write_sample_map(&self.curve.kept(removed))?;
+        self.removed = removed;
+        self.written.fill(HairWritten::Stale);
+        let points = self.drawn_points();
+        if !self.index_buffers.iter().any(|(p, _)| *p == points) {
+            let hairs = self.written.len() as u32;
+            self.index_buffers
+                .push((points, line_indices(ctx, hairs, points)?));
+        }
+        Ok(())
+    }
+}
+
+/// The line list of `hairs` render hairs of `points` vertices each.
+fn line_indices(ctx: &Arc<Context>, hairs: u32, points: u32) -> anyhow::Result<Buffer> {
+    let indices = hair_render::shadow::line_list_indices(hairs, points);
+    Ok(Buffer::from_slice(
+        ctx,
+        &format!("hair line indices ({points} per hair)"),
+        // Read as storage by the k-buffer's compute rasterizer.
+        vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        &indices,
+    )?)
 }
 
 /// See the module docs.
@@ -187,7 +234,7 @@ impl FramePass for Interpolate {
             // The flags cover the drawn hairs only.
             let push = InterpolatePush {
                 hair_count: r.geom.lod.drawn,
-                ..geom.counts().interpolate_push()
+                ..geom.interpolate_push()
             };
             r.geom.interpolate_culled.dispatch_linear(
                 cmd,
@@ -195,13 +242,23 @@ impl FramePass for Interpolate {
                     Bound::Buffer(scope.buffer(geom.smooth())),
                     Bound::Buffer(scope.buffer(geom.hair_params())),
                     Bound::Buffer(scope.buffer(geom.vertices())),
+                    Bound::Buffer(scope.buffer(geom.sample_map())),
                     Bound::Buffer(scope.buffer(&r.geom.visibility)),
                 ],
                 bytemuck::bytes_of(&push),
                 push.group_count(),
             );
         } else {
-            r.geom.passes.interpolate.record(cmd, geom);
+            r.geom.passes.interpolate.record_raw(
+                cmd,
+                [
+                    scope.buffer(geom.smooth()),
+                    scope.buffer(geom.hair_params()),
+                    scope.buffer(geom.vertices()),
+                    scope.buffer(geom.sample_map()),
+                ],
+                &geom.interpolate_push(),
+            );
         }
         Ok(())
     }

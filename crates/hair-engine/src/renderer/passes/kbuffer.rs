@@ -144,7 +144,7 @@ impl FramePass for BuildKBuffer {
                 access(depth, HairRasterPass::DEPTH_ACCESS),
                 access(r.geom.buffers.vertices(), read),
                 access(&r.main.resolve.shaded, read),
-                access(&r.geom.hair_indices, read),
+                access(r.geom.indices(), read),
                 access(&r.main.frame_ubo, AccessType::ComputeShaderReadUniformBuffer),
                 access(slots, HairRasterPass::KBUFFER_ACCESS),
             ];
@@ -153,7 +153,7 @@ impl FramePass for BuildKBuffer {
             access(depth, HairKBufferPass::DEPTH_ACCESS),
             access(r.geom.buffers.vertices(), HairKBufferPass::VERTICES_ACCESS),
             access(&r.main.resolve.shaded, HairListPass::VERTICES_ACCESS),
-            access(&r.geom.hair_indices, AccessType::IndexBuffer),
+            access(r.geom.indices(), AccessType::IndexBuffer),
             access(slots, KBuffer::BUILD_ACCESS),
             overwrite(sum, KBuffer::TAIL_BUILD_ACCESS),
         ];
@@ -175,7 +175,7 @@ impl FramePass for BuildKBuffer {
                 frame_ubo: scope.buffer(&r.main.frame_ubo),
                 vertices: scope.buffer(r.geom.buffers.vertices()),
                 shaded: scope.buffer(&r.main.resolve.shaded),
-                index_buffer: scope.buffer(&r.geom.hair_indices),
+                index_buffer: scope.buffer(r.geom.indices()),
                 index_count: r.geom.drawn_index_count(),
                 head_depth: depth_view,
                 split: r.raster() == RasterKey::ComputeAa,
@@ -198,7 +198,7 @@ impl FramePass for BuildKBuffer {
             frame_ubo: scope.buffer(&r.main.frame_ubo),
             vertices: scope.buffer(r.geom.buffers.vertices()),
             shaded: scope.buffer(&r.main.resolve.shaded),
-            index_buffer: scope.buffer(&r.geom.hair_indices),
+            index_buffer: scope.buffer(r.geom.indices()),
             index_count: r.geom.drawn_index_count(),
             _resources: std::marker::PhantomData,
         };

@@ -259,7 +259,7 @@ impl FramePass for Main {
         ];
         uses.extend(super::draw_uniforms(&r.main.frame_ubo));
         if self.0 != DrawPath::KBuffer {
-            uses.push(access(&r.geom.hair_indices, AccessType::IndexBuffer));
+            uses.push(access(r.geom.indices(), AccessType::IndexBuffer));
         }
         match self.0 {
             DrawPath::Forward => uses.extend(super::draw_uniforms(&r.tables.ubo)),
@@ -297,14 +297,14 @@ impl FramePass for Main {
             luts: &r.tables.luts,
             osm: &r.shadows.maps,
             vertex_buffer: scope.buffer(r.geom.buffers.vertices()),
-            index_buffer: scope.buffer(&r.geom.hair_indices),
+            index_buffer: scope.buffer(r.geom.indices()),
             index_count: r.geom.drawn_index_count(),
         });
         let list = matches!(path, DrawPath::Resolve | DrawPath::VertexUnsorted).then(|| HairListDraw {
             frame_ubo: scope.buffer(&r.main.frame_ubo),
             vertices: scope.buffer(r.geom.buffers.vertices()),
             shaded: scope.buffer(&r.main.resolve.shaded),
-            index_buffer: scope.buffer(&r.geom.hair_indices),
+            index_buffer: scope.buffer(r.geom.indices()),
             index_count: r.geom.drawn_index_count(),
             _resources: std::marker::PhantomData,
         });

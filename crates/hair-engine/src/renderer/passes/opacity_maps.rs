@@ -66,7 +66,7 @@ impl ShadowState {
 fn hair_draw(r: &Renderer, scope: &PassScope<'_>) -> HairDraw {
     HairDraw {
         vertex_buffer: scope.buffer(r.geom.buffers.vertices()),
-        index_buffer: scope.buffer(&r.geom.hair_indices),
+        index_buffer: scope.buffer(r.geom.indices()),
         index_count: r.geom.drawn_index_count(),
     }
 }
@@ -157,7 +157,7 @@ impl FramePass for FirstDepth {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
             access(r.geom.buffers.vertices(), OsmBuildPass::VERTICES_ACCESS),
-            access(&r.geom.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(r.geom.indices(), OsmBuildPass::INDICES_ACCESS),
         ];
         uses.extend(OsmBuildPass::first_depth_uses(&r.shadows.maps));
         uses
@@ -203,7 +203,7 @@ impl FramePass for Build {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
             access(r.geom.buffers.vertices(), OsmBuildPass::VERTICES_ACCESS),
-            access(&r.geom.hair_indices, OsmBuildPass::INDICES_ACCESS),
+            access(r.geom.indices(), OsmBuildPass::INDICES_ACCESS),
             access(&r.main.head.vertices, OsmBuildPass::VERTICES_ACCESS),
             access(&r.main.head.indices, OsmBuildPass::INDICES_ACCESS),
         ];
@@ -266,7 +266,7 @@ impl FramePass for Volume {
     fn uses(&self, r: &Renderer, _: &FrameInputs) -> Vec<Use> {
         let mut uses = vec![
             access(r.geom.buffers.vertices(), VolumeBuildPass::HAIR_ACCESS),
-            access(&r.geom.hair_indices, VolumeBuildPass::HAIR_ACCESS),
+            access(r.geom.indices(), VolumeBuildPass::HAIR_ACCESS),
         ];
         uses.extend(VolumeBuildPass::splat_uses(&r.shadows.maps));
         uses
