@@ -16,8 +16,9 @@
 // the hair); local_size_x = 64; dispatch ceil(hair_count / 64) groups; out-of-range ids return,
 // and a hair naming a guide >= guide_count writes zero vertices instead of reading out of bounds.
 //
-// Vertex q is written at h * Q + q from smooth sample j = index[q], clamped below P
-// (hair_geom::interpolate::interpolate_ref_sampled).
+// Vertex q is written at h * Q + q from smooth sample j = index[q] (the frame is carried through
+// every sample in between: a kept vertex is the full-detail one; the map increases from 0 to
+// P - 1, as GeomBuffers::write_sample_map checks; hair_geom::interpolate::interpolate_ref_sampled).
 //
 // Sample j: s = j / (P - 1); X_k = smooth[g_k * P + j]; position = sum w_k X_k.pos;
 // T = normalize(sum w_k X_k.tangent) (fallback X_0.tangent);
@@ -91,15 +92,18 @@ void main() {
     }
     vec3 w = hp.weights.xyz;
     vec3 e1 = vec3(0.0);
-    for (uint q = 0u; q < Q; ++q) {
-        uint j = min(sample_map.index[q], P - 1u);
+    // Every sample is visited (the across-strand frame is carried through all of them, so a
+    // kept vertex is exactly the full-detail one); the kept ones are written.
+    uint q = 0u;
+    uint keep = sample_map.index[0];
+    for (uint j = 0u; j < P && q < Q; ++j) {
         SmoothVertex x0 = smooth_guides.data[hp.guides.x * P + j];
         SmoothVertex x1 = smooth_guides.data[hp.guides.y * P + j];
         SmoothVertex x2 = smooth_guides.data[hp.guides.z * P + j];
         vec3 pos = x0.position_u.xyz * w.x + x1.position_u.xyz * w.y + x2.position_u.xyz * w.z;
         vec3 tsum = x0.tangent.xyz * w.x + x1.tangent.xyz * w.y + x2.tangent.xyz * w.z;
         vec3 T = dot(tsum, tsum) > GEOM_FRAME_EPS_M2 ? normalize(tsum) : x0.tangent.xyz;
-        if (q > 0u) {
+        if (j > 0u) {
             vec3 r = e1 - T * dot(e1, T);
             e1 = dot(r, r) > GEOM_TRANSPORT_EPS ? normalize(r) : orthonormal_to(T);
         } else {
@@ -118,6 +122,10 @@ void main() {
         vec3 e2 = cross(T, e1);
         float s = float(j) / float(P - 1u);
         pos += (e1 * hp.offset.x + e2 * hp.offset.y) * s;
-        render_vertices.data[h * Q + q] = RenderVertex(pos, s, T, h);
+        if (j >= keep) {
+            render_vertices.data[h * Q + q] = RenderVertex(pos, s, T, h);
+            ++q;
+            keep = q < Q ? sample_map.index[q] : P;
+        }
     }
 }

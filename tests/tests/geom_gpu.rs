@@ -387,6 +387,13 @@ fn sampled_interpolation_matches_the_f64_reference_on_its_samples() {
         );
         assert!(e.position_m <= POSITION_TOL_M && e.param <= PARAM_TOL, "{e:?}");
         assert!(e.tangent_rad <= 1e-5, "{e:?}");
+        // A kept vertex is the full-detail one (the frame is carried through every sample).
+        let full = interpolate_ref(&smooth_in, 40, 30, &layout).unwrap();
+        for (h, hair) in reference.chunks(kept.len()).enumerate() {
+            for (v, &j) in hair.iter().zip(kept) {
+                assert_eq!(*v, full[h * 30 + j as usize], "hair {h}, sample {j}");
+            }
+        }
         // Each hair ends at its tip (s = 1); nothing past the kept vertices was written.
         assert!(reference.chunks(kept.len()).all(|h| h[kept.len() - 1].s == 1.0));
         assert!(out[reference.len()..].iter().all(|v| v.position[0].is_nan()));

@@ -75,7 +75,8 @@ pub struct RenderSettings {
     pub lod_fade: f32,
     /// With `lod`: how far, in pixels, a render hair's curve may stray when the frame keeps
     /// fewer of its smooth samples (`hair_geom::curve_lod`: the straight runs first), in 0..=4;
-    /// 0 keeps every sample. Default 0.5.
+    /// 0 keeps every sample. Default 0.25 (`nalu bench lod`: at 0.5 the tuning scene's FLIP
+    /// against full detail passes 0.05 with the head a tenth of the screen high).
     pub lod_curve_px: f32,
 }
 
@@ -101,7 +102,7 @@ impl Default for RenderSettings {
             lod: true,
             lod_coverage: 0.25,
             lod_fade: 0.25,
-            lod_curve_px: 0.5,
+            lod_curve_px: 0.25,
         }
     }
 }

@@ -114,8 +114,8 @@ pub fn interpolate_ref(
 }
 
 /// [`interpolate_ref`] at a curve level of detail: each hair's vertices at the smooth samples
-/// `kept` (increasing, clamped below `points_per_hair`; [`crate::curve_lod`]), the
-/// across-strand frame carried from vertex to vertex.
+/// `kept` (increasing, clamped below `points_per_hair`; [`crate::curve_lod`]), each exactly the
+/// full-detail vertex (the across-strand frame is carried through every sample).
 pub fn interpolate_ref_sampled(
     smooth: &[SmoothVertex64],
     guide_count: usize,
@@ -146,13 +146,18 @@ pub fn interpolate_ref_sampled(
         let w = hair.weights.map(f64::from);
         let o = hair.offset_tip_m.as_dvec2();
         let mut e1 = None;
-        for &j in kept {
-            let j = (j as usize).min(points_per_hair - 1);
+        let mut next = kept
+            .iter()
+            .map(|&j| (j as usize).min(points_per_hair - 1))
+            .peekable();
+        for j in 0..points_per_hair {
             let x = hair.guides.map(|g| &smooth[g as usize * points_per_hair + j]);
             let s = j as f64 / (points_per_hair - 1) as f64;
             let (v, e) = interpolate_vertex(x, w, o, s, h as u32, e1);
-            out.push(v);
             e1 = Some(e);
+            if next.next_if(|&k| k <= j).is_some() {
+                out.push(v);
+            }
         }
     }
     Ok(out)

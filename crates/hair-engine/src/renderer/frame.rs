@@ -190,6 +190,7 @@ impl Renderer {
         );
         uniforms.lod = self.geom.lod.uniform();
         let r = &self.scene.render;
+        let r_lod = r.lod;
         let removed = if r.lod {
             super::lod::frame_curve_level(
                 &camera,
@@ -202,6 +203,19 @@ impl Renderer {
             0
         };
         self.geom.set_curve_level(&self.ctx, removed)?;
+        let scene_map = self.scene.shadows.map_size;
+        self.shadows.map_size = if r_lod {
+            super::lod::frame_shadow_map_size(
+                &camera,
+                self.targets.height,
+                &self.shadows.sphere,
+                scene_map,
+                self.shadows.map_size,
+            )
+        } else {
+            scene_map
+        };
+        self.fit_opacity_maps()?;
         self.main.frame_ubo.write_pod(&[uniforms])?;
         let variant = self.tables.luts.variant();
         let gpu_material =

@@ -47,6 +47,36 @@ pub(super) fn frame_curve_level(
     ))
 }
 
+/// The smallest opacity-map side the level of detail uses, texels.
+pub(super) const MIN_SHADOW_MAP: u32 = 32;
+
+/// The opacity maps' side for this frame: a texel about a screen pixel where the groom is (the
+/// power of two at or above the sphere's diameter in pixels), at least [`MIN_SHADOW_MAP`], at
+/// most the scene's `scene_map`. From `current`, a smaller side is taken only once the diameter
+/// is a fifth inside it, so a groom hovering at a size does not reallocate the maps each frame.
+pub(super) fn frame_shadow_map_size(
+    camera: &Camera,
+    height_px: u32,
+    sphere: &BoundingSphere,
+    scene_map: u32,
+    current: u32,
+) -> u32 {
+    let distance_m = camera.eye_m.distance(sphere.center);
+    if distance_m <= sphere.radius_m {
+        return scene_map;
+    }
+    let diameter_px = 2.0 * sphere.radius_m / camera.pixel_size_m(distance_m, height_px);
+    let floor = MIN_SHADOW_MAP.min(scene_map);
+    let wanted = (diameter_px.ceil().max(1.0) as u32)
+        .next_power_of_two()
+        .clamp(floor, scene_map);
+    if wanted < current && current <= scene_map && diameter_px > 0.8 * wanted as f32 {
+        current
+    } else {
+        wanted
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +145,35 @@ mod tests {
         assert!(level_at(5.0, 0.5) > 4 && level_at(500.0, 0.5) == 10);
         assert_eq!(level_at(0.1, 0.5), 0, "inside the sphere");
         assert_eq!(level_at(50.0, 0.0), 0, "a tolerance of 0 keeps every sample");
+    }
+
+    #[test]
+    fn the_shadow_maps_follow_the_groom_on_screen() {
+        let sphere = BoundingSphere {
+            center: Vec3::ZERO,
+            radius_m: 0.2,
+        };
+        let side_at = |distance_m: f32, current: u32| {
+            let camera = Camera::orbit(Vec3::ZERO, distance_m, 0.3, 0.1);
+            frame_shadow_map_size(&camera, 720, &sphere, 256, current)
+        };
+        let diameter_px = |distance_m: f32| {
+            let camera = Camera::orbit(Vec3::ZERO, distance_m, 0.3, 0.1);
+            0.4 / camera.pixel_size_m(distance_m, 720)
+        };
+        // Close: the scene's side; a tenth of the screen (72 px): 128; far: the floor.
+        assert_eq!(side_at(1.0, 256), 256);
+        let tenth = 0.4 / (720.0 * 0.1 * Camera::orbit(Vec3::ZERO, 1.0, 0.3, 0.1).pixel_size_m(1.0, 720));
+        assert!((diameter_px(tenth) - 72.0).abs() < 0.5);
+        assert_eq!(side_at(tenth, 256), 128);
+        assert_eq!(side_at(1000.0, 64), MIN_SHADOW_MAP);
+        // Hysteresis: at 110 px (power of two 128) the 256 map stays until the diameter is 102
+        // px or less (0.8 x 128).
+        let at_px = |px: f32| tenth * 72.0 / px;
+        assert_eq!(side_at(at_px(110.0), 256), 256);
+        assert_eq!(side_at(at_px(100.0), 256), 128);
+        assert_eq!(side_at(at_px(140.0), 128), 256, "growing is immediate");
+        // Inside the sphere: the scene's.
+        assert_eq!(side_at(0.1, 32), 256);
     }
 }

@@ -66,9 +66,19 @@ impl Renderer {
                 MarschnerLuts::new(&self.ctx, m.lut_size, m.lut_size, variant).context("lookup tables")?;
             self.tables.replace_luts(luts);
         }
-        let s = &self.scene.shadows;
-        if !super::params::opacity_maps_fit(&self.shadows.maps, s) {
-            let maps = new_opacity_maps(&self.ctx, s)?;
+        self.shadows.map_size = self.shadows.map_size.min(self.scene.shadows.map_size);
+        self.fit_opacity_maps()
+    }
+
+    /// New opacity maps where the allocated ones are not what the scene asks for at this
+    /// frame's side (the shadows' `map_size`).
+    pub(super) fn fit_opacity_maps(&mut self) -> anyhow::Result<()> {
+        let s = crate::scene::ShadowSettings {
+            map_size: self.shadows.map_size,
+            ..self.scene.shadows.clone()
+        };
+        if !super::params::opacity_maps_fit(&self.shadows.maps, &s) {
+            let maps = new_opacity_maps(&self.ctx, &s)?;
             self.shadows.replace_maps(maps);
         }
         Ok(())

@@ -119,7 +119,9 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             ("hairs drawn first / last", "drawn"),
         ],
     );
-    let (pct, steps) = if env.quick { (25, 4) } else { (25, 12) };
+    // From where the strand level of detail moves (the kept share follows the coverage between
+    // the shading's minimum and the target: a head 12 to 35 % of the screen high at 720 rows).
+    let (pct, steps) = if env.quick { (15, 4) } else { (15, 12) };
     for (name, scene) in scenes.iter().take(2) {
         let d = dolly_bench(&env.ctx, scene, size, pct, steps)?;
         dolly.push(vec![

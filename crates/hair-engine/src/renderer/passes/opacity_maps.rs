@@ -33,6 +33,9 @@ pub(in crate::renderer) struct ShadowState {
     /// block with the look-up-only members zeroed) and the render vertices' version. The head
     /// is not in it: the volume holds hair alone, the occluder map the head.
     pub(in crate::renderer) volume_built: Option<(OsmUniforms, u64)>,
+    /// The maps' side this frame (the scene's `map_size`, or less where the level of detail
+    /// follows the groom's pixels: `renderer/lod.rs`).
+    pub(in crate::renderer) map_size: u32,
 }
 
 impl ShadowState {
@@ -50,6 +53,7 @@ impl ShadowState {
             built: None,
             lookup: bytemuck::Zeroable::zeroed(),
             volume_built: None,
+            map_size: scene.shadows.map_size,
         })
     }
 
@@ -90,7 +94,7 @@ fn rebuild(r: &Renderer, plan: &Plan) -> anyhow::Result<(Need, OsmBuild, OsmUnif
     let s = &r.scene.shadows;
     let settings = OsmSettings {
         slices: s.slices as usize,
-        map_size: s.map_size as usize,
+        map_size: r.shadows.map_size as usize,
         kappa_per_m: if shadows { s.kappa_per_m } else { 0.0 },
         z_bias_m: s.z_bias_m,
         z_bias_planes: s.z_bias_planes(),
