@@ -263,16 +263,13 @@ fn tessellation_matches_the_f64_reference_on_the_default_guides() {
     assert!(e.param <= PARAM_TOL, "{e:?}");
 }
 
-#[test]
-fn interpolation_matches_the_f64_reference() {
-    // The GPU interpolates the f32-rounded reference samples; the f64 reference interpolates the
-    // same f32 values widened, so only the pass's own arithmetic differs.
-    let guides = synthetic_guides(40, 7);
-    check_inputs_in_range(&guides);
-    let layout = synthetic_layout(300, 40);
-    let smooth64 = tessellate_ref(&guides_f64(&guides), 7, 5).unwrap();
+/// `guides` tessellated by the f64 reference and rounded to the GPU's f32 samples, with those
+/// samples widened back (what the f64 interpolation reads, so only the pass's own arithmetic
+/// differs).
+fn rounded_smooth(guides: &GuideHairs) -> (Vec<SmoothVertex>, Vec<SmoothVertex64>) {
+    let smooth64 = tessellate_ref(&guides_f64(guides), guides.vertices_per_guide, 5).unwrap();
     let smooth32: Vec<SmoothVertex> = smooth64.iter().map(SmoothVertex::from).collect();
-    let smooth_in: Vec<SmoothVertex64> = smooth32
+    let widened = smooth32
         .iter()
         .map(|v| SmoothVertex64 {
             position: widen([v.position_u[0], v.position_u[1], v.position_u[2]]),
@@ -280,24 +277,40 @@ fn interpolation_matches_the_f64_reference() {
             tangent: widen([v.tangent[0], v.tangent[1], v.tangent[2]]),
         })
         .collect();
-    let reference = interpolate_ref(&smooth_in, 40, 30, &layout).unwrap();
-    let gpu = gpu();
-    let pass = InterpolatePass::new(&gpu).unwrap();
-    let bufs = GeomBuffers::new(&gpu, &guides, &layout, 5).unwrap();
-    bufs.smooth().upload(bytemuck::cast_slice(&smooth32)).unwrap();
+    (smooth32, widened)
+}
+
+/// Fills `bufs`' render vertices with NaNs, runs the interpolation over them and reads them back.
+fn interpolate_over_nans(gpu: &Context, pass: &InterpolatePass, bufs: &GeomBuffers) -> Vec<RenderVertex> {
     bufs.vertices()
         .upload(bytemuck::cast_slice(&nan_vertices(bufs.counts().vertex_count())))
         .unwrap();
     submit_between_barriers(
-        &gpu,
+        gpu,
         &[
             (bufs.smooth().raw(), InterpolatePass::SMOOTH_ACCESS),
             (bufs.hair_params().raw(), InterpolatePass::HAIR_PARAMS_ACCESS),
             (bufs.vertices().raw(), InterpolatePass::VERTICES_ACCESS),
         ],
-        |cmd| pass.record(cmd, &bufs),
+        |cmd| pass.record(cmd, bufs),
     );
-    let out: Vec<RenderVertex> = bufs.vertices().download().unwrap();
+    bufs.vertices().download().unwrap()
+}
+
+#[test]
+fn interpolation_matches_the_f64_reference() {
+    // The GPU interpolates the f32-rounded reference samples; the f64 reference interpolates the
+    // same f32 values widened, so only the pass's own arithmetic differs.
+    let guides = synthetic_guides(40, 7);
+    check_inputs_in_range(&guides);
+    let layout = synthetic_layout(300, 40);
+    let (smooth32, smooth_in) = rounded_smooth(&guides);
+    let reference = interpolate_ref(&smooth_in, 40, 30, &layout).unwrap();
+    let gpu = gpu();
+    let pass = InterpolatePass::new(&gpu).unwrap();
+    let bufs = GeomBuffers::new(&gpu, &guides, &layout, 5).unwrap();
+    bufs.smooth().upload(bytemuck::cast_slice(&smooth32)).unwrap();
+    let out = interpolate_over_nans(&gpu, &pass, &bufs);
     let e = vertex_errors(&out, &reference);
     // Tangents: T = normalize(sum w_k T_k) of unit f32 tangents; the sum carries ~3 u absolute
     // error and the normalisation ~2 u, so the angle error is <= 8 u / |sum| (doubled here).
@@ -338,16 +351,7 @@ fn interpolation_matches_the_f64_reference() {
 fn sampled_interpolation_matches_the_f64_reference_on_its_samples() {
     let guides = synthetic_guides(40, 7);
     let layout = synthetic_layout(300, 40);
-    let smooth64 = tessellate_ref(&guides_f64(&guides), 7, 5).unwrap();
-    let smooth32: Vec<SmoothVertex> = smooth64.iter().map(SmoothVertex::from).collect();
-    let smooth_in: Vec<SmoothVertex64> = smooth32
-        .iter()
-        .map(|v| SmoothVertex64 {
-            position: widen([v.position_u[0], v.position_u[1], v.position_u[2]]),
-            u: v.position_u[3].into(),
-            tangent: widen([v.tangent[0], v.tangent[1], v.tangent[2]]),
-        })
-        .collect();
+    let (smooth32, smooth_in) = rounded_smooth(&guides);
     let gpu = gpu();
     let pass = InterpolatePass::new(&gpu).unwrap();
     let mut bufs = GeomBuffers::new(&gpu, &guides, &layout, 5).unwrap();
@@ -364,19 +368,7 @@ fn sampled_interpolation_matches_the_f64_reference_on_its_samples() {
         let reference =
             hair_geom::interpolate::interpolate_ref_sampled(&smooth_in, 40, 30, kept, &layout).unwrap();
         assert_eq!(reference.len(), 300 * kept.len());
-        bufs.vertices()
-            .upload(bytemuck::cast_slice(&nan_vertices(bufs.counts().vertex_count())))
-            .unwrap();
-        submit_between_barriers(
-            &gpu,
-            &[
-                (bufs.smooth().raw(), InterpolatePass::SMOOTH_ACCESS),
-                (bufs.hair_params().raw(), InterpolatePass::HAIR_PARAMS_ACCESS),
-                (bufs.vertices().raw(), InterpolatePass::VERTICES_ACCESS),
-            ],
-            |cmd| pass.record(cmd, &bufs),
-        );
-        let out: Vec<RenderVertex> = bufs.vertices().download().unwrap();
+        let out = interpolate_over_nans(&gpu, &pass, &bufs);
         let e = vertex_errors(&out[..reference.len()], &reference);
         println!(
             "interpolate on {} samples: max |dp| {:.2e} m, max tangent angle {:.2e} rad, max |ds| {:.2e}",
