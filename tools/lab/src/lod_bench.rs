@@ -8,6 +8,11 @@
 //!
 //! The pixels compared are those the full-detail frame does not leave at the background colour
 //! (hair and skin: the skin under the hair takes the hair's shadow), blocks with any of them.
+//!
+//! Against the ground truth ([`lod_truth_bench`]): the settled groom at each size traced
+//! (`hair_trace`, every light path), and the frame with and without the level of detail measured
+//! against it over the reference's hair pixels as `nalu bench light` does, beside the trace's own
+//! noise (a second seed).
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -20,6 +25,9 @@ use hair_render::shadow::light_space::BoundingSphere;
 use vk_core::Context;
 
 use crate::image_compare::{compare_with, luminance, LinearImage, Srgb8Image};
+use crate::light_bench::{frame_radiance, measure_blocks, trace_twice, LightRow};
+use crate::trace_scene::trace_inputs;
+use hair_trace::{TraceSettings, Tracer, Transport};
 
 /// Side of the pixel blocks of the block error.
 pub const LOD_BLOCK_PX: u32 = 8;
@@ -66,8 +74,12 @@ pub struct DollyRow {
 
 /// The groom's rest bounding sphere as the renderer starts from (its guides).
 fn groom_sphere(r: &Renderer) -> BoundingSphere {
-    let g = &r.geometry().guides;
-    let points: Vec<Vec3> = g.positions.to_vec();
+    guides_sphere(&r.geometry().guides)
+}
+
+/// The bounding sphere of `guides`.
+fn guides_sphere(guides: &hair_geom::GuideHairs) -> BoundingSphere {
+    let points: Vec<Vec3> = guides.positions.to_vec();
     BoundingSphere::from_points(&points, 0.0)
 }
 
@@ -258,4 +270,75 @@ pub fn dolly_bench(
         lod_change: change[1],
         drawn,
     })
+}
+
+/// One size of [`lod_truth_bench`]: the trace's own noise and the frame without and with the
+/// level of detail, each against the traced reference.
+#[derive(Debug, Clone)]
+pub struct LodTruthRow {
+    /// The groom's bounding sphere's diameter over the screen height, percent.
+    pub height_pct: u32,
+    /// The reference's second seed against the first.
+    pub noise: LightRow,
+    /// Full detail against the reference.
+    pub full: LightRow,
+    /// The level of detail against the reference.
+    pub lod: LightRow,
+}
+
+/// Traces `scene` settled and still at each of `sizes_pct` (`samples_per_pixel`, all light
+/// paths) and measures its frame with and without the level of detail against it, blocks of
+/// [`LOD_BLOCK_PX`]. `progress(rows, rows)` per traced row.
+pub fn lod_truth_bench(
+    ctx: &Arc<Context>,
+    name: &str,
+    scene: &Scene,
+    (width, height): (u32, u32),
+    sizes_pct: &[u32],
+    samples_per_pixel: u32,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> anyhow::Result<Vec<LodTruthRow>> {
+    let mut still = scene.clone();
+    still.motion.preset = MotionPreset::None;
+    let sphere = guides_sphere(&still.build_geometry()?.guides);
+    let exposure = f64::from(still.light.exposure);
+    let mut rows = Vec::new();
+    for &pct in sizes_pct {
+        let at = at_size(&still, &sphere, pct);
+        let inputs =
+            trace_inputs(ctx, &at, width, height).with_context(|| format!("scene {name} for the tracer"))?;
+        let tracer = Tracer::new(&inputs.scene).context("the traced scene")?;
+        let settings = |seed| TraceSettings {
+            samples_per_pixel,
+            transport: Transport::Full,
+            seed,
+        };
+        let (reference, second, _) = trace_twice(&tracer, &inputs.camera, &settings, progress)?;
+        let measure = |variant: &str, test: &[[f32; 3]]| {
+            measure_blocks(
+                name,
+                variant.into(),
+                &reference,
+                test,
+                exposure,
+                0.0,
+                LOD_BLOCK_PX,
+            )
+            .map(|m| m.0)
+        };
+        let noise = measure("trace, 2nd seed", &second.radiance)?;
+        let mut frames = Vec::with_capacity(2);
+        for lod in [false, true] {
+            let mut s = at.clone();
+            s.render.lod = lod;
+            frames.push(frame_radiance(ctx, &s, width, height)?.0);
+        }
+        rows.push(LodTruthRow {
+            height_pct: pct,
+            noise,
+            full: measure("full detail", &frames[0])?,
+            lod: measure("level of detail", &frames[1])?,
+        });
+    }
+    Ok(rows)
 }

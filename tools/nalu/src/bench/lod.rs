@@ -3,12 +3,14 @@
 //! out), on and off, with the head shaking at 1280x720 (`--quick`: 640x360, 100 and 10 %, no
 //! 100k groom): frame wall time, the isolated cost of each pass, and the picture against full
 //! detail (`nalu_lab::lod_bench`, which says what is measured); then the popping check, a slow
-//! dolly's frame-to-frame change with the level of detail against full detail's own.
+//! dolly's frame-to-frame change with the level of detail against full detail's own; then both
+//! against the path tracer's ground truth at 50 and 25 % (640x360, 32 paths a pixel;
+//! `--quick`: 320x180, 50 %, 8 paths).
 
 use std::path::Path;
 
 use hair_engine::scene::Scene;
-use nalu_lab::lod_bench::{dolly_bench, lod_bench, LodRow, DOLLY_STEP, LOD_BLOCK_PX};
+use nalu_lab::lod_bench::{dolly_bench, lod_bench, lod_truth_bench, LodRow, DOLLY_STEP, LOD_BLOCK_PX};
 
 use super::output::{Cell, SweepReport, Table};
 use super::BenchEnv;
@@ -133,6 +135,52 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             Cell::text(format!("{} / {}", d.drawn.0, d.drawn.1)),
         ]);
     }
+    let (truth_size, truth_sizes, spp): ((u32, u32), &[u32], u32) = if env.quick {
+        ((320, 180), &[50], 8)
+    } else {
+        // Not 10 %: at a size the tracer can afford, a groom 36 px across has hardly an 8x8
+        // block more than half hair.
+        ((640, 360), &[50, 25], 32)
+    };
+    let mut truth = Table::new(
+        format!(
+            "Against the path tracer ({}x{}, {spp} paths a pixel, hair still): {LOD_BLOCK_PX}x{LOD_BLOCK_PX} block error and FLIP over the reference's hair pixels",
+            truth_size.0, truth_size.1
+        ),
+        "lod_truth",
+        &[
+            ("scene", "scene"),
+            ("groom height (% of screen)", "height_pct"),
+            ("trace noise: block", "noise_block"),
+            ("full detail: block", "full_block"),
+            ("LOD: block", "lod_block"),
+            ("trace noise: FLIP", "noise_flip"),
+            ("full detail: FLIP", "full_flip"),
+            ("LOD: FLIP", "lod_flip"),
+            ("LOD / full luminance ratio", "ratio"),
+        ],
+    );
+    for (name, scene) in scenes.iter().take(2) {
+        // Two traces of every size, a step per traced row.
+        let bar = env.bar(u64::from(truth_size.1) * 2 * truth_sizes.len() as u64, name);
+        let rows = lod_truth_bench(&env.ctx, name, scene, truth_size, truth_sizes, spp, &|_, _| {
+            bar.inc(1)
+        })?;
+        bar.finish_and_clear();
+        for row in rows {
+            truth.push(vec![
+                Cell::text(*name),
+                Cell::count(row.height_pct as usize),
+                Cell::Fixed(row.noise.block_rel_mean, 4),
+                Cell::Fixed(row.full.block_rel_mean, 4),
+                Cell::Fixed(row.lod.block_rel_mean, 4),
+                Cell::Fixed(row.noise.flip_mean, 4),
+                Cell::Fixed(row.full.flip_mean, 4),
+                Cell::Fixed(row.lod.flip_mean, 4),
+                Cell::Fixed(row.lod.luminance_ratio / row.full.luminance_ratio, 4),
+            ]);
+        }
+    }
     notes.push(
         "isolated ms: each pass in its own submission behind a fence after the timed frames (lavapipe's \
          timestamps misplace compute work); the frame wall time is what the ratios use"
@@ -140,7 +188,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
     );
     Ok(SweepReport {
         name: "lod".into(),
-        tables: vec![table, dolly],
+        tables: vec![table, dolly, truth],
         plots: Vec::new(),
         notes,
     })
