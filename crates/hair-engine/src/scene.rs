@@ -67,8 +67,8 @@ pub struct RenderSettings {
     /// a pixel, draw a share of them with their coverage scaled up. Default on.
     pub lod: bool,
     /// The coverage of a pixel each hair the level of detail keeps aims at, in 0.05..=1 (lower
-    /// keeps more hairs). Default 0.25 (`nalu bench lod`: the largest whose FLIP against full detail
-    /// stays within 0.05 on the tuning scene).
+    /// keeps more hairs). Default 0.25 (`nalu bench lod`: the largest of 0.25, 0.35, 0.5 and 0.75
+    /// whose FLIP against full detail stayed within 0.05 at every size on the default scene).
     pub lod_coverage: f32,
     /// The level of detail's fade band, a share of the hairs it keeps, in 0..=1 (hairs join
     /// and leave over it as the groom's size on screen changes). Default 0.25.

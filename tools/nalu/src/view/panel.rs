@@ -224,6 +224,12 @@ pub fn controls(ui: &mut Ui, scene: &mut Scene, expand: bool, actions: &mut Vec<
                 1..=RESOLVE_K_MAX,
                 "K (nearest fragments sorted)",
             );
+            ui.checkbox(&mut r.lod, "level of detail");
+            if r.lod {
+                slider(ui, &mut r.lod_coverage, 0.05..=1.0, "LOD coverage per kept hair");
+                slider(ui, &mut r.lod_fade, 0.0..=1.0, "LOD fade band");
+                slider(ui, &mut r.lod_curve_px, 0.0..=4.0, "LOD curve error (px)");
+            }
         });
 
     CollapsingHeader::new("Simulation and motion")
