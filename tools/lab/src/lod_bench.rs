@@ -53,8 +53,11 @@ pub struct LodRow {
     pub points: u32,
     /// Median whole-frame wall time, ms.
     pub wall_ms: f64,
-    /// Each pass's isolated wall time (its own submission behind a fence), ms, in frame order.
+    /// Each pass's isolated wall time (its own submission behind a fence), median ms, in frame
+    /// order.
     pub isolated_ms: Vec<(String, f64)>,
+    /// The median over the isolated frames of their passes' sum, ms.
+    pub isolated_sum_ms: f64,
     /// FLIP against the full-detail frame (0 for the full-detail row).
     pub flip: f64,
     /// Mean relative luminance error of the blocks against the full-detail frame.
@@ -70,6 +73,12 @@ pub struct DollyRow {
     pub lod_change: f64,
     /// Hairs drawn at the first and the last step.
     pub drawn: (u32, u32),
+}
+
+/// The median of `v` (the upper one of an even count; 0 for none).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
 /// The groom's rest bounding sphere as the renderer starts from (its guides).
@@ -173,18 +182,27 @@ pub fn lod_bench(
             for _ in 0..2 {
                 r.frame(dt)?;
             }
+            // Each timed frame followed by one with every pass isolated (as `nalu profile
+            // --isolate`); both variants run the same sequence, so their pictures are of the
+            // same simulation step.
             let mut wall = Vec::with_capacity(frames);
+            let mut sums = Vec::with_capacity(frames);
+            let mut per_pass: Vec<(String, Vec<f64>)> = Vec::new();
             for _ in 0..frames {
                 let start = Instant::now();
                 r.frame(dt)?;
                 wall.push(start.elapsed().as_secs_f64() * 1e3);
+                let passes = r.frame_isolated(dt)?;
+                sums.push(passes.iter().map(|p| p.wall_ms).sum::<f64>());
+                for p in passes {
+                    match per_pass.iter_mut().find(|(n, _)| *n == p.name) {
+                        Some((_, v)) => v.push(p.wall_ms),
+                        None => per_pass.push((p.name, vec![p.wall_ms])),
+                    }
+                }
             }
             let frame = read_frame(&mut r)?;
-            let isolated = r
-                .frame_isolated(dt)?
-                .into_iter()
-                .map(|p| (p.name, p.wall_ms))
-                .collect();
+            let isolated = per_pass.into_iter().map(|(n, v)| (n, median(v))).collect();
             let lod_now = r.strand_lod();
             let (flip, block_rel) = match &reference {
                 None => (0.0, 0.0),
@@ -199,7 +217,6 @@ pub fn lod_bench(
             if reference.is_none() {
                 reference = Some(frame);
             }
-            wall.sort_by(f64::total_cmp);
             rows.push(LodRow {
                 scene: name.to_string(),
                 height_pct: pct,
@@ -207,8 +224,9 @@ pub fn lod_bench(
                 drawn: lod_now.drawn,
                 hairs: lod_now.hair_count,
                 points: r.curve_points(),
-                wall_ms: wall[wall.len() / 2],
+                wall_ms: median(wall),
                 isolated_ms: isolated,
+                isolated_sum_ms: median(sums),
                 flip,
                 block_rel,
             });

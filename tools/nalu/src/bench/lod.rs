@@ -32,16 +32,17 @@ fn scenes(quick: bool, notes: &mut Vec<String>) -> anyhow::Result<Vec<(&'static 
     Ok(out)
 }
 
-/// The passes whose isolated cost is at least a tenth of the frame's, as `name ms` pairs.
+/// The passes whose isolated cost is at least a tenth of the isolated frame's, as `name ms`
+/// pairs.
 fn main_passes(row: &LodRow) -> String {
-    let total: f64 = row.isolated_ms.iter().map(|p| p.1).sum();
+    let total = row.isolated_sum_ms;
     let parts: Vec<String> = row
         .isolated_ms
         .iter()
         .filter(|p| p.1 >= 0.1 * total)
         .map(|p| format!("{} {:.0}", p.0, p.1))
         .collect();
-    format!("{} (sum {total:.0})", parts.join(", "))
+    parts.join(", ")
 }
 
 /// Runs the sweep.
@@ -70,6 +71,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
             ("x full detail", "wall_ratio"),
             ("x full detail at 100 %", "wall_ratio_full_size"),
             ("isolated ms (passes over 10 %)", "isolated"),
+            ("isolated sum / frame wall", "isolated_over_wall"),
             ("FLIP vs full detail", "flip"),
             (
                 &format!("{LOD_BLOCK_PX}x{LOD_BLOCK_PX} block error vs full detail"),
@@ -100,6 +102,7 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
                 Cell::Fixed(row.wall_ms / full, 3),
                 Cell::opt(full_size.map(|f| row.wall_ms / f), 3),
                 Cell::text(main_passes(row)),
+                Cell::Fixed(row.isolated_sum_ms / row.wall_ms, 3),
                 Cell::Fixed(row.flip, 4),
                 Cell::Fixed(row.block_rel, 4),
             ]);
@@ -182,8 +185,8 @@ pub fn run(env: &BenchEnv) -> anyhow::Result<SweepReport> {
         }
     }
     notes.push(
-        "isolated ms: each pass in its own submission behind a fence after the timed frames (lavapipe's \
-         timestamps misplace compute work); the frame wall time is what the ratios use"
+        "isolated ms: after each timed frame one more with each pass in its own submission behind a fence \
+         (lavapipe's timestamps misplace compute work), medians; the frame wall time is what the ratios use"
             .into(),
     );
     Ok(SweepReport {
