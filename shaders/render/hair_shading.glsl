@@ -164,7 +164,7 @@ vec3 hair_multiple_scattering(float strength, vec3 colour, float sin_tl, float t
 }
 
 // Render hair `hair_id`'s weight at this frame's strand level of detail: 1 below the kept count,
-// down to 0 over the fade band (hair_geom::strand_lod::StrandLod::weight).
+// down to 0 over the fade band (hair_render::strand_lod::StrandLod::weight).
 float hair_lod_weight(uint hair_id) {
     return clamp((frame.u.lod.x - float(hair_id)) * frame.u.lod.y + 1.0, 0.0, 1.0);
 }

@@ -307,7 +307,7 @@ mod tests {
         }
         assert_eq!(lay, layout_render_hairs(&g, &tri, &p).unwrap());
         // Level-of-detail order: the first tenth holds a tenth of every triangle's hairs (within
-        // one), so it covers the scalp by area too.
+        // 1.5), so it covers the scalp by area too.
         let mut first = vec![0usize; tri.triangles.len()];
         for h in &lay.hairs[..410] {
             first[h.triangle as usize] += 1;

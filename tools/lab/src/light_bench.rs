@@ -239,6 +239,29 @@ pub(crate) fn trace_twice(
     Ok((reference, second, trace_s))
 }
 
+/// Builds the tracer's copy of `scene` (`name` in the error) at `width` x `height` and traces it
+/// twice with `transport` ([`trace_twice`]): the reference, its second seed and the first
+/// trace's wall seconds.
+pub(crate) fn trace_scene_twice(
+    ctx: &Arc<Context>,
+    name: &str,
+    scene: &Scene,
+    (width, height): (u32, u32),
+    samples_per_pixel: u32,
+    transport: Transport,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> anyhow::Result<(TraceImage, TraceImage, f64)> {
+    let inputs =
+        trace_inputs(ctx, scene, width, height).with_context(|| format!("scene {name} for the tracer"))?;
+    let tracer = Tracer::new(&inputs.scene).context("the traced scene")?;
+    let settings = |seed| TraceSettings {
+        samples_per_pixel,
+        transport,
+        seed,
+    };
+    trace_twice(&tracer, &inputs.camera, &settings, progress)
+}
+
 /// Traces `scene` and measures the frame's variants against it; `progress(rows, rows)` per
 /// traced row.
 pub fn light_bench(

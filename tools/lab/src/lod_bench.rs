@@ -25,9 +25,8 @@ use hair_render::shadow::light_space::BoundingSphere;
 use vk_core::Context;
 
 use crate::image_compare::{compare_with, luminance, LinearImage, Srgb8Image};
-use crate::light_bench::{frame_radiance, measure_blocks, trace_twice, LightRow};
-use crate::trace_scene::trace_inputs;
-use hair_trace::{TraceSettings, Tracer, Transport};
+use crate::light_bench::{frame_radiance, measure_blocks, trace_scene_twice, LightRow};
+use hair_trace::Transport;
 
 /// Side of the pixel blocks of the block error.
 pub const LOD_BLOCK_PX: u32 = 8;
@@ -323,15 +322,15 @@ pub fn lod_truth_bench(
     let mut rows = Vec::new();
     for &pct in sizes_pct {
         let at = at_size(&still, &sphere, pct);
-        let inputs =
-            trace_inputs(ctx, &at, width, height).with_context(|| format!("scene {name} for the tracer"))?;
-        let tracer = Tracer::new(&inputs.scene).context("the traced scene")?;
-        let settings = |seed| TraceSettings {
+        let (reference, second, _) = trace_scene_twice(
+            ctx,
+            name,
+            &at,
+            (width, height),
             samples_per_pixel,
-            transport: Transport::Full,
-            seed,
-        };
-        let (reference, second, _) = trace_twice(&tracer, &inputs.camera, &settings, progress)?;
+            Transport::Full,
+            progress,
+        )?;
         let measure = |variant: &str, test: &[[f32; 3]]| {
             measure_blocks(
                 name,

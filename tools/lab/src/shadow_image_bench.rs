@@ -11,12 +11,11 @@
 
 use std::sync::Arc;
 
-use anyhow::Context as _;
-use hair_trace::{TraceSettings, Tracer, Transport};
+use hair_trace::Transport;
 use vk_core::Context;
 
-use crate::light_bench::{frame_radiance, hair_mask, measure_blocks, trace_twice, LightRow};
-use crate::trace_scene::{srgb8_through_film, trace_inputs};
+use crate::light_bench::{frame_radiance, hair_mask, measure_blocks, trace_scene_twice, LightRow};
+use crate::trace_scene::srgb8_through_film;
 use hair_engine::scene::{MotionPreset, Scene};
 
 /// Side of the pixel blocks of the block error.
@@ -62,15 +61,15 @@ pub fn shadow_image_bench(
 ) -> anyhow::Result<ShadowImageScene> {
     let scene = key_light_only(base);
     let exposure = f64::from(scene.light.exposure);
-    let inputs =
-        trace_inputs(ctx, &scene, width, height).with_context(|| format!("scene {name} for the tracer"))?;
-    let tracer = Tracer::new(&inputs.scene).context("the traced scene")?;
-    let settings = |seed| TraceSettings {
+    let (reference, second, _) = trace_scene_twice(
+        ctx,
+        name,
+        &scene,
+        (width, height),
         samples_per_pixel,
-        transport: Transport::SingleScattering,
-        seed,
-    };
-    let (reference, second, _) = trace_twice(&tracer, &inputs.camera, &settings, progress)?;
+        Transport::SingleScattering,
+        progress,
+    )?;
     let (noise, _) = measure_blocks(
         name,
         "traced single, 2nd seed".into(),

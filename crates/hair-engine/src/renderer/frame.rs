@@ -180,42 +180,7 @@ impl Renderer {
             pose_matrix(&self.frame.head_pose),
             &lighting,
         );
-        self.geom.lod = super::lod::frame_strand_lod(
-            &camera,
-            self.targets.height,
-            &self.shadows.sphere,
-            &lighting,
-            &self.scene.render.lod_settings(),
-            self.geom.written.len() as u32,
-        );
-        uniforms.lod = self.geom.lod.uniform();
-        let r = &self.scene.render;
-        let r_lod = r.lod;
-        let removed = if r.lod {
-            super::lod::frame_curve_level(
-                &camera,
-                self.targets.height,
-                &self.shadows.sphere,
-                &self.geom.curve,
-                r.lod_curve_px,
-            )
-        } else {
-            0
-        };
-        self.geom.set_curve_level(&self.ctx, removed)?;
-        let scene_map = self.scene.shadows.map_size;
-        self.shadows.map_size = if r_lod {
-            super::lod::frame_shadow_map_size(
-                &camera,
-                self.targets.height,
-                &self.shadows.sphere,
-                scene_map,
-                self.shadows.map_size,
-            )
-        } else {
-            scene_map
-        };
-        self.fit_opacity_maps()?;
+        uniforms.lod = self.plan_level_of_detail(&camera, &lighting)?;
         self.main.frame_ubo.write_pod(&[uniforms])?;
         let variant = self.tables.luts.variant();
         let gpu_material =

@@ -6,6 +6,39 @@ use super::*;
 use hair_geom::curve_lod::CurveLevels;
 use hair_render::strand_lod::{LodSettings, StrandLod};
 
+impl Renderer {
+    /// This frame's levels from `camera`: the hairs drawn, their samples (a new level lays every
+    /// hair out anew) and the opacity maps' side (new maps where it changed); the scene's own
+    /// with `render.lod` off. Returns the frame uniforms' `lod` vector.
+    pub(super) fn plan_level_of_detail(
+        &mut self,
+        camera: &Camera,
+        lighting: &FrameLighting,
+    ) -> anyhow::Result<[f32; 4]> {
+        let (height, sphere) = (self.targets.height, self.shadows.sphere);
+        let render = &self.scene.render;
+        let hairs = self.geom.written.len() as u32;
+        self.geom.lod = frame_strand_lod(camera, height, &sphere, lighting, &render.lod_settings(), hairs);
+        let scene_map = self.scene.shadows.map_size;
+        let (removed, map_size) = if render.lod {
+            let removed = frame_curve_level(camera, height, &sphere, &self.geom.curve, render.lod_curve_px);
+            let map = frame_shadow_map_size(camera, height, &sphere, scene_map, self.shadows.map_size);
+            (removed, map)
+        } else {
+            (0, scene_map)
+        };
+        self.geom.set_curve_level(&self.ctx, removed)?;
+        self.shadows.map_size = map_size;
+        self.fit_opacity_maps()?;
+        Ok(self.geom.lod.uniform())
+    }
+}
+
+/// How far `sphere` comes to the eye of `camera`, m (0 or less with the eye inside it).
+fn nearest_m(camera: &Camera, sphere: &BoundingSphere) -> f32 {
+    camera.eye_m.distance(sphere.center) - sphere.radius_m
+}
+
 /// The level of detail for `hair_count` render hairs inside `sphere`, seen by `camera` at
 /// `height_px` rows: the full-detail coverage of a hair (`strand_width_m` over a pixel's width,
 /// clamped to `[min_coverage, 1]` as the shading clamps it) taken where the sphere comes
@@ -19,7 +52,7 @@ pub(super) fn frame_strand_lod(
     settings: &LodSettings,
     hair_count: u32,
 ) -> StrandLod {
-    let nearest_m = camera.eye_m.distance(sphere.center) - sphere.radius_m;
+    let nearest_m = nearest_m(camera, sphere);
     if nearest_m <= 0.0 {
         return StrandLod::full(hair_count);
     }
@@ -38,7 +71,7 @@ pub(super) fn frame_curve_level(
     curve: &CurveLevels,
     tolerance_px: f32,
 ) -> usize {
-    let nearest_m = camera.eye_m.distance(sphere.center) - sphere.radius_m;
+    let nearest_m = nearest_m(camera, sphere);
     if nearest_m <= 0.0 || tolerance_px.is_nan() || tolerance_px <= 0.0 {
         return 0;
     }

@@ -249,16 +249,7 @@ impl FramePass for Interpolate {
                 push.group_count(),
             );
         } else {
-            r.geom.passes.interpolate.record_raw(
-                cmd,
-                [
-                    scope.buffer(geom.smooth()),
-                    scope.buffer(geom.hair_params()),
-                    scope.buffer(geom.vertices()),
-                    scope.buffer(geom.sample_map()),
-                ],
-                &geom.interpolate_push(),
-            );
+            r.geom.passes.interpolate.record(cmd, geom);
         }
         Ok(())
     }
