@@ -15,7 +15,7 @@ use std::str::FromStr;
 use glam::{Quat, Vec3};
 
 use crate::formats::{read_file_limited, MAX_GROOM_FILE_BYTES};
-use crate::{load_obj, GeomError, TriMesh};
+use crate::{GeomError, TriMesh};
 
 /// Which axis of an asset points up.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -157,6 +157,14 @@ pub fn load_head_mesh_transformed(path: &Path, transform: &GroomTransform) -> Re
 
 /// [`load_obj`] of a regular file of at most [`MAX_GROOM_FILE_BYTES`], then `transform`.
 pub fn load_obj_transformed(path: &Path, transform: &GroomTransform) -> Result<TriMesh, GeomError> {
+    load_obj_transformed_with_uvs(path, transform).map(|(mesh, _)| mesh)
+}
+
+/// [`load_obj_transformed`] with the texture coordinates ([`crate::obj::load_obj_with_uvs`]).
+pub fn load_obj_transformed_with_uvs(
+    path: &Path,
+    transform: &GroomTransform,
+) -> Result<(TriMesh, Vec<glam::Vec2>), GeomError> {
     // Size and kind first: load_obj reads the whole text, which must be bounded.
     let meta = std::fs::metadata(path).map_err(|source| GeomError::Io {
         path: path.to_path_buf(),
@@ -166,9 +174,9 @@ pub fn load_obj_transformed(path: &Path, transform: &GroomTransform) -> Result<T
         // Reuse the limited reader for its error message.
         read_file_limited(path, MAX_GROOM_FILE_BYTES)?;
     }
-    let mut mesh = load_obj(path)?;
+    let (mut mesh, uvs) = crate::obj::load_obj_with_uvs(path)?;
     transform.apply_mesh(&mut mesh, &path.display().to_string())?;
-    Ok(mesh)
+    Ok((mesh, uvs))
 }
 
 #[cfg(test)]

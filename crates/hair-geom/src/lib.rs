@@ -39,6 +39,7 @@ pub mod scale_bench;
 pub mod scalp_triangulation;
 pub mod scene;
 pub mod skin_index;
+pub mod surface;
 pub mod tessellate;
 
 pub use error::GeomError;

@@ -14,6 +14,12 @@ use crate::{GeomError, TriMesh};
 /// Loads an OBJ file as one triangle mesh (all objects/groups merged). Missing normals are
 /// computed from the winding (area-weighted). Errors name the file and, for syntax, the line.
 pub fn load_obj(path: &Path) -> Result<TriMesh, GeomError> {
+    load_obj_with_uvs(path).map(|(mesh, _)| mesh)
+}
+
+/// [`load_obj`] with the texture coordinates: one per vertex where every vertex of every object
+/// has one (tobj's single index splits vertices at UV seams), else none.
+pub fn load_obj_with_uvs(path: &Path) -> Result<(TriMesh, Vec<glam::Vec2>), GeomError> {
     let text = std::fs::read_to_string(path).map_err(|source| GeomError::Io {
         path: path.to_path_buf(),
         source,
@@ -32,7 +38,9 @@ pub fn load_obj(path: &Path) -> Result<TriMesh, GeomError> {
             what: e.to_string(),
         })?;
     let mut mesh = TriMesh::default();
+    let mut uvs = Vec::new();
     let mut all_have_normals = true;
+    let mut all_have_uvs = true;
     for m in &models {
         let base = mesh.positions.len() as u32;
         let mm = &m.mesh;
@@ -47,7 +55,15 @@ pub fn load_obj(path: &Path) -> Result<TriMesh, GeomError> {
         } else {
             all_have_normals = false;
         }
+        if mm.texcoords.len() / 2 == mm.positions.len() / 3 {
+            uvs.extend(mm.texcoords.chunks_exact(2).map(|t| glam::Vec2::new(t[0], t[1])));
+        } else {
+            all_have_uvs = false;
+        }
         mesh.indices.extend(mm.indices.iter().map(|i| i + base));
+    }
+    if !all_have_uvs {
+        uvs.clear();
     }
     if mesh.indices.is_empty() {
         return Err(GeomError::EmptyMesh {
@@ -58,7 +74,7 @@ pub fn load_obj(path: &Path) -> Result<TriMesh, GeomError> {
         mesh.normals = TriMesh::compute_vertex_normals(&mesh.positions, &mesh.indices);
     }
     mesh.validate(&path.display().to_string())?;
-    Ok(mesh)
+    Ok((mesh, uvs))
 }
 
 /// Checks each `v`/`vn`/`vt`/`f` line; the error names `path:line`.
