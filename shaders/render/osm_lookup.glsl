@@ -192,17 +192,11 @@ float osm_deep_volume_opacity(vec2 uv, float d) {
     return sum;
 }
 
-float osm_transmittance_at(OsmCoords c) {
+// The hair's opacity (m of strand cross-section per unit area, before kappa) between the light
+// and c, whatever opaque surface lies there (0 outside the maps).
+float osm_hair_opacity_at(OsmCoords c) {
     if (c.valid < 0.5) {
-        return 1.0;
-    }
-    // Occluder: nearest texel, outside the map nothing is occluded.
-    int r = int(osm_lookup.u.map_size);
-    ivec2 texel = ivec2(floor(c.uv * float(r)));
-    if (all(greaterThanEqual(texel, ivec2(0))) && all(lessThan(texel, ivec2(r)))) {
-        if (c.depth01 > texelFetch(osm_occluder, texel, 0).r) {
-            return 0.0;
-        }
+        return 0.0;
     }
     float opacity_m;
     if (OSM_LOOKUP == OSM_LOOKUP_DEEP_VOLUME) {
@@ -221,7 +215,26 @@ float osm_transmittance_at(OsmCoords c) {
     } else {
         opacity_m = osm_uniform_opacity(c.uv, min(c.depth01, osm_lookup.u.last_plane01));
     }
-    return exp(-osm_lookup.u.kappa_per_m * opacity_m);
+    return opacity_m;
+}
+
+float osm_hair_opacity(vec3 world) {
+    return osm_hair_opacity_at(osm_coords(world));
+}
+
+float osm_transmittance_at(OsmCoords c) {
+    if (c.valid < 0.5) {
+        return 1.0;
+    }
+    // Occluder: nearest texel, outside the map nothing is occluded.
+    int r = int(osm_lookup.u.map_size);
+    ivec2 texel = ivec2(floor(c.uv * float(r)));
+    if (all(greaterThanEqual(texel, ivec2(0))) && all(lessThan(texel, ivec2(r)))) {
+        if (c.depth01 > texelFetch(osm_occluder, texel, 0).r) {
+            return 0.0;
+        }
+    }
+    return exp(-osm_lookup.u.kappa_per_m * osm_hair_opacity_at(c));
 }
 
 float osm_transmittance(vec3 world) {

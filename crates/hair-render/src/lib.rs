@@ -14,6 +14,7 @@ pub mod push_constants;
 pub mod resolve;
 pub mod shadow;
 pub mod strand_lod;
+pub mod surface;
 
 /// SPIR-V of this crate's shaders, compiled at build time from `shaders/` by shader-build.
 pub mod shaders {

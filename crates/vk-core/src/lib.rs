@@ -24,6 +24,7 @@ pub mod profiler;
 pub mod reflect;
 pub mod rendering;
 pub mod swapchain;
+pub mod texture;
 pub mod validation;
 
 pub use ash;

@@ -315,11 +315,13 @@ impl Drop for Buffer {
     }
 }
 
-/// A 2D image (optionally layered) with one mip level, its default view and memory; an array
-/// image ([`Image::new_2d_array`]) also has a 2D view per layer, for rendering into one layer.
+/// A 2D image (optionally layered) with one mip level, or a mip chain
+/// ([`Image::new_2d_mipped`], `texture.rs`), its default view and memory; an array image
+/// ([`Image::new_2d_array`]) also has a 2D view per layer, for rendering into one layer.
 pub struct Image {
-    ctx: Arc<Context>,
-    raw: vk::Image,
+    pub(crate) ctx: Arc<Context>,
+    pub(crate) raw: vk::Image,
+    pub(crate) mips: u32,
     view: vk::ImageView,
     layer_views: Vec<vk::ImageView>,
     allocation: Option<Allocation>,
@@ -354,7 +356,7 @@ impl Image {
         layers: u32,
         usage: vk::ImageUsageFlags,
     ) -> Result<Self> {
-        Self::create(ctx, name, format, (width, height, layers), usage, layers > 1)
+        Self::create(ctx, name, format, (width, height, layers, 1), usage, layers > 1)
     }
 
     /// Creates a `width` x `height` array image of `layers` layers whose default view is a 2D
@@ -369,7 +371,7 @@ impl Image {
         layers: u32,
         usage: vk::ImageUsageFlags,
     ) -> Result<Self> {
-        let mut image = Self::create(ctx, name, format, (width, height, layers), usage, true)?;
+        let mut image = Self::create(ctx, name, format, (width, height, layers, 1), usage, true)?;
         for layer in 0..layers {
             let range = image.full_range().base_array_layer(layer).layer_count(1);
             let info = vk::ImageViewCreateInfo::default()
@@ -385,17 +387,17 @@ impl Image {
         Ok(image)
     }
 
-    fn create(
+    pub(crate) fn create(
         ctx: &Arc<Context>,
         name: &str,
         format: vk::Format,
-        (width, height, layers): (u32, u32, u32),
+        (width, height, layers, mips): (u32, u32, u32, u32),
         usage: vk::ImageUsageFlags,
         array_view: bool,
     ) -> Result<Self> {
-        if width == 0 || height == 0 || layers == 0 {
+        if width == 0 || height == 0 || layers == 0 || mips == 0 {
             return Err(VkError::Usage(format!(
-                "image {name}: zero extent {width}x{height}x{layers}"
+                "image {name}: zero extent {width}x{height}x{layers} or no mip level"
             )));
         }
         let device = ctx.device();
@@ -407,7 +409,7 @@ impl Image {
                 height,
                 depth: 1,
             })
-            .mip_levels(1)
+            .mip_levels(mips)
             .array_layers(layers)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -428,6 +430,7 @@ impl Image {
         let mut image = Self {
             ctx: Arc::clone(ctx),
             raw,
+            mips,
             view: vk::ImageView::null(),
             layer_views: Vec::new(),
             allocation: None,
@@ -457,12 +460,12 @@ impl Image {
         Ok(image)
     }
 
-    /// The whole subresource range (all layers, the one mip).
+    /// The whole subresource range (all layers, every mip level).
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange::default()
             .aspect_mask(aspect_of(self.format))
             .base_mip_level(0)
-            .level_count(1)
+            .level_count(self.mips)
             .base_array_layer(0)
             .layer_count(self.layers)
     }

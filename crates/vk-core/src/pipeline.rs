@@ -581,6 +581,14 @@ impl Sampler {
         })
     }
 
+    /// Takes ownership of `raw`, made on `ctx`'s device (destroyed on drop).
+    pub(crate) fn from_raw(ctx: &Arc<Context>, raw: vk::Sampler) -> Self {
+        Self {
+            ctx: Arc::clone(ctx),
+            raw,
+        }
+    }
+
     /// The raw handle.
     pub fn raw(&self) -> vk::Sampler {
         self.raw

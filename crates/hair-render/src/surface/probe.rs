@@ -1,0 +1,123 @@
+//! A GPU probe of `surface_shading.glsl` (`surface_probe.comp`): the shader's
+//! `surface_radiance()` with the real skin table at a list of inputs, for tests that hold it to
+//! the f64 mirror [`super::shading::radiance`].
+
+use std::sync::Arc;
+
+use vk_core::access::{cmd_buffer_barrier, AccessType};
+use vk_core::pipeline::{BindingDesc, Bound, ComputePipeline, DescriptorKind, Sampler};
+use vk_core::{group_count, vk, Buffer, Context, MemoryLocation};
+
+use super::shading::SurfaceInputs;
+use super::skin_lut::SkinLut;
+use super::SurfaceModel;
+
+/// Bindings of `surface_probe.comp`.
+pub const SURFACE_PROBE_BINDINGS: [BindingDesc; 3] = [
+    BindingDesc {
+        binding: 0,
+        kind: DescriptorKind::CombinedImageSampler,
+        name: "skin_lut",
+    },
+    BindingDesc {
+        binding: 1,
+        kind: DescriptorKind::StorageBuffer,
+        name: "probe_points",
+    },
+    BindingDesc {
+        binding: 2,
+        kind: DescriptorKind::StorageBuffer,
+        name: "probe_results",
+    },
+];
+
+/// The probe: the skin table and one pipeline per model.
+pub struct SurfaceProbe {
+    lut: SkinLut,
+    sampler: Sampler,
+    pipelines: Vec<(SurfaceModel, ComputePipeline)>,
+}
+
+impl SurfaceProbe {
+    /// Uploads the table and builds the three pipelines.
+    pub fn new(ctx: &Arc<Context>) -> vk_core::Result<Self> {
+        let pipelines = [SurfaceModel::Lambert, SurfaceModel::Skin, SurfaceModel::Eye]
+            .into_iter()
+            .map(|m| {
+                ComputePipeline::new(
+                    ctx,
+                    "surface probe",
+                    crate::shaders::SURFACE_PROBE_COMP,
+                    &SURFACE_PROBE_BINDINGS,
+                    4,
+                    &[(0, m.spec_value())],
+                )
+                .map(|p| (m, p))
+            })
+            .collect::<vk_core::Result<Vec<_>>>()?;
+        Ok(Self {
+            lut: SkinLut::new(ctx)?,
+            sampler: Sampler::linear_clamp(ctx, "surface probe table sampler")?,
+            pipelines,
+        })
+    }
+
+    /// `surface_radiance(model, s, irradiance, environment)` on the GPU for each input.
+    pub fn evaluate(
+        &self,
+        ctx: &Arc<Context>,
+        model: SurfaceModel,
+        inputs: &[(SurfaceInputs, [f64; 3], [f64; 3])],
+    ) -> vk_core::Result<Vec<[f32; 3]>> {
+        if inputs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let f = |x: f64| x as f32;
+        let packed: Vec<[f32; 4]> = inputs
+            .iter()
+            .flat_map(|(s, e, env)| {
+                [
+                    [f(s.n.x), f(s.n.y), f(s.n.z), f(s.curvature_per_m)],
+                    [f(s.l.x), f(s.l.y), f(s.l.z), f(s.light_transmittance)],
+                    [f(s.v.x), f(s.v.y), f(s.v.z), f(s.environment_visibility)],
+                    [f(s.albedo[0]), f(s.albedo[1]), f(s.albedo[2]), f(s.specular)],
+                    [f(e[0]), f(e[1]), f(e[2]), 0.0],
+                    [f(env[0]), f(env[1]), f(env[2]), 0.0],
+                ]
+            })
+            .collect();
+        let count = inputs.len() as u32;
+        let input = Buffer::from_slice(ctx, "surface probe points", vk::BufferUsageFlags::STORAGE_BUFFER, &packed)?;
+        let output = Buffer::new(
+            ctx,
+            "surface probe results",
+            u64::from(count) * 16,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        )?;
+        let pipeline = &self
+            .pipelines
+            .iter()
+            .find(|(m, _)| *m == model)
+            .expect("one pipeline per model")
+            .1;
+        ctx.submit_and_wait(|cmd| {
+            let resources = [
+                Bound::Sampled(self.lut.view(), self.sampler.raw()),
+                Bound::Buffer(input.raw()),
+                Bound::Buffer(output.raw()),
+            ];
+            pipeline.dispatch_linear(cmd, &resources, bytemuck::bytes_of(&count), group_count(count, 64));
+            cmd_buffer_barrier(
+                ctx,
+                cmd,
+                output.raw(),
+                &[AccessType::ComputeShaderWrite],
+                &[AccessType::TransferRead],
+            );
+            Ok(())
+        })?;
+        let values: Vec<[f32; 4]> = output.download()?;
+        Ok(values.iter().map(|v| [v[0], v[1], v[2]]).collect())
+    }
+}

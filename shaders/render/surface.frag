@@ -1,0 +1,77 @@
+#version 450
+// Surface pass fragment shader: one draw per surface (the bust or head, the eyeballs, the lids)
+// with its colour map and specular mask (1 x 1 white where it has none), shaded by
+// surface_shading.glsl's model SURFACE_MODEL; the hair's shadow from the opacity maps and its
+// occlusion of the environment from the same structure (surface_hair_visibility).
+// Bindings: 0 frame UBO, 1 colour map (sRGB), 2 specular mask, 3 skin table, 8.. the opacity maps
+// (osm_lookup.glsl). Push: SurfacePush (hair_render::surface::SurfacePush, 16 bytes).
+#extension GL_GOOGLE_include_directive : require
+#include "frame_common.glsl"
+#define OSM_BINDING_BASE 8
+#include "osm_lookup.glsl"
+#include "surface_shading.glsl"
+
+layout(constant_id = 0) const bool SHADOWS = true;
+layout(constant_id = 1) const int SURFACE_MODEL = SURFACE_SKIN;
+
+layout(push_constant) uniform SurfacePush {
+    vec4 tint_specular; // rgb: multiplies the colour map; w: multiplies the specular mask
+} push;
+
+layout(binding = 1) uniform sampler2D surface_colour;
+layout(binding = 2) uniform sampler2D surface_specular;
+layout(binding = 3) uniform sampler2D skin_lut;
+
+layout(location = 0) in vec3 v_world;
+layout(location = 1) in vec3 v_normal;
+layout(location = 2) in vec2 v_uv;
+layout(location = 3) in float v_curvature_per_m;
+layout(location = 0) out vec4 out_color;
+
+// The hair's density (optical depth per metre) at p, from the shadow structure: the change of
+// its opacity along the light ray across +-4 mm.
+float surface_hair_density(vec3 p) {
+    const float half_step_m = 0.004;
+    vec3 l = frame.u.light_dir.xyz;
+    float deeper = osm_hair_opacity(p - l * half_step_m);
+    float nearer = osm_hair_opacity(p + l * half_step_m);
+    return osm_lookup.u.kappa_per_m * max(deeper - nearer, 0.0) / (2.0 * half_step_m);
+}
+
+// The share of a uniform environment the hair lets reach p (normal n): the hair's transmittance
+// along five directions of the cosine-weighted hemisphere (the normal and four at 55 degrees,
+// equal weights), each a walk of 7.2 cm in four steps through surface_hair_density.
+float surface_hair_visibility(vec3 p, vec3 n) {
+    vec3 t = normalize(abs(n.y) < 0.9 ? cross(n, vec3(0.0, 1.0, 0.0)) : cross(n, vec3(1.0, 0.0, 0.0)));
+    vec3 b = cross(n, t);
+    const float sin_a = 0.819;
+    const float cos_a = 0.574;
+    vec3 dirs[5] = vec3[5](n, n * cos_a + t * sin_a, n * cos_a - t * sin_a, n * cos_a + b * sin_a,
+                           n * cos_a - b * sin_a);
+    const float at_m[4] = float[4](0.006, 0.018, 0.036, 0.060);
+    const float step_m[4] = float[4](0.012, 0.012, 0.024, 0.024);
+    float visible = 0.0;
+    for (int d = 0; d < 5; d++) {
+        float depth = 0.0;
+        for (int k = 0; k < 4; k++) {
+            depth += surface_hair_density(p + dirs[d] * at_m[k]) * step_m[k];
+        }
+        visible += exp(-depth);
+    }
+    return visible / 5.0;
+}
+
+void main() {
+    SurfaceInputs s;
+    s.n = normalize(v_normal);
+    s.l = frame.u.light_dir.xyz;
+    s.v = normalize(frame.u.camera_pos.xyz - v_world);
+    s.albedo = texture(surface_colour, v_uv).rgb * push.tint_specular.rgb;
+    s.specular = texture(surface_specular, v_uv).r * push.tint_specular.w;
+    s.curvature_per_m = v_curvature_per_m;
+    // Offset the look-up point off the surface toward the light so the skin does not shadow itself.
+    s.light_transmittance = SHADOWS ? osm_transmittance(v_world + s.n * 0.004) : 1.0;
+    s.environment_visibility = SHADOWS ? surface_hair_visibility(v_world + s.n * 0.002, s.n) : 1.0;
+    vec3 radiance = surface_radiance(SURFACE_MODEL, s, frame.u.light_radiance.rgb, frame.u.ambient.rgb, skin_lut);
+    out_color = vec4(frame_tonemap(radiance), 1.0);
+}
