@@ -1,4 +1,4 @@
-// frame_common.glsl: the per-frame uniform block shared by the hair and head passes.
+// frame_common.glsl: the per-frame uniform block shared by the hair and surface passes.
 // Rust mirror: hair_render::frame_uniforms::FrameUniforms (std140, layout checked by a test).
 // Conventions: world space right-handed, metres, Y up; Vulkan clip space (y down, depth 0..1).
 #ifndef FRAME_COMMON_GLSL
@@ -13,7 +13,6 @@ struct FrameUniforms {
     vec4 ambient;         // rgb: ambient radiance; w: exposure
     vec4 hair_style;      // x: strand width (m); y: pixel size at 1 m (m); z: min coverage; w: root darkening
     vec4 hair_ambient;    // rgb: hair colour for the ambient term
-    vec4 skin;            // rgb: skin albedo; w: specular strength
     vec4 dual;            // x: strands per unit -ln(tau); y: d_f; z: d_b (dual scattering)
     vec4 lod;             // strand LOD: x hairs kept F; y 1 / fade band; z coverage scale
 };

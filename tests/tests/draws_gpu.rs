@@ -1,6 +1,6 @@
-//! The hair and head draws of hair-render on a device, against CPU references of what each pixel
-//! must hold: a flat skin quad (Lambert plus Blinn-Phong, ambient, the film curve, the sRGB
-//! target) and one straight hair line in analytic shading, whose pixels are the f64 Marschner
+//! The hair and surface draws of hair-render on a device, against CPU references of what each
+//! pixel must hold: a flat textured skin quad (its colour map's quadrants where they belong, the
+//! f64 skin model, the film curve, the sRGB target) and one straight hair line in analytic shading, whose pixels are the f64 Marschner
 //! reference's radiance through the same film curve, weighted by the strand's coverage and
 //! blended over the background. Validation and synchronization validation on.
 
@@ -9,13 +9,16 @@ use hair_render::camera::Camera;
 use hair_render::frame_uniforms::{FrameLighting, FrameUniforms};
 use hair_render::hair_pass::{HairDraw, HairPass, HairVariant, ShadingMode, ALL_LOBES};
 use hair_render::hair_vertex::HairVertex;
-use hair_render::head_pass::{HeadDraw, HeadPass, HeadVertex};
 use hair_render::marschner::gpu_pass::{MarschnerLutPass, MarschnerLuts};
 use hair_render::marschner::params::MarschnerParams;
 use hair_render::marschner::reference::scattering_from_dots;
 use hair_render::marschner::LutVariant;
 use hair_render::shadow::gpu::OpacityMaps;
 use hair_render::strand_lod::StrandLod;
+use hair_render::surface::shading::{radiance, SurfaceInputs};
+use hair_render::surface::skin_lut::SkinLut;
+use hair_render::surface::texture::{SurfaceImage, SurfaceTexture, TextureEncoding};
+use hair_render::surface::{SurfaceDraw, SurfaceModel, SurfacePass, SurfacePush, SurfaceVertex};
 use nalu_tests::gpu;
 use std::sync::Arc;
 use vk_core::access::{cmd_image_barrier, AccessType};
@@ -50,8 +53,6 @@ fn lighting() -> FrameLighting {
         strand_width_m: 0.004,
         hair_ambient: Vec3::new(0.6, 0.45, 0.25),
         multiple_scattering: 0.3,
-        skin_albedo: Vec3::new(0.7, 0.5, 0.4),
-        skin_specular: 0.3,
         ..FrameLighting::default()
     }
 }
@@ -176,19 +177,51 @@ fn background_srgb() -> [u8; 3] {
         .unwrap()
 }
 
+/// The colour map of the quad: 4 x 4 texels in four 2 x 2 quadrants (top-left red, top-right
+/// green, bottom-left blue, bottom-right grey), so bilinear filtering inside a quadrant's middle
+/// returns the quadrant's own colour and a flipped or mirrored mapping shows.
+const QUADRANTS: [[u8; 4]; 4] = [
+    [200, 40, 30, 255],
+    [40, 180, 60, 255],
+    [30, 60, 200, 255],
+    [128, 128, 128, 255],
+];
+
 #[test]
-fn the_head_draw_is_lambert_plus_blinn_phong_through_the_film_curve() {
+fn a_textured_skin_quad_shades_as_the_f64_surface_model_through_the_film_curve() {
     let ctx = gpu();
     let cam = camera();
     let light = lighting();
     let frame = FrameUniforms::new(&cam, W, H, Mat4::IDENTITY, &light);
     let frame_ubo = uniform_buffer(&ctx, "frame", &frame);
     let maps = OpacityMaps::new(&ctx, 16).unwrap();
-    // A square of skin facing the camera, half the view across.
+    let rgba8: Vec<u8> = (0..16)
+        .flat_map(|i| QUADRANTS[(i / 8) * 2 + (i % 4) / 2])
+        .collect();
+    let colour_map = SurfaceImage {
+        name: "quadrants".into(),
+        width: 4,
+        height: 4,
+        rgba8,
+        encoding: TextureEncoding::Srgb,
+    };
+    let colour = SurfaceTexture::upload(&ctx, &colour_map).unwrap();
+    let mask = SurfaceTexture::upload(
+        &ctx,
+        &SurfaceImage::solid("mask", [153, 0, 0, 255], TextureEncoding::Linear),
+    )
+    .unwrap();
+    let lut = SkinLut::new(&ctx).unwrap();
+    let texture_sampler = vk_core::texture::trilinear_repeat(&ctx, "test texture sampler").unwrap();
+    let table_sampler = vk_core::pipeline::Sampler::linear_clamp(&ctx, "test table sampler").unwrap();
+    // A square of skin facing the camera, half the view across, flat (no curvature); image rows
+    // top-down: the top-left corner (-x, +y) has uv (0, 0).
     let n = [0.0, 0.0, 1.0];
-    let corner = |x: f32, y: f32| HeadVertex {
+    let corner = |x: f32, y: f32| SurfaceVertex {
         position: [x, y, 0.0],
         normal: n,
+        uv: [(x + 0.15) / 0.3, (0.1 - y) / 0.2],
+        curvature_per_m: 0.0,
     };
     let verts = [
         corner(-0.15, -0.1),
@@ -203,53 +236,80 @@ fn the_head_draw_is_lambert_plus_blinn_phong_through_the_film_curve() {
         &[0u32, 1, 2, 0, 2, 3],
         vk::BufferUsageFlags::INDEX_BUFFER,
     );
-    let mut pass = HeadPass::new(&ctx, COLOR, DEPTH);
-    let draw = HeadDraw {
+    let tint = [0.9f32, 1.0, 0.8];
+    let strength = 2.0f32;
+    let mut pass = SurfacePass::new(&ctx, COLOR, DEPTH);
+    let draw = SurfaceDraw {
         frame_ubo: frame_ubo.raw(),
         osm: &maps,
         vertex_buffer: vb.raw(),
         index_buffer: ib.raw(),
-        index_count: 6,
+        indices: (0, 6),
+        model: SurfaceModel::Skin,
+        textures: [
+            (colour.view(), texture_sampler.raw()),
+            (mask.view(), texture_sampler.raw()),
+            (lut.view(), table_sampler.raw()),
+        ],
+        push: SurfacePush {
+            tint_specular: [tint[0], tint[1], tint[2], strength],
+        },
     };
     let pixels = draw_once(&ctx, |cmd| pass.record(cmd, false, &draw).unwrap());
 
-    let (l, nn) = (light.toward_light.as_dvec3(), DVec3::from_array(n.map(f64::from)));
-    let (albedo, ambient) = (light.skin_albedo.as_dvec3(), light.ambient.as_dvec3());
+    let l = light.toward_light.as_dvec3();
     let (mut covered, mut worst) = (0, 0.0f64);
     for y in 0..H {
         for x in 0..W {
             let p = on_plane(&cam, x, y);
-            let inside = p.x.abs() < 0.15 - 0.004 && p.y.abs() < 0.1 - 0.004;
             let outside = p.x.abs() > 0.15 + 0.004 || p.y.abs() > 0.1 + 0.004;
             let got = pixel(&pixels, x, y);
             if outside {
                 assert_eq!(got, background_srgb(), "pixel ({x}, {y}) off the quad");
                 continue;
             }
-            if !inside {
+            // Only the middle of each quadrant, where filtering sees one colour.
+            let (u, v) = ((p.x + 0.15) / 0.3, (0.1 - p.y) / 0.2);
+            let middle = |t: f64| (0.15..0.35).contains(&t) || (0.65..0.85).contains(&t);
+            if !(middle(u) && middle(v)) {
                 continue;
             }
-            let e = (cam.eye_m.as_dvec3() - p).normalize();
-            let h = (l + e).normalize();
-            let ndl = nn.dot(l).max(0.0);
-            let spec = nn.dot(h).max(0.0).powf(40.0) * f64::from(light.skin_specular);
-            let radiance = (albedo * (ndl / std::f64::consts::PI) + DVec3::splat(spec))
-                * light.light_radiance.as_dvec3()
-                + albedo * ambient * (0.6 + 0.4 * nn.y);
-            let want = film(radiance, light.exposure.into());
+            let texel = QUADRANTS[usize::from(v > 0.5) * 2 + usize::from(u > 0.5)];
+            let s = SurfaceInputs {
+                n: DVec3::Z,
+                l,
+                v: (cam.eye_m.as_dvec3() - p).normalize(),
+                albedo: std::array::from_fn(|c| linear(texel[c]) * f64::from(tint[c])),
+                specular: 0.6 * f64::from(strength),
+                curvature_per_m: 0.0,
+                light_transmittance: 1.0,
+                environment_visibility: 1.0,
+            };
+            let rad = radiance(
+                SurfaceModel::Skin,
+                &s,
+                light.light_radiance.as_dvec3().to_array(),
+                light.ambient.as_dvec3().to_array(),
+            );
+            let want = film(DVec3::from_array(rad), light.exposure.into());
             for c in 0..3 {
                 worst = worst.max((f64::from(got[c]) - 255.0 * srgb(want[c])).abs());
             }
             covered += 1;
         }
     }
-    println!("head quad: {covered} pixels inside, worst |GPU - reference| {worst:.2} / 255");
-    // The quad is 0.3 x 0.2 m at 1 m with 61 pixels over 2 tan(20 deg) = 0.73 m: ~420 pixels.
-    assert!(covered > 380, "{covered}");
-    // 8-bit rounding (0.5) plus f32 shading.
+    println!("skin quad: {covered} quadrant-middle pixels, worst |GPU - reference| {worst:.2} / 255");
+    // The quad is 0.3 x 0.2 m at 1 m with 61 pixels over 2 tan(20 deg) = 0.73 m: ~420 pixels,
+    // of which the quadrants' middles are (0.4)^2.
+    assert!(covered > 50, "{covered}");
+    // 8-bit rounding (0.5), the texture's 8-bit mask (0.6 = 153 / 255) and f32 shading.
     assert!(worst <= 1.0, "worst {worst}");
     drop(pass);
     drop(ctx);
+}
+
+fn linear(level: u8) -> f64 {
+    hair_render::fragment_list::linear(level)
 }
 
 #[test]

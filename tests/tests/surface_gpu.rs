@@ -32,7 +32,11 @@ fn inputs(count: usize) -> Vec<(SurfaceInputs, [f64; 3], [f64; 3])> {
             let n = unit(&mut next);
             // Every third point mirrors the eye about the normal: the specular peak.
             let l = unit(&mut next);
-            let v = if i % 3 == 0 { (2.0 * n.dot(l) * n - l).normalize() } else { unit(&mut next) };
+            let v = if i % 3 == 0 {
+                (2.0 * n.dot(l) * n - l).normalize()
+            } else {
+                unit(&mut next)
+            };
             let s = SurfaceInputs {
                 n,
                 l,
@@ -43,7 +47,11 @@ fn inputs(count: usize) -> Vec<(SurfaceInputs, [f64; 3], [f64; 3])> {
                 light_transmittance: next(),
                 environment_visibility: next(),
             };
-            (s, [3.0 * next(), 3.0 * next(), 3.0 * next()], [0.5 * next(), 0.5 * next(), 0.5 * next()])
+            (
+                s,
+                [3.0 * next(), 3.0 * next(), 3.0 * next()],
+                [0.5 * next(), 0.5 * next(), 0.5 * next()],
+            )
         })
         .collect()
 }
@@ -86,7 +94,9 @@ fn surface_shading_matches_its_f64_mirror() {
 #[test]
 fn a_texture_uploads_with_its_whole_mip_chain() {
     let gpu = gpu();
-    let rgba8: Vec<u8> = (0..37 * 20).flat_map(|i| [(i % 256) as u8, 10, 200, 255]).collect();
+    let rgba8: Vec<u8> = (0..37 * 20)
+        .flat_map(|i| [(i % 256) as u8, 10, 200, 255])
+        .collect();
     let image = SurfaceImage {
         name: "odd-sized test colour map".into(),
         width: 37,

@@ -9,6 +9,7 @@ use serde::Deserialize;
 mod device_limits;
 #[cfg(test)]
 mod message_tests;
+mod surfaces;
 #[cfg(test)]
 mod tests;
 mod validate;
@@ -16,10 +17,12 @@ mod validate;
 use validate::shorten_lines;
 
 pub use crate::scene_keys::{
-    BendKey, GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RasterKey, RenderPath, Shading, UpAxisKey,
+    BendKey, GroomSourceKind, LutAxes, MotionPreset, PlaneMethod, RasterKey, RenderPath, Shading,
+    SurfaceKindKey, SurfaceShadingKey, UpAxisKey,
 };
 pub use device_limits::{DeviceLimits, GroomCounts};
 use std::path::{Path, PathBuf};
+pub use surfaces::{HeadPartSettings, SurfaceSpec, PLAIN_EYE_ALBEDO, PLAIN_SKIN_ALBEDO};
 
 /// A whole scene.
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
@@ -382,6 +385,20 @@ pub struct HeadSettings {
     /// Added after scaling (m): puts the skull centre at the origin, where head motion pivots.
     #[serde(deserialize_with = "exactly3")]
     pub offset_m: [f64; 3],
+    /// The head mesh's colour map (JPEG or PNG, sRGB, by its `vt` coordinates).
+    pub diffuse: Option<PathBuf>,
+    /// Its specular mask (JPEG or PNG, the red channel, 0..1).
+    pub specular: Option<PathBuf>,
+    /// Linear RGB multiplying the colour map (default: 1 with a map, the project's skin colour
+    /// without).
+    #[serde(default, deserialize_with = "some_exactly3")]
+    pub tint: Option<[f64; 3]>,
+    /// Multiplies the specular mask (default 1: skin's own reflectance, F0 = 0.028).
+    pub specular_strength: f64,
+    /// "skin" (the default) or "lambert" (every surface as the path tracer shades it).
+    pub shading: SurfaceShadingKey,
+    /// More meshes drawn with the head in its transform (the eyeballs, ...).
+    pub parts: Vec<HeadPartSettings>,
 }
 
 impl Default for HeadSettings {
@@ -392,6 +409,12 @@ impl Default for HeadSettings {
             up: UpAxisKey::Y,
             rotation_deg: [0.0; 3],
             offset_m: [0.0; 3],
+            diffuse: None,
+            specular: None,
+            tint: None,
+            specular_strength: 1.0,
+            shading: SurfaceShadingKey::Skin,
+            parts: Vec::new(),
         }
     }
 }
@@ -485,6 +508,9 @@ impl Scene {
         let mut scene =
             Self::parse(&text).map_err(|e| EngineError::scene(anyhow::Error::new(e).context(file())))?;
         scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        scene
+            .check_surface_files()
+            .map_err(|e| EngineError::scene(e.context(file())))?;
         Ok(scene)
     }
 
@@ -576,9 +602,21 @@ where
 impl Scene {
     /// Makes the relative asset paths relative to `dir` (the scene file's folder).
     pub fn resolve_paths(&mut self, dir: &Path) {
-        for p in [&mut self.groom.tfx, &mut self.groom.hair, &mut self.head.obj]
-            .into_iter()
-            .flatten()
+        let h = &mut self.head;
+        let parts = h
+            .parts
+            .iter_mut()
+            .flat_map(|p| [Some(&mut p.obj), p.diffuse.as_mut(), p.specular.as_mut()]);
+        for p in [
+            self.groom.tfx.as_mut(),
+            self.groom.hair.as_mut(),
+            h.obj.as_mut(),
+            h.diffuse.as_mut(),
+            h.specular.as_mut(),
+        ]
+        .into_iter()
+        .chain(parts)
+        .flatten()
         {
             if p.is_relative() {
                 *p = dir.join(&*p);

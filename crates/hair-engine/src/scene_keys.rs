@@ -231,3 +231,25 @@ mod tests {
         );
     }
 }
+
+scene_enum! {
+    /// `head.shading`: how the character's surfaces are shaded.
+    SurfaceShadingKey, key = "head.shading", {
+        /// Skin as skin (pre-integrated scattering, two specular lobes) and eyes as eyes: the
+        /// default.
+        Skin = "skin",
+        /// Every surface Lambert with its colour map: what the path tracer renders, for
+        /// comparing the two.
+        Lambert = "lambert",
+    }
+}
+
+scene_enum! {
+    /// `[[head.parts]] kind`: a part's shading model.
+    SurfaceKindKey, key = "head.parts.kind", {
+        /// Skin.
+        Skin = "skin",
+        /// An eyeball.
+        Eye = "eye",
+    }
+}

@@ -173,7 +173,11 @@ mod tests {
             let s = uv_sphere("s", SurfaceKind::Eye, Vec3::ZERO, r, Vec3::Z, (48, 96)).unwrap();
             let interior: Vec<f32> = s.curvature_per_m[(96 + 1) * 4..(96 + 1) * 44].to_vec();
             let mean = interior.iter().sum::<f32>() / interior.len() as f32;
-            assert!((mean * r - 1.0).abs() < 0.03, "r {r}: mean curvature x r = {}", mean * r);
+            assert!(
+                (mean * r - 1.0).abs() < 0.03,
+                "r {r}: mean curvature x r = {}",
+                mean * r
+            );
             assert!(s.mesh.signed_volume() > 0.0);
             let exact = 4.0 / 3.0 * std::f64::consts::PI * f64::from(r).powi(3);
             assert!((s.mesh.signed_volume() / exact - 1.0).abs() < 0.01);
@@ -196,10 +200,15 @@ mod tests {
         let e = SurfaceMesh::new("eye.obj", SurfaceKind::Eye, s.mesh.clone(), vec![Vec2::ZERO; 3])
             .unwrap_err()
             .to_string();
-        assert!(e.contains("eye.obj") && e.contains("3 texture coordinates"), "{e}");
+        assert!(
+            e.contains("eye.obj") && e.contains("3 texture coordinates"),
+            "{e}"
+        );
         let mut uvs = s.uvs.clone();
         uvs[2] = Vec2::new(f32::NAN, 0.0);
-        let e = SurfaceMesh::new("eye.obj", SurfaceKind::Eye, s.mesh, uvs).unwrap_err().to_string();
+        let e = SurfaceMesh::new("eye.obj", SurfaceKind::Eye, s.mesh, uvs)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("texture coordinate 2"), "{e}");
     }
 }

@@ -1,4 +1,4 @@
-//! The per-frame uniform block of the hair and head passes (`FrameUniforms` in
+//! The per-frame uniform block of the hair and surface passes (`FrameUniforms` in
 //! `shaders/render/frame_common.glsl`, std140; the layout is checked against the SPIR-V).
 
 use crate::camera::Camera;
@@ -25,8 +25,6 @@ pub struct FrameUniforms {
     /// Hair colour of the ambient and multiple-scattering terms (RGB); w multiple-scattering
     /// strength.
     pub hair_ambient: [f32; 4],
-    /// Skin albedo (RGB); w specular strength.
-    pub skin: [f32; 4],
     /// Dual scattering: x strands per unit `-ln(tau)` (`1 / (kappa * mean chord)`), y `d_f`,
     /// z `d_b`, w unused.
     pub dual: [f32; 4],
@@ -57,10 +55,6 @@ pub struct FrameLighting {
     /// Strength of the multiple-scattering term (see [`multiple_scattering`]); 0 leaves the
     /// hair to Marschner's single scattering and the ambient term.
     pub multiple_scattering: f32,
-    /// Skin albedo.
-    pub skin_albedo: Vec3,
-    /// Skin specular strength.
-    pub skin_specular: f32,
     /// Strands a light ray crosses per unit of optical depth `-ln(tau)` of the opacity maps:
     /// `1 / (kappa * mean chord)`, the mean chord of a strand of radius r being `pi r / 2`
     /// (dual scattering's `n`).
@@ -79,8 +73,6 @@ impl Default for FrameLighting {
             root_darkening: 0.6,
             hair_ambient: Vec3::new(0.75, 0.55, 0.3),
             multiple_scattering: 0.0,
-            skin_albedo: Vec3::new(0.55, 0.38, 0.3),
-            skin_specular: 0.15,
             strands_per_optical_depth: strands_per_optical_depth(1500.0, 0.6e-3),
         }
     }
@@ -129,7 +121,6 @@ impl FrameUniforms {
                 l.root_darkening,
             ],
             hair_ambient: l.hair_ambient.extend(l.multiple_scattering).to_array(),
-            skin: l.skin_albedo.extend(l.skin_specular).to_array(),
             dual: [
                 l.strands_per_optical_depth,
                 crate::marschner::dual_scattering::DENSITY_FORWARD as f32,

@@ -67,7 +67,7 @@ pub const FRAME_BINDING: BindingDesc = BindingDesc {
 /// Binding of the dual-scattering table (`DualTable` in hair_shading.glsl).
 pub const DUAL_TABLE_BINDING: u32 = 7;
 
-/// First binding of the opacity-map look-up (`OSM_BINDING_BASE` in hair.frag and head.frag).
+/// First binding of the opacity-map look-up (`OSM_BINDING_BASE` in hair.frag and surface.frag).
 pub const OSM_BINDING_BASE: u32 = 8;
 
 /// Bindings of hair.vert + hair.frag, declared once.
@@ -301,7 +301,6 @@ mod tests {
                 ("ambient", offset_of!(F, ambient)),
                 ("hair_style", offset_of!(F, hair_style)),
                 ("hair_ambient", offset_of!(F, hair_ambient)),
-                ("skin", offset_of!(F, skin)),
                 ("dual", offset_of!(F, dual)),
                 ("lod", offset_of!(F, lod)),
             ],

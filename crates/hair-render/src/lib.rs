@@ -6,7 +6,6 @@ pub mod fragment_list;
 pub mod frame_uniforms;
 pub mod hair_pass;
 pub mod hair_vertex;
-pub mod head_pass;
 pub mod kbuffer;
 pub mod kbuffer_raster;
 pub mod marschner;

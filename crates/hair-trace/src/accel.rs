@@ -40,6 +40,10 @@ pub enum Surface {
     Skin {
         /// Unit geometric normal (either side).
         normal: DVec3,
+        /// Which triangle.
+        triangle: u32,
+        /// Barycentric coordinates of the hit (weights of corners 1 and 2).
+        bary: glam::DVec2,
     },
 }
 
@@ -210,13 +214,13 @@ impl SceneAccel {
                 (t_in > SELF_HIT_EPS_M).then_some(t_in)
             }
             PrimKind::Skin { triangle } => {
-                let t = triangle_hit(origin, dir, &self.triangles[triangle as usize])?;
+                let (t, _) = triangle_hit(origin, dir, &self.triangles[triangle as usize])?;
                 (t > SELF_HIT_EPS_M && t <= t_max).then_some(t)
             }
         }
     }
 
-    fn surface(&self, prim: &Prim) -> Surface {
+    fn surface(&self, prim: &Prim, origin: DVec3, dir: DVec3) -> Surface {
         match prim.kind {
             PrimKind::Fibre { hair, segment } => {
                 let (a, b) = self.segment_points(hair, segment);
@@ -227,9 +231,13 @@ impl SceneAccel {
                 }
             }
             PrimKind::Skin { triangle } => {
-                let [a, b, c] = self.triangles[triangle as usize];
+                let tri = &self.triangles[triangle as usize];
+                let [a, b, c] = *tri;
+                let bary = triangle_hit(origin, dir, tri).map_or(glam::DVec2::ZERO, |(_, uv)| uv);
                 Surface::Skin {
                     normal: (b - a).cross(c - a).normalize_or(DVec3::Y),
+                    triangle,
+                    bary,
                 }
             }
         }
@@ -272,7 +280,7 @@ impl SceneAccel {
         best.map(|(t, prim)| Hit {
             t,
             point: origin + dir * t,
-            surface: self.surface(prim),
+            surface: self.surface(prim, origin, dir),
         })
     }
 
@@ -295,8 +303,9 @@ impl SceneAccel {
     }
 }
 
-/// Two-sided Möller-Trumbore: the ray parameter where `origin + t dir` crosses the triangle.
-fn triangle_hit(origin: DVec3, dir: DVec3, tri: &[DVec3; 3]) -> Option<f64> {
+/// Two-sided Möller-Trumbore: the ray parameter where `origin + t dir` crosses the triangle,
+/// and the crossing's barycentric coordinates (weights of corners 1 and 2).
+fn triangle_hit(origin: DVec3, dir: DVec3, tri: &[DVec3; 3]) -> Option<(f64, glam::DVec2)> {
     let e1 = tri[1] - tri[0];
     let e2 = tri[2] - tri[0];
     let p = dir.cross(e2);
@@ -315,7 +324,7 @@ fn triangle_hit(origin: DVec3, dir: DVec3, tri: &[DVec3; 3]) -> Option<f64> {
     if v < 0.0 || u + v > 1.0 {
         return None;
     }
-    Some(e2.dot(q) * inv)
+    Some((e2.dot(q) * inv, glam::DVec2::new(u, v)))
 }
 
 #[cfg(test)]
@@ -361,6 +370,7 @@ mod tests {
                 ],
             ],
             skin_albedo: [0.5; 3],
+            skin_shading: Default::default(),
             light: None,
             environment: [1.0; 3],
             background: [0.0; 3],

@@ -158,7 +158,7 @@ impl<'a> Tracer<'a> {
         [0, 1, 2].map(|c| f[c] * light.irradiance[c])
     }
 
-    fn direct_skin(&self, point: DVec3, normal: DVec3) -> [f64; 3] {
+    fn direct_skin(&self, point: DVec3, normal: DVec3, a: [f64; 3]) -> [f64; 3] {
         let Some(light) = self.scene.light else {
             return [0.0; 3];
         };
@@ -166,7 +166,6 @@ impl<'a> Tracer<'a> {
         if cos <= 0.0 || self.accel.occluded(point, light.toward, f64::INFINITY, None) {
             return [0.0; 3];
         }
-        let a = self.scene.skin_albedo;
         [0, 1, 2].map(|c| a[c] / std::f64::consts::PI * cos * light.irradiance[c])
     }
 
@@ -205,13 +204,23 @@ impl<'a> Tracer<'a> {
                         .map(|(wi, weight)| (wi, weight, Some(skip_here), point));
                     (direct, next)
                 }
-                Surface::Skin { normal } => {
+                Surface::Skin {
+                    normal,
+                    triangle,
+                    bary,
+                } => {
                     let n = if normal.dot(wo) >= 0.0 { normal } else { -normal };
                     let lifted = point + n * 1e-7;
-                    let direct = self.direct_skin(lifted, n);
+                    let shading = &self.scene.skin_shading;
+                    // The smooth normal on the viewer's side, as the raster interpolates it.
+                    let ns = shading
+                        .normal(triangle, bary)
+                        .map_or(n, |s| if s.dot(n) >= 0.0 { s } else { -s });
+                    let albedo = shading.albedo(triangle, bary, self.scene.skin_albedo);
+                    let direct = self.direct_skin(lifted, ns, albedo);
                     let next = (transport == Transport::Full).then(|| {
                         let wi = cosine_hemisphere(n, rng.gen(), rng.gen());
-                        (wi, self.scene.skin_albedo, None, lifted)
+                        (wi, albedo, None, lifted)
                     });
                     (direct, next)
                 }

@@ -25,4 +25,4 @@ pub use error::TraceError;
 pub use fibre_bsdf::FibreBsdf;
 pub use image::TraceImage;
 pub use integrator::{TraceSettings, Tracer, Transport};
-pub use scene::{TraceCamera, TraceLight, TraceScene};
+pub use scene::{AlbedoMap, SkinMaterial, SkinShading, TraceCamera, TraceLight, TraceScene};

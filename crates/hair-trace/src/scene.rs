@@ -2,7 +2,9 @@
 //! a directional key light, a uniform environment and a pinhole camera. Everything is f64, in
 //! metres, in the frame the real-time renderer draws in (world = head frame at rest).
 
-use glam::{DMat4, DVec3, DVec4};
+use std::sync::Arc;
+
+use glam::{DMat4, DVec2, DVec3, DVec4};
 use hair_render::marschner::params::MarschnerParams;
 
 use crate::TraceError;
@@ -30,14 +32,149 @@ pub struct TraceScene {
     pub material: MarschnerParams,
     /// Head triangles, metres (any winding: both sides scatter).
     pub skin_triangles: Vec<[DVec3; 3]>,
-    /// Lambert albedo of the skin, RGB.
+    /// Lambert albedo of the skin, RGB (where [`Self::skin_shading`] gives no material).
     pub skin_albedo: [f64; 3],
+    /// Smooth normals, texture coordinates and materials of the skin triangles (empty: flat
+    /// triangles of [`Self::skin_albedo`]).
+    pub skin_shading: SkinShading,
     /// The key light; `None` leaves the environment alone.
     pub light: Option<TraceLight>,
     /// Radiance of the uniform environment every escaping ray sees, RGB.
     pub environment: [f64; 3],
     /// Radiance a camera ray that hits nothing sees (the engine's clear colour), RGB.
     pub background: [f64; 3],
+}
+
+/// A colour map in linear RGB, rows top-down, sampled bilinearly with wrap-around (as the
+/// frame's trilinear sampler reads its finest level).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlbedoMap {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Linear RGB, row-major.
+    pub texels: Vec<[f32; 3]>,
+}
+
+impl AlbedoMap {
+    /// The bilinear sample at `uv` (texel centres at `(i + 0.5) / n`, repeating).
+    pub fn sample(&self, uv: DVec2) -> [f64; 3] {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let x = uv.x * w as f64 - 0.5;
+        let y = uv.y * h as f64 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let at = |i: i64, j: i64| {
+            let t = self.texels[(j.rem_euclid(h) * w + i.rem_euclid(w)) as usize];
+            t.map(f64::from)
+        };
+        let (i, j) = (x0 as i64, y0 as i64);
+        let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
+        std::array::from_fn(|k| {
+            (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy
+        })
+    }
+}
+
+/// One skin material: a tint times an optional colour map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkinMaterial {
+    /// Linear RGB multiplying the map (the albedo itself without one).
+    pub tint: [f64; 3],
+    /// The colour map, read by the triangles' texture coordinates.
+    pub colour: Option<Arc<AlbedoMap>>,
+}
+
+/// Per skin triangle: its corners' normals (interpolated into a smooth shading normal), texture
+/// coordinates (image rows top-down) and material. Each list is empty or has one entry per
+/// triangle.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SkinShading {
+    /// Corner normals (unit).
+    pub normals: Vec<[DVec3; 3]>,
+    /// Corner texture coordinates.
+    pub uvs: Vec<[DVec2; 3]>,
+    /// Index into [`Self::materials`].
+    pub material: Vec<u32>,
+    /// The materials.
+    pub materials: Vec<SkinMaterial>,
+}
+
+impl SkinShading {
+    /// The shading normal of `triangle` at barycentric `(u, v)` (weights `1 - u - v`, `u`, `v`
+    /// of corners 0, 1, 2), or `None` without normals.
+    pub fn normal(&self, triangle: u32, bary: DVec2) -> Option<DVec3> {
+        let n = self.normals.get(triangle as usize)?;
+        Some((n[0] * (1.0 - bary.x - bary.y) + n[1] * bary.x + n[2] * bary.y).normalize_or(n[0]))
+    }
+
+    /// The albedo of `triangle` at `bary`, `fallback` without a material.
+    pub fn albedo(&self, triangle: u32, bary: DVec2, fallback: [f64; 3]) -> [f64; 3] {
+        let Some(m) = self
+            .material
+            .get(triangle as usize)
+            .and_then(|&m| self.materials.get(m as usize))
+        else {
+            return fallback;
+        };
+        let map = match (&m.colour, self.uvs.get(triangle as usize)) {
+            (Some(map), Some(uv)) => {
+                map.sample(uv[0] * (1.0 - bary.x - bary.y) + uv[1] * bary.x + uv[2] * bary.y)
+            }
+            _ => [1.0; 3],
+        };
+        std::array::from_fn(|c| (m.tint[c] * map[c]).clamp(0.0, 1.0))
+    }
+
+    fn validate(&self, triangles: usize) -> Result<(), TraceError> {
+        for (what, len) in [
+            ("skin normals", self.normals.len()),
+            ("skin texture coordinates", self.uvs.len()),
+            ("skin materials per triangle", self.material.len()),
+        ] {
+            if len != 0 && len != triangles {
+                return Err(TraceError::OutOfRange {
+                    what,
+                    value: len.to_string(),
+                    range: "0 or one per skin triangle",
+                });
+            }
+        }
+        if let Some(&m) = self
+            .material
+            .iter()
+            .find(|&&m| m as usize >= self.materials.len())
+        {
+            return Err(TraceError::OutOfRange {
+                what: "skin material index",
+                value: m.to_string(),
+                range: "below the number of materials",
+            });
+        }
+        for m in &self.materials {
+            if m.tint.iter().any(|c| !c.is_finite() || !(0.0..=1.0).contains(c)) {
+                return Err(not_finite("skin material tint".into(), m.tint));
+            }
+            if let Some(map) = &m.colour {
+                if map.texels.len() as u64 != u64::from(map.width) * u64::from(map.height)
+                    || map.texels.is_empty()
+                {
+                    return Err(TraceError::OutOfRange {
+                        what: "colour map texels",
+                        value: map.texels.len().to_string(),
+                        range: "width x height, at least 1",
+                    });
+                }
+            }
+        }
+        if self.normals.iter().flatten().any(|n| !n.is_finite())
+            || self.uvs.iter().flatten().any(|uv| !uv.is_finite())
+        {
+            return Err(not_finite("skin normals or texture coordinates".into(), "NaN"));
+        }
+        Ok(())
+    }
 }
 
 impl TraceScene {
@@ -108,6 +245,7 @@ impl TraceScene {
                 return Err(not_finite("light irradiance".into(), light.irradiance));
             }
         }
+        self.skin_shading.validate(self.skin_triangles.len())?;
         self.material.validate()?;
         Ok(())
     }

@@ -60,6 +60,7 @@ fn fibre_cloud() -> TraceScene {
             ],
         ],
         skin_albedo: [1.0; 3],
+        skin_shading: Default::default(),
         light: None,
         environment: [1.0; 3],
         background: [1.0; 3],

@@ -34,6 +34,7 @@ fn direct_light_matches_the_f64_chain_at_every_vertex() {
         material,
         skin_triangles: Vec::new(),
         skin_albedo: [0.5; 3],
+        skin_shading: Default::default(),
         light: Some(TraceLight { toward, irradiance }),
         environment: [0.0; 3],
         background: [0.0; 3],

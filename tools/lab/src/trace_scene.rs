@@ -13,7 +13,8 @@ use vk_core::Context;
 
 use crate::settled_hair::{render_hair_points, settled_guides};
 use hair_engine::renderer::{material_params, scene_camera, scene_lighting, BACKGROUND};
-use hair_engine::scene::Scene;
+use hair_engine::scene::{Scene, SurfaceSpec, PLAIN_SKIN_ALBEDO};
+use hair_trace::{AlbedoMap, SkinMaterial, SkinShading};
 
 /// A scene and its camera, ready for [`hair_trace::Tracer`].
 #[derive(Debug, Clone)]
@@ -56,12 +57,8 @@ pub fn trace_inputs(
     let (points, per_hair) = render_hair_points(ctx, &geometry, &guides)?;
     let material = material_params(&scene.material)?;
     let lighting = scene_lighting(scene);
-    let head = &geometry.head;
-    let skin_triangles = head
-        .indices
-        .chunks_exact(3)
-        .map(|t| [0, 1, 2].map(|k| head.positions[t[k] as usize].as_dvec3()))
-        .collect();
+    let surfaces = scene.surface_specs(&geometry.head)?;
+    let (skin_triangles, skin_shading) = traced_surfaces(&surfaces);
     let exposure = f64::from(lighting.exposure);
     let to3 = |v: glam::Vec3| v.as_dvec3().to_array();
     let traced = TraceScene {
@@ -70,7 +67,8 @@ pub fn trace_inputs(
         fibre_radius_m: 0.5 * f64::from(lighting.strand_width_m),
         material,
         skin_triangles,
-        skin_albedo: to3(lighting.skin_albedo),
+        skin_albedo: PLAIN_SKIN_ALBEDO.map(f64::from),
+        skin_shading,
         light: Some(TraceLight {
             toward: lighting.toward_light.as_dvec3().normalize(),
             irradiance: to3(lighting.light_radiance),
@@ -88,6 +86,49 @@ pub fn trace_inputs(
         scene: traced,
         camera: TraceCamera::new(camera.eye_m.as_dvec3(), view_proj, width, height),
     })
+}
+
+/// The character's surfaces as the tracer's skin: every triangle with its corners' normals,
+/// texture coordinates (image rows top-down, as the frame samples them) and its surface's
+/// material (the tint times the colour map's finest level in linear light). Every surface is
+/// Lambert there, eyes included.
+pub fn traced_surfaces(surfaces: &[SurfaceSpec]) -> (Vec<[glam::DVec3; 3]>, SkinShading) {
+    let mut triangles = Vec::new();
+    let mut shading = SkinShading::default();
+    for (m, s) in surfaces.iter().enumerate() {
+        let mesh = &s.mesh;
+        let map = (s.colour.width > 1 || s.colour.height > 1).then(|| {
+            Arc::new(AlbedoMap {
+                width: s.colour.width,
+                height: s.colour.height,
+                texels: (0..s.colour.width * s.colour.height)
+                    .map(|i| {
+                        s.colour
+                            .texel_linear(i % s.colour.width, i / s.colour.width)
+                            .map(|c| c as f32)
+                    })
+                    .collect(),
+            })
+        });
+        // A 1 x 1 map is one colour: fold it into the tint.
+        let one = s.colour.texel_linear(0, 0);
+        let tint = std::array::from_fn(|c| f64::from(s.tint[c]) * if map.is_some() { 1.0 } else { one[c] });
+        shading.materials.push(SkinMaterial { tint, colour: map });
+        for t in mesh.mesh.indices.chunks_exact(3) {
+            let corner = |k: usize| t[k] as usize;
+            triangles.push([0, 1, 2].map(|k| mesh.mesh.positions[corner(k)].as_dvec3()));
+            shading
+                .normals
+                .push([0, 1, 2].map(|k| mesh.mesh.normals[corner(k)].as_dvec3()));
+            shading.uvs.push([0, 1, 2].map(|k| {
+                mesh.uvs.get(corner(k)).map_or(glam::DVec2::ZERO, |uv| {
+                    glam::DVec2::new(f64::from(uv.x), 1.0 - f64::from(uv.y))
+                })
+            }));
+            shading.material.push(m as u32);
+        }
+    }
+    (triangles, shading)
 }
 
 #[cfg(test)]

@@ -25,6 +25,7 @@
 //! [`Renderer::set_force_all`] runs every pass every frame without culling, the reference the
 //! skipping is tested against.
 
+mod character;
 mod cull;
 mod debug;
 #[cfg(test)]
@@ -241,7 +242,8 @@ impl Renderer {
             let tables = passes::luts::TableState::new(ctx, &scene)?;
             let start = sim.rest.positions().context("the guides' start positions")?;
             let shadows = passes::opacity_maps::ShadowState::new(ctx, &scene, start)?;
-            let main = passes::main_pass::MainState::new(ctx, &scene, &geometry, vertices)?;
+            let surfaces = scene.surface_specs(&geometry.head)?;
+            let main = passes::main_pass::MainState::new(ctx, &scene, &surfaces, vertices)?;
             let targets = targets::Targets::new(ctx, width, height)?;
             Ok(Self {
                 ctx: Arc::clone(ctx),

@@ -101,8 +101,16 @@ impl SurfacePass {
                     vk::Format::R32G32B32_SFLOAT,
                     std::mem::offset_of!(SurfaceVertex, position),
                 ),
-                attribute(1, vk::Format::R32G32B32_SFLOAT, std::mem::offset_of!(SurfaceVertex, normal)),
-                attribute(2, vk::Format::R32G32_SFLOAT, std::mem::offset_of!(SurfaceVertex, uv)),
+                attribute(
+                    1,
+                    vk::Format::R32G32B32_SFLOAT,
+                    std::mem::offset_of!(SurfaceVertex, normal),
+                ),
+                attribute(
+                    2,
+                    vk::Format::R32G32_SFLOAT,
+                    std::mem::offset_of!(SurfaceVertex, uv),
+                ),
                 attribute(
                     3,
                     vk::Format::R32_SFLOAT,
@@ -128,7 +136,11 @@ impl SurfacePass {
                     depth_test: true,
                     depth_write: true,
                     cull: vk::CullModeFlags::BACK,
-                    spec: &[(0, u32::from(shadows)), (1, model.spec_value()), lookup.spec_constant()],
+                    spec: &[
+                        (0, u32::from(shadows)),
+                        (1, model.spec_value()),
+                        lookup.spec_constant(),
+                    ],
                 },
             )?;
             self.pipelines.insert(key, p);
@@ -138,12 +150,25 @@ impl SurfacePass {
 
     /// Records one surface's draw inside an active dynamic-rendering scope. Reads the vertex and
     /// index buffers, the frame UBO, its textures and the opacity maps; writes colour and depth.
-    pub fn record(&mut self, cmd: vk::CommandBuffer, shadows: bool, draw: &SurfaceDraw<'_>) -> vk_core::Result<()> {
-        let key = (shadows, crate::hair_pass::lookup_kind_for(shadows, draw.osm), draw.model);
+    pub fn record(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        shadows: bool,
+        draw: &SurfaceDraw<'_>,
+    ) -> vk_core::Result<()> {
+        let key = (
+            shadows,
+            crate::hair_pass::lookup_kind_for(shadows, draw.osm),
+            draw.model,
+        );
         let ctx = Arc::clone(&self.ctx);
         let pipeline = self.pipeline(key)?;
         let mut resources = vec![Bound::Buffer(draw.frame_ubo)];
-        resources.extend(draw.textures.iter().map(|&(view, sampler)| Bound::Sampled(view, sampler)));
+        resources.extend(
+            draw.textures
+                .iter()
+                .map(|&(view, sampler)| Bound::Sampled(view, sampler)),
+        );
         resources.extend(draw.osm.lookup_bound());
         pipeline.bind(cmd, &resources, bytemuck::bytes_of(&draw.push));
         let (first, count) = draw.indices;

@@ -87,7 +87,12 @@ impl SurfaceProbe {
             })
             .collect();
         let count = inputs.len() as u32;
-        let input = Buffer::from_slice(ctx, "surface probe points", vk::BufferUsageFlags::STORAGE_BUFFER, &packed)?;
+        let input = Buffer::from_slice(
+            ctx,
+            "surface probe points",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &packed,
+        )?;
         let output = Buffer::new(
             ctx,
             "surface probe results",
@@ -107,7 +112,12 @@ impl SurfaceProbe {
                 Bound::Buffer(input.raw()),
                 Bound::Buffer(output.raw()),
             ];
-            pipeline.dispatch_linear(cmd, &resources, bytemuck::bytes_of(&count), group_count(count, 64));
+            pipeline.dispatch_linear(
+                cmd,
+                &resources,
+                bytemuck::bytes_of(&count),
+                group_count(count, 64),
+            );
             cmd_buffer_barrier(
                 ctx,
                 cmd,

@@ -65,7 +65,12 @@ pub fn ggx_cos(n: DVec3, l: DVec3, v: DVec3, roughness: f64, f0: f64) -> f64 {
 
 /// Outgoing radiance of `model` at `s` under the key light's `irradiance` and the uniform
 /// environment's `environment` radiance (RGB).
-pub fn radiance(model: SurfaceModel, s: &SurfaceInputs, irradiance: [f64; 3], environment: [f64; 3]) -> [f64; 3] {
+pub fn radiance(
+    model: SurfaceModel,
+    s: &SurfaceInputs,
+    irradiance: [f64; 3],
+    environment: [f64; 3],
+) -> [f64; 3] {
     let ndl = s.n.dot(s.l);
     let (diffuse, specular, reflection) = match model {
         SurfaceModel::Skin => (
@@ -109,10 +114,14 @@ mod tests {
             for i in 0..steps {
                 let theta = 0.5 * std::f64::consts::PI * (i as f64 + 0.5) / steps as f64;
                 let l = DVec3::new(theta.sin(), 0.0, theta.cos());
-                let d_omega = std::f64::consts::TAU * theta.sin() * (0.5 * std::f64::consts::PI / steps as f64);
+                let d_omega =
+                    std::f64::consts::TAU * theta.sin() * (0.5 * std::f64::consts::PI / steps as f64);
                 albedo += ggx_cos(n, l, v, roughness, 1.0) * d_omega;
             }
-            assert!(albedo <= 1.001 && albedo > low, "roughness {roughness}: albedo {albedo}");
+            assert!(
+                albedo <= 1.001 && albedo > low,
+                "roughness {roughness}: albedo {albedo}"
+            );
         }
     }
 

@@ -120,7 +120,12 @@ impl SkinLut {
             1,
             vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
-        image.upload_all_layers(bytemuck::cast_slice(lut_texels()), 16, AccessType::Nothing, Self::ACCESS)?;
+        image.upload_all_layers(
+            bytemuck::cast_slice(lut_texels()),
+            16,
+            AccessType::Nothing,
+            Self::ACCESS,
+        )?;
         image.set_initial_access(Self::ACCESS);
         Ok(Self { image })
     }

@@ -164,7 +164,14 @@ impl SurfaceImage {
         let mut current: Vec<f32> = self
             .rgba8
             .chunks_exact(4)
-            .flat_map(|t| [decode[t[0] as usize], decode[t[1] as usize], decode[t[2] as usize], f32::from(t[3]) / 255.0])
+            .flat_map(|t| {
+                [
+                    decode[t[0] as usize],
+                    decode[t[1] as usize],
+                    decode[t[2] as usize],
+                    f32::from(t[3]) / 255.0,
+                ]
+            })
             .collect();
         let (mut w, mut h) = (self.width as usize, self.height as usize);
         while w > 1 || h > 1 {
@@ -174,14 +181,24 @@ impl SurfaceImage {
                 for x in 0..nw {
                     for c in 0..4 {
                         let at = |xx: usize, yy: usize| current[(yy.min(h - 1) * w + xx.min(w - 1)) * 4 + c];
-                        next[(y * nw + x) * 4 + c] =
-                            0.25 * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1));
+                        next[(y * nw + x) * 4 + c] = 0.25
+                            * (at(2 * x, 2 * y)
+                                + at(2 * x + 1, 2 * y)
+                                + at(2 * x, 2 * y + 1)
+                                + at(2 * x + 1, 2 * y + 1));
                     }
                 }
             }
             levels.push(
                 next.chunks_exact(4)
-                    .flat_map(|t| [encode(t[0]), encode(t[1]), encode(t[2]), (t[3].clamp(0.0, 1.0) * 255.0).round() as u8])
+                    .flat_map(|t| {
+                        [
+                            encode(t[0]),
+                            encode(t[1]),
+                            encode(t[2]),
+                            (t[3].clamp(0.0, 1.0) * 255.0).round() as u8,
+                        ]
+                    })
                     .collect(),
             );
             (current, w, h) = (next, nw, nh);
@@ -280,7 +297,11 @@ mod tests {
         let chain = image.mip_chain();
         assert_eq!(chain.len() as u32, vk_core::texture::full_mip_count(w, h));
         assert_eq!(chain[1].len(), 4 * 2 * 4);
-        assert!(chain[1].chunks_exact(4).all(|t| t[0] == 188 && t[3] == 255), "{:?}", &chain[1][..8]);
+        assert!(
+            chain[1].chunks_exact(4).all(|t| t[0] == 188 && t[3] == 255),
+            "{:?}",
+            &chain[1][..8]
+        );
         assert_eq!(chain.last().unwrap().len(), 4);
         let data = SurfaceImage {
             encoding: TextureEncoding::Linear,
@@ -294,7 +315,9 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("nalu-texture-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let missing = dir.join("no_such_skin.jpg");
-        let e = SurfaceImage::load(&missing, TextureEncoding::Srgb).unwrap_err().to_string();
+        let e = SurfaceImage::load(&missing, TextureEncoding::Srgb)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no_such_skin.jpg"), "{e}");
         let broken = dir.join("broken.png");
         std::fs::write(&broken, b"\x89PNG\r\n\x1a\nnot really").unwrap();

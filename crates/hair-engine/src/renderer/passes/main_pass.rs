@@ -8,32 +8,24 @@ use crate::renderer::{Renderer, BACKGROUND, PASS_MAIN};
 use crate::renderer::{COLOR_FORMAT, DEPTH_FORMAT};
 use crate::scene::Shading;
 use anyhow::Context as _;
-use hair_geom::scene::SceneGeometry;
 use hair_render::frame_uniforms::FrameUniforms;
 use hair_render::hair_pass::{lobe_mask, HairDraw, HairPass, HairVariant, ShadingMode, ALL_LOBES};
-use hair_render::head_pass::HeadVertex;
-use hair_render::head_pass::{HeadDraw, HeadPass};
 use hair_render::marschner::gpu::MarschnerGpuParams;
 use hair_render::resolve::{HairListDraw, HairListPass};
 use hair_render::shadow::uniforms::OsmUniforms;
+use hair_render::surface::{SurfaceDraw, SurfacePass};
 use std::sync::Arc;
 use vk_core::access::{is_write, AccessType};
 use vk_core::graph::{access, overwrite, PassScope, Target, TargetKey, Use};
 use vk_core::{vk, Buffer, Context, MemoryLocation};
 
-/// The head's mesh as the main pass and the opacity maps' occluder draw it.
-pub(in crate::renderer) struct HeadMesh {
-    pub(in crate::renderer) vertices: Buffer,
-    pub(in crate::renderer) indices: Buffer,
-    pub(in crate::renderer) index_count: u32,
-}
-
-/// The main pass's state: its pipelines, the head, the frame's uniform block, each render
+/// The main pass's state: its pipelines, the character, the frame's uniform block, each render
 /// path's own state, and what the image in the colour target was drawn from.
 pub(in crate::renderer) struct MainState {
     pub(in crate::renderer) hair_pass: HairPass,
-    pub(in crate::renderer) head_pass: HeadPass,
-    pub(in crate::renderer) head: HeadMesh,
+    pub(in crate::renderer) surface_pass: SurfacePass,
+    /// The surfaces under the hair (the opacity maps' occluder draw reads them too).
+    pub(in crate::renderer) character: crate::renderer::character::Character,
     /// The frame's uniform block (camera, light; written every frame).
     pub(in crate::renderer) frame_ubo: Buffer,
     /// The resolve path's pipelines and buffers (the vertex shading, which the k-buffer shares).
@@ -56,39 +48,16 @@ pub(in crate::renderer) struct MainState {
 }
 
 impl MainState {
-    /// The pipelines, the head of `geometry` and each path's state for `vertex_count` render
-    /// vertices.
+    /// The pipelines, the character's `surfaces` and each path's state for `vertex_count`
+    /// render vertices.
     pub(in crate::renderer) fn new(
         ctx: &Arc<Context>,
         scene: &crate::scene::Scene,
-        geometry: &SceneGeometry,
+        surfaces: &[crate::scene::SurfaceSpec],
         vertex_count: u64,
     ) -> anyhow::Result<Self> {
-        let head = &geometry.head;
-        let head_vertices: Vec<HeadVertex> = head
-            .positions
-            .iter()
-            .zip(&head.normals)
-            .map(|(p, n)| HeadVertex {
-                position: p.to_array(),
-                normal: n.to_array(),
-            })
-            .collect();
-        let head = HeadMesh {
-            vertices: Buffer::from_slice(
-                ctx,
-                "head vertices",
-                vk::BufferUsageFlags::VERTEX_BUFFER,
-                &head_vertices,
-            )?,
-            indices: Buffer::from_slice(
-                ctx,
-                "head indices",
-                vk::BufferUsageFlags::INDEX_BUFFER,
-                &head.indices,
-            )?,
-            index_count: head.indices.len() as u32,
-        };
+        let character =
+            crate::renderer::character::Character::new(ctx, surfaces).context("the character's surfaces")?;
         let frame_ubo = Buffer::new(
             ctx,
             "frame uniforms",
@@ -108,8 +77,8 @@ impl MainState {
         };
         Ok(Self {
             hair_pass: HairPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
-            head_pass: HeadPass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
-            head,
+            surface_pass: SurfacePass::new(ctx, COLOR_FORMAT, DEPTH_FORMAT),
+            character,
             frame_ubo,
             resolve,
             kbuffer,
@@ -254,9 +223,8 @@ impl FramePass for Main {
             overwrite(color, HairPass::COLOR_ACCESS),
             overwrite(depth, HairPass::DEPTH_ACCESS),
             access(r.geom.buffers.vertices(), HairPass::VERTICES_ACCESS),
-            access(&r.main.head.vertices, HeadPass::VERTICES_ACCESS),
-            access(&r.main.head.indices, AccessType::IndexBuffer),
         ];
+        uses.extend(r.main.character.uses());
         uses.extend(super::draw_uniforms(&r.main.frame_ubo));
         if self.0 != DrawPath::KBuffer {
             uses.push(access(r.geom.indices(), AccessType::IndexBuffer));
@@ -283,13 +251,24 @@ impl FramePass for Main {
         let (color_view, depth_view) = f.target_views(r);
         let variant = r.main.variant;
         let path = self.0;
-        let head = HeadDraw {
-            frame_ubo: scope.buffer(&r.main.frame_ubo),
-            osm: &r.shadows.maps,
-            vertex_buffer: scope.buffer(&r.main.head.vertices),
-            index_buffer: scope.buffer(&r.main.head.indices),
-            index_count: r.main.head.index_count,
-        };
+        let character = &r.main.character;
+        let surfaces: Vec<(&str, SurfaceDraw<'_>)> = character
+            .draws
+            .iter()
+            .map(|d| {
+                let draw = SurfaceDraw {
+                    frame_ubo: scope.buffer(&r.main.frame_ubo),
+                    osm: &r.shadows.maps,
+                    vertex_buffer: scope.buffer(&character.vertices),
+                    index_buffer: scope.buffer(&character.indices),
+                    indices: d.indices,
+                    model: d.model,
+                    textures: character.bound_textures(scope, d),
+                    push: d.push,
+                };
+                (d.name.as_str(), draw)
+            })
+            .collect();
         // Each path binds only what it declared.
         let hair = (path == DrawPath::Forward).then(|| HairDraw {
             frame_ubo: scope.buffer(&r.main.frame_ubo),
@@ -314,7 +293,7 @@ impl FramePass for Main {
         }
         let list_pass = &r.main.resolve.list_pass;
         let ctx = &r.ctx;
-        let (head_pass, hair_pass) = (&mut r.main.head_pass, &mut r.main.hair_pass);
+        let (surface_pass, hair_pass) = (&mut r.main.surface_pass, &mut r.main.hair_pass);
         let keep_depth = path == DrawPath::KBuffer;
         begin_main(
             ctx,
@@ -326,9 +305,11 @@ impl FramePass for Main {
             keep_depth,
         );
         let drawn = (|| {
-            ctx.cmd_begin_label(cmd, "head");
-            head_pass.record(cmd, variant.shadows, &head)?;
-            ctx.cmd_end_label(cmd);
+            for (name, draw) in &surfaces {
+                ctx.cmd_begin_label(cmd, name);
+                surface_pass.record(cmd, variant.shadows, draw)?;
+                ctx.cmd_end_label(cmd);
+            }
             ctx.cmd_begin_label(cmd, "hair");
             match (path, &hair, &list) {
                 (DrawPath::Forward, Some(hair), _) => hair_pass.record(cmd, variant, hair)?,

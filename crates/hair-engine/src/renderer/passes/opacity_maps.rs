@@ -208,8 +208,8 @@ impl FramePass for Build {
         let mut uses = vec![
             access(r.geom.buffers.vertices(), OsmBuildPass::VERTICES_ACCESS),
             access(r.geom.indices(), OsmBuildPass::INDICES_ACCESS),
-            access(&r.main.head.vertices, OsmBuildPass::VERTICES_ACCESS),
-            access(&r.main.head.indices, OsmBuildPass::INDICES_ACCESS),
+            access(&r.main.character.vertices, OsmBuildPass::VERTICES_ACCESS),
+            access(&r.main.character.indices, OsmBuildPass::INDICES_ACCESS),
         ];
         uses.extend(OsmBuildPass::build_uses(&r.shadows.maps));
         uses
@@ -218,9 +218,9 @@ impl FramePass for Build {
     fn record(&self, r: &mut Renderer, scope: &mut PassScope<'_>, _: &FrameInputs) -> anyhow::Result<()> {
         let cmd = scope.cmd();
         let occluder = OccluderDraw {
-            vertex_buffer: scope.buffer(&r.main.head.vertices),
-            index_buffer: scope.buffer(&r.main.head.indices),
-            index_count: r.main.head.index_count,
+            vertex_buffer: scope.buffer(&r.main.character.vertices),
+            index_buffer: scope.buffer(&r.main.character.indices),
+            index_count: r.main.character.index_count,
             model_to_world: pose_matrix(&r.frame.head_pose),
         };
         let hair = hair_draw(r, scope);

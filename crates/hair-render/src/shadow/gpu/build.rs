@@ -59,9 +59,10 @@ pub struct OsmBuildPush {
 
 pub use crate::hair_vertex::HAIR_VERTEX_STRIDE;
 
-/// Stride of the occluder vertex buffer, bytes: the head pass's `HeadVertex` (position vec3 at
-/// 0, normal vec3 at 12); only the position is read.
-pub const OCCLUDER_VERTEX_STRIDE: u32 = std::mem::size_of::<crate::head_pass::HeadVertex>() as u32;
+/// Stride of the occluder vertex buffer, bytes: the surface pass's
+/// [`SurfaceVertex`](crate::surface::SurfaceVertex) (position vec3 at 0); only the position is
+/// read.
+pub const OCCLUDER_VERTEX_STRIDE: u32 = std::mem::size_of::<crate::surface::SurfaceVertex>() as u32;
 
 /// Vertex input of `osm_build.vert`: binding 0, stride [`HAIR_VERTEX_STRIDE`]; location 0 the
 /// position (R32G32B32_SFLOAT at 0), location 1 the unit tangent (R32G32B32_SFLOAT at 16).

@@ -1,0 +1,142 @@
+//! The character the main pass draws under the hair: every surface of the scene (the head or
+//! bust, the eyeballs, the lids) in one vertex and one index buffer, which the opacity maps'
+//! occluder draw also reads whole, and a draw per surface with its textures and model.
+
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use hair_render::surface::skin_lut::SkinLut;
+use hair_render::surface::texture::SurfaceTexture;
+use hair_render::surface::{SurfaceModel, SurfacePass, SurfacePush, SurfaceVertex};
+use vk_core::graph::{access, PassScope, Use};
+use vk_core::pipeline::Sampler;
+use vk_core::{vk, Buffer, Context};
+
+use crate::scene::SurfaceSpec;
+
+/// One surface's draw.
+pub(in crate::renderer) struct CharacterDraw {
+    /// What it is (the mesh's name), for the pass's label.
+    pub(in crate::renderer) name: String,
+    /// Its first index and index count in [`Character::indices`].
+    pub(in crate::renderer) indices: (u32, u32),
+    /// Its model.
+    pub(in crate::renderer) model: SurfaceModel,
+    /// Its colour map and specular mask in [`Character::textures`].
+    pub(in crate::renderer) textures: [usize; 2],
+    /// Its tint and specular strength.
+    pub(in crate::renderer) push: SurfacePush,
+}
+
+/// The character on the device.
+pub(in crate::renderer) struct Character {
+    /// Every surface's [`SurfaceVertex`]es.
+    pub(in crate::renderer) vertices: Buffer,
+    /// Every surface's triangles, indexing [`Self::vertices`].
+    pub(in crate::renderer) indices: Buffer,
+    /// Indices over every surface (the occluder draws them all).
+    pub(in crate::renderer) index_count: u32,
+    /// A draw per surface, in the scene's order.
+    pub(in crate::renderer) draws: Vec<CharacterDraw>,
+    /// The surfaces' textures.
+    pub(in crate::renderer) textures: Vec<SurfaceTexture>,
+    /// Penner's table.
+    pub(in crate::renderer) skin_lut: SkinLut,
+    /// Trilinear, repeating: the textures.
+    pub(in crate::renderer) texture_sampler: Sampler,
+    /// Bilinear, clamped: the table.
+    pub(in crate::renderer) table_sampler: Sampler,
+}
+
+impl Character {
+    /// Uploads `surfaces` (their meshes in one pair of buffers, their textures with their mip
+    /// chains) and the skin table.
+    pub(in crate::renderer) fn new(ctx: &Arc<Context>, surfaces: &[SurfaceSpec]) -> anyhow::Result<Self> {
+        anyhow::ensure!(!surfaces.is_empty(), "the scene has no surface to draw");
+        let mut vertices: Vec<SurfaceVertex> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut draws = Vec::new();
+        let mut textures = Vec::new();
+        for s in surfaces {
+            let m = &s.mesh;
+            let base = u32::try_from(vertices.len()).context("surface vertices exceed u32")?;
+            let first = u32::try_from(indices.len()).context("surface indices exceed u32")?;
+            vertices.extend((0..m.mesh.positions.len()).map(|i| SurfaceVertex {
+                position: m.mesh.positions[i].to_array(),
+                normal: m.mesh.normals[i].to_array(),
+                // Image rows run top-down from the OBJ's v = 1.
+                uv: m.uvs.get(i).map_or([0.0; 2], |uv| [uv.x, 1.0 - uv.y]),
+                curvature_per_m: m.curvature_per_m[i],
+            }));
+            indices.extend(m.mesh.indices.iter().map(|&i| i + base));
+            let next = textures.len();
+            for image in [&s.colour, &s.specular] {
+                textures
+                    .push(SurfaceTexture::upload(ctx, image).with_context(|| format!("surface {}", m.name))?);
+            }
+            draws.push(CharacterDraw {
+                name: m.name.clone(),
+                indices: (first, m.mesh.indices.len() as u32),
+                model: s.model,
+                textures: [next, next + 1],
+                push: SurfacePush {
+                    tint_specular: [s.tint[0], s.tint[1], s.tint[2], s.specular_strength],
+                },
+            });
+        }
+        Ok(Self {
+            vertices: Buffer::from_slice(
+                ctx,
+                "surface vertices",
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+                &vertices,
+            )?,
+            indices: Buffer::from_slice(
+                ctx,
+                "surface indices",
+                vk::BufferUsageFlags::INDEX_BUFFER,
+                &indices,
+            )?,
+            index_count: indices.len() as u32,
+            draws,
+            textures,
+            skin_lut: SkinLut::new(ctx)?,
+            texture_sampler: vk_core::texture::trilinear_repeat(ctx, "surface texture sampler")?,
+            table_sampler: Sampler::linear_clamp(ctx, "skin table sampler")?,
+        })
+    }
+
+    /// What the surface draws read besides the frame block and the opacity maps.
+    pub(in crate::renderer) fn uses(&self) -> Vec<Use> {
+        let mut uses = vec![
+            access(&self.vertices, SurfacePass::VERTICES_ACCESS),
+            access(&self.indices, vk_core::access::AccessType::IndexBuffer),
+            access(self.skin_lut.image(), SurfacePass::TEXTURE_ACCESS),
+        ];
+        uses.extend(
+            self.textures
+                .iter()
+                .map(|t| access(t.image(), SurfacePass::TEXTURE_ACCESS)),
+        );
+        uses
+    }
+
+    /// The views and samplers of `draw`'s colour map, specular mask and the skin table (each
+    /// checked declared in `scope`).
+    pub(in crate::renderer) fn bound_textures(
+        &self,
+        scope: &PassScope<'_>,
+        draw: &CharacterDraw,
+    ) -> [(vk::ImageView, vk::Sampler); 3] {
+        scope.image(self.skin_lut.image());
+        let t = |i: usize| {
+            scope.image(self.textures[i].image());
+            (self.textures[i].view(), self.texture_sampler.raw())
+        };
+        [
+            t(draw.textures[0]),
+            t(draw.textures[1]),
+            (self.skin_lut.view(), self.table_sampler.raw()),
+        ]
+    }
+}
