@@ -5,7 +5,7 @@
 // "infinite" opacity across a slice would blacken hair lying on the lit scalp up to a slice in
 // front of it; a separate depth test keeps the head's shadow edge hard and exact.
 // Rust: hair_render::shadow::gpu::OsmBuildPass (OCCLUDER_BINDINGS, occluder_vertex_input()).
-// Vertex input: binding 0, stride OCCLUDER_VERTEX_STRIDE (24 bytes: the head pass's HeadVertex,
+// Vertex input: binding 0, stride OCCLUDER_VERTEX_STRIDE (36 bytes: the surface pass's SurfaceVertex,
 // position then normal), location 0: vec3 position at offset 0, model space, R32G32B32_SFLOAT.
 // Push constant (64 bytes, vertex + fragment stages): mat4 model_to_world (column-major).
 // Descriptors: set 0, binding 0: OsmBlock { OsmUniforms u; } osm (as osm_build.vert).

@@ -16,6 +16,7 @@ use hair_render::marschner::LutVariant;
 use hair_render::shadow::gpu::OpacityMaps;
 use hair_render::strand_lod::StrandLod;
 use hair_render::surface::shading::{radiance, SurfaceInputs};
+use hair_render::surface::shadow_map::SurfaceShadowFrame;
 use hair_render::surface::skin_lut::SkinLut;
 use hair_render::surface::texture::{SurfaceImage, SurfaceTexture, TextureEncoding};
 use hair_render::surface::{SurfaceDraw, SurfaceModel, SurfacePass, SurfacePush, SurfaceVertex};
@@ -250,10 +251,10 @@ fn a_textured_skin_quad_shades_as_the_f64_surface_model_through_the_film_curve()
             (colour.view(), texture_sampler.raw()),
             (mask.view(), texture_sampler.raw()),
             (lut.view(), table_sampler.raw()),
+            // Shadows are off: the shadow map's slot holds any sampled image.
+            (mask.view(), table_sampler.raw()),
         ],
-        push: SurfacePush {
-            tint_specular: [tint[0], tint[1], tint[2], strength],
-        },
+        push: SurfacePush::new(tint, strength, &SurfaceShadowFrame::new(Vec3::ZERO, 0.3, Vec3::Y)),
     };
     let pixels = draw_once(&ctx, |cmd| pass.record(cmd, false, &draw).unwrap());
 

@@ -1,5 +1,5 @@
-//! The traced image: mean linear radiance per pixel and the share of camera paths whose first
-//! hit is a fibre (the hair mask), written as OpenEXR (image crate) or PFM.
+//! The traced image: mean linear radiance per pixel and the shares of camera paths whose first
+//! hit is a fibre (the hair mask) or skin, written as OpenEXR (image crate) or PFM.
 
 use std::io::Write as _;
 use std::path::Path;
@@ -19,6 +19,8 @@ pub struct TraceImage {
     pub radiance: Vec<[f32; 3]>,
     /// Share of the pixel's camera paths that first hit a fibre, 0..1.
     pub hair_coverage: Vec<f32>,
+    /// Share of the pixel's camera paths that first hit skin, 0..1.
+    pub skin_coverage: Vec<f32>,
 }
 
 impl TraceImage {
@@ -31,6 +33,7 @@ impl TraceImage {
             samples_per_pixel,
             radiance: vec![[0.0; 3]; n],
             hair_coverage: vec![0.0; n],
+            skin_coverage: vec![0.0; n],
         }
     }
 

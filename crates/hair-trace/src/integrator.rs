@@ -69,6 +69,8 @@ pub struct PathSample {
     pub radiance: [f64; 3],
     /// The camera ray's first hit is a fibre.
     pub first_hit_fibre: bool,
+    /// The camera ray's first hit is skin.
+    pub first_hit_skin: bool,
 }
 
 impl<'a> Tracer<'a> {
@@ -104,7 +106,7 @@ impl<'a> Tracer<'a> {
         settings.validate()?;
         let (w, h) = (camera.width as usize, camera.height as usize);
         let done = AtomicUsize::new(0);
-        let rows: Vec<Vec<([f32; 3], f32)>> = (0..h)
+        let rows: Vec<Vec<([f32; 3], f32, f32)>> = (0..h)
             .into_par_iter()
             .map(|y| {
                 let row = (0..w).map(|x| self.pixel(camera, settings, x, y)).collect();
@@ -114,19 +116,26 @@ impl<'a> Tracer<'a> {
             .collect();
         let mut image = TraceImage::new(camera.width, camera.height, settings.samples_per_pixel);
         for (y, row) in rows.into_iter().enumerate() {
-            for (x, (rgb, cover)) in row.into_iter().enumerate() {
+            for (x, (rgb, cover, skin)) in row.into_iter().enumerate() {
                 image.radiance[y * w + x] = rgb;
                 image.hair_coverage[y * w + x] = cover;
+                image.skin_coverage[y * w + x] = skin;
             }
         }
         Ok(image)
     }
 
-    fn pixel(&self, camera: &TraceCamera, settings: &TraceSettings, x: usize, y: usize) -> ([f32; 3], f32) {
+    fn pixel(
+        &self,
+        camera: &TraceCamera,
+        settings: &TraceSettings,
+        x: usize,
+        y: usize,
+    ) -> ([f32; 3], f32, f32) {
         let index = (y * camera.width as usize + x) as u64;
         let mut rng = Pcg64::seed_from_u64(settings.seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut sum = [0.0; 3];
-        let mut fibre = 0u32;
+        let (mut fibre, mut skin) = (0u32, 0u32);
         for _ in 0..settings.samples_per_pixel {
             let dir = camera.direction(x as f64 + rng.gen::<f64>(), y as f64 + rng.gen::<f64>());
             let s = self.path(camera.eye_m, dir, settings.transport, &mut rng);
@@ -134,9 +143,14 @@ impl<'a> Tracer<'a> {
                 *acc += l;
             }
             fibre += s.first_hit_fibre as u32;
+            skin += s.first_hit_skin as u32;
         }
         let n = settings.samples_per_pixel as f64;
-        (sum.map(|s| (s / n) as f32), fibre as f32 / n as f32)
+        (
+            sum.map(|s| (s / n) as f32),
+            fibre as f32 / n as f32,
+            skin as f32 / n as f32,
+        )
     }
 
     /// Direct radiance of the key light toward `wo` from a fibre of tangent `tangent` at
@@ -175,7 +189,7 @@ impl<'a> Tracer<'a> {
         let mut throughput = [1.0; 3];
         let (mut origin, mut dir) = (origin, dir);
         let mut skip = None;
-        let mut first_hit_fibre = false;
+        let (mut first_hit_fibre, mut first_hit_skin) = (false, false);
         for bounce in 0u32.. {
             let Some(Hit { point, surface, .. }) = self.accel.closest_hit(origin, dir, skip) else {
                 let sky = if bounce == 0 {
@@ -209,6 +223,7 @@ impl<'a> Tracer<'a> {
                     triangle,
                     bary,
                 } => {
+                    first_hit_skin |= bounce == 0;
                     let n = if normal.dot(wo) >= 0.0 { normal } else { -normal };
                     let lifted = point + n * 1e-7;
                     let shading = &self.scene.skin_shading;
@@ -217,7 +232,9 @@ impl<'a> Tracer<'a> {
                         .normal(triangle, bary)
                         .map_or(n, |s| if s.dot(n) >= 0.0 { s } else { -s });
                     let albedo = shading.albedo(triangle, bary, self.scene.skin_albedo);
-                    let direct = self.direct_skin(lifted, ns, albedo);
+                    let corners = &self.scene.skin_triangles[triangle as usize];
+                    let shadow_from = shading.shadow_origin(triangle, bary, corners, point) + n * 1e-7;
+                    let direct = self.direct_skin(shadow_from, ns, albedo);
                     let next = (transport == Transport::Full).then(|| {
                         let wi = cosine_hemisphere(n, rng.gen(), rng.gen());
                         (wi, albedo, None, lifted)
@@ -248,6 +265,7 @@ impl<'a> Tracer<'a> {
         PathSample {
             radiance,
             first_hit_fibre,
+            first_hit_skin,
         }
     }
 

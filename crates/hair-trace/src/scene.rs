@@ -109,6 +109,26 @@ impl SkinShading {
         Some((n[0] * (1.0 - bary.x - bary.y) + n[1] * bary.x + n[2] * bary.y).normalize_or(n[0]))
     }
 
+    /// Where a shadow ray from `point` on `triangle` (barycentric `bary`, corners `corners`)
+    /// starts: lifted to the curved surface its corner normals describe (Hanika, "Hacking the
+    /// Shadow Terminator", Ray Tracing Gems II, 2021), so a smooth-shaded point that faces the
+    /// light is not shadowed by its own flat facet near the terminator, as the raster's
+    /// interpolated normals are not. `point` itself without normals.
+    pub fn shadow_origin(&self, triangle: u32, bary: DVec2, corners: &[DVec3; 3], point: DVec3) -> DVec3 {
+        let Some(n) = self.normals.get(triangle as usize) else {
+            return point;
+        };
+        let w = [1.0 - bary.x - bary.y, bary.x, bary.y];
+        (0..3)
+            .map(|i| {
+                let mut d = point - corners[i];
+                let below = d.dot(n[i]).min(0.0);
+                d -= below * n[i];
+                w[i] * (corners[i] + d)
+            })
+            .sum()
+    }
+
     /// The albedo of `triangle` at `bary`, `fallback` without a material.
     pub fn albedo(&self, triangle: u32, bary: DVec2, fallback: [f64; 3]) -> [f64; 3] {
         let Some(m) = self

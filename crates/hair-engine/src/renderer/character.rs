@@ -5,6 +5,8 @@
 use std::sync::Arc;
 
 use anyhow::Context as _;
+use glam::{Mat4, Vec3};
+use hair_render::surface::shadow_map::{SurfaceShadowFrame, SurfaceShadowMap, SurfaceShadowPass};
 use hair_render::surface::skin_lut::SkinLut;
 use hair_render::surface::texture::SurfaceTexture;
 use hair_render::surface::{SurfaceModel, SurfacePass, SurfacePush, SurfaceVertex};
@@ -24,8 +26,17 @@ pub(in crate::renderer) struct CharacterDraw {
     pub(in crate::renderer) model: SurfaceModel,
     /// Its colour map and specular mask in [`Character::textures`].
     pub(in crate::renderer) textures: [usize; 2],
-    /// Its tint and specular strength.
-    pub(in crate::renderer) push: SurfacePush,
+    /// Multiplies its colour map (linear RGB).
+    pub(in crate::renderer) tint: [f32; 3],
+    /// Multiplies its specular mask.
+    pub(in crate::renderer) specular_strength: f32,
+}
+
+impl CharacterDraw {
+    /// Its push constants in this frame's shadow frame.
+    pub(in crate::renderer) fn push(&self, frame: &SurfaceShadowFrame) -> SurfacePush {
+        SurfacePush::new(self.tint, self.specular_strength, frame)
+    }
 }
 
 /// The character on the device.
@@ -46,6 +57,30 @@ pub(in crate::renderer) struct Character {
     pub(in crate::renderer) texture_sampler: Sampler,
     /// Bilinear, clamped: the table.
     pub(in crate::renderer) table_sampler: Sampler,
+    /// Nearest, clamped: the shadow map (read with texelFetch).
+    pub(in crate::renderer) shadow_sampler: Sampler,
+    /// Every surface's bounding sphere in the head frame (centre, radius m).
+    pub(in crate::renderer) sphere: (Vec3, f32),
+    /// The character's depth from the light.
+    pub(in crate::renderer) shadow_map: SurfaceShadowMap,
+    /// Draws it.
+    pub(in crate::renderer) shadow_pass: SurfaceShadowPass,
+    /// This frame's light frame of the map.
+    pub(in crate::renderer) shadow_frame: SurfaceShadowFrame,
+    /// The model-to-light-clip matrix the map was drawn with (None: not drawn).
+    pub(in crate::renderer) shadow_drawn: Option<Mat4>,
+}
+
+/// A sphere holding every point: the bounds' centre and the farthest point from it.
+fn bounding_sphere(points: impl Iterator<Item = Vec3> + Clone) -> (Vec3, f32) {
+    let (lo, hi) = points
+        .clone()
+        .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
+            (lo.min(p), hi.max(p))
+        });
+    let centre = 0.5 * (lo + hi);
+    let radius = points.map(|p| p.distance(centre)).fold(0.0f32, f32::max);
+    (centre, radius * 1.01 + 1e-3)
 }
 
 impl Character {
@@ -79,12 +114,18 @@ impl Character {
                 indices: (first, m.mesh.indices.len() as u32),
                 model: s.model,
                 textures: [next, next + 1],
-                push: SurfacePush {
-                    tint_specular: [s.tint[0], s.tint[1], s.tint[2], s.specular_strength],
-                },
+                tint: s.tint,
+                specular_strength: s.specular_strength,
             });
         }
+        let sphere = bounding_sphere(vertices.iter().map(|v| Vec3::from_array(v.position)));
         Ok(Self {
+            shadow_sampler: Sampler::nearest_clamp(ctx, "surface shadow sampler")?,
+            sphere,
+            shadow_map: SurfaceShadowMap::new(ctx)?,
+            shadow_pass: SurfaceShadowPass::new(ctx)?,
+            shadow_frame: SurfaceShadowFrame::new(sphere.0, sphere.1, Vec3::Y),
+            shadow_drawn: None,
             vertices: Buffer::from_slice(
                 ctx,
                 "surface vertices",
@@ -112,6 +153,7 @@ impl Character {
             access(&self.vertices, SurfacePass::VERTICES_ACCESS),
             access(&self.indices, vk_core::access::AccessType::IndexBuffer),
             access(self.skin_lut.image(), SurfacePass::TEXTURE_ACCESS),
+            access(self.shadow_map.image(), SurfaceShadowMap::SAMPLED_ACCESS),
         ];
         uses.extend(
             self.textures
@@ -121,14 +163,15 @@ impl Character {
         uses
     }
 
-    /// The views and samplers of `draw`'s colour map, specular mask and the skin table (each
-    /// checked declared in `scope`).
+    /// The views and samplers of `draw`'s colour map, specular mask, the skin table and the
+    /// shadow map (each checked declared in `scope`).
     pub(in crate::renderer) fn bound_textures(
         &self,
         scope: &PassScope<'_>,
         draw: &CharacterDraw,
-    ) -> [(vk::ImageView, vk::Sampler); 3] {
+    ) -> [(vk::ImageView, vk::Sampler); 4] {
         scope.image(self.skin_lut.image());
+        scope.image(self.shadow_map.image());
         let t = |i: usize| {
             scope.image(self.textures[i].image());
             (self.textures[i].view(), self.texture_sampler.raw())
@@ -137,6 +180,7 @@ impl Character {
             t(draw.textures[0]),
             t(draw.textures[1]),
             (self.skin_lut.view(), self.table_sampler.raw()),
+            (self.shadow_map.image().view(), self.shadow_sampler.raw()),
         ]
     }
 }

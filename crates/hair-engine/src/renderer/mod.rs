@@ -138,6 +138,8 @@ pub const PASS_OSM_FIRST_DEPTH: &str = "opacity first depth";
 /// Pass name: the density volume's compute build (`shadows.method = "volume"` or
 /// `"deep-volume"`; skipped otherwise).
 pub const PASS_OSM_VOLUME: &str = "opacity volume";
+/// Pass name: the character's depth from the key light (its own shadow).
+pub const PASS_SURFACE_SHADOW: &str = "surface shadow";
 /// Pass name: head and hair into the colour target.
 pub const PASS_MAIN: &str = "main";
 /// Pass name: the resolve path's shading once per render vertex.

@@ -12,6 +12,7 @@ pub mod pass;
 #[cfg(any(test, feature = "bench"))]
 pub mod probe;
 pub mod shading;
+pub mod shadow_map;
 pub mod skin_lut;
 pub mod texture;
 

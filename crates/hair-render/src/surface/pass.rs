@@ -13,7 +13,8 @@ use crate::hair_pass::{FRAME_BINDING, OSM_BINDING_BASE};
 use crate::shadow::OsmLookupKind;
 
 /// Bindings of surface.vert + surface.frag, declared once: the frame block, the colour map,
-/// the specular mask, the skin table, then the opacity maps from [`OSM_BINDING_BASE`].
+/// the specular mask, the skin table, the surface shadow map, then the opacity maps from
+/// [`OSM_BINDING_BASE`].
 pub fn surface_bindings() -> Vec<BindingDesc> {
     let sampled = |binding, name| BindingDesc {
         binding,
@@ -25,17 +26,42 @@ pub fn surface_bindings() -> Vec<BindingDesc> {
         sampled(1, "surface_colour"),
         sampled(2, "surface_specular"),
         sampled(3, "skin_lut"),
+        sampled(4, "surface_shadow_map"),
     ];
     b.extend(crate::shadow::gpu::lookup_bindings(OSM_BINDING_BASE));
     b
 }
 
-/// Push constants of surface.frag (`SurfacePush`, 16 bytes).
+/// Push constants of surface.frag (`SurfacePush`, 96 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SurfacePush {
     /// RGB: multiplies the colour map (linear); w: multiplies the specular mask.
     pub tint_specular: [f32; 4],
+    /// The surface shadow map's world to light clip
+    /// ([`super::shadow_map::SurfaceShadowFrame::world_to_clip`]).
+    pub shadow_world_to_clip: [[f32; 4]; 4],
+    /// x: the map's side (texels); y: depth bias (0..1 of the map's depth); z: how far the
+    /// look-up point moves along the normal (m).
+    pub shadow_params: [f32; 4],
+}
+
+impl SurfacePush {
+    /// The push of a surface of `tint` and `specular_strength` shadowed through `frame`: a depth
+    /// bias and normal offset of two texels.
+    pub fn new(
+        tint: [f32; 3],
+        specular_strength: f32,
+        frame: &super::shadow_map::SurfaceShadowFrame,
+    ) -> Self {
+        let side = super::shadow_map::SURFACE_SHADOW_MAP_SIDE as f32;
+        let texel_m = 2.0 * frame.radius_m / side;
+        Self {
+            tint_specular: [tint[0], tint[1], tint[2], specular_strength],
+            shadow_world_to_clip: frame.world_to_clip.to_cols_array_2d(),
+            shadow_params: [side, 2.0 * texel_m / (2.0 * frame.radius_m), 2.0 * texel_m, 0.0],
+        }
+    }
 }
 
 /// What one surface draw binds.
@@ -52,8 +78,9 @@ pub struct SurfaceDraw<'a> {
     pub indices: (u32, u32),
     /// Its model.
     pub model: SurfaceModel,
-    /// Colour map, specular mask and skin table views, with the sampler each is read through.
-    pub textures: [(vk::ImageView, vk::Sampler); 3],
+    /// Colour map, specular mask, skin table and surface shadow map views, with the sampler
+    /// each is read through.
+    pub textures: [(vk::ImageView, vk::Sampler); 4],
     /// Its tint and specular strength.
     pub push: SurfacePush,
 }
@@ -135,7 +162,8 @@ impl SurfacePass {
                     depth_format: Some(self.depth_format),
                     depth_test: true,
                     depth_write: true,
-                    cull: vk::CullModeFlags::BACK,
+                    // Open meshes show their inside (surface.frag flips the normal there).
+                    cull: vk::CullModeFlags::NONE,
                     spec: &[
                         (0, u32::from(shadows)),
                         (1, model.spec_value()),
@@ -196,7 +224,14 @@ mod tests {
         vk_core::reflect::check_struct(
             crate::shaders::SURFACE_FRAG,
             "SurfacePush",
-            &[("tint_specular", std::mem::offset_of!(SurfacePush, tint_specular))],
+            &[
+                ("tint_specular", std::mem::offset_of!(SurfacePush, tint_specular)),
+                (
+                    "shadow_world_to_clip",
+                    std::mem::offset_of!(SurfacePush, shadow_world_to_clip),
+                ),
+                ("shadow_params", std::mem::offset_of!(SurfacePush, shadow_params)),
+            ],
             std::mem::size_of::<SurfacePush>(),
         )
         .unwrap();

@@ -264,7 +264,7 @@ impl FramePass for Main {
                     indices: d.indices,
                     model: d.model,
                     textures: character.bound_textures(scope, d),
-                    push: d.push,
+                    push: d.push(&character.shadow_frame),
                 };
                 (d.name.as_str(), draw)
             })

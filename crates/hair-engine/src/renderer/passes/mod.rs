@@ -16,6 +16,7 @@ pub(super) mod opacity_maps;
 pub(super) mod resolve;
 mod shadow_view;
 pub(super) mod sim;
+mod surface_shadow;
 mod tessellate;
 
 use super::plan::{Need, Plan};
@@ -137,7 +138,7 @@ pub(super) trait FramePass: Sync {
 
 /// The passes every path runs before it draws, in order: the guides simulated, tessellated
 /// and interpolated into render hairs, their bounds read back, the material's tables, the
-/// opacity maps.
+/// opacity maps, the character's shadow map.
 macro_rules! frame_with {
     ($($draw:expr),+ $(,)?) => {
         &[
@@ -150,6 +151,7 @@ macro_rules! frame_with {
             &opacity_maps::FirstDepth,
             &opacity_maps::Build,
             &opacity_maps::Volume,
+            &surface_shadow::SurfaceShadow,
             $($draw),+,
             // The debug views, over the finished frame.
             &shadow_view::ShadowView,
