@@ -17,10 +17,17 @@
 //!
 //! The scalp is the subset of head triangles above a hairline height that depends on the azimuth
 //! (forehead, temples, above the ears, the nape); it shares the head's vertices exactly.
+//!
+//! # The drawn skin
+//! [`head_radius`] is the collision head (`assets/head.obj`): the hair grows from its scalp and
+//! its collision spheres are fitted greedily inside it, so any change moves them all. The skin
+//! the main pass draws ([`crate::head_parts`]) has its own radius, [`skin_radius`]: the same
+//! shapes with eye sockets deep enough to seat the eyeballs ([`EyeFrame`],
+//! [`carve_eye_sockets`]) and the neck run on into the shoulders.
 
 use std::path::Path;
 
-use glam::{DMat3, DVec3, Vec3};
+use glam::{DMat3, DVec2, DVec3, Vec3};
 
 use crate::{obj::write_obj, GeomError, TriMesh};
 
@@ -104,7 +111,7 @@ const NECK_RADIUS_X_M: f64 = 0.056;
 const NECK_RADIUS_Z_M: f64 = 0.052;
 const NECK_TOP_Y_M: f64 = 0.02;
 
-fn neck_far_hit(d: DVec3) -> Option<f64> {
+fn neck_far_hit(d: DVec3, bottom_y_m: f64) -> Option<f64> {
     // Origin is inside the column, so the far hit is the nearest exit through side or cap.
     let ox = 0.0 / NECK_RADIUS_X_M;
     let oz = -NECK_AXIS_Z_M / NECK_RADIUS_Z_M;
@@ -119,7 +126,7 @@ fn neck_far_hit(d: DVec3) -> Option<f64> {
         f64::INFINITY
     };
     let cap = if d.y < 0.0 {
-        NECK_BOTTOM_Y_M / d.y
+        bottom_y_m / d.y
     } else if d.y > 0.0 {
         NECK_TOP_Y_M / d.y
     } else {
@@ -128,29 +135,213 @@ fn neck_far_hit(d: DVec3) -> Option<f64> {
     Some(side.min(cap))
 }
 
-/// Eye-socket dents: (unit direction, depth m, angular sigma rad).
-fn eye_dent(d: DVec3) -> f64 {
+/// Shallow eye-socket dents `depth_m` deep at their centres (angular sigma 0.11 rad).
+fn eye_dent(d: DVec3, depth_m: f64) -> f64 {
     let mut dent = 0.0;
     for sx in [1.0, -1.0] {
         let c = DVec3::new(0.033 * sx, 0.012, 0.088).normalize();
         let ang = d.dot(c).clamp(-1.0, 1.0).acos();
         let sigma = 0.11;
-        dent += 0.006 * (-(ang * ang) / (2.0 * sigma * sigma)).exp();
+        dent += depth_m * (-(ang * ang) / (2.0 * sigma * sigma)).exp();
     }
     dent
 }
 
-/// Surface radius (m) of the head in unit direction `d` from [`HEAD_CENTRE`].
+/// Depth of the collision head's eye dents, m.
+const HEAD_EYE_DENT_M: f64 = 0.006;
+/// Depth of the drawn skin's eye dents, m: shallower, so the face stands in front of the eyeball
+/// around the sockets that [`carve_eye_sockets`] cuts.
+const SKIN_EYE_DENT_M: f64 = 0.002;
+/// The drawn skin's neck column is cut here (m), inside the shoulders of
+/// [`crate::head_parts`], where the cut is never seen.
+pub const SKIN_NECK_BOTTOM_Y_M: f64 = -0.27;
+
+/// Radius of each eyeball, m (an adult's is 12 mm).
+pub const EYE_RADIUS_M: f64 = 0.012;
+/// Centre of the left eyeball (+X), m; the right one mirrors it in X. 64 mm apart, at the
+/// height between brow ridge and cheek bones, deep enough that the cornea sits just in front of
+/// the socket (see [`carve_eye_sockets`]).
+pub const LEFT_EYE_CENTRE_M: DVec3 = DVec3::new(0.032, 0.012, 0.0635);
+/// Each pupil axis turns this far (rad) from +Z toward the nose: a slight convergence, as on a
+/// subject looking at something a metre or so away.
+pub const EYE_CONVERGENCE_RAD: f64 = 0.03;
+/// The socket's floor lies this far (m) inside the eyeball surface, so the skin never shows
+/// through the eye, and the cornea stands this far in front of it along the pupil axis.
+pub const SOCKET_FLOOR_DEPTH_M: f64 = 0.0015;
+
+/// Socket opening in the eye's socket coordinates (see [`EyeFrame::socket_coords`], rad):
+/// half-widths lateral, medial, up, down, where the skin is back on the face. Each ends at least
+/// 15 degrees short of where the lid sphere turns edge-on seen from the origin (medially at about
+/// 70 degrees: the eye lies 28 degrees off +Z seen from there), where the mask's coordinates
+/// would change too fast with the direction for the head grid.
+const SOCKET_HALF_ANGLES_RAD: [f64; 4] = [1.9, 0.96, 0.96, 1.18];
+/// The socket floor's half-widths (as [`SOCKET_HALF_ANGLES_RAD`]): each at least one head-grid
+/// cell (10-15 degrees of the eyeball) outside the lids' opening, so only the finely meshed lids
+/// draw the eye's outline, never the coarse head grid. Between floor and opening edge the skin
+/// lies just under the lid shell ([`SOCKET_BAND_RADIUS_M`]), so it comes out from under the lid
+/// at a shallow angle.
+const SOCKET_FLOOR_HALF_ANGLES_RAD: [f64; 4] = [1.66, 0.89, 0.58, 0.84];
+/// The skin blends between levels over this angle (rad) inside each edge.
+const SOCKET_EDGE_RAD: f64 = 0.17;
+/// Radius (m) of the sphere about the eye centre on which the socket opening is masked: the lid
+/// shell's, near the skin the mask decides about.
+const SOCKET_MASK_RADIUS_M: f64 = EYE_RADIUS_M + 0.0015;
+/// Radius (m) about the eye centre of the skin between the floor and the opening's edge: 0.7 mm
+/// under the lid shell.
+const SOCKET_BAND_RADIUS_M: f64 = EYE_RADIUS_M + 0.0008;
+/// Smoothing (m^2) of the square roots at a sphere's outline seen from the origin (about 1 mm).
+const SOCKET_OUTLINE_SMOOTHING_M2: f64 = 2e-6;
+/// Sharpness of the soft maximum laying the skin into the socket, 1/m (0.5 mm).
+const SOCKET_SOFTNESS_PER_M: f64 = 2000.0;
+
+/// One eye's frame in the head frame: unit pupil axis, up and lateral (away from the nose).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EyeFrame {
+    /// Centre of the eyeball, m.
+    pub centre: DVec3,
+    /// Unit pupil axis (looking forward, slightly converged).
+    pub axis: DVec3,
+    /// Unit up, orthogonal to the axis.
+    pub up: DVec3,
+    /// Unit lateral (toward the temple), orthogonal to both.
+    pub lateral: DVec3,
+}
+
+impl EyeFrame {
+    /// The left eye (`side` = 1, +X) or the right one (`side` = -1).
+    pub fn new(side: f64) -> Self {
+        let side = side.signum();
+        let centre = DVec3::new(
+            LEFT_EYE_CENTRE_M.x * side,
+            LEFT_EYE_CENTRE_M.y,
+            LEFT_EYE_CENTRE_M.z,
+        );
+        let (s, c) = EYE_CONVERGENCE_RAD.sin_cos();
+        let axis = DVec3::new(-side * s, 0.0, c);
+        let up = DVec3::Y;
+        Self {
+            centre,
+            axis,
+            up,
+            lateral: up.cross(axis) * side,
+        }
+    }
+
+    /// Both eyes, left (+X) first.
+    pub fn both() -> [Self; 2] {
+        [Self::new(1.0), Self::new(-1.0)]
+    }
+
+    /// Socket coordinates of the unit direction `q` from the eye centre: the polar angle from
+    /// the pupil axis along the direction's azimuth, as (lateral, up) components (rad). Polar
+    /// coordinates about the pupil, so equal angles are equal arcs on the eyeball.
+    pub fn socket_coords(&self, q: DVec3) -> DVec2 {
+        let polar = q.dot(self.axis).clamp(-1.0, 1.0).acos();
+        let side = DVec2::new(q.dot(self.lateral), q.dot(self.up));
+        side.try_normalize().map_or(DVec2::ZERO, |s| s * polar)
+    }
+
+    /// The unit direction from the eye centre with socket coordinates `p` (inverse of
+    /// [`Self::socket_coords`]).
+    pub fn direction_at(&self, p: DVec2) -> DVec3 {
+        let polar = p.length();
+        let side = p.try_normalize().unwrap_or(DVec2::X);
+        self.axis * polar.cos() + (self.lateral * side.x + self.up * side.y) * polar.sin()
+    }
+}
+
+/// 1 inside the region of socket coordinates `p` with half-widths `half` (lateral, medial,
+/// up, down; quarter ellipses), falling smoothly to 0 over [`SOCKET_EDGE_RAD`] inside its edge.
+fn socket_mask(p: DVec2, half: [f64; 4]) -> f64 {
+    let [lat, med, up, down] = half;
+    let u = p.x / if p.x > 0.0 { lat } else { med };
+    let v = p.y / if p.y > 0.0 { up } else { down };
+    let rho = (u * u + v * v).sqrt();
+    if rho >= 1.0 {
+        return 0.0;
+    }
+    // Angular distance to the edge along the direction from the pupil.
+    let to_edge = if rho > 0.0 {
+        (1.0 - rho) * p.length() / rho
+    } else {
+        f64::INFINITY
+    };
+    let s = (to_edge / SOCKET_EDGE_RAD).min(1.0);
+    s * s * (3.0 - 2.0 * s)
+}
+
+/// `radius` (m, of the head without sockets in unit direction `d`) with the eye sockets carved.
+/// Inside each socket's floor region the skin lies on the far side (seen from the origin) of a
+/// sphere [`SOCKET_FLOOR_DEPTH_M`] inside the eyeball, so the cornea stands that far proud of it
+/// and no skin shows through the eye; around it, out to the opening's edge, just under the lid
+/// shell; then it blends back to the face. Rays from the origin meet the eye obliquely and toward
+/// the nose they pass beside these spheres, so their square roots are smoothed past the
+/// outlines, where the skin follows the ray's points nearest the eye centre (still inside the
+/// eyeball or under the lid). The masks end well inside the lid sphere's outline, so the radius
+/// stays a continuous single-valued function of `d`; outside both openings `radius` is
+/// returned unchanged (bit for bit).
+pub fn carve_eye_sockets(d: DVec3, radius: f64) -> f64 {
+    let mut r = radius;
+    for eye in EyeFrame::both() {
+        // Along the ray t d the point nearest the eye centre is at t = b, at squared distance
+        // `miss2` from it.
+        let b = d.dot(eye.centre);
+        let miss2 = eye.centre.length_squared() - b * b;
+        let mask_disc = SOCKET_MASK_RADIUS_M * SOCKET_MASK_RADIUS_M - miss2;
+        if mask_disc <= 0.0 {
+            continue;
+        }
+        let p = eye.socket_coords((d * (b + mask_disc.sqrt()) - eye.centre) / SOCKET_MASK_RADIUS_M);
+        let opening = socket_mask(p, SOCKET_HALF_ANGLES_RAD);
+        if opening == 0.0 {
+            continue;
+        }
+        // Far crossing of a sphere about the eye centre, smoothed past its outline.
+        let far = |radius: f64| {
+            let x = radius * radius - miss2;
+            let e = SOCKET_OUTLINE_SMOOTHING_M2;
+            b + (0.5 * (x + (x * x + e * e).sqrt())).sqrt()
+        };
+        let floor = socket_mask(p, SOCKET_FLOOR_HALF_ANGLES_RAD);
+        let t_band = far(SOCKET_BAND_RADIUS_M);
+        let target = t_band + (far(EYE_RADIUS_M - SOCKET_FLOOR_DEPTH_M) - t_band) * floor;
+        // A soft max(0, r - target): where the face already lies behind the target it stays.
+        let excess = r - target;
+        let soft =
+            excess.max(0.0) + (-excess.abs() * SOCKET_SOFTNESS_PER_M).exp().ln_1p() / SOCKET_SOFTNESS_PER_M;
+        r -= opening * soft;
+    }
+    r
+}
+
+/// Surface radius (m) of the (collision) head in unit direction `d` from [`HEAD_CENTRE`]: the
+/// head that `assets/head.obj` holds, which the hair grows from and collides with.
 pub fn head_radius(d: DVec3) -> f64 {
+    union_radius(d, NECK_BOTTOM_Y_M) - eye_dent(d, HEAD_EYE_DENT_M)
+}
+
+/// Surface radius (m) of the drawn skin in unit direction `d`: [`head_radius`] with the eye
+/// sockets of [`carve_eye_sockets`] (and shallower dents around them) and the neck run on down to
+/// [`SKIN_NECK_BOTTOM_Y_M`]. Kept apart from the collision head, whose collision spheres (fitted
+/// greedily, so a change anywhere moves them everywhere) and scalp stay as they were.
+pub fn skin_radius(d: DVec3) -> f64 {
+    carve_eye_sockets(
+        d,
+        union_radius(d, SKIN_NECK_BOTTOM_Y_M) - eye_dent(d, SKIN_EYE_DENT_M),
+    )
+}
+
+/// Smooth union radius (m) of the head's shapes, the neck column cut at `neck_bottom_y_m`.
+fn union_radius(d: DVec3, neck_bottom_y_m: f64) -> f64 {
     let k = BLEND_SHARPNESS_PER_M;
     let hits: Vec<f64> = HEAD_SHAPES
         .iter()
         .filter_map(|e| e.far_hit(d))
-        .chain(neck_far_hit(d))
+        .chain(neck_far_hit(d, neck_bottom_y_m))
         .collect();
     let tmax = hits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let sum: f64 = hits.iter().map(|t| (k * (t - tmax)).exp()).sum();
-    tmax + sum.ln() / k - eye_dent(d)
+    tmax + sum.ln() / k
 }
 
 /// Direction for polar angle `theta` from +Y and azimuth `phi` from +Z toward +X.
@@ -167,22 +358,35 @@ fn column_azimuth(j: usize, cols: usize) -> f64 {
 /// Generates the head mesh on a `bands` x `cols` latitude/longitude grid (see the module docs).
 /// Triangles: `2 cols (bands - 1)`.
 pub fn generate_head(bands: usize, cols: usize) -> Result<TriMesh, GeomError> {
+    generate_radial_mesh(bands, cols, DVec3::ZERO, head_radius)
+}
+
+/// The closed mesh of a surface star-shaped about `centre` whose radius in unit direction `d`
+/// is `radius(d)`, on the head's `bands` x `cols` latitude/longitude grid (poles on the Y axis,
+/// longitudes denser toward +Z), wound outward. Triangles: `2 cols (bands - 1)`.
+pub(crate) fn generate_radial_mesh(
+    bands: usize,
+    cols: usize,
+    centre: DVec3,
+    radius: impl Fn(DVec3) -> f64,
+) -> Result<TriMesh, GeomError> {
     if bands < 3 || cols < 3 {
         return Err(GeomError::InvalidParams {
             what: format!("head grid {bands} x {cols}: need at least 3 x 3"),
         });
     }
+    // Adding the centre also turns the poles' -0.0 coordinates into +0.0, as the OBJ expects.
+    let at = |d: DVec3| (centre + d * radius(d)).as_vec3();
     let mut positions = Vec::with_capacity((bands - 1) * cols + 2);
-    positions.push(Vec3::new(0.0, head_radius(DVec3::Y) as f32, 0.0));
+    positions.push(at(DVec3::Y));
     for i in 1..bands {
         let theta = std::f64::consts::PI * i as f64 / bands as f64;
         for j in 0..cols {
-            let d = direction(theta, column_azimuth(j, cols));
-            positions.push((d * head_radius(d)).as_vec3());
+            positions.push(at(direction(theta, column_azimuth(j, cols))));
         }
     }
     let bottom = positions.len() as u32;
-    positions.push(Vec3::new(0.0, -head_radius(-DVec3::Y) as f32, 0.0));
+    positions.push(at(-DVec3::Y));
     let ring = |i: usize, j: usize| (1 + (i - 1) * cols + j % cols) as u32;
     let mut indices = Vec::with_capacity(6 * cols * (bands - 1));
     // Azimuth grows from +Z toward +X, which seen from above (outside, at the crown) is

@@ -7,6 +7,8 @@
 //! [`interpolate`] (3 smooth guides per render hair). [`gpu_layout`] holds the structs shared with
 //! `shaders/geom/`; [`gpu`] runs tessellation and interpolation on the device; [`scene`] builds
 //! the default scene in one call; [`mod@bench`] times the stage for `nalu bench geom`.
+//! [`head_parts`] builds what is drawn for the generated head: skin, shoulders, eyeballs and lids
+//! ([`surface`] meshes) and the eyeballs' texture.
 //!
 //! Real grooms: [`formats`] reads TressFX `.tfx` guides and reads/writes Cem Yuksel's `.hair`;
 //! [`groom_transform`] brings assets of any scale and up axis into the head frame;
@@ -28,6 +30,7 @@ pub mod guide_selection;
 pub mod guides;
 pub mod head_colliders;
 pub mod head_model;
+pub mod head_parts;
 pub mod interpolate;
 pub mod lod_order;
 pub mod mesh;

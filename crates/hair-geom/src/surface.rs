@@ -119,7 +119,13 @@ pub fn uv_sphere(
     axis: Vec3,
     (rings, segments): (usize, usize),
 ) -> Result<SurfaceMesh, GeomError> {
-    if rings < 2 || segments < 3 || !(radius_m > 0.0) || !axis.is_finite() || axis.length() < 1e-6 {
+    if rings < 2
+        || segments < 3
+        || radius_m.is_nan()
+        || radius_m <= 0.0
+        || !axis.is_finite()
+        || axis.length() < 1e-6
+    {
         return Err(GeomError::InvalidParams {
             what: format!("{name}: sphere of {rings} x {segments}, radius {radius_m} m, axis {axis}"),
         });

@@ -249,7 +249,12 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
 
         s.light.toward = [0.2, 0.9, 0.4];
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "light direction", &[PASS_OSM, PASS_MAIN]);
+        // The character's shadow map follows the light too.
+        check(
+            &mut r,
+            "light direction",
+            &[PASS_OSM, PASS_SURFACE_SHADOW, PASS_MAIN],
+        );
         check(&mut r, "after light direction", &[]);
 
         s.light.radiance = [4.0, 4.0, 4.0];
@@ -287,7 +292,11 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         // guides stay): the occluder is redrawn, the hair's volume kept.
         s.motion.preset = MotionPreset::Nod;
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "head pose, volume", &[PASS_OSM, PASS_MAIN]);
+        check(
+            &mut r,
+            "head pose, volume",
+            &[PASS_OSM, PASS_SURFACE_SHADOW, PASS_MAIN],
+        );
         s.motion.preset = MotionPreset::None;
         r.apply_scene(s.clone()).unwrap();
         check(&mut r, "head held, volume", &[]);
@@ -305,7 +314,11 @@ fn one_changed_parameter_reruns_exactly_its_passes() {
         let before = r.frame.head_pose;
         s.motion.preset = MotionPreset::Nod;
         r.apply_scene(s.clone()).unwrap();
-        check(&mut r, "head pose, sim off", &[PASS_OSM, PASS_MAIN]);
+        check(
+            &mut r,
+            "head pose, sim off",
+            &[PASS_OSM, PASS_SURFACE_SHADOW, PASS_MAIN],
+        );
         assert_ne!(r.frame.head_pose, before, "the nod moved the head");
         s.motion.preset = MotionPreset::None;
         r.apply_scene(s.clone()).unwrap();
@@ -373,6 +386,7 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
             PASS_HOST_READ,
             PASS_OSM,
             PASS_OSM_VOLUME,
+            PASS_SURFACE_SHADOW,
             PASS_MAIN,
         ];
         check(&mut r, "head pose", &moved);

@@ -124,7 +124,7 @@ impl Scene {
             (false, SurfaceKind::Eye) => SurfaceModel::Eye,
         };
         let Some(obj) = &h.obj else {
-            return generated_surfaces(head, model);
+            return generated_surfaces(model);
         };
         let transform = self.groom_source()?.transform;
         let is_obj = !obj.extension().is_some_and(|e| e.eq_ignore_ascii_case("tfxmesh"));
@@ -213,18 +213,31 @@ fn textured(
     })
 }
 
-/// The generated groom's character: its head as plain skin, and the project's eyes and lids
-/// where `hair_geom::head_parts` makes them.
-fn generated_surfaces(
-    head: &hair_geom::TriMesh,
-    model: impl Fn(SurfaceKind) -> SurfaceModel,
-) -> anyhow::Result<Vec<SurfaceSpec>> {
-    let skin = SurfaceMesh::new("the project's head", SurfaceKind::Skin, head.clone(), Vec::new())?;
-    Ok(vec![textured(
-        skin,
-        ("head", &None, &None),
-        None,
-        1.0,
-        model(SurfaceKind::Skin),
-    )?])
+/// Side of the generated eyeballs' colour map (texels).
+const EYE_TEXTURE_SIDE: u32 = 256;
+
+/// The generated groom's character (`hair_geom::head_parts`): the skin (the head with deep eye
+/// sockets, its neck run into the shoulders), the shoulders, the eyeballs with their procedural
+/// colour map, and the lids. The collision head (`SceneGeometry::head`) is not drawn: its face
+/// would cover the eyes.
+fn generated_surfaces(model: impl Fn(SurfaceKind) -> SurfaceModel) -> anyhow::Result<Vec<SurfaceSpec>> {
+    let eye_map = SurfaceImage {
+        name: "the project's eye".into(),
+        width: EYE_TEXTURE_SIDE,
+        height: EYE_TEXTURE_SIDE,
+        rgba8: hair_geom::head_parts::eye_texture_srgba8(EYE_TEXTURE_SIDE),
+        encoding: TextureEncoding::Srgb,
+    };
+    hair_geom::head_parts::default_head_surfaces()?
+        .into_iter()
+        .map(|mesh| {
+            let kind = mesh.kind;
+            let mut spec = textured(mesh, ("head", &None, &None), None, 1.0, model(kind))?;
+            if kind == SurfaceKind::Eye {
+                spec.colour = eye_map.clone();
+                spec.tint = [1.0; 3];
+            }
+            Ok(spec)
+        })
+        .collect()
 }

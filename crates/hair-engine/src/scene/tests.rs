@@ -145,7 +145,20 @@ fn shipped_scenes_parse() {
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            Scene::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+            match Scene::load(&path) {
+                Ok(_) => {}
+                // Without the shared data beside the repository, Sintel's scene is refused
+                // naming the first of her files it misses.
+                Err(e) if hair_geom::groom_scene::shared_sintel_dir().is_none() => {
+                    let e = format!("{e:#}");
+                    assert!(
+                        e.contains("shared/data/sintel/sintel_"),
+                        "{}: {e}",
+                        path.display()
+                    );
+                }
+                Err(e) => panic!("{}: {e:#}", path.display()),
+            }
             n += 1;
         }
     }
@@ -207,7 +220,10 @@ mod groom_source_tests {
     #[test]
     fn the_sintel_scene_uses_the_library_numbers() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/sintel.toml");
-        let src = Scene::load(&path).unwrap().groom_source().unwrap();
+        // Parsed, not loaded: the numbers are checked whether or not her files are beside us.
+        let mut scene = Scene::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        scene.resolve_paths(path.parent().unwrap());
+        let src = scene.groom_source().unwrap();
         let want = hair_geom::groom_scene::sintel_source(Path::new("/x"));
         assert_eq!(src.transform, want.transform);
         let name = |p: &Path| p.file_name().map(|n| n.to_os_string());
@@ -242,5 +258,104 @@ mod groom_source_tests {
             obj.canonicalize().unwrap(),
             dir.join("sintel.obj").canonicalize().unwrap()
         );
+    }
+}
+
+mod surface_tests {
+    use super::*;
+
+    fn temp_dir(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("nalu-scene-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// A 2 x 2 PNG, written with the image crate.
+    fn write_png(path: &Path) {
+        image::RgbaImage::from_raw(2, 2, vec![200; 16])
+            .unwrap()
+            .save(path)
+            .unwrap();
+    }
+
+    #[test]
+    fn missing_or_broken_textures_are_refused_at_load_naming_key_and_file() {
+        let dir = temp_dir("textures");
+        write_png(&dir.join("skin.png"));
+        std::fs::write(dir.join("broken.jpg"), b"\xff\xd8 not a jpeg").unwrap();
+        std::fs::write(dir.join("eye.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        let head = "[groom]\nsource = \"tfx\"\ntfx = \"g.tfx\"\n[head]\nobj = \"h.obj\"\n";
+        for (extra, key, file) in [
+            (
+                "diffuse = \"no_such_skin.jpg\"\n",
+                "head.diffuse",
+                "no_such_skin.jpg",
+            ),
+            ("specular = \"broken.jpg\"\n", "head.specular", "broken.jpg"),
+            (
+                "[[head.parts]]\nobj = \"eye.obj\"\nkind = \"eye\"\ndiffuse = \"missing_eye.png\"\n",
+                "head.parts[0].diffuse",
+                "missing_eye.png",
+            ),
+            (
+                "[[head.parts]]\nobj = \"no_eyes.obj\"\nkind = \"eye\"\n",
+                "head.parts[0].obj",
+                "no_eyes.obj",
+            ),
+        ] {
+            let path = dir.join("s.toml");
+            std::fs::write(&path, format!("{head}{extra}")).unwrap();
+            let e = format!("{:#}", Scene::load(&path).unwrap_err());
+            assert!(
+                e.contains(key) && e.contains(file) && e.contains("s.toml"),
+                "{extra:?}: {e}"
+            );
+        }
+        // A readable map loads, resolved against the scene's folder.
+        let path = dir.join("ok.toml");
+        std::fs::write(&path, format!("{head}diffuse = \"skin.png\"\n")).unwrap();
+        assert_eq!(
+            Scene::load(&path).unwrap().head.diffuse,
+            Some(dir.join("skin.png"))
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_map_on_a_mesh_without_texture_coordinates_is_refused_by_name() {
+        let dir = temp_dir("no-uvs");
+        write_png(&dir.join("eye.png"));
+        std::fs::write(dir.join("eye.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        let path = dir.join("s.toml");
+        std::fs::write(
+            &path,
+            "[groom]\nsource = \"tfx\"\ntfx = \"g.tfx\"\n[head]\nobj = \"eye.obj\"\n\
+             [[head.parts]]\nobj = \"eye.obj\"\nkind = \"eye\"\ndiffuse = \"eye.png\"\n",
+        )
+        .unwrap();
+        let scene = Scene::load(&path).unwrap();
+        let head = hair_geom::load_obj(&dir.join("eye.obj")).unwrap();
+        let e = format!("{:#}", scene.surface_specs(&head).unwrap_err());
+        assert!(
+            e.contains("head.parts[0].diffuse") && e.contains("eye.obj") && e.contains("texture coordinates"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_project_head_is_plain_skin_and_lambert_turns_every_surface_lambert() {
+        let head = hair_geom::head_model::generate_head(20, 24).unwrap();
+        let surfaces = Scene::default().surface_specs(&head).unwrap();
+        assert!(surfaces
+            .iter()
+            .any(|s| s.model == hair_render::surface::SurfaceModel::Skin));
+        assert_eq!(surfaces[0].tint, crate::scene::PLAIN_SKIN_ALBEDO);
+        let mut lambert = Scene::default();
+        lambert.head.shading = SurfaceShadingKey::Lambert;
+        let surfaces = lambert.surface_specs(&head).unwrap();
+        assert!(surfaces
+            .iter()
+            .all(|s| s.model == hair_render::surface::SurfaceModel::Lambert));
     }
 }

@@ -138,9 +138,9 @@ mod tests {
             environment_visibility: 0.25,
         };
         let out = radiance(SurfaceModel::Lambert, &s, [2.0; 3], [0.4; 3]);
-        for c in 0..3 {
-            let want = s.albedo[c] / std::f64::consts::PI * 0.8 * 2.0 * 0.5 + s.albedo[c] * 0.4 * 0.25;
-            assert!((out[c] - want).abs() < 1e-12);
+        for (got, a) in out.iter().zip(s.albedo) {
+            let want = a / std::f64::consts::PI * 0.8 * 2.0 * 0.5 + a * 0.4 * 0.25;
+            assert!((got - want).abs() < 1e-12);
         }
     }
 }
