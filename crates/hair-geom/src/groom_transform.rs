@@ -155,7 +155,7 @@ pub fn load_head_mesh_transformed(path: &Path, transform: &GroomTransform) -> Re
     Ok(mesh)
 }
 
-/// [`load_obj`] of a regular file of at most [`MAX_GROOM_FILE_BYTES`], then `transform`.
+/// [`load_obj`](crate::load_obj) of a regular file of at most [`MAX_GROOM_FILE_BYTES`], then `transform`.
 pub fn load_obj_transformed(path: &Path, transform: &GroomTransform) -> Result<TriMesh, GeomError> {
     load_obj_transformed_with_uvs(path, transform).map(|(mesh, _)| mesh)
 }
