@@ -421,18 +421,61 @@ pub fn eye_texture_srgba8(size: u32) -> Vec<u8> {
 #[cfg(test)]
 mod tests;
 
-/// The shoulders as collision ellipsoids for the simulation (head frame): the base of the neck,
-/// each trapezius and the chest (its superellipsoid by the ellipsoid of the same radii, which it
-/// contains), so hanging hair rests on the shoulders and the back instead of passing into them.
-/// The neck stem lies inside the head's own neck column and its colliders.
+/// The shoulders as one collision ellipsoid for the simulation (head frame), under the drawn
+/// shoulders' top: 0.4 m wide, its top at y = -0.205 m on the spine, -0.24 at x = 0.15 and
+/// -0.254 at 0.17 (the drawn trapezius: -0.204, -0.237, -0.26), 0.2 m deep; so hanging hair rests
+/// on the shoulders and the back instead of passing into them. One smooth ellipsoid rather than
+/// one per part: hair lying across the creases of a union of several jittered there and never
+/// came to rest.
 pub fn shoulder_colliders() -> Vec<hair_sim::EllipsoidCollider> {
-    BUST_PARTS
-        .iter()
-        .filter(|s| s.exponent.is_some())
-        .map(|s| hair_sim::EllipsoidCollider {
-            centre_head_m: s.centre,
-            rotation_head: glam::DQuat::from_rotation_z(s.roll_rad),
-            radii_m: s.radii,
-        })
-        .collect()
+    vec![hair_sim::EllipsoidCollider {
+        centre_head_m: DVec3::new(0.0, -0.308, -0.01),
+        rotation_head: glam::DQuat::IDENTITY,
+        radii_m: DVec3::new(0.2, 0.103, 0.1),
+    }]
+}
+
+/// How far outside the shoulders [`keep_guides_off_shoulders`] leaves a guide vertex (m): the
+/// growth's own collider clearance.
+pub const SHOULDER_CLEARANCE_M: f64 = 0.004;
+
+/// Moves the guides' rest shape out of [`shoulder_colliders`], root to tip: a vertex inside (or
+/// within [`SHOULDER_CLEARANCE_M`] of) one is carried out along the ray from that ellipsoid's
+/// centre, its segment turned about the vertex above to keep its length, and every vertex below
+/// it follows by the same move. The simulation pulls the hair toward this shape, so a rest shape
+/// inside the body would have it fight the contacts for ever (the hair never comes to rest).
+/// Returns the vertices moved.
+pub fn keep_guides_off_shoulders(guides: &mut crate::GuideHairs) -> usize {
+    let colliders = shoulder_colliders();
+    let n = guides.vertices_per_guide;
+    let mut moved = 0;
+    for g in 0..guides.guide_count() {
+        for k in 1..n {
+            let i = g * n + k;
+            let (p, q) = (guides.positions[i - 1].as_dvec3(), guides.positions[i].as_dvec3());
+            let seg = q.distance(p);
+            let mut r = q;
+            for _ in 0..8 {
+                let Some(c) = colliders
+                    .iter()
+                    .find(|c| c.signed_distance_m(r) < SHOULDER_CLEARANCE_M)
+                else {
+                    break;
+                };
+                let local = c.rotation_head.inverse() * (r - c.centre_head_m);
+                let level = (local / c.radii_m).length().max(1e-9);
+                let grow = 1.0 + (SHOULDER_CLEARANCE_M + 1e-4) / c.radii_m.min_element();
+                let out = c.centre_head_m + c.rotation_head * (local * (grow / level));
+                r = p + (out - p).normalize_or(glam::DVec3::NEG_Y) * seg;
+            }
+            if r != q {
+                moved += 1;
+                let shift = (r - q).as_vec3();
+                for v in &mut guides.positions[i..(g + 1) * n] {
+                    *v += shift;
+                }
+            }
+        }
+    }
+    moved
 }
