@@ -2,7 +2,8 @@
 // Surface pass fragment shader: one draw per surface (the bust or head, the eyeballs, the lids)
 // with its colour map and specular mask (1 x 1 white where it has none), shaded by
 // surface_shading.glsl's model SURFACE_MODEL; the hair's shadow from the opacity maps and its
-// occlusion of the environment from the same structure (surface_hair_visibility).
+// occlusion of the environment from the same structure (surface_hair_visibility, per vertex in
+// surface.vert).
 // The light reaches a surface through its own shadow map (the character's depth from the light:
 // surface_shadow.vert, read by surface_self_shadow) and the hair's transmittance from the opacity
 // maps (without their occluder map, which covers the hair's sphere alone).
@@ -33,40 +34,8 @@ layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec2 v_uv;
 layout(location = 3) in float v_curvature_per_m;
+layout(location = 4) in float v_environment_visibility;
 layout(location = 0) out vec4 out_color;
-
-// The hair's density (optical depth per metre) at p, from the shadow structure: the change of
-// its opacity along the light ray across +-4 mm.
-float surface_hair_density(vec3 p) {
-    const float half_step_m = 0.004;
-    vec3 l = frame.u.light_dir.xyz;
-    float deeper = osm_hair_opacity(p - l * half_step_m);
-    float nearer = osm_hair_opacity(p + l * half_step_m);
-    return osm_lookup.u.kappa_per_m * max(deeper - nearer, 0.0) / (2.0 * half_step_m);
-}
-
-// The share of a uniform environment the hair lets reach p (normal n): the hair's transmittance
-// along five directions of the cosine-weighted hemisphere (the normal and four at 55 degrees,
-// equal weights), each a walk of 7.2 cm in four steps through surface_hair_density.
-float surface_hair_visibility(vec3 p, vec3 n) {
-    vec3 t = normalize(abs(n.y) < 0.9 ? cross(n, vec3(0.0, 1.0, 0.0)) : cross(n, vec3(1.0, 0.0, 0.0)));
-    vec3 b = cross(n, t);
-    const float sin_a = 0.819;
-    const float cos_a = 0.574;
-    vec3 dirs[5] = vec3[5](n, n * cos_a + t * sin_a, n * cos_a - t * sin_a, n * cos_a + b * sin_a,
-                           n * cos_a - b * sin_a);
-    const float at_m[4] = float[4](0.006, 0.018, 0.036, 0.060);
-    const float step_m[4] = float[4](0.012, 0.012, 0.024, 0.024);
-    float visible = 0.0;
-    for (int d = 0; d < 5; d++) {
-        float depth = 0.0;
-        for (int k = 0; k < 4; k++) {
-            depth += surface_hair_density(p + dirs[d] * at_m[k]) * step_m[k];
-        }
-        visible += exp(-depth);
-    }
-    return visible / 5.0;
-}
 
 // The share of the key light the character's own surfaces let reach p (normal n): a 4 x 4
 // percentage-closer filter (bilinear weights over 3 x 3 texels) of the surface shadow map, 1
@@ -108,7 +77,7 @@ void main() {
     // The hair's look-up point is offset off the surface so the skin does not shadow itself.
     float hair_tau = exp(-osm_lookup.u.kappa_per_m * osm_hair_opacity(v_world + s.n * 0.004));
     s.light_transmittance = SHADOWS ? surface_self_shadow(v_world, s.n) * hair_tau : 1.0;
-    s.environment_visibility = SHADOWS ? surface_hair_visibility(v_world + s.n * 0.002, s.n) : 1.0;
+    s.environment_visibility = v_environment_visibility;
     vec3 radiance = surface_radiance(SURFACE_MODEL, s, frame.u.light_radiance.rgb, frame.u.ambient.rgb, skin_lut);
     out_color = vec4(frame_tonemap(radiance), 1.0);
 }

@@ -478,7 +478,8 @@ fn single_hair_matches_the_cpu_model() {
     }
 }
 
-fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<[f32; 6]>, Vec<u32>) {
+/// A sphere as the occluder draw reads surfaces: `SurfaceVertex`es (the position first, 36 bytes).
+fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<hair_render::surface::SurfaceVertex>, Vec<u32>) {
     let mut vertices = Vec::new();
     for i in 0..=rings {
         let theta = std::f32::consts::PI * i as f32 / rings as f32;
@@ -486,7 +487,12 @@ fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<[f32; 6]>, Vec<u32>
             let phi = std::f32::consts::TAU * j as f32 / segments as f32;
             let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
             let p = n * radius;
-            vertices.push([p.x, p.y, p.z, n.x, n.y, n.z]);
+            vertices.push(hair_render::surface::SurfaceVertex {
+                position: p.to_array(),
+                normal: n.to_array(),
+                uv: [0.0; 2],
+                curvature_per_m: 1.0 / radius,
+            });
         }
     }
     let mut indices = Vec::new();

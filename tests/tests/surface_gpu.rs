@@ -110,3 +110,81 @@ fn a_texture_uploads_with_its_whole_mip_chain() {
     let messages = gpu.finish();
     assert!(messages.is_empty(), "{}", nalu_tests::describe(&messages));
 }
+
+/// The hair's occlusion of the environment (`surface_occlusion.glsl`) through a built density
+/// volume against its f64 mirror reading the volume's CPU model: points through and around a
+/// draped groom, normals all ways.
+#[test]
+fn the_hair_visibility_walk_matches_its_f64_mirror() {
+    use glam::Vec3;
+    use hair_render::shadow::bench::OsmErrorScene;
+    use hair_render::shadow::gpu::{GpuGroom, OpacityMaps, OsmBuildPass};
+    use hair_render::shadow::osm_cpu::map_coords;
+    use hair_render::shadow::{DensityVolume, Light, OsmMethod, OsmUniforms};
+    use hair_render::surface::occlusion::hair_visibility;
+    use hair_render::surface::probe::HairVisibilityProbe;
+    use vk_core::access::AccessType;
+    use vk_core::graph::FrameGraph;
+
+    let gpu = gpu();
+    let toward = Vec3::new(0.3, 1.0, 0.5).normalize();
+    let scene = OsmErrorScene::draped(150, 16, Light::Directional { toward_light: toward }).unwrap();
+    let (map_size, slabs) = (96, 48);
+    let mut maps = OpacityMaps::with_volume_capacity(&gpu, map_size, slabs).unwrap();
+    let groom = GpuGroom::upload(&gpu, &scene.strands()).unwrap();
+    let pass = OsmBuildPass::new(&gpu).unwrap();
+    let params = scene
+        .params_biased(slabs, map_size, 0.0, 0.5, OsmMethod::Volume)
+        .unwrap();
+    let cpu = DensityVolume::build(&scene.strands(), &params).unwrap();
+    maps.write_uniforms(&OsmUniforms::from_params(&params).unwrap())
+        .unwrap();
+    let probed = AccessType::ComputeShaderReadSampledImage;
+    let mut graph = FrameGraph::new();
+    gpu.submit_and_wait(|cmd| {
+        graph.begin_frame();
+        pass.record_in_graph(&gpu, cmd, &mut graph, &maps, &groom.draw(), None, probed);
+        Ok(())
+    })
+    .unwrap();
+    // Every 7th hair vertex, and points 2 cm outside and inside the groom's sphere, with normals
+    // away from its centre and across.
+    let centre = scene.sphere.center;
+    let mut points = Vec::new();
+    for (i, &p) in scene.groom.positions.iter().enumerate().step_by(7) {
+        let out = (p - centre).normalize_or(Vec3::Y);
+        let across = out.cross(Vec3::Z).normalize_or(Vec3::X);
+        let n = [out, -out, across][i % 3];
+        points.push((p, n));
+        points.push((p + out * 0.02, out));
+    }
+    let got = HairVisibilityProbe::new(&gpu)
+        .run(&maps, &points, toward)
+        .unwrap();
+    let opacity = |q: DVec3| {
+        map_coords(&params, q.as_vec3()).map_or(0.0, |c| f64::from(cpu.lookup_opacity(&params, &c)))
+    };
+    let kappa = f64::from(params.kappa_per_m);
+    let (mut worst, mut sum, mut shaded) = (0.0f64, 0.0f64, 0usize);
+    for ((p, n), g) in points.iter().zip(&got) {
+        let want = hair_visibility(opacity, kappa, p.as_dvec3(), n.as_dvec3(), toward.as_dvec3());
+        let err = (f64::from(*g) - want).abs();
+        worst = worst.max(err);
+        sum += err;
+        shaded += usize::from(want < 0.9);
+    }
+    let mean = sum / points.len() as f64;
+    println!(
+        "hair visibility at {} points ({shaded} below 0.9): mean |GPU - f64| {mean:.2e}, worst {worst:.2e}",
+        points.len()
+    );
+    // The walk sees the groom: most of the points among the hair are shaded.
+    assert!(shaded * 4 > points.len(), "{shaded} of {}", points.len());
+    // The device's bilinear weights carry 8 bits of fraction (shadow_volume_gpu.rs: tau within
+    // 0.02), but the walk differences look-ups 8 mm apart, where those errors mostly cancel: on
+    // lavapipe the walk agrees to 1e-5.
+    assert!(worst < 1e-3 && mean < 1e-4, "mean {mean} worst {worst}");
+    drop((maps, groom, pass));
+    let messages = gpu.finish();
+    assert!(messages.is_empty(), "{}", nalu_tests::describe(&messages));
+}

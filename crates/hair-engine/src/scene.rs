@@ -686,8 +686,14 @@ impl Scene {
         let mut params = self.scene_params();
         params.max_buffer_bytes = max_buffer_bytes;
         let source = self.groom_source().map_err(EngineError::scene)?;
-        hair_geom::groom_scene::build_scene_geometry(&source, &params)
+        let mut geometry = hair_geom::groom_scene::build_scene_geometry(&source, &params)
             .context(what)
-            .classified()
+            .classified()?;
+        if self.groom.source == GroomSourceKind::Generated {
+            // The drawn shoulders hold the hair (their collider in the simulation): its rest
+            // shape must lie outside them too, or the shape force pulls it into the body.
+            hair_geom::head_parts::keep_guides_off_shoulders(&mut geometry.guides, &geometry.colliders);
+        }
+        Ok(geometry)
     }
 }

@@ -41,7 +41,7 @@ pub const BUST_CENTRE_M: DVec3 = DVec3::new(0.0, -0.25, -0.015);
 /// 1/k = 14 mm.
 const BUST_BLEND_PER_M: f64 = 70.0;
 /// Grid of the shoulders' mesh (latitude bands, longitude columns) about [`BUST_CENTRE_M`].
-const BUST_GRID: (usize, usize) = (72, 112);
+const BUST_GRID: (usize, usize) = (40, 64);
 
 /// Clearance of the lid shells over the eyeball (m), away from the margin.
 pub const LID_GAP_M: f64 = 0.0015;
@@ -421,12 +421,12 @@ pub fn eye_texture_srgba8(size: u32) -> Vec<u8> {
 #[cfg(test)]
 mod tests;
 
-/// The shoulders as one collision ellipsoid for the simulation (head frame), under the drawn
-/// shoulders' top: 0.4 m wide, its top at y = -0.205 m on the spine, -0.24 at x = 0.15 and
-/// -0.254 at 0.17 (the drawn trapezius: -0.204, -0.237, -0.26), 0.2 m deep; so hanging hair rests
-/// on the shoulders and the back instead of passing into them. One smooth ellipsoid rather than
-/// one per part: hair lying across the creases of a union of several jittered there and never
-/// came to rest.
+/// The shoulders' volume as one ellipsoid (head frame), under the drawn shoulders' top: 0.4 m
+/// wide, its top at y = -0.205 m on the spine, -0.24 at x = 0.15 and -0.254 at 0.17 (the drawn
+/// trapezius: -0.204, -0.237, -0.26), 0.2 m deep: what [`keep_guides_off_shoulders`] keeps the
+/// rest shape out of. (As a collider in the simulation, one of four per part made hair lying
+/// across their creases jitter at 0.06-0.08 m/s; this one left it creeping at 1.4e-4 m/s after
+/// 50 s, over the rest threshold, so the frame does not collide with it.)
 pub fn shoulder_colliders() -> Vec<hair_sim::EllipsoidCollider> {
     vec![hair_sim::EllipsoidCollider {
         centre_head_m: DVec3::new(0.0, -0.308, -0.01),
@@ -439,33 +439,50 @@ pub fn shoulder_colliders() -> Vec<hair_sim::EllipsoidCollider> {
 /// growth's own collider clearance.
 pub const SHOULDER_CLEARANCE_M: f64 = 0.004;
 
-/// Moves the guides' rest shape out of [`shoulder_colliders`], root to tip: a vertex inside (or
-/// within [`SHOULDER_CLEARANCE_M`] of) one is carried out along the ray from that ellipsoid's
-/// centre, its segment turned about the vertex above to keep its length, and every vertex below
-/// it follows by the same move. The simulation pulls the hair toward this shape, so a rest shape
+/// Moves the guides' rest shape out of [`shoulder_colliders`], root to tip, without moving it
+/// into `head` (the growth's collision spheres): a vertex inside (or within
+/// [`SHOULDER_CLEARANCE_M`] of) one is carried out along the ray from that collider's centre,
+/// its segment turned about the vertex above to keep its length, and every vertex below it
+/// follows by the same move. The simulation pulls the hair toward this shape, so a rest shape
 /// inside the body would have it fight the contacts for ever (the hair never comes to rest).
 /// Returns the vertices moved.
-pub fn keep_guides_off_shoulders(guides: &mut crate::GuideHairs) -> usize {
+pub fn keep_guides_off_shoulders(guides: &mut crate::GuideHairs, head: &[hair_sim::Collider]) -> usize {
     let colliders = shoulder_colliders();
     let n = guides.vertices_per_guide;
     let mut moved = 0;
+    // Where a point inside something must go: out of the first shoulder ellipsoid or head sphere
+    // it is within the clearance of, along the ray from its centre.
+    let exit = |r: glam::DVec3| -> Option<glam::DVec3> {
+        if let Some(c) = colliders
+            .iter()
+            .find(|c| c.signed_distance_m(r) < SHOULDER_CLEARANCE_M)
+        {
+            let local = c.rotation_head.inverse() * (r - c.centre_head_m);
+            let level = (local / c.radii_m).length().max(1e-9);
+            let grow = 1.0 + (SHOULDER_CLEARANCE_M + 1e-4) / c.radii_m.min_element();
+            return Some(c.centre_head_m + c.rotation_head * (local * (grow / level)));
+        }
+        let s = head
+            .iter()
+            .find(|s| r.distance(s.centre_head_m) < s.radius_m + SHOULDER_CLEARANCE_M)?;
+        let out = (r - s.centre_head_m).normalize_or(glam::DVec3::NEG_Z);
+        Some(s.centre_head_m + out * (s.radius_m + SHOULDER_CLEARANCE_M + 1e-4))
+    };
     for g in 0..guides.guide_count() {
         for k in 1..n {
             let i = g * n + k;
             let (p, q) = (guides.positions[i - 1].as_dvec3(), guides.positions[i].as_dvec3());
+            // Only vertices the shoulders reach: the growth already keeps the rest off the head.
+            if !colliders
+                .iter()
+                .any(|c| c.signed_distance_m(q) < SHOULDER_CLEARANCE_M)
+            {
+                continue;
+            }
             let seg = q.distance(p);
             let mut r = q;
-            for _ in 0..8 {
-                let Some(c) = colliders
-                    .iter()
-                    .find(|c| c.signed_distance_m(r) < SHOULDER_CLEARANCE_M)
-                else {
-                    break;
-                };
-                let local = c.rotation_head.inverse() * (r - c.centre_head_m);
-                let level = (local / c.radii_m).length().max(1e-9);
-                let grow = 1.0 + (SHOULDER_CLEARANCE_M + 1e-4) / c.radii_m.min_element();
-                let out = c.centre_head_m + c.rotation_head * (local * (grow / level));
+            for _ in 0..16 {
+                let Some(out) = exit(r) else { break };
                 r = p + (out - p).normalize_or(glam::DVec3::NEG_Y) * seg;
             }
             if r != q {

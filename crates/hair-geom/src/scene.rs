@@ -133,10 +133,7 @@ pub fn default_scene_geometry(assets_dir: &Path, params: &SceneParams) -> Result
     let scalp = load_obj(&assets_dir.join("scalp.obj"))?;
     let mut params = params.clone();
     let colliders = fit_collision_spheres(&head, &params.colliders, default_collider_weight)?;
-    let mut guides = grow_guides_with_colliders(&scalp, &params.groom, &colliders)?;
-    // The drawn character's shoulders hold the hair (their colliders in the simulation): its rest
-    // shape must lie outside them too.
-    crate::head_parts::keep_guides_off_shoulders(&mut guides);
+    let guides = grow_guides_with_colliders(&scalp, &params.groom, &colliders)?;
     if params.points_per_segment == 0 {
         let strands = guides.guide_count().max(params.layout.hair_count);
         params.points_per_segment = params.points_per_segment_within(5, strands, guides.vertices_per_guide);

@@ -135,9 +135,10 @@ fn table_shading_matches_analytic_shading_in_image_space() {
 /// Renders the pinned view with and without shadows (`shadows` adds keys to `[shadows]`) and
 /// checks that the maps darken a good part of the frame, the lower half more than the top.
 fn check_shadowing(label: &str, shadows: &str) {
-    // A three-quarter front view, pinned so the check does not move with the default camera:
-    // the crown faces the light, the hair below it and the face are under the hair.
-    let camera = "[camera]\nyaw_deg = 32.0\n";
+    // A three-quarter front view of the head, pinned so the check does not move with the default
+    // camera: the crown faces the light, the hair below it and the face are under the hair (the
+    // shoulders, lit and in no hair's shadow, kept out of the frame).
+    let camera = "[camera]\nyaw_deg = 32.0\ntarget_m = [0.0, 0.02, 0.0]\ndistance_m = 0.62\n";
     let lit = render(
         &format!("shadowed-{label}"),
         &format!("{camera}[shadows]\n{shadows}"),

@@ -109,8 +109,7 @@ pub(super) fn opacity_maps_fit(maps: &OpacityMaps, s: &ShadowSettings) -> bool {
 
 /// The simulation's colliders. For the project's own head: the ellipsoids fitted to its mesh
 /// (what T15 measures against the mesh in tests/tests/sim_head.rs: 0 % of vertex-frames inside,
-/// where the inscribed spheres leave 4.3 % inside, up to 6 mm deep) and the shoulders' own
-/// (`hair_geom::head_parts::shoulder_colliders`); fitted once per process,
+/// where the inscribed spheres leave 4.3 % inside, up to 6 mm deep); fitted once per process,
 /// since the head is fixed. For a loaded head: the spheres placed for it (the fit's vertex
 /// weights assume the project's head frame).
 pub fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<Vec<EllipsoidCollider>> {
@@ -129,15 +128,16 @@ pub fn sim_colliders(scene: &Scene, geometry: &SceneGeometry) -> anyhow::Result<
     if let Some(c) = OWN_HEAD.get() {
         return Ok(c.clone());
     }
-    let mut colliders = fit_collision_ellipsoids(
+    let colliders = fit_collision_ellipsoids(
         &geometry.head,
         &geometry.colliders,
         &EllipsoidFitParams::default(),
         default_ellipsoid_weight,
     )
     .context("fitting the collision ellipsoids to the head")?;
-    // The drawn shoulders (hair_geom::head_parts) hold the hanging hair off the body.
-    colliders.extend(hair_geom::head_parts::shoulder_colliders());
+    // Not the drawn shoulders (hair_geom::head_parts::shoulder_colliders): hair resting on them
+    // crept at 1.4e-4 m/s after 50 s, over the 1e-4 rest threshold, so it never slept. The rest
+    // shape is kept off them instead (Scene::build_geometry).
     Ok(OWN_HEAD.get_or_init(|| colliders).clone())
 }
 

@@ -393,8 +393,14 @@ fn the_simulation_sleeps_at_rest_and_wakes_on_head_motion_and_new_settings() {
         s.motion.preset = MotionPreset::None;
         r.apply_scene(s.clone()).unwrap();
         // The hair swings after the turn: the simulation stays awake; fast-forwarded (simulated
-        // without rendering), it comes to rest and sleeps again.
-        check(&mut r, "swing", &moved);
+        // without rendering), it comes to rest and sleeps again. The head is held: the
+        // character's shadow map stays.
+        let swinging: Vec<&str> = moved
+            .iter()
+            .copied()
+            .filter(|&p| p != PASS_SURFACE_SHADOW)
+            .collect();
+        check(&mut r, "swing", &swinging);
         r.settle(10.0).unwrap();
         let mut frames = 0;
         while !r.hair_motion().at_rest {

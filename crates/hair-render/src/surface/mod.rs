@@ -8,6 +8,7 @@
 //! Shaders: `shaders/render/surface.vert`, `surface.frag`, `surface_shading.glsl` (mirrored in
 //! f64 by [`shading`], held to it by [`probe`]).
 
+pub mod occlusion;
 pub mod pass;
 #[cfg(any(test, feature = "bench"))]
 pub mod probe;

@@ -219,7 +219,11 @@ mod tests {
     #[test]
     fn surface_bindings_and_push_match_the_shaders() {
         let all = surface_bindings();
-        vk_core::reflect::check_bindings(crate::shaders::SURFACE_VERT, &all[..1]).unwrap();
+        // The vertex stage reads the frame block and the opacity maps (the hair's occlusion of
+        // the environment, per vertex), not the surface's textures.
+        let mut vertex = vec![all[0]];
+        vertex.extend(crate::shadow::gpu::lookup_bindings(OSM_BINDING_BASE));
+        vk_core::reflect::check_bindings(crate::shaders::SURFACE_VERT, &vertex).unwrap();
         vk_core::reflect::check_bindings(crate::shaders::SURFACE_FRAG, &all).unwrap();
         vk_core::reflect::check_struct(
             crate::shaders::SURFACE_FRAG,

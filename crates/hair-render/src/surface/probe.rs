@@ -131,3 +131,97 @@ impl SurfaceProbe {
         Ok(values.iter().map(|v| [v[0], v[1], v[2]]).collect())
     }
 }
+
+/// Bindings of `surface_occlusion_probe.comp`: the points, the results, then the opacity maps'
+/// look-up from binding 2.
+pub fn visibility_probe_bindings() -> Vec<BindingDesc> {
+    let mut b = vec![SURFACE_PROBE_BINDINGS[1], SURFACE_PROBE_BINDINGS[2]];
+    b[0].binding = 0;
+    b[1].binding = 1;
+    b.extend(crate::shadow::gpu::lookup_bindings(2));
+    b
+}
+
+/// Push constants of `surface_occlusion_probe.comp` (32 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct HairVisibilityProbePush {
+    /// Unit vector toward the light, w unused.
+    pub toward_light: [f32; 4],
+    /// Number of points.
+    pub count: u32,
+    /// Padding to 32 bytes.
+    pub pad: [u32; 3],
+}
+
+/// A GPU probe of `surface_hair_visibility` through built opacity maps.
+pub struct HairVisibilityProbe {
+    ctx: Arc<Context>,
+}
+
+impl HairVisibilityProbe {
+    /// The probe (its pipeline is built per call, for the maps' look-up kind).
+    pub fn new(ctx: &Arc<Context>) -> Self {
+        Self { ctx: Arc::clone(ctx) }
+    }
+
+    /// The visibility at each `(point, normal)` through `maps` (left in
+    /// `ComputeShaderReadSampledImage` by a finished submission), the light toward
+    /// `toward_light`.
+    pub fn run(
+        &self,
+        maps: &crate::shadow::gpu::OpacityMaps,
+        points: &[(glam::Vec3, glam::Vec3)],
+        toward_light: glam::Vec3,
+    ) -> vk_core::Result<Vec<f32>> {
+        let ctx = &self.ctx;
+        if points.is_empty() {
+            return Ok(Vec::new());
+        }
+        let pipeline = ComputePipeline::new(
+            ctx,
+            "hair visibility probe",
+            crate::shaders::SURFACE_OCCLUSION_PROBE_COMP,
+            &visibility_probe_bindings(),
+            std::mem::size_of::<HairVisibilityProbePush>() as u32,
+            &[maps.lookup_kind().spec_constant()],
+        )?;
+        let packed: Vec<[f32; 4]> = points
+            .iter()
+            .flat_map(|(p, n)| [p.extend(1.0).to_array(), n.extend(0.0).to_array()])
+            .collect();
+        let count = points.len() as u32;
+        let input = Buffer::from_slice(
+            ctx,
+            "visibility probe points",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &packed,
+        )?;
+        let output = Buffer::new(
+            ctx,
+            "visibility probe results",
+            u64::from(count) * 4,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::GpuOnly,
+        )?;
+        let push = HairVisibilityProbePush {
+            toward_light: toward_light.extend(0.0).to_array(),
+            count,
+            pad: [0; 3],
+        };
+        ctx.submit_and_wait(|cmd| {
+            let mut resources = vec![Bound::Buffer(input.raw()), Bound::Buffer(output.raw())];
+            resources.extend(maps.lookup_bound());
+            pipeline.dispatch_linear(cmd, &resources, bytemuck::bytes_of(&push), group_count(count, 64));
+            cmd_buffer_barrier(
+                ctx,
+                cmd,
+                output.raw(),
+                &[AccessType::ComputeShaderWrite],
+                &[AccessType::TransferRead],
+            );
+            Ok(())
+        })?;
+        output.download()
+    }
+}

@@ -13,9 +13,9 @@ use vk_core::{vk, Context, Image};
 
 use super::SurfaceVertex;
 
-/// Side of the map (texels): 2048 over Sintel's 0.5 m bust is a quarter of a millimetre a
-/// texel.
-pub const SURFACE_SHADOW_MAP_SIDE: u32 = 2048;
+/// Side of the map (texels): 1024 over Sintel's 0.6 m bust is 0.6 mm a texel (at 2048 the pass
+/// cost 54 ms a redraw on lavapipe at 640x480, about four times this).
+pub const SURFACE_SHADOW_MAP_SIDE: u32 = 1024;
 /// The map's depth format.
 pub const SURFACE_SHADOW_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 

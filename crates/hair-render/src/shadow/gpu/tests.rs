@@ -127,8 +127,9 @@ fn hair_vertex_input_reads_render_vertex_fields() {
         ),
         (12, 28, 32)
     );
+    // The occluder reads the surface pass's 36-byte SurfaceVertex, position first.
     let (occ, occ_attr) = occluder_vertex_input();
-    assert_eq!((occ[0].stride, occ_attr[0].offset), (24, 0));
+    assert_eq!((occ[0].stride, occ_attr[0].offset), (36, 0));
 }
 
 #[test]
