@@ -98,6 +98,8 @@ impl SurfacePass {
     pub const VERTICES_ACCESS: AccessType = AccessType::VertexBuffer;
     /// How it reads the textures.
     pub const TEXTURE_ACCESS: AccessType = AccessType::FragmentShaderReadSampledImage;
+    /// How its vertex stage reads the opacity maps (besides the fragment stage's reads).
+    pub const VERTEX_SAMPLED_ACCESS: AccessType = AccessType::VertexShaderReadSampledImage;
 
     /// A pass drawing into `color_format` with depth test and write on `depth_format`.
     pub fn new(ctx: &Arc<Context>, color_format: vk::Format, depth_format: vk::Format) -> Self {

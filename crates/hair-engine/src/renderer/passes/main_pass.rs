@@ -225,6 +225,15 @@ impl FramePass for Main {
             access(r.geom.buffers.vertices(), HairPass::VERTICES_ACCESS),
         ];
         uses.extend(r.main.character.uses());
+        // The surfaces' vertex stage walks the opacity maps too (the hair's occlusion of the
+        // environment, per vertex).
+        uses.extend(
+            r.shadows
+                .maps
+                .sampled_images()
+                .into_iter()
+                .map(|image| access(image, SurfacePass::VERTEX_SAMPLED_ACCESS)),
+        );
         uses.extend(super::draw_uniforms(&r.main.frame_ubo));
         if self.0 != DrawPath::KBuffer {
             uses.push(access(r.geom.indices(), AccessType::IndexBuffer));
