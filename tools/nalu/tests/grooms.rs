@@ -158,11 +158,13 @@ fn exported_render_hairs_round_trip_and_match_the_f64_chain() {
     assert!(h.segments.is_none());
     // The exported points are the GPU render hairs: compare with the f64 chain on the same
     // scene (built here, independently of the binary).
-    let geom = hair_geom::scene::default_scene_geometry(
+    let mut geom = hair_geom::scene::default_scene_geometry(
         &hair_geom::scene::default_assets_dir(),
         &default_scene_params(),
     )
     .unwrap();
+    // As the engine builds the generated groom: its rest shape kept off the drawn shoulders.
+    hair_geom::head_parts::keep_guides_off_shoulders(&mut geom.guides, &geom.colliders);
     let smooth =
         hair_geom::tessellate::tessellate_ref(&hair_geom::tessellate::guides_f64(&geom.guides), 7, 5)
             .unwrap();
