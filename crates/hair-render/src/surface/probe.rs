@@ -87,47 +87,31 @@ impl SurfaceProbe {
             })
             .collect();
         let count = inputs.len() as u32;
-        let input = Buffer::from_slice(
-            ctx,
-            "surface probe points",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &packed,
-        )?;
-        let output = Buffer::new(
-            ctx,
-            "surface probe results",
-            u64::from(count) * 16,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::GpuOnly,
-        )?;
         let pipeline = &self
             .pipelines
             .iter()
             .find(|(m, _)| *m == model)
             .expect("one pipeline per model")
             .1;
-        ctx.submit_and_wait(|cmd| {
-            let resources = [
-                Bound::Sampled(self.lut.view(), self.sampler.raw()),
-                Bound::Buffer(input.raw()),
-                Bound::Buffer(output.raw()),
-            ];
-            pipeline.dispatch_linear(
-                cmd,
-                &resources,
-                bytemuck::bytes_of(&count),
-                group_count(count, 64),
-            );
-            cmd_buffer_barrier(
-                ctx,
-                cmd,
-                output.raw(),
-                &[AccessType::ComputeShaderWrite],
-                &[AccessType::TransferRead],
-            );
-            Ok(())
-        })?;
-        let values: Vec<[f32; 4]> = output.download()?;
+        let values: Vec<[f32; 4]> = run_probe(
+            ctx,
+            "surface probe",
+            &packed,
+            u64::from(count) * 16,
+            |cmd, input, output| {
+                let resources = [
+                    Bound::Sampled(self.lut.view(), self.sampler.raw()),
+                    Bound::Buffer(input),
+                    Bound::Buffer(output),
+                ];
+                pipeline.dispatch_linear(
+                    cmd,
+                    &resources,
+                    bytemuck::bytes_of(&count),
+                    group_count(count, 64),
+                );
+            },
+        )?;
         Ok(values.iter().map(|v| [v[0], v[1], v[2]]).collect())
     }
 }
@@ -191,37 +175,57 @@ impl HairVisibilityProbe {
             .flat_map(|(p, n)| [p.extend(1.0).to_array(), n.extend(0.0).to_array()])
             .collect();
         let count = points.len() as u32;
-        let input = Buffer::from_slice(
-            ctx,
-            "visibility probe points",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &packed,
-        )?;
-        let output = Buffer::new(
-            ctx,
-            "visibility probe results",
-            u64::from(count) * 4,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::GpuOnly,
-        )?;
         let push = HairVisibilityProbePush {
             toward_light: toward_light.extend(0.0).to_array(),
             count,
             pad: [0; 3],
         };
-        ctx.submit_and_wait(|cmd| {
-            let mut resources = vec![Bound::Buffer(input.raw()), Bound::Buffer(output.raw())];
-            resources.extend(maps.lookup_bound());
-            pipeline.dispatch_linear(cmd, &resources, bytemuck::bytes_of(&push), group_count(count, 64));
-            cmd_buffer_barrier(
-                ctx,
-                cmd,
-                output.raw(),
-                &[AccessType::ComputeShaderWrite],
-                &[AccessType::TransferRead],
-            );
-            Ok(())
-        })?;
-        output.download()
+        run_probe(
+            ctx,
+            "visibility probe",
+            &packed,
+            u64::from(count) * 4,
+            |cmd, input, output| {
+                let mut resources = vec![Bound::Buffer(input), Bound::Buffer(output)];
+                resources.extend(maps.lookup_bound());
+                pipeline.dispatch_linear(cmd, &resources, bytemuck::bytes_of(&push), group_count(count, 64));
+            },
+        )
     }
+}
+
+/// Uploads `packed` as a probe's points, records `dispatch(cmd, points, results)` with a result
+/// buffer of `result_bytes`, waits, and reads the results back.
+fn run_probe<T: bytemuck::Pod>(
+    ctx: &Arc<Context>,
+    name: &str,
+    packed: &[[f32; 4]],
+    result_bytes: u64,
+    dispatch: impl FnOnce(vk::CommandBuffer, vk::Buffer, vk::Buffer),
+) -> vk_core::Result<Vec<T>> {
+    let input = Buffer::from_slice(
+        ctx,
+        &format!("{name} points"),
+        vk::BufferUsageFlags::STORAGE_BUFFER,
+        packed,
+    )?;
+    let output = Buffer::new(
+        ctx,
+        &format!("{name} results"),
+        result_bytes,
+        vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+        MemoryLocation::GpuOnly,
+    )?;
+    ctx.submit_and_wait(|cmd| {
+        dispatch(cmd, input.raw(), output.raw());
+        cmd_buffer_barrier(
+            ctx,
+            cmd,
+            output.raw(),
+            &[AccessType::ComputeShaderWrite],
+            &[AccessType::TransferRead],
+        );
+        Ok(())
+    })?;
+    output.download()
 }
