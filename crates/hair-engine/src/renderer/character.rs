@@ -1,6 +1,7 @@
 //! The character the main pass draws under the hair: every surface of the scene (the head or
-//! bust, the eyeballs, the lids) in one vertex and one index buffer, which the opacity maps'
-//! occluder draw also reads whole, and a draw per surface with its textures and model.
+//! bust, the eyeballs, the lids) in one vertex and one index buffer, which the character's
+//! shadow map draws whole and the opacity maps' occluder in part ([`Character::head_indices`]),
+//! and a draw per surface with its textures and model.
 
 use std::sync::Arc;
 
@@ -45,11 +46,12 @@ pub(in crate::renderer) struct Character {
     pub(in crate::renderer) vertices: Buffer,
     /// Every surface's triangles, indexing [`Self::vertices`].
     pub(in crate::renderer) indices: Buffer,
-    /// Indices over every surface (the occluder draws them all).
+    /// Indices over every surface (the character's shadow map draws them all).
     pub(in crate::renderer) index_count: u32,
     /// A draw per surface, in the scene's order.
     pub(in crate::renderer) draws: Vec<CharacterDraw>,
-    /// The surfaces' textures.
+    /// The surfaces' textures, each uploaded once (the untextured surfaces share one white
+    /// texel, the two eyes one map).
     pub(in crate::renderer) textures: Vec<SurfaceTexture>,
     /// Penner's table.
     pub(in crate::renderer) skin_lut: SkinLut,
@@ -92,6 +94,7 @@ impl Character {
         let mut indices: Vec<u32> = Vec::new();
         let mut draws = Vec::new();
         let mut textures = Vec::new();
+        let mut uploaded: Vec<&hair_render::surface::texture::SurfaceImage> = Vec::new();
         for s in surfaces {
             let m = &s.mesh;
             let base = u32::try_from(vertices.len()).context("surface vertices exceed u32")?;
@@ -104,16 +107,24 @@ impl Character {
                 curvature_per_m: m.curvature_per_m[i],
             }));
             indices.extend(m.mesh.indices.iter().map(|&i| i + base));
-            let next = textures.len();
-            for image in [&s.colour, &s.specular] {
-                textures
-                    .push(SurfaceTexture::upload(ctx, image).with_context(|| format!("surface {}", m.name))?);
+            let mut slots = [0usize; 2];
+            for (slot, image) in slots.iter_mut().zip([&s.colour, &s.specular]) {
+                *slot = match uploaded.iter().position(|u| *u == image) {
+                    Some(i) => i,
+                    None => {
+                        let texture = SurfaceTexture::upload(ctx, image)
+                            .with_context(|| format!("surface {}", m.name))?;
+                        textures.push(texture);
+                        uploaded.push(image);
+                        uploaded.len() - 1
+                    }
+                };
             }
             draws.push(CharacterDraw {
                 name: m.name.clone(),
                 indices: (first, m.mesh.indices.len() as u32),
                 model: s.model,
-                textures: [next, next + 1],
+                textures: slots,
                 tint: s.tint,
                 specular_strength: s.specular_strength,
             });
@@ -145,6 +156,13 @@ impl Character {
             texture_sampler: vk_core::texture::trilinear_repeat(ctx, "surface texture sampler")?,
             table_sampler: Sampler::linear_clamp(ctx, "skin table sampler")?,
         })
+    }
+
+    /// The first surface's indices (from 0): the head or bust, what the opacity maps' occluder
+    /// draws (the maps cover the hair's sphere; the rest of the character's shadow is its own
+    /// map's).
+    pub(in crate::renderer) fn head_indices(&self) -> u32 {
+        self.draws[0].indices.1
     }
 
     /// What the surface draws read besides the frame block and the opacity maps.

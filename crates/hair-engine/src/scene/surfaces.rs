@@ -115,7 +115,8 @@ impl Scene {
     }
 
     fn build_surfaces(&self, head: &hair_geom::TriMesh) -> anyhow::Result<Vec<SurfaceSpec>> {
-        self.check_surface_files()?;
+        // Reading each file names its key and path on failure: Scene::load's header check is
+        // not repeated here.
         let h = &self.head;
         let lambert = h.shading == SurfaceShadingKey::Lambert;
         let model = |kind| match (lambert, kind) {

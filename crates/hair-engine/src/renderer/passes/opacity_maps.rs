@@ -220,9 +220,7 @@ impl FramePass for Build {
         let occluder = OccluderDraw {
             vertex_buffer: scope.buffer(&r.main.character.vertices),
             index_buffer: scope.buffer(&r.main.character.indices),
-            // The head or bust alone (the first surface): the maps cover the hair's sphere, and
-            // the rest of the character's shadow is its own map's.
-            index_count: r.main.character.draws[0].indices.1,
+            index_count: r.main.character.head_indices(),
             model_to_world: pose_matrix(&r.frame.head_pose),
         };
         let hair = hair_draw(r, scope);
